@@ -1,0 +1,446 @@
+//! The dynamic game controller: value functions (9), extension dynamics (11), strategies (12)
+//! and the two inequalities (10) for the double integrator (13).
+
+use crate::{DensePBar, Design, H2HinfError, PJoint, StateWeights, WeightBlocks};
+use nalgebra::DMatrix;
+
+/// Values that certify the solution at one state: the two inequalities (10) in the derived
+/// form (consistent with eq. 16 and the substitution of eq. 12) and in the printed form,
+/// and the value functions (9).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Certificate {
+    /// HJI1 of (10a), derived form; the solution requires `hji1 ≥ 0`.
+    pub hji1: f64,
+    /// HJI2 of (10b), derived form; the solution requires `hji2 ≤ 0`.
+    pub hji2: f64,
+    /// HJI1 as printed in the paper (cross term `-½ V1x g2 g2ᵀ V2xᵀ`, last term `V1ξ ξ̇`).
+    pub hji1_printed: f64,
+    /// HJI2 as printed in the paper (cross term `-½ V2x g2 g2ᵀ V1xᵀ`).
+    pub hji2_printed: f64,
+    /// `V1(x, ξ)`, eq. (9).
+    pub v1: f64,
+    /// `V2(x, ξ)`, eq. (9).
+    pub v2: f64,
+    /// `h1ᵀ h1 = xᵀ Q1(x) x`.
+    pub h1_sq: f64,
+    /// `h2ᵀ h2 = xᵀ Q2(x) x`.
+    pub h2_sq: f64,
+}
+
+/// The mixed H2/H∞ controller of Theorem 1 with the algebraic P̄ solution of Lemma 1.
+///
+/// It owns its weights and every buffer it needs: [`GameController::evaluate`] and
+/// [`GameController::certify`] allocate nothing.
+///
+/// ```
+/// use h2hinf::{ConstantWeights, Design, GameController, WeightBlocks, BlockDiag};
+/// use nalgebra::DMatrix;
+/// let r = |d: f64| DMatrix::from_row_slice(2, 2, &[d, -1.0, -1.0, d]);
+/// let design = Design::new(1, 1.2, 4.5, 1.5, 1.0, r(1.1), r(1.2)).unwrap();
+/// let weights = ConstantWeights(WeightBlocks {
+///     q1: BlockDiag::scaled_identity(1, 1.0),
+///     q2: BlockDiag { q11: vec![0.5], q12: vec![0.0], q22: vec![0.5] },
+/// });
+/// let mut c = GameController::new(design, weights).unwrap();
+/// // With ξ = x the strategies are the state feedback u* = -[P212 P222] x.
+/// let x = [0.3, -0.1];
+/// c.evaluate(&x, &x).unwrap();
+/// let p = c.pbar_at(&x);
+/// let expected = -(p.p2[(1, 0)] * x[0] + p.p2[(1, 1)] * x[1]);
+/// assert!((c.u()[0] - expected).abs() < 1e-14);
+/// ```
+#[derive(Debug, Clone)]
+pub struct GameController<W: StateWeights> {
+    design: Design,
+    weights: W,
+    n: usize,
+    r1: Vec<f64>,
+    r2: Vec<f64>,
+    w_xi: WeightBlocks,
+    w_x: WeightBlocks,
+    cache_xi: W::Cache,
+    cache_x: W::Cache,
+    pj: Vec<PJoint>,
+    cot: WeightBlocks,
+    dx: Vec<f64>,
+    r1dx: Vec<f64>,
+    r2dx: Vec<f64>,
+    v1x: Vec<f64>,
+    v2x: Vec<f64>,
+    v1xi: Vec<f64>,
+    v2xi: Vec<f64>,
+    u: Vec<f64>,
+    w: Vec<f64>,
+    xi_dot: Vec<f64>,
+}
+
+fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
+    let mut v = Vec::with_capacity(m.len());
+    for i in 0..m.nrows() {
+        for j in 0..m.ncols() {
+            v.push(m[(i, j)]);
+        }
+    }
+    v
+}
+
+fn matvec(m: &[f64], x: &[f64], out: &mut [f64]) {
+    let d = x.len();
+    for (i, o) in out.iter_mut().enumerate() {
+        let row = &m[i * d..(i + 1) * d];
+        *o = row.iter().zip(x).map(|(a, b)| a * b).sum();
+    }
+}
+
+/// Checks that one set of weights can be used by Lemma 1 (finite, PSD per joint, Assumption 2).
+fn check_weights(design: &Design, w: &WeightBlocks) -> Result<(), H2HinfError> {
+    let bound = design.b1() * design.b2();
+    for (player, q) in [(1u8, &w.q1), (2u8, &w.q2)] {
+        for j in 0..q.n() {
+            let (q11, q12, q22) = (q.q11[j], q.q12[j], q.q22[j]);
+            let ok = q11 >= 0.0
+                && q22 >= 0.0
+                && q11 * q22 - q12 * q12 >= 0.0
+                && q11.is_finite()
+                && q22.is_finite();
+            if !(q12 * q12 < bound) {
+                return Err(H2HinfError::AssumptionTwo {
+                    player,
+                    joint: j + 1,
+                    value: q12 * q12,
+                    bound,
+                });
+            }
+            if !ok {
+                return Err(H2HinfError::WeightNotPsd {
+                    player,
+                    joint: j + 1,
+                    q11,
+                    q12,
+                    q22,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+impl<W: StateWeights> GameController<W> {
+    /// A controller for the given design and weights.
+    ///
+    /// # Errors
+    /// [`H2HinfError::DimensionMismatch`] if the weights are for another number of joints.
+    pub fn new(design: Design, weights: W) -> Result<Self, H2HinfError> {
+        let n = design.n();
+        if weights.n() != n {
+            return Err(H2HinfError::DimensionMismatch {
+                what: "the weights (joints)",
+                expected: n,
+                found: weights.n(),
+            });
+        }
+        let m = 2 * n;
+        Ok(Self {
+            r1: row_major(design.r1()),
+            r2: row_major(design.r2()),
+            cache_xi: weights.new_cache(),
+            cache_x: weights.new_cache(),
+            design,
+            weights,
+            n,
+            w_xi: WeightBlocks::zeros(n),
+            w_x: WeightBlocks::zeros(n),
+            pj: vec![PJoint::default(); n],
+            cot: WeightBlocks::zeros(n),
+            dx: vec![0.0; m],
+            r1dx: vec![0.0; m],
+            r2dx: vec![0.0; m],
+            v1x: vec![0.0; m],
+            v2x: vec![0.0; m],
+            v1xi: vec![0.0; m],
+            v2xi: vec![0.0; m],
+            u: vec![0.0; n],
+            w: vec![0.0; n],
+            xi_dot: vec![0.0; m],
+        })
+    }
+
+    /// The design constants.
+    pub fn design(&self) -> &Design {
+        &self.design
+    }
+    /// The weights.
+    pub fn weights(&self) -> &W {
+        &self.weights
+    }
+    /// Number of joints.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// `u*` of eq. (12) at the last evaluation.
+    pub fn u(&self) -> &[f64] {
+        &self.u
+    }
+    /// `w*` of eq. (12) at the last evaluation.
+    pub fn w(&self) -> &[f64] {
+        &self.w
+    }
+    /// `ξ̇` of eq. (11) at the last evaluation.
+    pub fn xi_dot(&self) -> &[f64] {
+        &self.xi_dot
+    }
+    /// `∂V1/∂x` (as a column) at the last evaluation.
+    pub fn v1_x(&self) -> &[f64] {
+        &self.v1x
+    }
+    /// `∂V2/∂x` (as a column) at the last evaluation.
+    pub fn v2_x(&self) -> &[f64] {
+        &self.v2x
+    }
+    /// `∂V1/∂ξ` (as a column) at the last [`GameController::certify`].
+    pub fn v1_xi(&self) -> &[f64] {
+        &self.v1xi
+    }
+    /// `∂V2/∂ξ` (as a column) at the last [`GameController::certify`].
+    pub fn v2_xi(&self) -> &[f64] {
+        &self.v2xi
+    }
+    /// The weights at ξ of the last evaluation.
+    pub fn weights_at_xi(&self) -> &WeightBlocks {
+        &self.w_xi
+    }
+
+    fn check_dims(&self, x: &[f64], xi: &[f64]) -> Result<(), H2HinfError> {
+        for (what, v) in [("the state x", x), ("the extension state xi", xi)] {
+            if v.len() != 2 * self.n {
+                return Err(H2HinfError::DimensionMismatch {
+                    what,
+                    expected: 2 * self.n,
+                    found: v.len(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Everything that depends on (x, ξ) except the pull-backs: weights at ξ, P̄ per joint,
+    /// ∂V_i/∂x and the strategies.
+    fn value_gradients(&mut self, x: &[f64], xi: &[f64]) -> Result<(), H2HinfError> {
+        self.check_dims(x, xi)?;
+        let n = self.n;
+        self.weights.eval(xi, &mut self.w_xi, &mut self.cache_xi);
+        check_weights(&self.design, &self.w_xi)?;
+        for j in 0..n {
+            self.pj[j] = PJoint::solve(
+                &self.design,
+                self.w_xi.q1.q11[j],
+                self.w_xi.q2.q11[j],
+                self.w_xi.q1.q22[j],
+                self.w_xi.q2.q22[j],
+            );
+        }
+        for i in 0..2 * n {
+            self.dx[i] = x[i] - xi[i];
+        }
+        matvec(&self.r1, &self.dx, &mut self.r1dx);
+        matvec(&self.r2, &self.dx, &mut self.r2dx);
+        let ig2 = 1.0 / (self.design.gamma() * self.design.gamma());
+        for j in 0..n {
+            let p = &self.pj[j];
+            let (e, v) = (x[j], x[n + j]);
+            // ∂V1/∂x = P1(ξ) x - R1 (x - ξ),  ∂V2/∂x = P2(ξ) x + R2 (x - ξ)   (9)
+            self.v1x[j] = p.p111 * e + p.p112 * v - self.r1dx[j];
+            self.v1x[n + j] = p.p112 * e + p.p122 * v - self.r1dx[n + j];
+            self.v2x[j] = p.p211 * e + p.p212 * v + self.r2dx[j];
+            self.v2x[n + j] = p.p212 * e + p.p222 * v + self.r2dx[n + j];
+            // u* = -g2ᵀ ∂V2/∂xᵀ,  w* = -(1/γ²) g1ᵀ ∂V1/∂xᵀ   (12)
+            self.u[j] = -self.v2x[n + j];
+            self.w[j] = -ig2 * self.v1x[n + j];
+        }
+        Ok(())
+    }
+
+    /// Cotangents of `½ xᵀ P_i(ξ) x` on the weight entries: `c1·(player-1 sensitivities) +
+    /// c2·(player-2 sensitivities)`.
+    fn set_cotangent(&mut self, x: &[f64], c1: f64, c2: f64) {
+        let n = self.n;
+        for j in 0..n {
+            let s = self.pj[j].quadratic_sensitivities(&self.design, x[j], x[n + j]);
+            let ds1 = c1 * s[0][0] + c2 * s[1][0];
+            let ds2 = c1 * s[0][1] + c2 * s[1][1];
+            // s1 = q111 + q211, s2 = q122 + q222: both entries of a sum get the same cotangent.
+            self.cot.q1.q11[j] = ds1;
+            self.cot.q2.q11[j] = ds1;
+            self.cot.q1.q22[j] = ds2;
+            self.cot.q2.q22[j] = ds2;
+            self.cot.q1.q12[j] = 0.0;
+            self.cot.q2.q12[j] = 0.0;
+        }
+    }
+
+    /// Evaluates `u*`, `w*` (12) and `ξ̇` (11) at the state `x = [q̃; q̇]` and extension `ξ`.
+    ///
+    /// # Errors
+    /// [`H2HinfError::DimensionMismatch`] for wrong lengths; [`H2HinfError::WeightNotPsd`] or
+    /// [`H2HinfError::AssumptionTwo`] if the weights at ξ cannot be used by Lemma 1 (for a
+    /// barrier weight: ξ sits on a pole).
+    pub fn evaluate(&mut self, x: &[f64], xi: &[f64]) -> Result<(), H2HinfError> {
+        self.value_gradients(x, xi)?;
+        // ξ̇ = -κ (∂V2/∂ξ - ∂V1/∂ξ)ᵀ = κ (R1 + R2)(x - ξ) - (κ/2) [xᵀ ∂(P2 - P1)/∂ξ_j x]_j
+        self.set_cotangent(x, -1.0, 1.0);
+        let kappa = self.design.kappa();
+        self.xi_dot.iter_mut().for_each(|v| *v = 0.0);
+        self.weights
+            .pullback(&self.cache_xi, &self.cot, &mut self.xi_dot);
+        for i in 0..2 * self.n {
+            self.xi_dot[i] = -kappa * (self.xi_dot[i] - self.r1dx[i] - self.r2dx[i]);
+        }
+        Ok(())
+    }
+
+    /// Evaluates the strategies (as [`GameController::evaluate`]) and the certificate: both
+    /// inequalities (10), in the derived and in the printed form, and the value functions.
+    ///
+    /// # Errors
+    /// As [`GameController::evaluate`], and [`H2HinfError::WeightNotPsd`] if the weights at `x`
+    /// are not usable.
+    pub fn certify(&mut self, x: &[f64], xi: &[f64]) -> Result<Certificate, H2HinfError> {
+        self.value_gradients(x, xi)?;
+        let n = self.n;
+        // ∂V1/∂ξ = ½ xᵀ ∂P1/∂ξ x + R1 (x - ξ),  ∂V2/∂ξ = ½ xᵀ ∂P2/∂ξ x - R2 (x - ξ)
+        self.set_cotangent(x, 1.0, 0.0);
+        self.v1xi.copy_from_slice(&self.r1dx);
+        self.weights
+            .pullback(&self.cache_xi, &self.cot, &mut self.v1xi);
+        self.set_cotangent(x, 0.0, 1.0);
+        self.v2xi
+            .iter_mut()
+            .zip(&self.r2dx)
+            .for_each(|(g, r)| *g = -r);
+        self.weights
+            .pullback(&self.cache_xi, &self.cot, &mut self.v2xi);
+        let kappa = self.design.kappa();
+        for i in 0..2 * n {
+            self.xi_dot[i] = -kappa * (self.v2xi[i] - self.v1xi[i]);
+        }
+
+        self.weights.eval(x, &mut self.w_x, &mut self.cache_x);
+        check_weights(&self.design, &self.w_x)?;
+        let h1_sq = self.w_x.q1.quadratic_form(x);
+        let h2_sq = self.w_x.q2.quadratic_form(x);
+        let ig2 = 1.0 / (self.design.gamma() * self.design.gamma());
+        let (mut a11, mut a22, mut a12, mut v1f, mut v2f) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut xp1x, mut xp2x) = (0.0, 0.0);
+        for j in 0..n {
+            let (a1, a2) = (self.v1x[n + j], self.v2x[n + j]);
+            a11 += a1 * a1;
+            a22 += a2 * a2;
+            a12 += a1 * a2;
+            // f(x) = F x = [q̇; 0]
+            v1f += self.v1x[j] * x[n + j];
+            v2f += self.v2x[j] * x[n + j];
+            let p = &self.pj[j];
+            let (e, v) = (x[j], x[n + j]);
+            xp1x += p.p111 * e * e + 2.0 * p.p112 * e * v + p.p122 * v * v;
+            xp2x += p.p211 * e * e + 2.0 * p.p212 * e * v + p.p222 * v * v;
+        }
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let v1xi_dot = dot(&self.v1xi, &self.xi_dot);
+        let v2xi_dot = dot(&self.v2xi, &self.xi_dot);
+        let common1 = -0.5 * h1_sq - 0.5 * a22 - 0.5 * ig2 * a11 + v1f + v1xi_dot;
+        let common2 = 0.5 * h2_sq - 0.5 * a22 + v2f + v2xi_dot;
+        Ok(Certificate {
+            hji1: common1 - a12,
+            hji2: common2 - ig2 * a12,
+            hji1_printed: common1 - 0.5 * a12,
+            hji2_printed: common2 - 0.5 * a12,
+            v1: 0.5 * xp1x - 0.5 * dot(&self.dx, &self.r1dx),
+            v2: 0.5 * xp2x + 0.5 * dot(&self.dx, &self.r2dx),
+            h1_sq,
+            h2_sq,
+        })
+    }
+
+    /// Value functions `(V1, V2)` of eq. (9) (allocates nothing, but evaluates the weights).
+    pub fn values(&mut self, x: &[f64], xi: &[f64]) -> Result<(f64, f64), H2HinfError> {
+        self.value_gradients(x, xi)?;
+        let n = self.n;
+        let (mut xp1x, mut xp2x) = (0.0, 0.0);
+        for j in 0..n {
+            let p = &self.pj[j];
+            let (e, v) = (x[j], x[n + j]);
+            xp1x += p.p111 * e * e + 2.0 * p.p112 * e * v + p.p122 * v * v;
+            xp2x += p.p211 * e * e + 2.0 * p.p212 * e * v + p.p222 * v * v;
+        }
+        let d1: f64 = self.dx.iter().zip(&self.r1dx).map(|(a, b)| a * b).sum();
+        let d2: f64 = self.dx.iter().zip(&self.r2dx).map(|(a, b)| a * b).sum();
+        Ok((0.5 * xp1x - 0.5 * d1, 0.5 * xp2x + 0.5 * d2))
+    }
+
+    /// The dense `P1(ξ)`, `P2(ξ)`, `Σ1`, `Σ2` (diagnostics; allocates).
+    pub fn pbar_at(&mut self, xi: &[f64]) -> DensePBar {
+        self.weights.eval(xi, &mut self.w_xi, &mut self.cache_xi);
+        DensePBar::new(&self.design, &self.w_xi)
+    }
+
+    /// The weights at a state (diagnostics; allocates).
+    pub fn weights_at(&self, x: &[f64]) -> WeightBlocks {
+        let mut out = WeightBlocks::zeros(self.n);
+        let mut cache = self.weights.new_cache();
+        self.weights.eval(x, &mut out, &mut cache);
+        out
+    }
+
+    /// `∂P1/∂ξ_j` and `∂P2/∂ξ_j` for every `j = 1..2n`, dense (diagnostics; allocates).
+    ///
+    /// Built from the weights' pull-back with unit cotangents and the chain rule through
+    /// eqs. (25), (28), (29), (36).
+    pub fn dpbar_dxi(&mut self, xi: &[f64]) -> (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>) {
+        let n = self.n;
+        let m = 2 * n;
+        let mut w = WeightBlocks::zeros(n);
+        let mut cache = self.weights.new_cache();
+        self.weights.eval(xi, &mut w, &mut cache);
+        let (a, k) = (self.design.a(), self.design.k());
+        let mut dp1 = vec![DMatrix::zeros(m, m); m];
+        let mut dp2 = vec![DMatrix::zeros(m, m); m];
+        for jt in 0..n {
+            let p = PJoint::solve(
+                &self.design,
+                w.q1.q11[jt],
+                w.q2.q11[jt],
+                w.q1.q22[jt],
+                w.q2.q22[jt],
+            );
+            // ∂s1/∂ξ and ∂s2/∂ξ from unit cotangents.
+            let mut ds = [vec![0.0; m], vec![0.0; m]];
+            for (which, g) in ds.iter_mut().enumerate() {
+                let mut cot = WeightBlocks::zeros(n);
+                if which == 0 {
+                    cot.q1.q11[jt] = 1.0;
+                    cot.q2.q11[jt] = 1.0;
+                } else {
+                    cot.q1.q22[jt] = 1.0;
+                    cot.q2.q22[jt] = 1.0;
+                }
+                self.weights.pullback(&cache, &cot, g);
+            }
+            for c in 0..m {
+                let (d1, d2) = (ds[0][c], ds[1][c]);
+                let d212 = p.dp212_ds1 * d1;
+                let d222 = p.dp222_ds1 * d1 + p.dp222_ds2 * d2;
+                let d211 = (d212 * p.p222 + p.p212 * d222) / a;
+                let (e, v) = (jt, n + jt);
+                dp2[c][(e, e)] = d211;
+                dp2[c][(e, v)] = d212;
+                dp2[c][(v, e)] = d212;
+                dp2[c][(v, v)] = d222;
+                dp1[c][(e, e)] = -d211;
+                dp1[c][(e, v)] = -k * d212;
+                dp1[c][(v, e)] = -k * d212;
+                dp1[c][(v, v)] = -k * d222;
+            }
+        }
+        (dp1, dp2)
+    }
+}

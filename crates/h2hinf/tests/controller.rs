@@ -1,0 +1,224 @@
+//! The game controller against finite differences and the Hamiltonians.
+mod common;
+
+use common::{SmoothWeights, paper_design};
+use h2hinf::{Certificate, GameController, H2HinfError, StateWeights, WeightBlocks};
+use proptest::prelude::*;
+
+fn random_point(n: usize, seed: u64, scale: f64) -> (Vec<f64>, Vec<f64>) {
+    let mut r = common::lcg(seed);
+    let x = (0..2 * n).map(|_| scale * r()).collect();
+    let xi = (0..2 * n).map(|_| scale * r()).collect();
+    (x, xi)
+}
+
+fn controller(n: usize) -> GameController<SmoothWeights> {
+    GameController::new(paper_design(n), SmoothWeights::example(n)).unwrap()
+}
+
+fn central(f: &mut dyn FnMut(&[f64]) -> f64, z: &[f64], j: usize, h: f64) -> f64 {
+    let mut zp = z.to_vec();
+    let mut zm = z.to_vec();
+    zp[j] += h;
+    zm[j] -= h;
+    (f(&zp) - f(&zm)) / (2.0 * h)
+}
+
+/// The test weights' own pull-back against a finite difference (validates the fixture).
+#[test]
+fn test_weights_pullback_matches_finite_difference() {
+    let n = 4;
+    let w = SmoothWeights::example(n);
+    let (x, _) = random_point(n, 3, 0.8);
+    let mut cache = w.new_cache();
+    let mut out = WeightBlocks::zeros(n);
+    let mut r = common::lcg(9);
+    let mut cot = WeightBlocks::zeros(n);
+    for b in [&mut cot.q1, &mut cot.q2] {
+        for v in b
+            .q11
+            .iter_mut()
+            .chain(b.q12.iter_mut())
+            .chain(b.q22.iter_mut())
+        {
+            *v = r();
+        }
+    }
+    w.eval(&x, &mut out, &mut cache);
+    let mut g = vec![0.0; 2 * n];
+    w.pullback(&cache, &cot, &mut g);
+    let mut f = |z: &[f64]| {
+        let mut o = WeightBlocks::zeros(n);
+        let mut c = w.new_cache();
+        w.eval(z, &mut o, &mut c);
+        let mut s = 0.0;
+        for (a, b) in [(&o.q1, &cot.q1), (&o.q2, &cot.q2)] {
+            for k in 0..n {
+                s += a.q11[k] * b.q11[k] + a.q12[k] * b.q12[k] + a.q22[k] * b.q22[k];
+            }
+        }
+        s
+    };
+    for j in 0..2 * n {
+        let fd = central(&mut f, &x, j, 1e-6);
+        assert!(
+            (fd - g[j]).abs() < 1e-7 * (1.0 + fd.abs()),
+            "j={j}: {fd} vs {}",
+            g[j]
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// ∂P_i/∂ξ_j (chain rule through (25), (28), (29), (36)) against central differences.
+    #[test]
+    fn dpbar_dxi_matches_finite_difference(n in 1usize..6, seed in any::<u64>()) {
+        let mut c = controller(n);
+        let (_, xi) = random_point(n, seed, 1.0);
+        let (dp1, dp2) = c.dpbar_dxi(&xi);
+        let h = 1e-6;
+        for j in 0..2 * n {
+            let mut xp = xi.clone();
+            let mut xm = xi.clone();
+            xp[j] += h;
+            xm[j] -= h;
+            let (pp, pm) = (c.pbar_at(&xp), c.pbar_at(&xm));
+            let fd1 = (&pp.p1 - &pm.p1) / (2.0 * h);
+            let fd2 = (&pp.p2 - &pm.p2) / (2.0 * h);
+            prop_assert!((&fd1 - &dp1[j]).amax() < 1e-6 * (1.0 + fd1.amax()), "dP1/dxi_{j}");
+            prop_assert!((&fd2 - &dp2[j]).amax() < 1e-6 * (1.0 + fd2.amax()), "dP2/dxi_{j}");
+        }
+    }
+
+    /// ∂V_i/∂x and ∂V_i/∂ξ of (9) against central differences of V_i; ξ̇ = -κ(∂V2/∂ξ - ∂V1/∂ξ).
+    #[test]
+    fn value_gradients_match_finite_difference(n in 1usize..6, seed in any::<u64>()) {
+        let mut c = controller(n);
+        let (x, xi) = random_point(n, seed, 1.0);
+        c.certify(&x, &xi).unwrap();
+        let (v1x, v2x) = (c.v1_x().to_vec(), c.v2_x().to_vec());
+        let (v1xi, v2xi) = (c.v1_xi().to_vec(), c.v2_xi().to_vec());
+        let xi_dot_cert = c.xi_dot().to_vec();
+        c.evaluate(&x, &xi).unwrap();
+        let xi_dot = c.xi_dot().to_vec();
+        let h = 1e-6;
+        for j in 0..2 * n {
+            let tol = |fd: f64| 1e-6 * (1.0 + fd.abs());
+            let mut fx = |z: &[f64]| c.values(z, &xi).unwrap();
+            let fd1 = central(&mut |z| fx(z).0, &x, j, h);
+            let fd2 = central(&mut |z| fx(z).1, &x, j, h);
+            prop_assert!((fd1 - v1x[j]).abs() < tol(fd1), "dV1/dx_{j}: {fd1} vs {}", v1x[j]);
+            prop_assert!((fd2 - v2x[j]).abs() < tol(fd2), "dV2/dx_{j}: {fd2} vs {}", v2x[j]);
+            let mut fxi = |z: &[f64]| c.values(&x, z).unwrap();
+            let fd1 = central(&mut |z| fxi(z).0, &xi, j, h);
+            let fd2 = central(&mut |z| fxi(z).1, &xi, j, h);
+            prop_assert!((fd1 - v1xi[j]).abs() < tol(fd1), "dV1/dxi_{j}: {fd1} vs {}", v1xi[j]);
+            prop_assert!((fd2 - v2xi[j]).abs() < tol(fd2), "dV2/dxi_{j}: {fd2} vs {}", v2xi[j]);
+            let kappa = c.design().kappa();
+            let want = -kappa * (fd2 - fd1);
+            prop_assert!((xi_dot[j] - want).abs() < 1e-5 * (1.0 + want.abs()), "xi_dot_{j}");
+            prop_assert!((xi_dot_cert[j] - xi_dot[j]).abs() < 1e-12 * (1.0 + want.abs()));
+        }
+    }
+
+    /// The derived (10a), (10b) are the Hamiltonians along the closed loop (1), (11), (12):
+    /// HJI_i = dV_i/dt + L_i(u*, w*), with dV_i/dt a central difference along the flow.
+    #[test]
+    fn hji_equals_hamiltonian_along_the_flow(n in 1usize..6, seed in any::<u64>()) {
+        let mut c = controller(n);
+        let (x, xi) = random_point(n, seed, 0.8);
+        let cert: Certificate = c.certify(&x, &xi).unwrap();
+        let (u, w, xi_dot) = (c.u().to_vec(), c.w().to_vec(), c.xi_dot().to_vec());
+        let a12: f64 = (0..n).map(|k| c.v1_x()[n + k] * c.v2_x()[n + k]).sum();
+        // ẋ = [q̇; u + w]
+        let mut x_dot = vec![0.0; 2 * n];
+        for k in 0..n {
+            x_dot[k] = x[n + k];
+            x_dot[n + k] = u[k] + w[k];
+        }
+        let h = 1e-5;
+        let shift = |s: f64| -> (Vec<f64>, Vec<f64>) {
+            (
+                x.iter().zip(&x_dot).map(|(a, b)| a + s * b).collect(),
+                xi.iter().zip(&xi_dot).map(|(a, b)| a + s * b).collect(),
+            )
+        };
+        let (xp, xip) = shift(h);
+        let (xm, xim) = shift(-h);
+        let (vp, vm) = (c.values(&xp, &xip).unwrap(), c.values(&xm, &xim).unwrap());
+        let dv1 = (vp.0 - vm.0) / (2.0 * h);
+        let dv2 = (vp.1 - vm.1) / (2.0 * h);
+        let uu: f64 = u.iter().map(|v| v * v).sum();
+        let ww: f64 = w.iter().map(|v| v * v).sum();
+        let g2 = c.design().gamma().powi(2);
+        let l1 = 0.5 * (-cert.h1_sq - uu + g2 * ww);
+        let l2 = 0.5 * (cert.h2_sq + uu);
+        let tol = 1e-6 * (1.0 + dv1.abs() + dv2.abs() + l1.abs() + l2.abs());
+        prop_assert!((cert.hji1 - (dv1 + l1)).abs() < tol, "HJI1 {} vs {}", cert.hji1, dv1 + l1);
+        prop_assert!((cert.hji2 - (dv2 + l2)).abs() < tol, "HJI2 {} vs {}", cert.hji2, dv2 + l2);
+        // The printed form differs exactly by its cross terms.
+        prop_assert!((cert.hji1_printed - cert.hji1 - 0.5 * a12).abs() < 1e-9 * (1.0 + a12.abs()));
+        prop_assert!((cert.hji2_printed - cert.hji2 - (1.0 / g2 - 0.5) * a12).abs() < 1e-9 * (1.0 + a12.abs()));
+    }
+}
+
+/// At ξ = x = 0 the game is at rest: zero strategies, zero values, zero Hamiltonians.
+#[test]
+fn origin_is_an_equilibrium() {
+    let n = 3;
+    let mut c = controller(n);
+    let z = vec![0.0; 2 * n];
+    let cert = c.certify(&z, &z).unwrap();
+    assert!(
+        c.u()
+            .iter()
+            .chain(c.w())
+            .chain(c.xi_dot())
+            .all(|v| *v == 0.0)
+    );
+    assert_eq!(
+        (cert.hji1, cert.hji2, cert.v1, cert.v2),
+        (0.0, 0.0, 0.0, 0.0)
+    );
+}
+
+/// A weight that violates Assumption 2 at the evaluated state is an error, not a silent result.
+#[test]
+fn assumption_two_violation_is_reported() {
+    let n = 2;
+    let mut w = SmoothWeights::example(n);
+    w.c12[1] = 3.0; // 9 > b1 b2 = 6.75
+    let mut c = GameController::new(paper_design(n), w).unwrap();
+    let (x, xi) = random_point(n, 1, 0.1);
+    let e = c.evaluate(&x, &xi).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            H2HinfError::AssumptionTwo {
+                player: 1,
+                joint: 2,
+                ..
+            }
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn wrong_state_length_is_reported() {
+    let mut c = controller(2);
+    let e = c.evaluate(&[0.0; 3], &[0.0; 4]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            H2HinfError::DimensionMismatch {
+                expected: 4,
+                found: 3,
+                ..
+            }
+        ),
+        "{e}"
+    );
+}

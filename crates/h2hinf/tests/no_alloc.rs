@@ -1,0 +1,23 @@
+//! One evaluation of the controller allocates nothing (counting global allocator).
+mod common;
+
+#[global_allocator]
+static A: alloc_counter::Counting = alloc_counter::Counting;
+
+#[test]
+fn evaluate_and_certify_allocate_nothing() {
+    let n = 8;
+    let mut c =
+        h2hinf::GameController::new(common::paper_design(n), common::SmoothWeights::example(n))
+            .unwrap();
+    let x: Vec<f64> = (0..2 * n).map(|i| 0.1 * i as f64).collect();
+    let xi: Vec<f64> = (0..2 * n).map(|i| -0.05 * i as f64).collect();
+    c.evaluate(&x, &xi).unwrap();
+    let allocs = alloc_counter::count(|| {
+        for _ in 0..100 {
+            c.evaluate(&x, &xi).unwrap();
+            c.certify(&x, &xi).unwrap();
+        }
+    });
+    assert_eq!(allocs, 0);
+}
