@@ -1,1 +1,28 @@
-//! placeholder
+//! # aiauv-model — the articulated intervention AUV
+//!
+//! Geometry of the vehicle (the kinematic chain of eq. (48)) and the barrier functions the
+//! paper builds its performance weights from (Sec. III-C): the link-sphere collision function
+//! (50) over a configurable list of link pairs, and the joint-limit function (47), all with
+//! analytic gradients. The crate knows no controller and does no I/O.
+//!
+//! ```
+//! use aiauv_model::{Chain, SphereCollision};
+//! let chain = Chain::paper();
+//! let collision = SphereCollision::new(&chain, &SphereCollision::PAPER_PAIRS).unwrap();
+//! let mut pose = chain.new_pose();
+//! chain.pose_into(&[0.0; 8], &mut pose);
+//! // Straight vehicle: every pair is apart, so every margin is positive.
+//! let mut margins = [0.0; 6];
+//! collision.margins(&pose, &mut margins);
+//! assert!(margins.iter().all(|m| *m > 0.0));
+//! ```
+
+mod barrier;
+mod chain;
+mod error;
+mod paper;
+
+pub use barrier::{LinkPair, SphereCollision, joint_limit, joint_limit_derivative};
+pub use chain::{Chain, ChainPose, JointAxis};
+pub use error::ModelError;
+pub use paper::{PAPER_JOINT_AXES, PAPER_LINK_LENGTHS, PAPER_LINK_MASSES, PAPER_LINK_RADIUS};

@@ -1,0 +1,157 @@
+//! The kinematic chain of the vehicle, eq. (48): one frame per link at its back end, x along the
+//! link; frame i+1 is frame i translated by `L_i` along x_i and rotated by `q_i` about the
+//! joint axis (y or z).
+
+use crate::ModelError;
+use nalgebra::{Matrix3, Vector3};
+
+/// The axis of a revolute joint, in the frame of the link before it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointAxis {
+    /// Rotation about the link's y axis (pitch-type joint).
+    Y,
+    /// Rotation about the link's z axis (yaw-type joint).
+    Z,
+}
+
+impl JointAxis {
+    /// Parses `"y"` / `"z"` (either case).
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownAxis`] naming `field`.
+    pub fn parse(field: &str, s: &str) -> Result<Self, ModelError> {
+        match s {
+            "y" | "Y" => Ok(Self::Y),
+            "z" | "Z" => Ok(Self::Z),
+            _ => Err(ModelError::UnknownAxis {
+                field: field.to_string(),
+                value: s.to_string(),
+            }),
+        }
+    }
+
+    /// `"y"` or `"z"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Y => "y",
+            Self::Z => "z",
+        }
+    }
+
+    /// The unit vector of the axis.
+    pub fn unit(self) -> Vector3<f64> {
+        match self {
+            Self::Y => Vector3::y(),
+            Self::Z => Vector3::z(),
+        }
+    }
+
+    /// The rotation by `angle` about the axis (right-handed).
+    #[inline]
+    pub fn rotation(self, angle: f64) -> Matrix3<f64> {
+        let (s, c) = angle.sin_cos();
+        match self {
+            Self::Y => Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c),
+            Self::Z => Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0),
+        }
+    }
+}
+
+/// Link lengths and joint axes of an articulated vehicle with `n + 1` links and `n` joints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    lengths: Vec<f64>,
+    axes: Vec<JointAxis>,
+}
+
+impl Chain {
+    /// A chain of links with the given lengths (m), joint `i` between link `i` and `i + 1`.
+    ///
+    /// # Errors
+    /// [`ModelError::TooFewLinks`], [`ModelError::WrongLength`] (axes), [`ModelError::NotPositive`]
+    /// (lengths).
+    pub fn new(lengths: Vec<f64>, axes: Vec<JointAxis>) -> Result<Self, ModelError> {
+        if lengths.len() < 2 {
+            return Err(ModelError::TooFewLinks {
+                found: lengths.len(),
+            });
+        }
+        if axes.len() != lengths.len() - 1 {
+            return Err(ModelError::WrongLength {
+                field: "vehicle.joint_axes".into(),
+                expected: lengths.len() - 1,
+                found: axes.len(),
+            });
+        }
+        for (i, &l) in lengths.iter().enumerate() {
+            if !(l > 0.0 && l.is_finite()) {
+                return Err(ModelError::NotPositive {
+                    field: format!("vehicle.link_lengths[{}] (link {})", i, i + 1),
+                    value: l,
+                });
+            }
+        }
+        Ok(Self { lengths, axes })
+    }
+
+    /// Number of links `n + 1`.
+    pub fn links(&self) -> usize {
+        self.lengths.len()
+    }
+    /// Number of joints `n`.
+    pub fn joints(&self) -> usize {
+        self.axes.len()
+    }
+    /// Link lengths `L_i = 2 l_i`.
+    pub fn lengths(&self) -> &[f64] {
+        &self.lengths
+    }
+    /// Joint axes.
+    pub fn axes(&self) -> &[JointAxis] {
+        &self.axes
+    }
+
+    /// A pose buffer for this chain.
+    pub fn new_pose(&self) -> ChainPose {
+        let m = self.links();
+        ChainPose {
+            origins: vec![Vector3::zeros(); m],
+            rotations: vec![Matrix3::identity(); m],
+            centres: vec![Vector3::zeros(); m],
+            joint_axes: vec![Vector3::zeros(); m - 1],
+        }
+    }
+
+    /// Forward kinematics in the frame of link 1 (the base), eq. (48)–(49). Allocates nothing.
+    pub fn pose_into(&self, q: &[f64], pose: &mut ChainPose) {
+        debug_assert_eq!(q.len(), self.joints());
+        let mut o = Vector3::zeros();
+        let mut r = Matrix3::identity();
+        for i in 0..self.links() {
+            let l = self.lengths[i];
+            pose.origins[i] = o;
+            pose.rotations[i] = r;
+            let ex = r.column(0).into_owned();
+            pose.centres[i] = o + ex * (0.5 * l);
+            if i + 1 < self.links() {
+                o += ex * l;
+                let axis = self.axes[i];
+                pose.joint_axes[i] = r * axis.unit();
+                r *= axis.rotation(q[i]);
+            }
+        }
+    }
+}
+
+/// Link frames of a chain at one configuration, in the base (link 1) frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainPose {
+    /// Origin of frame i (back end of link i).
+    pub origins: Vec<Vector3<f64>>,
+    /// Orientation of frame i.
+    pub rotations: Vec<Matrix3<f64>>,
+    /// Centre of link i, `origin_i + R_i (l_i, 0, 0)`.
+    pub centres: Vec<Vector3<f64>>,
+    /// Axis of joint i (located at `origins[i + 1]`).
+    pub joint_axes: Vec<Vector3<f64>>,
+}

@@ -1,0 +1,51 @@
+//! The error type of the crate.
+
+/// An invalid vehicle description or barrier specification.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// Fewer than two links.
+    #[error("a vehicle needs at least 2 links (1 joint); {found} given")]
+    TooFewLinks {
+        /// Links given.
+        found: usize,
+    },
+    /// A per-link or per-joint list has the wrong length.
+    #[error("{field} has {found} entries where {expected} are needed")]
+    WrongLength {
+        /// Field name.
+        field: String,
+        /// Entries needed.
+        expected: usize,
+        /// Entries given.
+        found: usize,
+    },
+    /// A quantity that must be positive and finite is not.
+    #[error("{field} = {value} is invalid: it must be a finite number greater than zero")]
+    NotPositive {
+        /// Field name, with index.
+        field: String,
+        /// Value given.
+        value: f64,
+    },
+    /// A joint axis other than `y` or `z`.
+    #[error("{field} = {value:?} is not a joint axis: use \"y\" or \"z\"")]
+    UnknownAxis {
+        /// Field name, with index.
+        field: String,
+        /// Value given.
+        value: String,
+    },
+    /// A collision pair that names a missing link, or a link with itself.
+    #[error(
+        "collision pair ({i}, {j}) is invalid: links are numbered 1..={links} and a pair needs two different links"
+    )]
+    BadPair {
+        /// First link, 1-based.
+        i: usize,
+        /// Second link, 1-based.
+        j: usize,
+        /// Number of links.
+        links: usize,
+    },
+}

@@ -1,0 +1,134 @@
+//! Kinematics (48)–(49) and the barrier functions (47), (50) against independent computations.
+
+use aiauv_model::{Chain, JointAxis, SphereCollision, joint_limit, joint_limit_derivative};
+use nalgebra::{Matrix4, Vector4};
+use proptest::prelude::*;
+
+/// Eq. (49) literally: the centre of link j in the frame at the centre of link i, from
+/// homogeneous transforms (an implementation independent of `Chain::pose_into`).
+fn d_ij_homogeneous(chain: &Chain, q: &[f64], i: usize, j: usize) -> f64 {
+    let l: Vec<f64> = chain.lengths().iter().map(|v| 0.5 * v).collect();
+    let t = |k: usize, trans: f64| {
+        let r = chain.axes()[k].rotation(q[k]);
+        let mut m = Matrix4::identity();
+        m.fixed_view_mut::<3, 3>(0, 0).copy_from(&r);
+        m[(0, 3)] = trans;
+        m
+    };
+    // From the centre of link i to the frame of link i+1: translate l_i, then rotate q_i.
+    let mut m = t(i, l[i]);
+    for k in i + 1..j {
+        m *= t(k, 2.0 * l[k]);
+    }
+    let p = m * Vector4::new(l[j], 0.0, 0.0, 1.0);
+    p.dot(&p) - 1.0
+}
+
+fn random_q(seed: u64, n: usize, amp: f64) -> Vec<f64> {
+    let mut s = seed | 1;
+    (0..n)
+        .map(|_| {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            amp * ((s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0)
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    #[test]
+    fn squared_distances_match_eq49(seed in any::<u64>()) {
+        let chain = Chain::paper();
+        let q = random_q(seed, 8, 1.6);
+        let mut pose = chain.new_pose();
+        chain.pose_into(&q, &mut pose);
+        let c = SphereCollision::new(&chain, &SphereCollision::PAPER_PAIRS).unwrap();
+        let mut m = [0.0; 6];
+        c.margins(&pose, &mut m);
+        for (k, p) in c.pairs().iter().enumerate() {
+            let d = d_ij_homogeneous(&chain, &q, p.i, p.j);
+            prop_assert!((m[k] + c.radius_sq()[k] - d).abs() < 1e-12, "pair {:?}", p);
+        }
+    }
+
+    #[test]
+    fn collision_gradient_matches_finite_difference(seed in any::<u64>()) {
+        let chain = Chain::paper();
+        // Keep away from the poles so the finite difference is meaningful.
+        let c = SphereCollision::new(&chain, &SphereCollision::PAPER_PAIRS).unwrap();
+        let mut pose = chain.new_pose();
+        let q = random_q(seed, 8, 1.2);
+        chain.pose_into(&q, &mut pose);
+        let mut m = [0.0; 6];
+        c.margins(&pose, &mut m);
+        prop_assume!(m.iter().all(|v| *v > 0.02));
+        let mut grad = [0.0; 8];
+        let g = c.value_grad(&pose, Some(&mut grad));
+        prop_assert!((g - c.value_grad(&pose, None)).abs() <= 1e-12 * g);
+        let h = 1e-6;
+        for k in 0..8 {
+            let mut qp = q.clone();
+            let mut qm = q.clone();
+            qp[k] += h;
+            qm[k] -= h;
+            chain.pose_into(&qp, &mut pose);
+            let gp = c.value_grad(&pose, None);
+            chain.pose_into(&qm, &mut pose);
+            let gm = c.value_grad(&pose, None);
+            let fd = (gp - gm) / (2.0 * h);
+            prop_assert!((fd - grad[k]).abs() < 1e-6 * (1.0 + fd.abs()), "joint {}: {} vs {}", k + 1, fd, grad[k]);
+        }
+    }
+
+    #[test]
+    fn joint_limit_derivative_matches_finite_difference(q in -1.6f64..1.6, lim in 1.65f64..2.0) {
+        let h = 1e-6;
+        let fd = (joint_limit(q + h, lim) - joint_limit(q - h, lim)) / (2.0 * h);
+        let an = joint_limit_derivative(q, lim);
+        prop_assert!((fd - an).abs() < 1e-6 * (1.0 + an.abs()));
+    }
+}
+
+#[test]
+fn straight_chain_geometry() {
+    let chain = Chain::paper();
+    let mut pose = chain.new_pose();
+    chain.pose_into(&[0.0; 8], &mut pose);
+    // Centres along x at the cumulative lengths plus half the link.
+    let mut s = 0.0;
+    for (i, l) in chain.lengths().iter().enumerate() {
+        assert!((pose.centres[i] - nalgebra::Vector3::new(s + 0.5 * l, 0.0, 0.0)).norm() < 1e-15);
+        s += l;
+    }
+    // Joint 1 about z by 90°: link 2 points along +y.
+    let mut q = [0.0; 8];
+    q[0] = std::f64::consts::FRAC_PI_2;
+    chain.pose_into(&q, &mut pose);
+    assert!((pose.rotations[1].column(0) - nalgebra::Vector3::y()).norm() < 1e-15);
+    // Joint 2 about y by 90°: link 3 points along -z (right-handed).
+    let mut q = [0.0; 8];
+    q[1] = std::f64::consts::FRAC_PI_2;
+    chain.pose_into(&q, &mut pose);
+    assert!((pose.rotations[2].column(0) + nalgebra::Vector3::z()).norm() < 1e-15);
+}
+
+#[test]
+fn invalid_descriptions_are_refused() {
+    assert!(Chain::new(vec![1.0], vec![]).is_err());
+    assert!(Chain::new(vec![1.0, 0.0], vec![JointAxis::Y]).is_err());
+    assert!(Chain::new(vec![1.0, 1.0], vec![]).is_err());
+    assert!(
+        JointAxis::parse("vehicle.joint_axes[0]", "x")
+            .unwrap_err()
+            .to_string()
+            .contains("\"x\"")
+    );
+    let chain = Chain::paper();
+    for pair in [(0, 3), (1, 10), (4, 4)] {
+        let e = SphereCollision::new(&chain, &[pair]).unwrap_err();
+        assert!(e.to_string().contains("1..=9"), "{e}");
+    }
+}
