@@ -1,1 +1,27 @@
-//! placeholder
+//! # aiauv-sim — closed loops, integrators, the ξ(0) search and scenarios
+//!
+//! Composes the general game controller ([`h2hinf`]) with the vehicle's barrier functions
+//! ([`aiauv_model`]) into the paper's simulations, described by [`Scenario`] files.
+//!
+//! ```
+//! let s = aiauv_sim::Scenario::paper_case1();
+//! assert_eq!(aiauv_sim::Scenario::from_toml(&s.to_toml()).unwrap(), s);
+//! ```
+
+mod error;
+pub mod ode;
+mod prepare;
+mod run;
+mod scenario;
+mod search;
+mod weights;
+
+pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
+pub use prepare::{Prepared, XiMode, prepare};
+pub use run::{DoubleIntegratorLoop, RunOutput, SolverSummary, Summary, Trajectory, run, simulate};
+pub use scenario::{
+    BUILTIN, BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, IntegratorKind, PerJoint,
+    ScalarOrMatrix, Scenario, SimulationSpec, VehicleSpec, WeightSpec, XiSpec,
+};
+pub use search::{HJI_TOL, XiSearch, search_xi0};
+pub use weights::{BarrierCache, BarrierWeights};

@@ -1,0 +1,140 @@
+//! Error types of the simulator.
+
+use std::fmt;
+
+/// One problem with one field of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldProblem {
+    /// Dotted path of the field, e.g. `controller.gamma`.
+    pub field: String,
+    /// What is wrong and what would be valid.
+    pub message: String,
+}
+
+impl fmt::Display for FieldProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.field, self.message)
+    }
+}
+
+/// A scenario that cannot be run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// The TOML could not be read into a scenario (syntax, unknown key, wrong type).
+    #[error("the scenario file is not valid: {0}")]
+    Parse(String),
+    /// The scenario was read but some fields are invalid; every problem found is listed.
+    #[error("the scenario is invalid:\n{}", list(.0))]
+    Invalid(Vec<FieldProblem>),
+    /// No built-in scenario and no file of that name.
+    #[error("no built-in scenario or file named {name:?}; built-in scenarios: {builtins}")]
+    Unknown {
+        /// Name asked for.
+        name: String,
+        /// The built-in names.
+        builtins: String,
+    },
+}
+
+fn list(p: &[FieldProblem]) -> String {
+    p.iter()
+        .map(|p| format!("  - {p}"))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The ξ(0) search found no admissible point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SearchError {
+    /// The best point found violates constraints.
+    #[error(
+        "the search for xi(0) found no admissible point after {evaluations} evaluations: the best point, \
+         at distance {distance:.4} from xi_0, violates {}; try another xi.search_from, or fix xi.initial",
+        .violated.join(", ")
+    )]
+    Infeasible {
+        /// Distance of the best point from ξ_0.
+        distance: f64,
+        /// Violated constraints with their values.
+        violated: Vec<String>,
+        /// Objective evaluations used.
+        evaluations: usize,
+    },
+}
+
+/// What stopped a simulation before its final time.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A barrier pole was crossed between two steps (a collision, a joint-limit violation, or the
+    /// ξ configuration passing a pole of its weights).
+    #[error("{what} at t = {time:.6} s (the barrier changed sign between two integration steps)")]
+    BarrierCrossed {
+        /// Time of the crossing (located by bisection on the dense output).
+        time: f64,
+        /// What crossed, e.g. "links 3 and 7 collided".
+        what: String,
+    },
+    /// A state component became NaN or infinite.
+    #[error("the state became non-finite (component {component}) at t = {time:.6} s")]
+    NonFinite {
+        /// Time.
+        time: f64,
+        /// Index of the first non-finite component.
+        component: String,
+    },
+    /// A state component exceeded the divergence limit.
+    #[error(
+        "the simulation diverged at t = {time:.6} s: |{component}| = {value:e} exceeds simulation.divergence_limit = {limit:e}"
+    )]
+    Diverged {
+        /// Time.
+        time: f64,
+        /// Which component.
+        component: String,
+        /// Its value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// The adaptive step size collapsed.
+    #[error("the step size fell to {h:e} s at t = {time:.6} s{}", cause.as_ref().map(|c| format!(" ({c})")).unwrap_or_default())]
+    StepSizeTooSmall {
+        /// Time.
+        time: f64,
+        /// Step size.
+        h: f64,
+        /// The controller's complaint that forced the reductions, if any.
+        cause: Option<String>,
+    },
+    /// The controller refused to evaluate (fixed-step integrator).
+    #[error("the controller failed at t = {time:.6} s: {message}")]
+    Controller {
+        /// Time.
+        time: f64,
+        /// The controller's error.
+        message: String,
+    },
+    /// The step budget ran out.
+    #[error("simulation.max_steps = {steps} accepted steps were used up at t = {time:.6} s")]
+    MaxSteps {
+        /// Time reached.
+        time: f64,
+        /// The budget.
+        steps: usize,
+    },
+}
+
+/// Any failure of a run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// The scenario is invalid.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The ξ(0) search failed.
+    #[error(transparent)]
+    Search(#[from] SearchError),
+}

@@ -1,0 +1,395 @@
+//! Integrators: Dormand–Prince 5(4) with error control and a 4th-order continuous extension,
+//! and classical fixed-step RK4 with cubic Hermite interpolation. Both allocate nothing per step.
+
+/// A first-order system `ẏ = f(t, y)` whose right-hand side can fail (a controller refusing
+/// its weights, say).
+pub trait OdeSystem {
+    /// Why the right-hand side could not be evaluated.
+    type Error;
+    /// Dimension of `y`.
+    fn dim(&self) -> usize;
+    /// Writes `f(t, y)` into `dy`.
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error>;
+}
+
+/// Which integrator, with its settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Method {
+    /// Adaptive Dormand–Prince 5(4): mixed error test `|e_i| ≤ atol + rtol max(|y_i|, |y_i'|)`.
+    Dopri5 {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+    /// Classical RK4 with a fixed step (real-time use).
+    Rk4 {
+        /// Step size (s).
+        h: f64,
+    },
+}
+
+/// Why a step could not be taken.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError<E> {
+    /// The adaptive step size fell below its floor; `cause` is the last right-hand-side failure
+    /// that forced the reduction, if any.
+    StepSizeTooSmall {
+        /// Time reached.
+        t: f64,
+        /// Step size tried.
+        h: f64,
+        /// Last right-hand-side error, if a failure caused the reductions.
+        cause: Option<E>,
+    },
+    /// The right-hand side failed on a fixed-step method.
+    System {
+        /// Time of the step.
+        t: f64,
+        /// The error.
+        error: E,
+    },
+}
+
+/// Counters of the integration.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Stats {
+    /// Accepted steps.
+    pub accepted: usize,
+    /// Rejected steps (error test failed or right-hand side refused a stage).
+    pub rejected: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evals: usize,
+}
+
+// Dormand–Prince 5(4) coefficients (Dormand & Prince 1980; dense output of Hairer's DOPRI5).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// Steps a system forward one accepted step at a time, keeping the previous step for dense
+/// output. Create once per run; stepping allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Stepper {
+    method: Method,
+    t: f64,
+    t_prev: f64,
+    h: f64,
+    h_min: f64,
+    y: Vec<f64>,
+    y_prev: Vec<f64>,
+    k: [Vec<f64>; 7],
+    tmp: Vec<f64>,
+    y_new: Vec<f64>,
+    rcont: [Vec<f64>; 5],
+    f_prev: Vec<f64>,
+    fsal_valid: bool,
+    stats: Stats,
+}
+
+impl Stepper {
+    /// A stepper at `(t0, y0)`. `h0` is the first trial step of the adaptive method.
+    pub fn new(method: Method, t0: f64, y0: &[f64], h0: f64) -> Self {
+        let d = y0.len();
+        let z = || vec![0.0; d];
+        let h = match method {
+            Method::Dopri5 { .. } => h0,
+            Method::Rk4 { h } => h,
+        };
+        Self {
+            method,
+            t: t0,
+            t_prev: t0,
+            h,
+            h_min: 1e-12,
+            y: y0.to_vec(),
+            y_prev: y0.to_vec(),
+            k: [z(), z(), z(), z(), z(), z(), z()],
+            tmp: z(),
+            y_new: z(),
+            rcont: [z(), z(), z(), z(), z()],
+            f_prev: z(),
+            fsal_valid: false,
+            stats: Stats::default(),
+        }
+    }
+
+    /// Current time.
+    pub fn t(&self) -> f64 {
+        self.t
+    }
+    /// Time at the start of the last accepted step.
+    pub fn t_prev(&self) -> f64 {
+        self.t_prev
+    }
+    /// Current state.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+    /// Counters.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    fn stage<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        h: f64,
+        coeffs: &[(usize, f64)],
+        out: usize,
+    ) -> Result<(), S::Error> {
+        for i in 0..self.y.len() {
+            let mut s = 0.0;
+            for &(j, a) in coeffs {
+                s += a * self.k[j][i];
+            }
+            self.tmp[i] = self.y[i] + h * s;
+        }
+        self.stats.rhs_evals += 1;
+        let (k, tmp) = (&mut self.k, &self.tmp);
+        sys.rhs(t, tmp, &mut k[out])
+    }
+
+    /// Takes one accepted step, never beyond `t_max`.
+    ///
+    /// # Errors
+    /// [`StepError::StepSizeTooSmall`] when the adaptive step collapses,
+    /// [`StepError::System`] when the right-hand side fails on RK4.
+    pub fn step<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t_max: f64,
+    ) -> Result<(), StepError<S::Error>> {
+        match self.method {
+            Method::Dopri5 { rtol, atol } => self.step_dopri(sys, t_max, rtol, atol),
+            Method::Rk4 { h } => self.step_rk4(sys, t_max, h),
+        }
+    }
+
+    fn ensure_k1<S: OdeSystem>(&mut self, sys: &mut S) -> Result<(), S::Error> {
+        if !self.fsal_valid {
+            self.stats.rhs_evals += 1;
+            sys.rhs(self.t, &self.y, &mut self.k[0])?;
+            self.fsal_valid = true;
+        }
+        Ok(())
+    }
+
+    fn step_rk4<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t_max: f64,
+        h_fixed: f64,
+    ) -> Result<(), StepError<S::Error>> {
+        let t = self.t;
+        let h = h_fixed.min(t_max - t);
+        let wrap = |error| StepError::System { t, error };
+        self.ensure_k1(sys).map_err(wrap)?;
+        self.stage(sys, t + 0.5 * h, h, &[(0, 0.5)], 1)
+            .map_err(wrap)?;
+        self.stage(sys, t + 0.5 * h, h, &[(1, 0.5)], 2)
+            .map_err(wrap)?;
+        self.stage(sys, t + h, h, &[(2, 1.0)], 3).map_err(wrap)?;
+        for i in 0..self.y.len() {
+            self.y_new[i] = self.y[i]
+                + h / 6.0 * (self.k[0][i] + 2.0 * self.k[1][i] + 2.0 * self.k[2][i] + self.k[3][i]);
+        }
+        self.stats.rhs_evals += 1;
+        sys.rhs(t + h, &self.y_new, &mut self.k[6])
+            .map_err(|error| StepError::System { t: t + h, error })?;
+        self.f_prev.copy_from_slice(&self.k[0]);
+        self.accept(h);
+        Ok(())
+    }
+
+    fn accept(&mut self, h: f64) {
+        std::mem::swap(&mut self.y_prev, &mut self.y);
+        std::mem::swap(&mut self.y, &mut self.y_new);
+        self.k.swap(0, 6); // FSAL: f(t + h, y_new) is the next k1
+        self.t_prev = self.t;
+        self.t += h;
+        self.stats.accepted += 1;
+    }
+
+    fn step_dopri<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t_max: f64,
+        rtol: f64,
+        atol: f64,
+    ) -> Result<(), StepError<S::Error>> {
+        let mut cause = None;
+        if let Err(e) = self.ensure_k1(sys) {
+            return Err(StepError::StepSizeTooSmall {
+                t: self.t,
+                h: self.h,
+                cause: Some(e),
+            });
+        }
+        loop {
+            let t = self.t;
+            let mut h = self.h.min(t_max - t);
+            let last = h >= t_max - t;
+            if h < self.h_min * (1.0 + t.abs()) && !last {
+                return Err(StepError::StepSizeTooSmall { t, h, cause });
+            }
+            if last {
+                h = t_max - t;
+            }
+            let stages = (|| -> Result<(), S::Error> {
+                self.stage(sys, t + C2 * h, h, &[(0, A21)], 1)?;
+                self.stage(sys, t + C3 * h, h, &[(0, A31), (1, A32)], 2)?;
+                self.stage(sys, t + C4 * h, h, &[(0, A41), (1, A42), (2, A43)], 3)?;
+                self.stage(
+                    sys,
+                    t + C5 * h,
+                    h,
+                    &[(0, A51), (1, A52), (2, A53), (3, A54)],
+                    4,
+                )?;
+                self.stage(
+                    sys,
+                    t + h,
+                    h,
+                    &[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)],
+                    5,
+                )?;
+                for i in 0..self.y.len() {
+                    self.y_new[i] = self.y[i]
+                        + h * (A71 * self.k[0][i]
+                            + A73 * self.k[2][i]
+                            + A74 * self.k[3][i]
+                            + A75 * self.k[4][i]
+                            + A76 * self.k[5][i]);
+                }
+                self.stats.rhs_evals += 1;
+                sys.rhs(t + h, &self.y_new, &mut self.k[6])
+            })();
+            if let Err(e) = stages {
+                cause = Some(e);
+                self.stats.rejected += 1;
+                self.h = 0.25 * h;
+                continue;
+            }
+            let d = self.y.len();
+            let mut err2 = 0.0;
+            for i in 0..d {
+                let e = h
+                    * (E1 * self.k[0][i]
+                        + E3 * self.k[2][i]
+                        + E4 * self.k[3][i]
+                        + E5 * self.k[4][i]
+                        + E6 * self.k[5][i]
+                        + E7 * self.k[6][i]);
+                let sc = atol + rtol * self.y[i].abs().max(self.y_new[i].abs());
+                err2 += (e / sc) * (e / sc);
+            }
+            let err = (err2 / d as f64).sqrt();
+            if err.is_finite() && err <= 1.0 {
+                // Continuous extension on [t, t + h].
+                for i in 0..d {
+                    let dy = self.y_new[i] - self.y[i];
+                    let bspl = h * self.k[0][i] - dy;
+                    self.rcont[0][i] = self.y[i];
+                    self.rcont[1][i] = dy;
+                    self.rcont[2][i] = bspl;
+                    self.rcont[3][i] = dy - h * self.k[6][i] - bspl;
+                    self.rcont[4][i] = h
+                        * (D1 * self.k[0][i]
+                            + D3 * self.k[2][i]
+                            + D4 * self.k[3][i]
+                            + D5 * self.k[4][i]
+                            + D6 * self.k[5][i]
+                            + D7 * self.k[6][i]);
+                }
+                let fac = if err == 0.0 {
+                    5.0
+                } else {
+                    (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                };
+                self.h = if last { self.h.max(h) } else { h * fac };
+                self.accept(h);
+                return Ok(());
+            }
+            self.stats.rejected += 1;
+            let fac = if err.is_finite() {
+                (0.9 * err.powf(-0.2)).clamp(0.1, 0.9)
+            } else {
+                0.1
+            };
+            self.h = h * fac;
+        }
+    }
+
+    /// The state at `t` in `[t_prev, t]` of the last accepted step (4th-order continuous
+    /// extension for Dormand–Prince, cubic Hermite for RK4).
+    pub fn interpolate(&self, t: f64, out: &mut [f64]) {
+        let h = self.t - self.t_prev;
+        if h == 0.0 {
+            out.copy_from_slice(&self.y);
+            return;
+        }
+        let th = ((t - self.t_prev) / h).clamp(0.0, 1.0);
+        let th1 = 1.0 - th;
+        match self.method {
+            Method::Dopri5 { .. } => {
+                for i in 0..out.len() {
+                    out[i] = self.rcont[0][i]
+                        + th * (self.rcont[1][i]
+                            + th1
+                                * (self.rcont[2][i]
+                                    + th * (self.rcont[3][i] + th1 * self.rcont[4][i])));
+                }
+            }
+            Method::Rk4 { .. } => {
+                // k[0] now holds f(t, y) (after the FSAL swap), f_prev holds f(t_prev, y_prev).
+                let (h00, h10, h01, h11) = (
+                    (1.0 + 2.0 * th) * th1 * th1,
+                    th * th1 * th1,
+                    th * th * (3.0 - 2.0 * th),
+                    th * th * (th - 1.0),
+                );
+                for i in 0..out.len() {
+                    out[i] = h00 * self.y_prev[i]
+                        + h10 * h * self.f_prev[i]
+                        + h01 * self.y[i]
+                        + h11 * h * self.k[0][i];
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,458 @@
+//! From a scenario to the objects of a run, checking every field on the way.
+
+use crate::ode::Method;
+use crate::scenario::{IntegratorKind, PerJoint, ScalarOrMatrix, Scenario};
+use crate::weights::BarrierWeights;
+use crate::{DisturbanceMode, FieldProblem, ScenarioError};
+use aiauv_model::{Chain, JointAxis, SphereCollision};
+use h2hinf::{BlockDiag, Design, GameController, H2HinfError};
+use nalgebra::DMatrix;
+
+/// How ξ(0) is chosen.
+#[derive(Debug, Clone, PartialEq)]
+pub enum XiMode {
+    /// ξ(0) as given.
+    Fixed(Vec<f64>),
+    /// The nearest admissible point to ξ_0.
+    Search {
+        /// ξ_0.
+        from: Vec<f64>,
+        /// Evaluation budget.
+        max_evaluations: usize,
+    },
+}
+
+/// A validated scenario, ready to run.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// The scenario it was built from.
+    pub scenario: Scenario,
+    /// Number of joints.
+    pub n: usize,
+    /// The controller (owning the barrier weights).
+    pub controller: GameController<BarrierWeights>,
+    /// `q(0)`.
+    pub q0: Vec<f64>,
+    /// `q̇(0)`.
+    pub qdot0: Vec<f64>,
+    /// `q_d`.
+    pub q_d: Vec<f64>,
+    /// Physical joint limits.
+    pub physical_limit: Vec<f64>,
+    /// ξ(0) choice.
+    pub xi: XiMode,
+    /// Integrator.
+    pub method: Method,
+    /// Disturbance.
+    pub disturbance: DisturbanceMode,
+}
+
+impl Prepared {
+    /// The barrier weights.
+    pub fn weights(&self) -> &BarrierWeights {
+        self.controller.weights()
+    }
+    /// `x(0) = [q(0) - q_d; q̇(0)]`.
+    pub fn x0(&self) -> Vec<f64> {
+        let n = self.n;
+        let mut x = vec![0.0; 2 * n];
+        for i in 0..n {
+            x[i] = self.q0[i] - self.q_d[i];
+            x[n + i] = self.qdot0[i];
+        }
+        x
+    }
+}
+
+struct Problems(Vec<FieldProblem>);
+
+impl Problems {
+    fn push(&mut self, field: impl Into<String>, message: impl Into<String>) {
+        self.0.push(FieldProblem {
+            field: field.into(),
+            message: message.into(),
+        });
+    }
+
+    fn per_joint(&mut self, field: &str, v: &PerJoint, n: usize) -> Vec<f64> {
+        let out = match v {
+            PerJoint::Scalar(s) => vec![*s; n],
+            PerJoint::Vector(v) if v.len() == n => v.clone(),
+            PerJoint::Vector(v) => {
+                self.push(field, format!("has {} entries; the vehicle has {n} joints, so give {n} values or one scalar", v.len()));
+                vec![f64::NAN; n]
+            }
+        };
+        out
+    }
+
+    fn vector(&mut self, field: &str, v: &[f64], len: usize, what: &str) -> Vec<f64> {
+        if v.len() != len {
+            self.push(
+                field,
+                format!("has {} entries; it needs {len} ({what})", v.len()),
+            );
+            return vec![f64::NAN; len];
+        }
+        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            self.push(
+                format!("{field}[{i}]"),
+                format!("= {} is not a finite number", v[i]),
+            );
+        }
+        v.to_vec()
+    }
+
+    fn nonneg(&mut self, field: &str, v: &[f64]) {
+        if let Some(i) = v.iter().position(|x| !(*x >= 0.0 && x.is_finite())) {
+            self.push(
+                format!("{field}[{i}]"),
+                format!("= {} must be a finite number ≥ 0", v[i]),
+            );
+        }
+    }
+
+    fn positive(&mut self, field: &str, v: f64) {
+        if !(v > 0.0 && v.is_finite()) {
+            self.push(field, format!("= {v} must be a finite number > 0"));
+        }
+    }
+}
+
+fn matrix(field: &str, rows: &[Vec<f64>], n: usize, p: &mut Problems) -> Option<DMatrix<f64>> {
+    let r = rows.len();
+    if rows.iter().any(|row| row.len() != r) {
+        p.push(
+            field,
+            "must be a square matrix (a list of rows of equal length, row-major)",
+        );
+        return None;
+    }
+    if r == 2 {
+        Some(DMatrix::from_fn(2 * n, 2 * n, |i, j| {
+            if i % n == j % n {
+                rows[i / n][j / n]
+            } else {
+                0.0
+            }
+        }))
+    } else if r == 2 * n {
+        Some(DMatrix::from_fn(r, r, |i, j| rows[i][j]))
+    } else {
+        p.push(field, format!("is {r}×{r}; give a 2×2 matrix (applied to every joint, ⊗ I_{n}) or the full {0}×{0} matrix", 2 * n));
+        None
+    }
+}
+
+fn design_field(e: &H2HinfError) -> &'static str {
+    match e {
+        H2HinfError::GammaTooSmall { .. } => "controller.gamma",
+        H2HinfError::NotPositive { name: "b1", .. } => "controller.b1",
+        H2HinfError::NotPositive { name: "b2", .. } => "controller.b2",
+        H2HinfError::NotPositive { .. } => "controller.kappa",
+        H2HinfError::NotSymmetric { which: "R1", .. } => "controller.r1",
+        H2HinfError::NotSymmetric { .. } => "controller.r2",
+        H2HinfError::NotPositiveDefinite { which: "R1", .. } => "controller.r1",
+        _ => "controller.r1, controller.r2",
+    }
+}
+
+/// Describes the barrier state of a configuration: `None` if admissible.
+pub(crate) fn configuration_problem(
+    w: &BarrierWeights,
+    q: &[f64],
+    limit: &[f64],
+    strict_limit: bool,
+) -> Option<String> {
+    for i in 0..q.len() {
+        let bad = if strict_limit {
+            q[i].abs() >= limit[i]
+        } else {
+            q[i].abs() > limit[i] * (1.0 + 1e-12)
+        };
+        if bad || !q[i].is_finite() {
+            return Some(format!(
+                "joint {} is at {:.6} rad, outside the limit ±{:.6} rad",
+                i + 1,
+                q[i],
+                limit[i]
+            ));
+        }
+    }
+    let mut pose = w.chain.new_pose();
+    w.chain.pose_into(q, &mut pose);
+    let mut margins = vec![0.0; w.collision.pairs().len()];
+    w.collision.margins(&pose, &mut margins);
+    let mut clear = vec![0.0; margins.len()];
+    w.collision.clearances(&pose, &mut clear);
+    for (k, m) in margins.iter().enumerate() {
+        if !(*m > 0.0) {
+            let pr = w.collision.pairs()[k];
+            return Some(format!(
+                "puts links {} and {} in collision: their centres are {:.4} m apart, less than the {:.4} m the two link spheres need (clearance {:.4} m)",
+                pr.i + 1,
+                pr.j + 1,
+                clear[k] + w.collision.radius_sq()[k].sqrt(),
+                w.collision.radius_sq()[k].sqrt(),
+                clear[k]
+            ));
+        }
+    }
+    None
+}
+
+/// Validates a scenario and builds its run objects. Every problem found is reported at once.
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] listing each invalid field with its value and what would be valid.
+pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
+    let mut p = Problems(Vec::new());
+    let links = s.vehicle.link_lengths.len();
+    let axes: Vec<JointAxis> = s
+        .vehicle
+        .joint_axes
+        .iter()
+        .enumerate()
+        .filter_map(
+            |(i, a)| match JointAxis::parse(&format!("vehicle.joint_axes[{i}]"), a) {
+                Ok(a) => Some(a),
+                Err(e) => {
+                    p.push(format!("vehicle.joint_axes[{i}]"), e.to_string());
+                    None
+                }
+            },
+        )
+        .collect();
+    let chain = match Chain::new(s.vehicle.link_lengths.clone(), axes) {
+        Ok(c) => Some(c),
+        Err(e) => {
+            if p.0.is_empty() {
+                p.push("vehicle", e.to_string());
+            }
+            None
+        }
+    };
+    let n = links.saturating_sub(1).max(1);
+    let q0 = p.vector(
+        "goal.q_initial",
+        &s.goal.q_initial,
+        n,
+        "one angle per joint",
+    );
+    let qdot0 = p.per_joint("goal.qdot_initial", &s.goal.qdot_initial, n);
+    let q_d = p.vector(
+        "goal.q_desired",
+        &s.goal.q_desired,
+        n,
+        "one angle per joint",
+    );
+    let q_lim = p.per_joint("barriers.q_lim", &s.barriers.q_lim, n);
+    let phys = p.per_joint("barriers.physical_limit", &s.barriers.physical_limit, n);
+    for i in 0..n {
+        if !(q_lim[i] > 0.0) && q_lim[i].is_finite() {
+            p.push(
+                format!("barriers.q_lim[{i}]"),
+                format!("= {} must be > 0", q_lim[i]),
+            );
+        }
+        if q_lim[i].is_finite() && phys[i].is_finite() && !(phys[i] > 0.0 && phys[i] < q_lim[i]) {
+            p.push(
+                format!("barriers.physical_limit[{i}]"),
+                format!(
+                    "= {} must be > 0 and below the barrier pole barriers.q_lim = {}",
+                    phys[i], q_lim[i]
+                ),
+            );
+        }
+    }
+    let alpha = p.per_joint("weights.alpha", &s.weights.alpha, n);
+    let beta_l = p.per_joint("weights.beta_l", &s.weights.beta_l, n);
+    let beta_c = p.per_joint("weights.beta_c", &s.weights.beta_c, n);
+    let q212 = p.per_joint("weights.q212", &s.weights.q212, n);
+    let q222 = p.per_joint("weights.q222", &s.weights.q222, n);
+    for (f, v) in [
+        ("weights.alpha", &alpha),
+        ("weights.beta_l", &beta_l),
+        ("weights.beta_c", &beta_c),
+        ("weights.q222", &q222),
+    ] {
+        p.nonneg(f, v);
+    }
+    let q1 = match &s.weights.q1 {
+        ScalarOrMatrix::Scalar(v) => {
+            p.nonneg("weights.q1", &[*v]);
+            Some(BlockDiag::scaled_identity(n, *v))
+        }
+        ScalarOrMatrix::Matrix(rows) => {
+            if rows.len() != 2 * n || rows.iter().any(|r| r.len() != 2 * n) {
+                p.push(
+                    "weights.q1",
+                    format!("must be a scalar or a {0}×{0} matrix", 2 * n),
+                );
+                None
+            } else {
+                match BlockDiag::from_dense(
+                    "weights.q1",
+                    &DMatrix::from_fn(2 * n, 2 * n, |i, j| rows[i][j]),
+                ) {
+                    Ok(b) => Some(b),
+                    Err(e) => {
+                        p.push("weights.q1", e.to_string());
+                        None
+                    }
+                }
+            }
+        }
+    };
+    let design = match (
+        matrix("controller.r1", &s.controller.r1, n, &mut p),
+        matrix("controller.r2", &s.controller.r2, n, &mut p),
+    ) {
+        (Some(r1), Some(r2)) => {
+            match Design::new(
+                n,
+                s.controller.gamma,
+                s.controller.b1,
+                s.controller.b2,
+                s.controller.kappa,
+                r1,
+                r2,
+            ) {
+                Ok(d) => Some(d),
+                Err(e) => {
+                    p.push(design_field(&e), e.to_string());
+                    None
+                }
+            }
+        }
+        _ => None,
+    };
+    if let (Some(d), Some(q1)) = (&design, &q1) {
+        let bound = d.b1() * d.b2();
+        for (name, v) in [
+            ("weights.q1 (block Q112)", &q1.q12),
+            ("weights.q212", &q212),
+        ] {
+            for (i, x) in v.iter().enumerate() {
+                if !(x * x < bound) {
+                    p.push(
+                        format!("{name}[{i}]"),
+                        format!(
+                            "= {x}: Assumption 2 (eq. 15) needs its square below b1·b2 = {bound}"
+                        ),
+                    );
+                }
+            }
+        }
+        for k in 0..n {
+            if q1.q11[k] * q1.q22[k] < q1.q12[k] * q1.q12[k] {
+                p.push(
+                    "weights.q1",
+                    format!("is not positive semidefinite at joint {}", k + 1),
+                );
+            }
+        }
+    }
+    let xi = match (&s.xi.initial, &s.xi.search_from) {
+        (Some(v), None) => {
+            XiMode::Fixed(p.vector("xi.initial", v, 2 * n, "2n entries: ξ_q then ξ_q̇"))
+        }
+        (None, Some(v)) => XiMode::Search {
+            from: p.vector("xi.search_from", v, 2 * n, "2n entries: ξ_q then ξ_q̇"),
+            max_evaluations: s.xi.search_max_evaluations,
+        },
+        _ => {
+            p.push("xi", "give exactly one of `initial = [...]` (ξ(0) fixed) or `search_from = [...]` (ξ_0 of the search)");
+            XiMode::Fixed(vec![0.0; 2 * n])
+        }
+    };
+    let sim = &s.simulation;
+    p.positive("simulation.t_end", sim.t_end);
+    p.positive("simulation.dt_out", sim.dt_out);
+    p.positive("simulation.rtol", sim.rtol);
+    p.positive("simulation.atol", sim.atol);
+    p.positive("simulation.rk4_step", sim.rk4_step);
+    p.positive("simulation.divergence_limit", sim.divergence_limit);
+    if sim.max_steps == 0 {
+        p.push("simulation.max_steps", "= 0 must be at least 1");
+    }
+    if sim.dt_out > sim.t_end {
+        p.push(
+            "simulation.dt_out",
+            format!(
+                "= {} is longer than simulation.t_end = {}",
+                sim.dt_out, sim.t_end
+            ),
+        );
+    }
+    let collision = chain.as_ref().and_then(|c| {
+        let pairs: Vec<(usize, usize)> = s
+            .barriers
+            .collision_pairs
+            .iter()
+            .map(|&[i, j]| (i, j))
+            .collect();
+        SphereCollision::new(c, &pairs)
+            .map_err(|e| p.push("barriers.collision_pairs", e.to_string()))
+            .ok()
+    });
+    if !p.0.is_empty() {
+        return Err(ScenarioError::Invalid(p.0));
+    }
+    let (chain, collision, design, q1) = (
+        chain.unwrap(),
+        collision.unwrap(),
+        design.unwrap(),
+        q1.unwrap(),
+    );
+    let weights = BarrierWeights {
+        chain,
+        collision,
+        q_lim: q_lim.clone(),
+        q_d: q_d.clone(),
+        alpha,
+        beta_l,
+        beta_c,
+        q1,
+        q212,
+        q222,
+    };
+    if let Some(m) = configuration_problem(&weights, &q0, &phys, false) {
+        p.push("goal.q_initial", m);
+    }
+    if let Some(m) = configuration_problem(&weights, &q_d, &phys, false) {
+        p.push("goal.q_desired", m);
+    }
+    if let XiMode::Fixed(xi0) = &xi {
+        let q: Vec<f64> = (0..n).map(|i| xi0[i] + q_d[i]).collect();
+        if let Some(m) = configuration_problem(&weights, &q, &q_lim, true) {
+            p.push(
+                "xi.initial",
+                format!("the ξ configuration ξ_q + q_d {m}: the weights have a pole there"),
+            );
+        }
+    }
+    if !p.0.is_empty() {
+        return Err(ScenarioError::Invalid(p.0));
+    }
+    let controller = GameController::new(design, weights).expect("dimensions checked above");
+    let method = match sim.integrator {
+        IntegratorKind::Dopri5 => Method::Dopri5 {
+            rtol: sim.rtol,
+            atol: sim.atol,
+        },
+        IntegratorKind::Rk4 => Method::Rk4 { h: sim.rk4_step },
+    };
+    Ok(Prepared {
+        scenario: s.clone(),
+        n,
+        controller,
+        q0,
+        qdot0,
+        q_d,
+        physical_limit: phys,
+        xi,
+        method,
+        disturbance: sim.disturbance,
+    })
+}

@@ -1,0 +1,680 @@
+//! The closed loop of the paper's case 1 on the double integrator (13):
+//! `x' = [q̇; u* + w]`, `ξ' = (11)`, with `w = w*` or `w = 0`, sampled at a fixed interval,
+//! stopped with an error on any barrier crossing, non-finite state or divergence.
+
+use crate::ode::{Method, OdeSystem, Stats, StepError, Stepper};
+use crate::prepare::{Prepared, XiMode, prepare};
+use crate::search::{XiSearch, search_xi0};
+use crate::weights::BarrierWeights;
+use crate::{DisturbanceMode, RunError, Scenario, SimError};
+use aiauv_model::ChainPose;
+use h2hinf::{GameController, H2HinfError};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// Sampled output of a run: named columns, row-major values.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trajectory {
+    /// Column names (`t`, `q1`.., `qdot1`.., `u1`.., `w1`.., `xi1`.., `clearance_<i>_<j>`..,
+    /// `clearance_min`, `xi_clearance_min`, `hji1`, `hji2`, `hji1_printed`, `hji2_printed`, `v1`, `v2`).
+    pub columns: Vec<String>,
+    /// Values, one row after the other.
+    pub values: Vec<f64>,
+}
+
+impl Trajectory {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.values
+            .len()
+            .checked_div(self.columns.len())
+            .unwrap_or(0)
+    }
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let c = self.columns.len();
+        &self.values[i * c..(i + 1) * c]
+    }
+    /// Index of a column.
+    pub fn index(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+    /// A column by name.
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.index(name)?;
+        Some((0..self.len()).map(|i| self.row(i)[j]).collect())
+    }
+}
+
+/// The closed-loop right-hand side. State `y = [q̃, q̇, ξ, ∫‖u‖², ∫‖w‖²]`.
+pub struct DoubleIntegratorLoop<'a> {
+    /// The controller.
+    pub ctrl: &'a mut GameController<BarrierWeights>,
+    /// Inject `w = w*`.
+    pub worst_case: bool,
+}
+
+impl OdeSystem for DoubleIntegratorLoop<'_> {
+    type Error = H2HinfError;
+    fn dim(&self) -> usize {
+        4 * self.ctrl.n() + 2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), H2HinfError> {
+        let n = self.ctrl.n();
+        let (x, rest) = y.split_at(2 * n);
+        self.ctrl.evaluate(x, &rest[..2 * n])?;
+        let (u, w) = (self.ctrl.u(), self.ctrl.w());
+        let (mut uu, mut ww) = (0.0, 0.0);
+        for i in 0..n {
+            let wi = if self.worst_case { w[i] } else { 0.0 };
+            dy[i] = x[n + i];
+            dy[n + i] = u[i] + wi;
+            uu += u[i] * u[i];
+            ww += wi * wi;
+        }
+        dy[2 * n..4 * n].copy_from_slice(self.ctrl.xi_dot());
+        dy[4 * n] = uu;
+        dy[4 * n + 1] = ww;
+        Ok(())
+    }
+}
+
+/// Signed distances to every barrier pole, for one configuration: collision margins
+/// `d_ij - (l_i + l_j)²`, then joint-limit margins `q_lim² - q²`. Positive = admissible.
+struct Monitor {
+    pose: ChainPose,
+    q: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+impl Monitor {
+    fn new(w: &BarrierWeights) -> Self {
+        let m = w.collision.pairs().len() + w.q_d.len();
+        Self {
+            pose: w.chain.new_pose(),
+            q: vec![0.0; w.q_d.len()],
+            tmp: vec![0.0; m],
+        }
+    }
+
+    fn margins(&mut self, w: &BarrierWeights, offset: &[f64]) {
+        let n = w.q_d.len();
+        for i in 0..n {
+            self.q[i] = offset[i] + w.q_d[i];
+        }
+        w.chain.pose_into(&self.q, &mut self.pose);
+        let p = w.collision.pairs().len();
+        w.collision.margins(&self.pose, &mut self.tmp[..p]);
+        for i in 0..n {
+            self.tmp[p + i] = w.q_lim[i] * w.q_lim[i] - self.q[i] * self.q[i];
+        }
+    }
+
+    /// First barrier (robot or ξ) whose margin is not positive in state `y`.
+    fn violated(&mut self, w: &BarrierWeights, y: &[f64]) -> Option<(bool, usize)> {
+        let n = w.q_d.len();
+        self.margins(w, &y[..n]);
+        if let Some(k) = self.tmp.iter().position(|m| !(*m > 0.0)) {
+            return Some((true, k));
+        }
+        self.margins(w, &y[2 * n..3 * n]);
+        self.tmp
+            .iter()
+            .position(|m| !(*m > 0.0))
+            .map(|k| (false, k))
+    }
+
+    fn describe(w: &BarrierWeights, robot: bool, k: usize) -> String {
+        let p = w.collision.pairs().len();
+        match (robot, k < p) {
+            (true, true) => {
+                let pr = w.collision.pairs()[k];
+                format!(
+                    "links {} and {} collided (their spheres overlap)",
+                    pr.i + 1,
+                    pr.j + 1
+                )
+            }
+            (true, false) => format!(
+                "joint {} crossed its barrier limit ±{:.6} rad",
+                k - p + 1,
+                w.q_lim[k - p]
+            ),
+            (false, true) => {
+                let pr = w.collision.pairs()[k];
+                format!(
+                    "the ξ configuration ξ_q + q_d crossed the collision barrier of links {} and {} (the controller's weights pass a pole)",
+                    pr.i + 1,
+                    pr.j + 1
+                )
+            }
+            (false, false) => format!(
+                "the ξ configuration of joint {} crossed the barrier limit ±{:.6} rad (the controller's weights pass a pole)",
+                k - p + 1,
+                w.q_lim[k - p]
+            ),
+        }
+    }
+}
+
+/// Summary of a run (`summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// `completed` or `failed`.
+    pub status: String,
+    /// Why the run stopped early.
+    pub error: Option<String>,
+    /// Last time simulated.
+    pub t_final: f64,
+    /// `‖q̃(t_final)‖` (rad).
+    pub final_error_norm: f64,
+    /// `‖q̇(t_final)‖` (rad/s).
+    pub final_velocity_norm: f64,
+    /// First time after which ‖q̃‖ stays below 1e-2 rad.
+    #[serde(rename = "settle_time_1e-2")]
+    pub settle_time_1e_2: Option<f64>,
+    /// First time after which ‖q̃‖ stays below 1e-3 rad.
+    #[serde(rename = "settle_time_1e-3")]
+    pub settle_time_1e_3: Option<f64>,
+    /// Smallest clearance between link spheres (m) over the samples.
+    pub min_clearance: f64,
+    /// The pair of links where it occurs, e.g. `3-7`.
+    pub min_clearance_pair: String,
+    /// When it occurs.
+    pub min_clearance_time: f64,
+    /// Smallest clearance of every pair.
+    pub min_clearance_per_pair: BTreeMap<String, f64>,
+    /// Smallest clearance of the ξ configuration (m).
+    pub xi_min_clearance: f64,
+    /// Largest `|q_i|` (rad).
+    pub max_abs_q: f64,
+    /// Joint of the largest `|q_i|`.
+    pub max_abs_q_joint: usize,
+    /// Whether every `|q_i|` stayed within the physical limit.
+    pub physical_limits_respected: bool,
+    /// Smallest HJI1 (derived form of 10a).
+    pub hji1_min: f64,
+    /// Largest HJI2 (derived form of 10b).
+    pub hji2_max: f64,
+    /// Both derived inequalities at every sample.
+    pub hji_held: bool,
+    /// Smallest printed HJI1.
+    pub hji1_printed_min: f64,
+    /// Largest printed HJI2.
+    pub hji2_printed_max: f64,
+    /// Both printed inequalities at every sample.
+    pub hji_printed_held: bool,
+    /// `∫ ‖u‖² dt`.
+    pub control_effort: f64,
+    /// `∫ ‖w‖² dt` of the injected disturbance.
+    pub disturbance_energy: f64,
+    /// `∫ ‖z1‖² dt = ∫ (xᵀQ1x + ‖u‖²) dt` (trapezoid over the samples).
+    pub z1_energy: f64,
+    /// ξ(0) used.
+    pub xi_initial: Vec<f64>,
+    /// `‖ξ(0) - ξ_0‖` (0 when ξ(0) was fixed).
+    pub xi_search_distance: f64,
+    /// Details of the search, if one ran.
+    pub xi_search: Option<XiSearch>,
+    /// Integrator and its counters.
+    pub solver: SolverSummary,
+    /// Number of samples written.
+    pub samples: usize,
+    /// Wall-clock time of the run (s), search included.
+    pub wall_time_s: f64,
+}
+
+/// Integrator settings and counters.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolverSummary {
+    /// `dopri5` or `rk4`.
+    pub method: String,
+    /// Relative tolerance (dopri5).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance (dopri5).
+    pub atol: Option<f64>,
+    /// Step (rk4).
+    pub step: Option<f64>,
+    /// Counters.
+    #[serde(flatten)]
+    pub stats: Stats,
+}
+
+/// Everything a run produced. `failure` is set when the run stopped early; the trajectory then
+/// holds the samples up to that moment.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// Samples.
+    pub trajectory: Trajectory,
+    /// Summary.
+    pub summary: Summary,
+    /// Why the run stopped early.
+    pub failure: Option<SimError>,
+}
+
+fn columns(w: &BarrierWeights) -> Vec<String> {
+    let n = w.q_d.len();
+    let mut c = vec!["t".to_string()];
+    for p in ["q", "qdot", "u", "w"] {
+        c.extend((1..=n).map(|i| format!("{p}{i}")));
+    }
+    c.extend((1..=2 * n).map(|i| format!("xi{i}")));
+    c.extend(
+        w.collision
+            .pairs()
+            .iter()
+            .map(|p| format!("clearance_{}_{}", p.i + 1, p.j + 1)),
+    );
+    for s in [
+        "clearance_min",
+        "xi_clearance_min",
+        "hji1",
+        "hji2",
+        "hji1_printed",
+        "hji2_printed",
+        "v1",
+        "v2",
+        "h1_sq",
+    ] {
+        c.push(s.into());
+    }
+    c
+}
+
+struct Recorder {
+    row: Vec<f64>,
+    clear: Vec<f64>,
+    pose: ChainPose,
+    q: Vec<f64>,
+}
+
+impl Recorder {
+    fn record(
+        &mut self,
+        ctrl: &mut GameController<BarrierWeights>,
+        t: f64,
+        y: &[f64],
+        worst: bool,
+        out: &mut Trajectory,
+    ) {
+        let n = ctrl.n();
+        let (x, xi) = (&y[..2 * n], &y[2 * n..4 * n]);
+        let cert = ctrl.certify(x, xi).ok();
+        let w = ctrl.weights();
+        self.row.clear();
+        self.row.push(t);
+        self.row.extend((0..n).map(|i| x[i] + w.q_d[i]));
+        self.row.extend_from_slice(&x[n..]);
+        if cert.is_some() {
+            self.row.extend_from_slice(ctrl.u());
+            self.row
+                .extend(ctrl.w().iter().map(|v| if worst { *v } else { 0.0 }));
+        } else {
+            self.row.extend(std::iter::repeat_n(f64::NAN, 2 * n));
+        }
+        self.row.extend_from_slice(xi);
+        let w = ctrl.weights();
+        let clearance_min = |offset: &[f64], rec: &mut Self| {
+            for i in 0..n {
+                rec.q[i] = offset[i] + w.q_d[i];
+            }
+            w.chain.pose_into(&rec.q, &mut rec.pose);
+            w.collision.clearances(&rec.pose, &mut rec.clear);
+            rec.clear.iter().copied().fold(f64::INFINITY, f64::min)
+        };
+        let xi_min = clearance_min(xi, self);
+        let robot_min = clearance_min(x, self);
+        self.row.extend_from_slice(&self.clear);
+        self.row.push(robot_min);
+        self.row.push(xi_min);
+        let c = cert.unwrap_or(h2hinf::Certificate {
+            hji1: f64::NAN,
+            hji2: f64::NAN,
+            hji1_printed: f64::NAN,
+            hji2_printed: f64::NAN,
+            v1: f64::NAN,
+            v2: f64::NAN,
+            h1_sq: f64::NAN,
+            h2_sq: f64::NAN,
+        });
+        self.row.extend_from_slice(&[
+            c.hji1,
+            c.hji2,
+            c.hji1_printed,
+            c.hji2_printed,
+            c.v1,
+            c.v2,
+            c.h1_sq,
+        ]);
+        out.values.extend_from_slice(&self.row);
+    }
+}
+
+/// Integrates the closed loop from `x(0)`, `ξ(0)`; never panics on a failing run.
+pub fn simulate(
+    prep: &mut Prepared,
+    xi0: &[f64],
+) -> (Trajectory, Stats, Option<SimError>, [f64; 2]) {
+    let n = prep.n;
+    let sim = prep.scenario.simulation.clone();
+    let worst = prep.disturbance == DisturbanceMode::WorstCase;
+    let mut y0 = prep.x0();
+    y0.extend_from_slice(xi0);
+    y0.extend_from_slice(&[0.0, 0.0]);
+    let mut traj = Trajectory {
+        columns: columns(prep.weights()),
+        values: Vec::new(),
+    };
+    let mut rec = Recorder {
+        row: Vec::with_capacity(traj.columns.len()),
+        clear: vec![0.0; prep.weights().collision.pairs().len()],
+        pose: prep.weights().chain.new_pose(),
+        q: vec![0.0; n],
+    };
+    let mut monitor = Monitor::new(prep.weights());
+    let mut stepper = Stepper::new(prep.method, 0.0, &y0, 1e-3);
+    let ctrl = &mut prep.controller;
+    let n_samples = (sim.t_end / sim.dt_out + 1e-9).floor() as usize;
+    let sample_time = |k: usize| {
+        if k == n_samples {
+            sim.t_end.min(k as f64 * sim.dt_out)
+        } else {
+            k as f64 * sim.dt_out
+        }
+    };
+    rec.record(ctrl, 0.0, &y0, worst, &mut traj);
+    let mut next = 1usize;
+    let mut buf = vec![0.0; y0.len()];
+    let mut failure = None;
+    let names = |i: usize| -> String {
+        match i {
+            i if i < n => format!("q{}", i + 1),
+            i if i < 2 * n => format!("qdot{}", i - n + 1),
+            i if i < 4 * n => format!("xi{}", i - 2 * n + 1),
+            i if i == 4 * n => "control effort".into(),
+            _ => "disturbance energy".into(),
+        }
+    };
+    while stepper.t() < sim.t_end {
+        if stepper.stats().accepted >= sim.max_steps {
+            failure = Some(SimError::MaxSteps {
+                time: stepper.t(),
+                steps: sim.max_steps,
+            });
+            break;
+        }
+        let mut sys = DoubleIntegratorLoop {
+            ctrl,
+            worst_case: worst,
+        };
+        if let Err(e) = stepper.step(&mut sys, sim.t_end) {
+            failure = Some(match e {
+                StepError::StepSizeTooSmall { t, h, cause } => SimError::StepSizeTooSmall {
+                    time: t,
+                    h,
+                    cause: cause.map(|c| c.to_string()),
+                },
+                StepError::System { t, error } => SimError::Controller {
+                    time: t,
+                    message: error.to_string(),
+                },
+            });
+            break;
+        }
+        let y = stepper.y();
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            failure = Some(SimError::NonFinite {
+                time: stepper.t(),
+                component: names(i),
+            });
+            break;
+        }
+        if let Some(i) = y[..4 * n]
+            .iter()
+            .position(|v| v.abs() > sim.divergence_limit)
+        {
+            failure = Some(SimError::Diverged {
+                time: stepper.t(),
+                component: names(i),
+                value: y[i],
+                limit: sim.divergence_limit,
+            });
+            break;
+        }
+        let mut t_stop = stepper.t();
+        if let Some((robot, k)) = monitor.violated(prep_weights(ctrl), y) {
+            // Bisection on the dense output for the first time a margin reaches zero.
+            let (mut a, mut b) = (stepper.t_prev(), stepper.t());
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                stepper.interpolate(m, &mut buf);
+                if monitor.violated(prep_weights(ctrl), &buf).is_some() {
+                    b = m;
+                } else {
+                    a = m;
+                }
+            }
+            t_stop = a;
+            failure = Some(SimError::BarrierCrossed {
+                time: b,
+                what: Monitor::describe(prep_weights(ctrl), robot, k),
+            });
+        }
+        while next <= n_samples && sample_time(next) <= t_stop + 1e-12 {
+            stepper.interpolate(sample_time(next), &mut buf);
+            rec.record(ctrl, sample_time(next), &buf, worst, &mut traj);
+            next += 1;
+        }
+        if failure.is_some() {
+            break;
+        }
+    }
+    let y = stepper.y();
+    let quad = [y[4 * n], y[4 * n + 1]];
+    (traj, stepper.stats(), failure, quad)
+}
+
+fn prep_weights<'a>(c: &'a GameController<BarrierWeights>) -> &'a BarrierWeights {
+    c.weights()
+}
+
+fn settle_time(t: &[f64], err: &[f64], thr: f64) -> Option<f64> {
+    if err.last().is_none_or(|e| !(*e < thr)) {
+        return None;
+    }
+    let last_bad = err.iter().rposition(|e| !(*e < thr));
+    Some(match last_bad {
+        None => t[0],
+        Some(i) => t[i + 1],
+    })
+}
+
+/// Runs a scenario: validation, ξ(0) search, simulation, summary.
+///
+/// # Errors
+/// [`RunError`] when the scenario is invalid or the ξ(0) search finds nothing. A simulation that
+/// stops early is not an error here: [`RunOutput::failure`] says why, and the output keeps what
+/// was computed.
+pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
+    let start = Instant::now();
+    let mut prep = prepare(s)?;
+    let x0 = prep.x0();
+    let (xi0, search) = match prep.xi.clone() {
+        XiMode::Fixed(v) => (v, None),
+        XiMode::Search {
+            from,
+            max_evaluations,
+        } => {
+            let r = search_xi0(
+                &mut prep.controller,
+                &x0,
+                &from,
+                &prep.physical_limit.clone(),
+                max_evaluations,
+            )?;
+            (r.xi0.clone(), Some(r))
+        }
+    };
+    let (trajectory, stats, failure, quad) = simulate(&mut prep, &xi0);
+    let summary = summarize(
+        &prep,
+        &trajectory,
+        stats,
+        failure.as_ref(),
+        quad,
+        xi0,
+        search,
+        start.elapsed().as_secs_f64(),
+    );
+    Ok(RunOutput {
+        trajectory,
+        summary,
+        failure,
+    })
+}
+
+fn summarize(
+    prep: &Prepared,
+    tr: &Trajectory,
+    stats: Stats,
+    failure: Option<&SimError>,
+    quad: [f64; 2],
+    xi0: Vec<f64>,
+    search: Option<XiSearch>,
+    wall: f64,
+) -> Summary {
+    let n = prep.n;
+    let col = |s: &str| tr.column(s).unwrap_or_default();
+    let t = col("t");
+    let rows = tr.len();
+    let norm = |prefix: &str, offset: &[f64]| -> Vec<f64> {
+        let cols: Vec<Vec<f64>> = (1..=n).map(|i| col(&format!("{prefix}{i}"))).collect();
+        (0..rows)
+            .map(|r| {
+                (0..n)
+                    .map(|i| (cols[i][r] - offset[i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .collect()
+    };
+    let err = norm("q", &prep.q_d);
+    let vel = norm("qdot", &vec![0.0; n]);
+    let w = prep.weights();
+    let mut per_pair = BTreeMap::new();
+    let (mut min_c, mut min_pair, mut min_t) = (f64::INFINITY, String::new(), f64::NAN);
+    for p in w.collision.pairs() {
+        let name = format!("{}-{}", p.i + 1, p.j + 1);
+        let c = col(&format!("clearance_{}_{}", p.i + 1, p.j + 1));
+        let (k, v) =
+            c.iter().enumerate().fold(
+                (0, f64::INFINITY),
+                |a, (k, v)| if *v < a.1 { (k, *v) } else { a },
+            );
+        if v < min_c {
+            (min_c, min_pair, min_t) = (v, name.clone(), t.get(k).copied().unwrap_or(f64::NAN));
+        }
+        per_pair.insert(name, v);
+    }
+    let (mut max_q, mut max_j, mut phys_ok) = (0.0_f64, 0, true);
+    for i in 0..n {
+        for v in col(&format!("q{}", i + 1)) {
+            if v.abs() > max_q {
+                (max_q, max_j) = (v.abs(), i + 1);
+            }
+            if v.abs() > prep.physical_limit[i] * (1.0 + 1e-9) {
+                phys_ok = false;
+            }
+        }
+    }
+    let min = |v: Vec<f64>| {
+        v.into_iter().fold(
+            f64::INFINITY,
+            |a, b| if b < a || b.is_nan() { b } else { a },
+        )
+    };
+    let max = |v: Vec<f64>| {
+        v.into_iter().fold(
+            f64::NEG_INFINITY,
+            |a, b| if b > a || b.is_nan() { b } else { a },
+        )
+    };
+    let (h1, h2, h1p, h2p) = (
+        min(col("hji1")),
+        max(col("hji2")),
+        min(col("hji1_printed")),
+        max(col("hji2_printed")),
+    );
+    // ∫ ‖z1‖² = ∫ xᵀQ1x + ‖u‖², trapezoid over samples.
+    let h1sq = col("h1_sq");
+    let us: Vec<Vec<f64>> = (1..=n).map(|i| col(&format!("u{i}"))).collect();
+    let z1: Vec<f64> = (0..rows)
+        .map(|r| h1sq[r] + (0..n).map(|i| us[i][r].powi(2)).sum::<f64>())
+        .collect();
+    let z1_energy = (1..rows)
+        .map(|r| 0.5 * (z1[r] + z1[r - 1]) * (t[r] - t[r - 1]))
+        .sum();
+    let (method, rtol, atol, step) = match prep.method {
+        Method::Dopri5 { rtol, atol } => ("dopri5", Some(rtol), Some(atol), None),
+        Method::Rk4 { h } => ("rk4", None, None, Some(h)),
+    };
+    Summary {
+        scenario: prep.scenario.name.clone(),
+        status: if failure.is_some() {
+            "failed"
+        } else {
+            "completed"
+        }
+        .into(),
+        error: failure.map(|f| f.to_string()),
+        t_final: t.last().copied().unwrap_or(0.0),
+        final_error_norm: err.last().copied().unwrap_or(f64::NAN),
+        final_velocity_norm: vel.last().copied().unwrap_or(f64::NAN),
+        settle_time_1e_2: if failure.is_some() {
+            None
+        } else {
+            settle_time(&t, &err, 1e-2)
+        },
+        settle_time_1e_3: if failure.is_some() {
+            None
+        } else {
+            settle_time(&t, &err, 1e-3)
+        },
+        min_clearance: min_c,
+        min_clearance_pair: min_pair,
+        min_clearance_time: min_t,
+        min_clearance_per_pair: per_pair,
+        xi_min_clearance: min(col("xi_clearance_min")),
+        max_abs_q: max_q,
+        max_abs_q_joint: max_j,
+        physical_limits_respected: phys_ok,
+        hji1_min: h1,
+        hji2_max: h2,
+        hji_held: h1 >= 0.0 && h2 <= 0.0,
+        hji1_printed_min: h1p,
+        hji2_printed_max: h2p,
+        hji_printed_held: h1p >= 0.0 && h2p <= 0.0,
+        control_effort: quad[0],
+        disturbance_energy: quad[1],
+        z1_energy,
+        xi_search_distance: search.as_ref().map_or(0.0, |s| s.distance),
+        xi_initial: xi0,
+        xi_search: search,
+        solver: SolverSummary {
+            method: method.into(),
+            rtol,
+            atol,
+            step,
+            stats,
+        },
+        samples: rows,
+        wall_time_s: wall,
+    }
+}

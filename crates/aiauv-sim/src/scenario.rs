@@ -1,0 +1,302 @@
+//! Scenario files: a TOML document that describes one run completely.
+//!
+//! Matrices are row-major nested arrays. Unknown keys are errors (reported with line and
+//! column). Per-joint quantities take a scalar (the same for every joint) or one value per
+//! joint. `R1`, `R2` take either a 2×2 matrix `r` (meaning `r ⊗ I_n`: the same coupling of
+//! q̃_i and q̇_i for every joint) or the full `2n × 2n` matrix.
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, FRAC_PI_4, FRAC_PI_6, PI};
+
+/// A scalar for every joint, or one value per joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerJoint {
+    /// The same value for every joint.
+    Scalar(f64),
+    /// One value per joint.
+    Vector(Vec<f64>),
+}
+
+/// `s I` or a full matrix.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ScalarOrMatrix {
+    /// `s I_{2n}`.
+    Scalar(f64),
+    /// A `2n × 2n` matrix, row-major.
+    Matrix(Vec<Vec<f64>>),
+}
+
+/// A complete run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// One line on what the run shows.
+    #[serde(default)]
+    pub description: String,
+    /// Geometry of the vehicle.
+    pub vehicle: VehicleSpec,
+    /// Initial state and setpoint.
+    pub goal: GoalSpec,
+    /// Barrier functions of the weight Q211 (Sec. III-C).
+    pub barriers: BarrierSpec,
+    /// Performance weights (Sec. III-C, IV-B).
+    pub weights: WeightSpec,
+    /// Design constants of the game controller (Sec. II, IV-B).
+    pub controller: ControllerSpec,
+    /// The dynamic extension ξ(0).
+    pub xi: XiSpec,
+    /// Integration and output settings.
+    pub simulation: SimulationSpec,
+}
+
+/// Vehicle geometry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Link lengths (m), from the base (link 1) on.
+    pub link_lengths: Vec<f64>,
+    /// Axis of each joint, `"y"` or `"z"`, in the frame of the link before it.
+    pub joint_axes: Vec<String>,
+}
+
+/// Initial state and setpoint (absolute joint angles, rad).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalSpec {
+    /// `q(0)`.
+    pub q_initial: Vec<f64>,
+    /// `q̇(0)`.
+    pub qdot_initial: PerJoint,
+    /// `q_d`.
+    pub q_desired: Vec<f64>,
+}
+
+/// Barrier functions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BarrierSpec {
+    /// Link pairs of the collision function (50), 1-based link numbers.
+    pub collision_pairs: Vec<[usize; 2]>,
+    /// Poles `q_lim,i` of the joint-limit function (47) (rad).
+    pub q_lim: PerJoint,
+    /// Physical joint limits (rad): used by the ξ(0) search and reported by a run.
+    pub physical_limit: PerJoint,
+}
+
+/// Performance weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WeightSpec {
+    /// `Q1` (constant): a scalar `s` (meaning `s I_{2n}`) or a `2n × 2n` matrix with diagonal blocks.
+    pub q1: ScalarOrMatrix,
+    /// `α_i` of (46).
+    pub alpha: PerJoint,
+    /// `β^l_i` of (46).
+    pub beta_l: PerJoint,
+    /// `β^c_i` of (46).
+    pub beta_c: PerJoint,
+    /// Diagonal of the constant `Q212`.
+    #[serde(default = "zero")]
+    pub q212: PerJoint,
+    /// Diagonal of the constant `Q222`.
+    pub q222: PerJoint,
+}
+
+fn zero() -> PerJoint {
+    PerJoint::Scalar(0.0)
+}
+
+/// Design constants.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Attenuation level γ > 2/√3.
+    pub gamma: f64,
+    /// `b1` of Lemma 1.
+    pub b1: f64,
+    /// `b2` of Lemma 1.
+    pub b2: f64,
+    /// Gain κ of (11).
+    pub kappa: f64,
+    /// `R1`: 2×2 (⊗ I_n) or 2n×2n, row-major.
+    pub r1: Vec<Vec<f64>>,
+    /// `R2`: 2×2 (⊗ I_n) or 2n×2n, row-major.
+    pub r2: Vec<Vec<f64>>,
+}
+
+/// ξ(0): fixed, or searched for from a start point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct XiSpec {
+    /// ξ(0) used as given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<Vec<f64>>,
+    /// ξ_0 of the search for the nearest admissible ξ(0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search_from: Option<Vec<f64>>,
+    /// Maximum number of objective evaluations of the search.
+    #[serde(default = "default_search_evals")]
+    pub search_max_evaluations: usize,
+}
+
+fn default_search_evals() -> usize {
+    500
+}
+
+/// Integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    /// Adaptive Dormand–Prince 5(4).
+    Dopri5,
+    /// Fixed-step classical Runge–Kutta.
+    Rk4,
+}
+
+/// Disturbance injected into the double integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DisturbanceMode {
+    /// `w = w*` of eq. (12) (the paper's case 1).
+    WorstCase,
+    /// `w = 0`.
+    None,
+}
+
+/// Integration and output settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Final time (s).
+    pub t_end: f64,
+    /// Output sample interval (s).
+    pub dt_out: f64,
+    /// `dopri5` (adaptive) or `rk4` (fixed step).
+    pub integrator: IntegratorKind,
+    /// Relative tolerance (dopri5).
+    pub rtol: f64,
+    /// Absolute tolerance (dopri5).
+    pub atol: f64,
+    /// Step (s) of rk4.
+    pub rk4_step: f64,
+    /// Maximum number of accepted steps.
+    pub max_steps: usize,
+    /// A run stops as diverged when any state component exceeds this in magnitude.
+    pub divergence_limit: f64,
+    /// Injected disturbance.
+    pub disturbance: DisturbanceMode,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        Self {
+            t_end: 30.0,
+            dt_out: 0.01,
+            integrator: IntegratorKind::Dopri5,
+            rtol: 1e-9,
+            atol: 1e-9,
+            rk4_step: 1e-3,
+            max_steps: 1_000_000,
+            divergence_limit: 1e4,
+            disturbance: DisturbanceMode::WorstCase,
+        }
+    }
+}
+
+/// Names of the built-in scenarios.
+pub const BUILTIN: [&str; 1] = ["paper-case1"];
+
+impl Scenario {
+    /// The paper's case 1 (Sec. IV-B): double integrator with `w = w*` injected, exact
+    /// feedback linearisation, ξ(0) searched from the paper's ξ_0.
+    ///
+    /// Readings (see CONTROLLER.md §4): `R2 = [[1.2, -1], [-1, 1.2]] ⊗ I_8`; the two entries of ξ_0
+    /// the OCR lost are restored from the symmetry of joints 3 and 5.
+    pub fn paper_case1() -> Self {
+        let q0 = vec![
+            FRAC_PI_4, FRAC_PI_6, FRAC_PI_2, FRAC_PI_6, FRAC_PI_2, FRAC_PI_6, FRAC_PI_4, FRAC_PI_6,
+        ];
+        let qd = vec![
+            FRAC_PI_4, -FRAC_PI_6, FRAC_PI_2, -FRAC_PI_6, FRAC_PI_2, -FRAC_PI_6, FRAC_PI_4,
+            -FRAC_PI_6,
+        ];
+        let xi0 = vec![
+            -FRAC_PI_2, FRAC_PI_3, -PI, FRAC_PI_3, -PI, FRAC_PI_3, -FRAC_PI_2, FRAC_PI_3, -10.0,
+            0.0, -10.0, 0.0, -10.0, 0.0, -10.0, 0.0,
+        ];
+        Self {
+            name: "paper-case1".into(),
+            description:
+                "Paper case 1: double integrator, worst-case disturbance w = w*, exact feedback \
+                          linearisation (Sec. IV-B, Fig. 2)"
+                    .into(),
+            vehicle: VehicleSpec {
+                link_lengths: aiauv_model::PAPER_LINK_LENGTHS.to_vec(),
+                joint_axes: aiauv_model::PAPER_JOINT_AXES
+                    .iter()
+                    .map(|a| a.name().to_string())
+                    .collect(),
+            },
+            goal: GoalSpec {
+                q_initial: q0,
+                qdot_initial: PerJoint::Scalar(0.0),
+                q_desired: qd,
+            },
+            barriers: BarrierSpec {
+                collision_pairs: aiauv_model::SphereCollision::PAPER_PAIRS
+                    .iter()
+                    .map(|&(i, j)| [i, j])
+                    .collect(),
+                q_lim: PerJoint::Scalar(FRAC_PI_2 + 0.1),
+                physical_limit: PerJoint::Scalar(FRAC_PI_2),
+            },
+            weights: WeightSpec {
+                q1: ScalarOrMatrix::Scalar(1.0),
+                alpha: PerJoint::Scalar(0.5),
+                beta_l: PerJoint::Scalar(0.1),
+                beta_c: PerJoint::Scalar(0.01),
+                q212: PerJoint::Scalar(0.0),
+                q222: PerJoint::Scalar(0.5),
+            },
+            controller: ControllerSpec {
+                gamma: 1.2,
+                b1: 4.5,
+                b2: 1.5,
+                kappa: 1.0,
+                r1: vec![vec![1.1, -1.0], vec![-1.0, 1.1]],
+                r2: vec![vec![1.2, -1.0], vec![-1.0, 1.2]],
+            },
+            xi: XiSpec {
+                initial: None,
+                search_from: Some(xi0),
+                search_max_evaluations: default_search_evals(),
+            },
+            simulation: SimulationSpec::default(),
+        }
+    }
+
+    /// A built-in scenario by name.
+    pub fn builtin(name: &str) -> Option<Self> {
+        match name {
+            "paper-case1" => Some(Self::paper_case1()),
+            _ => None,
+        }
+    }
+
+    /// Parses a TOML scenario.
+    ///
+    /// # Errors
+    /// [`crate::ScenarioError::Parse`] with the parser's message (line, column, and what was expected).
+    pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
+        toml::from_str(text).map_err(|e| crate::ScenarioError::Parse(e.to_string()))
+    }
+
+    /// The complete TOML of the scenario ([`Scenario::from_toml`] reads it back unchanged).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario always serialises")
+    }
+}
