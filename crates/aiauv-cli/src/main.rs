@@ -1,1 +1,150 @@
-fn main() {}
+//! `aiauv`: run the paper's scenarios and your own from the command line.
+
+mod figures;
+mod output;
+
+use aiauv_sim::{BUILTIN, Scenario, ScenarioError};
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Robust, collision-avoiding control of articulated underwater robots (mixed H2/H∞ game).
+#[derive(Parser)]
+#[command(name = "aiauv", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the built-in scenarios.
+    List,
+    /// Print the complete TOML of a scenario (which `run` accepts back unchanged).
+    Show {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+    },
+    /// Run a scenario and write trajectory.csv, summary.json and figures/ into DIR.
+    Run {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Skip the figures.
+        #[arg(long)]
+        no_figures: bool,
+    },
+}
+
+/// Loads a built-in scenario or a TOML file.
+fn load(name: &str) -> Result<Scenario, ScenarioError> {
+    if let Some(s) = Scenario::builtin(name) {
+        return Ok(s);
+    }
+    let path = Path::new(name);
+    if path.is_file() {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| ScenarioError::Parse(format!("cannot read {}: {e}", path.display())))?;
+        return Scenario::from_toml(&text).map_err(|e| match e {
+            ScenarioError::Parse(m) => ScenarioError::Parse(format!("{}: {m}", path.display())),
+            other => other,
+        });
+    }
+    Err(ScenarioError::Unknown {
+        name: name.into(),
+        builtins: BUILTIN.join(", "),
+    })
+}
+
+fn run(scenario: &str, out: &Path, no_figures: bool) -> Result<ExitCode> {
+    let s = load(scenario)?;
+    let result = aiauv_sim::run(&s)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    output::write_atomic(
+        &out.join("trajectory.csv"),
+        output::trajectory_csv(&result.trajectory).as_bytes(),
+    )?;
+    let json = serde_json::to_string_pretty(&result.summary)?;
+    output::write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    if !no_figures && result.trajectory.len() > 1 {
+        let dir = out.join("figures");
+        std::fs::create_dir_all(&dir)?;
+        let q_d = &s.goal.q_desired;
+        figures::case_figure(
+            &dir,
+            &format!("{} — {}", s.name, s.description),
+            &result.trajectory,
+            q_d,
+        )?;
+    }
+    let sm = &result.summary;
+    println!("scenario        {}", sm.scenario);
+    println!("status          {}", sm.status);
+    println!(
+        "final |q~|      {:.3e} rad at t = {} s",
+        sm.final_error_norm, sm.t_final
+    );
+    println!(
+        "settle 1e-2     {}",
+        sm.settle_time_1e_2
+            .map_or("never".into(), |t| format!("{t:.2} s"))
+    );
+    println!(
+        "min clearance   {:.4} m (links {}, t = {:.2} s)",
+        sm.min_clearance, sm.min_clearance_pair, sm.min_clearance_time
+    );
+    println!(
+        "HJI held        derived: {}, printed: {}",
+        sm.hji_held, sm.hji_printed_held
+    );
+    println!("xi(0) distance  {:.4}", sm.xi_search_distance);
+    println!(
+        "steps           {} accepted, {} rejected",
+        sm.solver.stats.accepted, sm.solver.stats.rejected
+    );
+    println!("wall time       {:.1} ms", 1e3 * sm.wall_time_s);
+    println!("outputs         {}", out.display());
+    if let Some(f) = &result.failure {
+        eprintln!("error: the run stopped early: {f}");
+        eprintln!(
+            "       the samples up to that moment are in {}",
+            out.join("trajectory.csv").display()
+        );
+        return Ok(ExitCode::from(1));
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::List => {
+            for name in BUILTIN {
+                let s = Scenario::builtin(name).expect("listed");
+                println!("{name:<16} {}", s.description);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Show { scenario } => load(&scenario)
+            .map(|s| {
+                print!("{}", s.to_toml());
+                ExitCode::SUCCESS
+            })
+            .map_err(Into::into),
+        Command::Run {
+            scenario,
+            out,
+            no_figures,
+        } => run(&scenario, &out, no_figures),
+    };
+    match result {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

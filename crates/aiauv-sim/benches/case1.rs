@@ -1,1 +1,67 @@
-fn main() {}
+//! Benchmarks: one controller evaluation (n = 8, the paper's weights) and one full case-1 run.
+//!
+//! `cargo bench -p aiauv-sim --bench case1`
+
+use aiauv_sim::{Scenario, XiMode, prepare, run, simulate};
+
+fn main() {
+    divan::main();
+}
+
+/// `u*`, `w*`, `ξ̇` at one state: barrier weights at ξ (kinematics, collision function and its
+/// gradient), Lemma 1 per joint, and the pull-back for ξ̇.
+#[divan::bench]
+fn controller_evaluate_n8(b: divan::Bencher) {
+    let mut p = prepare(&Scenario::paper_case1()).unwrap();
+    let x = p.x0();
+    let XiMode::Search { from: xi, .. } = p.xi.clone() else {
+        unreachable!()
+    };
+    b.bench_local(|| {
+        p.controller
+            .evaluate(divan::black_box(&x), divan::black_box(&xi))
+            .unwrap();
+        divan::black_box(p.controller.u()[0])
+    });
+}
+
+/// The certificate (both inequalities (10), both forms) at one state.
+#[divan::bench]
+fn controller_certify_n8(b: divan::Bencher) {
+    let mut p = prepare(&Scenario::paper_case1()).unwrap();
+    let x = p.x0();
+    let XiMode::Search { from: xi, .. } = p.xi.clone() else {
+        unreachable!()
+    };
+    b.bench_local(|| {
+        divan::black_box(
+            p.controller
+                .certify(divan::black_box(&x), divan::black_box(&xi))
+                .unwrap(),
+        )
+    });
+}
+
+/// Case 1, 30 s simulated at the default (converged) tolerances, no output sampling beyond the
+/// final time: the integration itself.
+#[divan::bench(sample_count = 30)]
+fn case1_integration_only(b: divan::Bencher) {
+    let mut s = Scenario::paper_case1();
+    s.simulation.dt_out = s.simulation.t_end;
+    let p0 = prepare(&s).unwrap();
+    let XiMode::Search { from: xi, .. } = p0.xi.clone() else {
+        unreachable!()
+    };
+    b.bench_local(|| {
+        let mut p = p0.clone();
+        divan::black_box(simulate(&mut p, &xi))
+    });
+}
+
+/// Case 1 end to end as the CLI runs it: validation, ξ(0) search, integration, 3001 samples with
+/// the certificate at each, summary.
+#[divan::bench(sample_count = 30)]
+fn case1_full_run(b: divan::Bencher) {
+    let s = Scenario::paper_case1();
+    b.bench_local(|| divan::black_box(run(&s).unwrap()));
+}

@@ -75,15 +75,14 @@ impl Problems {
     }
 
     fn per_joint(&mut self, field: &str, v: &PerJoint, n: usize) -> Vec<f64> {
-        let out = match v {
+        match v {
             PerJoint::Scalar(s) => vec![*s; n],
             PerJoint::Vector(v) if v.len() == n => v.clone(),
             PerJoint::Vector(v) => {
                 self.push(field, format!("has {} entries; the vehicle has {n} joints, so give {n} values or one scalar", v.len()));
                 vec![f64::NAN; n]
             }
-        };
-        out
+        }
     }
 
     fn vector(&mut self, field: &str, v: &[f64], len: usize, what: &str) -> Vec<f64> {

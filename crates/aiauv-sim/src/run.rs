@@ -122,10 +122,20 @@ impl Monitor {
         if let Some(k) = self.tmp.iter().position(|m| !(*m > 0.0)) {
             return Some((true, k));
         }
+        // The ξ configuration matters only where the weights have a pole.
         self.margins(w, &y[2 * n..3 * n]);
+        let p = w.collision.pairs().len();
+        let has_pole = |k: usize| {
+            if k < p {
+                w.beta_c.iter().any(|b| *b != 0.0)
+            } else {
+                w.beta_l[k - p] != 0.0
+            }
+        };
         self.tmp
             .iter()
-            .position(|m| !(*m > 0.0))
+            .enumerate()
+            .position(|(k, m)| !(*m > 0.0) && has_pole(k))
             .map(|k| (false, k))
     }
 
@@ -449,13 +459,13 @@ pub fn simulate(
             break;
         }
         let mut t_stop = stepper.t();
-        if let Some((robot, k)) = monitor.violated(prep_weights(ctrl), y) {
+        if let Some((robot, k)) = monitor.violated(ctrl.weights(), y) {
             // Bisection on the dense output for the first time a margin reaches zero.
             let (mut a, mut b) = (stepper.t_prev(), stepper.t());
             for _ in 0..60 {
                 let m = 0.5 * (a + b);
                 stepper.interpolate(m, &mut buf);
-                if monitor.violated(prep_weights(ctrl), &buf).is_some() {
+                if monitor.violated(ctrl.weights(), &buf).is_some() {
                     b = m;
                 } else {
                     a = m;
@@ -464,7 +474,7 @@ pub fn simulate(
             t_stop = a;
             failure = Some(SimError::BarrierCrossed {
                 time: b,
-                what: Monitor::describe(prep_weights(ctrl), robot, k),
+                what: Monitor::describe(ctrl.weights(), robot, k),
             });
         }
         while next <= n_samples && sample_time(next) <= t_stop + 1e-12 {
@@ -479,10 +489,6 @@ pub fn simulate(
     let y = stepper.y();
     let quad = [y[4 * n], y[4 * n + 1]];
     (traj, stepper.stats(), failure, quad)
-}
-
-fn prep_weights<'a>(c: &'a GameController<BarrierWeights>) -> &'a BarrierWeights {
-    c.weights()
 }
 
 fn settle_time(t: &[f64], err: &[f64], thr: f64) -> Option<f64> {

@@ -54,8 +54,8 @@ pub struct GameController<W: StateWeights> {
     design: Design,
     weights: W,
     n: usize,
-    r1: Vec<f64>,
-    r2: Vec<f64>,
+    r1: RMatrix,
+    r2: RMatrix,
     w_xi: WeightBlocks,
     w_x: WeightBlocks,
     cache_xi: W::Cache,
@@ -74,21 +74,51 @@ pub struct GameController<W: StateWeights> {
     xi_dot: Vec<f64>,
 }
 
-fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
-    let mut v = Vec::with_capacity(m.len());
-    for i in 0..m.nrows() {
-        for j in 0..m.ncols() {
-            v.push(m[(i, j)]);
-        }
-    }
-    v
+/// `R_i` stored for fast products: `r ⊗ I_n` (the paper's form, O(n)) or dense row-major.
+#[derive(Debug, Clone, PartialEq)]
+enum RMatrix {
+    Kron([[f64; 2]; 2]),
+    Dense(Vec<f64>),
 }
 
-fn matvec(m: &[f64], x: &[f64], out: &mut [f64]) {
-    let d = x.len();
-    for (i, o) in out.iter_mut().enumerate() {
-        let row = &m[i * d..(i + 1) * d];
-        *o = row.iter().zip(x).map(|(a, b)| a * b).sum();
+impl RMatrix {
+    fn new(m: &DMatrix<f64>) -> Self {
+        let n = m.nrows() / 2;
+        let r = [[m[(0, 0)], m[(0, n)]], [m[(n, 0)], m[(n, n)]]];
+        let kron = (0..2 * n).all(|i| {
+            (0..2 * n).all(|j| m[(i, j)] == if i % n == j % n { r[i / n][j / n] } else { 0.0 })
+        });
+        if kron {
+            return Self::Kron(r);
+        }
+        let mut v = Vec::with_capacity(m.len());
+        for i in 0..m.nrows() {
+            for j in 0..m.ncols() {
+                v.push(m[(i, j)]);
+            }
+        }
+        Self::Dense(v)
+    }
+
+    #[inline]
+    fn mul(&self, x: &[f64], out: &mut [f64]) {
+        match self {
+            Self::Kron(r) => {
+                let n = x.len() / 2;
+                for k in 0..n {
+                    let (a, b) = (x[k], x[n + k]);
+                    out[k] = r[0][0] * a + r[0][1] * b;
+                    out[n + k] = r[1][0] * a + r[1][1] * b;
+                }
+            }
+            Self::Dense(m) => {
+                let d = x.len();
+                for (i, o) in out.iter_mut().enumerate() {
+                    let row = &m[i * d..(i + 1) * d];
+                    *o = row.iter().zip(x).map(|(a, b)| a * b).sum();
+                }
+            }
+        }
     }
 }
 
@@ -141,8 +171,8 @@ impl<W: StateWeights> GameController<W> {
         }
         let m = 2 * n;
         Ok(Self {
-            r1: row_major(design.r1()),
-            r2: row_major(design.r2()),
+            r1: RMatrix::new(design.r1()),
+            r2: RMatrix::new(design.r2()),
             cache_xi: weights.new_cache(),
             cache_x: weights.new_cache(),
             design,
@@ -242,8 +272,8 @@ impl<W: StateWeights> GameController<W> {
         for i in 0..2 * n {
             self.dx[i] = x[i] - xi[i];
         }
-        matvec(&self.r1, &self.dx, &mut self.r1dx);
-        matvec(&self.r2, &self.dx, &mut self.r2dx);
+        self.r1.mul(&self.dx, &mut self.r1dx);
+        self.r2.mul(&self.dx, &mut self.r2dx);
         let ig2 = 1.0 / (self.design.gamma() * self.design.gamma());
         for j in 0..n {
             let p = &self.pj[j];

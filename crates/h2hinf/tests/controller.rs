@@ -12,8 +12,14 @@ fn random_point(n: usize, seed: u64, scale: f64) -> (Vec<f64>, Vec<f64>) {
     (x, xi)
 }
 
+/// Kronecker-form R for odd `n`, dense R for even `n` (both product paths are exercised).
 fn controller(n: usize) -> GameController<SmoothWeights> {
-    GameController::new(paper_design(n), SmoothWeights::example(n)).unwrap()
+    let design = if n % 2 == 0 {
+        common::dense_r_design(n)
+    } else {
+        paper_design(n)
+    };
+    GameController::new(design, SmoothWeights::example(n)).unwrap()
 }
 
 fn central(f: &mut dyn FnMut(&[f64]) -> f64, z: &[f64], j: usize, h: f64) -> f64 {

@@ -108,3 +108,28 @@ pub fn lcg(seed: u64) -> impl FnMut() -> f64 {
         ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 }
+
+/// The paper's design with R1, R2 perturbed off the Kronecker form (dense products).
+pub fn dense_r_design(n: usize) -> Design {
+    let bump = |m: DMatrix<f64>| {
+        let mut m = m;
+        for i in 0..2 * n {
+            for j in 0..2 * n {
+                if i != j {
+                    m[(i, j)] += 0.003 * (((i * 7 + j * 7) % 5) as f64 - 2.0);
+                }
+            }
+        }
+        m
+    };
+    Design::new(
+        n,
+        1.2,
+        4.5,
+        1.5,
+        1.0,
+        bump(kron_i([[1.1, -1.0], [-1.0, 1.1]], n)),
+        bump(kron_i([[1.2, -1.0], [-1.0, 1.2]], n)) + DMatrix::identity(2 * n, 2 * n) * 0.05,
+    )
+    .unwrap()
+}

@@ -1,0 +1,210 @@
+//! Figures like the paper's Figs. 2–4, as PNG and SVG, with a bundled font (no system fonts).
+
+use crate::output::temp_path;
+use aiauv_sim::Trajectory;
+use anyhow::{Context, Result, anyhow};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+
+fn register_font() {
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+/// One panel: a set of named series against time.
+pub struct Panel {
+    /// Panel title.
+    pub title: String,
+    /// Y-axis label.
+    pub ylabel: String,
+    /// `(legend label, values)`.
+    pub series: Vec<(String, Vec<f64>)>,
+    /// Plot `sign(v) log10(1 + |v|)` instead of `v` (for values spanning decades of both signs).
+    pub symlog: bool,
+}
+
+fn symlog(v: f64) -> f64 {
+    v.signum() * (1.0 + v.abs()).log10()
+}
+
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, t: &[f64], p: &Panel) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let tr = |v: f64| if p.symlog { symlog(v) } else { v };
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (_, s) in &p.series {
+        for v in s.iter().map(|v| tr(*v)).filter(|v| v.is_finite()) {
+            lo = lo.min(v);
+            hi = hi.max(v);
+        }
+    }
+    if !lo.is_finite() {
+        (lo, hi) = (-1.0, 1.0);
+    }
+    let pad = 0.05 * (hi - lo).max(1e-9);
+    let (t0, t1) = (
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(1.0).max(1e-9),
+    );
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.title, ("sans-serif", 22))
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
+        .map_err(|e| anyhow!("{e:?}"))?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc(p.ylabel.as_str())
+        .label_style(("sans-serif", 15))
+        .axis_desc_style(("sans-serif", 17))
+        .draw()
+        .map_err(|e| anyhow!("{e:?}"))?;
+    for (k, (label, s)) in p.series.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                t.iter()
+                    .zip(s)
+                    .filter(|(_, v)| v.is_finite())
+                    .map(|(a, b)| (*a, tr(*b))),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| anyhow!("{e:?}"))?
+            .label(label.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|e| anyhow!("{e:?}"))?;
+    Ok(())
+}
+
+fn draw_all<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    t: &[f64],
+    panels: &[Panel],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(|e| anyhow!("{e:?}"))?;
+    let root = root
+        .titled(title, ("sans-serif", 26))
+        .map_err(|e| anyhow!("{e:?}"))?;
+    let rows = panels.len().div_ceil(2);
+    let areas = root.split_evenly((rows, 2));
+    for (a, p) in areas.iter().zip(panels) {
+        draw_panel(a, t, p)?;
+    }
+    root.present().map_err(|e| anyhow!("{e:?}"))?;
+    Ok(())
+}
+
+/// Renders the panels to `stem.png` and `stem.svg` in `dir`.
+pub fn render(dir: &Path, stem: &str, title: &str, t: &[f64], panels: &[Panel]) -> Result<()> {
+    register_font();
+    let rows = panels.len().div_ceil(2) as u32;
+    let size = (1600, 520 * rows);
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("{stem}.{ext}"));
+        let tmp = temp_path(&path);
+        if ext == "png" {
+            draw_all(
+                BitMapBackend::new(&tmp, size).into_drawing_area(),
+                title,
+                t,
+                panels,
+            )?;
+        } else {
+            draw_all(
+                SVGBackend::new(&tmp, size).into_drawing_area(),
+                title,
+                t,
+                panels,
+            )?;
+        }
+        std::fs::rename(&tmp, &path)
+            .with_context(|| format!("cannot move {} into place", path.display()))?;
+    }
+    Ok(())
+}
+
+/// The case figure: joint errors, virtual inputs, clearances and the inequalities (10).
+pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Result<()> {
+    let t = tr.column("t").unwrap_or_default();
+    let n = q_d.len();
+    let col = |s: &str| tr.column(s).unwrap_or_default();
+    let errors = (1..=n)
+        .map(|i| {
+            (
+                format!("Δq{i}"),
+                col(&format!("q{i}"))
+                    .iter()
+                    .map(|v| v - q_d[i - 1])
+                    .collect(),
+            )
+        })
+        .collect();
+    let inputs = (1..=n)
+        .map(|i| (format!("u{i}"), col(&format!("u{i}"))))
+        .collect();
+    let clear = tr
+        .columns
+        .iter()
+        .filter(|c| c.starts_with("clearance_") && *c != "clearance_min")
+        .map(|c| (c.trim_start_matches("clearance_").replace('_', "–"), col(c)))
+        .collect();
+    let hji = vec![
+        ("HJI1 (≥ 0)".to_string(), col("hji1")),
+        ("HJI2 (≤ 0)".to_string(), col("hji2")),
+        ("HJI1 printed".to_string(), col("hji1_printed")),
+        ("HJI2 printed".to_string(), col("hji2_printed")),
+    ];
+    let panels = [
+        Panel {
+            title: "(a) Joint errors".into(),
+            ylabel: "q − q_d [rad]".into(),
+            series: errors,
+            symlog: false,
+        },
+        Panel {
+            title: "(b) Virtual inputs u*".into(),
+            ylabel: "u [rad/s²]".into(),
+            series: inputs,
+            symlog: false,
+        },
+        Panel {
+            title: "(c) Link-sphere clearances".into(),
+            ylabel: "clearance [m]".into(),
+            series: clear,
+            symlog: false,
+        },
+        Panel {
+            title: "(d) Inequalities (10)".into(),
+            ylabel: "sign·log10(1+|HJI|)".into(),
+            series: hji,
+            symlog: true,
+        },
+    ];
+    render(dir, "case", title, &t, &panels)
+}

@@ -1,0 +1,148 @@
+//! The `aiauv` binary as a user runs it.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn aiauv(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aiauv"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("aiauv-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn list_names_the_builtin_scenario() {
+    let o = aiauv(&["list"]);
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("paper-case1"));
+}
+
+#[test]
+fn show_output_runs_back_and_writes_every_output() {
+    let dir = scratch("roundtrip");
+    let o = aiauv(&["show", "paper-case1"]);
+    assert!(o.status.success());
+    let file = dir.join("case1.toml");
+    std::fs::write(&file, &o.stdout).unwrap();
+    let out = dir.join("out");
+    let o = aiauv(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let mut expected = vec!["t".to_string()];
+    for p in ["q", "qdot", "u", "w"] {
+        expected.extend((1..=8).map(|i| format!("{p}{i}")));
+    }
+    expected.extend((1..=16).map(|i| format!("xi{i}")));
+    for c in expected.iter().map(String::as_str).chain([
+        "clearance_1_5",
+        "clearance_5_9",
+        "clearance_min",
+        "hji1",
+        "hji2",
+    ]) {
+        assert!(header.contains(&c), "missing column {c}");
+    }
+    assert_eq!(csv.lines().count(), 3002);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "final_error_norm",
+        "settle_time_1e-2",
+        "settle_time_1e-3",
+        "min_clearance",
+        "min_clearance_pair",
+        "min_clearance_time",
+        "max_abs_q",
+        "hji1_min",
+        "hji2_max",
+        "hji_held",
+        "control_effort",
+        "xi_initial",
+        "xi_search_distance",
+        "solver",
+        "wall_time_s",
+    ] {
+        assert!(summary.get(k).is_some(), "summary lacks {k}");
+    }
+    assert_eq!(summary["hji_held"], serde_json::Value::Bool(true));
+    for ext in ["png", "svg"] {
+        let f = out.join("figures").join(format!("case.{ext}"));
+        assert!(
+            std::fs::metadata(&f).unwrap().len() > 10_000,
+            "{} too small",
+            f.display()
+        );
+    }
+    // Nothing half-written is left behind.
+    let leftovers: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with(".partial"))
+        .collect();
+    assert!(leftovers.is_empty());
+}
+
+fn run_modified(name: &str, from: &str, to: &str) -> Output {
+    let dir = scratch(name);
+    let text = String::from_utf8(aiauv(&["show", "paper-case1"]).stdout).unwrap();
+    assert!(text.contains(from), "fixture lacks {from:?}");
+    let file = dir.join("bad.toml");
+    std::fs::write(&file, text.replacen(from, to, 1)).unwrap();
+    aiauv(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+    ])
+}
+
+#[test]
+fn bad_scenarios_fail_with_a_named_field_and_no_panic() {
+    for (name, from, to, needle) in [
+        ("gamma", "gamma = 1.2", "gamma = 1.1", "controller.gamma"),
+        ("typo", "gamma = 1.2", "gama = 1.2", "gama"),
+        (
+            "length",
+            "q_initial = [",
+            "q_initial = [0.1, ",
+            "goal.q_initial",
+        ),
+        // Four yaw joints at 90°: link 9 lands on link 1.
+        (
+            "collision",
+            "q_initial = [0.7853981633974483, 0.5235987755982989, 1.5707963267948966, 0.5235987755982989, 1.5707963267948966, 0.5235987755982989, 0.7853981633974483, 0.5235987755982989]",
+            "q_initial = [1.5707963267948966, 0.0, 1.5707963267948966, 0.0, 1.5707963267948966, 0.0, 1.5707963267948966, 0.0]",
+            "collision",
+        ),
+    ] {
+        let o = run_modified(name, from, to);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{name}: {e}");
+        assert!(e.contains(needle) && e.starts_with("error:"), "{name}: {e}");
+        assert!(!e.contains("panicked"), "{name}: {e}");
+    }
+}
+
+#[test]
+fn unknown_scenario_lists_the_builtins() {
+    let o = aiauv(&["run", "no-such-case"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("paper-case1"));
+}
