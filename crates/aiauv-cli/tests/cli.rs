@@ -146,3 +146,35 @@ fn unknown_scenario_lists_the_builtins() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("paper-case1"));
 }
+
+#[test]
+fn a_run_that_stops_early_keeps_its_output_and_exits_1() {
+    let dir = scratch("early");
+    let text = String::from_utf8(aiauv(&["show", "paper-case1"]).stdout).unwrap();
+    // ξ_q̇ of joint 3 = +10: outside the region Ω, links 1 and 9 collide at t ≈ 0.375 s.
+    let text = text.replacen(
+        "-10.0, 0.0, -10.0, 0.0, -10.0",
+        "-10.0, 0.0, 10.0, 0.0, -10.0",
+        1,
+    );
+    let text = text.replacen("search_from", "initial", 1);
+    let file = dir.join("early.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let o = aiauv(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("links 1 and 9 collided"),
+        "{}",
+        stderr(&o)
+    );
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    assert!(csv.lines().count() > 30);
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"status\": \"failed\""));
+}

@@ -71,7 +71,7 @@ impl StateWeights for BarrierWeights {
         }
         self.chain.pose_into(&c.q, &mut c.pose);
         c.gc = self.collision.value_grad(&c.pose, Some(&mut c.grad_gc));
-        out.q1.clone_from(&self.q1);
+        out.q1.copy_from(&self.q1);
         for i in 0..n {
             let gl = joint_limit(c.q[i], self.q_lim[i]);
             c.dgl[i] = joint_limit_derivative(c.q[i], self.q_lim[i]);

@@ -150,3 +150,26 @@ fn scenario_toml_round_trips() {
     assert_eq!(Scenario::from_toml(&text).unwrap(), s);
     assert!(text.contains("gamma = 1.2"));
 }
+
+#[test]
+fn divergence_is_reported_with_component_and_limit() {
+    let mut sc = Scenario::paper_case1();
+    sc.simulation.divergence_limit = 5.0; // ξ_q̇ starts at -10
+    let out = run(&sc).unwrap();
+    let Some(SimError::Diverged {
+        component, limit, ..
+    }) = &out.failure
+    else {
+        panic!("expected divergence, got {:?}", out.failure)
+    };
+    assert_eq!(*limit, 5.0);
+    assert!(component.starts_with("xi"), "{component}");
+    assert!(
+        out.summary
+            .error
+            .as_ref()
+            .unwrap()
+            .contains("divergence_limit")
+    );
+    assert_eq!(out.trajectory.len(), 1, "the t = 0 sample is kept");
+}

@@ -39,6 +39,13 @@ impl BlockDiag {
         self.q11.len()
     }
 
+    /// Copies `other` into `self` without allocating (same number of joints).
+    pub fn copy_from(&mut self, other: &Self) {
+        self.q11.copy_from_slice(&other.q11);
+        self.q12.copy_from_slice(&other.q12);
+        self.q22.copy_from_slice(&other.q22);
+    }
+
     /// Reads the blocks of a dense `2n × 2n` weight, refusing any entry that couples two
     /// different joints.
     ///
@@ -174,7 +181,8 @@ impl StateWeights for ConstantWeights {
     }
     fn new_cache(&self) {}
     fn eval(&self, _x: &[f64], out: &mut WeightBlocks, _cache: &mut ()) {
-        out.clone_from(&self.0);
+        out.q1.copy_from(&self.0.q1);
+        out.q2.copy_from(&self.0.q2);
     }
     fn pullback(&self, _cache: &(), _cot: &WeightBlocks, _grad: &mut [f64]) {}
 }

@@ -20,4 +20,19 @@ fn evaluate_and_certify_allocate_nothing() {
         }
     });
     assert_eq!(allocs, 0);
+    // Constant weights (the linear-quadratic case) too.
+    let w = h2hinf::WeightBlocks {
+        q1: h2hinf::BlockDiag::scaled_identity(n, 1.0),
+        q2: h2hinf::BlockDiag::scaled_identity(n, 0.5),
+    };
+    let mut c =
+        h2hinf::GameController::new(common::paper_design(n), h2hinf::ConstantWeights(w)).unwrap();
+    c.evaluate(&x, &xi).unwrap();
+    let allocs = alloc_counter::count(|| {
+        for _ in 0..100 {
+            c.evaluate(&x, &xi).unwrap();
+            c.certify(&x, &xi).unwrap();
+        }
+    });
+    assert_eq!(allocs, 0);
 }
