@@ -36,6 +36,14 @@ pub enum ModelError {
         /// Value given.
         value: String,
     },
+    /// A thruster that names a missing link or has a bad direction.
+    #[error("vehicle.thrusters[{index}] {message}")]
+    BadThruster {
+        /// Thruster index (0-based).
+        index: usize,
+        /// What is wrong.
+        message: String,
+    },
     /// A collision pair that names a missing link, or a link with itself.
     #[error(
         "collision pair ({i}, {j}) is invalid: links are numbered 1..={links} and a pair needs two different links"

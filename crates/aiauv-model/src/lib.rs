@@ -1,5 +1,9 @@
 //! # aiauv-model — the articulated intervention AUV
 //!
+//! The free-floating multibody model of the vehicle (Sec. III-A): rigid and added mass inside the
+//! mass matrix, Kirchhoff Coriolis terms, strip-theory drag, gravity and buoyancy, thrusters
+//! ([`Dynamics`]), and URDF export of its rigid part ([`urdf`]).
+//!
 //! Geometry of the vehicle (the kinematic chain of eq. (48)) and the barrier functions the
 //! paper builds its performance weights from (Sec. III-C): the link-sphere collision function
 //! (50) over a configurable list of link pairs, and the joint-limit function (47), all with
@@ -19,10 +23,16 @@
 
 mod barrier;
 mod chain;
+pub mod dynamics;
 mod error;
 mod paper;
+pub mod spatial;
+pub mod urdf;
+mod vehicle;
 
 pub use barrier::{LinkPair, SphereCollision, joint_limit, joint_limit_derivative};
 pub use chain::{Chain, ChainPose, JointAxis};
+pub use dynamics::Dynamics;
 pub use error::ModelError;
 pub use paper::{PAPER_JOINT_AXES, PAPER_LINK_LENGTHS, PAPER_LINK_MASSES, PAPER_LINK_RADIUS};
+pub use vehicle::{Effects, Hydro, Link, Thruster, Vehicle};

@@ -1,0 +1,562 @@
+//! The terms of the equations of motion (37),
+//! `M(q) ζ̇ + C(q,ζ) ζ + D(q,ζ) ζ + g(q, Q) = τ`,
+//! by recursions over the chain: composite rigid bodies for `M`, Newton–Euler for `Cζ`, `Dζ`, `g`,
+//! and a Cholesky factorisation for the forward dynamics. One evaluation allocates nothing.
+//!
+//! Per link `i` (frame at its back end, x along the link): inertia `M_i = M_RB,i + M_A,i` about the
+//! frame origin, twist `ν_i = J_i ζ`, `J_1 = [I_6 0]`, `J_{i+1} = Ad_{g_i⁻¹} J_i + s_i e_{6+i}ᵀ`.
+//! `M = Σ J_iᵀ M_i J_i`, `Cζ = Σ J_iᵀ (M_i J̇_i ζ - ad_{ν_i}ᵀ M_i ν_i)` (Kirchhoff form, with Munk
+//! moments), `Dζ = Σ J_iᵀ d_i(ν_i)`, `g = Σ J_iᵀ g_i`.
+
+use crate::spatial::{Transform, ad, coadjoint_neg, rigid_inertia};
+use crate::{Link, ModelError, Vehicle};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
+
+/// 8-point Gauss–Legendre nodes and weights on [-1, 1].
+const GL_X: [f64; 4] = [
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+const GL_W: [f64; 4] = [
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_3,
+];
+
+/// Rigid-body inertia of a link about its frame origin: a uniform solid cylinder about its
+/// centre of mass (axis x) moved to `cg` by the parallel-axis theorem.
+pub fn link_rigid_inertia(l: &Link) -> Matrix6<f64> {
+    let (m, r, len) = (l.mass, l.radius, l.length);
+    let ixx = 0.5 * m * r * r;
+    let iyy = m * (3.0 * r * r + len * len) / 12.0;
+    rigid_inertia(
+        m,
+        &l.cg,
+        &Matrix3::from_diagonal(&Vector3::new(ixx, iyy, iyy)),
+    )
+}
+
+/// Strip-theory added mass of a link about its frame origin (MODEL.md), `ρ π r² C_a` times the
+/// integral over the physical length.
+pub fn link_added_mass(l: &Link, rho: f64, ca: f64, alpha: f64) -> Matrix6<f64> {
+    let k = rho * std::f64::consts::PI * l.radius * l.radius * ca;
+    let (a, b, c) = (l.length, 0.5 * l.length * l.length, l.length.powi(3) / 3.0);
+    let mut m = Matrix6::zeros();
+    m[(0, 0)] = alpha * a;
+    m[(1, 1)] = a;
+    m[(2, 2)] = a;
+    m[(1, 5)] = b;
+    m[(5, 1)] = b;
+    m[(2, 4)] = -b;
+    m[(4, 2)] = -b;
+    m[(4, 4)] = c;
+    m[(5, 5)] = c;
+    m * k
+}
+
+/// Integrates `∫_a^b φ(s) ds` by 8-point Gauss–Legendre.
+#[inline]
+fn gauss8(a: f64, b: f64, mut phi: impl FnMut(f64, f64)) {
+    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+    for k in 0..4 {
+        phi(c - h * GL_X[k], h * GL_W[k]);
+        phi(c + h * GL_X[k], h * GL_W[k]);
+    }
+}
+
+/// The resistive drag wrench `d(ν)` of one link (MODEL.md), in the link frame at its origin.
+///
+/// The cross-flow integrand `|v⊥(s)| v⊥(s)` has a kink where `|v⊥|` is smallest; the integral
+/// is split there and each part integrated by 8-point Gauss–Legendre.
+pub fn link_drag(l: &Link, h: &crate::Hydro, nu: &Vector6<f64>) -> Vector6<f64> {
+    let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
+    let (len, rad, rho) = (l.length, l.radius, h.rho);
+    let pi = std::f64::consts::PI;
+    let mut f = Vector6::zeros();
+    f[0] += 0.5 * rho * pi * rad * rad * h.cd1 * u.abs() * u;
+    f[3] += 0.5 * rho * pi * len * rad.powi(4) * h.cd4 * p.abs() * p;
+    // Cross flow: v⊥(s) = (v + s r, w - s q).
+    let bb = r * r + q * q;
+    let s_star = if bb > 0.0 {
+        (-(v * r - w * q) / bb).clamp(0.0, len)
+    } else {
+        0.0
+    };
+    let k = rho * rad * h.cdc;
+    let (mut fy, mut fz, mut my, mut mz) = (0.0, 0.0, 0.0, 0.0);
+    let mut strip = |s: f64, wt: f64| {
+        let (vy, vz) = (v + s * r, w - s * q);
+        let sp = (vy * vy + vz * vz).sqrt();
+        fy += wt * k * sp * vy;
+        fz += wt * k * sp * vz;
+        my -= wt * k * s * sp * vz;
+        mz += wt * k * s * sp * vy;
+    };
+    if s_star > 0.0 {
+        gauss8(0.0, s_star, &mut strip);
+    }
+    if s_star < len {
+        gauss8(s_star, len, &mut strip);
+    }
+    f[1] += fy;
+    f[2] += fz;
+    f[4] += my;
+    f[5] += mz;
+    let kl = rho * rad * len * h.cdl * h.v_ref;
+    f[0] += kl * h.beta * u;
+    f[1] += kl * (v + 0.5 * len * r);
+    f[2] += kl * (w - 0.5 * len * q);
+    f[3] += kl * h.gamma * rad * rad * p;
+    f[4] += kl * (-0.5 * len * w + len * len * q / 3.0);
+    f[5] += kl * (0.5 * len * v + len * len * r / 3.0);
+    f
+}
+
+/// Rotation matrix of a unit quaternion `[w, x, y, z]` (normalised here).
+pub fn quat_to_matrix(qt: &[f64]) -> Matrix3<f64> {
+    let n = (qt[0] * qt[0] + qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3]).sqrt();
+    let (w, x, y, z) = (qt[0] / n, qt[1] / n, qt[2] / n, qt[3] / n);
+    Matrix3::new(
+        1.0 - 2.0 * (y * y + z * z),
+        2.0 * (x * y - w * z),
+        2.0 * (x * z + w * y),
+        2.0 * (x * y + w * z),
+        1.0 - 2.0 * (x * x + z * z),
+        2.0 * (y * z - w * x),
+        2.0 * (x * z - w * y),
+        2.0 * (y * z + w * x),
+        1.0 - 2.0 * (x * x + y * y),
+    )
+}
+
+/// The equations of motion of one vehicle, with their workspace.
+#[derive(Debug, Clone)]
+pub struct Dynamics {
+    vehicle: Vehicle,
+    n: usize,
+    dof: usize,
+    inertia: Vec<Matrix6<f64>>,
+    drag_scale: f64,
+    // Workspace.
+    x: Vec<Transform>,
+    world: Vec<Matrix3<f64>>,
+    nu: Vec<Vector6<f64>>,
+    bias: Vec<Vector6<f64>>,
+    fc: Vec<Vector6<f64>>,
+    fd: Vec<Vector6<f64>>,
+    fg: Vec<Vector6<f64>>,
+    ic: Vec<Matrix6<f64>>,
+    m: Vec<f64>,
+    chol: Vec<f64>,
+    cz: Vec<f64>,
+    dz: Vec<f64>,
+    gz: Vec<f64>,
+    tmp: Vec<f64>,
+}
+
+/// Index of the rotation axis (3 + axis) in a twist.
+fn axis_index(a: crate::JointAxis) -> usize {
+    match a {
+        crate::JointAxis::Y => 4,
+        crate::JointAxis::Z => 5,
+    }
+}
+
+impl Dynamics {
+    /// Dynamics of a validated vehicle, with the effects it switches on.
+    ///
+    /// # Errors
+    /// What [`Vehicle::validate`] reports.
+    pub fn new(vehicle: Vehicle) -> Result<Self, ModelError> {
+        Self::with_scales(vehicle, 1.0, 1.0)
+    }
+
+    /// Dynamics with every link inertia (rigid and added mass) scaled by `inertia` and every drag
+    /// term by `drag`: a controller's estimates `M̂ = s M` (so `Ĉ` follows from `M̂`), `D̂ = s D`.
+    ///
+    /// # Errors
+    /// What [`Vehicle::validate`] reports, or [`ModelError::NotPositive`] for a scale ≤ 0.
+    pub fn with_scales(vehicle: Vehicle, inertia: f64, drag: f64) -> Result<Self, ModelError> {
+        vehicle.validate()?;
+        if !(inertia > 0.0 && inertia.is_finite()) {
+            return Err(ModelError::NotPositive {
+                field: "inertia scale".into(),
+                value: inertia,
+            });
+        }
+        if !(drag >= 0.0 && drag.is_finite()) {
+            return Err(ModelError::NotPositive {
+                field: "drag scale".into(),
+                value: drag,
+            });
+        }
+        let h = vehicle.hydro;
+        let inertia_m = vehicle
+            .links
+            .iter()
+            .map(|l| {
+                let mut m = link_rigid_inertia(l);
+                if vehicle.effects.added_mass {
+                    m += link_added_mass(l, h.rho, h.ca, h.alpha);
+                }
+                m * inertia
+            })
+            .collect();
+        let nl = vehicle.links.len();
+        let n = nl - 1;
+        let dof = 6 + n;
+        let z6 = Vector6::zeros();
+        Ok(Self {
+            n,
+            dof,
+            inertia: inertia_m,
+            drag_scale: drag,
+            x: vec![Transform::identity(); nl],
+            world: vec![Matrix3::identity(); nl],
+            nu: vec![z6; nl],
+            bias: vec![z6; nl],
+            fc: vec![z6; nl],
+            fd: vec![z6; nl],
+            fg: vec![z6; nl],
+            ic: vec![Matrix6::zeros(); nl],
+            m: vec![0.0; dof * dof],
+            chol: vec![0.0; dof * dof],
+            cz: vec![0.0; dof],
+            dz: vec![0.0; dof],
+            gz: vec![0.0; dof],
+            tmp: vec![0.0; dof],
+            vehicle,
+        })
+    }
+
+    /// The vehicle.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+    /// Number of joints.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// Degrees of freedom `6 + n`.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// Link inertias `M_i` about the link frame origins (with the effects and scale applied).
+    pub fn link_inertias(&self) -> &[Matrix6<f64>] {
+        &self.inertia
+    }
+
+    /// Link frames relative to their parents at `q` (filled by the last evaluation).
+    pub fn transforms(&self) -> &[Transform] {
+        &self.x
+    }
+    /// Link twists `ν_i` (filled by [`Dynamics::evaluate`]).
+    pub fn twists(&self) -> &[Vector6<f64>] {
+        &self.nu
+    }
+    /// `J̇_i ζ` per link (filled by [`Dynamics::evaluate`]).
+    pub fn bias_accelerations(&self) -> &[Vector6<f64>] {
+        &self.bias
+    }
+    /// Absolute orientation of each link (filled by [`Dynamics::evaluate`]).
+    pub fn link_orientations(&self) -> &[Matrix3<f64>] {
+        &self.world
+    }
+
+    fn kinematics(&mut self, q: &[f64]) {
+        for i in 1..self.vehicle.links.len() {
+            self.x[i] = Transform {
+                r: self.vehicle.axes[i - 1].rotation(q[i - 1]),
+                p: Vector3::new(self.vehicle.links[i - 1].length, 0.0, 0.0),
+            };
+        }
+    }
+
+    /// `M(q)` by composite rigid bodies, row-major `dof × dof`. Allocates nothing.
+    pub fn mass_matrix(&mut self, q: &[f64]) -> &[f64] {
+        self.kinematics(q);
+        self.crba();
+        &self.m
+    }
+
+    fn crba(&mut self) {
+        let nl = self.vehicle.links.len();
+        let dof = self.dof;
+        self.ic.copy_from_slice(&self.inertia);
+        for i in (1..nl).rev() {
+            let up = self.x[i].inertia_to_parent(&self.ic[i]);
+            self.ic[i - 1] += up;
+        }
+        for a in 0..6 {
+            for b in 0..6 {
+                self.m[a * dof + b] = self.ic[0][(a, b)];
+            }
+        }
+        for i in 1..nl {
+            let j = i - 1; // joint of body i
+            let ax = axis_index(self.vehicle.axes[j]);
+            let mut f: Vector6<f64> = self.ic[i].column(ax).into_owned();
+            self.m[(6 + j) * dof + 6 + j] = f[ax];
+            let mut k = i;
+            while k > 0 {
+                f = self.x[k].wrench_to_parent(&f);
+                k -= 1;
+                if k >= 1 {
+                    let v = f[axis_index(self.vehicle.axes[k - 1])];
+                    self.m[(6 + k - 1) * dof + 6 + j] = v;
+                    self.m[(6 + j) * dof + 6 + k - 1] = v;
+                }
+            }
+            for a in 0..6 {
+                self.m[a * dof + 6 + j] = f[a];
+                self.m[(6 + j) * dof + a] = f[a];
+            }
+        }
+    }
+
+    /// Evaluates every term of (37) at base attitude `quat = [w, x, y, z]`, joint angles `q` and
+    /// generalised velocity `ζ`: `M`, `Cζ`, `Dζ`, `g`. Allocates nothing.
+    pub fn evaluate(&mut self, quat: &[f64], q: &[f64], zeta: &[f64]) {
+        debug_assert_eq!(q.len(), self.n);
+        debug_assert_eq!(zeta.len(), self.dof);
+        let nl = self.vehicle.links.len();
+        self.kinematics(q);
+        self.world[0] = quat_to_matrix(quat);
+        self.nu[0] = Vector6::from_column_slice(&zeta[..6]);
+        self.bias[0] = Vector6::zeros();
+        for i in 1..nl {
+            let ax = axis_index(self.vehicle.axes[i - 1]);
+            let qd = zeta[6 + i - 1];
+            let mut s = Vector6::zeros();
+            s[ax] = qd;
+            let nu = self.x[i].twist_to_child(&self.nu[i - 1]) + s;
+            self.bias[i] = self.x[i].twist_to_child(&self.bias[i - 1]) + ad(&nu, &s);
+            self.nu[i] = nu;
+            self.world[i] = self.world[i - 1] * self.x[i].r;
+        }
+        let h = self.vehicle.hydro;
+        let fx = self.vehicle.effects;
+        let down = Vector3::new(0.0, 0.0, -1.0);
+        for i in 0..nl {
+            let mi = &self.inertia[i];
+            self.fc[i] = mi * self.bias[i] + coadjoint_neg(&self.nu[i], &(mi * self.nu[i]));
+            let l = &self.vehicle.links[i];
+            self.fd[i] = if fx.drag {
+                link_drag(l, &h, &self.nu[i]) * self.drag_scale
+            } else {
+                Vector6::zeros()
+            };
+            self.fg[i] = if fx.restoring {
+                let e = self.world[i].tr_mul(&down);
+                let (w, b) = (l.mass * h.gravity, h.rho * l.volume * h.gravity);
+                let f = e * (b - w);
+                let t = (l.cb * b - l.cg * w).cross(&e);
+                Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+            } else {
+                Vector6::zeros()
+            };
+        }
+        Self::backward(&self.vehicle, &self.x, &mut self.fc, &mut self.cz);
+        Self::backward(&self.vehicle, &self.x, &mut self.fd, &mut self.dz);
+        Self::backward(&self.vehicle, &self.x, &mut self.fg, &mut self.gz);
+        self.crba();
+    }
+
+    /// `Σ J_iᵀ f_i` by accumulating the wrenches towards the base (overwrites `f`).
+    fn backward(v: &Vehicle, x: &[Transform], f: &mut [Vector6<f64>], out: &mut [f64]) {
+        for i in (1..f.len()).rev() {
+            out[6 + i - 1] = f[i][axis_index(v.axes[i - 1])];
+            let up = x[i].wrench_to_parent(&f[i]);
+            f[i - 1] += up;
+        }
+        out[..6].copy_from_slice(f[0].as_slice());
+    }
+
+    /// `M(q)` of the last evaluation, row-major.
+    pub fn m(&self) -> &[f64] {
+        &self.m
+    }
+    /// `C(q,ζ)ζ` of the last evaluation.
+    pub fn c_zeta(&self) -> &[f64] {
+        &self.cz
+    }
+    /// `D(q,ζ)ζ` of the last evaluation.
+    pub fn d_zeta(&self) -> &[f64] {
+        &self.dz
+    }
+    /// `g(q, Q)` of the last evaluation.
+    pub fn g(&self) -> &[f64] {
+        &self.gz
+    }
+
+    /// Cholesky factor of `M` into the workspace.
+    fn factor(&mut self) -> Result<(), ModelError> {
+        let d = self.dof;
+        self.chol.copy_from_slice(&self.m);
+        let a = &mut self.chol;
+        for j in 0..d {
+            let mut s = a[j * d + j];
+            for k in 0..j {
+                s -= a[j * d + k] * a[j * d + k];
+            }
+            if !(s > 0.0) {
+                return Err(ModelError::NotPositive {
+                    field: format!("pivot {j} of the mass matrix"),
+                    value: s,
+                });
+            }
+            let l = s.sqrt();
+            a[j * d + j] = l;
+            for i in j + 1..d {
+                let mut s = a[i * d + j];
+                for k in 0..j {
+                    s -= a[i * d + k] * a[j * d + k];
+                }
+                a[i * d + j] = s / l;
+            }
+        }
+        Ok(())
+    }
+
+    fn solve_in_place(&self, b: &mut [f64]) {
+        let d = self.dof;
+        let a = &self.chol;
+        for i in 0..d {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= a[i * d + k] * b[k];
+            }
+            b[i] = s / a[i * d + i];
+        }
+        for i in (0..d).rev() {
+            let mut s = b[i];
+            for k in i + 1..d {
+                s -= a[k * d + i] * b[k];
+            }
+            b[i] = s / a[i * d + i];
+        }
+    }
+
+    /// Forward dynamics at the last evaluation: `ζ̇ = M⁻¹ (τ - Cζ - Dζ - g)` with the generalised
+    /// force `τ` (length `6 + n`). Allocates nothing.
+    ///
+    /// # Errors
+    /// [`ModelError::NotPositive`] if `M` is not numerically positive definite.
+    pub fn forward(&mut self, tau: &[f64], zeta_dot: &mut [f64]) -> Result<(), ModelError> {
+        self.factor()?;
+        for i in 0..self.dof {
+            zeta_dot[i] = tau[i] - self.cz[i] - self.dz[i] - self.gz[i];
+        }
+        self.solve_in_place(zeta_dot);
+        Ok(())
+    }
+
+    /// Solves `M x = b` in place with `M` of the last evaluation (after [`Dynamics::forward`] or
+    /// [`Dynamics::factorize`]).
+    pub fn solve(&self, b: &mut [f64]) {
+        self.solve_in_place(b);
+    }
+
+    /// Factorises `M` of the last evaluation.
+    ///
+    /// # Errors
+    /// As [`Dynamics::forward`].
+    pub fn factorize(&mut self) -> Result<(), ModelError> {
+        self.factor()
+    }
+
+    /// The lower-right `n × n` block of `M⁻¹` (row-major into `out`), after [`Dynamics::factorize`].
+    pub fn minv_qq(&mut self, out: &mut [f64]) {
+        let (d, n) = (self.dof, self.n);
+        for j in 0..n {
+            self.tmp.iter_mut().for_each(|v| *v = 0.0);
+            self.tmp[6 + j] = 1.0;
+            let mut t = std::mem::take(&mut self.tmp);
+            self.solve_in_place(&mut t);
+            for i in 0..n {
+                out[i * n + j] = t[6 + i];
+            }
+            self.tmp = t;
+        }
+        let _ = d;
+    }
+
+    /// `B(q)`: column `k` is the generalised force of a unit thrust of thruster `k`
+    /// (row-major `dof × m` into `out`). Uses the transforms of the last evaluation.
+    pub fn thruster_matrix(&mut self, out: &mut [f64]) {
+        let m = self.vehicle.thrusters.len();
+        let d = self.dof;
+        for (k, t) in self.vehicle.thrusters.iter().enumerate() {
+            let mo = t.position.cross(&t.direction);
+            let mut f = Vector6::new(
+                t.direction.x,
+                t.direction.y,
+                t.direction.z,
+                mo.x,
+                mo.y,
+                mo.z,
+            );
+            for row in 0..d {
+                out[row * m + k] = 0.0;
+            }
+            let mut i = t.link;
+            while i > 0 {
+                out[(6 + i - 1) * m + k] = f[axis_index(self.vehicle.axes[i - 1])];
+                f = self.x[i].wrench_to_parent(&f);
+                i -= 1;
+            }
+            for a in 0..6 {
+                out[a * m + k] = f[a];
+            }
+        }
+    }
+
+    /// Total momentum (rigid + added mass) in the inertial frame: `(P, L)` with `L` about the
+    /// inertial origin, for base position `p` and the state of the last evaluation.
+    pub fn momentum_world(&self, p: &Vector3<f64>, zeta: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+        let d = self.dof;
+        let mut h = [0.0; 6];
+        for (a, ha) in h.iter_mut().enumerate() {
+            *ha = (0..d).map(|b| self.m[a * d + b] * zeta[b]).sum();
+        }
+        let r = self.world[0];
+        let pw = r * Vector3::new(h[0], h[1], h[2]);
+        let lw = r * Vector3::new(h[3], h[4], h[5]) + p.cross(&pw);
+        (pw, lw)
+    }
+
+    /// Kinetic energy `½ ζᵀ M ζ` of the last evaluation.
+    pub fn kinetic_energy(&self, zeta: &[f64]) -> f64 {
+        let d = self.dof;
+        let mut e = 0.0;
+        for a in 0..d {
+            for b in 0..d {
+                e += zeta[a] * self.m[a * d + b] * zeta[b];
+            }
+        }
+        0.5 * e
+    }
+
+    /// The link Jacobians `J_i` (6 × dof) at `q`, from their definition (diagnostics; allocates).
+    pub fn jacobians(&mut self, q: &[f64]) -> Vec<DMatrix<f64>> {
+        self.kinematics(q);
+        let nl = self.vehicle.links.len();
+        let mut out = Vec::with_capacity(nl);
+        let mut j = DMatrix::zeros(6, self.dof);
+        for a in 0..6 {
+            j[(a, a)] = 1.0;
+        }
+        out.push(j.clone());
+        for i in 1..nl {
+            let ad = self.x[i].ad_inv_matrix();
+            let mut next = DMatrix::from_fn(6, 6, |r, c| ad[(r, c)]) * &j;
+            next[(axis_index(self.vehicle.axes[i - 1]), 6 + i - 1)] += 1.0;
+            out.push(next.clone());
+            j = next;
+        }
+        out
+    }
+}

@@ -1,0 +1,27 @@
+//! One evaluation of every term of (37) and the forward dynamics allocate nothing.
+
+#[global_allocator]
+static A: alloc_counter::Counting = alloc_counter::Counting;
+
+#[test]
+fn evaluate_and_forward_allocate_nothing() {
+    let mut d = aiauv_model::Dynamics::new(aiauv_model::Vehicle::paper(-0.0425)).unwrap();
+    let quat = [0.9, 0.1, -0.3, 0.2];
+    let q = [0.3; 8];
+    let zeta = [0.1; 14];
+    let tau = [1.0; 14];
+    let mut acc = [0.0; 14];
+    let mut minv = [0.0; 64];
+    let mut b = [0.0; 14 * 7];
+    d.evaluate(&quat, &q, &zeta);
+    let n = alloc_counter::count(|| {
+        for _ in 0..50 {
+            d.evaluate(&quat, &q, &zeta);
+            d.forward(&tau, &mut acc).unwrap();
+            d.minv_qq(&mut minv);
+            d.thruster_matrix(&mut b);
+            d.mass_matrix(&q);
+        }
+    });
+    assert_eq!(n, 0);
+}
