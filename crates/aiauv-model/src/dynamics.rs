@@ -540,6 +540,48 @@ impl Dynamics {
         0.5 * e
     }
 
+    /// Joint torques that give the joint accelerations `qdd` at the state of the last evaluation
+    /// with no thrust, and the resulting base acceleration (floating-base inverse dynamics:
+    /// `M_bb v̇_b = -(M_bq q̈ + h_b)`, `τ_q = M_qb v̇_b + M_qq q̈ + h_q`). Allocates nothing.
+    ///
+    /// # Errors
+    /// [`ModelError::NotPositive`] if the base block of `M` is singular.
+    pub fn joint_torques_for(
+        &self,
+        qdd: &[f64],
+        tau_q: &mut [f64],
+        base_acc: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let (d, n) = (self.dof, self.n);
+        let mbb = nalgebra::Matrix6::from_fn(|a, b| self.m[a * d + b]);
+        let mut rhs = Vector6::zeros();
+        for a in 0..6 {
+            let mut s = self.cz[a] + self.dz[a] + self.gz[a];
+            for j in 0..n {
+                s += self.m[a * d + 6 + j] * qdd[j];
+            }
+            rhs[a] = -s;
+        }
+        let ch = mbb.cholesky().ok_or(ModelError::NotPositive {
+            field: "base block of the mass matrix".into(),
+            value: 0.0,
+        })?;
+        let ab = ch.solve(&rhs);
+        base_acc.copy_from_slice(ab.as_slice());
+        for i in 0..n {
+            let r = 6 + i;
+            let mut s = self.cz[r] + self.dz[r] + self.gz[r];
+            for a in 0..6 {
+                s += self.m[r * d + a] * ab[a];
+            }
+            for j in 0..n {
+                s += self.m[r * d + 6 + j] * qdd[j];
+            }
+            tau_q[i] = s;
+        }
+        Ok(())
+    }
+
     /// The link Jacobians `J_i` (6 × dof) at `q`, from their definition (diagnostics; allocates).
     pub fn jacobians(&mut self, q: &[f64]) -> Vec<DMatrix<f64>> {
         self.kinematics(q);

@@ -10,6 +10,7 @@
 
 mod error;
 pub mod ode;
+pub mod plant;
 mod prepare;
 mod run;
 mod scenario;
@@ -20,8 +21,9 @@ pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use prepare::{Prepared, XiMode, prepare};
 pub use run::{DoubleIntegratorLoop, RunOutput, SolverSummary, Summary, Trajectory, run, simulate};
 pub use scenario::{
-    BUILTIN, BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, IntegratorKind, PerJoint,
-    ScalarOrMatrix, Scenario, SimulationSpec, VehicleSpec, WeightSpec, XiSpec,
+    BUILTIN, BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, HydroSpec, IntegratorKind,
+    PerJoint, ScalarOrMatrix, Scenario, SimulationSpec, ThrusterSpec, VehicleSpec, WeightSpec,
+    XiSpec,
 };
 pub use search::{HJI_TOL, XiSearch, search_xi0};
 pub use weights::{BarrierCache, BarrierWeights};

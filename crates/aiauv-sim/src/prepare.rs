@@ -4,9 +4,10 @@ use crate::ode::Method;
 use crate::scenario::{IntegratorKind, PerJoint, ScalarOrMatrix, Scenario};
 use crate::weights::BarrierWeights;
 use crate::{DisturbanceMode, FieldProblem, ScenarioError};
-use aiauv_model::{Chain, JointAxis, SphereCollision};
+use aiauv_model::{Chain, JointAxis, Link, SphereCollision, Thruster, Vehicle};
 use h2hinf::{BlockDiag, Design, GameController, H2HinfError};
 use nalgebra::DMatrix;
+use nalgebra::Vector3;
 
 /// How ξ(0) is chosen.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,6 +30,8 @@ pub struct Prepared {
     pub scenario: Scenario,
     /// Number of joints.
     pub n: usize,
+    /// The vehicle (for the plant and for export).
+    pub vehicle: Vehicle,
     /// The controller (owning the barrier weights).
     pub controller: GameController<BarrierWeights>,
     /// `q(0)`.
@@ -222,7 +225,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
             },
         )
         .collect();
-    let chain = match Chain::new(s.vehicle.link_lengths.clone(), axes) {
+    let chain = match Chain::new(s.vehicle.link_lengths.clone(), axes.clone()) {
         Ok(c) => Some(c),
         Err(e) => {
             if p.0.is_empty() {
@@ -232,6 +235,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         }
     };
     let n = links.saturating_sub(1).max(1);
+    let vehicle = build_vehicle(&s.vehicle, &axes, &mut p);
     let q0 = p.vector(
         "goal.q_initial",
         &s.goal.q_initial,
@@ -404,6 +408,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         design.unwrap(),
         q1.unwrap(),
     );
+    let vehicle = vehicle.expect("no problems were reported");
     let weights = BarrierWeights {
         chain,
         collision,
@@ -445,6 +450,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     Ok(Prepared {
         scenario: s.clone(),
         n,
+        vehicle,
         controller,
         q0,
         qdot0,
@@ -454,4 +460,72 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         method,
         disturbance: sim.disturbance,
     })
+}
+
+/// The vehicle of a scenario, or `None` with the problems recorded.
+fn build_vehicle(v: &crate::VehicleSpec, axes: &[JointAxis], p: &mut Problems) -> Option<Vehicle> {
+    let links = v.link_lengths.len();
+    let before = p.0.len();
+    let radius = p.per_joint("vehicle.link_radius", &v.link_radius, links);
+    let cg_z = p.per_joint("vehicle.cg_z", &v.cg_z, links);
+    if v.link_masses.len() != links {
+        p.push(
+            "vehicle.link_masses",
+            format!(
+                "has {} entries; the vehicle has {links} links",
+                v.link_masses.len()
+            ),
+        );
+    }
+    let volumes = match &v.link_volumes {
+        Some(vol) if vol.len() != links => {
+            p.push(
+                "vehicle.link_volumes",
+                format!("has {} entries; the vehicle has {links} links", vol.len()),
+            );
+            None
+        }
+        other => other.clone(),
+    };
+    if p.0.len() > before || axes.len() + 1 != links {
+        return None;
+    }
+    let hydro: aiauv_model::Hydro = v.hydro.into();
+    let vehicle = Vehicle {
+        links: (0..links)
+            .map(|i| {
+                let l = v.link_lengths[i];
+                Link {
+                    length: l,
+                    radius: radius[i],
+                    mass: v.link_masses[i],
+                    volume: volumes
+                        .as_ref()
+                        .map_or(v.link_masses[i] / hydro.rho, |vol| vol[i]),
+                    cg: Vector3::new(0.5 * l, 0.0, cg_z[i]),
+                    cb: Vector3::new(0.5 * l, 0.0, 0.0),
+                }
+            })
+            .collect(),
+        axes: axes.to_vec(),
+        hydro,
+        thrusters: v
+            .thrusters
+            .iter()
+            .map(|t| Thruster {
+                link: t.link.wrapping_sub(1),
+                position: Vector3::from(t.position),
+                direction: Vector3::from(t.direction),
+                max_force: t.max_force,
+            })
+            .collect(),
+        effects: aiauv_model::Effects::ALL,
+    };
+    match vehicle.validate() {
+        Ok(()) => Some(vehicle),
+        Err(e) => {
+            p.push("vehicle", e.to_string());
+            None
+        }
+    }
 }

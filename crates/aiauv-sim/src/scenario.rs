@@ -53,7 +53,7 @@ pub struct Scenario {
     pub simulation: SimulationSpec,
 }
 
-/// Vehicle geometry.
+/// The vehicle: geometry, masses, hydrodynamics, thrusters (Sec. III-A, Table I, MODEL.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VehicleSpec {
@@ -61,6 +61,116 @@ pub struct VehicleSpec {
     pub link_lengths: Vec<f64>,
     /// Axis of each joint, `"y"` or `"z"`, in the frame of the link before it.
     pub joint_axes: Vec<String>,
+    /// Link radius (m): one for all links, or one per link.
+    pub link_radius: PerJoint,
+    /// Dry mass of each link (kg).
+    pub link_masses: Vec<f64>,
+    /// Displaced volume of each link (m³); default `mass / ρ` (neutral buoyancy).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub link_volumes: Option<Vec<f64>>,
+    /// Height of the centre of gravity relative to the centre of buoyancy (on the link axis), m, one
+    /// or per link. The paper does not say; `-r/2` (the default) gives a pendulum restoring moment.
+    pub cg_z: PerJoint,
+    /// Hydrodynamic coefficients.
+    pub hydro: HydroSpec,
+    /// Thrusters.
+    #[serde(default)]
+    pub thrusters: Vec<ThrusterSpec>,
+}
+
+/// Hydrodynamic coefficients (MODEL.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HydroSpec {
+    /// Water density (kg/m³).
+    pub rho: f64,
+    /// Gravity (m/s²).
+    pub gravity: f64,
+    /// Transverse added-mass coefficient.
+    pub ca: f64,
+    /// Axial added-mass ratio.
+    pub alpha: f64,
+    /// Axial quadratic drag.
+    pub cd1: f64,
+    /// Roll quadratic drag.
+    pub cd4: f64,
+    /// Cross-flow quadratic drag.
+    pub cdc: f64,
+    /// Linear drag.
+    pub cdl: f64,
+    /// Axial factor of the linear drag.
+    pub beta: f64,
+    /// Roll factor of the linear drag.
+    pub gamma: f64,
+    /// Reference speed of the linear drag (m/s).
+    pub v_ref: f64,
+}
+
+macro_rules! hydro_fields {
+    ($from:ty => $to:ty) => {
+        impl From<$from> for $to {
+            fn from(h: $from) -> Self {
+                Self {
+                    rho: h.rho,
+                    gravity: h.gravity,
+                    ca: h.ca,
+                    alpha: h.alpha,
+                    cd1: h.cd1,
+                    cd4: h.cd4,
+                    cdc: h.cdc,
+                    cdl: h.cdl,
+                    beta: h.beta,
+                    gamma: h.gamma,
+                    v_ref: h.v_ref,
+                }
+            }
+        }
+    };
+}
+hydro_fields!(aiauv_model::Hydro => HydroSpec);
+hydro_fields!(HydroSpec => aiauv_model::Hydro);
+
+/// A thruster.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThrusterSpec {
+    /// Parent link, 1-based.
+    pub link: usize,
+    /// Position in the parent link's frame, from its back end (m).
+    pub position: [f64; 3],
+    /// Unit direction of positive thrust in the parent link's frame.
+    pub direction: [f64; 3],
+    /// Largest thrust (N).
+    pub max_force: f64,
+}
+
+impl VehicleSpec {
+    /// The paper's vehicle (Table I, Sec. IV-A, MODEL.md), centre of gravity `z_g` on each link.
+    pub fn paper(z_g: f64) -> Self {
+        let v = aiauv_model::Vehicle::paper(z_g);
+        Self {
+            link_lengths: aiauv_model::PAPER_LINK_LENGTHS.to_vec(),
+            joint_axes: aiauv_model::PAPER_JOINT_AXES
+                .iter()
+                .map(|a| a.name().to_string())
+                .collect(),
+            link_radius: PerJoint::Scalar(aiauv_model::PAPER_LINK_RADIUS),
+            link_masses: aiauv_model::PAPER_LINK_MASSES.to_vec(),
+            link_volumes: None,
+            cg_z: PerJoint::Scalar(z_g),
+            hydro: v.hydro.into(),
+            thrusters: v
+                .thrusters
+                .iter()
+                .map(|t| ThrusterSpec {
+                    link: t.link + 1,
+                    position: [t.position.x, t.position.y, t.position.z],
+                    direction: [t.direction.x, t.direction.y, t.direction.z],
+                    max_force: t.max_force,
+                })
+                .collect(),
+        }
+    }
 }
 
 /// Initial state and setpoint (absolute joint angles, rad).
@@ -234,13 +344,7 @@ impl Scenario {
                 "Paper case 1: double integrator, worst-case disturbance w = w*, exact feedback \
                           linearisation (Sec. IV-B, Fig. 2)"
                     .into(),
-            vehicle: VehicleSpec {
-                link_lengths: aiauv_model::PAPER_LINK_LENGTHS.to_vec(),
-                joint_axes: aiauv_model::PAPER_JOINT_AXES
-                    .iter()
-                    .map(|a| a.name().to_string())
-                    .collect(),
-            },
+            vehicle: VehicleSpec::paper(-0.5 * aiauv_model::PAPER_LINK_RADIUS),
             goal: GoalSpec {
                 q_initial: q0,
                 qdot_initial: PerJoint::Scalar(0.0),
