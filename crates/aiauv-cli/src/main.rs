@@ -1,5 +1,6 @@
 //! `aiauv`: run the paper's scenarios and your own from the command line.
 
+mod export;
 mod figures;
 mod output;
 
@@ -37,6 +38,63 @@ enum Command {
         #[arg(long)]
         no_figures: bool,
     },
+    /// Export the vehicle of a scenario for other tools.
+    Export {
+        #[command(subcommand)]
+        what: ExportKind,
+    },
+}
+
+#[derive(Subcommand)]
+enum ExportKind {
+    /// The rigid part of the vehicle as URDF (load it with a free-flyer root joint).
+    Urdf {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+        /// Write to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Our mass matrix and forward dynamics at random states, as JSON (for cross-checks).
+    DynamicsSamples {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+        /// Number of states.
+        #[arg(long, default_value_t = 50)]
+        count: usize,
+        /// Seed of the states.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Rigid limit: no added mass, drag or restoring forces.
+        #[arg(long)]
+        rigid: bool,
+    },
+}
+
+fn export(what: ExportKind) -> Result<ExitCode> {
+    match what {
+        ExportKind::Urdf { scenario, out } => {
+            let s = load(&scenario)?;
+            let p = aiauv_sim::prepare(&s)?;
+            let text = aiauv_model::urdf::to_urdf(&p.vehicle, &s.name);
+            match out {
+                Some(path) => output::write_atomic(&path, text.as_bytes())?,
+                None => print!("{text}"),
+            }
+        }
+        ExportKind::DynamicsSamples {
+            scenario,
+            count,
+            seed,
+            rigid,
+        } => {
+            let s = load(&scenario)?;
+            let p = aiauv_sim::prepare(&s)?;
+            let samples = export::dynamics_samples(p.vehicle, count, seed, rigid)?;
+            println!("{}", serde_json::to_string(&samples)?);
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Loads a built-in scenario or a TOML file.
@@ -139,6 +197,7 @@ fn main() -> ExitCode {
             out,
             no_figures,
         } => run(&scenario, &out, no_figures),
+        Command::Export { what } => export(what),
     };
     match result {
         Ok(code) => code,

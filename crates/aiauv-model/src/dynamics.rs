@@ -8,7 +8,7 @@
 //! `M = Σ J_iᵀ M_i J_i`, `Cζ = Σ J_iᵀ (M_i J̇_i ζ - ad_{ν_i}ᵀ M_i ν_i)` (Kirchhoff form, with Munk
 //! moments), `Dζ = Σ J_iᵀ d_i(ν_i)`, `g = Σ J_iᵀ g_i`.
 
-use crate::spatial::{Transform, ad, coadjoint_neg, rigid_inertia};
+use crate::spatial::{JointTransform, Transform, ad, coadjoint_neg, rigid_inertia};
 use crate::{Link, ModelError, Vehicle};
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 
@@ -141,7 +141,7 @@ pub struct Dynamics {
     inertia: Vec<Matrix6<f64>>,
     drag_scale: f64,
     // Workspace.
-    x: Vec<Transform>,
+    x: Vec<JointTransform>,
     world: Vec<Matrix3<f64>>,
     nu: Vec<Vector6<f64>>,
     bias: Vec<Vector6<f64>>,
@@ -214,7 +214,7 @@ impl Dynamics {
             dof,
             inertia: inertia_m,
             drag_scale: drag,
-            x: vec![Transform::identity(); nl],
+            x: vec![JointTransform::new(crate::JointAxis::Z, 0.0, 0.0); nl],
             world: vec![Matrix3::identity(); nl],
             nu: vec![z6; nl],
             bias: vec![z6; nl],
@@ -249,9 +249,9 @@ impl Dynamics {
         &self.inertia
     }
 
-    /// Link frames relative to their parents at `q` (filled by the last evaluation).
-    pub fn transforms(&self) -> &[Transform] {
-        &self.x
+    /// Frame of link `i` relative to link `i - 1` at the last evaluation (`i ≥ 1`).
+    pub fn transform(&self, i: usize) -> Transform {
+        self.x[i].to_transform()
     }
     /// Link twists `ν_i` (filled by [`Dynamics::evaluate`]).
     pub fn twists(&self) -> &[Vector6<f64>] {
@@ -268,10 +268,11 @@ impl Dynamics {
 
     fn kinematics(&mut self, q: &[f64]) {
         for i in 1..self.vehicle.links.len() {
-            self.x[i] = Transform {
-                r: self.vehicle.axes[i - 1].rotation(q[i - 1]),
-                p: Vector3::new(self.vehicle.links[i - 1].length, 0.0, 0.0),
-            };
+            self.x[i] = JointTransform::new(
+                self.vehicle.axes[i - 1],
+                q[i - 1],
+                self.vehicle.links[i - 1].length,
+            );
         }
     }
 
@@ -335,7 +336,7 @@ impl Dynamics {
             let nu = self.x[i].twist_to_child(&self.nu[i - 1]) + s;
             self.bias[i] = self.x[i].twist_to_child(&self.bias[i - 1]) + ad(&nu, &s);
             self.nu[i] = nu;
-            self.world[i] = self.world[i - 1] * self.x[i].r;
+            self.world[i] = self.world[i - 1] * self.x[i].to_transform().r;
         }
         let h = self.vehicle.hydro;
         let fx = self.vehicle.effects;
@@ -366,7 +367,7 @@ impl Dynamics {
     }
 
     /// `Σ J_iᵀ f_i` by accumulating the wrenches towards the base (overwrites `f`).
-    fn backward(v: &Vehicle, x: &[Transform], f: &mut [Vector6<f64>], out: &mut [f64]) {
+    fn backward(v: &Vehicle, x: &[JointTransform], f: &mut [Vector6<f64>], out: &mut [f64]) {
         for i in (1..f.len()).rev() {
             out[6 + i - 1] = f[i][axis_index(v.axes[i - 1])];
             let up = x[i].wrench_to_parent(&f[i]);
@@ -593,7 +594,7 @@ impl Dynamics {
         }
         out.push(j.clone());
         for i in 1..nl {
-            let ad = self.x[i].ad_inv_matrix();
+            let ad = self.x[i].to_transform().ad_inv_matrix();
             let mut next = DMatrix::from_fn(6, 6, |r, c| ad[(r, c)]) * &j;
             next[(axis_index(self.vehicle.axes[i - 1]), 6 + i - 1)] += 1.0;
             out.push(next.clone());

@@ -311,3 +311,37 @@ fn invalid_vehicles_name_the_field() {
             .contains("link_radius[4]")
     );
 }
+
+/// The block formula of the inertia transform equals Adᵀ I Ad with the explicit 6×6 adjoint.
+#[test]
+fn inertia_transform_matches_adjoint_sandwich() {
+    let mut r = lcg(21);
+    for axis in [aiauv_model::JointAxis::Y, aiauv_model::JointAxis::Z] {
+        let x = aiauv_model::spatial::Transform {
+            r: axis.rotation(r()),
+            p: Vector3::new(r(), r(), r()),
+        };
+        let a = nalgebra::Matrix6::from_fn(|_, _| r());
+        let i = a * a.transpose();
+        let ad = x.ad_inv_matrix();
+        let want = ad.transpose() * i * ad;
+        assert!((x.inertia_to_parent(&i) - want).amax() < 1e-13);
+    }
+}
+
+/// The joint-specialised transforms agree with the general ones.
+#[test]
+fn joint_transform_matches_general_transform() {
+    let mut r = lcg(5);
+    for axis in [aiauv_model::JointAxis::Y, aiauv_model::JointAxis::Z] {
+        let j = aiauv_model::spatial::JointTransform::new(axis, r() * 3.0, r());
+        let g = j.to_transform();
+        assert!((g.r - axis.rotation(0.0) * axis.rotation(0.0) * g.r).amax() < 1e-15);
+        let nu = Vector6::from_fn(|_, _| r());
+        assert!((j.twist_to_child(&nu) - g.twist_to_child(&nu)).amax() < 1e-14);
+        assert!((j.wrench_to_parent(&nu) - g.wrench_to_parent(&nu)).amax() < 1e-14);
+        let a = nalgebra::Matrix6::from_fn(|_, _| r());
+        let i = a * a.transpose();
+        assert!((j.inertia_to_parent(&i) - g.inertia_to_parent(&i)).amax() < 1e-13);
+    }
+}

@@ -1,0 +1,72 @@
+//! `aiauv export`: the vehicle as URDF, and our dynamics at random states for cross-checking
+//! against other tools.
+
+use aiauv_model::{Dynamics, Effects, Vehicle};
+use anyhow::Result;
+use serde::Serialize;
+
+/// One state with our mass matrix and forward dynamics there.
+#[derive(Serialize)]
+pub struct Sample {
+    /// Base position.
+    pub p: [f64; 3],
+    /// Base attitude, scalar first.
+    pub quat: [f64; 4],
+    /// Joint angles.
+    pub q: Vec<f64>,
+    /// Generalised velocity.
+    pub zeta: Vec<f64>,
+    /// Generalised force.
+    pub tau: Vec<f64>,
+    /// Mass matrix, row-major.
+    pub mass_matrix: Vec<f64>,
+    /// `ζ̇ = M⁻¹(τ - Cζ - Dζ - g)`.
+    pub zeta_dot: Vec<f64>,
+}
+
+/// Our dynamics of `vehicle` at `count` pseudo-random states (seeded), rigid limit or full model.
+pub fn dynamics_samples(
+    mut vehicle: Vehicle,
+    count: usize,
+    seed: u64,
+    rigid: bool,
+) -> Result<Vec<Sample>> {
+    if rigid {
+        vehicle.effects = Effects::RIGID;
+    }
+    let mut d = Dynamics::new(vehicle)?;
+    let (n, dof) = (d.n(), d.dof());
+    let mut s = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407)
+        | 1;
+    let mut r = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut out = Vec::with_capacity(count);
+    for _ in 0..count {
+        let mut quat = [r(), r(), r(), r()];
+        let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
+        quat.iter_mut().for_each(|v| *v /= norm);
+        let p = [r(), r(), r()];
+        let q: Vec<f64> = (0..n).map(|_| 1.5 * r()).collect();
+        let zeta: Vec<f64> = (0..dof).map(|_| r()).collect();
+        let tau: Vec<f64> = (0..dof).map(|_| 20.0 * r()).collect();
+        d.evaluate(&quat, &q, &zeta);
+        let mut zeta_dot = vec![0.0; dof];
+        d.forward(&tau, &mut zeta_dot)?;
+        out.push(Sample {
+            p,
+            quat,
+            q,
+            zeta,
+            tau,
+            mass_matrix: d.m().to_vec(),
+            zeta_dot,
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,56 @@
+//! Mass matrix and forward dynamics of the paper's vehicle (14 degrees of freedom).
+//!
+//! `cargo bench -p aiauv-model --bench dynamics`; `scripts/bench_vs_pinocchio.sh` runs this and
+//! Pinocchio's CRBA/ABA in C++ on the same rigid tree and prints the ratios.
+
+use aiauv_model::{Dynamics, Effects, Vehicle};
+
+fn main() {
+    divan::main();
+}
+
+const QUAT: [f64; 4] = [0.9, 0.1, -0.3, 0.2];
+const Q: [f64; 8] = [0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.6, -0.1];
+const ZETA: [f64; 14] = [
+    0.1, -0.2, 0.3, 0.05, -0.1, 0.2, 0.3, -0.3, 0.2, 0.1, -0.2, 0.4, 0.1, -0.1,
+];
+const TAU: [f64; 14] = [
+    1.0, -2.0, 0.5, 0.3, -0.4, 0.2, 1.0, -1.0, 0.5, 0.2, -0.3, 0.7, 0.1, -0.2,
+];
+
+fn dynamics(effects: Effects) -> Dynamics {
+    let mut v = Vehicle::paper(-0.0425);
+    v.effects = effects;
+    Dynamics::new(v).unwrap()
+}
+
+/// Rigid mass matrix (composite rigid bodies), the counterpart of Pinocchio's CRBA.
+#[divan::bench]
+fn mass_matrix_rigid(b: divan::Bencher) {
+    let mut d = dynamics(Effects::RIGID);
+    b.bench_local(|| divan::black_box(d.mass_matrix(divan::black_box(&Q))[0]));
+}
+
+/// Rigid forward dynamics (CRBA + Newton–Euler + Cholesky), the counterpart of Pinocchio's ABA.
+#[divan::bench]
+fn forward_dynamics_rigid(b: divan::Bencher) {
+    let mut d = dynamics(Effects::RIGID);
+    let mut acc = [0.0; 14];
+    b.bench_local(|| {
+        d.evaluate(&QUAT, divan::black_box(&Q), divan::black_box(&ZETA));
+        d.forward(&TAU, &mut acc).unwrap();
+        divan::black_box(acc[0])
+    });
+}
+
+/// Full hydrodynamic forward dynamics: added mass, Kirchhoff terms, strip-theory drag, restoring.
+#[divan::bench]
+fn forward_dynamics_hydrodynamic(b: divan::Bencher) {
+    let mut d = dynamics(Effects::ALL);
+    let mut acc = [0.0; 14];
+    b.bench_local(|| {
+        d.evaluate(&QUAT, divan::black_box(&Q), divan::black_box(&ZETA));
+        d.forward(&TAU, &mut acc).unwrap();
+        divan::black_box(acc[0])
+    });
+}

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Every test: the Rust workspace, then the conformance of our rigid-body dynamics with Pinocchio
+# (installed from PyPI here; the check fails, never skips, if it cannot run).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+python3 -m pip install --quiet --disable-pip-version-check pin numpy
+cargo test --workspace
+cargo build -q -p aiauv-cli
+python3 scripts/check_pinocchio.py target/debug/aiauv
