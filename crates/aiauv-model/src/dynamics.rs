@@ -395,50 +395,17 @@ impl Dynamics {
 
     /// Cholesky factor of `M` into the workspace.
     fn factor(&mut self) -> Result<(), ModelError> {
-        let d = self.dof;
         self.chol.copy_from_slice(&self.m);
-        let a = &mut self.chol;
-        for j in 0..d {
-            let mut s = a[j * d + j];
-            for k in 0..j {
-                s -= a[j * d + k] * a[j * d + k];
+        crate::linalg::cholesky_in_place(&mut self.chol, self.dof).map_err(|(j, value)| {
+            ModelError::NotPositive {
+                field: format!("pivot {j} of the mass matrix"),
+                value,
             }
-            if !(s > 0.0) {
-                return Err(ModelError::NotPositive {
-                    field: format!("pivot {j} of the mass matrix"),
-                    value: s,
-                });
-            }
-            let l = s.sqrt();
-            a[j * d + j] = l;
-            for i in j + 1..d {
-                let mut s = a[i * d + j];
-                for k in 0..j {
-                    s -= a[i * d + k] * a[j * d + k];
-                }
-                a[i * d + j] = s / l;
-            }
-        }
-        Ok(())
+        })
     }
 
     fn solve_in_place(&self, b: &mut [f64]) {
-        let d = self.dof;
-        let a = &self.chol;
-        for i in 0..d {
-            let mut s = b[i];
-            for k in 0..i {
-                s -= a[i * d + k] * b[k];
-            }
-            b[i] = s / a[i * d + i];
-        }
-        for i in (0..d).rev() {
-            let mut s = b[i];
-            for k in i + 1..d {
-                s -= a[k * d + i] * b[k];
-            }
-            b[i] = s / a[i * d + i];
-        }
+        crate::linalg::cholesky_solve(&self.chol, self.dof, b);
     }
 
     /// Forward dynamics at the last evaluation: `ζ̇ = M⁻¹ (τ - Cζ - Dζ - g)` with the generalised
@@ -483,6 +450,38 @@ impl Dynamics {
             self.tmp = t;
         }
         let _ = d;
+    }
+
+    /// The Schur complement `S = M_qq - M_qb M_bb⁻¹ M_bq` of the base block of `M` (row-major
+    /// `n × n` into `out`), at the last evaluation. `S⁻¹` is the lower-right block of `M⁻¹`, so
+    /// `M_inv,q⁻¹ = S` needs no inversion. Allocates nothing.
+    ///
+    /// # Errors
+    /// [`ModelError::NotPositive`] if the base block is singular.
+    pub fn joint_schur_complement(&self, out: &mut [f64]) -> Result<(), ModelError> {
+        let (d, n) = (self.dof, self.n);
+        let mbb = nalgebra::Matrix6::from_fn(|a, b| self.m[a * d + b]);
+        let ch = mbb.cholesky().ok_or(ModelError::NotPositive {
+            field: "base block of the mass matrix".into(),
+            value: 0.0,
+        })?;
+        for j in 0..n {
+            let col = Vector6::from_fn(|a, _| self.m[a * d + 6 + j]);
+            let z = ch.solve(&col);
+            for i in 0..n {
+                let mut s = self.m[(6 + i) * d + 6 + j];
+                for a in 0..6 {
+                    s -= self.m[(6 + i) * d + a] * z[a];
+                }
+                out[i * n + j] = s;
+            }
+        }
+        Ok(())
+    }
+
+    /// `M⁻¹ b` in place with the factor of the last [`Dynamics::factorize`] or [`Dynamics::forward`].
+    pub fn solve_factored(&self, b: &mut [f64]) {
+        self.solve_in_place(b);
     }
 
     /// `B(q)`: column `k` is the generalised force of a unit thrust of thruster `k`

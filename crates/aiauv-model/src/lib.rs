@@ -25,6 +25,7 @@ mod barrier;
 mod chain;
 pub mod dynamics;
 mod error;
+pub mod linalg;
 mod paper;
 pub mod spatial;
 pub mod urdf;

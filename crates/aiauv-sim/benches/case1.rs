@@ -2,7 +2,7 @@
 //!
 //! `cargo bench -p aiauv-sim --bench case1`
 
-use aiauv_sim::{Scenario, XiMode, prepare, run, simulate};
+use aiauv_sim::{DoubleIntegratorLoop, Scenario, XiMode, prepare, run, simulate};
 
 fn main() {
     divan::main();
@@ -48,13 +48,40 @@ fn controller_certify_n8(b: divan::Bencher) {
 fn case1_integration_only(b: divan::Bencher) {
     let mut s = Scenario::paper_case1();
     s.simulation.dt_out = s.simulation.t_end;
-    let p0 = prepare(&s).unwrap();
-    let XiMode::Search { from: xi, .. } = p0.xi.clone() else {
+    let mut p = prepare(&s).unwrap();
+    let XiMode::Search { from: xi, .. } = p.xi.clone() else {
         unreachable!()
     };
+    let (x0, method, sim) = (p.x0(), p.method, s.simulation.clone());
     b.bench_local(|| {
-        let mut p = p0.clone();
-        divan::black_box(simulate(&mut p, &xi))
+        let mut sys = DoubleIntegratorLoop {
+            ctrl: &mut p.controller,
+            worst_case: true,
+        };
+        divan::black_box(simulate(&mut sys, &sim, method, &x0, &xi))
+    });
+}
+
+/// Case 2 on the AIAUV (estimates 0.5 M, 0.5 C, 0.5 D), 30 s at the default tolerances, end to end.
+#[divan::bench(sample_count = 20)]
+fn case2_full_run(b: divan::Bencher) {
+    let s = Scenario::paper_case2();
+    b.bench_local(|| divan::black_box(run(&s).unwrap()));
+}
+
+/// Case 2 integration only (no sampling beyond the final time).
+#[divan::bench(sample_count = 20)]
+fn case2_integration_only(b: divan::Bencher) {
+    let mut s = Scenario::paper_case2();
+    s.simulation.dt_out = s.simulation.t_end;
+    let mut p = prepare(&s).unwrap();
+    let XiMode::Search { from: xi, .. } = p.xi.clone() else {
+        unreachable!()
+    };
+    let (x0, method, sim) = (p.x0(), p.method, s.simulation.clone());
+    b.bench_local(|| {
+        let mut sys = aiauv_sim::plant_loop(&mut p, false);
+        divan::black_box(simulate(&mut sys, &sim, method, &x0, &xi))
     });
 }
 

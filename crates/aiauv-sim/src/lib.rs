@@ -8,6 +8,7 @@
 //! assert_eq!(aiauv_sim::Scenario::from_toml(&s.to_toml()).unwrap(), s);
 //! ```
 
+mod closed_loop;
 mod error;
 pub mod ode;
 pub mod plant;
@@ -17,13 +18,16 @@ mod scenario;
 mod search;
 mod weights;
 
+pub use closed_loop::{ClosedLoop, DoubleIntegratorLoop, LoopError, PlantLoop};
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use prepare::{Prepared, XiMode, prepare};
-pub use run::{DoubleIntegratorLoop, RunOutput, SolverSummary, Summary, Trajectory, run, simulate};
+pub use run::{
+    RunOutput, Simulated, SolverSummary, Summary, Trajectory, plant_loop, run, simulate,
+};
 pub use scenario::{
     BUILTIN, BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, HydroSpec, IntegratorKind,
-    PerJoint, ScalarOrMatrix, Scenario, SimulationSpec, ThrusterSpec, VehicleSpec, WeightSpec,
-    XiSpec,
+    PerJoint, PlantModel, PlantSpec, ScalarOrMatrix, Scenario, SimulationSpec, ThrusterSpec,
+    VehicleSpec, WeightSpec, XiSpec,
 };
 pub use search::{HJI_TOL, XiSearch, search_xi0};
 pub use weights::{BarrierCache, BarrierWeights};

@@ -11,6 +11,22 @@ use aiauv_model::dynamics::quat_to_matrix;
 use aiauv_model::{Dynamics, ModelError};
 use nalgebra::Vector3;
 
+/// `ṗ = R(Q) v` and `Q̇ = ½ Q ⊗ (0, ω)` (plus a first-order pull back onto |Q| = 1) into
+/// `dy[..7]`, for the raw (not normalised) quaternion `qt` and the base twist in `zeta[..6]`.
+pub fn base_kinematics(qt: &[f64], zeta: &[f64], dy: &mut [f64]) {
+    let norm2: f64 = qt.iter().map(|v| v * v).sum();
+    let rot = quat_to_matrix(qt);
+    let pd = rot * Vector3::new(zeta[0], zeta[1], zeta[2]);
+    dy[..3].copy_from_slice(pd.as_slice());
+    let (w, x, y, z) = (qt[0], qt[1], qt[2], qt[3]);
+    let (ox, oy, oz) = (zeta[3], zeta[4], zeta[5]);
+    let pull = 1.0 - norm2;
+    dy[3] = 0.5 * (-x * ox - y * oy - z * oz) + pull * w;
+    dy[4] = 0.5 * (w * ox + y * oz - z * oy) + pull * x;
+    dy[5] = 0.5 * (w * oy + z * ox - x * oz) + pull * y;
+    dy[6] = 0.5 * (w * oz + x * oy - y * ox) + pull * z;
+}
+
 /// Joint torques and thruster forces as functions of time and plant state.
 pub trait Actuation {
     /// Writes `τ_q` (n) and `τ_thr` (number of thrusters). `dynamics` holds the evaluation at
@@ -142,18 +158,7 @@ impl<A: Actuation> OdeSystem for Plant<A> {
             }
             self.tau[r] = s;
         }
-        // Kinematics of the base.
-        let rot = quat_to_matrix(&self.quat);
-        let v = Vector3::new(zeta[0], zeta[1], zeta[2]);
-        let pd = rot * v;
-        dy[..3].copy_from_slice(pd.as_slice());
-        let (w, x, yy, z) = (qt[0], qt[1], qt[2], qt[3]);
-        let (ox, oy, oz) = (zeta[3], zeta[4], zeta[5]);
-        let pull = 1.0 - norm2; // keeps |Q| = 1 against drift
-        dy[3] = 0.5 * (-x * ox - yy * oy - z * oz) + pull * w;
-        dy[4] = 0.5 * (w * ox + yy * oz - z * oy) + pull * x;
-        dy[5] = 0.5 * (w * oy + z * ox - x * oz) + pull * yy;
-        dy[6] = 0.5 * (w * oz + x * oy - yy * ox) + pull * z;
+        base_kinematics(qt, zeta, &mut dy[..7]);
         dy[PlantLayout::Q..PlantLayout::Q + n].copy_from_slice(&zeta[6..]);
         let mut power = 0.0;
         for r in 0..dof {

@@ -369,6 +369,36 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
             XiMode::Fixed(vec![0.0; 2 * n])
         }
     };
+    let pl = &s.plant;
+    p.positive("plant.inertia_estimate", pl.inertia_estimate);
+    if !(pl.drag_estimate >= 0.0 && pl.drag_estimate.is_finite()) {
+        p.push(
+            "plant.drag_estimate",
+            format!("= {} must be a finite number ≥ 0", pl.drag_estimate),
+        );
+    }
+    if let Some(v) = &vehicle {
+        let m = v.thrusters.len();
+        if !pl.thrust.is_empty() && pl.thrust.len() != m {
+            p.push(
+                "plant.thrust",
+                format!(
+                    "has {} entries; the vehicle has {m} thrusters (or leave it empty)",
+                    pl.thrust.len()
+                ),
+            );
+        }
+        for (k, f) in pl.thrust.iter().enumerate() {
+            if let Some(t) = v.thrusters.get(k)
+                && !(f.abs() <= t.max_force)
+            {
+                p.push(
+                    format!("plant.thrust[{k}]"),
+                    format!("= {f} N exceeds the thruster's limit of {} N", t.max_force),
+                );
+            }
+        }
+    }
     let sim = &s.simulation;
     p.positive("simulation.t_end", sim.t_end);
     p.positive("simulation.dt_out", sim.dt_out);

@@ -2,13 +2,15 @@
 //! `x' = [q̇; u* + w]`, `ξ' = (11)`, with `w = w*` or `w = 0`, sampled at a fixed interval,
 //! stopped with an error on any barrier crossing, non-finite state or divergence.
 
-use crate::ode::{Method, OdeSystem, Stats, StepError, Stepper};
+use crate::closed_loop::{ClosedLoop, DoubleIntegratorLoop, PlantLoop};
+use crate::ode::{Method, Stats, StepError, Stepper};
 use crate::prepare::{Prepared, XiMode, prepare};
 use crate::search::{XiSearch, search_xi0};
 use crate::weights::BarrierWeights;
-use crate::{DisturbanceMode, RunError, Scenario, SimError};
+use crate::{DisturbanceMode, PlantModel, RunError, Scenario, SimError};
 use aiauv_model::ChainPose;
-use h2hinf::{GameController, H2HinfError};
+use aiauv_model::Dynamics;
+
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -51,39 +53,6 @@ impl Trajectory {
     }
 }
 
-/// The closed-loop right-hand side. State `y = [q̃, q̇, ξ, ∫‖u‖², ∫‖w‖²]`.
-pub struct DoubleIntegratorLoop<'a> {
-    /// The controller.
-    pub ctrl: &'a mut GameController<BarrierWeights>,
-    /// Inject `w = w*`.
-    pub worst_case: bool,
-}
-
-impl OdeSystem for DoubleIntegratorLoop<'_> {
-    type Error = H2HinfError;
-    fn dim(&self) -> usize {
-        4 * self.ctrl.n() + 2
-    }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), H2HinfError> {
-        let n = self.ctrl.n();
-        let (x, rest) = y.split_at(2 * n);
-        self.ctrl.evaluate(x, &rest[..2 * n])?;
-        let (u, w) = (self.ctrl.u(), self.ctrl.w());
-        let (mut uu, mut ww) = (0.0, 0.0);
-        for i in 0..n {
-            let wi = if self.worst_case { w[i] } else { 0.0 };
-            dy[i] = x[n + i];
-            dy[n + i] = u[i] + wi;
-            uu += u[i] * u[i];
-            ww += wi * wi;
-        }
-        dy[2 * n..4 * n].copy_from_slice(self.ctrl.xi_dot());
-        dy[4 * n] = uu;
-        dy[4 * n + 1] = ww;
-        Ok(())
-    }
-}
-
 /// Signed distances to every barrier pole, for one configuration: collision margins
 /// `d_ij - (l_i + l_j)²`, then joint-limit margins `q_lim² - q²`. Positive = admissible.
 struct Monitor {
@@ -115,15 +84,15 @@ impl Monitor {
         }
     }
 
-    /// First barrier (robot or ξ) whose margin is not positive in state `y`.
-    fn violated(&mut self, w: &BarrierWeights, y: &[f64]) -> Option<(bool, usize)> {
-        let n = w.q_d.len();
-        self.margins(w, &y[..n]);
+    /// First barrier (robot or ξ) whose margin is not positive, for the joint error `q̃` and the
+    /// extension `ξ_q`.
+    fn violated(&mut self, w: &BarrierWeights, qe: &[f64], xi_q: &[f64]) -> Option<(bool, usize)> {
+        self.margins(w, qe);
         if let Some(k) = self.tmp.iter().position(|m| !(*m > 0.0)) {
             return Some((true, k));
         }
         // The ξ configuration matters only where the weights have a pole.
-        self.margins(w, &y[2 * n..3 * n]);
+        self.margins(w, xi_q);
         let p = w.collision.pairs().len();
         let has_pole = |k: usize| {
             if k < p {
@@ -227,6 +196,16 @@ pub struct Summary {
     pub disturbance_energy: f64,
     /// `∫ ‖z1‖² dt = ∫ (xᵀQ1x + ‖u‖²) dt` (trapezoid over the samples).
     pub z1_energy: f64,
+    /// `∫ ‖w‖² dt` of the disturbance the double integrator sees, `w = q̈ - u*` (trapezoid).
+    pub w_energy: f64,
+    /// `√(∫‖z1‖² / ∫‖w‖²)`: the attenuation achieved (the game bounds it by γ where (10) holds).
+    pub l2_gain_estimate: f64,
+    /// Largest joint torque (N·m), on the AIAUV.
+    pub max_abs_tau: Option<f64>,
+    /// Final base roll, pitch, yaw (rad), on the AIAUV.
+    pub final_rpy: Option<[f64; 3]>,
+    /// The plant model.
+    pub plant: String,
     /// ξ(0) used.
     pub xi_initial: Vec<f64>,
     /// `‖ξ(0) - ξ_0‖` (0 when ξ(0) was fixed).
@@ -269,7 +248,8 @@ pub struct RunOutput {
     pub failure: Option<SimError>,
 }
 
-fn columns(w: &BarrierWeights) -> Vec<String> {
+fn columns<L: ClosedLoop>(sys: &L) -> Vec<String> {
+    let w = sys.controller().weights();
     let n = w.q_d.len();
     let mut c = vec!["t".to_string()];
     for p in ["q", "qdot", "u", "w"] {
@@ -295,6 +275,7 @@ fn columns(w: &BarrierWeights) -> Vec<String> {
     ] {
         c.push(s.into());
     }
+    c.extend(sys.extra_columns());
     c
 }
 
@@ -303,34 +284,38 @@ struct Recorder {
     clear: Vec<f64>,
     pose: ChainPose,
     q: Vec<f64>,
+    x: Vec<f64>,
+    dy: Vec<f64>,
+    u: Vec<f64>,
 }
 
 impl Recorder {
-    fn record(
-        &mut self,
-        ctrl: &mut GameController<BarrierWeights>,
-        t: f64,
-        y: &[f64],
-        worst: bool,
-        out: &mut Trajectory,
-    ) {
-        let n = ctrl.n();
-        let (x, xi) = (&y[..2 * n], &y[2 * n..4 * n]);
-        let cert = ctrl.certify(x, xi).ok();
-        let w = ctrl.weights();
+    /// One output row at `(t, y)`: the right-hand side (for `u*`, `q̈`, torques), the
+    /// certificate, the clearances. `w` is the disturbance the double integrator sees,
+    /// `q̈ - u*` (the injected `w*` in case 1, the model mismatch of (42) in cases 2 and 3).
+    fn record<L: ClosedLoop>(&mut self, sys: &mut L, t: f64, y: &[f64], out: &mut Trajectory) {
+        let n = sys.controller().n();
+        let ok = sys.rhs(t, y, &mut self.dy).is_ok();
+        self.u.copy_from_slice(sys.controller().u());
+        let mut extra = Vec::new();
+        sys.extra_values(y, &mut extra);
+        sys.error_state(y, &mut self.x);
+        let xo = sys.xi_offset();
+        let xi = &y[xo..xo + 2 * n];
+        let cert = sys.controller_mut().certify(&self.x, xi).ok();
+        let w = sys.controller().weights();
         self.row.clear();
         self.row.push(t);
-        self.row.extend((0..n).map(|i| x[i] + w.q_d[i]));
-        self.row.extend_from_slice(&x[n..]);
-        if cert.is_some() {
-            self.row.extend_from_slice(ctrl.u());
-            self.row
-                .extend(ctrl.w().iter().map(|v| if worst { *v } else { 0.0 }));
+        self.row.extend((0..n).map(|i| self.x[i] + w.q_d[i]));
+        self.row.extend_from_slice(&self.x[n..]);
+        if ok {
+            self.row.extend_from_slice(&self.u);
+            let qdd = &self.dy[sys.qdd_offset()..sys.qdd_offset() + n];
+            self.row.extend((0..n).map(|i| qdd[i] - self.u[i]));
         } else {
             self.row.extend(std::iter::repeat_n(f64::NAN, 2 * n));
         }
         self.row.extend_from_slice(xi);
-        let w = ctrl.weights();
         let clearance_min = |offset: &[f64], rec: &mut Self| {
             for i in 0..n {
                 rec.q[i] = offset[i] + w.q_d[i];
@@ -340,7 +325,8 @@ impl Recorder {
             rec.clear.iter().copied().fold(f64::INFINITY, f64::min)
         };
         let xi_min = clearance_min(xi, self);
-        let robot_min = clearance_min(x, self);
+        let x = self.x.clone();
+        let robot_min = clearance_min(&x, self);
         self.row.extend_from_slice(&self.clear);
         self.row.push(robot_min);
         self.row.push(xi_min);
@@ -363,34 +349,51 @@ impl Recorder {
             c.v2,
             c.h1_sq,
         ]);
+        self.row.extend_from_slice(&extra);
         out.values.extend_from_slice(&self.row);
     }
 }
 
-/// Integrates the closed loop from `x(0)`, `ξ(0)`; never panics on a failing run.
-pub fn simulate(
-    prep: &mut Prepared,
+/// What [`simulate`] produced.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    /// Samples.
+    pub trajectory: Trajectory,
+    /// Integrator counters.
+    pub stats: Stats,
+    /// Why the run stopped early.
+    pub failure: Option<SimError>,
+    /// `[∫‖u‖² dt, ∫‖w_injected‖² dt]` up to the last step.
+    pub quadratures: [f64; 2],
+}
+
+/// Integrates a closed loop from `x(0)`, `ξ(0)`, sampling every `dt_out`, stopping with an error
+/// on a barrier crossing, a non-finite state or divergence; never panics on a failing run.
+pub fn simulate<L: ClosedLoop>(
+    sys: &mut L,
+    sim: &crate::SimulationSpec,
+    method: Method,
+    x0: &[f64],
     xi0: &[f64],
-) -> (Trajectory, Stats, Option<SimError>, [f64; 2]) {
-    let n = prep.n;
-    let sim = prep.scenario.simulation.clone();
-    let worst = prep.disturbance == DisturbanceMode::WorstCase;
-    let mut y0 = prep.x0();
-    y0.extend_from_slice(xi0);
-    y0.extend_from_slice(&[0.0, 0.0]);
+) -> Simulated {
+    let n = sys.controller().n();
+    let y0 = sys.initial_state(x0, xi0);
     let mut traj = Trajectory {
-        columns: columns(prep.weights()),
+        columns: columns(sys),
         values: Vec::new(),
     };
+    let pairs = sys.controller().weights().collision.pairs().len();
     let mut rec = Recorder {
         row: Vec::with_capacity(traj.columns.len()),
-        clear: vec![0.0; prep.weights().collision.pairs().len()],
-        pose: prep.weights().chain.new_pose(),
+        clear: vec![0.0; pairs],
+        pose: sys.controller().weights().chain.new_pose(),
         q: vec![0.0; n],
+        x: vec![0.0; 2 * n],
+        dy: vec![0.0; y0.len()],
+        u: vec![0.0; n],
     };
-    let mut monitor = Monitor::new(prep.weights());
-    let mut stepper = Stepper::new(prep.method, 0.0, &y0, 1e-3);
-    let ctrl = &mut prep.controller;
+    let mut monitor = Monitor::new(sys.controller().weights());
+    let mut stepper = Stepper::new(method, 0.0, &y0, 1e-3);
     let n_samples = (sim.t_end / sim.dt_out + 1e-9).floor() as usize;
     let sample_time = |k: usize| {
         if k == n_samples {
@@ -399,19 +402,13 @@ pub fn simulate(
             k as f64 * sim.dt_out
         }
     };
-    rec.record(ctrl, 0.0, &y0, worst, &mut traj);
+    rec.record(sys, 0.0, &y0, &mut traj);
     let mut next = 1usize;
     let mut buf = vec![0.0; y0.len()];
+    let mut xe = vec![0.0; 2 * n];
+    let xo = sys.xi_offset();
+    let effort = sys.effort_index();
     let mut failure = None;
-    let names = |i: usize| -> String {
-        match i {
-            i if i < n => format!("q{}", i + 1),
-            i if i < 2 * n => format!("qdot{}", i - n + 1),
-            i if i < 4 * n => format!("xi{}", i - 2 * n + 1),
-            i if i == 4 * n => "control effort".into(),
-            _ => "disturbance energy".into(),
-        }
-    };
     while stepper.t() < sim.t_end {
         if stepper.stats().accepted >= sim.max_steps {
             failure = Some(SimError::MaxSteps {
@@ -420,11 +417,7 @@ pub fn simulate(
             });
             break;
         }
-        let mut sys = DoubleIntegratorLoop {
-            ctrl,
-            worst_case: worst,
-        };
-        if let Err(e) = stepper.step(&mut sys, sim.t_end) {
+        if let Err(e) = stepper.step(sys, sim.t_end) {
             failure = Some(match e {
                 StepError::StepSizeTooSmall { t, h, cause } => SimError::StepSizeTooSmall {
                     time: t,
@@ -442,30 +435,36 @@ pub fn simulate(
         if let Some(i) = y.iter().position(|v| !v.is_finite()) {
             failure = Some(SimError::NonFinite {
                 time: stepper.t(),
-                component: names(i),
+                component: sys.component_name(i),
             });
             break;
         }
-        if let Some(i) = y[..4 * n]
+        if let Some(i) = y[..effort]
             .iter()
             .position(|v| v.abs() > sim.divergence_limit)
         {
             failure = Some(SimError::Diverged {
                 time: stepper.t(),
-                component: names(i),
+                component: sys.component_name(i),
                 value: y[i],
                 limit: sim.divergence_limit,
             });
             break;
         }
         let mut t_stop = stepper.t();
-        if let Some((robot, k)) = monitor.violated(ctrl.weights(), y) {
+        sys.error_state(y, &mut xe);
+        if let Some((robot, k)) = monitor.violated(sys.controller().weights(), &xe, &y[xo..xo + n])
+        {
             // Bisection on the dense output for the first time a margin reaches zero.
             let (mut a, mut b) = (stepper.t_prev(), stepper.t());
             for _ in 0..60 {
                 let m = 0.5 * (a + b);
                 stepper.interpolate(m, &mut buf);
-                if monitor.violated(ctrl.weights(), &buf).is_some() {
+                sys.error_state(&buf, &mut xe);
+                if monitor
+                    .violated(sys.controller().weights(), &xe, &buf[xo..xo + n])
+                    .is_some()
+                {
                     b = m;
                 } else {
                     a = m;
@@ -474,12 +473,12 @@ pub fn simulate(
             t_stop = a;
             failure = Some(SimError::BarrierCrossed {
                 time: b,
-                what: Monitor::describe(ctrl.weights(), robot, k),
+                what: Monitor::describe(sys.controller().weights(), robot, k),
             });
         }
         while next <= n_samples && sample_time(next) <= t_stop + 1e-12 {
             stepper.interpolate(sample_time(next), &mut buf);
-            rec.record(ctrl, sample_time(next), &buf, worst, &mut traj);
+            rec.record(sys, sample_time(next), &buf, &mut traj);
             next += 1;
         }
         if failure.is_some() {
@@ -487,8 +486,12 @@ pub fn simulate(
         }
     }
     let y = stepper.y();
-    let quad = [y[4 * n], y[4 * n + 1]];
-    (traj, stepper.stats(), failure, quad)
+    Simulated {
+        trajectory: traj,
+        stats: stepper.stats(),
+        failure,
+        quadratures: [y[effort], y[effort + 1]],
+    }
 }
 
 fn settle_time(t: &[f64], err: &[f64], thr: f64) -> Option<f64> {
@@ -518,44 +521,68 @@ pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
             from,
             max_evaluations,
         } => {
-            let r = search_xi0(
-                &mut prep.controller,
-                &x0,
-                &from,
-                &prep.physical_limit.clone(),
-                max_evaluations,
-            )?;
+            let phys = prep.physical_limit.clone();
+            let r = search_xi0(&mut prep.controller, &x0, &from, &phys, max_evaluations)?;
             (r.xi0.clone(), Some(r))
         }
     };
-    let (trajectory, stats, failure, quad) = simulate(&mut prep, &xi0);
-    let summary = summarize(
-        &prep,
-        &trajectory,
-        stats,
-        failure.as_ref(),
-        quad,
-        xi0,
-        search,
-        start.elapsed().as_secs_f64(),
-    );
+    let worst = prep.disturbance == DisturbanceMode::WorstCase;
+    let sim = prep.scenario.simulation.clone();
+    let out = match s.plant.model {
+        PlantModel::DoubleIntegrator => {
+            let mut sys = DoubleIntegratorLoop {
+                ctrl: &mut prep.controller,
+                worst_case: worst,
+            };
+            simulate(&mut sys, &sim, prep.method, &x0, &xi0)
+        }
+        PlantModel::Aiauv => {
+            let method = prep.method;
+            let mut sys = plant_loop(&mut prep, worst);
+            simulate(&mut sys, &sim, method, &x0, &xi0)
+        }
+    };
+    let summary = summarize(&prep, &out, xi0, search, start.elapsed().as_secs_f64());
     Ok(RunOutput {
-        trajectory,
+        trajectory: out.trajectory,
         summary,
-        failure,
+        failure: out.failure,
     })
+}
+
+/// The closed loop on the AIAUV of a prepared scenario.
+pub fn plant_loop(prep: &mut Prepared, worst_case: bool) -> PlantLoop<'_> {
+    let pl = prep.scenario.plant.clone();
+    let plant = Dynamics::new(prep.vehicle.clone()).expect("validated vehicle");
+    let m = prep.vehicle.thrusters.len();
+    let thrust = if pl.thrust.is_empty() {
+        vec![0.0; m]
+    } else {
+        pl.thrust.clone()
+    };
+    PlantLoop::new(
+        &mut prep.controller,
+        plant,
+        pl.inertia_estimate,
+        pl.drag_estimate,
+        worst_case,
+        thrust,
+    )
 }
 
 fn summarize(
     prep: &Prepared,
-    tr: &Trajectory,
-    stats: Stats,
-    failure: Option<&SimError>,
-    quad: [f64; 2],
+    out: &Simulated,
     xi0: Vec<f64>,
     search: Option<XiSearch>,
     wall: f64,
 ) -> Summary {
+    let (tr, stats, failure, quad) = (
+        &out.trajectory,
+        out.stats,
+        out.failure.as_ref(),
+        out.quadratures,
+    );
     let n = prep.n;
     let col = |s: &str| tr.column(s).unwrap_or_default();
     let t = col("t");
@@ -624,9 +651,26 @@ fn summarize(
     let z1: Vec<f64> = (0..rows)
         .map(|r| h1sq[r] + (0..n).map(|i| us[i][r].powi(2)).sum::<f64>())
         .collect();
-    let z1_energy = (1..rows)
-        .map(|r| 0.5 * (z1[r] + z1[r - 1]) * (t[r] - t[r - 1]))
-        .sum();
+    let trapezoid = |f: &[f64]| {
+        (1..rows)
+            .map(|r| 0.5 * (f[r] + f[r - 1]) * (t[r] - t[r - 1]))
+            .sum::<f64>()
+    };
+    let z1_energy = trapezoid(&z1);
+    let ws: Vec<Vec<f64>> = (1..=n).map(|i| col(&format!("w{i}"))).collect();
+    let w2: Vec<f64> = (0..rows)
+        .map(|r| (0..n).map(|i| ws[i][r].powi(2)).sum::<f64>())
+        .collect();
+    let w_energy = trapezoid(&w2);
+    let taus: Vec<Vec<f64>> = (1..=n)
+        .filter_map(|i| tr.column(&format!("tau{i}")))
+        .collect();
+    let max_abs_tau =
+        (!taus.is_empty()).then(|| taus.iter().flatten().fold(0.0_f64, |a, b| a.max(b.abs())));
+    let final_rpy = tr.column("roll").and_then(|r| {
+        let (p, y) = (col("pitch"), col("yaw"));
+        Some([*r.last()?, *p.last()?, *y.last()?])
+    });
     let (method, rtol, atol, step) = match prep.method {
         Method::Dopri5 { rtol, atol } => ("dopri5", Some(rtol), Some(atol), None),
         Method::Rk4 { h } => ("rk4", None, None, Some(h)),
@@ -670,6 +714,15 @@ fn summarize(
         control_effort: quad[0],
         disturbance_energy: quad[1],
         z1_energy,
+        w_energy,
+        l2_gain_estimate: if w_energy > 0.0 {
+            (z1_energy / w_energy).sqrt()
+        } else {
+            f64::NAN
+        },
+        max_abs_tau,
+        final_rpy,
+        plant: format!("{:?}", prep.scenario.plant.model),
         xi_search_distance: search.as_ref().map_or(0.0, |s| s.distance),
         xi_initial: xi0,
         xi_search: search,

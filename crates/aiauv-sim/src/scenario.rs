@@ -49,8 +49,47 @@ pub struct Scenario {
     pub controller: ControllerSpec,
     /// The dynamic extension ξ(0).
     pub xi: XiSpec,
+    /// What the controller drives: the double integrator or the AIAUV (and its estimates).
+    #[serde(default)]
+    pub plant: PlantSpec,
     /// Integration and output settings.
     pub simulation: SimulationSpec,
+}
+
+/// The system under control.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlantModel {
+    /// The double integrator (13) directly (Sec. II).
+    DoubleIntegrator,
+    /// The AIAUV of Sec. III-A through the feedback linearisation (41).
+    Aiauv,
+}
+
+/// The plant and the controller's knowledge of it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlantSpec {
+    /// `double-integrator` or `aiauv`.
+    pub model: PlantModel,
+    /// `M̂ = s M` in the feedback linearisation (`Ĉ` is computed from `M̂`).
+    pub inertia_estimate: f64,
+    /// `D̂ = s D` in the feedback linearisation.
+    pub drag_estimate: f64,
+    /// Constant thruster forces (N), one per thruster; empty for none (the paper's runs).
+    #[serde(default)]
+    pub thrust: Vec<f64>,
+}
+
+impl Default for PlantSpec {
+    fn default() -> Self {
+        Self {
+            model: PlantModel::DoubleIntegrator,
+            inertia_estimate: 1.0,
+            drag_estimate: 1.0,
+            thrust: Vec::new(),
+        }
+    }
 }
 
 /// The vehicle: geometry, masses, hydrodynamics, thrusters (Sec. III-A, Table I, MODEL.md).
@@ -318,7 +357,12 @@ impl Default for SimulationSpec {
 }
 
 /// Names of the built-in scenarios.
-pub const BUILTIN: [&str; 1] = ["paper-case1"];
+pub const BUILTIN: [&str; 4] = [
+    "paper-case1",
+    "paper-case1-plant",
+    "paper-case2",
+    "paper-case3",
+];
 
 impl Scenario {
     /// The paper's case 1 (Sec. IV-B): double integrator with `w = w*` injected, exact
@@ -379,14 +423,57 @@ impl Scenario {
                 search_from: Some(xi0),
                 search_max_evaluations: default_search_evals(),
             },
+            plant: PlantSpec::default(),
             simulation: SimulationSpec::default(),
         }
+    }
+
+    /// The paper's case 1 on the full AIAUV plant: exact feedback linearisation, `w = w*` injected
+    /// into the virtual input. Must reproduce [`Scenario::paper_case1`]'s joint trajectories.
+    pub fn paper_case1_plant() -> Self {
+        let mut s = Self::paper_case1();
+        s.name = "paper-case1-plant".into();
+        s.description = "Paper case 1 on the AIAUV: exact feedback linearisation (41), w = w* injected (Fig. 2)".into();
+        s.plant = PlantSpec {
+            model: PlantModel::Aiauv,
+            ..PlantSpec::default()
+        };
+        s
+    }
+
+    /// The paper's case 2 (Sec. IV-B, Fig. 3): `M̂ = 0.5 M`, `Ĉ = 0.5 C`, `D̂ = 0.5 D`, no injected w.
+    pub fn paper_case2() -> Self {
+        let mut s = Self::paper_case1();
+        s.name = "paper-case2".into();
+        s.description =
+            "Paper case 2 on the AIAUV: estimates M^ = 0.5 M, C^ = 0.5 C, D^ = 0.5 D (Fig. 3)"
+                .into();
+        s.plant = PlantSpec {
+            model: PlantModel::Aiauv,
+            inertia_estimate: 0.5,
+            drag_estimate: 0.5,
+            thrust: Vec::new(),
+        };
+        s.simulation.disturbance = DisturbanceMode::None;
+        s
+    }
+
+    /// The paper's case 3 (Sec. IV-B, Fig. 4): as case 2 with `Q1 = 10 I`.
+    pub fn paper_case3() -> Self {
+        let mut s = Self::paper_case2();
+        s.name = "paper-case3".into();
+        s.description = "Paper case 3 on the AIAUV: as case 2 with Q1 = 10 I (Fig. 4)".into();
+        s.weights.q1 = ScalarOrMatrix::Scalar(10.0);
+        s
     }
 
     /// A built-in scenario by name.
     pub fn builtin(name: &str) -> Option<Self> {
         match name {
             "paper-case1" => Some(Self::paper_case1()),
+            "paper-case1-plant" => Some(Self::paper_case1_plant()),
+            "paper-case2" => Some(Self::paper_case2()),
+            "paper-case3" => Some(Self::paper_case3()),
             _ => None,
         }
     }

@@ -51,4 +51,17 @@ fn controller_evaluation_and_integration_steps_allocate_nothing() {
         });
         assert_eq!(n, 0, "{method:?} step allocated");
     }
+    // The closed loop on the AIAUV with inexact estimates (case 2).
+    let mut p2 = prepare(&Scenario::paper_case2()).unwrap();
+    let x0 = p2.x0();
+    let mut sys = aiauv_sim::plant_loop(&mut p2, false);
+    let y = aiauv_sim::ClosedLoop::initial_state(&sys, &x0, &xi);
+    let mut dy = vec![0.0; y.len()];
+    aiauv_sim::ode::OdeSystem::rhs(&mut sys, 0.0, &y, &mut dy).unwrap();
+    let n = alloc_counter::count(|| {
+        for _ in 0..50 {
+            aiauv_sim::ode::OdeSystem::rhs(&mut sys, 0.0, &y, &mut dy).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "plant loop allocated");
 }
