@@ -28,13 +28,17 @@ pub struct Panel {
     pub ylabel: String,
     /// `(legend label, values)`.
     pub series: Vec<(String, Vec<f64>)>,
-    /// Plot `sign(v) log10(1 + |v|)` instead of `v` (for values spanning decades of both signs).
+    /// Plot `sign(v) log10(1 + |v| / 1e-6)` instead of `v` (values spanning many decades of both
+    /// signs, where small excursions below zero matter).
     pub symlog: bool,
 }
 
 fn symlog(v: f64) -> f64 {
-    v.signum() * (1.0 + v.abs()).log10()
+    v.signum() * (1.0 + v.abs() / SYMLOG_SCALE).log10()
 }
+
+/// Linear scale of the symmetric log axis.
+const SYMLOG_SCALE: f64 = 1e-6;
 
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, t: &[f64], p: &Panel) -> Result<()>
 where
@@ -180,7 +184,7 @@ pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Res
         ("HJI1 printed".to_string(), col("hji1_printed")),
         ("HJI2 printed".to_string(), col("hji2_printed")),
     ];
-    let panels = [
+    let mut panels = vec![
         Panel {
             title: "(a) Joint errors".into(),
             ylabel: "q − q_d [rad]".into(),
@@ -193,18 +197,41 @@ pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Res
             series: inputs,
             symlog: false,
         },
-        Panel {
-            title: "(c) Link-sphere clearances".into(),
-            ylabel: "clearance [m]".into(),
-            series: clear,
-            symlog: false,
-        },
-        Panel {
-            title: "(d) Inequalities (10)".into(),
-            ylabel: "sign·log10(1+|HJI|)".into(),
-            series: hji,
-            symlog: true,
-        },
     ];
+    if tr.index("tau1").is_some() {
+        let taus = (1..=n)
+            .map(|i| (format!("τ{i}"), col(&format!("tau{i}"))))
+            .collect();
+        panels.push(Panel {
+            title: "(c) Joint torques".into(),
+            ylabel: "τ [N·m]".into(),
+            series: taus,
+            symlog: false,
+        });
+        let att = ["roll", "pitch", "yaw"]
+            .iter()
+            .map(|a| (a.to_string(), col(a)))
+            .collect();
+        panels.push(Panel {
+            title: "(d) Base attitude".into(),
+            ylabel: "angle [rad]".into(),
+            series: att,
+            symlog: false,
+        });
+    }
+    let k = panels.len();
+    let letter = |i: usize| (b'a' + (k + i) as u8) as char;
+    panels.push(Panel {
+        title: format!("({}) Link-sphere clearances", letter(0)),
+        ylabel: "clearance [m]".into(),
+        series: clear,
+        symlog: false,
+    });
+    panels.push(Panel {
+        title: format!("({}) Inequalities (10)", letter(1)),
+        ylabel: "sign·log10(1 + |HJI|/1e-6)".into(),
+        series: hji,
+        symlog: true,
+    });
     render(dir, "case", title, &t, &panels)
 }

@@ -38,6 +38,13 @@ enum Command {
         #[arg(long)]
         no_figures: bool,
     },
+    /// Run the paper's three cases and hold every claim of Sec. IV against the results:
+    /// writes DIR/<case>/… for each case, DIR/claims.md and DIR/claims.json.
+    Reproduce {
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out/reproduce")]
+        out: PathBuf,
+    },
     /// Export the vehicle of a scenario for other tools.
     Export {
         #[command(subcommand)]
@@ -117,9 +124,13 @@ fn load(name: &str) -> Result<Scenario, ScenarioError> {
     })
 }
 
-fn run(scenario: &str, out: &Path, no_figures: bool) -> Result<ExitCode> {
-    let s = load(scenario)?;
-    let result = aiauv_sim::run(&s)?;
+/// Writes the outputs of one run into `out`.
+fn write_outputs(
+    s: &Scenario,
+    result: &aiauv_sim::RunOutput,
+    out: &Path,
+    no_figures: bool,
+) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     output::write_atomic(
         &out.join("trajectory.csv"),
@@ -130,14 +141,53 @@ fn run(scenario: &str, out: &Path, no_figures: bool) -> Result<ExitCode> {
     if !no_figures && result.trajectory.len() > 1 {
         let dir = out.join("figures");
         std::fs::create_dir_all(&dir)?;
-        let q_d = &s.goal.q_desired;
         figures::case_figure(
             &dir,
             &format!("{} — {}", s.name, s.description),
             &result.trajectory,
-            q_d,
+            &s.goal.q_desired,
         )?;
     }
+    Ok(())
+}
+
+fn reproduce(out: &Path) -> Result<ExitCode> {
+    let r = aiauv_sim::reproduce()?;
+    for (s, res) in [
+        (Scenario::paper_case1(), &r.case1),
+        (Scenario::paper_case1_plant(), &r.case1_plant),
+        (Scenario::paper_case2(), &r.case2),
+        (Scenario::paper_case3(), &r.case3),
+    ] {
+        write_outputs(&s, res, &out.join(&s.name), false)?;
+    }
+    let md = aiauv_sim::claims_markdown(&r.claims);
+    output::write_atomic(&out.join("claims.md"), md.as_bytes())?;
+    output::write_atomic(
+        &out.join("claims.json"),
+        serde_json::to_string_pretty(&r.claims)?.as_bytes(),
+    )?;
+    for c in &r.claims {
+        println!(
+            "{:<28} {:<4} {}",
+            c.id,
+            if c.holds { "yes" } else { "NO" },
+            c.measured
+        );
+    }
+    let held = r.claims.iter().filter(|c| c.holds).count();
+    println!(
+        "{held} of {} claims hold; details in {}",
+        r.claims.len(),
+        out.join("claims.md").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
+
+fn run(scenario: &str, out: &Path, no_figures: bool) -> Result<ExitCode> {
+    let s = load(scenario)?;
+    let result = aiauv_sim::run(&s)?;
+    write_outputs(&s, &result, out, no_figures)?;
     let sm = &result.summary;
     println!("scenario        {}", sm.scenario);
     println!("status          {}", sm.status);
@@ -198,6 +248,7 @@ fn main() -> ExitCode {
             no_figures,
         } => run(&scenario, &out, no_figures),
         Command::Export { what } => export(what),
+        Command::Reproduce { out } => reproduce(&out),
     };
     match result {
         Ok(code) => code,

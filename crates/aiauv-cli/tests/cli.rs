@@ -178,3 +178,31 @@ fn a_run_that_stops_early_keeps_its_output_and_exits_1() {
     let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
     assert!(summary.contains("\"status\": \"failed\""));
 }
+
+#[test]
+fn reproduce_writes_the_claims_and_every_case() {
+    let dir = scratch("reproduce");
+    let o = aiauv(&["reproduce", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(dir.join("claims.md")).unwrap();
+    assert!(md.contains("case3-attenuation") && md.contains("claims hold"));
+    let claims: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("claims.json")).unwrap()).unwrap();
+    assert_eq!(claims.as_array().unwrap().len(), 21);
+    for case in [
+        "paper-case1",
+        "paper-case1-plant",
+        "paper-case2",
+        "paper-case3",
+    ] {
+        assert!(
+            dir.join(case).join("figures").join("case.png").is_file(),
+            "{case}"
+        );
+    }
+    let csv = std::fs::read_to_string(dir.join("paper-case2").join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for c in ["tau1", "tau8", "base_x", "quat_w", "roll", "pitch", "yaw"] {
+        assert!(header.split(',').any(|h| h == c), "missing {c}");
+    }
+}

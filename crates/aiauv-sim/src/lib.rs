@@ -13,6 +13,7 @@ mod error;
 pub mod ode;
 pub mod plant;
 mod prepare;
+mod reproduce;
 mod run;
 mod scenario;
 mod search;
@@ -21,6 +22,7 @@ mod weights;
 pub use closed_loop::{ClosedLoop, DoubleIntegratorLoop, LoopError, PlantLoop};
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use prepare::{Prepared, XiMode, prepare};
+pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use run::{
     RunOutput, Simulated, SolverSummary, Summary, Trajectory, plant_loop, run, simulate,
 };

@@ -200,6 +200,10 @@ pub struct Summary {
     pub w_energy: f64,
     /// `√(∫‖z1‖² / ∫‖w‖²)`: the attenuation achieved (the game bounds it by γ where (10) holds).
     pub l2_gain_estimate: f64,
+    /// `∫ ‖x‖² dt = ∫ (‖q̃‖² + ‖q̇‖²) dt` (trapezoid).
+    pub x_energy: f64,
+    /// `√(∫‖x‖² / ∫‖w‖²)`: attenuation from the disturbance to the state, independent of `Q1`.
+    pub state_gain_estimate: f64,
     /// Largest joint torque (N·m), on the AIAUV.
     pub max_abs_tau: Option<f64>,
     /// Final base roll, pitch, yaw (rad), on the AIAUV.
@@ -662,6 +666,10 @@ fn summarize(
         .map(|r| (0..n).map(|i| ws[i][r].powi(2)).sum::<f64>())
         .collect();
     let w_energy = trapezoid(&w2);
+    let x2: Vec<f64> = (0..rows)
+        .map(|r| err[r] * err[r] + vel[r] * vel[r])
+        .collect();
+    let x_energy = trapezoid(&x2);
     let taus: Vec<Vec<f64>> = (1..=n)
         .filter_map(|i| tr.column(&format!("tau{i}")))
         .collect();
@@ -717,6 +725,12 @@ fn summarize(
         w_energy,
         l2_gain_estimate: if w_energy > 0.0 {
             (z1_energy / w_energy).sqrt()
+        } else {
+            f64::NAN
+        },
+        x_energy,
+        state_gain_estimate: if w_energy > 0.0 {
+            (x_energy / w_energy).sqrt()
         } else {
             f64::NAN
         },
