@@ -461,7 +461,7 @@ impl Dynamics {
     pub fn joint_schur_complement(&self, out: &mut [f64]) -> Result<(), ModelError> {
         let (d, n) = (self.dof, self.n);
         let mbb = nalgebra::Matrix6::from_fn(|a, b| self.m[a * d + b]);
-        let ch = mbb.cholesky().ok_or(ModelError::NotPositive {
+        let ch = mbb.cholesky().ok_or_else(|| ModelError::NotPositive {
             field: "base block of the mass matrix".into(),
             value: 0.0,
         })?;
@@ -562,7 +562,7 @@ impl Dynamics {
             }
             rhs[a] = -s;
         }
-        let ch = mbb.cholesky().ok_or(ModelError::NotPositive {
+        let ch = mbb.cholesky().ok_or_else(|| ModelError::NotPositive {
             field: "base block of the mass matrix".into(),
             value: 0.0,
         })?;

@@ -19,6 +19,9 @@ fn evaluate_and_forward_allocate_nothing() {
             d.evaluate(&quat, &q, &zeta);
             d.forward(&tau, &mut acc).unwrap();
             d.minv_qq(&mut minv);
+            d.joint_schur_complement(&mut minv).unwrap();
+            d.joint_torques_for(&[0.1; 8], &mut [0.0; 8], &mut [0.0; 6])
+                .unwrap();
             d.thruster_matrix(&mut b);
             d.mass_matrix(&q);
         }
