@@ -438,7 +438,7 @@ impl Dynamics {
 
     /// The lower-right `n × n` block of `M⁻¹` (row-major into `out`), after [`Dynamics::factorize`].
     pub fn minv_qq(&mut self, out: &mut [f64]) {
-        let (d, n) = (self.dof, self.n);
+        let n = self.n;
         for j in 0..n {
             self.tmp.iter_mut().for_each(|v| *v = 0.0);
             self.tmp[6 + j] = 1.0;
@@ -449,7 +449,6 @@ impl Dynamics {
             }
             self.tmp = t;
         }
-        let _ = d;
     }
 
     /// The Schur complement `S = M_qq - M_qb M_bb⁻¹ M_bq` of the base block of `M` (row-major

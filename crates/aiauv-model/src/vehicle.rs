@@ -26,6 +26,11 @@ pub struct Link {
 
 /// Hydrodynamic coefficients (MODEL.md), common to all links.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Hydro {
     /// Water density ρ (kg/m³).
     pub rho: f64,

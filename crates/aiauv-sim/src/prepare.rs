@@ -520,7 +520,7 @@ fn build_vehicle(v: &crate::VehicleSpec, axes: &[JointAxis], p: &mut Problems) -
     if p.0.len() > before || axes.len() + 1 != links {
         return None;
     }
-    let hydro: aiauv_model::Hydro = v.hydro.into();
+    let hydro = v.hydro;
     let vehicle = Vehicle {
         links: (0..links)
             .map(|i| {

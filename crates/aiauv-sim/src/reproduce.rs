@@ -129,18 +129,10 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
     );
     for (k, r) in cases {
         let s = &r.summary;
-        let (expected_derived, expected_printed, text) = match k {
-            "1" => (
-                true,
-                true,
-                "Case 1: both inequalities (10) hold throughout.",
-            ),
-            "2" => (
-                false,
-                false,
-                "Case 2: the inequalities (10) do not hold throughout.",
-            ),
-            _ => (false, false, "Case 3: only HJI1 fails; HJI2 holds."),
+        let text = match k {
+            "1" => "Case 1: both inequalities (10) hold throughout.",
+            "2" => "Case 2: the inequalities (10) do not hold throughout.",
+            _ => "Case 3: only HJI1 fails; HJI2 holds.",
         };
         let derived = format!(
             "derived form: min HJI1 = {:.2e}, max HJI2 = {:.2e}",
@@ -155,7 +147,6 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
             "2" => !held,
             _ => h1 < 0.0 && h2 <= 0.0,
         };
-        let _ = (expected_derived, expected_printed);
         let holds_derived = matches(s.hji1_min, s.hji2_max, s.hji_held);
         let holds_printed = matches(s.hji1_printed_min, s.hji2_printed_max, s.hji_printed_held);
         add(

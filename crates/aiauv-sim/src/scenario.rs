@@ -111,63 +111,11 @@ pub struct VehicleSpec {
     /// or per link. The paper does not say; `-r/2` (the default) gives a pendulum restoring moment.
     pub cg_z: PerJoint,
     /// Hydrodynamic coefficients.
-    pub hydro: HydroSpec,
+    pub hydro: aiauv_model::Hydro,
     /// Thrusters.
     #[serde(default)]
     pub thrusters: Vec<ThrusterSpec>,
 }
-
-/// Hydrodynamic coefficients (MODEL.md).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct HydroSpec {
-    /// Water density (kg/m³).
-    pub rho: f64,
-    /// Gravity (m/s²).
-    pub gravity: f64,
-    /// Transverse added-mass coefficient.
-    pub ca: f64,
-    /// Axial added-mass ratio.
-    pub alpha: f64,
-    /// Axial quadratic drag.
-    pub cd1: f64,
-    /// Roll quadratic drag.
-    pub cd4: f64,
-    /// Cross-flow quadratic drag.
-    pub cdc: f64,
-    /// Linear drag.
-    pub cdl: f64,
-    /// Axial factor of the linear drag.
-    pub beta: f64,
-    /// Roll factor of the linear drag.
-    pub gamma: f64,
-    /// Reference speed of the linear drag (m/s).
-    pub v_ref: f64,
-}
-
-macro_rules! hydro_fields {
-    ($from:ty => $to:ty) => {
-        impl From<$from> for $to {
-            fn from(h: $from) -> Self {
-                Self {
-                    rho: h.rho,
-                    gravity: h.gravity,
-                    ca: h.ca,
-                    alpha: h.alpha,
-                    cd1: h.cd1,
-                    cd4: h.cd4,
-                    cdc: h.cdc,
-                    cdl: h.cdl,
-                    beta: h.beta,
-                    gamma: h.gamma,
-                    v_ref: h.v_ref,
-                }
-            }
-        }
-    };
-}
-hydro_fields!(aiauv_model::Hydro => HydroSpec);
-hydro_fields!(HydroSpec => aiauv_model::Hydro);
 
 /// A thruster.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -197,7 +145,7 @@ impl VehicleSpec {
             link_masses: aiauv_model::PAPER_LINK_MASSES.to_vec(),
             link_volumes: None,
             cg_z: PerJoint::Scalar(z_g),
-            hydro: v.hydro.into(),
+            hydro: v.hydro,
             thrusters: v
                 .thrusters
                 .iter()

@@ -19,7 +19,6 @@ impl Actuation for Wiggle {
 
 /// Computed torque that makes q follow q0 + Δ σ(t / T) exactly (σ a smooth 0→1 ramp).
 struct Track {
-    q0: Vec<f64>,
     dq: Vec<f64>,
     period: f64,
     qdd: Vec<f64>,
@@ -44,7 +43,6 @@ impl Actuation for Track {
         }
         d.joint_torques_for(&self.qdd, tq, &mut self.base).unwrap();
         tt.iter_mut().for_each(|v| *v = 0.0);
-        let _ = &self.q0;
     }
 }
 
@@ -166,7 +164,6 @@ fn final_attitude_depends_on_shape_path_not_timing() {
     let run = |dq: Vec<f64>, period: f64| {
         let d = Dynamics::new(vehicle(fx)).unwrap();
         let track = Track {
-            q0: q0.clone(),
             dq: dq.clone(),
             period,
             qdd: vec![0.0; 8],
