@@ -478,6 +478,21 @@ impl Dynamics {
         Ok(())
     }
 
+    /// `S x` with `S = M_qq - M_qb M_bb⁻¹ M_bq`, from the Cholesky factor of the last
+    /// [`Dynamics::factorize`]: the joint block `L_qq` of `L` satisfies `S = L_qq L_qqᵀ`, so no
+    /// further factorisation is needed. Allocates nothing.
+    pub fn apply_joint_schur(&self, x: &[f64], out: &mut [f64]) {
+        let (d, n) = (self.dof, self.n);
+        let l = |i: usize, j: usize| self.chol[(6 + i) * d + 6 + j];
+        // t = L_qqᵀ x, then out = L_qq t.
+        for i in 0..n {
+            out[i] = (i..n).map(|k| l(k, i) * x[k]).sum();
+        }
+        for i in (0..n).rev() {
+            out[i] = (0..=i).map(|k| l(i, k) * out[k]).sum();
+        }
+    }
+
     /// `M⁻¹ b` in place with the factor of the last [`Dynamics::factorize`] or [`Dynamics::forward`].
     pub fn solve_factored(&self, b: &mut [f64]) {
         self.solve_in_place(b);

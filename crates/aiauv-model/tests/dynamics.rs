@@ -345,3 +345,25 @@ fn joint_transform_matches_general_transform() {
         assert!((j.inertia_to_parent(&i) - g.inertia_to_parent(&i)).amax() < 1e-13);
     }
 }
+
+/// `S = L_qq L_qqᵀ`: the Schur complement applied through the Cholesky factor equals the explicit
+/// `M_qq - M_qb M_bb⁻¹ M_bq`, whose inverse is the joint block of `M⁻¹`.
+#[test]
+fn joint_schur_complement_three_ways() {
+    let mut d = dynamics(Effects::ALL);
+    let s = random_state(9);
+    d.evaluate(&s.quat, &s.q, &s.zeta);
+    d.factorize().unwrap();
+    let mut schur = vec![0.0; 64];
+    d.joint_schur_complement(&mut schur).unwrap();
+    let sm = DMatrix::from_row_slice(8, 8, &schur);
+    let mut minv = vec![0.0; 64];
+    d.minv_qq(&mut minv);
+    let prod = &sm * DMatrix::from_row_slice(8, 8, &minv);
+    assert!((prod - DMatrix::identity(8, 8)).amax() < 1e-10);
+    let x: Vec<f64> = (0..8).map(|i| (i as f64 * 0.7).cos()).collect();
+    let mut out = vec![0.0; 8];
+    d.apply_joint_schur(&x, &mut out);
+    let want = &sm * DVector::from_column_slice(&x);
+    assert!((DVector::from_column_slice(&out) - want).amax() < 1e-10 * sm.amax());
+}

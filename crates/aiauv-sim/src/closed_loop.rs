@@ -124,8 +124,8 @@ impl ClosedLoop for DoubleIntegratorLoop<'_> {
 /// with the estimates `M̂ = s_M M` (hence `Ĉ = s_M C`, C being linear in the inertias),
 /// `D̂ = s_D D`, and `g`, `B` known exactly (Remark 3).
 ///
-/// One evaluation of the plant serves both: `M̂⁻¹ r = M⁻¹ r / s_M`, and
-/// `M̂_inv,q⁻¹ = s_M S` with `S = M_qq - M_qb M_bb⁻¹ M_bq` the Schur complement (no inversion).
+/// One evaluation and one factorisation of the plant serve both: `M̂⁻¹ r = M⁻¹ r / s_M`, and
+/// `M̂_inv,q⁻¹ = s_M S` with `S = M_qq - M_qb M_bb⁻¹ M_bq = L_qq L_qqᵀ` from the Cholesky factor.
 ///
 /// State `[p (3), Q (4), q (n), ζ (6 + n), ξ (2n), ∫‖u‖², ∫‖w_injected‖²]`.
 pub struct PlantLoop<'a> {
@@ -145,7 +145,7 @@ pub struct PlantLoop<'a> {
     x: Vec<f64>,
     v: Vec<f64>,
     r: Vec<f64>,
-    schur: Vec<f64>,
+    tmp_q: Vec<f64>,
     tau_q: Vec<f64>,
     tau: Vec<f64>,
     b: Vec<f64>,
@@ -174,7 +174,7 @@ impl<'a> PlantLoop<'a> {
             x: vec![0.0; 2 * n],
             v: vec![0.0; n],
             r: vec![0.0; dof],
-            schur: vec![0.0; n * n],
+            tmp_q: vec![0.0; n],
             tau_q: vec![0.0; n],
             tau: vec![0.0; dof],
             b: vec![0.0; dof * m],
@@ -205,13 +205,12 @@ impl<'a> PlantLoop<'a> {
             self.r[i] = s;
         }
         e.solve_factored(&mut self.r); // M⁻¹ r; M̂⁻¹ r = M⁻¹ r / s_M
-        e.joint_schur_complement(&mut self.schur)?;
         for i in 0..n {
-            let mut s = 0.0;
-            for j in 0..n {
-                s += self.schur[i * n + j] * (self.v[j] - self.r[6 + j] / sm);
-            }
-            self.tau_q[i] = sm * s;
+            self.tmp_q[i] = self.v[i] - self.r[6 + i] / sm;
+        }
+        e.apply_joint_schur(&self.tmp_q[..n], &mut self.tau_q);
+        for t in self.tau_q.iter_mut() {
+            *t *= sm;
         }
         Ok(())
     }
@@ -253,7 +252,11 @@ impl OdeSystem for PlantLoop<'_> {
         }
         self.plant.evaluate(&self.quat, q, zeta);
         self.plant.factorize()?;
-        self.plant.thruster_matrix(&mut self.b);
+        if self.thrust.iter().any(|f| *f != 0.0) {
+            self.plant.thruster_matrix(&mut self.b);
+        } else {
+            self.b.iter_mut().for_each(|v| *v = 0.0);
+        }
         self.linearising_torques()?;
         let m = self.thrust.len();
         for i in 0..dof {
