@@ -24,6 +24,7 @@
 mod barrier;
 mod chain;
 pub mod dynamics;
+pub mod geometry;
 mod error;
 pub mod linalg;
 mod paper;

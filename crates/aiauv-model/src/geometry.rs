@@ -1,0 +1,193 @@
+//! Distances between link shapes and obstacles in the world (obstacle avoidance, the extension of
+//! Sec. III-C). Links are spheres (as in the paper: radius `l_i`, half the link length, about the
+//! link centre) or capsules (the link's own cylinder with rounded ends: the segment along the
+//! link axis, radius `r`). Obstacles are spheres, capsules (pipes, beams) and half-spaces (seabed,
+//! walls), static or moving along a prescribed path.
+
+use nalgebra::Vector3;
+
+/// Closest point to `p` on the segment `a`–`b`, as the parameter `t ∈ [0, 1]`.
+#[inline]
+pub fn closest_on_segment(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    let ab = b - a;
+    let den = ab.norm_squared();
+    if den == 0.0 {
+        return 0.0;
+    }
+    ((p - a).dot(&ab) / den).clamp(0.0, 1.0)
+}
+
+/// Closest points of the segments `p1`–`q1` and `p2`–`q2`, as parameters `(s, t) ∈ [0, 1]²`
+/// (the classic clamped solution of the 2×2 normal equations).
+pub fn closest_between_segments(p1: &Vector3<f64>, q1: &Vector3<f64>, p2: &Vector3<f64>, q2: &Vector3<f64>) -> (f64, f64) {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
+    let eps = 1e-300;
+    if a <= eps && e <= eps {
+        return (0.0, 0.0);
+    }
+    if a <= eps {
+        return (0.0, (f / e).clamp(0.0, 1.0));
+    }
+    let c = d1.dot(&r);
+    if e <= eps {
+        return ((-c / a).clamp(0.0, 1.0), 0.0);
+    }
+    let b = d1.dot(&d2);
+    let den = a * e - b * b;
+    let mut s = if den > 1e-14 * a * e { ((b * f - c * e) / den).clamp(0.0, 1.0) } else { 0.0 };
+    let mut t = (b * s + f) / e;
+    if t < 0.0 {
+        t = 0.0;
+        s = (-c / a).clamp(0.0, 1.0);
+    } else if t > 1.0 {
+        t = 1.0;
+        s = ((b - c) / a).clamp(0.0, 1.0);
+    }
+    (s, t)
+}
+
+/// A shape in the world at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// Ball of radius `radius` about `centre`.
+    Sphere {
+        /// Centre (m).
+        centre: Vector3<f64>,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// Points within `radius` of the segment `a`–`b`.
+    Capsule {
+        /// One end of the axis (m).
+        a: Vector3<f64>,
+        /// The other end (m).
+        b: Vector3<f64>,
+        /// Radius (m).
+        radius: f64,
+    },
+    /// The solid `{x : normal · (x - point) ≤ 0}`; `normal` (unit) points out of the solid.
+    HalfSpace {
+        /// A point on the boundary plane (m).
+        point: Vector3<f64>,
+        /// Unit outward normal.
+        normal: Vector3<f64>,
+    },
+}
+
+/// The result of a distance query: the clearance between the surfaces (negative when they
+/// overlap), the closest point on the first shape's core, and the unit direction along which the
+/// clearance grows fastest when that point moves (from the obstacle towards the link).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Surface-to-surface clearance (m).
+    pub clearance: f64,
+    /// Closest point on the core (segment or centre) of the link shape.
+    pub point: Vector3<f64>,
+    /// `∂ clearance / ∂ point` (a unit vector).
+    pub normal: Vector3<f64>,
+}
+
+fn unit_or(v: Vector3<f64>, fallback: Vector3<f64>) -> (f64, Vector3<f64>) {
+    let n = v.norm();
+    if n > 1e-15 { (n, v / n) } else { (n, fallback) }
+}
+
+/// Clearance between a link core (the segment `a`–`b`, a single point when `a == b`) of radius
+/// `r` and an obstacle shape. Only the link's closest point carries the gradient (the obstacle
+/// does not move with the joints).
+pub fn link_contact(a: &Vector3<f64>, b: &Vector3<f64>, r: f64, obstacle: &Shape) -> Contact {
+    match *obstacle {
+        Shape::Sphere { centre, radius } => {
+            let t = closest_on_segment(&centre, a, b);
+            let p = a + (b - a) * t;
+            let (d, n) = unit_or(p - centre, Vector3::z());
+            Contact { clearance: d - r - radius, point: p, normal: n }
+        }
+        Shape::Capsule { a: c0, b: c1, radius } => {
+            let (s, t) = closest_between_segments(a, b, &c0, &c1);
+            let p = a + (b - a) * s;
+            let q = c0 + (c1 - c0) * t;
+            let (d, n) = unit_or(p - q, Vector3::z());
+            Contact { clearance: d - r - radius, point: p, normal: n }
+        }
+        Shape::HalfSpace { point, normal } => {
+            let (da, db) = (normal.dot(&(a - point)), normal.dot(&(b - point)));
+            let p = if da <= db { *a } else { *b };
+            Contact { clearance: da.min(db) - r, point: p, normal }
+        }
+    }
+}
+
+/// How an obstacle moves: its shape at `t` is the reference shape translated by `offset(t)`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Motion {
+    /// Does not move.
+    Static,
+    /// Moves with a constant velocity (m/s).
+    ConstantVelocity(Vector3<f64>),
+    /// Offsets at given times, linearly interpolated, held constant outside the first and last time.
+    Waypoints(Vec<(f64, Vector3<f64>)>),
+    /// `amplitude · sin(2π t / period + phase)`.
+    Periodic {
+        /// Amplitude vector (m).
+        amplitude: Vector3<f64>,
+        /// Period (s).
+        period: f64,
+        /// Phase (rad).
+        phase: f64,
+    },
+}
+
+impl Motion {
+    /// The translation at time `t`.
+    pub fn offset(&self, t: f64) -> Vector3<f64> {
+        match self {
+            Motion::Static => Vector3::zeros(),
+            Motion::ConstantVelocity(v) => v * t,
+            Motion::Waypoints(w) => {
+                if w.is_empty() {
+                    return Vector3::zeros();
+                }
+                if t <= w[0].0 {
+                    return w[0].1;
+                }
+                for k in 1..w.len() {
+                    if t <= w[k].0 {
+                        let (t0, p0) = w[k - 1];
+                        let (t1, p1) = w[k];
+                        let s = if t1 > t0 { (t - t0) / (t1 - t0) } else { 1.0 };
+                        return p0 + (p1 - p0) * s;
+                    }
+                }
+                w[w.len() - 1].1
+            }
+            Motion::Periodic { amplitude, period, phase } => {
+                amplitude * (2.0 * std::f64::consts::PI * t / period + phase).sin()
+            }
+        }
+    }
+}
+
+/// An obstacle: a shape and its motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Obstacle {
+    /// Name used in reports.
+    pub name: String,
+    /// The shape at zero offset.
+    pub shape: Shape,
+    /// The motion.
+    pub motion: Motion,
+}
+
+impl Obstacle {
+    /// The shape at time `t`.
+    pub fn at(&self, t: f64) -> Shape {
+        let o = self.motion.offset(t);
+        match self.shape {
+            Shape::Sphere { centre, radius } => Shape::Sphere { centre: centre + o, radius },
+            Shape::Capsule { a, b, radius } => Shape::Capsule { a: a + o, b: b + o, radius },
+            Shape::HalfSpace { point, normal } => Shape::HalfSpace { point: point + o, normal },
+        }
+    }
+}

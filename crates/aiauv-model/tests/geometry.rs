@@ -1,0 +1,94 @@
+//! Obstacle distances against brute-force sampling of the shapes.
+
+use aiauv_model::geometry::{Motion, Obstacle, Shape, closest_between_segments, link_contact};
+use nalgebra::Vector3;
+use proptest::prelude::*;
+
+fn v3(a: f64, b: f64, c: f64) -> Vector3<f64> {
+    Vector3::new(a, b, c)
+}
+
+fn sample_segment(a: &Vector3<f64>, b: &Vector3<f64>, k: usize) -> Vec<Vector3<f64>> {
+    (0..=k).map(|i| a + (b - a) * (i as f64 / k as f64)).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Segment–segment distance against a fine sampling of both segments.
+    #[test]
+    fn segment_distance_matches_sampling(c in proptest::collection::vec(-1.0f64..1.0, 12)) {
+        let (p1, q1, p2, q2) = (v3(c[0], c[1], c[2]), v3(c[3], c[4], c[5]), v3(c[6], c[7], c[8]), v3(c[9], c[10], c[11]));
+        let (s, t) = closest_between_segments(&p1, &q1, &p2, &q2);
+        let d = ((p1 + (q1 - p1) * s) - (p2 + (q2 - p2) * t)).norm();
+        let (a, b) = (sample_segment(&p1, &q1, 400), sample_segment(&p2, &q2, 400));
+        let brute = a.iter().flat_map(|x| b.iter().map(move |y| (x - y).norm())).fold(f64::INFINITY, f64::min);
+        prop_assert!(d <= brute + 1e-12, "closest pair {d} worse than sampled {brute}");
+        prop_assert!(brute - d < 2.0 * 3.5 / 400.0, "sampled {brute} far above {d}");
+    }
+
+    /// Capsule link against every obstacle kind: clearance equals the sampled surface distance.
+    #[test]
+    fn capsule_clearances_match_sampling(c in proptest::collection::vec(-1.0f64..1.0, 12), r in 0.01f64..0.2, rr in 0.01f64..0.3) {
+        let (a, b) = (v3(c[0], c[1], c[2]), v3(c[3], c[4], c[5]));
+        let link = sample_segment(&a, &b, 2000);
+        let cases = [
+            Shape::Sphere { centre: v3(c[6], c[7], c[8]) * 2.0, radius: rr },
+            Shape::Capsule { a: v3(c[6], c[7], c[8]) * 2.0, b: v3(c[9], c[10], c[11]) * 2.0, radius: rr },
+            Shape::HalfSpace { point: v3(0.0, 0.0, c[6] - 1.5), normal: v3(c[9], c[10], 1.5).normalize() },
+        ];
+        for shape in cases {
+            let got = link_contact(&a, &b, r, &shape).clearance;
+            let brute = match shape {
+                Shape::Sphere { centre, radius } => link.iter().map(|p| (p - centre).norm()).fold(f64::INFINITY, f64::min) - r - radius,
+                Shape::Capsule { a: c0, b: c1, radius } => {
+                    let obs = sample_segment(&c0, &c1, 2000);
+                    let mut m = f64::INFINITY;
+                    for p in link.iter().step_by(4) {
+                        for q in obs.iter().step_by(4) {
+                            m = m.min((p - q).norm());
+                        }
+                    }
+                    m - r - radius
+                }
+                Shape::HalfSpace { point, normal } => link.iter().map(|p| normal.dot(&(p - point))).fold(f64::INFINITY, f64::min) - r,
+            };
+            prop_assert!((got - brute).abs() < 2e-2 * 3.5 / 100.0 + 1e-9, "{shape:?}: {got} vs sampled {brute}");
+            prop_assert!(got <= brute + 1e-12);
+        }
+    }
+
+    /// The contact normal is the gradient of the clearance with respect to the link's closest point.
+    #[test]
+    fn contact_normal_is_the_gradient(c in proptest::collection::vec(-1.0f64..1.0, 9)) {
+        let (a, b) = (v3(c[0], c[1], c[2]), v3(c[3], c[4], c[5]));
+        let shape = Shape::Sphere { centre: v3(c[6], c[7], c[8]) * 3.0, radius: 0.1 };
+        let k = link_contact(&a, &b, 0.05, &shape);
+        let h = 1e-6;
+        for dir in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            let shifted = link_contact(&(a + dir * h), &(b + dir * h), 0.05, &shape).clearance;
+            let back = link_contact(&(a - dir * h), &(b - dir * h), 0.05, &shape).clearance;
+            prop_assert!(((shifted - back) / (2.0 * h) - k.normal.dot(&dir)).abs() < 1e-5);
+        }
+    }
+}
+
+#[test]
+fn motions() {
+    let o = Obstacle {
+        name: "ball".into(),
+        shape: Shape::Sphere { centre: v3(1.0, 0.0, 0.0), radius: 0.2 },
+        motion: Motion::Waypoints(vec![(0.0, v3(0.0, 0.0, 0.0)), (2.0, v3(0.0, 2.0, 0.0)), (4.0, v3(0.0, 2.0, 2.0))]),
+    };
+    let centre = |t: f64| match o.at(t) {
+        Shape::Sphere { centre, .. } => centre,
+        _ => unreachable!(),
+    };
+    assert!((centre(1.0) - v3(1.0, 1.0, 0.0)).norm() < 1e-15);
+    assert!((centre(3.0) - v3(1.0, 2.0, 1.0)).norm() < 1e-15);
+    assert!((centre(10.0) - v3(1.0, 2.0, 2.0)).norm() < 1e-15);
+    assert!((centre(-1.0) - v3(1.0, 0.0, 0.0)).norm() < 1e-15);
+    let p = Motion::Periodic { amplitude: v3(0.0, 0.5, 0.0), period: 4.0, phase: 0.0 };
+    assert!((p.offset(1.0) - v3(0.0, 0.5, 0.0)).norm() < 1e-15);
+    assert!((Motion::ConstantVelocity(v3(0.1, 0.0, 0.0)).offset(3.0) - v3(0.3, 0.0, 0.0)).norm() < 1e-15);
+}
