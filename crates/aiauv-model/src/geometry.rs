@@ -19,7 +19,12 @@ pub fn closest_on_segment(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) 
 
 /// Closest points of the segments `p1`–`q1` and `p2`–`q2`, as parameters `(s, t) ∈ [0, 1]²`
 /// (the classic clamped solution of the 2×2 normal equations).
-pub fn closest_between_segments(p1: &Vector3<f64>, q1: &Vector3<f64>, p2: &Vector3<f64>, q2: &Vector3<f64>) -> (f64, f64) {
+pub fn closest_between_segments(
+    p1: &Vector3<f64>,
+    q1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    q2: &Vector3<f64>,
+) -> (f64, f64) {
     let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
     let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
     let eps = 1e-300;
@@ -35,7 +40,11 @@ pub fn closest_between_segments(p1: &Vector3<f64>, q1: &Vector3<f64>, p2: &Vecto
     }
     let b = d1.dot(&d2);
     let den = a * e - b * b;
-    let mut s = if den > 1e-14 * a * e { ((b * f - c * e) / den).clamp(0.0, 1.0) } else { 0.0 };
+    let mut s = if den > 1e-14 * a * e {
+        ((b * f - c * e) / den).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     let mut t = (b * s + f) / e;
     if t < 0.0 {
         t = 0.0;
@@ -102,19 +111,35 @@ pub fn link_contact(a: &Vector3<f64>, b: &Vector3<f64>, r: f64, obstacle: &Shape
             let t = closest_on_segment(&centre, a, b);
             let p = a + (b - a) * t;
             let (d, n) = unit_or(p - centre, Vector3::z());
-            Contact { clearance: d - r - radius, point: p, normal: n }
+            Contact {
+                clearance: d - r - radius,
+                point: p,
+                normal: n,
+            }
         }
-        Shape::Capsule { a: c0, b: c1, radius } => {
+        Shape::Capsule {
+            a: c0,
+            b: c1,
+            radius,
+        } => {
             let (s, t) = closest_between_segments(a, b, &c0, &c1);
             let p = a + (b - a) * s;
             let q = c0 + (c1 - c0) * t;
             let (d, n) = unit_or(p - q, Vector3::z());
-            Contact { clearance: d - r - radius, point: p, normal: n }
+            Contact {
+                clearance: d - r - radius,
+                point: p,
+                normal: n,
+            }
         }
         Shape::HalfSpace { point, normal } => {
             let (da, db) = (normal.dot(&(a - point)), normal.dot(&(b - point)));
             let p = if da <= db { *a } else { *b };
-            Contact { clearance: da.min(db) - r, point: p, normal }
+            Contact {
+                clearance: da.min(db) - r,
+                point: p,
+                normal,
+            }
         }
     }
 }
@@ -162,9 +187,11 @@ impl Motion {
                 }
                 w[w.len() - 1].1
             }
-            Motion::Periodic { amplitude, period, phase } => {
-                amplitude * (2.0 * std::f64::consts::PI * t / period + phase).sin()
-            }
+            Motion::Periodic {
+                amplitude,
+                period,
+                phase,
+            } => amplitude * (2.0 * std::f64::consts::PI * t / period + phase).sin(),
         }
     }
 }
@@ -185,9 +212,19 @@ impl Obstacle {
     pub fn at(&self, t: f64) -> Shape {
         let o = self.motion.offset(t);
         match self.shape {
-            Shape::Sphere { centre, radius } => Shape::Sphere { centre: centre + o, radius },
-            Shape::Capsule { a, b, radius } => Shape::Capsule { a: a + o, b: b + o, radius },
-            Shape::HalfSpace { point, normal } => Shape::HalfSpace { point: point + o, normal },
+            Shape::Sphere { centre, radius } => Shape::Sphere {
+                centre: centre + o,
+                radius,
+            },
+            Shape::Capsule { a, b, radius } => Shape::Capsule {
+                a: a + o,
+                b: b + o,
+                radius,
+            },
+            Shape::HalfSpace { point, normal } => Shape::HalfSpace {
+                point: point + o,
+                normal,
+            },
         }
     }
 }

@@ -24,8 +24,8 @@
 mod barrier;
 mod chain;
 pub mod dynamics;
-pub mod geometry;
 mod error;
+pub mod geometry;
 pub mod linalg;
 mod paper;
 pub mod spatial;

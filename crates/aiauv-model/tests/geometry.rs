@@ -9,7 +9,9 @@ fn v3(a: f64, b: f64, c: f64) -> Vector3<f64> {
 }
 
 fn sample_segment(a: &Vector3<f64>, b: &Vector3<f64>, k: usize) -> Vec<Vector3<f64>> {
-    (0..=k).map(|i| a + (b - a) * (i as f64 / k as f64)).collect()
+    (0..=k)
+        .map(|i| a + (b - a) * (i as f64 / k as f64))
+        .collect()
 }
 
 proptest! {
@@ -77,8 +79,15 @@ proptest! {
 fn motions() {
     let o = Obstacle {
         name: "ball".into(),
-        shape: Shape::Sphere { centre: v3(1.0, 0.0, 0.0), radius: 0.2 },
-        motion: Motion::Waypoints(vec![(0.0, v3(0.0, 0.0, 0.0)), (2.0, v3(0.0, 2.0, 0.0)), (4.0, v3(0.0, 2.0, 2.0))]),
+        shape: Shape::Sphere {
+            centre: v3(1.0, 0.0, 0.0),
+            radius: 0.2,
+        },
+        motion: Motion::Waypoints(vec![
+            (0.0, v3(0.0, 0.0, 0.0)),
+            (2.0, v3(0.0, 2.0, 0.0)),
+            (4.0, v3(0.0, 2.0, 2.0)),
+        ]),
     };
     let centre = |t: f64| match o.at(t) {
         Shape::Sphere { centre, .. } => centre,
@@ -88,7 +97,14 @@ fn motions() {
     assert!((centre(3.0) - v3(1.0, 2.0, 1.0)).norm() < 1e-15);
     assert!((centre(10.0) - v3(1.0, 2.0, 2.0)).norm() < 1e-15);
     assert!((centre(-1.0) - v3(1.0, 0.0, 0.0)).norm() < 1e-15);
-    let p = Motion::Periodic { amplitude: v3(0.0, 0.5, 0.0), period: 4.0, phase: 0.0 };
+    let p = Motion::Periodic {
+        amplitude: v3(0.0, 0.5, 0.0),
+        period: 4.0,
+        phase: 0.0,
+    };
     assert!((p.offset(1.0) - v3(0.0, 0.5, 0.0)).norm() < 1e-15);
-    assert!((Motion::ConstantVelocity(v3(0.1, 0.0, 0.0)).offset(3.0) - v3(0.3, 0.0, 0.0)).norm() < 1e-15);
+    assert!(
+        (Motion::ConstantVelocity(v3(0.1, 0.0, 0.0)).offset(3.0) - v3(0.3, 0.0, 0.0)).norm()
+            < 1e-15
+    );
 }

@@ -39,6 +39,8 @@ pub trait ClosedLoop: OdeSystem<Error = LoopError> {
     fn qdd_offset(&self) -> usize;
     /// Name of component `i` of `y` (for error messages).
     fn component_name(&self, i: usize) -> String;
+    /// Sets the weights' world context (time, measured base pose) for the state `y` at time `t`.
+    fn set_context(&mut self, t: f64, y: &[f64]);
     /// Extra output columns of this loop.
     fn extra_columns(&self) -> Vec<String>;
     /// Values of the extra columns, after a right-hand-side evaluation at `y`.
@@ -58,7 +60,8 @@ impl OdeSystem for DoubleIntegratorLoop<'_> {
     fn dim(&self) -> usize {
         4 * self.ctrl.n() + 2
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopError> {
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopError> {
+        self.ctrl.weights_mut().context.t = t;
         let n = self.ctrl.n();
         let (x, rest) = y.split_at(2 * n);
         self.ctrl.evaluate(x, &rest[..2 * n])?;
@@ -112,6 +115,9 @@ impl ClosedLoop for DoubleIntegratorLoop<'_> {
             i if i == 4 * n => "control effort".into(),
             _ => "disturbance energy".into(),
         }
+    }
+    fn set_context(&mut self, t: f64, _y: &[f64]) {
+        self.ctrl.weights_mut().context.t = t;
     }
     fn extra_columns(&self) -> Vec<String> {
         Vec::new()
@@ -221,7 +227,8 @@ impl OdeSystem for PlantLoop<'_> {
     fn dim(&self) -> usize {
         15 + 4 * self.n()
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopError> {
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LoopError> {
+        self.set_context(t, y);
         let n = self.n();
         let dof = 6 + n;
         let (zi, xo) = (7 + n, 13 + 2 * n);
@@ -325,6 +332,12 @@ impl ClosedLoop for PlantLoop<'_> {
             i if i == 13 + 4 * n => "control effort".into(),
             _ => "disturbance energy".into(),
         }
+    }
+    fn set_context(&mut self, t: f64, y: &[f64]) {
+        let ctx = &mut self.ctrl.weights_mut().context;
+        ctx.t = t;
+        ctx.base_p = nalgebra::Vector3::new(y[0], y[1], y[2]);
+        ctx.base_r = quat_to_matrix(&y[3..7]);
     }
     fn extra_columns(&self) -> Vec<String> {
         let mut c: Vec<String> = (1..=self.n()).map(|i| format!("tau{i}")).collect();

@@ -2,7 +2,7 @@
 
 use crate::ode::Method;
 use crate::scenario::{IntegratorKind, PerJoint, ScalarOrMatrix, Scenario};
-use crate::weights::BarrierWeights;
+use crate::weights::{BarrierWeights, LinkShape, ObstacleBarrier, WorldContext};
 use crate::{DisturbanceMode, FieldProblem, ScenarioError};
 use aiauv_model::{Chain, JointAxis, Link, SphereCollision, Thruster, Vehicle};
 use h2hinf::{BlockDiag, Design, GameController, H2HinfError};
@@ -271,12 +271,14 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let alpha = p.per_joint("weights.alpha", &s.weights.alpha, n);
     let beta_l = p.per_joint("weights.beta_l", &s.weights.beta_l, n);
     let beta_c = p.per_joint("weights.beta_c", &s.weights.beta_c, n);
+    let beta_o = p.per_joint("weights.beta_o", &s.weights.beta_o, n);
     let q212 = p.per_joint("weights.q212", &s.weights.q212, n);
     let q222 = p.per_joint("weights.q222", &s.weights.q222, n);
     for (f, v) in [
         ("weights.alpha", &alpha),
         ("weights.beta_l", &beta_l),
         ("weights.beta_c", &beta_c),
+        ("weights.beta_o", &beta_o),
         ("weights.q222", &q222),
     ] {
         p.nonneg(f, v);
@@ -439,6 +441,10 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         q1.unwrap(),
     );
     let vehicle = vehicle.expect("no problems were reported");
+    let obstacles = match build_obstacles(s, &vehicle, beta_o, &mut p) {
+        Some(o) => o,
+        None => return Err(ScenarioError::Invalid(p.0)),
+    };
     let weights = BarrierWeights {
         chain,
         collision,
@@ -450,7 +456,20 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         q1,
         q212,
         q222,
+        obstacles,
+        context: WorldContext::default(),
     };
+    let t_end = s.simulation.t_end;
+    for (field, q, times) in [
+        ("goal.q_initial", &q0, vec![0.0]),
+        ("goal.q_desired", &q_d, vec![0.0, t_end]),
+    ] {
+        for t in times {
+            if let Some(m) = obstacle_problem(&weights, q, t) {
+                p.push(field, m);
+            }
+        }
+    }
     if let Some(m) = configuration_problem(&weights, &q0, &phys, false) {
         p.push("goal.q_initial", m);
     }
@@ -558,4 +577,155 @@ fn build_vehicle(v: &crate::VehicleSpec, axes: &[JointAxis], p: &mut Problems) -
             None
         }
     }
+}
+
+/// The obstacles of a scenario, validated.
+fn build_obstacles(
+    s: &Scenario,
+    vehicle: &Vehicle,
+    beta_o: Vec<f64>,
+    p: &mut Problems,
+) -> Option<ObstacleBarrier> {
+    use crate::scenario::{MotionSpec, ShapeSpec};
+    use aiauv_model::geometry::{Motion, Obstacle, Shape};
+    let before = p.0.len();
+    let v3 = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
+    let mut obstacles = Vec::new();
+    for (k, o) in s.obstacles.iter().enumerate() {
+        let f = format!("obstacles[{k}] ({:?})", o.name);
+        if s.obstacles[..k].iter().any(|x| x.name == o.name) {
+            p.push(
+                &f,
+                "has the name of an earlier obstacle; names must be unique",
+            );
+        }
+        let shape = match &o.shape {
+            ShapeSpec::Sphere { centre, radius } => {
+                p.positive(&format!("{f}.shape.radius"), *radius);
+                Shape::Sphere {
+                    centre: v3(centre),
+                    radius: *radius,
+                }
+            }
+            ShapeSpec::Capsule { a, b, radius } => {
+                p.positive(&format!("{f}.shape.radius"), *radius);
+                Shape::Capsule {
+                    a: v3(a),
+                    b: v3(b),
+                    radius: *radius,
+                }
+            }
+            ShapeSpec::HalfSpace { point, normal } => {
+                let n = v3(normal);
+                if !(n.norm() > 0.0) {
+                    p.push(format!("{f}.shape.normal"), "must be a non-zero vector");
+                }
+                Shape::HalfSpace {
+                    point: v3(point),
+                    normal: n / n.norm(),
+                }
+            }
+        };
+        let motion = match &o.motion {
+            MotionSpec::Static => Motion::Static,
+            MotionSpec::ConstantVelocity { velocity } => Motion::ConstantVelocity(v3(velocity)),
+            MotionSpec::Waypoints { times, offsets } => {
+                if times.len() != offsets.len() || times.is_empty() {
+                    p.push(
+                        format!("{f}.motion"),
+                        format!(
+                            "needs as many offsets as times (got {} and {})",
+                            offsets.len(),
+                            times.len()
+                        ),
+                    );
+                }
+                if times.windows(2).any(|w| !(w[1] > w[0])) {
+                    p.push(format!("{f}.motion.times"), "must be strictly increasing");
+                }
+                Motion::Waypoints(
+                    times
+                        .iter()
+                        .zip(offsets)
+                        .map(|(t, o)| (*t, v3(o)))
+                        .collect(),
+                )
+            }
+            MotionSpec::Periodic {
+                amplitude,
+                period,
+                phase,
+            } => {
+                p.positive(&format!("{f}.motion.period"), *period);
+                Motion::Periodic {
+                    amplitude: v3(amplitude),
+                    period: *period,
+                    phase: *phase,
+                }
+            }
+        };
+        obstacles.push(Obstacle {
+            name: o.name.clone(),
+            shape,
+            motion,
+        });
+    }
+    let shape = match s.barriers.link_shape.as_str() {
+        "sphere" => LinkShape::Sphere,
+        "capsule" => LinkShape::Capsule,
+        other => {
+            p.push(
+                "barriers.link_shape",
+                format!("= {other:?}; use \"sphere\" or \"capsule\""),
+            );
+            LinkShape::Sphere
+        }
+    };
+    let nl = vehicle.links.len();
+    let links: Vec<usize> = match &s.barriers.obstacle_links {
+        None => (0..nl).collect(),
+        Some(l) => {
+            if let Some(bad) = l.iter().find(|j| **j == 0 || **j > nl) {
+                p.push(
+                    "barriers.obstacle_links",
+                    format!("names link {bad}; links are 1..={nl}"),
+                );
+            }
+            l.iter().map(|j| j.saturating_sub(1).min(nl - 1)).collect()
+        }
+    };
+    if p.0.len() > before {
+        return None;
+    }
+    Some(ObstacleBarrier {
+        obstacles,
+        beta_o,
+        links,
+        shape,
+        radii: vehicle.links.iter().map(|l| l.radius).collect(),
+    })
+}
+
+/// Names the first obstacle a configuration overlaps at time `t` (base at the origin, level).
+pub(crate) fn obstacle_problem(w: &BarrierWeights, q: &[f64], t: f64) -> Option<String> {
+    let ob = &w.obstacles;
+    if ob.obstacles.is_empty() {
+        return None;
+    }
+    let mut pose = w.chain.new_pose();
+    w.chain.pose_into(q, &mut pose);
+    let ctx = WorldContext {
+        t,
+        ..WorldContext::default()
+    };
+    let mut c = vec![0.0; ob.obstacles.len() * ob.links.len()];
+    ob.clearances(&w.chain, &pose, &ctx, &mut c);
+    let k = c.iter().position(|v| !(*v > 0.0))?;
+    let (o, l) = (k / ob.links.len(), ob.links[k % ob.links.len()]);
+    Some(format!(
+        "puts link {} inside obstacle {:?} at t = {t} s (clearance {:.4} m, base at the origin)",
+        l + 1,
+        ob.obstacles[o].name,
+        c[k]
+    ))
 }

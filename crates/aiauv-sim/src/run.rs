@@ -63,7 +63,9 @@ struct Monitor {
 
 impl Monitor {
     fn new(w: &BarrierWeights) -> Self {
-        let m = w.collision.pairs().len() + w.q_d.len();
+        let m = w.collision.pairs().len()
+            + w.q_d.len()
+            + w.obstacles.obstacles.len() * w.obstacles.links.len();
         Self {
             pose: w.chain.new_pose(),
             q: vec![0.0; w.q_d.len()],
@@ -82,6 +84,8 @@ impl Monitor {
         for i in 0..n {
             self.tmp[p + i] = w.q_lim[i] * w.q_lim[i] - self.q[i] * self.q[i];
         }
+        w.obstacles
+            .clearances(&w.chain, &self.pose, &w.context, &mut self.tmp[p + n..]);
     }
 
     /// First barrier (robot or ξ) whose margin is not positive, for the joint error `q̃` and the
@@ -109,7 +113,20 @@ impl Monitor {
     }
 
     fn describe(w: &BarrierWeights, robot: bool, k: usize) -> String {
-        let p = w.collision.pairs().len();
+        let (p, n) = (w.collision.pairs().len(), w.q_d.len());
+        if k >= p + n {
+            let nl = w.obstacles.links.len();
+            let (o, l) = ((k - p - n) / nl, w.obstacles.links[(k - p - n) % nl]);
+            let name = &w.obstacles.obstacles[o].name;
+            return if robot {
+                format!("link {} hit obstacle {name:?}", l + 1)
+            } else {
+                format!(
+                    "the ξ configuration of link {} crossed the barrier of obstacle {name:?} (the controller's weights pass a pole)",
+                    l + 1
+                )
+            };
+        }
         match (robot, k < p) {
             (true, true) => {
                 let pr = w.collision.pairs()[k];
@@ -170,6 +187,8 @@ pub struct Summary {
     pub min_clearance_time: f64,
     /// Smallest clearance of every pair.
     pub min_clearance_per_pair: BTreeMap<String, f64>,
+    /// Per obstacle: smallest clearance (m), when, and the link.
+    pub obstacles: BTreeMap<String, ObstacleClearance>,
     /// Smallest clearance of the ξ configuration (m).
     pub xi_min_clearance: f64,
     /// Largest `|q_i|` (rad).
@@ -222,6 +241,17 @@ pub struct Summary {
     pub samples: usize,
     /// Wall-clock time of the run (s), search included.
     pub wall_time_s: f64,
+}
+
+/// The closest approach to one obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObstacleClearance {
+    /// Smallest clearance over the samples (m).
+    pub min_clearance: f64,
+    /// When.
+    pub time: f64,
+    /// Which link (1-based).
+    pub link: usize,
 }
 
 /// Integrator settings and counters.
@@ -279,11 +309,16 @@ fn columns<L: ClosedLoop>(sys: &L) -> Vec<String> {
     ] {
         c.push(s.into());
     }
+    for o in &w.obstacles.obstacles {
+        c.push(format!("obstacle_{}", o.name));
+        c.push(format!("obstacle_{}_link", o.name));
+    }
     c.extend(sys.extra_columns());
     c
 }
 
 struct Recorder {
+    obst: Vec<f64>,
     row: Vec<f64>,
     clear: Vec<f64>,
     pose: ChainPose,
@@ -353,6 +388,25 @@ impl Recorder {
             c.v2,
             c.h1_sq,
         ]);
+        // Clearance to each obstacle (smallest over the links) and the link where it occurs.
+        let w = sys.controller().weights();
+        let ob = &w.obstacles;
+        if !ob.obstacles.is_empty() {
+            for i in 0..n {
+                self.q[i] = self.x[i] + w.q_d[i];
+            }
+            w.chain.pose_into(&self.q, &mut self.pose);
+            let nl = ob.links.len();
+            self.obst.resize(ob.obstacles.len() * nl, 0.0);
+            ob.clearances(&w.chain, &self.pose, &w.context, &mut self.obst);
+            for o in 0..ob.obstacles.len() {
+                let (k, v) = (0..nl)
+                    .map(|k| (k, self.obst[o * nl + k]))
+                    .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+                self.row.push(v);
+                self.row.push((ob.links[k] + 1) as f64);
+            }
+        }
         self.row.extend_from_slice(&extra);
         out.values.extend_from_slice(&self.row);
     }
@@ -388,6 +442,7 @@ pub fn simulate<L: ClosedLoop>(
     };
     let pairs = sys.controller().weights().collision.pairs().len();
     let mut rec = Recorder {
+        obst: Vec::new(),
         row: Vec::with_capacity(traj.columns.len()),
         clear: vec![0.0; pairs],
         pose: sys.controller().weights().chain.new_pose(),
@@ -457,6 +512,7 @@ pub fn simulate<L: ClosedLoop>(
         }
         let mut t_stop = stepper.t();
         sys.error_state(y, &mut xe);
+        sys.set_context(stepper.t(), y);
         if let Some((robot, k)) = monitor.violated(sys.controller().weights(), &xe, &y[xo..xo + n])
         {
             // Bisection on the dense output for the first time a margin reaches zero.
@@ -465,6 +521,7 @@ pub fn simulate<L: ClosedLoop>(
                 let m = 0.5 * (a + b);
                 stepper.interpolate(m, &mut buf);
                 sys.error_state(&buf, &mut xe);
+                sys.set_context(m, &buf);
                 if monitor
                     .violated(sys.controller().weights(), &xe, &buf[xo..xo + n])
                     .is_some()
@@ -620,6 +677,24 @@ fn summarize(
         }
         per_pair.insert(name, v);
     }
+    let mut obstacles = BTreeMap::new();
+    for o in &w.obstacles.obstacles {
+        let c = col(&format!("obstacle_{}", o.name));
+        let l = col(&format!("obstacle_{}_link", o.name));
+        let (k, v) =
+            c.iter().enumerate().fold(
+                (0, f64::INFINITY),
+                |a, (k, v)| if *v < a.1 { (k, *v) } else { a },
+            );
+        obstacles.insert(
+            o.name.clone(),
+            ObstacleClearance {
+                min_clearance: v,
+                time: t.get(k).copied().unwrap_or(f64::NAN),
+                link: l.get(k).map_or(0, |x| *x as usize),
+            },
+        );
+    }
     let (mut max_q, mut max_j, mut phys_ok) = (0.0_f64, 0, true);
     for i in 0..n {
         for v in col(&format!("q{}", i + 1)) {
@@ -709,6 +784,7 @@ fn summarize(
         min_clearance_pair: min_pair,
         min_clearance_time: min_t,
         min_clearance_per_pair: per_pair,
+        obstacles,
         xi_min_clearance: min(col("xi_clearance_min")),
         max_abs_q: max_q,
         max_abs_q_joint: max_j,

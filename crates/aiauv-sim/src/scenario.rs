@@ -52,8 +52,84 @@ pub struct Scenario {
     /// What the controller drives: the double integrator or the AIAUV (and its estimates).
     #[serde(default)]
     pub plant: PlantSpec,
+    /// Obstacles in the world.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
     /// Integration and output settings.
     pub simulation: SimulationSpec,
+}
+
+/// An obstacle: `[[obstacles]]` with a name, a shape and a motion.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Name used in reports.
+    pub name: String,
+    /// Shape at zero offset.
+    pub shape: ShapeSpec,
+    /// Motion (default static).
+    #[serde(default)]
+    pub motion: MotionSpec,
+}
+
+/// Obstacle shapes, in the world frame (z up).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ShapeSpec {
+    /// A ball.
+    Sphere {
+        /// Centre (m).
+        centre: [f64; 3],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A pipe or beam: points within `radius` of the segment `a`–`b`.
+    Capsule {
+        /// One end of the axis (m).
+        a: [f64; 3],
+        /// Other end (m).
+        b: [f64; 3],
+        /// Radius (m).
+        radius: f64,
+    },
+    /// A seabed or wall: the solid behind the plane through `point` with outward `normal`.
+    HalfSpace {
+        /// A point of the plane (m).
+        point: [f64; 3],
+        /// Outward normal (normalised on reading).
+        normal: [f64; 3],
+    },
+}
+
+/// Obstacle motion: a translation of the shape over time.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MotionSpec {
+    /// Does not move.
+    #[default]
+    Static,
+    /// Constant velocity (m/s).
+    ConstantVelocity {
+        /// Velocity (m/s).
+        velocity: [f64; 3],
+    },
+    /// Offsets at times, linearly interpolated (held before the first and after the last).
+    Waypoints {
+        /// Times (s), increasing.
+        times: Vec<f64>,
+        /// Offsets (m), one per time.
+        offsets: Vec<[f64; 3]>,
+    },
+    /// `amplitude · sin(2π t / period + phase)`.
+    Periodic {
+        /// Amplitude (m).
+        amplitude: [f64; 3],
+        /// Period (s).
+        period: f64,
+        /// Phase (rad).
+        #[serde(default)]
+        phase: f64,
+    },
 }
 
 /// The system under control.
@@ -182,6 +258,17 @@ pub struct BarrierSpec {
     pub q_lim: PerJoint,
     /// Physical joint limits (rad): used by the ξ(0) search and reported by a run.
     pub physical_limit: PerJoint,
+    /// Link shape for the obstacle barrier: `sphere` (the paper's, radius half the link length) or
+    /// `capsule` (the link's cylinder, less conservative).
+    #[serde(default = "default_link_shape")]
+    pub link_shape: String,
+    /// Links checked against obstacles, 1-based (default: every link).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_links: Option<Vec<usize>>,
+}
+
+fn default_link_shape() -> String {
+    "sphere".into()
 }
 
 /// Performance weights.
@@ -196,11 +283,18 @@ pub struct WeightSpec {
     pub beta_l: PerJoint,
     /// `β^c_i` of (46).
     pub beta_c: PerJoint,
+    /// `β^o_i` of the obstacle barrier (the extension of (46) to obstacles).
+    #[serde(default = "default_beta_o")]
+    pub beta_o: PerJoint,
     /// Diagonal of the constant `Q212`.
     #[serde(default = "zero")]
     pub q212: PerJoint,
     /// Diagonal of the constant `Q222`.
     pub q222: PerJoint,
+}
+
+fn default_beta_o() -> PerJoint {
+    PerJoint::Scalar(0.01)
 }
 
 fn zero() -> PerJoint {
@@ -349,12 +443,15 @@ impl Scenario {
                     .collect(),
                 q_lim: PerJoint::Scalar(FRAC_PI_2 + 0.1),
                 physical_limit: PerJoint::Scalar(FRAC_PI_2),
+                link_shape: default_link_shape(),
+                obstacle_links: None,
             },
             weights: WeightSpec {
                 q1: ScalarOrMatrix::Scalar(1.0),
                 alpha: PerJoint::Scalar(0.5),
                 beta_l: PerJoint::Scalar(0.1),
                 beta_c: PerJoint::Scalar(0.01),
+                beta_o: default_beta_o(),
                 q212: PerJoint::Scalar(0.0),
                 q222: PerJoint::Scalar(0.5),
             },
@@ -372,6 +469,7 @@ impl Scenario {
                 search_max_evaluations: default_search_evals(),
             },
             plant: PlantSpec::default(),
+            obstacles: Vec::new(),
             simulation: SimulationSpec::default(),
         }
     }
@@ -424,6 +522,18 @@ impl Scenario {
             "paper-case3" => Some(Self::paper_case3()),
             _ => None,
         }
+    }
+
+    /// The same scenario with every barrier weight switched off (`β^l = β^c = β^o = 0`): the
+    /// baseline that shows what the barriers prevent.
+    pub fn baseline(&self) -> Self {
+        let mut s = self.clone();
+        s.name = format!("{}-baseline", self.name);
+        s.description = format!("{} — baseline without barrier weights", self.description);
+        s.weights.beta_l = PerJoint::Scalar(0.0);
+        s.weights.beta_c = PerJoint::Scalar(0.0);
+        s.weights.beta_o = PerJoint::Scalar(0.0);
+        s
     }
 
     /// Parses a TOML scenario.

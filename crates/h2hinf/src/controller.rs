@@ -203,6 +203,11 @@ impl<W: StateWeights> GameController<W> {
     pub fn weights(&self) -> &W {
         &self.weights
     }
+    /// The weights, mutably: for weights that depend on an external context (time, a measured
+    /// base pose), set that context here before an evaluation.
+    pub fn weights_mut(&mut self) -> &mut W {
+        &mut self.weights
+    }
     /// Number of joints.
     pub fn n(&self) -> usize {
         self.n
