@@ -37,6 +37,9 @@ enum Command {
         /// Skip the figures.
         #[arg(long)]
         no_figures: bool,
+        /// Switch every barrier weight off (β^l = β^c = β^o = 0) to see what the barriers prevent.
+        #[arg(long)]
+        baseline: bool,
     },
     /// Run the paper's three cases and hold every claim of Sec. IV against the results:
     /// writes DIR/<case>/… for each case, DIR/claims.md and DIR/claims.json.
@@ -184,8 +187,9 @@ fn reproduce(out: &Path) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn run(scenario: &str, out: &Path, no_figures: bool) -> Result<ExitCode> {
+fn run(scenario: &str, out: &Path, no_figures: bool, baseline: bool) -> Result<ExitCode> {
     let s = load(scenario)?;
+    let s = if baseline { s.baseline() } else { s };
     let result = aiauv_sim::run(&s)?;
     write_outputs(&s, &result, out, no_figures)?;
     let sm = &result.summary;
@@ -246,7 +250,8 @@ fn main() -> ExitCode {
             scenario,
             out,
             no_figures,
-        } => run(&scenario, &out, no_figures),
+            baseline,
+        } => run(&scenario, &out, no_figures, baseline),
         Command::Export { what } => export(what),
         Command::Reproduce { out } => reproduce(&out),
     };

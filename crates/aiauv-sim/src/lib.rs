@@ -27,9 +27,9 @@ pub use run::{
     RunOutput, Simulated, SolverSummary, Summary, Trajectory, plant_loop, run, simulate,
 };
 pub use scenario::{
-    BUILTIN, BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, IntegratorKind, PerJoint,
-    PlantModel, PlantSpec, ScalarOrMatrix, Scenario, SimulationSpec, ThrusterSpec, VehicleSpec,
-    WeightSpec, XiSpec,
+    BUILTIN, BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, IntegratorKind, MotionSpec,
+    ObstacleSpec, PerJoint, PlantModel, PlantSpec, ScalarOrMatrix, Scenario, ShapeSpec,
+    SimulationSpec, ThrusterSpec, VehicleSpec, WeightSpec, XiSpec,
 };
 pub use search::{HJI_TOL, XiSearch, search_xi0};
 pub use weights::{BarrierCache, BarrierWeights};

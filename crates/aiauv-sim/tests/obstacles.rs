@@ -1,0 +1,204 @@
+//! Obstacles: the barrier's gradient, collision detection naming link and obstacle, bad input,
+//! and the scenario syntax.
+
+use aiauv_sim::{
+    MotionSpec, ObstacleSpec, PerJoint, Scenario, ScenarioError, ShapeSpec, SimError, prepare, run,
+};
+use h2hinf::{StateWeights, WeightBlocks};
+use nalgebra::Vector3;
+
+fn with_obstacles(shape: &str) -> Scenario {
+    let mut s = Scenario::paper_case1();
+    s.barriers.link_shape = shape.into();
+    s.obstacles = vec![
+        ObstacleSpec {
+            name: "ball".into(),
+            shape: ShapeSpec::Sphere {
+                centre: [0.3, 1.1, 0.1],
+                radius: 0.08,
+            },
+            motion: MotionSpec::ConstantVelocity {
+                velocity: [0.0, 0.0, 0.01],
+            },
+        },
+        ObstacleSpec {
+            name: "pipe".into(),
+            shape: ShapeSpec::Capsule {
+                a: [-1.0, -0.6, 0.2],
+                b: [2.0, -0.5, 0.3],
+                radius: 0.05,
+            },
+            motion: MotionSpec::Periodic {
+                amplitude: [0.0, 0.1, 0.0],
+                period: 5.0,
+                phase: 0.3,
+            },
+        },
+        ObstacleSpec {
+            name: "seabed".into(),
+            shape: ShapeSpec::HalfSpace {
+                point: [0.0, 0.0, -1.2],
+                normal: [0.0, 0.1, 1.0],
+            },
+            motion: MotionSpec::Waypoints {
+                times: vec![0.0, 10.0],
+                offsets: vec![[0.0; 3], [0.0, 0.0, 0.1]],
+            },
+        },
+    ];
+    s
+}
+
+/// ∂g^o/∂q through the weights' pull-back against central differences of Q211, for both link
+/// shapes, a tilted and shifted base, and a moving obstacle at t = 2 s.
+#[test]
+fn obstacle_barrier_gradient_matches_finite_difference() {
+    for shape in ["sphere", "capsule"] {
+        let mut p = prepare(&with_obstacles(shape)).unwrap();
+        let w = p.controller.weights_mut();
+        w.context.t = 2.0;
+        w.context.base_p = Vector3::new(0.05, -0.02, 0.1);
+        w.context.base_r = aiauv_model::dynamics::quat_to_matrix(&[0.9, 0.1, -0.2, 0.3]);
+        w.beta_c = vec![0.0; 8]; // isolate the obstacle term
+        w.beta_l = vec![0.0; 8];
+        let w = p.controller.weights().clone();
+        let x: Vec<f64> = (0..16).map(|i| 0.2 * ((i as f64) * 1.3).sin()).collect();
+        let mut cache = w.new_cache();
+        let mut out = WeightBlocks::zeros(8);
+        w.eval(&x, &mut out, &mut cache);
+        assert!(cache.go > 0.0);
+        let mut cot = WeightBlocks::zeros(8);
+        for k in 0..8 {
+            cot.q2.q11[k] = 1.0 + 0.1 * k as f64;
+        }
+        let mut g = vec![0.0; 16];
+        w.pullback(&cache, &cot, &mut g);
+        let f = |z: &[f64]| {
+            let mut o = WeightBlocks::zeros(8);
+            let mut c = w.new_cache();
+            w.eval(z, &mut o, &mut c);
+            (0..8).map(|k| cot.q2.q11[k] * o.q2.q11[k]).sum::<f64>()
+        };
+        for j in 0..16 {
+            let h = 1e-6;
+            let (mut zp, mut zm) = (x.clone(), x.clone());
+            zp[j] += h;
+            zm[j] -= h;
+            let fd = (f(&zp) - f(&zm)) / (2.0 * h);
+            assert!(
+                (fd - g[j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                "{shape}, x[{j}]: {fd} vs {}",
+                g[j]
+            );
+        }
+    }
+}
+
+/// A ball in the sweep of link 7: the collision is detected, located and named (link, obstacle,
+/// time), with and without the barrier weights (the baseline).
+#[test]
+fn obstacle_collision_is_detected_and_named() {
+    let mut s = Scenario::paper_case1();
+    s.barriers.link_shape = "capsule".into();
+    s.obstacles = vec![ObstacleSpec {
+        name: "ball".into(),
+        shape: ShapeSpec::Sphere {
+            centre: [0.32, 1.0, 0.0],
+            radius: 0.08,
+        },
+        motion: MotionSpec::Static,
+    }];
+    for sc in [s.clone(), s.baseline()] {
+        let out = run(&sc).unwrap();
+        let Some(SimError::BarrierCrossed { time, what }) = &out.failure else {
+            panic!("{:?}", out.failure)
+        };
+        assert!(what.contains("link 7 hit obstacle \"ball\""), "{what}");
+        assert!(*time > 0.8 && *time < 1.2, "{time}");
+        let o = &out.summary.obstacles["ball"];
+        assert!(
+            o.min_clearance > 0.0 && o.min_clearance < 0.01 && o.link == 7,
+            "{o:?}"
+        );
+    }
+    assert_eq!(s.baseline().weights.beta_o, PerJoint::Scalar(0.0));
+}
+
+#[test]
+fn obstacle_overlapping_the_initial_configuration_is_refused() {
+    let mut s = Scenario::paper_case1();
+    // Link 9's centre at t = 0 is near (0.13, -0.01, -0.51).
+    s.obstacles = vec![ObstacleSpec {
+        name: "rock".into(),
+        shape: ShapeSpec::Sphere {
+            centre: [0.13, 0.0, -0.5],
+            radius: 0.1,
+        },
+        motion: MotionSpec::Static,
+    }];
+    let Err(ScenarioError::Invalid(p)) = prepare(&s) else {
+        panic!("accepted")
+    };
+    let m = p
+        .iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(
+        m.contains("goal.q_initial") && m.contains("\"rock\"") && m.contains("link"),
+        "{m}"
+    );
+}
+
+#[test]
+fn obstacle_overlapping_the_goal_is_refused() {
+    let mut s = Scenario::paper_case1();
+    // Mirror image: at the goal link 9 is near (0.13, -0.01, 0.51).
+    s.obstacles = vec![ObstacleSpec {
+        name: "rock".into(),
+        shape: ShapeSpec::Sphere {
+            centre: [0.13, 0.0, 0.5],
+            radius: 0.1,
+        },
+        motion: MotionSpec::Static,
+    }];
+    let Err(ScenarioError::Invalid(p)) = prepare(&s) else {
+        panic!("accepted")
+    };
+    let m = p
+        .iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(
+        m.contains("goal.q_desired") && m.contains("\"rock\""),
+        "{m}"
+    );
+}
+
+#[test]
+fn obstacles_round_trip_through_toml_and_bad_values_are_named() {
+    let s = with_obstacles("capsule");
+    let text = s.to_toml();
+    assert!(text.contains("[[obstacles]]") && text.contains("kind = \"half-space\""));
+    assert_eq!(Scenario::from_toml(&text).unwrap(), s);
+    let mut bad = s.clone();
+    bad.obstacles[0].shape = ShapeSpec::Sphere {
+        centre: [5.0, 5.0, 5.0],
+        radius: -1.0,
+    };
+    bad.obstacles[1].name = "ball".into();
+    bad.barriers.link_shape = "ellipsoid".into();
+    let Err(ScenarioError::Invalid(p)) = prepare(&bad) else {
+        panic!("accepted")
+    };
+    let m = p
+        .iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join("\n");
+    assert!(
+        m.contains("shape.radius") && m.contains("unique") && m.contains("link_shape"),
+        "{m}"
+    );
+}
