@@ -32,4 +32,4 @@ pub use scenario::{
     SimulationSpec, ThrusterSpec, VehicleSpec, WeightSpec, XiSpec,
 };
 pub use search::{HJI_TOL, XiSearch, search_xi0};
-pub use weights::{BarrierCache, BarrierWeights};
+pub use weights::{BarrierCache, BarrierWeights, LinkShape, ObstacleBarrier, WorldContext};
