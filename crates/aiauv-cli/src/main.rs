@@ -42,7 +42,7 @@ enum Command {
         baseline: bool,
     },
     /// Run the paper's three cases and hold every claim of Sec. IV against the results:
-    /// writes DIR/<case>/… for each case, DIR/claims.md and DIR/claims.json.
+    /// writes DIR/CASE/… for each case, DIR/claims.md and DIR/claims.json.
     Reproduce {
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/reproduce")]
