@@ -367,3 +367,46 @@ fn joint_schur_complement_three_ways() {
     let want = &sm * DVector::from_column_slice(&x);
     assert!((DVector::from_column_slice(&out) - want).amax() < 1e-10 * sm.amax());
 }
+
+/// Another vehicle of the same kind (4 links, joints about y, z, y, two thrusters): the recursions
+/// still equal the Jacobian closed form and the forward dynamics still solves (37).
+#[test]
+fn other_vehicles_of_the_same_kind() {
+    let mut v = Vehicle::paper(-0.02);
+    v.links.truncate(4);
+    v.links[3].length = 0.5;
+    v.axes = vec![
+        aiauv_model::JointAxis::Y,
+        aiauv_model::JointAxis::Z,
+        aiauv_model::JointAxis::Y,
+    ];
+    v.thrusters.truncate(2);
+    v.validate().unwrap();
+    let mut d = Dynamics::new(v).unwrap();
+    assert_eq!(d.dof(), 9);
+    let (quat, q, zeta) = (
+        [0.8, 0.2, 0.3, -0.1],
+        [0.4, -0.7, 1.1],
+        [0.1, -0.2, 0.3, 0.2, -0.1, 0.05, 0.4, -0.3, 0.2],
+    );
+    d.evaluate(&quat, &q, &zeta);
+    let m = dense(d.m(), 9);
+    let js = d.jacobians(&q);
+    let mut mj = DMatrix::zeros(9, 9);
+    for (j, mi) in js.iter().zip(d.link_inertias()) {
+        mj += j.transpose() * DMatrix::from_fn(6, 6, |r, c| mi[(r, c)]) * j;
+    }
+    assert!((&mj - &m).amax() < 1e-12 * m.amax());
+    let tau = [1.0, 0.5, -0.5, 0.2, 0.1, -0.3, 2.0, -1.0, 0.5];
+    let mut acc = [0.0; 9];
+    d.forward(&tau, &mut acc).unwrap();
+    let res = &m * DVector::from_column_slice(&acc)
+        + DVector::from_column_slice(d.c_zeta())
+        + DVector::from_column_slice(d.d_zeta())
+        + DVector::from_column_slice(d.g())
+        - DVector::from_column_slice(&tau);
+    assert!(res.amax() < 1e-10);
+    let mut b = vec![0.0; 9 * 2];
+    d.thruster_matrix(&mut b);
+    assert!(b.iter().any(|v| *v != 0.0));
+}
