@@ -7,3 +7,4 @@ python3 -m pip install --quiet --disable-pip-version-check pin numpy
 cargo test --workspace
 cargo build -q -p aiauv-cli
 python3 scripts/check_pinocchio.py target/debug/aiauv
+python3 scripts/check_pinocchio.py target/debug/aiauv scenarios/four-link.toml
