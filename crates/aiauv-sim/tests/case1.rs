@@ -173,3 +173,21 @@ fn divergence_is_reported_with_component_and_limit() {
     );
     assert_eq!(out.trajectory.len(), 1, "the t = 0 sample is kept");
 }
+
+#[test]
+fn every_builtin_round_trips_and_prepares() {
+    for name in aiauv_sim::BUILTIN {
+        let s = Scenario::builtin(name).unwrap();
+        assert_eq!(s.name, name);
+        assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s, "{name}");
+        aiauv_sim::prepare(&s).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/four-link.toml"
+    ))
+    .unwrap();
+    let s = Scenario::from_toml(&text).unwrap();
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_none() && out.summary.final_error_norm < 1e-3);
+}
