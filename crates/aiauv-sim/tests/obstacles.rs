@@ -7,6 +7,28 @@ use aiauv_sim::{
 use h2hinf::{StateWeights, WeightBlocks};
 use nalgebra::Vector3;
 
+/// The paper's case 1 with one static ball.
+fn with_ball(centre: [f64; 3], radius: f64) -> Scenario {
+    let mut s = Scenario::paper_case1();
+    s.obstacles = vec![ObstacleSpec {
+        name: "rock".into(),
+        shape: ShapeSpec::Sphere { centre, radius },
+        motion: MotionSpec::Static,
+    }];
+    s
+}
+
+/// Every problem `prepare` reports, one per line (panics if the scenario is accepted).
+fn problems(s: &Scenario) -> String {
+    let Err(ScenarioError::Invalid(p)) = prepare(s) else {
+        panic!("accepted")
+    };
+    p.iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn with_obstacles(shape: &str) -> Scenario {
     let mut s = Scenario::paper_case1();
     s.barriers.link_shape = shape.into();
@@ -126,24 +148,8 @@ fn obstacle_collision_is_detected_and_named() {
 
 #[test]
 fn obstacle_overlapping_the_initial_configuration_is_refused() {
-    let mut s = Scenario::paper_case1();
     // Link 9's centre at t = 0 is near (0.13, -0.01, -0.51).
-    s.obstacles = vec![ObstacleSpec {
-        name: "rock".into(),
-        shape: ShapeSpec::Sphere {
-            centre: [0.13, 0.0, -0.5],
-            radius: 0.1,
-        },
-        motion: MotionSpec::Static,
-    }];
-    let Err(ScenarioError::Invalid(p)) = prepare(&s) else {
-        panic!("accepted")
-    };
-    let m = p
-        .iter()
-        .map(|x| x.to_string())
-        .collect::<Vec<_>>()
-        .join("\n");
+    let m = problems(&with_ball([0.13, 0.0, -0.5], 0.1));
     assert!(
         m.contains("goal.q_initial") && m.contains("\"rock\"") && m.contains("link"),
         "{m}"
@@ -152,24 +158,8 @@ fn obstacle_overlapping_the_initial_configuration_is_refused() {
 
 #[test]
 fn obstacle_overlapping_the_goal_is_refused() {
-    let mut s = Scenario::paper_case1();
     // Mirror image: at the goal link 9 is near (0.13, -0.01, 0.51).
-    s.obstacles = vec![ObstacleSpec {
-        name: "rock".into(),
-        shape: ShapeSpec::Sphere {
-            centre: [0.13, 0.0, 0.5],
-            radius: 0.1,
-        },
-        motion: MotionSpec::Static,
-    }];
-    let Err(ScenarioError::Invalid(p)) = prepare(&s) else {
-        panic!("accepted")
-    };
-    let m = p
-        .iter()
-        .map(|x| x.to_string())
-        .collect::<Vec<_>>()
-        .join("\n");
+    let m = problems(&with_ball([0.13, 0.0, 0.5], 0.1));
     assert!(
         m.contains("goal.q_desired") && m.contains("\"rock\""),
         "{m}"
@@ -189,14 +179,7 @@ fn obstacles_round_trip_through_toml_and_bad_values_are_named() {
     };
     bad.obstacles[1].name = "ball".into();
     bad.barriers.link_shape = "ellipsoid".into();
-    let Err(ScenarioError::Invalid(p)) = prepare(&bad) else {
-        panic!("accepted")
-    };
-    let m = p
-        .iter()
-        .map(|x| x.to_string())
-        .collect::<Vec<_>>()
-        .join("\n");
+    let m = problems(&bad);
     assert!(
         m.contains("shape.radius") && m.contains("unique") && m.contains("link_shape"),
         "{m}"
