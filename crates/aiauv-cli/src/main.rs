@@ -12,7 +12,11 @@ use std::process::ExitCode;
 
 /// Robust, collision-avoiding control of articulated underwater robots (mixed H2/H∞ game).
 #[derive(Parser)]
-#[command(name = "aiauv", version, about)]
+#[command(
+    name = "aiauv",
+    version,
+    about = "Robust, collision-avoiding control of articulated underwater robots (mixed H2/H∞ differential game)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -236,7 +240,7 @@ fn main() -> ExitCode {
         Command::List => {
             for name in BUILTIN {
                 let s = Scenario::builtin(name).expect("listed");
-                println!("{name:<16} {}", s.description);
+                println!("{name:<18} {}", s.description);
             }
             Ok(ExitCode::SUCCESS)
         }
