@@ -2,6 +2,7 @@
 //! avoidance (50) and joint-limit avoidance (47), with analytic gradients.
 
 use crate::{Chain, ChainPose, ModelError};
+use nalgebra::Vector3;
 
 /// The links of a pair, 0-based.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -12,25 +13,59 @@ pub struct LinkPair {
     pub j: usize,
 }
 
-/// The collision function (50) over a list of link pairs, each link a sphere of radius
-/// `l_i` (half its length) about its centre.
-///
-/// `g^c(q) = Σ_(i,j) 1 / (d_ij(q) - (l_i + l_j)²)²`, `d_ij` the squared centre distance.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SphereCollision {
-    pairs: Vec<LinkPair>,
-    r2: Vec<f64>,
+/// How a link is approximated by the barriers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinkShape {
+    /// The paper's sphere: radius `l_i` (half the link length) about the link centre.
+    Sphere,
+    /// The link's cylinder with rounded ends: its axis segment with radius `r_i` (less
+    /// conservative for the long links).
+    Capsule,
 }
 
-impl SphereCollision {
+/// The collision function (50) over a list of link pairs.
+///
+/// `g^c(q) = Σ_(i,j) 1 / (d_ij(q) - ρ_ij²)²`, with `d_ij` the squared distance between the link
+/// cores and `ρ_ij` the sum of their radii: for the paper's spheres the centres and `l_i + l_j`,
+/// for capsules the closest points of the two axis segments and `r_i + r_j`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelfCollision {
+    pairs: Vec<LinkPair>,
+    r2: Vec<f64>,
+    shape: LinkShape,
+    lengths: Vec<f64>,
+}
+
+impl SelfCollision {
     /// The pairs of the paper (Sec. IV-A): links 1, 3, 5, 7, 9 without neighbours, 1-based.
     pub const PAPER_PAIRS: [(usize, usize); 6] = [(1, 5), (1, 7), (1, 9), (3, 7), (3, 9), (5, 9)];
 
-    /// A collision function for `chain` over pairs given with 1-based link numbers.
+    /// The paper's collision function (spheres) for `chain` over pairs given with 1-based link numbers.
     ///
     /// # Errors
     /// [`ModelError::BadPair`] if a pair names a missing link or the same link twice.
     pub fn new(chain: &Chain, pairs_1based: &[(usize, usize)]) -> Result<Self, ModelError> {
+        Self::with_shape(chain, pairs_1based, LinkShape::Sphere, &[])
+    }
+
+    /// A collision function with the given link shape (`radii`: the link radii, used by capsules).
+    ///
+    /// # Errors
+    /// [`ModelError::BadPair`] as [`SelfCollision::new`]; [`ModelError::WrongLength`] if capsules
+    /// are asked for without one radius per link.
+    pub fn with_shape(
+        chain: &Chain,
+        pairs_1based: &[(usize, usize)],
+        shape: LinkShape,
+        radii: &[f64],
+    ) -> Result<Self, ModelError> {
+        if shape == LinkShape::Capsule && radii.len() != chain.links() {
+            return Err(ModelError::WrongLength {
+                field: "link radii".into(),
+                expected: chain.links(),
+                found: radii.len(),
+            });
+        }
         let links = chain.links();
         let mut pairs = Vec::with_capacity(pairs_1based.len());
         let mut r2 = Vec::with_capacity(pairs_1based.len());
@@ -39,11 +74,44 @@ impl SphereCollision {
                 return Err(ModelError::BadPair { i: a, j: b, links });
             }
             let (i, j) = (a.min(b) - 1, a.max(b) - 1);
-            let r = 0.5 * (chain.lengths()[i] + chain.lengths()[j]);
+            let r = match shape {
+                LinkShape::Sphere => 0.5 * (chain.lengths()[i] + chain.lengths()[j]),
+                LinkShape::Capsule => radii[i] + radii[j],
+            };
             pairs.push(LinkPair { i, j });
             r2.push(r * r);
         }
-        Ok(Self { pairs, r2 })
+        Ok(Self {
+            pairs,
+            r2,
+            shape,
+            lengths: chain.lengths().to_vec(),
+        })
+    }
+
+    /// The link shape.
+    pub fn shape(&self) -> LinkShape {
+        self.shape
+    }
+
+    /// Closest points of the cores of pair `k` (centres for spheres), in the pose's frame.
+    #[inline]
+    pub fn closest_points(&self, pose: &ChainPose, k: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let p = self.pairs[k];
+        match self.shape {
+            LinkShape::Sphere => (pose.centres[p.i], pose.centres[p.j]),
+            LinkShape::Capsule => {
+                let seg = |j: usize| {
+                    (
+                        pose.origins[j],
+                        pose.origins[j] + pose.rotations[j].column(0) * self.lengths[j],
+                    )
+                };
+                let ((a1, b1), (a2, b2)) = (seg(p.i), seg(p.j));
+                let (s, t) = crate::geometry::closest_between_segments(&a1, &b1, &a2, &b2);
+                (a1 + (b1 - a1) * s, a2 + (b2 - a2) * t)
+            }
+        }
     }
 
     /// The pairs (0-based).
@@ -56,24 +124,27 @@ impl SphereCollision {
         &self.r2
     }
 
-    /// `d_ij(q) - (l_i + l_j)²` for each pair: positive while the spheres are apart.
+    /// `d_ij(q) - ρ_ij²` for each pair: positive while the shapes are apart.
     pub fn margins(&self, pose: &ChainPose, out: &mut [f64]) {
-        for (k, p) in self.pairs.iter().enumerate() {
-            out[k] = (pose.centres[p.j] - pose.centres[p.i]).norm_squared() - self.r2[k];
+        for k in 0..self.pairs.len() {
+            let (a, b) = self.closest_points(pose, k);
+            out[k] = (b - a).norm_squared() - self.r2[k];
         }
     }
 
-    /// Centre-distance clearance `|c_j - c_i| - (l_i + l_j)` (m) of each pair.
+    /// Surface clearance `√d_ij - ρ_ij` (m) of each pair.
     pub fn clearances(&self, pose: &ChainPose, out: &mut [f64]) {
-        for (k, p) in self.pairs.iter().enumerate() {
-            out[k] = (pose.centres[p.j] - pose.centres[p.i]).norm() - self.r2[k].sqrt();
+        for k in 0..self.pairs.len() {
+            let (a, b) = self.closest_points(pose, k);
+            out[k] = (b - a).norm() - self.r2[k].sqrt();
         }
     }
 
     /// `∂d_ij/∂q` of one pair added, times `scale`, into `grad`.
     ///
-    /// Only the joints between the two links move one relative to the other:
-    /// `∂d_ij/∂q_k = 2 (c_j - c_i) · (a_k × (c_j - o_{k+1}))` for `i ≤ k < j`.
+    /// The closest points move with their links (their parameters may be held fixed: the
+    /// distance is stationary in them), and only the joints between the two links move one
+    /// relative to the other: `∂d_ij/∂q_k = 2 (p_j - p_i) · (a_k × (p_j - o_{k+1}))` for `i ≤ k < j`.
     pub fn add_distance_gradient(
         &self,
         pose: &ChainPose,
@@ -82,9 +153,10 @@ impl SphereCollision {
         grad: &mut [f64],
     ) {
         let p = self.pairs[pair];
-        let diff = pose.centres[p.j] - pose.centres[p.i];
+        let (pi, pj) = self.closest_points(pose, pair);
+        let diff = pj - pi;
         for k in p.i..p.j {
-            let lever = pose.centres[p.j] - pose.origins[k + 1];
+            let lever = pj - pose.origins[k + 1];
             grad[k] += scale * 2.0 * diff.dot(&pose.joint_axes[k].cross(&lever));
         }
     }
@@ -94,17 +166,19 @@ impl SphereCollision {
         let mut g = 0.0;
         match grad {
             None => {
-                for (k, p) in self.pairs.iter().enumerate() {
-                    let m = (pose.centres[p.j] - pose.centres[p.i]).norm_squared() - self.r2[k];
+                for k in 0..self.pairs.len() {
+                    let (a, b) = self.closest_points(pose, k);
+                    let m = (b - a).norm_squared() - self.r2[k];
                     g += 1.0 / (m * m);
                 }
             }
             Some(grad) => {
                 grad.iter_mut().for_each(|v| *v = 0.0);
-                for (k, p) in self.pairs.iter().enumerate() {
-                    let m = (pose.centres[p.j] - pose.centres[p.i]).norm_squared() - self.r2[k];
+                for k in 0..self.pairs.len() {
+                    let (a, b) = self.closest_points(pose, k);
+                    let m = (b - a).norm_squared() - self.r2[k];
                     g += 1.0 / (m * m);
-                    // d/dd (d - r²)^-2 = -2 (d - r²)^-3
+                    // d/dd (d - ρ²)^-2 = -2 (d - ρ²)^-3
                     self.add_distance_gradient(pose, k, -2.0 / (m * m * m), grad);
                 }
             }

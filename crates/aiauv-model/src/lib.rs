@@ -10,9 +10,9 @@
 //! analytic gradients. The crate knows no controller and does no I/O.
 //!
 //! ```
-//! use aiauv_model::{Chain, SphereCollision};
+//! use aiauv_model::{Chain, SelfCollision};
 //! let chain = Chain::paper();
-//! let collision = SphereCollision::new(&chain, &SphereCollision::PAPER_PAIRS).unwrap();
+//! let collision = SelfCollision::new(&chain, &SelfCollision::PAPER_PAIRS).unwrap();
 //! let mut pose = chain.new_pose();
 //! chain.pose_into(&[0.0; 8], &mut pose);
 //! // Straight vehicle: every pair is apart, so every margin is positive.
@@ -32,7 +32,7 @@ pub mod spatial;
 pub mod urdf;
 mod vehicle;
 
-pub use barrier::{LinkPair, SphereCollision, joint_limit, joint_limit_derivative};
+pub use barrier::{LinkPair, LinkShape, SelfCollision, joint_limit, joint_limit_derivative};
 pub use chain::{Chain, ChainPose, JointAxis};
 pub use dynamics::Dynamics;
 pub use error::ModelError;

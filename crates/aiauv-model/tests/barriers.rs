@@ -1,6 +1,6 @@
 //! Kinematics (48)–(49) and the barrier functions (47), (50) against independent computations.
 
-use aiauv_model::{Chain, JointAxis, SphereCollision, joint_limit, joint_limit_derivative};
+use aiauv_model::{Chain, JointAxis, SelfCollision, joint_limit, joint_limit_derivative};
 use nalgebra::{Matrix4, Vector4};
 use proptest::prelude::*;
 
@@ -45,7 +45,7 @@ proptest! {
         let q = random_q(seed, 8, 1.6);
         let mut pose = chain.new_pose();
         chain.pose_into(&q, &mut pose);
-        let c = SphereCollision::new(&chain, &SphereCollision::PAPER_PAIRS).unwrap();
+        let c = SelfCollision::new(&chain, &SelfCollision::PAPER_PAIRS).unwrap();
         let mut m = [0.0; 6];
         c.margins(&pose, &mut m);
         for (k, p) in c.pairs().iter().enumerate() {
@@ -58,7 +58,7 @@ proptest! {
     fn collision_gradient_matches_finite_difference(seed in any::<u64>()) {
         let chain = Chain::paper();
         // Keep away from the poles so the finite difference is meaningful.
-        let c = SphereCollision::new(&chain, &SphereCollision::PAPER_PAIRS).unwrap();
+        let c = SelfCollision::new(&chain, &SelfCollision::PAPER_PAIRS).unwrap();
         let mut pose = chain.new_pose();
         let q = random_q(seed, 8, 1.2);
         chain.pose_into(&q, &mut pose);
@@ -128,7 +128,74 @@ fn invalid_descriptions_are_refused() {
     );
     let chain = Chain::paper();
     for pair in [(0, 3), (1, 10), (4, 4)] {
-        let e = SphereCollision::new(&chain, &[pair]).unwrap_err();
+        let e = SelfCollision::new(&chain, &[pair]).unwrap_err();
         assert!(e.to_string().contains("1..=9"), "{e}");
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(60))]
+
+    /// Capsule links: the squared core distance of each pair against brute-force sampling of the
+    /// two axis segments, and the gradient of g^c against central differences.
+    #[test]
+    fn capsule_collision_matches_sampling_and_finite_differences(seed in any::<u64>()) {
+        use aiauv_model::LinkShape;
+        let chain = Chain::paper();
+        let radii = [0.085; 9];
+        let c = SelfCollision::with_shape(&chain, &SelfCollision::PAPER_PAIRS, LinkShape::Capsule, &radii).unwrap();
+        let q = random_q(seed, 8, 1.2);
+        let mut pose = chain.new_pose();
+        chain.pose_into(&q, &mut pose);
+        let mut m = [0.0; 6];
+        c.margins(&pose, &mut m);
+        for (k, p) in c.pairs().iter().enumerate() {
+            let seg = |j: usize, t: f64| pose.origins[j] + pose.rotations[j].column(0) * (chain.lengths()[j] * t);
+            let mut best = f64::INFINITY;
+            for a in 0..=300 {
+                for b in 0..=300 {
+                    best = best.min((seg(p.j, b as f64 / 300.0) - seg(p.i, a as f64 / 300.0)).norm_squared());
+                }
+            }
+            let d = m[k] + c.radius_sq()[k];
+            prop_assert!(d <= best + 1e-12 && best - d < 5e-5, "pair {:?}: {} vs sampled {}", p, d, best);
+        }
+        prop_assume!(m.iter().all(|v| *v > 0.01));
+        let mut grad = [0.0; 8];
+        c.value_grad(&pose, Some(&mut grad));
+        let h = 1e-6;
+        for k in 0..8 {
+            let (mut qp, mut qm) = (q.clone(), q.clone());
+            qp[k] += h;
+            qm[k] -= h;
+            chain.pose_into(&qp, &mut pose);
+            let gp = c.value_grad(&pose, None);
+            chain.pose_into(&qm, &mut pose);
+            let gm = c.value_grad(&pose, None);
+            let fd = (gp - gm) / (2.0 * h);
+            prop_assert!((fd - grad[k]).abs() < 1e-5 * (1.0 + fd.abs()), "joint {}: {} vs {}", k + 1, fd, grad[k]);
+        }
+    }
+}
+
+/// Capsules are less conservative than the paper's spheres for the long links.
+#[test]
+fn capsules_are_less_conservative_than_spheres() {
+    use aiauv_model::LinkShape;
+    let chain = Chain::paper();
+    let s = SelfCollision::new(&chain, &SelfCollision::PAPER_PAIRS).unwrap();
+    let c = SelfCollision::with_shape(
+        &chain,
+        &SelfCollision::PAPER_PAIRS,
+        LinkShape::Capsule,
+        &[0.085; 9],
+    )
+    .unwrap();
+    let mut pose = chain.new_pose();
+    chain.pose_into(&[1.2, 0.3, 1.2, 0.3, 1.2, 0.3, 1.2, 0.3], &mut pose);
+    let (mut cs, mut cc) = ([0.0; 6], [0.0; 6]);
+    s.clearances(&pose, &mut cs);
+    c.clearances(&pose, &mut cc);
+    assert!(cs.iter().zip(&cc).all(|(a, b)| b > a), "{cs:?} vs {cc:?}");
+    assert!(SelfCollision::with_shape(&chain, &[(1, 5)], LinkShape::Capsule, &[0.085; 3]).is_err());
 }

@@ -19,6 +19,7 @@ mod scenario;
 mod search;
 mod weights;
 
+pub use aiauv_model::LinkShape;
 pub use closed_loop::{ClosedLoop, DoubleIntegratorLoop, LoopError, PlantLoop};
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use prepare::{Prepared, XiMode, prepare};
@@ -32,4 +33,4 @@ pub use scenario::{
     SimulationSpec, ThrusterSpec, VehicleSpec, WeightSpec, XiSpec,
 };
 pub use search::{HJI_TOL, XiSearch, search_xi0};
-pub use weights::{BarrierCache, BarrierWeights, LinkShape, ObstacleBarrier, WorldContext};
+pub use weights::{BarrierCache, BarrierWeights, ObstacleBarrier, WorldContext};

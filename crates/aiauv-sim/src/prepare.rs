@@ -2,9 +2,10 @@
 
 use crate::ode::Method;
 use crate::scenario::{IntegratorKind, PerJoint, ScalarOrMatrix, Scenario};
-use crate::weights::{BarrierWeights, LinkShape, ObstacleBarrier, WorldContext};
+use crate::weights::{BarrierWeights, ObstacleBarrier, WorldContext};
 use crate::{DisturbanceMode, FieldProblem, ScenarioError};
-use aiauv_model::{Chain, JointAxis, Link, SphereCollision, Thruster, Vehicle};
+use aiauv_model::LinkShape;
+use aiauv_model::{Chain, JointAxis, Link, SelfCollision, Thruster, Vehicle};
 use h2hinf::{BlockDiag, Design, GameController, H2HinfError};
 use nalgebra::DMatrix;
 use nalgebra::Vector3;
@@ -191,7 +192,7 @@ pub(crate) fn configuration_problem(
         if !(*m > 0.0) {
             let pr = w.collision.pairs()[k];
             return Some(format!(
-                "puts links {} and {} in collision: their centres are {:.4} m apart, less than the {:.4} m the two link spheres need (clearance {:.4} m)",
+                "puts links {} and {} in collision: their cores are {:.4} m apart, less than the {:.4} m the two link shapes need (clearance {:.4} m)",
                 pr.i + 1,
                 pr.j + 1,
                 clear[k] + w.collision.radius_sq()[k].sqrt(),
@@ -427,7 +428,16 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
             .iter()
             .map(|&[i, j]| (i, j))
             .collect();
-        SphereCollision::new(c, &pairs)
+        let shape = if s.barriers.link_shape == "capsule" {
+            LinkShape::Capsule
+        } else {
+            LinkShape::Sphere
+        };
+        let radii: Vec<f64> = vehicle
+            .as_ref()
+            .map(|v| v.links.iter().map(|l| l.radius).collect())
+            .unwrap_or_default();
+        SelfCollision::with_shape(c, &pairs, shape, &radii)
             .map_err(|e| p.push("barriers.collision_pairs", e.to_string()))
             .ok()
     });

@@ -437,7 +437,7 @@ impl Scenario {
                 q_desired: qd,
             },
             barriers: BarrierSpec {
-                collision_pairs: aiauv_model::SphereCollision::PAPER_PAIRS
+                collision_pairs: aiauv_model::SelfCollision::PAPER_PAIRS
                     .iter()
                     .map(|&(i, j)| [i, j])
                     .collect(),

@@ -4,7 +4,9 @@
 //! `Q211_i = α_i + β^l_i g^l_i(q_i) + β^c_i g^c(q)` (46), `q = q̃ + q_d` the absolute joint angles.
 
 use aiauv_model::geometry::{Obstacle, link_contact};
-use aiauv_model::{Chain, ChainPose, SphereCollision, joint_limit, joint_limit_derivative};
+use aiauv_model::{
+    Chain, ChainPose, LinkShape, SelfCollision, joint_limit, joint_limit_derivative,
+};
 use h2hinf::{BlockDiag, StateWeights, WeightBlocks};
 use nalgebra::{Matrix3, Vector3};
 
@@ -14,7 +16,7 @@ pub struct BarrierWeights {
     /// The chain whose configuration the barriers watch.
     pub chain: Chain,
     /// Collision function (50).
-    pub collision: SphereCollision,
+    pub collision: SelfCollision,
     /// Joint-limit poles `q_lim,i` of (47).
     pub q_lim: Vec<f64>,
     /// Desired configuration `q_d` (so `q = q̃ + q_d`).
@@ -35,15 +37,6 @@ pub struct BarrierWeights {
     pub obstacles: ObstacleBarrier,
     /// Time and measured base pose at which the obstacle barrier is evaluated.
     pub context: WorldContext,
-}
-
-/// How a link is approximated for the obstacle barrier.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum LinkShape {
-    /// The paper's sphere: radius `l_i` (half the link length) about the link centre.
-    Sphere,
-    /// The link's cylinder with rounded ends: its axis segment, radius `r_i` (less conservative).
-    Capsule,
 }
 
 /// The obstacle barrier `g^o(q) = Σ_obstacles Σ_links 1 / m²`, `m` the surface clearance (m)

@@ -191,3 +191,15 @@ fn every_builtin_round_trips_and_prepares() {
     let out = run(&s).unwrap();
     assert!(out.failure.is_none() && out.summary.final_error_norm < 1e-3);
 }
+
+/// Case 1 with capsule links for the self-collision barrier (less conservative than the paper's
+/// spheres): the run still converges without collision, and its clearances are the capsules'.
+#[test]
+fn case1_with_capsule_links() {
+    let mut sc = Scenario::paper_case1();
+    sc.barriers.link_shape = "capsule".into();
+    let caps = run(&sc).unwrap();
+    let spheres = run(&Scenario::paper_case1()).unwrap();
+    assert!(caps.failure.is_none() && caps.summary.final_error_norm < 1e-3);
+    assert!(caps.summary.min_clearance > spheres.summary.min_clearance);
+}
