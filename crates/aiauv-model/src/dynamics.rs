@@ -493,11 +493,6 @@ impl Dynamics {
         }
     }
 
-    /// `M⁻¹ b` in place with the factor of the last [`Dynamics::factorize`] or [`Dynamics::forward`].
-    pub fn solve_factored(&self, b: &mut [f64]) {
-        self.solve_in_place(b);
-    }
-
     /// `B(q)`: column `k` is the generalised force of a unit thrust of thruster `k`
     /// (row-major `dof × m` into `out`). Uses the transforms of the last evaluation.
     pub fn thruster_matrix(&mut self, out: &mut [f64]) {

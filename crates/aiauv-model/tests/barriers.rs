@@ -24,6 +24,23 @@ fn d_ij_homogeneous(chain: &Chain, q: &[f64], i: usize, j: usize) -> f64 {
     p.dot(&p) - 1.0
 }
 
+/// Central differences of g^c with respect to each joint angle.
+fn fd_gradient(chain: &Chain, c: &SelfCollision, q: &[f64]) -> Vec<f64> {
+    let h = 1e-6;
+    let mut pose = chain.new_pose();
+    (0..q.len())
+        .map(|k| {
+            let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
+            qp[k] += h;
+            qm[k] -= h;
+            chain.pose_into(&qp, &mut pose);
+            let gp = c.value_grad(&pose, None);
+            chain.pose_into(&qm, &mut pose);
+            (gp - c.value_grad(&pose, None)) / (2.0 * h)
+        })
+        .collect()
+}
+
 fn random_q(seed: u64, n: usize, amp: f64) -> Vec<f64> {
     let mut s = seed | 1;
     (0..n)
@@ -68,17 +85,7 @@ proptest! {
         let mut grad = [0.0; 8];
         let g = c.value_grad(&pose, Some(&mut grad));
         prop_assert!((g - c.value_grad(&pose, None)).abs() <= 1e-12 * g);
-        let h = 1e-6;
-        for k in 0..8 {
-            let mut qp = q.clone();
-            let mut qm = q.clone();
-            qp[k] += h;
-            qm[k] -= h;
-            chain.pose_into(&qp, &mut pose);
-            let gp = c.value_grad(&pose, None);
-            chain.pose_into(&qm, &mut pose);
-            let gm = c.value_grad(&pose, None);
-            let fd = (gp - gm) / (2.0 * h);
+        for (k, fd) in fd_gradient(&chain, &c, &q).into_iter().enumerate() {
             prop_assert!((fd - grad[k]).abs() < 1e-6 * (1.0 + fd.abs()), "joint {}: {} vs {}", k + 1, fd, grad[k]);
         }
     }
@@ -163,16 +170,7 @@ proptest! {
         prop_assume!(m.iter().all(|v| *v > 0.01));
         let mut grad = [0.0; 8];
         c.value_grad(&pose, Some(&mut grad));
-        let h = 1e-6;
-        for k in 0..8 {
-            let (mut qp, mut qm) = (q.clone(), q.clone());
-            qp[k] += h;
-            qm[k] -= h;
-            chain.pose_into(&qp, &mut pose);
-            let gp = c.value_grad(&pose, None);
-            chain.pose_into(&qm, &mut pose);
-            let gm = c.value_grad(&pose, None);
-            let fd = (gp - gm) / (2.0 * h);
+        for (k, fd) in fd_gradient(&chain, &c, &q).into_iter().enumerate() {
             prop_assert!((fd - grad[k]).abs() < 1e-5 * (1.0 + fd.abs()), "joint {}: {} vs {}", k + 1, fd, grad[k]);
         }
     }

@@ -210,7 +210,7 @@ impl<'a> PlantLoop<'a> {
             }
             self.r[i] = s;
         }
-        e.solve_factored(&mut self.r); // M⁻¹ r; M̂⁻¹ r = M⁻¹ r / s_M
+        e.solve(&mut self.r); // M⁻¹ r; M̂⁻¹ r = M⁻¹ r / s_M
         for i in 0..n {
             self.tmp_q[i] = self.v[i] - self.r[6 + i] / sm;
         }
@@ -276,7 +276,7 @@ impl OdeSystem for PlantLoop<'_> {
         base_kinematics(qt, zeta, &mut dy[..7]);
         dy[7..7 + n].copy_from_slice(&zeta[6..]);
         dy[zi..zi + dof].copy_from_slice(&self.tau);
-        self.plant.solve_factored(&mut dy[zi..zi + dof]);
+        self.plant.solve(&mut dy[zi..zi + dof]);
         dy[xo..xo + 2 * n].copy_from_slice(self.ctrl.xi_dot());
         dy[xo + 2 * n] = uu;
         dy[xo + 2 * n + 1] = ww;
