@@ -172,12 +172,22 @@ pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Res
     let inputs = (1..=n)
         .map(|i| (format!("u{i}"), col(&format!("u{i}"))))
         .collect();
-    let clear = tr
+    let mut clear: Vec<(String, Vec<f64>)> = tr
         .columns
         .iter()
         .filter(|c| c.starts_with("clearance_") && *c != "clearance_min")
         .map(|c| (c.trim_start_matches("clearance_").replace('_', "–"), col(c)))
         .collect();
+    // Obstacles: the closest link at each sample (`obstacle_<name>`, not its `_link` column).
+    let obstacles: Vec<String> = tr
+        .columns
+        .iter()
+        .filter(|c| c.starts_with("obstacle_") && !c.ends_with("_link"))
+        .cloned()
+        .collect();
+    for c in &obstacles {
+        clear.push((c.replacen("obstacle_", "obstacle ", 1), col(c)));
+    }
     let hji = vec![
         ("HJI1 (≥ 0)".to_string(), col("hji1")),
         ("HJI2 (≤ 0)".to_string(), col("hji2")),
@@ -222,7 +232,11 @@ pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Res
     let k = panels.len();
     let letter = |i: usize| (b'a' + (k + i) as u8) as char;
     panels.push(Panel {
-        title: format!("({}) Link-sphere clearances", letter(0)),
+        title: if obstacles.is_empty() {
+            format!("({}) Link clearances", letter(0))
+        } else {
+            format!("({}) Link and obstacle clearances", letter(0))
+        },
         ylabel: "clearance [m]".into(),
         series: clear,
         symlog: false,

@@ -216,7 +216,24 @@ fn run(scenario: &str, out: &Path, no_figures: bool, baseline: bool) -> Result<E
         "HJI held        derived: {}, printed: {}",
         sm.hji_held, sm.hji_printed_held
     );
+    for (name, o) in &sm.obstacles {
+        println!(
+            "obstacle {name:<7}min clearance {:.4} m (link {}, t = {:.2} s)",
+            o.min_clearance, o.link, o.time
+        );
+    }
     println!("xi(0) distance  {:.4}", sm.xi_search_distance);
+    if let Some(se) = sm.xi_search.as_ref().filter(|se| !se.predicted.is_empty()) {
+        let tightest = se
+            .predicted
+            .iter()
+            .min_by(|a, b| (a.margin - a.required).total_cmp(&(b.margin - b.required)))
+            .expect("not empty");
+        println!(
+            "xi(0) search    {} predicted runs; tightest: {} = {:.4} (required {})",
+            se.predictions, tightest.name, tightest.margin, tightest.required
+        );
+    }
     println!(
         "steps           {} accepted, {} rejected",
         sm.solver.stats.accepted, sm.solver.stats.rejected

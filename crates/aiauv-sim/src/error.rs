@@ -127,6 +127,20 @@ pub enum SimError {
     },
 }
 
+impl SimError {
+    /// When the run stopped.
+    pub fn time(&self) -> f64 {
+        match self {
+            SimError::BarrierCrossed { time, .. }
+            | SimError::NonFinite { time, .. }
+            | SimError::Diverged { time, .. }
+            | SimError::StepSizeTooSmall { time, .. }
+            | SimError::Controller { time, .. }
+            | SimError::MaxSteps { time, .. } => *time,
+        }
+    }
+}
+
 /// Any failure of a run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]

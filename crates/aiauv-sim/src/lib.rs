@@ -12,6 +12,7 @@ mod closed_loop;
 mod error;
 pub mod ode;
 pub mod plant;
+pub mod predict;
 mod prepare;
 mod reproduce;
 mod run;
@@ -25,12 +26,14 @@ pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use prepare::{Prepared, XiMode, prepare};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use run::{
-    RunOutput, Simulated, SolverSummary, Summary, Trajectory, plant_loop, run, simulate,
+    RunOutput, Simulated, SolverSummary, Summary, Trajectory, plant_loop, predictor, run, simulate,
 };
 pub use scenario::{
     BUILTIN, BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, IntegratorKind, MotionSpec,
     ObstacleSpec, PerJoint, PlantModel, PlantSpec, ScalarOrMatrix, Scenario, ShapeSpec,
     SimulationSpec, ThrusterSpec, VehicleSpec, WeightSpec, XiSpec,
 };
-pub use search::{HJI_TOL, XiSearch, search_xi0};
+pub use search::{
+    HJI_TOL, Predicted, PredictedMargin, Prediction, XiSearch, search_xi0, search_xi0_predicted,
+};
 pub use weights::{BarrierCache, BarrierWeights, ObstacleBarrier, WorldContext};

@@ -21,6 +21,8 @@ pub enum XiMode {
         from: Vec<f64>,
         /// Evaluation budget.
         max_evaluations: usize,
+        /// `(horizon, clearance)` of the predicted run the search constrains.
+        predict: Option<(f64, f64)>,
     },
 }
 
@@ -361,11 +363,37 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     }
     let xi = match (&s.xi.initial, &s.xi.search_from) {
         (Some(v), None) => {
+            if let Some(h) = s.xi.predict_horizon {
+                p.push(
+                    "xi.predict_horizon",
+                    format!(
+                        "= {h} s applies to the search: give `search_from` instead of `initial`"
+                    ),
+                );
+            }
             XiMode::Fixed(p.vector("xi.initial", v, 2 * n, "2n entries: ξ_q then ξ_q̇"))
         }
         (None, Some(v)) => XiMode::Search {
             from: p.vector("xi.search_from", v, 2 * n, "2n entries: ξ_q then ξ_q̇"),
             max_evaluations: s.xi.search_max_evaluations,
+            predict: s.xi.predict_horizon.map(|h| {
+                if !(h > 0.0 && h <= s.simulation.t_end) {
+                    p.push(
+                        "xi.predict_horizon",
+                        format!(
+                            "= {h} s must be > 0 and at most simulation.t_end = {} s",
+                            s.simulation.t_end
+                        ),
+                    );
+                }
+                if !(s.xi.predict_clearance >= 0.0 && s.xi.predict_clearance.is_finite()) {
+                    p.push(
+                        "xi.predict_clearance",
+                        format!("= {} m must be a finite number ≥ 0", s.xi.predict_clearance),
+                    );
+                }
+                (h, s.xi.predict_clearance)
+            }),
         },
         _ => {
             p.push("xi", "give exactly one of `initial = [...]` (ξ(0) fixed) or `search_from = [...]` (ξ_0 of the search)");

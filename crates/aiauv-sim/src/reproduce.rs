@@ -248,6 +248,33 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
          from the 3–5 symmetry), ξ_0 is admissible, joints 3 and 5 exactly at their lower limit; no reading \
          found explains 0.07.",
     );
+    // What the barrier weights buy: the same runs with β^l = β^c = 0 (and the same ξ(0)).
+    let base1 = run(&Scenario::paper_case1_plant().baseline())?;
+    let base2 = run(&Scenario::paper_case2().baseline())?;
+    let kept = |r: &RunOutput| {
+        r.failure.is_none() && r.summary.min_clearance > 0.0 && r.summary.physical_limits_respected
+    };
+    add(
+        "barriers-avoid",
+        "The barrier weights (46)–(50) are what keeps the links apart and within their limits          (\"boundedness of h2ᵀh2 … is what ensures collision avoidance\").",
+        "Sec. III-C, Sec. V",
+        format!(
+            "without them (β^l = β^c = 0, same ξ(0)): case 1 clearance {:.4} m (with: {:.4} m), largest |q| {:.4} rad; \
+             case 2 clearance {:.4} m (with: {:.4} m), largest |q| {:.4} rad; collision-free and within limits: {}",
+            base1.summary.min_clearance,
+            case1_plant.summary.min_clearance,
+            base1.summary.max_abs_q,
+            base2.summary.min_clearance,
+            case2.summary.min_clearance,
+            base2.summary.max_abs_q,
+            kept(&base1) && kept(&base2)
+        ),
+        !(kept(&base1) && kept(&base2)),
+        "The runs stay clear because of ξ(0) (ξ_0's ξ_q̇ = −10 drives the transient), not because of the weights: \
+         u* sees them only through P̄(ξ), which grows near a pole and stiffens the pull toward q_d without pushing \
+         any link away. Started from ξ(0) = x(0), links 1 and 9 collide at 0.17–0.26 s for every β^c from 0.01 \
+         to 10, the earlier the larger β^c.",
+    );
     Ok(Reproduction {
         case1,
         case1_plant,

@@ -4,12 +4,13 @@
 
 use crate::closed_loop::{ClosedLoop, DoubleIntegratorLoop, PlantLoop};
 use crate::ode::{Method, Stats, StepError, Stepper};
+use crate::predict::{MarginKind, MarginSet, predict_margins};
 use crate::prepare::{Prepared, XiMode, prepare};
-use crate::search::{XiSearch, search_xi0};
+use crate::search::{Predicted, Prediction, XiSearch, search_xi0_predicted};
 use crate::weights::BarrierWeights;
 use crate::{DisturbanceMode, PlantModel, RunError, Scenario, SimError};
-use aiauv_model::ChainPose;
 use aiauv_model::Dynamics;
+use aiauv_model::{ChainPose, LinkShape};
 
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -90,26 +91,57 @@ impl Monitor {
 
     /// First barrier (robot or ξ) whose margin is not positive, for the joint error `q̃` and the
     /// extension `ξ_q`.
-    fn violated(&mut self, w: &BarrierWeights, qe: &[f64], xi_q: &[f64]) -> Option<(bool, usize)> {
-        self.margins(w, qe);
-        if let Some(k) = self.tmp.iter().position(|m| !(*m > 0.0)) {
-            return Some((true, k));
+    /// With `robot = false` only the ξ configuration is checked (a prediction that looks past
+    /// contacts of the robot).
+    fn violated(
+        &mut self,
+        w: &BarrierWeights,
+        qe: &[f64],
+        xi_q: &[f64],
+        robot: bool,
+    ) -> Option<(bool, usize)> {
+        if robot {
+            self.margins(w, qe);
+            if let Some(k) = self.tmp.iter().position(|m| !(*m > 0.0)) {
+                return Some((true, k));
+            }
         }
         // The ξ configuration matters only where the weights have a pole.
         self.margins(w, xi_q);
-        let p = w.collision.pairs().len();
-        let has_pole = |k: usize| {
-            if k < p {
-                w.beta_c.iter().any(|b| *b != 0.0)
-            } else {
-                w.beta_l[k - p] != 0.0
-            }
-        };
+        let has_pole = |k: usize| Self::has_pole(w, k);
         self.tmp
             .iter()
             .enumerate()
             .position(|(k, m)| !(*m > 0.0) && has_pole(k))
             .map(|k| (false, k))
+    }
+
+    /// Whether margin `k` of [`Monitor::margins`] is a pole of the weights (its β ≠ 0).
+    fn has_pole(w: &BarrierWeights, k: usize) -> bool {
+        let (p, n) = (w.collision.pairs().len(), w.q_d.len());
+        if k < p {
+            w.beta_c.iter().any(|b| *b != 0.0)
+        } else if k < p + n {
+            w.beta_l[k - p] != 0.0
+        } else {
+            w.obstacles.beta_o.iter().any(|b| *b != 0.0)
+        }
+    }
+
+    /// The pole of the weights nearest to the ξ configuration, described, for a run whose step
+    /// size collapsed (the controller's weights, evaluated at ξ, are stiff next to a pole).
+    fn nearest_pole(&mut self, w: &BarrierWeights, xi_q: &[f64]) -> Option<String> {
+        self.margins(w, xi_q);
+        let (k, m) = self
+            .tmp
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| Self::has_pole(w, *k))
+            .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+        let what = Self::describe(w, false, k).replace(" crossed the ", " is next to the ");
+        Some(format!(
+            "nearest pole of the weights, margin {m:.1e}: {what}"
+        ))
     }
 
     fn describe(w: &BarrierWeights, robot: bool, k: usize) -> String {
@@ -130,8 +162,12 @@ impl Monitor {
         match (robot, k < p) {
             (true, true) => {
                 let pr = w.collision.pairs()[k];
+                let shapes = match w.collision.shape() {
+                    LinkShape::Sphere => "spheres",
+                    LinkShape::Capsule => "capsules",
+                };
                 format!(
-                    "links {} and {} collided (their spheres overlap)",
+                    "links {} and {} collided (their {shapes} overlap)",
                     pr.i + 1,
                     pr.j + 1
                 )
@@ -435,7 +471,6 @@ pub fn simulate<L: ClosedLoop>(
     xi0: &[f64],
 ) -> Simulated {
     let n = sys.controller().n();
-    let y0 = sys.initial_state(x0, xi0);
     let mut traj = Trajectory {
         columns: columns(sys),
         values: Vec::new(),
@@ -448,9 +483,35 @@ pub fn simulate<L: ClosedLoop>(
         pose: sys.controller().weights().chain.new_pose(),
         q: vec![0.0; n],
         x: vec![0.0; 2 * n],
-        dy: vec![0.0; y0.len()],
+        dy: vec![0.0; sys.dim()],
         u: vec![0.0; n],
     };
+    let (stats, failure, quadratures) =
+        integrate(sys, sim, method, x0, xi0, true, &mut |sys, t, y| {
+            rec.record(sys, t, y, &mut traj)
+        });
+    Simulated {
+        trajectory: traj,
+        stats,
+        failure,
+        quadratures,
+    }
+}
+
+/// The integration loop shared by [`simulate`] and the prediction of the ξ(0) search: steps,
+/// checks every accepted step (non-finite, divergence, barrier crossings of the robot when
+/// `robot_contacts` and of the ξ configuration always), and hands every sample to `sample`.
+pub(crate) fn integrate<L: ClosedLoop>(
+    sys: &mut L,
+    sim: &crate::SimulationSpec,
+    method: Method,
+    x0: &[f64],
+    xi0: &[f64],
+    robot_contacts: bool,
+    sample: &mut dyn FnMut(&mut L, f64, &[f64]),
+) -> (Stats, Option<SimError>, [f64; 2]) {
+    let n = sys.controller().n();
+    let y0 = sys.initial_state(x0, xi0);
     let mut monitor = Monitor::new(sys.controller().weights());
     let mut stepper = Stepper::new(method, 0.0, &y0, 1e-3);
     let n_samples = (sim.t_end / sim.dt_out + 1e-9).floor() as usize;
@@ -461,7 +522,7 @@ pub fn simulate<L: ClosedLoop>(
             k as f64 * sim.dt_out
         }
     };
-    rec.record(sys, 0.0, &y0, &mut traj);
+    sample(sys, 0.0, &y0);
     let mut next = 1usize;
     let mut buf = vec![0.0; y0.len()];
     let mut xe = vec![0.0; 2 * n];
@@ -481,7 +542,11 @@ pub fn simulate<L: ClosedLoop>(
                 StepError::StepSizeTooSmall { t, h, cause } => SimError::StepSizeTooSmall {
                     time: t,
                     h,
-                    cause: cause.map(|c| c.to_string()),
+                    cause: cause.map(|c| c.to_string()).or_else(|| {
+                        let y = stepper.y();
+                        sys.set_context(t, y);
+                        monitor.nearest_pole(sys.controller().weights(), &y[xo..xo + n])
+                    }),
                 },
                 StepError::System { t, error } => SimError::Controller {
                     time: t,
@@ -513,8 +578,12 @@ pub fn simulate<L: ClosedLoop>(
         let mut t_stop = stepper.t();
         sys.error_state(y, &mut xe);
         sys.set_context(stepper.t(), y);
-        if let Some((robot, k)) = monitor.violated(sys.controller().weights(), &xe, &y[xo..xo + n])
-        {
+        if let Some((robot, k)) = monitor.violated(
+            sys.controller().weights(),
+            &xe,
+            &y[xo..xo + n],
+            robot_contacts,
+        ) {
             // Bisection on the dense output for the first time a margin reaches zero.
             let (mut a, mut b) = (stepper.t_prev(), stepper.t());
             for _ in 0..60 {
@@ -523,7 +592,12 @@ pub fn simulate<L: ClosedLoop>(
                 sys.error_state(&buf, &mut xe);
                 sys.set_context(m, &buf);
                 if monitor
-                    .violated(sys.controller().weights(), &xe, &buf[xo..xo + n])
+                    .violated(
+                        sys.controller().weights(),
+                        &xe,
+                        &buf[xo..xo + n],
+                        robot_contacts,
+                    )
                     .is_some()
                 {
                     b = m;
@@ -539,7 +613,7 @@ pub fn simulate<L: ClosedLoop>(
         }
         while next <= n_samples && sample_time(next) <= t_stop + 1e-12 {
             stepper.interpolate(sample_time(next), &mut buf);
-            rec.record(sys, sample_time(next), &buf, &mut traj);
+            sample(sys, sample_time(next), &buf);
             next += 1;
         }
         if failure.is_some() {
@@ -547,12 +621,7 @@ pub fn simulate<L: ClosedLoop>(
         }
     }
     let y = stepper.y();
-    Simulated {
-        trajectory: traj,
-        stats: stepper.stats(),
-        failure,
-        quadratures: [y[effort], y[effort + 1]],
-    }
+    (stepper.stats(), failure, [y[effort], y[effort + 1]])
 }
 
 fn settle_time(t: &[f64], err: &[f64], thr: f64) -> Option<f64> {
@@ -581,9 +650,21 @@ pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
         XiMode::Search {
             from,
             max_evaluations,
+            predict,
         } => {
             let phys = prep.physical_limit.clone();
-            let r = search_xi0(&mut prep.controller, &x0, &from, &phys, max_evaluations)?;
+            // Without barrier weights (β = 0) there is no pole to keep off: nothing to predict.
+            let predicted = predict
+                .filter(|_| !MarginSet::of(prep.weights()).is_empty())
+                .map(|(horizon, clearance)| predictor(&prep, horizon, clearance));
+            let r = search_xi0_predicted(
+                &mut prep.controller,
+                &x0,
+                &from,
+                &phys,
+                max_evaluations,
+                predicted,
+            )?;
             (r.xi0.clone(), Some(r))
         }
     };
@@ -609,6 +690,54 @@ pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
         summary,
         failure: out.failure,
     })
+}
+
+/// The prediction of the trajectory-constrained ξ(0) search: the scenario's own closed loop over
+/// `horizon`, every barrier margin of the weights kept at `clearance` (joints within their
+/// physical limits).
+pub fn predictor(prep: &Prepared, horizon: f64, clearance: f64) -> Predicted<'static> {
+    let own = prep.clone();
+    let set = MarginSet::of(own.weights());
+    let required = set
+        .kinds
+        .iter()
+        .map(|k| match k {
+            MarginKind::Joint(_) => 0.0,
+            _ => clearance,
+        })
+        .collect();
+    let mut sim = own.scenario.simulation.clone();
+    sim.t_end = horizon;
+    let x0 = own.x0();
+    let worst = own.disturbance == DisturbanceMode::WorstCase;
+    let names = set.names.clone();
+    let predict = move |xi0: &[f64]| -> Prediction {
+        let mut own = own.clone();
+        let mut out = vec![0.0; set.len()];
+        let (method, phys) = (own.method, own.physical_limit.clone());
+        let r = match own.scenario.plant.model {
+            PlantModel::DoubleIntegrator => {
+                let mut sys = DoubleIntegratorLoop {
+                    ctrl: &mut own.controller,
+                    worst_case: worst,
+                };
+                predict_margins(&mut sys, &set, &sim, method, &phys, &x0, xi0, &mut out)
+            }
+            PlantModel::Aiauv => {
+                let mut sys = plant_loop(&mut own, worst);
+                predict_margins(&mut sys, &set, &sim, method, &phys, &x0, xi0, &mut out)
+            }
+        };
+        Prediction {
+            margins: out,
+            failure: r.map(|e| (e.time() / horizon, e.to_string())),
+        }
+    };
+    Predicted {
+        names,
+        required,
+        predict: Box::new(predict),
+    }
 }
 
 /// The closed loop on the AIAUV of a prepared scenario.

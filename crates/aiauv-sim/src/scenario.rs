@@ -332,6 +332,18 @@ pub struct XiSpec {
     /// Maximum number of objective evaluations of the search.
     #[serde(default = "default_search_evals")]
     pub search_max_evaluations: usize,
+    /// Horizon (s) of the predicted run the search constrains (none: constraints at t = 0 only,
+    /// as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predict_horizon: Option<f64>,
+    /// Clearance (m) every collision pair and every link–obstacle pair with a barrier must keep
+    /// over the predicted run (joints must stay within their physical limits).
+    #[serde(default = "default_predict_clearance")]
+    pub predict_clearance: f64,
+}
+
+fn default_predict_clearance() -> f64 {
+    0.02
 }
 
 fn default_search_evals() -> usize {
@@ -399,11 +411,13 @@ impl Default for SimulationSpec {
 }
 
 /// Names of the built-in scenarios.
-pub const BUILTIN: [&str; 4] = [
+pub const BUILTIN: [&str; 6] = [
     "paper-case1",
     "paper-case1-plant",
     "paper-case2",
     "paper-case3",
+    "obstacle-pipe",
+    "obstacle-moving-ball",
 ];
 
 impl Scenario {
@@ -467,6 +481,8 @@ impl Scenario {
                 initial: None,
                 search_from: Some(xi0),
                 search_max_evaluations: default_search_evals(),
+                predict_horizon: None,
+                predict_clearance: default_predict_clearance(),
             },
             plant: PlantSpec::default(),
             obstacles: Vec::new(),
@@ -513,6 +529,61 @@ impl Scenario {
         s
     }
 
+    /// The setting of the obstacle scenarios: case 2 (the AIAUV with `M̂ = 0.5 M`, `D̂ = 0.5 D`),
+    /// capsule links, 15 s, and ξ(0) searched from the paper's ξ_0 under the constraint that the
+    /// predicted run keeps every barrier (links, limits, obstacles) at 0.02 m.
+    fn obstacle_setting(name: &str, description: &str, obstacle: ObstacleSpec) -> Self {
+        let mut s = Self::paper_case2();
+        s.name = name.into();
+        s.description = description.into();
+        s.barriers.link_shape = "capsule".into();
+        s.simulation.t_end = 15.0;
+        s.simulation.rtol = 1e-7;
+        s.simulation.atol = 1e-7;
+        s.xi.predict_horizon = Some(15.0);
+        s.xi.predict_clearance = 0.02;
+        s.xi.search_max_evaluations = 200;
+        s.obstacles = vec![obstacle];
+        s
+    }
+
+    /// A static pipe under the robot, across the path link 7 sweeps through: without a
+    /// trajectory-constrained ξ(0) (and in the baseline) link 7 hits it at 5.8 s.
+    pub fn obstacle_pipe() -> Self {
+        Self::obstacle_setting(
+            "obstacle-pipe",
+            "Case 2 with a static pipe across link 7's sweep; xi(0) searched on the predicted run",
+            ObstacleSpec {
+                name: "pipe".into(),
+                shape: ShapeSpec::Capsule {
+                    a: [0.24, -0.06, -0.3],
+                    b: [0.24, 0.54, -0.3],
+                    radius: 0.04,
+                },
+                motion: MotionSpec::Static,
+            },
+        )
+    }
+
+    /// A ball rising through the workspace at 0.2 m/s during the manoeuvre: without a
+    /// trajectory-constrained ξ(0) (and in the baseline) link 7 hits it at 4.5 s.
+    pub fn obstacle_moving_ball() -> Self {
+        Self::obstacle_setting(
+            "obstacle-moving-ball",
+            "Case 2 with a ball rising through the workspace at 0.2 m/s; xi(0) searched on the predicted run",
+            ObstacleSpec {
+                name: "ball".into(),
+                shape: ShapeSpec::Sphere {
+                    centre: [0.24, 0.84, -1.2],
+                    radius: 0.06,
+                },
+                motion: MotionSpec::ConstantVelocity {
+                    velocity: [0.0, 0.0, 0.2],
+                },
+            },
+        )
+    }
+
     /// A built-in scenario by name.
     pub fn builtin(name: &str) -> Option<Self> {
         match name {
@@ -520,6 +591,8 @@ impl Scenario {
             "paper-case1-plant" => Some(Self::paper_case1_plant()),
             "paper-case2" => Some(Self::paper_case2()),
             "paper-case3" => Some(Self::paper_case3()),
+            "obstacle-pipe" => Some(Self::obstacle_pipe()),
+            "obstacle-moving-ball" => Some(Self::obstacle_moving_ball()),
             _ => None,
         }
     }

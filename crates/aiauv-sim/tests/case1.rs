@@ -203,3 +203,27 @@ fn case1_with_capsule_links() {
     assert!(caps.failure.is_none() && caps.summary.final_error_norm < 1e-3);
     assert!(caps.summary.min_clearance > spheres.summary.min_clearance);
 }
+
+/// The barrier weights do not push links apart by themselves: from ξ(0) = x(0) links 1 and 9
+/// collide whatever β^c, and the larger β^c, the sooner (P̄(ξ) grows near the pole and stiffens
+/// the pull toward q_d). The `barriers-avoid` claim quotes these times.
+#[test]
+fn stronger_collision_weights_collide_sooner_from_xi_at_the_state() {
+    let mut times = Vec::new();
+    for beta_c in [0.01, 1.0, 10.0] {
+        let mut s = Scenario::paper_case1();
+        s.simulation.disturbance = aiauv_sim::DisturbanceMode::None;
+        s.weights.beta_c = PerJoint::Scalar(beta_c);
+        let x0 = aiauv_sim::prepare(&s).unwrap().x0();
+        s.xi.search_from = None;
+        s.xi.initial = Some(x0);
+        let out = run(&s).unwrap();
+        let Some(SimError::BarrierCrossed { time, what }) = &out.failure else {
+            panic!("β^c = {beta_c}: {:?}", out.failure)
+        };
+        assert!(what.contains("links 1 and 9 collided"), "{what}");
+        times.push(*time);
+    }
+    assert!(times[0] < 0.27 && times[2] > 0.16, "{times:?}");
+    assert!(times[0] > times[1] && times[1] > times[2], "{times:?}");
+}

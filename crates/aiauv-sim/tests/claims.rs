@@ -42,8 +42,8 @@ fn every_claim_is_pinned() {
     // The one figure we do not reproduce: the paper's ‖ξ(0) − ξ_0‖ = 0.07 (ours: 0, ξ_0 admissible).
     let c = get("xi0-search-distance");
     assert!(!c.holds && r.case1.summary.xi_search_distance == 0.0);
-    assert_eq!(r.claims.len(), 21);
+    assert_eq!(r.claims.len(), 22);
     assert_eq!(r.claims.iter().filter(|c| c.holds).count(), 18);
     let md = aiauv_sim::claims_markdown(&r.claims);
-    assert!(md.contains("| case3-effort |") && md.contains("18 of 21 claims hold"));
+    assert!(md.contains("| case3-effort |") && md.contains("18 of 22 claims hold"));
 }

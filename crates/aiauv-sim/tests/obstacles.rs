@@ -185,3 +185,78 @@ fn obstacles_round_trip_through_toml_and_bad_values_are_named() {
         "{m}"
     );
 }
+
+/// A wall sweeping in from −y meets whichever configuration reaches out furthest that way. With
+/// β^o ≠ 0 the ξ configuration has a pole there too: its crossing stops the run with an error
+/// naming the link and the obstacle (it used to index past the joint weights and panic).
+#[test]
+fn a_moving_wall_reaching_the_xi_configuration_stops_the_run_with_a_named_error() {
+    for (dir, who) in [(1.0, "the ξ configuration of link"), (-1.0, "link")] {
+        let mut s = Scenario::paper_case1();
+        s.weights.beta_o = PerJoint::Scalar(1e-6);
+        s.obstacles = vec![ObstacleSpec {
+            name: "wall".into(),
+            shape: ShapeSpec::HalfSpace {
+                point: [0.0, -3.0 * dir, 0.0],
+                normal: [0.0, dir, 0.0],
+            },
+            // In to y = 0 at 4 s and back out: clear of the start and of the goal.
+            motion: MotionSpec::Waypoints {
+                times: vec![0.0, 4.0, 8.0],
+                offsets: vec![[0.0; 3], [0.0, 3.0 * dir, 0.0], [0.0; 3]],
+            },
+        }];
+        let out = run(&s).unwrap();
+        // Next to the ξ configuration's pole the loop is so stiff that the step size may
+        // collapse first: then the error says which pole it is next to.
+        let what = match &out.failure {
+            Some(SimError::BarrierCrossed { what, .. }) => what.clone(),
+            Some(SimError::StepSizeTooSmall { cause: Some(c), .. }) => c.clone(),
+            other => panic!("{other:?}"),
+        };
+        assert!(what.contains(who) && what.contains("\"wall\""), "{what}");
+    }
+}
+
+/// The built-in obstacle scenarios. With the barrier weights the ξ(0) search constrains the
+/// predicted run: no collision, every clearance at least 0.02 m, joints within their limits,
+/// convergence. The baseline (β = 0: no pole, so nothing to keep off) hits the obstacle, and the
+/// error names link, obstacle and time.
+fn builtin_avoids_and_baseline_collides(s: Scenario, obstacle: &str, hit: (usize, f64, f64)) {
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let sm = &out.summary;
+    let o = &sm.obstacles[obstacle];
+    assert!(o.min_clearance > 0.0199, "{o:?}");
+    assert!(
+        sm.min_clearance > 0.0199 && sm.physical_limits_respected,
+        "{sm:?}"
+    );
+    assert!(
+        sm.final_error_norm < 1e-2 && sm.settle_time_1e_2.is_some(),
+        "{sm:?}"
+    );
+    let se = sm.xi_search.as_ref().unwrap();
+    assert!(!se.start_feasible && se.predictions > 0);
+    for m in &se.predicted {
+        assert!(m.margin >= m.required - 1e-9, "{m:?}");
+    }
+
+    let b = run(&s.baseline()).unwrap();
+    let Some(SimError::BarrierCrossed { time, what }) = &b.failure else {
+        panic!("{:?}", b.failure)
+    };
+    let want = format!("link {} hit obstacle {obstacle:?}", hit.0);
+    assert!(what.contains(&want), "{what}");
+    assert!(*time > hit.1 && *time < hit.2, "{time}");
+}
+
+#[test]
+fn obstacle_pipe_is_avoided_and_hit_without_barriers() {
+    builtin_avoids_and_baseline_collides(Scenario::obstacle_pipe(), "pipe", (7, 5.6, 6.0));
+}
+
+#[test]
+fn obstacle_moving_ball_is_avoided_and_hit_without_barriers() {
+    builtin_avoids_and_baseline_collides(Scenario::obstacle_moving_ball(), "ball", (7, 4.3, 4.7));
+}

@@ -1,0 +1,145 @@
+//! The predicted run of the trajectory-constrained ξ(0) search: it is the run itself, it tracks
+//! exactly the poles the weights have, and its constraints are named when they cannot be met.
+
+use aiauv_sim::predict::{MarginKind, MarginSet};
+use aiauv_sim::{
+    MotionSpec, ObstacleSpec, PerJoint, RunError, Scenario, ScenarioError, SearchError, ShapeSpec,
+    XiMode, predictor, prepare, run,
+};
+
+/// Case 1 with a ball clear of the robot's sweep (≈0.3 m away at its closest).
+fn case1_with_ball(centre: [f64; 3], radius: f64) -> Scenario {
+    let mut s = Scenario::paper_case1();
+    s.barriers.link_shape = "capsule".into();
+    s.obstacles = vec![ObstacleSpec {
+        name: "ball".into(),
+        shape: ShapeSpec::Sphere { centre, radius },
+        motion: MotionSpec::Static,
+    }];
+    s
+}
+
+/// The prediction from ξ_0 integrates the same loop with the same integrator and samples: its
+/// smallest margins are the run's own smallest clearances and joint excursion.
+#[test]
+fn the_prediction_is_the_run() {
+    let s = case1_with_ball([0.0, -1.2, 0.3], 0.1);
+    let prep = prepare(&s).unwrap();
+    let XiMode::Search { from, .. } = prep.xi.clone() else {
+        panic!("case 1 searches")
+    };
+    let set = MarginSet::of(prep.weights());
+    let p = predictor(&prep, s.simulation.t_end, 0.02);
+    let pred = (p.predict)(&from);
+    assert!(pred.failure.is_none(), "{:?}", pred.failure);
+
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_none());
+    let sum = &out.summary;
+    let w = prep.weights();
+    let mut seen = [0usize; 3];
+    for (k, kind) in set.kinds.iter().enumerate() {
+        let (want, tol) = match *kind {
+            MarginKind::Pair(j) => {
+                seen[0] += 1;
+                let pr = w.collision.pairs()[j];
+                (
+                    sum.min_clearance_per_pair[&format!("{}-{}", pr.i + 1, pr.j + 1)],
+                    1e-9,
+                )
+            }
+            MarginKind::Joint(_) => {
+                seen[1] += 1;
+                continue;
+            }
+            MarginKind::Obstacle(_) => {
+                seen[2] += 1;
+                continue;
+            }
+        };
+        assert!((pred.margins[k] - want).abs() < tol, "{}", set.names[k]);
+    }
+    // Joints: the smallest distance to the physical limit is the run's largest |q_i|.
+    let joint_min = set
+        .kinds
+        .iter()
+        .zip(&pred.margins)
+        .filter(|(k, _)| matches!(k, MarginKind::Joint(_)))
+        .map(|(_, m)| *m)
+        .fold(f64::INFINITY, f64::min);
+    assert!((joint_min - (std::f64::consts::FRAC_PI_2 - sum.max_abs_q)).abs() < 1e-9);
+    let obst_min = set
+        .kinds
+        .iter()
+        .zip(&pred.margins)
+        .filter(|(k, _)| matches!(k, MarginKind::Obstacle(_)))
+        .map(|(_, m)| *m)
+        .fold(f64::INFINITY, f64::min);
+    assert!((obst_min - sum.obstacles["ball"].min_clearance).abs() < 1e-9);
+    assert_eq!(seen, [6, 8, 9]);
+}
+
+/// Only the poles the weights have are tracked; without barrier weights there is nothing.
+#[test]
+fn the_margins_are_the_poles_of_the_weights() {
+    let s = case1_with_ball([0.0, -1.2, 0.3], 0.1);
+    let all = MarginSet::of(prepare(&s).unwrap().weights());
+    assert_eq!(all.len(), 6 + 8 + 9);
+    assert!(
+        all.names
+            .contains(&"predicted clearance of link 7 to obstacle \"ball\"".to_string())
+    );
+
+    let mut b = s.baseline();
+    assert!(MarginSet::of(prepare(&b).unwrap().weights()).is_empty());
+    b.weights.beta_l = PerJoint::Vector(vec![0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let one = MarginSet::of(prepare(&b).unwrap().weights());
+    assert_eq!(one.kinds, vec![MarginKind::Joint(1)]);
+    assert_eq!(one.names, vec!["predicted physical limit of joint 2"]);
+}
+
+/// A ball in link 7's sweep with too small a budget: the search reports which predicted margins
+/// it could not reach, by how much, and does not run the simulation.
+#[test]
+fn an_unmet_predicted_margin_is_named() {
+    let mut s = case1_with_ball([0.32, 1.0, 0.0], 0.08);
+    s.xi.predict_horizon = Some(5.0);
+    s.xi.search_max_evaluations = 1;
+    let Err(RunError::Search(SearchError::Infeasible { violated, .. })) = run(&s) else {
+        panic!("expected an infeasible search")
+    };
+    let all = violated.join("; ");
+    assert!(
+        all.contains("predicted clearance of link 7 to obstacle \"ball\" >= 0.02"),
+        "{all}"
+    );
+}
+
+#[test]
+fn bad_prediction_settings_are_named() {
+    let problems = |s: &Scenario| match prepare(s) {
+        Err(e @ ScenarioError::Invalid(_)) => e.to_string(),
+        other => panic!("accepted: {:?}", other.map(|_| ())),
+    };
+    let mut s = Scenario::paper_case1();
+    s.xi.predict_horizon = Some(31.0);
+    s.xi.predict_clearance = -0.01;
+    let m = problems(&s);
+    assert!(
+        m.contains("xi.predict_horizon") && m.contains("31") && m.contains("simulation.t_end"),
+        "{m}"
+    );
+    assert!(
+        m.contains("xi.predict_clearance") && m.contains("-0.01"),
+        "{m}"
+    );
+
+    let mut f = Scenario::paper_case1();
+    f.xi.initial = f.xi.search_from.take();
+    f.xi.predict_horizon = Some(5.0);
+    let m = problems(&f);
+    assert!(
+        m.contains("xi.predict_horizon") && m.contains("search_from"),
+        "{m}"
+    );
+}
