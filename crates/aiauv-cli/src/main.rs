@@ -257,7 +257,7 @@ fn main() -> ExitCode {
         Command::List => {
             for name in BUILTIN {
                 let s = Scenario::builtin(name).expect("listed");
-                println!("{name:<18} {}", s.description);
+                println!("{name:<21} {}", s.description);
             }
             Ok(ExitCode::SUCCESS)
         }

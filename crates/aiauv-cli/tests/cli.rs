@@ -25,7 +25,15 @@ fn stderr(o: &Output) -> String {
 fn list_names_the_builtin_scenario() {
     let o = aiauv(&["list"]);
     assert!(o.status.success());
-    assert!(String::from_utf8_lossy(&o.stdout).contains("paper-case1"));
+    let out = String::from_utf8_lossy(&o.stdout);
+    for name in [
+        "paper-case1",
+        "paper-case3",
+        "obstacle-pipe",
+        "obstacle-moving-ball",
+    ] {
+        assert!(out.contains(name), "{out}");
+    }
 }
 
 #[test]
