@@ -196,7 +196,8 @@ fn reproduce_writes_the_claims_and_every_case() {
     assert!(md.contains("case3-attenuation") && md.contains("claims hold"));
     let claims: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("claims.json")).unwrap()).unwrap();
-    assert_eq!(claims.as_array().unwrap().len(), 21);
+    assert_eq!(claims.as_array().unwrap().len(), 22);
+    assert!(md.contains("| barriers-avoid |"));
     for case in [
         "paper-case1",
         "paper-case1-plant",

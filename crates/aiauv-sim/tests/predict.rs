@@ -59,22 +59,23 @@ fn the_prediction_is_the_run() {
         };
         assert!((pred.margins[k] - want).abs() < tol, "{}", set.names[k]);
     }
+    // The smallest margin of one kind over all its members.
+    let min_of = |joint: bool| {
+        set.kinds
+            .iter()
+            .zip(&pred.margins)
+            .filter(|(k, _)| match k {
+                MarginKind::Joint(_) => joint,
+                MarginKind::Obstacle(_) => !joint,
+                MarginKind::Pair(_) => false,
+            })
+            .map(|(_, m)| *m)
+            .fold(f64::INFINITY, f64::min)
+    };
     // Joints: the smallest distance to the physical limit is the run's largest |q_i|.
-    let joint_min = set
-        .kinds
-        .iter()
-        .zip(&pred.margins)
-        .filter(|(k, _)| matches!(k, MarginKind::Joint(_)))
-        .map(|(_, m)| *m)
-        .fold(f64::INFINITY, f64::min);
+    let joint_min = min_of(true);
     assert!((joint_min - (std::f64::consts::FRAC_PI_2 - sum.max_abs_q)).abs() < 1e-9);
-    let obst_min = set
-        .kinds
-        .iter()
-        .zip(&pred.margins)
-        .filter(|(k, _)| matches!(k, MarginKind::Obstacle(_)))
-        .map(|(_, m)| *m)
-        .fold(f64::INFINITY, f64::min);
+    let obst_min = min_of(false);
     assert!((obst_min - sum.obstacles["ball"].min_clearance).abs() < 1e-9);
     assert_eq!(seen, [6, 8, 9]);
 }
