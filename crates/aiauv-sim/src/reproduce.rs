@@ -256,7 +256,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
     };
     add(
         "barriers-avoid",
-        "The barrier weights (46)–(50) are what keeps the links apart and within their limits          (\"boundedness of h2ᵀh2 … is what ensures collision avoidance\").",
+        "The barrier weights (46)–(50) are what keeps the links apart and within their limits (\"boundedness of h2ᵀh2 … is what ensures collision avoidance\").",
         "Sec. III-C, Sec. V",
         format!(
             "without them (β^l = β^c = 0, same ξ(0)): case 1 clearance {:.4} m (with: {:.4} m), largest |q| {:.4} rad; \
@@ -293,15 +293,17 @@ pub fn claims_markdown(claims: &[Claim]) -> String {
          with (16)) and as printed.\n\n\
          | id | claim | source | measured | holds | note |\n|---|---|---|---|---|---|\n",
     );
+    // A `|` inside a cell (|q_i|, ‖…‖ written with bars) would end the cell.
+    let cell = |x: &str| x.replace('|', "\\|");
     for c in claims {
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} |\n",
             c.id,
-            c.claim,
+            cell(&c.claim),
             c.source,
-            c.measured,
+            cell(&c.measured),
             if c.holds { "yes" } else { "**no**" },
-            c.note
+            cell(&c.note)
         ));
     }
     let held = claims.iter().filter(|c| c.holds).count();

@@ -46,4 +46,20 @@ fn every_claim_is_pinned() {
     assert_eq!(r.claims.iter().filter(|c| c.holds).count(), 18);
     let md = aiauv_sim::claims_markdown(&r.claims);
     assert!(md.contains("| case3-effort |") && md.contains("18 of 22 claims hold"));
+    // Every row has its six cells: bars inside a cell (|q_i|) are escaped.
+    for row in md
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| id "))
+    {
+        let bars = row
+            .match_indices('|')
+            .filter(|(i, _)| !row[..*i].ends_with('\\'))
+            .count();
+        assert_eq!(bars, 7, "{row}");
+    }
+    let own = r.claims.iter().find(|c| c.id == "barriers-avoid").unwrap();
+    assert!(
+        !own.holds && own.measured.contains("within limits: true"),
+        "{own:?}"
+    );
 }
