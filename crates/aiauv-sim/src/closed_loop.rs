@@ -45,6 +45,10 @@ pub trait ClosedLoop: OdeSystem<Error = LoopError> {
     fn extra_columns(&self) -> Vec<String>;
     /// Values of the extra columns, after a right-hand-side evaluation at `y`.
     fn extra_values(&self, y: &[f64], out: &mut Vec<f64>);
+    /// Joint torques of the last right-hand-side evaluation, where the loop has actuators.
+    fn actuator_torques(&self) -> Option<&[f64]> {
+        None
+    }
 }
 
 /// Case 1 as in Sec. II: `x' = [q̇; u* + w]`, `ξ'` from (11). State `[q̃, q̇, ξ, ∫‖u‖², ∫‖w‖²]`.
@@ -348,6 +352,9 @@ impl ClosedLoop for PlantLoop<'_> {
             c.push(s.into());
         }
         c
+    }
+    fn actuator_torques(&self) -> Option<&[f64]> {
+        Some(&self.tau_q)
     }
     fn extra_values(&self, y: &[f64], out: &mut Vec<f64>) {
         out.extend_from_slice(&self.tau_q);

@@ -34,6 +34,7 @@ pub use scenario::{
     SimulationSpec, ThrusterSpec, VehicleSpec, WeightSpec, XiSpec,
 };
 pub use search::{
-    HJI_TOL, Predicted, PredictedMargin, Prediction, XiSearch, search_xi0, search_xi0_predicted,
+    HJI_TOL, PREDICTED_TOL, Predicted, PredictedMargin, Prediction, XiSearch, search_xi0,
+    search_xi0_predicted,
 };
 pub use weights::{BarrierCache, BarrierWeights, ObstacleBarrier, WorldContext};

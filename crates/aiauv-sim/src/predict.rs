@@ -18,7 +18,7 @@ use crate::run::integrate;
 use crate::weights::BarrierWeights;
 
 /// What a barrier margin measures.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum MarginKind {
     /// Clearance of a collision pair (m).
     Pair(usize),
@@ -27,6 +27,8 @@ pub enum MarginKind {
     /// Clearance of link `links[k]` to obstacle `o` (m), index `o * links + k` of
     /// [`crate::ObstacleBarrier::clearances`].
     Obstacle(usize),
+    /// `τ_max - |τ_i|` of joint `i` (N·m): an actuator limit, not a pole of the weights.
+    Torque(usize, f64),
 }
 
 /// The margins a prediction tracks: the poles of the weights (β ≠ 0), with readable names.
@@ -75,6 +77,16 @@ impl MarginSet {
         Self { kinds, names }
     }
 
+    /// Adds the actuator limit `|τ_i| ≤ tau_max` of every joint.
+    pub fn with_torque_limit(mut self, n: usize, tau_max: f64) -> Self {
+        for i in 0..n {
+            self.kinds.push(MarginKind::Torque(i, tau_max));
+            self.names
+                .push(format!("predicted torque margin of joint {} (N·m)", i + 1));
+        }
+        self
+    }
+
     /// Number of margins.
     pub fn len(&self) -> usize {
         self.kinds.len()
@@ -112,7 +124,22 @@ pub fn predict_margins<L: ClosedLoop>(
     let mut x = vec![0.0; 2 * n];
     let mut pairs = vec![0.0; w.collision.pairs().len()];
     let mut obst = vec![0.0; w.obstacles.obstacles.len() * w.obstacles.links.len()];
+    let torques = set
+        .kinds
+        .iter()
+        .any(|k| matches!(k, MarginKind::Torque(..)));
+    let mut dy = vec![0.0; sys.dim()];
+    let mut tau = vec![f64::NAN; n];
     let (_, failure, _) = integrate(sys, sim, method, x0, xi0, false, &mut |sys, t, y| {
+        if torques {
+            // A loop without actuators reports no torque: its margins stay NaN, never met.
+            tau.fill(f64::NAN);
+            if sys.rhs(t, y, &mut dy).is_ok()
+                && let Some(q) = sys.actuator_torques()
+            {
+                tau.copy_from_slice(q);
+            }
+        }
         sys.error_state(y, &mut x);
         sys.set_context(t, y);
         let w = sys.controller().weights();
@@ -128,8 +155,14 @@ pub fn predict_margins<L: ClosedLoop>(
                 MarginKind::Pair(k) => pairs[k],
                 MarginKind::Joint(i) => physical_limit[i] - q[i].abs(),
                 MarginKind::Obstacle(k) => obst[k],
+                MarginKind::Torque(i, max) => max - tau[i].abs(),
             };
-            *m = m.min(v);
+            // NaN-propagating minimum: an unknown torque makes the margin unknown.
+            *m = if v.is_nan() || m.is_nan() {
+                f64::NAN
+            } else {
+                m.min(v)
+            };
         }
     });
     failure

@@ -392,6 +392,20 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
                         format!("= {} m must be a finite number ≥ 0", s.xi.predict_clearance),
                     );
                 }
+                if let Some(tau) = s.xi.predict_max_torque {
+                    if !(tau > 0.0 && tau.is_finite()) {
+                        p.push(
+                            "xi.predict_max_torque",
+                            format!("= {tau} N·m must be a finite number > 0"),
+                        );
+                    }
+                    if s.plant.model != crate::PlantModel::Aiauv {
+                        p.push(
+                            "xi.predict_max_torque",
+                            "applies to the AIAUV plant (plant.model = \"aiauv\"): the double integrator has no torques",
+                        );
+                    }
+                }
                 (h, s.xi.predict_clearance)
             }),
         },

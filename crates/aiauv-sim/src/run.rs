@@ -655,7 +655,10 @@ pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
             let phys = prep.physical_limit.clone();
             // Without barrier weights (β = 0) there is no pole to keep off: nothing to predict.
             let predicted = predict
-                .filter(|_| !MarginSet::of(prep.weights()).is_empty())
+                .filter(|_| {
+                    !MarginSet::of(prep.weights()).is_empty()
+                        || prep.scenario.xi.predict_max_torque.is_some()
+                })
                 .map(|(horizon, clearance)| predictor(&prep, horizon, clearance));
             let r = search_xi0_predicted(
                 &mut prep.controller,
@@ -697,12 +700,15 @@ pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
 /// physical limits).
 pub fn predictor(prep: &Prepared, horizon: f64, clearance: f64) -> Predicted<'static> {
     let own = prep.clone();
-    let set = MarginSet::of(own.weights());
+    let mut set = MarginSet::of(own.weights());
+    if let Some(tau) = own.scenario.xi.predict_max_torque {
+        set = set.with_torque_limit(own.n, tau);
+    }
     let required = set
         .kinds
         .iter()
         .map(|k| match k {
-            MarginKind::Joint(_) => 0.0,
+            MarginKind::Joint(_) | MarginKind::Torque(..) => 0.0,
             _ => clearance,
         })
         .collect();

@@ -340,6 +340,10 @@ pub struct XiSpec {
     /// over the predicted run (joints must stay within their physical limits).
     #[serde(default = "default_predict_clearance")]
     pub predict_clearance: f64,
+    /// Largest joint torque (N·m) the predicted run may ask for (AIAUV plant only; none: no
+    /// limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predict_max_torque: Option<f64>,
 }
 
 fn default_predict_clearance() -> f64 {
@@ -483,6 +487,7 @@ impl Scenario {
                 search_max_evaluations: default_search_evals(),
                 predict_horizon: None,
                 predict_clearance: default_predict_clearance(),
+                predict_max_torque: None,
             },
             plant: PlantSpec::default(),
             obstacles: Vec::new(),

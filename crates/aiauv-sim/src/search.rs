@@ -113,6 +113,10 @@ pub struct XiSearch {
 /// Tolerance on the HJI constraints when checking feasibility.
 pub const HJI_TOL: f64 = 1e-9;
 
+/// Tolerance on the margins of a predicted run (m, rad or N·m): a predicted run is only as exact
+/// as its integrator, whose tolerances are 1e-7 or tighter in every built-in scenario.
+pub const PREDICTED_TOL: f64 = 1e-6;
+
 struct Problem<'a> {
     ctrl: RefCell<&'a mut GameController<BarrierWeights>>,
     x0: &'a [f64],
@@ -192,7 +196,9 @@ impl Problem<'_> {
 
 fn feasible(cons: &[(String, f64)]) -> bool {
     cons.iter().all(|(name, v)| {
-        if name.starts_with("HJI") || name.starts_with("predicted") {
+        if name.starts_with("predicted") {
+            *v <= PREDICTED_TOL
+        } else if name.starts_with("HJI") {
             *v <= HJI_TOL
         } else if name.starts_with("no collision") {
             *v < 0.0

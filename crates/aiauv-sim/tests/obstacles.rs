@@ -239,7 +239,7 @@ fn builtin_avoids_and_baseline_collides(s: Scenario, obstacle: &str, hit: (usize
     let se = sm.xi_search.as_ref().unwrap();
     assert!(!se.start_feasible && se.predictions > 0);
     for m in &se.predicted {
-        assert!(m.margin >= m.required - 1e-9, "{m:?}");
+        assert!(m.margin >= m.required - aiauv_sim::PREDICTED_TOL, "{m:?}");
     }
 
     let b = run(&s.baseline()).unwrap();

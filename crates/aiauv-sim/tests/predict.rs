@@ -56,6 +56,7 @@ fn the_prediction_is_the_run() {
                 seen[2] += 1;
                 continue;
             }
+            MarginKind::Torque(..) => panic!("no torque limit was asked for"),
         };
         assert!((pred.margins[k] - want).abs() < tol, "{}", set.names[k]);
     }
@@ -67,7 +68,7 @@ fn the_prediction_is_the_run() {
             .filter(|(k, _)| match k {
                 MarginKind::Joint(_) => joint,
                 MarginKind::Obstacle(_) => !joint,
-                MarginKind::Pair(_) => false,
+                MarginKind::Pair(_) | MarginKind::Torque(..) => false,
             })
             .map(|(_, m)| *m)
             .fold(f64::INFINITY, f64::min)
@@ -141,6 +142,57 @@ fn bad_prediction_settings_are_named() {
     let m = problems(&f);
     assert!(
         m.contains("xi.predict_horizon") && m.contains("search_from"),
+        "{m}"
+    );
+}
+
+/// An actuator limit on the predicted run: case 2 from the paper's ξ_0 asks joint 3 for 127 N·m
+/// at the start; with `predict_max_torque = 100` the search moves ξ(0) until no joint needs more
+/// than 100 N·m, and the run then keeps to it.
+#[test]
+fn a_torque_limit_on_the_predicted_run_is_kept_by_the_run() {
+    let peak = |out: &aiauv_sim::RunOutput| {
+        (1..=8)
+            .map(|i| {
+                let c = out.trajectory.column(&format!("tau{i}")).unwrap();
+                c.iter().fold(0.0f64, |a, v| a.max(v.abs()))
+            })
+            .fold(0.0, f64::max)
+    };
+    let mut s = Scenario::paper_case2();
+    s.simulation.t_end = 6.0;
+    let free = run(&s).unwrap();
+    assert!(peak(&free) > 120.0, "{}", peak(&free));
+
+    s.xi.predict_horizon = Some(3.0);
+    s.xi.predict_max_torque = Some(100.0);
+    s.xi.search_max_evaluations = 200;
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let p = peak(&out);
+    assert!(p <= 100.0 + 1e-6 && p > 99.0, "{p}");
+    let se = out.summary.xi_search.as_ref().unwrap();
+    assert!(se.distance > 0.1);
+    assert!(
+        se.predicted
+            .iter()
+            .any(|m| m.name.contains("torque margin of joint 3") && m.margin.abs() < 1e-6),
+        "{:?}",
+        se.predicted
+    );
+}
+
+#[test]
+fn a_torque_limit_needs_the_aiauv_and_a_positive_value() {
+    let mut s = Scenario::paper_case1();
+    s.xi.predict_horizon = Some(5.0);
+    s.xi.predict_max_torque = Some(-1.0);
+    let Err(e @ ScenarioError::Invalid(_)) = prepare(&s) else {
+        panic!("accepted")
+    };
+    let m = e.to_string();
+    assert!(
+        m.contains("xi.predict_max_torque") && m.contains("-1") && m.contains("aiauv"),
         "{m}"
     );
 }
