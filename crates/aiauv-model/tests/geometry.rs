@@ -39,10 +39,16 @@ proptest! {
             Shape::Capsule { a: v3(c[6], c[7], c[8]) * 2.0, b: v3(c[9], c[10], c[11]) * 2.0, radius: rr },
             Shape::HalfSpace { point: v3(0.0, 0.0, c[6] - 1.5), normal: v3(c[9], c[10], 1.5).normalize() },
         ];
+        // Each closest point lies within half a sample spacing of a sample, so the sampled distance
+        // exceeds the true one by at most the sum of the half spacings.
+        let h_link = (b - a).norm() / 2000.0;
         for shape in cases {
             let got = link_contact(&a, &b, r, &shape).clearance;
-            let brute = match shape {
-                Shape::Sphere { centre, radius } => link.iter().map(|p| (p - centre).norm()).fold(f64::INFINITY, f64::min) - r - radius,
+            let (brute, tol) = match shape {
+                Shape::Sphere { centre, radius } => (
+                    link.iter().map(|p| (p - centre).norm()).fold(f64::INFINITY, f64::min) - r - radius,
+                    0.5 * h_link,
+                ),
                 Shape::Capsule { a: c0, b: c1, radius } => {
                     let obs = sample_segment(&c0, &c1, 2000);
                     let mut m = f64::INFINITY;
@@ -51,11 +57,15 @@ proptest! {
                             m = m.min((p - q).norm());
                         }
                     }
-                    m - r - radius
+                    (m - r - radius, 0.5 * 4.0 * (h_link + (c1 - c0).norm() / 2000.0))
                 }
-                Shape::HalfSpace { point, normal } => link.iter().map(|p| normal.dot(&(p - point))).fold(f64::INFINITY, f64::min) - r,
+                // Linear along the segment: the minimum is at a sampled end point.
+                Shape::HalfSpace { point, normal } => (
+                    link.iter().map(|p| normal.dot(&(p - point))).fold(f64::INFINITY, f64::min) - r,
+                    0.0,
+                ),
             };
-            prop_assert!((got - brute).abs() < 2e-2 * 3.5 / 100.0 + 1e-9, "{shape:?}: {got} vs sampled {brute}");
+            prop_assert!(brute - got <= tol + 1e-9, "{shape:?}: {got} vs sampled {brute} (tolerance {tol})");
             prop_assert!(got <= brute + 1e-12);
         }
     }
