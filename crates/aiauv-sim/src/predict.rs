@@ -42,7 +42,7 @@ pub struct MarginSet {
 
 impl MarginSet {
     /// The margins of every pole of `w` (pairs if some β^c ≠ 0, joint i if β^l_i ≠ 0, every
-    /// link–obstacle pair if some β^o ≠ 0).
+    /// link–obstacle pair if some β^o ≠ 0 and the obstacle's weight ≠ 0).
     pub fn of(w: &BarrierWeights) -> Self {
         let (mut kinds, mut names) = (Vec::new(), Vec::new());
         if w.beta_c.iter().any(|b| *b != 0.0) {
@@ -61,9 +61,9 @@ impl MarginSet {
                 names.push(format!("predicted physical limit of joint {}", i + 1));
             }
         }
-        if w.obstacles.beta_o.iter().any(|b| *b != 0.0) {
-            let nl = w.obstacles.links.len();
-            for (o, ob) in w.obstacles.obstacles.iter().enumerate() {
+        let nl = w.obstacles.links.len();
+        for (o, ob) in w.obstacles.obstacles.iter().enumerate() {
+            if w.obstacles.has_pole(o) {
                 for (k, l) in w.obstacles.links.iter().enumerate() {
                     kinds.push(MarginKind::Obstacle(o * nl + k));
                     names.push(format!(

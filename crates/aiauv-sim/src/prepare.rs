@@ -746,11 +746,26 @@ fn build_obstacles(
             l.iter().map(|j| j.saturating_sub(1).min(nl - 1)).collect()
         }
     };
+    let weights = s
+        .obstacles
+        .iter()
+        .enumerate()
+        .map(|(k, o)| {
+            if !(o.weight >= 0.0 && o.weight.is_finite()) {
+                p.push(
+                    format!("obstacles[{k}] ({:?}).weight", o.name),
+                    format!("= {} must be a finite number ≥ 0", o.weight),
+                );
+            }
+            o.weight
+        })
+        .collect();
     if p.0.len() > before {
         return None;
     }
     Some(ObstacleBarrier {
         obstacles,
+        weights,
         beta_o,
         links,
         shape,

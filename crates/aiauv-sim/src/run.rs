@@ -124,7 +124,7 @@ impl Monitor {
         } else if k < p + n {
             w.beta_l[k - p] != 0.0
         } else {
-            w.obstacles.beta_o.iter().any(|b| *b != 0.0)
+            w.obstacles.has_pole((k - p - n) / w.obstacles.links.len())
         }
     }
 

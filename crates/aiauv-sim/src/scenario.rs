@@ -70,6 +70,18 @@ pub struct ObstacleSpec {
     /// Motion (default static).
     #[serde(default)]
     pub motion: MotionSpec,
+    /// Weight of this obstacle's term in `g^o` (multiplies `β^o`; 0 leaves the obstacle to
+    /// monitoring only).
+    #[serde(default = "unit_weight", skip_serializing_if = "is_unit")]
+    pub weight: f64,
+}
+
+fn unit_weight() -> f64 {
+    1.0
+}
+
+fn is_unit(w: &f64) -> bool {
+    *w == 1.0
 }
 
 /// Obstacle shapes, in the world frame (z up).
@@ -559,6 +571,7 @@ impl Scenario {
             "obstacle-pipe",
             "Case 2 with a static pipe across link 7's sweep; xi(0) searched on the predicted run",
             ObstacleSpec {
+                weight: 1.0,
                 name: "pipe".into(),
                 shape: ShapeSpec::Capsule {
                     a: [0.24, -0.06, -0.3],
@@ -577,6 +590,7 @@ impl Scenario {
             "obstacle-moving-ball",
             "Case 2 with a ball rising through the workspace at 0.2 m/s; xi(0) searched on the predicted run",
             ObstacleSpec {
+                weight: 1.0,
                 name: "ball".into(),
                 shape: ShapeSpec::Sphere {
                     centre: [0.24, 0.84, -1.2],

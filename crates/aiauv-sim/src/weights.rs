@@ -46,6 +46,8 @@ pub struct BarrierWeights {
 pub struct ObstacleBarrier {
     /// The obstacles.
     pub obstacles: Vec<Obstacle>,
+    /// Weight `w_o` of each obstacle: `g^o = Σ_o w_o Σ_links 1/m²`.
+    pub weights: Vec<f64>,
     /// `β^o_i`.
     pub beta_o: Vec<f64>,
     /// Links (0-based) checked against the obstacles.
@@ -61,11 +63,17 @@ impl ObstacleBarrier {
     pub fn none(n: usize) -> Self {
         Self {
             obstacles: Vec::new(),
+            weights: Vec::new(),
             beta_o: vec![0.0; n],
             links: Vec::new(),
             shape: LinkShape::Sphere,
             radii: Vec::new(),
         }
+    }
+
+    /// Whether obstacle `o` puts a pole in the weights (some `β^o_i ≠ 0` and `w_o ≠ 0`).
+    pub fn has_pole(&self, o: usize) -> bool {
+        self.weights[o] != 0.0 && self.beta_o.iter().any(|b| *b != 0.0)
     }
 
     /// Core segment and radius of link `j` in the world.
@@ -112,17 +120,20 @@ impl ObstacleBarrier {
     ) -> f64 {
         grad.iter_mut().for_each(|v| *v = 0.0);
         let mut g = 0.0;
-        for ob in &self.obstacles {
+        for (ob, &w) in self.obstacles.iter().zip(&self.weights) {
+            if w == 0.0 {
+                continue;
+            }
             let shape = ob.at(ctx.t);
             for &j in &self.links {
                 let (a, b, r) = self.link_core(chain, pose, ctx, j);
                 let c = link_contact(&a, &b, r, &shape);
                 let m = c.clearance;
-                g += 1.0 / (m * m);
+                g += w / (m * m);
                 // ∂m/∂q_k = n · (a_k × (p - o_{k+1})) in the base frame, for the joints before link j.
                 let n_b = ctx.base_r.tr_mul(&c.normal);
                 let p_b = ctx.base_r.tr_mul(&(c.point - ctx.base_p));
-                let s = -2.0 / (m * m * m);
+                let s = -2.0 * w / (m * m * m);
                 for k in 0..j {
                     grad[k] += s * n_b.dot(&pose.joint_axes[k].cross(&(p_b - pose.origins[k + 1])));
                 }

@@ -11,6 +11,7 @@ use nalgebra::Vector3;
 fn with_ball(centre: [f64; 3], radius: f64) -> Scenario {
     let mut s = Scenario::paper_case1();
     s.obstacles = vec![ObstacleSpec {
+        weight: 1.0,
         name: "rock".into(),
         shape: ShapeSpec::Sphere { centre, radius },
         motion: MotionSpec::Static,
@@ -34,6 +35,7 @@ fn with_obstacles(shape: &str) -> Scenario {
     s.barriers.link_shape = shape.into();
     s.obstacles = vec![
         ObstacleSpec {
+            weight: 2.5,
             name: "ball".into(),
             shape: ShapeSpec::Sphere {
                 centre: [0.3, 1.1, 0.1],
@@ -44,6 +46,7 @@ fn with_obstacles(shape: &str) -> Scenario {
             },
         },
         ObstacleSpec {
+            weight: 1.0,
             name: "pipe".into(),
             shape: ShapeSpec::Capsule {
                 a: [-1.0, -0.6, 0.2],
@@ -57,6 +60,7 @@ fn with_obstacles(shape: &str) -> Scenario {
             },
         },
         ObstacleSpec {
+            weight: 0.5,
             name: "seabed".into(),
             shape: ShapeSpec::HalfSpace {
                 point: [0.0, 0.0, -1.2],
@@ -123,6 +127,7 @@ fn obstacle_collision_is_detected_and_named() {
     let mut s = Scenario::paper_case1();
     s.barriers.link_shape = "capsule".into();
     s.obstacles = vec![ObstacleSpec {
+        weight: 1.0,
         name: "ball".into(),
         shape: ShapeSpec::Sphere {
             centre: [0.32, 1.0, 0.0],
@@ -171,6 +176,7 @@ fn obstacles_round_trip_through_toml_and_bad_values_are_named() {
     let s = with_obstacles("capsule");
     let text = s.to_toml();
     assert!(text.contains("[[obstacles]]") && text.contains("kind = \"half-space\""));
+    assert!(text.contains("weight = 2.5") && text.contains("weight = 0.5"));
     assert_eq!(Scenario::from_toml(&text).unwrap(), s);
     let mut bad = s.clone();
     bad.obstacles[0].shape = ShapeSpec::Sphere {
@@ -178,10 +184,14 @@ fn obstacles_round_trip_through_toml_and_bad_values_are_named() {
         radius: -1.0,
     };
     bad.obstacles[1].name = "ball".into();
+    bad.obstacles[2].weight = -1.0;
     bad.barriers.link_shape = "ellipsoid".into();
     let m = problems(&bad);
     assert!(
-        m.contains("shape.radius") && m.contains("unique") && m.contains("link_shape"),
+        m.contains("shape.radius")
+            && m.contains("unique")
+            && m.contains("link_shape")
+            && m.contains("(\"seabed\").weight"),
         "{m}"
     );
 }
@@ -195,6 +205,7 @@ fn a_moving_wall_reaching_the_xi_configuration_stops_the_run_with_a_named_error(
         let mut s = Scenario::paper_case1();
         s.weights.beta_o = PerJoint::Scalar(1e-6);
         s.obstacles = vec![ObstacleSpec {
+            weight: 1.0,
             name: "wall".into(),
             shape: ShapeSpec::HalfSpace {
                 point: [0.0, -3.0 * dir, 0.0],

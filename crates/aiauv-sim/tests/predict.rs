@@ -12,6 +12,7 @@ fn case1_with_ball(centre: [f64; 3], radius: f64) -> Scenario {
     let mut s = Scenario::paper_case1();
     s.barriers.link_shape = "capsule".into();
     s.obstacles = vec![ObstacleSpec {
+        weight: 1.0,
         name: "ball".into(),
         shape: ShapeSpec::Sphere { centre, radius },
         motion: MotionSpec::Static,
@@ -90,6 +91,14 @@ fn the_margins_are_the_poles_of_the_weights() {
     assert!(
         all.names
             .contains(&"predicted clearance of link 7 to obstacle \"ball\"".to_string())
+    );
+
+    // An obstacle of weight 0 has no pole: it is monitored, not constrained.
+    let mut quiet = s.clone();
+    quiet.obstacles[0].weight = 0.0;
+    assert_eq!(
+        MarginSet::of(prepare(&quiet).unwrap().weights()).len(),
+        6 + 8
     );
 
     let mut b = s.baseline();
