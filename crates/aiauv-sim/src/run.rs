@@ -108,11 +108,10 @@ impl Monitor {
         }
         // The ξ configuration matters only where the weights have a pole.
         self.margins(w, xi_q);
-        let has_pole = |k: usize| Self::has_pole(w, k);
         self.tmp
             .iter()
             .enumerate()
-            .position(|(k, m)| !(*m > 0.0) && has_pole(k))
+            .position(|(k, m)| !(*m > 0.0) && Self::has_pole(w, k))
             .map(|k| (false, k))
     }
 
@@ -653,13 +652,8 @@ pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
             predict,
         } => {
             let phys = prep.physical_limit.clone();
-            // Without barrier weights (β = 0) there is no pole to keep off: nothing to predict.
-            let predicted = predict
-                .filter(|_| {
-                    !MarginSet::of(prep.weights()).is_empty()
-                        || prep.scenario.xi.predict_max_torque.is_some()
-                })
-                .map(|(horizon, clearance)| predictor(&prep, horizon, clearance));
+            let predicted =
+                predict.and_then(|(horizon, clearance)| predictor(&prep, horizon, clearance));
             let r = search_xi0_predicted(
                 &mut prep.controller,
                 &x0,
@@ -697,12 +691,16 @@ pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
 
 /// The prediction of the trajectory-constrained ξ(0) search: the scenario's own closed loop over
 /// `horizon`, every barrier margin of the weights kept at `clearance` (joints within their
-/// physical limits).
-pub fn predictor(prep: &Prepared, horizon: f64, clearance: f64) -> Predicted<'static> {
+/// physical limits, torques within `xi.predict_max_torque`). `None` when there is nothing to
+/// constrain: without barrier weights (β = 0) there is no pole to keep off.
+pub fn predictor(prep: &Prepared, horizon: f64, clearance: f64) -> Option<Predicted<'static>> {
     let own = prep.clone();
     let mut set = MarginSet::of(own.weights());
     if let Some(tau) = own.scenario.xi.predict_max_torque {
         set = set.with_torque_limit(own.n, tau);
+    }
+    if set.is_empty() {
+        return None;
     }
     let required = set
         .kinds
@@ -714,13 +712,13 @@ pub fn predictor(prep: &Prepared, horizon: f64, clearance: f64) -> Predicted<'st
         .collect();
     let mut sim = own.scenario.simulation.clone();
     sim.t_end = horizon;
-    let x0 = own.x0();
+    let (x0, phys) = (own.x0(), own.physical_limit.clone());
     let worst = own.disturbance == DisturbanceMode::WorstCase;
     let names = set.names.clone();
     let predict = move |xi0: &[f64]| -> Prediction {
         let mut own = own.clone();
         let mut out = vec![0.0; set.len()];
-        let (method, phys) = (own.method, own.physical_limit.clone());
+        let method = own.method;
         let r = match own.scenario.plant.model {
             PlantModel::DoubleIntegrator => {
                 let mut sys = DoubleIntegratorLoop {
@@ -739,11 +737,11 @@ pub fn predictor(prep: &Prepared, horizon: f64, clearance: f64) -> Predicted<'st
             failure: r.map(|e| (e.time() / horizon, e.to_string())),
         }
     };
-    Predicted {
+    Some(Predicted {
         names,
         required,
         predict: Box::new(predict),
-    }
+    })
 }
 
 /// The closed loop on the AIAUV of a prepared scenario.

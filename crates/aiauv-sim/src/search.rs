@@ -4,8 +4,9 @@
 //! of the solver's status.
 //!
 //! The search may also constrain a predicted run ([`Predicted`], see [`crate::predict`]): the
-//! smallest margin of every barrier over a horizon must reach a required value. Central
-//! differences of the predicted margins share one prediction per point (memoised).
+//! smallest margin of every barrier over a horizon must reach a required value. Forward
+//! differences of the predicted margins share one prediction per point (memoised, the points of
+//! one gradient integrated in parallel).
 
 use crate::SearchError;
 use crate::weights::BarrierWeights;
@@ -43,7 +44,7 @@ pub struct Prediction {
 pub struct PredictedMargin {
     /// What it is.
     pub name: String,
-    /// Smallest value over the prediction (m or rad).
+    /// Smallest value over the prediction (m, rad or N·m).
     pub margin: f64,
     /// Required smallest value.
     pub required: f64,
@@ -131,8 +132,8 @@ impl Problem<'_> {
         c.certify(self.x0, xi).ok().map(|h| (h.hji1, h.hji2))
     }
 
-    /// `(name, value)` of every constraint in the form `value ≤ 0`.
-    /// Every constraint: those at t = 0, then those on the predicted run.
+    /// `(name, value)` of every constraint in the form `value ≤ 0`: those at t = 0, then those on
+    /// the predicted run.
     fn constraints(&self, xi: &[f64]) -> Vec<(String, f64)> {
         let mut out = self.constraints_at_start(xi);
         out.extend(self.constraints_predicted(xi));
@@ -358,12 +359,15 @@ pub fn search_xi0_predicted(
         };
         if v.is_finite() { v } else { 1e6 }
     };
+    // Forward-difference step of the predicted margins, well above the integrator's tolerance;
+    // the prefetched points and the differences must use the very same one (memo keys are bits).
+    let fd_step = |x: f64| 1e-4 * (1.0 + x.abs());
     let prefetch = |xi: &[f64]| {
         if let Some(memo) = &prob.predicted {
             let points: Vec<Vec<f64>> = (0..m)
                 .map(|i| {
                     let mut z = xi.to_vec();
-                    z[i] = xi[i] + 1e-4 * (1.0 + xi[i].abs());
+                    z[i] = xi[i] + fd_step(xi[i]);
                     z
                 })
                 .collect();
@@ -386,13 +390,13 @@ pub fn search_xi0_predicted(
                         let fm = value(k, &z);
                         g[i] = (fp - fm) / (2.0 * h);
                     } else {
-                        // Forward differences over a step well above the integrator's
-                        // tolerance: one predicted run per component, shared by every margin
-                        // (all of them integrated at once, in parallel, on the first request).
+                        // Forward differences: one predicted run per component, shared by every
+                        // margin (all of them integrated at once, in parallel, on the first
+                        // request).
                         if i == 0 {
                             prefetch(xi);
                         }
-                        let h = 1e-4 * (1.0 + xi[i].abs());
+                        let h = fd_step(xi[i]);
                         z[i] = xi[i] + h;
                         g[i] = (value(k, &z) - f0) / h;
                     }

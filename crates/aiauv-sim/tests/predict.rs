@@ -30,7 +30,7 @@ fn the_prediction_is_the_run() {
         panic!("case 1 searches")
     };
     let set = MarginSet::of(prep.weights());
-    let p = predictor(&prep, s.simulation.t_end, 0.02);
+    let p = predictor(&prep, s.simulation.t_end, 0.02).expect("barriers to keep");
     let pred = (p.predict)(&from);
     assert!(pred.failure.is_none(), "{:?}", pred.failure);
 
@@ -102,7 +102,9 @@ fn the_margins_are_the_poles_of_the_weights() {
     );
 
     let mut b = s.baseline();
-    assert!(MarginSet::of(prepare(&b).unwrap().weights()).is_empty());
+    let base = prepare(&b).unwrap();
+    assert!(MarginSet::of(base.weights()).is_empty());
+    assert!(predictor(&base, 5.0, 0.02).is_none(), "nothing to predict");
     b.weights.beta_l = PerJoint::Vector(vec![0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let one = MarginSet::of(prepare(&b).unwrap().weights());
     assert_eq!(one.kinds, vec![MarginKind::Joint(1)]);
