@@ -54,3 +54,32 @@ fn forward_dynamics_hydrodynamic(b: divan::Bencher) {
         divan::black_box(acc[0])
     });
 }
+
+/// Twists of one link for the drag bench: generic states, a kink inside the link, a near-kink
+/// (minimum strip speed 0.02 m/s at s* = 0.45), pure translation, pure rotation.
+const DRAG_TWISTS: [[f64; 6]; 6] = [
+    [0.1, -0.2, 0.3, 0.05, -0.1, 0.2],
+    [0.3, 0.4, -0.1, 0.2, 0.6, -0.3],
+    [0.0, 0.2, 0.0, 0.0, 0.0, -0.4],
+    [0.0, 0.18, 0.02, 0.0, 0.0, -0.4],
+    [0.2, -0.3, 0.1, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.1, 0.4, 0.0],
+];
+
+/// The drag wrench of link 1 (strip-theory cross flow + axial, roll and linear terms), per call
+/// averaged over [`DRAG_TWISTS`].
+#[divan::bench]
+fn link_drag(b: divan::Bencher) {
+    let v = Vehicle::paper(-0.0425);
+    let twists = DRAG_TWISTS.map(|t| nalgebra::Vector6::from_row_slice(&t));
+    b.counter(divan::counter::ItemsCount::new(twists.len()))
+        .bench_local(|| {
+            let mut acc = 0.0;
+            for nu in &twists {
+                acc +=
+                    aiauv_model::dynamics::link_drag(&v.links[0], &v.hydro, divan::black_box(nu))
+                        [5];
+            }
+            divan::black_box(acc)
+        });
+}

@@ -189,8 +189,287 @@ fn restoring_forces() {
     assert!(g[3] > 0.0, "roll +90° must be pushed back: g[3] = {}", g[3]);
 }
 
-/// Cross-flow drag against a high-precision integration (composite Simpson, 400 000 panels split
-/// at the kink), including states where v⊥ passes through zero along the link.
+/// A high-precision reference for the cross-flow strip integral, independent of `link_drag`:
+/// `k ∫_0^L (v⊥, s v⊥) |v⊥| ds` with `v⊥(s) = (v + s r, w - s q)`, by adaptive Gauss–Legendre
+/// (a panel is accepted when one 10-point rule and the two on its halves agree), split at the
+/// station of minimum strip speed, panels summed with Neumaier's compensated summation.
+mod drag_reference {
+    /// Gauss–Legendre nodes and weights on [-1, 1] by Newton's method on the Legendre
+    /// recurrence (accurate to a few ulps; nothing typed in by hand).
+    pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+        (0..n)
+            .map(|i| {
+                let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+                let mut dp;
+                for _ in 0..100 {
+                    let (mut p0, mut p1) = (1.0, x);
+                    for k in 2..=n {
+                        let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                        p0 = p1;
+                        p1 = p2;
+                    }
+                    dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                    let dx = p1 / dp;
+                    x -= dx;
+                    if dx.abs() < 1e-17 {
+                        break;
+                    }
+                }
+                // The weight from P'_n at the converged node.
+                let (mut p0, mut p1) = (1.0, x);
+                for k in 2..=n {
+                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                    p0 = p1;
+                    p1 = p2;
+                }
+                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                (x, 2.0 / ((1.0 - x * x) * dp * dp))
+            })
+            .collect()
+    }
+
+    /// Neumaier-compensated sums of four components.
+    #[derive(Default)]
+    struct Sum4 {
+        s: [f64; 4],
+        c: [f64; 4],
+    }
+    impl Sum4 {
+        fn add(&mut self, x: &[f64; 4]) {
+            for i in 0..4 {
+                let t = self.s[i] + x[i];
+                self.c[i] += if self.s[i].abs() >= x[i].abs() {
+                    (self.s[i] - t) + x[i]
+                } else {
+                    (x[i] - t) + self.s[i]
+                };
+                self.s[i] = t;
+            }
+        }
+        fn get(&self) -> [f64; 4] {
+            std::array::from_fn(|i| self.s[i] + self.c[i])
+        }
+    }
+
+    /// The strip integrand `(|v⊥| v⊥, s |v⊥| v⊥)` (without `k`) as `[y, z, s y, s z]`.
+    fn strip(v: f64, w: f64, q: f64, r: f64, s: f64) -> [f64; 4] {
+        let (vy, vz) = (v + s * r, w - s * q);
+        let sp = vy.hypot(vz);
+        [sp * vy, sp * vz, s * sp * vy, s * sp * vz]
+    }
+
+    fn rule(gl: &[(f64, f64)], f: &impl Fn(f64) -> [f64; 4], a: f64, b: f64) -> [f64; 4] {
+        let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+        let mut acc = Sum4::default();
+        for &(x, wt) in gl {
+            let y = f(c + h * x);
+            acc.add(&y.map(|v| v * wt * h));
+        }
+        acc.get()
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn adapt(
+        gl: &[(f64, f64)],
+        f: &impl Fn(f64) -> [f64; 4],
+        a: f64,
+        b: f64,
+        whole: [f64; 4],
+        tol: f64,
+        depth: u32,
+        out: &mut Sum4,
+    ) {
+        let m = 0.5 * (a + b);
+        let (left, right) = (rule(gl, f, a, m), rule(gl, f, m, b));
+        let diff = (0..4)
+            .map(|i| (left[i] + right[i] - whole[i]).abs())
+            .fold(0.0, f64::max);
+        if diff <= tol || depth == 0 || m <= a || m >= b {
+            out.add(&left);
+            out.add(&right);
+        } else {
+            adapt(gl, f, a, m, left, tol, depth - 1, out);
+            adapt(gl, f, m, b, right, tol, depth - 1, out);
+        }
+    }
+
+    /// `[∫ |v⊥| v⊥_y, ∫ |v⊥| v⊥_z, ∫ s |v⊥| v⊥_y, ∫ s |v⊥| v⊥_z]` over `[0, len]`, each panel
+    /// accepted at `tol` times the size of the integral (moments divided by `len`).
+    pub fn integral(len: f64, v: f64, w: f64, q: f64, r: f64, tol: f64) -> [f64; 4] {
+        let gl = gauss_legendre(10);
+        let f = |s: f64| strip(v, w, q, r, s);
+        let bb = r * r + q * q;
+        let s_star = if bb > 0.0 { -(v * r - w * q) / bb } else { 0.0 };
+        let mut cuts = vec![0.0];
+        if s_star > 0.0 && s_star < len {
+            cuts.push(s_star);
+        }
+        cuts.push(len);
+        // The size of the result, from a first pass.
+        let mut first = Sum4::default();
+        for p in cuts.windows(2) {
+            first.add(&rule(&gl, &f, p[0], p[1]));
+        }
+        let y = first.get();
+        let size = y[0].hypot(y[1]) + y[2].hypot(y[3]) / len;
+        let mut out = Sum4::default();
+        for p in cuts.windows(2) {
+            let whole = rule(&gl, &f, p[0], p[1]);
+            adapt(&gl, &f, p[0], p[1], whole, tol * size, 60, &mut out);
+        }
+        out.get()
+    }
+
+    /// The same integral by an independent method: around `s*` substitute `s = s* + e sinh u`
+    /// (`e` the distance of the complex zeros of `|v⊥|²` from the real axis), which makes the
+    /// integrand smooth, then composite `n`-point Gauss–Legendre in `u` with `panels` panels.
+    pub fn integral_sinh(len: f64, v: f64, w: f64, q: f64, r: f64, panels: usize) -> [f64; 4] {
+        let gl = gauss_legendre(20);
+        let bb = r * r + q * q;
+        assert!(bb > 0.0);
+        let s_star = -(v * r - w * q) / bb;
+        let e = (v * q + w * r).abs() / bb;
+        assert!(e > 0.0);
+        let (u0, u1) = (((0.0 - s_star) / e).asinh(), ((len - s_star) / e).asinh());
+        let g = |u: f64| {
+            let s = s_star + e * u.sinh();
+            strip(v, w, q, r, s).map(|x| x * e * u.cosh())
+        };
+        let mut out = Sum4::default();
+        // Neighbouring panels share their end points exactly (the Jacobian `e cosh u` is large:
+        // an ulp of gap or overlap in u would show).
+        let end = |k: usize| u0 + (u1 - u0) * (k as f64 / panels as f64);
+        for k in 0..panels {
+            out.add(&rule(&gl, &g, end(k), end(k + 1)));
+        }
+        out.get()
+    }
+}
+
+/// A random state of one link for the drag tests: link length, `ν` (axial and roll parts
+/// irrelevant), built from the minimum strip speed `d`, the station `s*` where it occurs and the
+/// rotation rate `|(q, r)|`. The mix covers kinks (`d = 0`), near-kinks (`d` down to 1e-4 m/s), `s*`
+/// inside, at the ends of, just outside and far outside the link, pure translation, tiny
+/// rotation.
+fn random_drag_state(r: &mut impl FnMut() -> f64) -> (f64, Vector6<f64>) {
+    let lengths = [0.104, 0.37, 0.584, 0.62, 0.726, 1.0, 0.05, 1.7, 3.0];
+    let u01 = |r: &mut dyn FnMut() -> f64| 0.5 * (r() + 1.0);
+    let len = lengths[(u01(r) * lengths.len() as f64) as usize % lengths.len()];
+    let pick = u01(r);
+    let omega = if pick < 0.05 {
+        0.0
+    } else if pick < 0.1 {
+        10f64.powf(-9.0 + 3.0 * u01(r))
+    } else {
+        10f64.powf(-3.0 + 3.5 * u01(r))
+    };
+    let th = std::f64::consts::PI * r();
+    let (bx, by) = (omega * th.cos(), omega * th.sin());
+    let pick = u01(r);
+    let s_star = if pick < 0.4 {
+        len * u01(r)
+    } else if pick < 0.55 {
+        // Near an end, either side.
+        let end = if r() > 0.0 { len } else { 0.0 };
+        end + r() * len * 10f64.powf(-6.0 * u01(r))
+    } else if pick < 0.85 {
+        len * (-3.0 + 7.0 * u01(r))
+    } else {
+        len * r().signum() * 10f64.powf(1.0 + 5.0 * u01(r))
+    };
+    let pick = u01(r);
+    let d = if pick < 0.1 {
+        0.0
+    } else if pick < 0.6 {
+        10f64.powf(-4.0 + 2.0 * u01(r))
+    } else {
+        10f64.powf(-2.0 + 2.5 * u01(r))
+    };
+    let sign = r().signum();
+    let (v, w) = if omega == 0.0 {
+        let sp = 10f64.powf(-4.0 + 4.5 * u01(r));
+        (sp * th.cos(), sp * th.sin())
+    } else {
+        // a = c0 - s* b with c0 ⊥ b, |c0| = d.
+        let (nx, ny) = (-th.sin(), th.cos());
+        (sign * d * nx - s_star * bx, sign * d * ny - s_star * by)
+    };
+    // b = (r, -q).
+    (len, Vector6::new(r(), v, w, r(), -by, bx))
+}
+
+/// A link of the given length with a 0.085 m radius.
+fn drag_link(length: f64) -> Link {
+    Link {
+        length,
+        radius: 0.085,
+        mass: 9.8,
+        volume: 0.0098,
+        cg: Vector3::zeros(),
+        cb: Vector3::zeros(),
+    }
+}
+
+/// Relative error of the cross-flow wrench `(f_y, f_z, m_y, m_z)` of `link_drag` against the
+/// reference, on the norm `|(f_y, f_z)| + |(m_y, m_z)| / L` (moments in force units).
+fn cross_flow_error(len: f64, got: &Vector6<f64>, want: &[f64; 4], k: f64) -> (f64, f64) {
+    // Reference components as link_drag reports them: f_y, f_z, m_y = -∫ s f_z, m_z = ∫ s f_y.
+    let w = [k * want[0], k * want[1], -k * want[3], k * want[2]];
+    let g = [got[1], got[2], got[4], got[5]];
+    let norm = w[0].hypot(w[1]) + w[2].hypot(w[3]) / len;
+    let err = (g[0] - w[0]).hypot(g[1] - w[1]) + (g[2] - w[2]).hypot(g[3] - w[3]) / len;
+    (err, norm)
+}
+
+/// The reference is accurate enough to judge a 1e-12 method. Measured over these 2000 states:
+/// at the tolerance the other tests use (1e-15) it agrees with itself at 1e-17 (where only
+/// rounding stops the refinement) to 7.7e-16 of the wrench; with the independent
+/// sinh-substituted quadrature to 1.0e-14 (that method's own limit: the ends of its u-range,
+/// |u| up to ≈ 15, carry rounding of ≈ 15 ulp). Outside the test, 400 of these states were
+/// integrated with mpmath at 34 digits: the reference was within 5.3e-16 of the wrench.
+#[test]
+fn drag_reference_is_self_consistent() {
+    let mut r = lcg(1234);
+    let (mut worst_tight, mut worst_sinh) = (0.0f64, 0.0f64);
+    for _ in 0..2000 {
+        let (len, nu) = random_drag_state(&mut r);
+        let (v, w, q, rr) = (nu[1], nu[2], nu[4], nu[5]);
+        let a = drag_reference::integral(len, v, w, q, rr, 1e-15);
+        let b = drag_reference::integral(len, v, w, q, rr, 1e-17);
+        let norm = |x: &[f64; 4]| x[0].hypot(x[1]) + x[2].hypot(x[3]) / len;
+        let diff = |x: &[f64; 4], y: &[f64; 4]| {
+            (x[0] - y[0]).hypot(x[1] - y[1]) + (x[2] - y[2]).hypot(x[3] - y[3]) / len
+        };
+        let n = norm(&b).max(1e-300);
+        worst_tight = worst_tight.max(diff(&a, &b) / n);
+        // The substitution s = s* + e sinh u itself loses digits when s* or e is far beyond the
+        // link (cancellation in s) or e is tiny (long u-range), so the cross-check is made
+        // where the near-kink matters.
+        let bb = q * q + rr * rr;
+        let (s_star, e) = (-(v * rr - w * q) / bb, (v * q + w * rr).abs() / bb);
+        if bb > 0.0 && e > 1e-6 * len && s_star.abs() < 10.0 * len && e < 10.0 * len {
+            let c = drag_reference::integral_sinh(len, v, w, q, rr, 64);
+            worst_sinh = worst_sinh.max(diff(&c, &b) / n);
+        }
+    }
+    eprintln!("reference: 1e-15 vs 1e-17 {worst_tight:e}, adaptive vs sinh {worst_sinh:e}");
+    assert!(worst_tight < 5e-15, "{worst_tight:e}");
+    assert!(worst_sinh < 1e-13, "{worst_sinh:e}");
+}
+
+/// Cross-flow drag of `link_drag` against the high-precision reference over many random states:
+/// kinks, near-kinks (minimum strip speed down to 1e-4 m/s), `s*` inside and outside the link,
+/// pure translation, links of 0.05 m to 3 m. The error is measured on the cross-flow wrench,
+/// `|Δ(f_y, f_z)| + |Δ(m_y, m_z)| / L` relative to `|(f_y, f_z)| + |(m_y, m_z)| / L`.
+///
+/// Measured worst: 3.9e-15 over these 20 000 states, 7.3e-15 over 10⁶ (`DRAG_CASES=1000000`),
+/// both in the closed-form branch at (near-)kinks close to the middle of the link, where the
+/// force nearly cancels: there half-ulp perturbations of the inputs alone move the wrench by
+/// ≈ 2e-15 (checked with mpmath), so this is the conditioning of the integral. In the
+/// quadrature branch (zeros of |v⊥|² far from the link): 8.6e-16 (9.3e-16 over 10⁶). The
+/// tolerance, 1e-13, is ≈ 14–25× the worst. (The 2×8-point Gauss–Legendre split at
+/// s* this replaced: worst 5.5e-6 over the same states, 1.0e-6 at v⊥ = (0.18 − 0.4 s, 0.02) on
+/// link 1.)
 #[test]
 fn drag_quadrature_matches_high_precision_integration() {
     let h = Hydro {
@@ -199,62 +478,96 @@ fn drag_quadrature_matches_high_precision_integration() {
         cd4: 0.0,
         ..Hydro::default()
     };
-    let l = Link {
-        length: 0.726,
-        radius: 0.085,
-        mass: 9.8,
-        volume: 0.0098,
-        cg: Vector3::zeros(),
-        cb: Vector3::zeros(),
-    };
-    let reference = |nu: &Vector6<f64>| {
-        let (v, w, q, r) = (nu[1], nu[2], nu[4], nu[5]);
-        let k = h.rho * l.radius * h.cdc;
-        let f = |s: f64| {
-            let (vy, vz) = (v + s * r, w - s * q);
-            let sp = (vy * vy + vz * vz).sqrt();
-            [k * sp * vy, k * sp * vz, -k * s * sp * vz, k * s * sp * vy]
-        };
-        let n = 400_000;
-        let dx = l.length / n as f64;
-        let mut acc = [0.0; 4];
-        for i in 0..=n {
-            let wgt = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            let y = f(i as f64 * dx);
-            for c in 0..4 {
-                acc[c] += wgt * y[c] * dx / 3.0;
-            }
-        }
-        acc
-    };
-    let cases = [
-        Vector6::new(0.0, 0.3, -0.2, 0.0, 0.1, 0.2),
-        Vector6::new(0.0, 0.2, 0.0, 0.0, 0.0, -0.551), // v⊥ = 0 inside the link (kink)
-        Vector6::new(0.0, 0.2, 0.1, 0.0, 0.2755, -0.551), // both components vanish at s = 0.363
-        Vector6::new(0.0, 0.2, 0.001, 0.0, 0.0, -0.5), // near-kink
-        Vector6::new(0.0, 0.0, 0.0, 0.0, 0.4, 0.0),
-    ];
-    for nu in cases {
+    let k = h.rho * 0.085 * h.cdc;
+    let mut r = lcg(99);
+    // Worst relative error: overall, and where the closed form / the quadrature branch is used.
+    let mut worst = (0.0f64, Vector6::zeros(), 0.0);
+    let (mut worst_near, mut worst_far) = (0.0f64, 0.0f64);
+    let n_cases: usize = std::env::var("DRAG_CASES").map_or(20_000, |v| v.parse().unwrap());
+    let mut check = |len: f64, nu: Vector6<f64>| {
+        let l = drag_link(len);
         let got = link_drag(&l, &h, &nu);
-        let want = reference(&nu);
-        let scale = want.iter().map(|v| v.abs()).fold(1e-12, f64::max);
-        for (c, idx) in [1, 2, 4, 5].iter().enumerate() {
-            let err = (got[*idx] - want[c]).abs() / scale;
-            assert!(
-                err < 1e-6,
-                "nu {:?} component {idx}: {} vs {} (rel {err:e})",
-                nu.as_slice(),
-                got[*idx],
-                want[c]
-            );
+        let want = drag_reference::integral(len, nu[1], nu[2], nu[4], nu[5], 1e-15);
+        let (err, norm) = cross_flow_error(len, &got, &want, k);
+        let rel = err / norm.max(1e-300);
+        if rel > worst.0 {
+            worst = (rel, nu, len);
+        }
+        // The branch criterion of link_drag: zeros of |v⊥|² within 3 half-lengths' ellipse.
+        let (f0, f1) = (
+            nu[1].hypot(nu[2]),
+            (nu[1] + len * nu[5]).hypot(nu[2] - len * nu[4]),
+        );
+        if f0 + f1 < 3.0 * len * nu[4].hypot(nu[5]) {
+            worst_near = worst_near.max(rel);
+        } else {
+            worst_far = worst_far.max(rel);
+        }
+    };
+    for _ in 0..n_cases {
+        let (len, nu) = random_drag_state(&mut r);
+        check(len, nu);
+    }
+    // Hand-made cases: generic; an exact kink (dyadic numbers: v⊥(0.375) = 0 exactly); v⊥ = 0
+    // at s = 0.363; the near-kink of MODEL.md's note (0.02 m/s at s* = 0.45 on link 1); kinks at
+    // the two ends; pure rotation about the back end; pure translation.
+    let cases = [
+        (0.726, Vector6::new(0.0, 0.3, -0.2, 0.0, 0.1, 0.2)),
+        (0.75, Vector6::new(0.0, 0.1875, 0.09375, 0.0, 0.25, -0.5)),
+        (0.726, Vector6::new(0.0, 0.2, 0.0, 0.0, 0.0, -0.551)),
+        (0.62, Vector6::new(0.0, 0.18, 0.02, 0.0, 0.0, -0.4)),
+        (0.5, Vector6::new(0.0, 0.25, 0.0, 0.0, 0.0, -0.5)),
+        (0.5, Vector6::new(0.0, 0.0, 0.0, 0.0, 0.4, -0.3)),
+        (0.37, Vector6::new(0.0, 0.3, -0.1, 0.0, 0.0, 0.0)),
+    ];
+    for (len, nu) in cases {
+        check(len, nu);
+    }
+    eprintln!(
+        "worst relative cross-flow error {:e} (closed form {worst_near:e}, quadrature \
+         {worst_far:e}) at L = {}, nu = {:?}",
+        worst.0,
+        worst.2,
+        worst.1.as_slice()
+    );
+    assert!(worst.0 < 1e-13, "worst {:e}", worst.0);
+    // Zero velocity gives exactly zero.
+    assert_eq!(
+        link_drag(&drag_link(0.5), &h, &Vector6::zeros()),
+        Vector6::zeros()
+    );
+}
+
+/// The cross-flow wrench is homogeneous of degree 2 in `ν`: scaling by powers of two from
+/// 2⁻⁴⁵⁰ to 2⁴⁵⁰ (where cubes of the raw velocities would under- or overflow, though the wrench
+/// does not) scales it by the square and stays finite (measured: exactly, the computation being
+/// normalised by the size of the velocities).
+#[test]
+fn drag_is_homogeneous_at_extreme_scales() {
+    let h = Hydro {
+        cdl: 0.0,
+        cd1: 0.0,
+        cd4: 0.0,
+        ..Hydro::default()
+    };
+    let mut r = lcg(7);
+    let mut worst = 0.0f64;
+    for _ in 0..200 {
+        let (len, nu) = random_drag_state(&mut r);
+        let l = drag_link(len);
+        let base = link_drag(&l, &h, &nu);
+        let norm = base.norm();
+        for p in [-450, -300, -40, 40, 300, 450] {
+            let c = 2f64.powi(p);
+            let got = link_drag(&l, &h, &(nu * c));
+            assert!(got.iter().all(|v| v.is_finite()));
+            // Compare at the original scale (c² may over- or underflow).
+            let back = got / c / c;
+            worst = worst.max((back - base).norm() / norm.max(1e-300));
         }
     }
+    eprintln!("homogeneity: worst {worst:e}");
+    assert!(worst < 1e-14, "{worst:e}");
 }
 
 #[test]
