@@ -153,41 +153,41 @@ pub fn render(dir: &Path, stem: &str, title: &str, t: &[f64], panels: &[Panel]) 
     Ok(())
 }
 
-/// The case figure: joint errors, virtual inputs, clearances and the inequalities (10).
+/// The case figure: joint errors (against `q_d(t)` when tracking), virtual inputs, clearances and
+/// the inequalities (10).
 pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Result<()> {
-    let t = tr.column("t").unwrap_or_default();
-    let n = q_d.len();
+    let c = &tr.layout;
+    let t = tr.series(0);
+    let n = c.n;
     let col = |s: &str| tr.column(s).unwrap_or_default();
-    let errors = (1..=n)
+    let errors = (0..n)
         .map(|i| {
-            (
-                format!("Δq{i}"),
-                col(&format!("q{i}"))
-                    .iter()
-                    .map(|v| v - q_d[i - 1])
-                    .collect(),
-            )
+            let q = tr.series(c.q + i);
+            let e = match c.q_desired {
+                Some(j) => q.iter().zip(tr.series(j + i)).map(|(a, b)| a - b).collect(),
+                None => q.iter().map(|v| v - q_d[i]).collect(),
+            };
+            (format!("Δq{}", i + 1), e)
         })
         .collect();
-    let inputs = (1..=n)
-        .map(|i| (format!("u{i}"), col(&format!("u{i}"))))
+    let inputs = (0..n)
+        .map(|i| (format!("u{}", i + 1), tr.series(c.u + i)))
         .collect();
-    let mut clear: Vec<(String, Vec<f64>)> = tr
-        .columns
-        .iter()
-        .filter(|c| c.starts_with("clearance_") && *c != "clearance_min")
-        .map(|c| (c.trim_start_matches("clearance_").replace('_', "–"), col(c)))
+    let names = tr.columns();
+    let mut clear: Vec<(String, Vec<f64>)> = (0..c.n_pairs)
+        .map(|k| {
+            let name = names[c.pairs + k]
+                .trim_start_matches("clearance_")
+                .replace('_', "–");
+            (name, tr.series(c.pairs + k))
+        })
         .collect();
     // Obstacles: the closest link at each sample (`obstacle_<name>`, not its `_link` column).
-    let obstacles: Vec<String> = tr
-        .columns
-        .iter()
-        .filter(|c| c.starts_with("obstacle_") && !c.ends_with("_link"))
-        .cloned()
-        .collect();
-    for c in &obstacles {
-        clear.push((c.replacen("obstacle_", "obstacle ", 1), col(c)));
+    for o in 0..c.n_obstacles {
+        let j = c.obstacles + 2 * o;
+        clear.push((names[j].replacen("obstacle_", "obstacle ", 1), tr.series(j)));
     }
+    let has_obstacles = c.n_obstacles > 0;
     let hji = vec![
         ("HJI1 (≥ 0)".to_string(), col("hji1")),
         ("HJI2 (≤ 0)".to_string(), col("hji2")),
@@ -196,8 +196,16 @@ pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Res
     ];
     let mut panels = vec![
         Panel {
-            title: "(a) Joint errors".into(),
-            ylabel: "q − q_d [rad]".into(),
+            title: if c.q_desired.is_some() {
+                "(a) Tracking errors".into()
+            } else {
+                "(a) Joint errors".into()
+            },
+            ylabel: if c.q_desired.is_some() {
+                "q − q_d(t) [rad]".into()
+            } else {
+                "q − q_d [rad]".into()
+            },
             series: errors,
             symlog: false,
         },
@@ -208,9 +216,9 @@ pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Res
             symlog: false,
         },
     ];
-    if tr.index("tau1").is_some() {
-        let taus = (1..=n)
-            .map(|i| (format!("τ{i}"), col(&format!("tau{i}"))))
+    if let Some(j) = c.tau {
+        let taus = (0..n)
+            .map(|i| (format!("τ{}", i + 1), tr.series(j + i)))
             .collect();
         panels.push(Panel {
             title: "(c) Joint torques".into(),
@@ -232,7 +240,7 @@ pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Res
     let k = panels.len();
     let letter = |i: usize| (b'a' + (k + i) as u8) as char;
     panels.push(Panel {
-        title: if obstacles.is_empty() {
+        title: if !has_obstacles {
             format!("({}) Link clearances", letter(0))
         } else {
             format!("({}) Link and obstacle clearances", letter(0))

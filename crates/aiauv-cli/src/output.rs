@@ -25,7 +25,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// The trajectory as CSV: one header line, then one line per sample.
 pub fn trajectory_csv(t: &Trajectory) -> String {
-    let mut s = t.columns.join(",");
+    let mut s = t.columns().join(",");
     s.push('\n');
     for i in 0..t.len() {
         for (j, v) in t.row(i).iter().enumerate() {

@@ -196,6 +196,37 @@ impl Motion {
     }
 }
 
+impl Motion {
+    /// The velocity `d offset / dt` at time `t` (m/s); one-sided at a waypoint (the segment that
+    /// starts there), zero outside the waypoints' span.
+    pub fn velocity(&self, t: f64) -> Vector3<f64> {
+        match self {
+            Motion::Static => Vector3::zeros(),
+            Motion::ConstantVelocity(v) => *v,
+            Motion::Waypoints(w) => {
+                let k = w.partition_point(|(tk, _)| *tk <= t);
+                if k == 0 || k >= w.len() {
+                    return Vector3::zeros();
+                }
+                let ((t0, p0), (t1, p1)) = (w[k - 1], w[k]);
+                if t1 > t0 {
+                    (p1 - p0) / (t1 - t0)
+                } else {
+                    Vector3::zeros()
+                }
+            }
+            Motion::Periodic {
+                amplitude,
+                period,
+                phase,
+            } => {
+                let w = 2.0 * std::f64::consts::PI / period;
+                amplitude * (w * (w * t + phase).cos())
+            }
+        }
+    }
+}
+
 /// An obstacle: a shape and its motion.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Obstacle {

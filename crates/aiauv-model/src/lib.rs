@@ -6,8 +6,9 @@
 //!
 //! Geometry of the vehicle (the kinematic chain of eq. (48)) and the barrier functions the
 //! paper builds its performance weights from (Sec. III-C): the link-sphere collision function
-//! (50) over a configurable list of link pairs, and the joint-limit function (47), all with
-//! analytic gradients. The crate knows no controller and does no I/O.
+//! (50) over a configurable list of link pairs, the joint-limit function (47), and an obstacle
+//! barrier of the same shape ([`ObstacleBarrier`]), all with analytic gradients; the feedback
+//! linearisation (41) ([`FeedbackLinearisation`]). The crate knows no controller and does no I/O.
 //!
 //! ```
 //! use aiauv_model::{Chain, SelfCollision};
@@ -25,8 +26,10 @@ mod barrier;
 mod chain;
 pub mod dynamics;
 mod error;
+mod feedback;
 pub mod geometry;
 pub mod linalg;
+mod obstacle_barrier;
 mod paper;
 pub mod spatial;
 pub mod urdf;
@@ -36,5 +39,7 @@ pub use barrier::{LinkPair, LinkShape, SelfCollision, joint_limit, joint_limit_d
 pub use chain::{Chain, ChainPose, JointAxis};
 pub use dynamics::Dynamics;
 pub use error::ModelError;
+pub use feedback::FeedbackLinearisation;
+pub use obstacle_barrier::{ObstacleBarrier, WorldContext};
 pub use paper::{PAPER_JOINT_AXES, PAPER_LINK_LENGTHS, PAPER_LINK_MASSES, PAPER_LINK_RADIUS};
 pub use vehicle::{Effects, Hydro, Link, Thruster, Vehicle};

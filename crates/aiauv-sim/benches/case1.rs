@@ -2,7 +2,7 @@
 //!
 //! `cargo bench -p aiauv-sim --bench case1`
 
-use aiauv_sim::{DoubleIntegratorLoop, Scenario, XiMode, prepare, run, simulate};
+use aiauv_sim::{Scenario, XiMode, prepare, run, simulate, simulate_sampled};
 
 fn main() {
     divan::main();
@@ -18,10 +18,10 @@ fn controller_evaluate_n8(b: divan::Bencher) {
         unreachable!()
     };
     b.bench_local(|| {
-        p.controller
+        p.game
             .evaluate(divan::black_box(&x), divan::black_box(&xi))
             .unwrap();
-        divan::black_box(p.controller.u()[0])
+        divan::black_box(p.game.u()[0])
     });
 }
 
@@ -35,7 +35,7 @@ fn controller_certify_n8(b: divan::Bencher) {
     };
     b.bench_local(|| {
         divan::black_box(
-            p.controller
+            p.game
                 .certify(divan::black_box(&x), divan::black_box(&xi))
                 .unwrap(),
         )
@@ -48,18 +48,11 @@ fn controller_certify_n8(b: divan::Bencher) {
 fn case1_integration_only(b: divan::Bencher) {
     let mut s = Scenario::paper_case1();
     s.simulation.dt_out = s.simulation.t_end;
-    let mut p = prepare(&s).unwrap();
+    let p = prepare(&s).unwrap();
     let XiMode::Search { from: xi, .. } = p.xi.clone() else {
         unreachable!()
     };
-    let (x0, method, sim) = (p.x0(), p.method, s.simulation.clone());
-    b.bench_local(|| {
-        let mut sys = DoubleIntegratorLoop {
-            ctrl: &mut p.controller,
-            worst_case: true,
-        };
-        divan::black_box(simulate(&mut sys, &sim, method, &x0, &xi))
-    });
+    b.bench_local(|| divan::black_box(simulate(&p, &xi)));
 }
 
 /// Case 2 on the AIAUV (estimates 0.5 M, 0.5 C, 0.5 D), 30 s at the default tolerances, end to end.
@@ -74,15 +67,11 @@ fn case2_full_run(b: divan::Bencher) {
 fn case2_integration_only(b: divan::Bencher) {
     let mut s = Scenario::paper_case2();
     s.simulation.dt_out = s.simulation.t_end;
-    let mut p = prepare(&s).unwrap();
+    let p = prepare(&s).unwrap();
     let XiMode::Search { from: xi, .. } = p.xi.clone() else {
         unreachable!()
     };
-    let (x0, method, sim) = (p.x0(), p.method, s.simulation.clone());
-    b.bench_local(|| {
-        let mut sys = aiauv_sim::plant_loop(&mut p, false);
-        divan::black_box(simulate(&mut sys, &sim, method, &x0, &xi))
-    });
+    b.bench_local(|| divan::black_box(simulate(&p, &xi)));
 }
 
 /// Case 1 end to end as the CLI runs it: validation, ξ(0) search, integration, 3001 samples with
@@ -91,4 +80,14 @@ fn case2_integration_only(b: divan::Bencher) {
 fn case1_full_run(b: divan::Bencher) {
     let s = Scenario::paper_case1();
     b.bench_local(|| divan::black_box(run(&s).unwrap()));
+}
+
+/// Case 2 sampled-data at 1 kHz (30 000 controller calls, the plant integrated between them).
+#[divan::bench(sample_count = 10)]
+fn case2_sampled_1khz(b: divan::Bencher) {
+    let p = prepare(&Scenario::paper_case2()).unwrap();
+    let XiMode::Search { from: xi, .. } = p.xi.clone() else {
+        unreachable!()
+    };
+    b.bench_local(|| divan::black_box(simulate_sampled(&p, &xi, 1000.0)));
 }

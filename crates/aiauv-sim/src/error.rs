@@ -1,5 +1,7 @@
 //! Error types of the simulator.
 
+use crate::LoopError;
+use aiauv_control::MarginId;
 use std::fmt;
 
 /// One problem with one field of a scenario.
@@ -76,13 +78,17 @@ pub enum SimError {
         time: f64,
         /// What crossed, e.g. "links 3 and 7 collided".
         what: String,
+        /// Which margin.
+        margin: MarginId,
+        /// The robot's configuration (`true`) or the ξ configuration of the weights (`false`).
+        robot: bool,
     },
     /// A state component became NaN or infinite.
     #[error("the state became non-finite (component {component}) at t = {time:.6} s")]
     NonFinite {
         /// Time.
         time: f64,
-        /// Index of the first non-finite component.
+        /// The first non-finite component.
         component: String,
     },
     /// A state component exceeded the divergence limit.
@@ -99,6 +105,20 @@ pub enum SimError {
         /// The limit.
         limit: f64,
     },
+    /// The sampled-data loop lost stability: the state grew without bound or became non-finite.
+    #[error(
+        "the sampled-data loop is unstable at controller_rate = {rate} Hz: {component} reached {value:e} at t = {time:.6} s; call the controller faster"
+    )]
+    UnstableRate {
+        /// Time.
+        time: f64,
+        /// The controller rate (Hz).
+        rate: f64,
+        /// Which component.
+        component: String,
+        /// Its value.
+        value: f64,
+    },
     /// The adaptive step size collapsed.
     #[error("the step size fell to {h:e} s at t = {time:.6} s{}", cause.as_ref().map(|c| format!(" ({c})")).unwrap_or_default())]
     StepSizeTooSmall {
@@ -106,16 +126,16 @@ pub enum SimError {
         time: f64,
         /// Step size.
         h: f64,
-        /// The controller's complaint that forced the reductions, if any.
+        /// The complaint that forced the reductions, or the nearest pole of the weights.
         cause: Option<String>,
     },
-    /// The controller refused to evaluate (fixed-step integrator).
-    #[error("the controller failed at t = {time:.6} s: {message}")]
-    Controller {
+    /// The controller or the plant refused to evaluate.
+    #[error("the closed loop failed at t = {time:.6} s: {error}")]
+    Loop {
         /// Time.
         time: f64,
-        /// The controller's error.
-        message: String,
+        /// What refused.
+        error: LoopError,
     },
     /// The step budget ran out.
     #[error("simulation.max_steps = {steps} accepted steps were used up at t = {time:.6} s")]
@@ -134,9 +154,24 @@ impl SimError {
             SimError::BarrierCrossed { time, .. }
             | SimError::NonFinite { time, .. }
             | SimError::Diverged { time, .. }
+            | SimError::UnstableRate { time, .. }
             | SimError::StepSizeTooSmall { time, .. }
-            | SimError::Controller { time, .. }
+            | SimError::Loop { time, .. }
             | SimError::MaxSteps { time, .. } => *time,
+        }
+    }
+
+    /// A short tag of the kind of stop, for tables (`barrier-crossed`, `diverged`, ...).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            SimError::BarrierCrossed { robot: true, .. } => "contact",
+            SimError::BarrierCrossed { robot: false, .. } => "xi-pole",
+            SimError::NonFinite { .. } => "non-finite",
+            SimError::Diverged { .. } => "diverged",
+            SimError::UnstableRate { .. } => "unstable-rate",
+            SimError::StepSizeTooSmall { .. } => "step-size",
+            SimError::Loop { .. } => "loop-error",
+            SimError::MaxSteps { .. } => "max-steps",
         }
     }
 }

@@ -1,40 +1,57 @@
-//! # aiauv-sim — closed loops, integrators, the ξ(0) search and scenarios
+//! # aiauv-sim — simulations of the controller component
 //!
-//! Composes the general game controller ([`h2hinf`]) with the vehicle's barrier functions
-//! ([`aiauv_model`]) into the paper's simulations, described by [`Scenario`] files.
+//! The flow, one module a step, dependencies one way:
+//!
+//! ```text
+//! spec (TOML types) ─► prepare (validated, typed Prepared) ─► xi (ξ(0) search, prediction)
+//!        presets              │
+//!                             ▼
+//!         closed_loop (continuous | sampled-data, over aiauv_control::Controller and the plant)
+//!                             │
+//!                             ▼
+//!         integrate (ode, monitor: typed stop reasons) ─► record (column layout) ─► summary
+//! ```
+//! [`run`] (in `pipeline`) composes them: prepare → ξ(0) → simulate → summarize.
 //!
 //! ```
 //! let s = aiauv_sim::Scenario::paper_case1();
 //! assert_eq!(aiauv_sim::Scenario::from_toml(&s.to_toml()).unwrap(), s);
 //! ```
 
-mod closed_loop;
+pub mod closed_loop;
 mod error;
+mod integrate;
+mod monitor;
 pub mod ode;
+mod pipeline;
 pub mod plant;
-pub mod predict;
 mod prepare;
+mod presets;
+pub mod record;
 mod reproduce;
-mod run;
-mod scenario;
-mod search;
-mod weights;
+mod simulate;
+mod spec;
+mod summary;
+mod world;
+pub mod xi;
 
 pub use aiauv_model::LinkShape;
-pub use closed_loop::{ClosedLoop, DoubleIntegratorLoop, LoopError, PlantLoop};
+pub use closed_loop::LoopError;
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
-pub use prepare::{Prepared, XiMode, prepare};
+pub use pipeline::{RunOutput, initial_xi, run};
+pub use prepare::{PlantChoice, PredictSettings, Prepared, SimSettings, XiMode, prepare};
+pub use presets::{BUILTIN, BUILTINS};
+pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
-pub use run::{
-    RunOutput, Simulated, SolverSummary, Summary, Trajectory, plant_loop, predictor, run, simulate,
+pub use simulate::{Simulated, controller_for, simulate, simulate_sampled};
+pub use spec::{
+    BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, IntegratorKind, LinkShapeSpec,
+    MotionSpec, ObstacleSpec, PerJoint, PlantModel, PlantSpec, ScalarOrMatrix, Scenario, ShapeSpec,
+    SimulationSpec, ThrusterSpec, TrajectorySpec, VehicleSpec, WeightSpec, XiSpec,
 };
-pub use scenario::{
-    BUILTIN, BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, IntegratorKind, MotionSpec,
-    ObstacleSpec, PerJoint, PlantModel, PlantSpec, ScalarOrMatrix, Scenario, ShapeSpec,
-    SimulationSpec, ThrusterSpec, VehicleSpec, WeightSpec, XiSpec,
-};
-pub use search::{
+pub use summary::{ObstacleClearance, SolverSummary, Summary};
+pub use world::World;
+pub use xi::{
     HJI_TOL, PREDICTED_TOL, Predicted, PredictedMargin, Prediction, XiSearch, search_xi0,
     search_xi0_predicted,
 };
-pub use weights::{BarrierCache, BarrierWeights, ObstacleBarrier, WorldContext};

@@ -112,7 +112,7 @@ fn collision_is_detected_located_and_reported() {
     xi[10] = 10.0; // ξ_q̇ of joint 3
     sc.xi.initial = Some(xi);
     let out = run(&sc).unwrap();
-    let Some(SimError::BarrierCrossed { time, what }) = &out.failure else {
+    let Some(SimError::BarrierCrossed { time, what, .. }) = &out.failure else {
         panic!("expected a barrier crossing, got {:?}", out.failure)
     };
     assert!(what.contains("links 1 and 9 collided"), "{what}");
@@ -197,7 +197,7 @@ fn every_builtin_round_trips_and_prepares() {
 #[test]
 fn case1_with_capsule_links() {
     let mut sc = Scenario::paper_case1();
-    sc.barriers.link_shape = "capsule".into();
+    sc.barriers.link_shape = aiauv_sim::LinkShapeSpec::Capsule;
     let caps = run(&sc).unwrap();
     let spheres = run(&Scenario::paper_case1()).unwrap();
     assert!(caps.failure.is_none() && caps.summary.final_error_norm < 1e-3);
@@ -218,7 +218,7 @@ fn stronger_collision_weights_collide_sooner_from_xi_at_the_state() {
         s.xi.search_from = None;
         s.xi.initial = Some(x0);
         let out = run(&s).unwrap();
-        let Some(SimError::BarrierCrossed { time, what }) = &out.failure else {
+        let Some(SimError::BarrierCrossed { time, what, .. }) = &out.failure else {
             panic!("β^c = {beta_c}: {:?}", out.failure)
         };
         assert!(what.contains("links 1 and 9 collided"), "{what}");

@@ -1,31 +1,34 @@
 //! The control step and the integration step allocate nothing.
 
-use aiauv_sim::ode::{Method, Stepper};
-use aiauv_sim::{DoubleIntegratorLoop, Scenario, XiMode, prepare};
+use aiauv_sim::closed_loop::{ContinuousLoop, SimPlant};
+use aiauv_sim::ode::{Method, OdeSystem, Stepper};
+use aiauv_sim::{Scenario, XiMode, prepare};
 
 #[global_allocator]
 static A: alloc_counter::Counting = alloc_counter::Counting;
 
+fn xi_0(p: &aiauv_sim::Prepared) -> Vec<f64> {
+    let XiMode::Search { from, .. } = p.xi.clone() else {
+        unreachable!()
+    };
+    from
+}
+
 #[test]
 fn controller_evaluation_and_integration_steps_allocate_nothing() {
     let mut p = prepare(&Scenario::paper_case1()).unwrap();
-    let XiMode::Search { from: xi, .. } = p.xi.clone() else {
-        unreachable!()
-    };
-    let mut y = p.x0();
-    y.extend_from_slice(&xi);
-    y.extend_from_slice(&[0.0, 0.0]);
+    let xi = xi_0(&p);
     let x = p.x0();
-    p.controller.evaluate(&x, &xi).unwrap();
+    p.game.evaluate(&x, &xi).unwrap();
     let n = alloc_counter::count(|| {
         for _ in 0..100 {
-            p.controller.evaluate(&x, &xi).unwrap();
+            p.game.evaluate(&x, &xi).unwrap();
         }
     });
     assert_eq!(n, 0, "controller evaluation allocated");
     let n = alloc_counter::count(|| {
         for _ in 0..100 {
-            p.controller.certify(&x, &xi).unwrap();
+            p.game.certify(&x, &xi).unwrap();
         }
     });
     assert_eq!(n, 0, "controller certificate allocated");
@@ -36,11 +39,11 @@ fn controller_evaluation_and_integration_steps_allocate_nothing() {
         },
         Method::Rk4 { h: 1e-3 },
     ] {
+        let ctrl = p.controller(&xi, 1e-3).unwrap();
+        let plant = SimPlant::new(&p.plant, &p.vehicle, &p.q_d0()).unwrap();
+        let mut sys = ContinuousLoop::new(ctrl, plant, p.world.clone(), true);
+        let y = sys.initial_state(&p.q0, &p.qdot0, &xi);
         let mut stepper = Stepper::new(method, 0.0, &y, 1e-4);
-        let mut sys = DoubleIntegratorLoop {
-            ctrl: &mut p.controller,
-            worst_case: true,
-        };
         stepper.step(&mut sys, 30.0).unwrap();
         let mut out = vec![0.0; y.len()];
         let n = alloc_counter::count(|| {
@@ -51,17 +54,25 @@ fn controller_evaluation_and_integration_steps_allocate_nothing() {
         });
         assert_eq!(n, 0, "{method:?} step allocated");
     }
-    // The closed loop on the AIAUV with inexact estimates (case 2).
-    let mut p2 = prepare(&Scenario::paper_case2()).unwrap();
-    let x0 = p2.x0();
-    let mut sys = aiauv_sim::plant_loop(&mut p2, false);
-    let y = aiauv_sim::ClosedLoop::initial_state(&sys, &x0, &xi);
-    let mut dy = vec![0.0; y.len()];
-    aiauv_sim::ode::OdeSystem::rhs(&mut sys, 0.0, &y, &mut dy).unwrap();
-    let n = alloc_counter::count(|| {
-        for _ in 0..50 {
-            aiauv_sim::ode::OdeSystem::rhs(&mut sys, 0.0, &y, &mut dy).unwrap();
-        }
-    });
-    assert_eq!(n, 0, "plant loop allocated");
+}
+
+#[test]
+fn continuous_loop_on_the_aiauv_allocates_nothing() {
+    // The closed loop on the AIAUV with inexact estimates and an obstacle (the pipe).
+    for s in [Scenario::paper_case2(), Scenario::obstacle_pipe()] {
+        let p = prepare(&s).unwrap();
+        let xi = xi_0(&p);
+        let ctrl = p.controller(&xi, 1e-3).unwrap();
+        let plant = SimPlant::new(&p.plant, &p.vehicle, &p.q_d0()).unwrap();
+        let mut sys = ContinuousLoop::new(ctrl, plant, p.world.clone(), false);
+        let y = sys.initial_state(&p.q0, &p.qdot0, &xi);
+        let mut dy = vec![0.0; y.len()];
+        sys.rhs(0.0, &y, &mut dy).unwrap();
+        let n = alloc_counter::count(|| {
+            for _ in 0..50 {
+                sys.rhs(0.1, &y, &mut dy).unwrap();
+            }
+        });
+        assert_eq!(n, 0, "{}: plant loop allocated", s.name);
+    }
 }

@@ -30,9 +30,9 @@ fn problems(s: &Scenario) -> String {
         .join("\n")
 }
 
-fn with_obstacles(shape: &str) -> Scenario {
+fn with_obstacles(shape: aiauv_sim::LinkShapeSpec) -> Scenario {
     let mut s = Scenario::paper_case1();
-    s.barriers.link_shape = shape.into();
+    s.barriers.link_shape = shape;
     s.obstacles = vec![
         ObstacleSpec {
             weight: 2.5,
@@ -79,15 +79,20 @@ fn with_obstacles(shape: &str) -> Scenario {
 /// shapes, a tilted and shifted base, and a moving obstacle at t = 2 s.
 #[test]
 fn obstacle_barrier_gradient_matches_finite_difference() {
-    for shape in ["sphere", "capsule"] {
+    for shape in [
+        aiauv_sim::LinkShapeSpec::Sphere,
+        aiauv_sim::LinkShapeSpec::Capsule,
+    ] {
         let mut p = prepare(&with_obstacles(shape)).unwrap();
-        let w = p.controller.weights_mut();
+        let shapes = p.world.shapes(2.0);
+        let w = p.game.weights_mut();
         w.context.t = 2.0;
+        w.context.obstacles = shapes;
         w.context.base_p = Vector3::new(0.05, -0.02, 0.1);
         w.context.base_r = aiauv_model::dynamics::quat_to_matrix(&[0.9, 0.1, -0.2, 0.3]);
         w.beta_c = vec![0.0; 8]; // isolate the obstacle term
         w.beta_l = vec![0.0; 8];
-        let w = p.controller.weights().clone();
+        let w = p.game.weights().clone();
         let x: Vec<f64> = (0..16).map(|i| 0.2 * ((i as f64) * 1.3).sin()).collect();
         let mut cache = w.new_cache();
         let mut out = WeightBlocks::zeros(8);
@@ -113,7 +118,7 @@ fn obstacle_barrier_gradient_matches_finite_difference() {
             let fd = (f(&zp) - f(&zm)) / (2.0 * h);
             assert!(
                 (fd - g[j]).abs() < 1e-5 * (1.0 + fd.abs()),
-                "{shape}, x[{j}]: {fd} vs {}",
+                "{shape:?}, x[{j}]: {fd} vs {}",
                 g[j]
             );
         }
@@ -125,7 +130,7 @@ fn obstacle_barrier_gradient_matches_finite_difference() {
 #[test]
 fn obstacle_collision_is_detected_and_named() {
     let mut s = Scenario::paper_case1();
-    s.barriers.link_shape = "capsule".into();
+    s.barriers.link_shape = aiauv_sim::LinkShapeSpec::Capsule;
     s.obstacles = vec![ObstacleSpec {
         weight: 1.0,
         name: "ball".into(),
@@ -137,7 +142,7 @@ fn obstacle_collision_is_detected_and_named() {
     }];
     for sc in [s.clone(), s.baseline()] {
         let out = run(&sc).unwrap();
-        let Some(SimError::BarrierCrossed { time, what }) = &out.failure else {
+        let Some(SimError::BarrierCrossed { time, what, .. }) = &out.failure else {
             panic!("{:?}", out.failure)
         };
         assert!(what.contains("link 7 hit obstacle \"ball\""), "{what}");
@@ -173,7 +178,7 @@ fn obstacle_overlapping_the_goal_is_refused() {
 
 #[test]
 fn obstacles_round_trip_through_toml_and_bad_values_are_named() {
-    let s = with_obstacles("capsule");
+    let s = with_obstacles(aiauv_sim::LinkShapeSpec::Capsule);
     let text = s.to_toml();
     assert!(text.contains("[[obstacles]]") && text.contains("kind = \"half-space\""));
     assert!(text.contains("weight = 2.5") && text.contains("weight = 0.5"));
@@ -185,14 +190,19 @@ fn obstacles_round_trip_through_toml_and_bad_values_are_named() {
     };
     bad.obstacles[1].name = "ball".into();
     bad.obstacles[2].weight = -1.0;
-    bad.barriers.link_shape = "ellipsoid".into();
     let m = problems(&bad);
     assert!(
-        m.contains("shape.radius")
-            && m.contains("unique")
-            && m.contains("link_shape")
-            && m.contains("(\"seabed\").weight"),
+        m.contains("shape.radius") && m.contains("unique") && m.contains("(\"seabed\").weight"),
         "{m}"
+    );
+    // The link shape is a keyword: anything else is refused when the file is read, by name.
+    let text = s
+        .to_toml()
+        .replace("link_shape = \"capsule\"", "link_shape = \"ellipsoid\"");
+    let e = Scenario::from_toml(&text).unwrap_err().to_string();
+    assert!(
+        e.contains("ellipsoid") && e.contains("sphere") && e.contains("capsule"),
+        "{e}"
     );
 }
 
@@ -254,7 +264,7 @@ fn builtin_avoids_and_baseline_collides(s: Scenario, obstacle: &str, hit: (usize
     }
 
     let b = run(&s.baseline()).unwrap();
-    let Some(SimError::BarrierCrossed { time, what }) = &b.failure else {
+    let Some(SimError::BarrierCrossed { time, what, .. }) = &b.failure else {
         panic!("{:?}", b.failure)
     };
     let want = format!("link {} hit obstacle {obstacle:?}", hit.0);

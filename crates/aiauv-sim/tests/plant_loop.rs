@@ -1,44 +1,52 @@
 //! The closed loop on the AIAUV: the feedback linearisation (41) against a dense evaluation of its
 //! formula, exact cancellation, and case 1 on the plant against case 1 on the double integrator.
 
+use aiauv_control::Measurement;
 use aiauv_model::Dynamics;
+use aiauv_sim::closed_loop::{ContinuousLoop, SimPlant};
 use aiauv_sim::ode::OdeSystem;
-use aiauv_sim::{ClosedLoop, Scenario, XiMode, plant_loop, prepare, run};
+use aiauv_sim::{Scenario, XiMode, prepare, run};
 use nalgebra::{DMatrix, DVector};
 
-fn state_of_motion(sys: &impl ClosedLoop, x0: &[f64], xi: &[f64]) -> Vec<f64> {
-    let mut y = sys.initial_state(x0, xi);
-    // Give the base and joints some motion and a tilt, so every term of (37) is active.
+/// A state with base and joint motion and a tilt, so every term of (37) is active:
+/// `[p, Q, q, ζ]`.
+fn state_of_motion(q0: &[f64]) -> Vec<f64> {
     let n = 8;
+    let mut y = vec![0.0; 13 + 2 * n];
+    y[3..7].copy_from_slice(&[0.9, 0.2, -0.3, 0.1]);
+    y[7..7 + n].copy_from_slice(q0);
     for (k, v) in y[7 + n..7 + n + 14].iter_mut().enumerate() {
         *v = 0.3 * ((k as f64) * 1.7).sin();
     }
-    y[3..7].copy_from_slice(&[0.9, 0.2, -0.3, 0.1]);
     y
 }
 
 /// τ_q of (41) with the corrected signs, from dense M̂ = s_M M, Ĉζ = s_M Cζ, D̂ζ = s_D Dζ and the
-/// explicit inverse, against the loop's Schur-complement evaluation.
+/// explicit inverse, against the controller component's Schur-complement evaluation.
 #[test]
 fn linearising_torques_match_eq41_evaluated_densely() {
     for (sm, sd) in [(1.0, 1.0), (0.5, 0.5), (0.7, 1.3)] {
         let mut sc = Scenario::paper_case2();
         sc.plant.inertia_estimate = sm;
         sc.plant.drag_estimate = sd;
-        let mut p = prepare(&sc).unwrap();
+        let p = prepare(&sc).unwrap();
         let XiMode::Search { from: xi, .. } = p.xi.clone() else {
             unreachable!()
         };
-        let x0 = p.x0();
-        let vehicle = p.vehicle.clone();
-        let mut sys = plant_loop(&mut p, false);
-        let y = state_of_motion(&sys, &x0, &xi);
-        let mut dy = vec![0.0; y.len()];
-        sys.rhs(0.0, &y, &mut dy).unwrap();
-        let tau = sys.joint_torques().to_vec();
-        let u = sys.controller().u().to_vec();
+        let y = state_of_motion(&p.q0);
+        let mut ctrl = p.controller(&xi, 1e-3).unwrap();
+        let m = Measurement {
+            q: &y[7..15],
+            qdot: &y[21..29],
+            base_position: [y[0], y[1], y[2]],
+            base_orientation: [y[3], y[4], y[5], y[6]],
+            base_twist: std::array::from_fn(|k| y[15 + k]),
+            obstacles: &[],
+        };
+        let tau = ctrl.evaluate(0.0, &m, &xi).unwrap().to_vec();
+        let u = ctrl.u_star().to_vec();
         // Dense evaluation.
-        let mut d = Dynamics::new(vehicle).unwrap();
+        let mut d = Dynamics::new(p.vehicle.clone()).unwrap();
         let quat: Vec<f64> = {
             let q = &y[3..7];
             let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -62,11 +70,19 @@ fn linearising_torques_match_eq41_evaluated_densely() {
                 want[i]
             );
         }
-        // With exact estimates the joints accelerate exactly as commanded: q̈ = u*.
+        // With exact estimates the joints accelerate exactly as commanded: q̈ = u*, in the
+        // continuous loop's right-hand side.
         if sm == 1.0 && sd == 1.0 {
+            let plant = SimPlant::new(&p.plant, &p.vehicle, &p.q_d0()).unwrap();
+            let mut sys = ContinuousLoop::new(ctrl, plant, p.world.clone(), false);
+            let mut yy = y.clone();
+            yy.extend_from_slice(&xi);
+            yy.extend_from_slice(&[0.0, 0.0]);
+            let mut dy = vec![0.0; yy.len()];
+            sys.rhs(0.0, &yy, &mut dy).unwrap();
             for i in 0..8 {
                 assert!(
-                    (dy[sys.qdd_offset() + i] - u[i]).abs() < 1e-9 * (1.0 + u[i].abs()),
+                    (dy[21 + i] - u[i]).abs() < 1e-9 * (1.0 + u[i].abs()),
                     "q̈ ≠ u at joint {}",
                     i + 1
                 );

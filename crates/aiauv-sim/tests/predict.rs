@@ -1,16 +1,38 @@
 //! The predicted run of the trajectory-constrained ξ(0) search: it is the run itself, it tracks
 //! exactly the poles the weights have, and its constraints are named when they cannot be met.
 
-use aiauv_sim::predict::{MarginKind, MarginSet};
+use aiauv_control::{MarginId, MarginLayout};
+use aiauv_sim::xi::predict::{MarginKind, MarginSet, predictor};
 use aiauv_sim::{
-    MotionSpec, ObstacleSpec, PerJoint, RunError, Scenario, ScenarioError, SearchError, ShapeSpec,
-    XiMode, predictor, prepare, run,
+    MotionSpec, ObstacleSpec, PerJoint, PredictSettings, Prepared, RunError, Scenario,
+    ScenarioError, SearchError, ShapeSpec, XiMode, prepare, run,
 };
+
+fn margins_of(prep: &Prepared) -> (MarginSet, MarginLayout) {
+    let layout = MarginLayout::new(prep.weights(), &prep.world.names());
+    (MarginSet::of(prep.weights(), &layout), layout)
+}
+
+fn settings(horizon: f64) -> PredictSettings {
+    PredictSettings {
+        horizon,
+        clearance: 0.02,
+        max_torque: None,
+    }
+}
+
+/// The barrier a margin of the set measures, or `None` for a torque margin.
+fn id_of(layout: &MarginLayout, k: &MarginKind) -> Option<MarginId> {
+    match k {
+        MarginKind::Barrier(j) => Some(layout.ids()[*j]),
+        MarginKind::Torque(..) => None,
+    }
+}
 
 /// Case 1 with a ball clear of the robot's sweep (≈0.3 m away at its closest).
 fn case1_with_ball(centre: [f64; 3], radius: f64) -> Scenario {
     let mut s = Scenario::paper_case1();
-    s.barriers.link_shape = "capsule".into();
+    s.barriers.link_shape = aiauv_sim::LinkShapeSpec::Capsule;
     s.obstacles = vec![ObstacleSpec {
         weight: 1.0,
         name: "ball".into(),
@@ -29,8 +51,8 @@ fn the_prediction_is_the_run() {
     let XiMode::Search { from, .. } = prep.xi.clone() else {
         panic!("case 1 searches")
     };
-    let set = MarginSet::of(prep.weights());
-    let p = predictor(&prep, s.simulation.t_end, 0.02).expect("barriers to keep");
+    let (set, layout) = margins_of(&prep);
+    let p = predictor(&prep, settings(s.simulation.t_end)).expect("barriers to keep");
     let pred = (p.predict)(&from);
     assert!(pred.failure.is_none(), "{:?}", pred.failure);
 
@@ -40,8 +62,8 @@ fn the_prediction_is_the_run() {
     let w = prep.weights();
     let mut seen = [0usize; 3];
     for (k, kind) in set.kinds.iter().enumerate() {
-        let (want, tol) = match *kind {
-            MarginKind::Pair(j) => {
+        let (want, tol) = match id_of(&layout, kind).expect("no torque limit was asked for") {
+            MarginId::Pair(j) => {
                 seen[0] += 1;
                 let pr = w.collision.pairs()[j];
                 (
@@ -49,15 +71,14 @@ fn the_prediction_is_the_run() {
                     1e-9,
                 )
             }
-            MarginKind::Joint(_) => {
+            MarginId::Joint(_) => {
                 seen[1] += 1;
                 continue;
             }
-            MarginKind::Obstacle(_) => {
+            MarginId::Obstacle { .. } => {
                 seen[2] += 1;
                 continue;
             }
-            MarginKind::Torque(..) => panic!("no torque limit was asked for"),
         };
         assert!((pred.margins[k] - want).abs() < tol, "{}", set.names[k]);
     }
@@ -66,10 +87,10 @@ fn the_prediction_is_the_run() {
         set.kinds
             .iter()
             .zip(&pred.margins)
-            .filter(|(k, _)| match k {
-                MarginKind::Joint(_) => joint,
-                MarginKind::Obstacle(_) => !joint,
-                MarginKind::Pair(_) | MarginKind::Torque(..) => false,
+            .filter(|(k, _)| match id_of(&layout, k) {
+                Some(MarginId::Joint(_)) => joint,
+                Some(MarginId::Obstacle { .. }) => !joint,
+                _ => false,
             })
             .map(|(_, m)| *m)
             .fold(f64::INFINITY, f64::min)
@@ -86,7 +107,7 @@ fn the_prediction_is_the_run() {
 #[test]
 fn the_margins_are_the_poles_of_the_weights() {
     let s = case1_with_ball([0.0, -1.2, 0.3], 0.1);
-    let all = MarginSet::of(prepare(&s).unwrap().weights());
+    let (all, _) = margins_of(&prepare(&s).unwrap());
     assert_eq!(all.len(), 6 + 8 + 9);
     assert!(
         all.names
@@ -96,18 +117,19 @@ fn the_margins_are_the_poles_of_the_weights() {
     // An obstacle of weight 0 has no pole: it is monitored, not constrained.
     let mut quiet = s.clone();
     quiet.obstacles[0].weight = 0.0;
-    assert_eq!(
-        MarginSet::of(prepare(&quiet).unwrap().weights()).len(),
-        6 + 8
-    );
+    assert_eq!(margins_of(&prepare(&quiet).unwrap()).0.len(), 6 + 8);
 
     let mut b = s.baseline();
     let base = prepare(&b).unwrap();
-    assert!(MarginSet::of(base.weights()).is_empty());
-    assert!(predictor(&base, 5.0, 0.02).is_none(), "nothing to predict");
+    assert!(margins_of(&base).0.is_empty());
+    assert!(
+        predictor(&base, settings(5.0)).is_none(),
+        "nothing to predict"
+    );
     b.weights.beta_l = PerJoint::Vector(vec![0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
-    let one = MarginSet::of(prepare(&b).unwrap().weights());
-    assert_eq!(one.kinds, vec![MarginKind::Joint(1)]);
+    let (one, layout) = margins_of(&prepare(&b).unwrap());
+    assert_eq!(one.kinds.len(), 1);
+    assert_eq!(id_of(&layout, &one.kinds[0]), Some(MarginId::Joint(1)));
     assert_eq!(one.names, vec!["predicted physical limit of joint 2"]);
 }
 

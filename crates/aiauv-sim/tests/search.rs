@@ -14,10 +14,10 @@ fn search_moves_an_inadmissible_start_to_an_admissible_point() {
     from[10] = 10.0;
     let x0 = p.x0();
     let phys = p.physical_limit.clone();
-    let r = search_xi0(&mut p.controller, &x0, &from, &phys, 2000).unwrap();
+    let r = search_xi0(&mut p.game, &x0, &from, &phys, 2000).unwrap();
     assert!(!r.start_feasible && r.distance > 0.29, "{r:?}");
     // Independent check of every constraint at the result.
-    let c = p.controller.certify(&x0, &r.xi0).unwrap();
+    let c = p.game.certify(&x0, &r.xi0).unwrap();
     assert!(c.hji1 >= -HJI_TOL && c.hji2 <= HJI_TOL, "{c:?}");
     let w = p.weights();
     for i in 0..8 {

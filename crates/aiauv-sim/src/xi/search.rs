@@ -3,120 +3,58 @@
 //! configuration collision-free. Solved with SLSQP; feasibility is checked here, independently
 //! of the solver's status.
 //!
-//! The search may also constrain a predicted run ([`Predicted`], see [`crate::predict`]): the
+//! The search may also constrain a predicted run ([`Predicted`], see [`crate::xi::predict`]): the
 //! smallest margin of every barrier over a horizon must reach a required value. Forward
 //! differences of the predicted margins share one prediction per point (memoised, the points of
 //! one gradient integrated in parallel).
 
+use super::{HJI_TOL, Memo, PREDICTED_TOL, Predicted, PredictedMargin, XiSearch};
 use crate::SearchError;
-use crate::weights::BarrierWeights;
+use aiauv_control::BarrierWeights;
 use h2hinf::GameController;
-use serde::Serialize;
 use std::cell::RefCell;
 use std::collections::HashMap;
 
-/// Constraints on the run predicted from a candidate ξ(0).
-pub struct Predicted<'a> {
-    /// Name of each margin.
-    pub names: Vec<String>,
-    /// The smallest value each margin must keep over the prediction.
-    pub required: Vec<f64>,
-    /// The smallest value of each margin over the run predicted from ξ(0) and, if the
-    /// predicted run failed, the fraction of the horizon it reached and why (called from several
-    /// threads at once for finite differences).
-    pub predict: PredictFn<'a>,
+/// What a constraint of the search is, and so how its feasibility is judged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConstraintKind {
+    /// HJI1 ≥ 0 or HJI2 ≤ 0 at t = 0 (to [`HJI_TOL`]).
+    Hji,
+    /// A joint bound of the ξ configuration (exact).
+    JointBound,
+    /// A collision pair of the ξ configuration apart (strict).
+    Collision,
+    /// A margin of the predicted run, or its completion (to [`PREDICTED_TOL`]).
+    Predicted,
 }
 
-/// Predicts the run from a candidate ξ(0); shared between threads.
-pub type PredictFn<'a> = Box<dyn Fn(&[f64]) -> Prediction + Sync + 'a>;
-
-/// A predicted run, as the search sees it.
+/// One constraint in the form `value ≤ 0`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Prediction {
-    /// Smallest value of each margin (up to the failure, if any).
-    pub margins: Vec<f64>,
-    /// `(fraction of the horizon reached, why)` when the predicted run failed.
-    pub failure: Option<(f64, String)>,
+struct Constraint {
+    kind: ConstraintKind,
+    name: String,
+    value: f64,
 }
 
-/// One constrained margin of the predicted run at the ξ(0) found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PredictedMargin {
-    /// What it is.
-    pub name: String,
-    /// Smallest value over the prediction (m, rad or N·m).
-    pub margin: f64,
-    /// Required smallest value.
-    pub required: f64,
-}
-
-struct Memo<'a> {
-    p: Predicted<'a>,
-    cache: HashMap<Vec<u64>, Prediction>,
-    runs: usize,
-}
-
-fn key(xi: &[f64]) -> Vec<u64> {
-    xi.iter().map(|v| v.to_bits()).collect()
-}
-
-impl Memo<'_> {
-    fn get(&mut self, xi: &[f64]) -> Prediction {
-        if let Some(r) = self.cache.get(&key(xi)) {
-            return r.clone();
+impl Constraint {
+    fn new(kind: ConstraintKind, name: impl Into<String>, value: f64) -> Self {
+        Self {
+            kind,
+            name: name.into(),
+            value,
         }
-        self.prefetch(&[xi.to_vec()]);
-        self.cache[&key(xi)].clone()
     }
 
-    /// Predicts every point not yet known, in parallel.
-    fn prefetch(&mut self, points: &[Vec<f64>]) {
-        use rayon::prelude::*;
-        if self.cache.len() > 100_000 {
-            self.cache.clear();
+    fn holds(&self) -> bool {
+        let v = self.value;
+        match self.kind {
+            ConstraintKind::Predicted => v <= PREDICTED_TOL,
+            ConstraintKind::Hji => v <= HJI_TOL,
+            ConstraintKind::Collision => v < 0.0,
+            ConstraintKind::JointBound => v <= 0.0,
         }
-        let todo: Vec<&Vec<f64>> = points
-            .iter()
-            .filter(|z| !self.cache.contains_key(&key(z)))
-            .collect();
-        let predict = &self.p.predict;
-        let done: Vec<_> = todo.par_iter().map(|z| (key(z), predict(z))).collect();
-        self.runs += done.len();
-        self.cache.extend(done);
     }
 }
-
-/// Outcome of a successful search.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct XiSearch {
-    /// ξ(0).
-    pub xi0: Vec<f64>,
-    /// `‖ξ(0) - ξ_0‖`.
-    pub distance: f64,
-    /// Whether ξ_0 itself was admissible (then ξ(0) = ξ_0).
-    pub start_feasible: bool,
-    /// Constraints active at ξ(0) (within 1e-6).
-    pub binding: Vec<String>,
-    /// HJI1 at t = 0.
-    pub hji1: f64,
-    /// HJI2 at t = 0.
-    pub hji2: f64,
-    /// Objective evaluations of the solver (0 if ξ_0 was admissible).
-    pub evaluations: usize,
-    /// The solver's own verdict, for the record.
-    pub solver_status: String,
-    /// The constrained margins of the predicted run (empty without a prediction).
-    pub predicted: Vec<PredictedMargin>,
-    /// Predicted runs integrated by the search.
-    pub predictions: usize,
-}
-
-/// Tolerance on the HJI constraints when checking feasibility.
-pub const HJI_TOL: f64 = 1e-9;
-
-/// Tolerance on the margins of a predicted run (m, rad or N·m): a predicted run is only as exact
-/// as its integrator, whose tolerances are 1e-7 or tighter in every built-in scenario.
-pub const PREDICTED_TOL: f64 = 1e-6;
 
 struct Problem<'a> {
     ctrl: RefCell<&'a mut GameController<BarrierWeights>>,
@@ -134,25 +72,35 @@ impl Problem<'_> {
 
     /// `(name, value)` of every constraint in the form `value ≤ 0`: those at t = 0, then those on
     /// the predicted run.
-    fn constraints(&self, xi: &[f64]) -> Vec<(String, f64)> {
+    fn constraints(&self, xi: &[f64]) -> Vec<Constraint> {
         let mut out = self.constraints_at_start(xi);
         out.extend(self.constraints_predicted(xi));
         out
     }
 
     /// The paper's constraints, at t = 0 (cheap: no prediction).
-    fn constraints_at_start(&self, xi: &[f64]) -> Vec<(String, f64)> {
+    fn constraints_at_start(&self, xi: &[f64]) -> Vec<Constraint> {
         let (h1, h2) = self.hji(xi).unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+        use ConstraintKind::{Collision, Hji, JointBound};
         let mut out = vec![
-            ("HJI1 >= 0 at t = 0".to_string(), -h1),
-            ("HJI2 <= 0 at t = 0".to_string(), h2),
+            Constraint::new(Hji, "HJI1 >= 0 at t = 0", -h1),
+            Constraint::new(Hji, "HJI2 <= 0 at t = 0", h2),
         ];
         let c = self.ctrl.borrow();
         let w = c.weights();
         let n = w.q_d.len();
         for i in 0..n {
-            out.push((format!("joint {} lower limit", i + 1), self.lo[i] - xi[i]));
-            out.push((format!("joint {} upper limit", i + 1), xi[i] - self.hi[i]));
+            let (lo, hi) = (self.lo[i] - xi[i], xi[i] - self.hi[i]);
+            out.push(Constraint::new(
+                JointBound,
+                format!("joint {} lower limit", i + 1),
+                lo,
+            ));
+            out.push(Constraint::new(
+                JointBound,
+                format!("joint {} upper limit", i + 1),
+                hi,
+            ));
         }
         let q: Vec<f64> = (0..n).map(|i| xi[i] + w.q_d[i]).collect();
         let mut pose = w.chain.new_pose();
@@ -160,16 +108,14 @@ impl Problem<'_> {
         let mut m = vec![0.0; w.collision.pairs().len()];
         w.collision.margins(&pose, &mut m);
         for (k, pr) in w.collision.pairs().iter().enumerate() {
-            out.push((
-                format!("no collision of links {} and {}", pr.i + 1, pr.j + 1),
-                -m[k],
-            ));
+            let name = format!("no collision of links {} and {}", pr.i + 1, pr.j + 1);
+            out.push(Constraint::new(Collision, name, -m[k]));
         }
         out
     }
 
     /// The constraints on the predicted run (none without a prediction).
-    fn constraints_predicted(&self, xi: &[f64]) -> Vec<(String, f64)> {
+    fn constraints_predicted(&self, xi: &[f64]) -> Vec<Constraint> {
         let mut out = Vec::new();
         if let Some(memo) = &self.predicted {
             let mut memo = memo.borrow_mut();
@@ -182,31 +128,23 @@ impl Problem<'_> {
                 } else {
                     1.0
                 };
-                out.push((format!("{name} >= {}", p.required[k]), v));
+                let name = format!("{name} >= {}", p.required[k]);
+                out.push(Constraint::new(ConstraintKind::Predicted, name, v));
             }
             // Graded by how early the predicted run failed, so the solver can push it later.
             let (v, why) = match &r.failure {
                 None => (0.0, String::new()),
                 Some((reached, why)) => (1.0 - reached + 1e-3, format!(" ({why})")),
             };
-            out.push((format!("predicted run completes{why}"), v));
+            let name = format!("predicted run completes{why}");
+            out.push(Constraint::new(ConstraintKind::Predicted, name, v));
         }
         out
     }
 }
 
-fn feasible(cons: &[(String, f64)]) -> bool {
-    cons.iter().all(|(name, v)| {
-        if name.starts_with("predicted") {
-            *v <= PREDICTED_TOL
-        } else if name.starts_with("HJI") {
-            *v <= HJI_TOL
-        } else if name.starts_with("no collision") {
-            *v < 0.0
-        } else {
-            *v <= 0.0
-        }
-    })
+fn feasible(cons: &[Constraint]) -> bool {
+    cons.iter().all(Constraint::holds)
 }
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
@@ -266,8 +204,8 @@ pub fn search_xi0_predicted(
         if !feasible(&cons) {
             let violated = cons
                 .iter()
-                .filter(|(name, v)| !feasible(&[(name.clone(), *v)]))
-                .map(|(name, v)| format!("{name} (by {v:.3e})"))
+                .filter(|c| !c.holds())
+                .map(|c| format!("{} (by {:.3e})", c.name, c.value))
                 .collect();
             return Err(SearchError::Infeasible {
                 distance: dist(&xi, from),
@@ -277,10 +215,10 @@ pub fn search_xi0_predicted(
         }
         let binding = cons
             .iter()
-            .filter(|(_, v)| v.abs() <= 1e-6)
-            .map(|(n, _)| n.clone())
+            .filter(|c| c.value.abs() <= 1e-6)
+            .map(|c| c.name.clone())
             .collect();
-        let (hji1, hji2) = prob.hji(&xi).expect("feasible point evaluates");
+        let (hji1, hji2) = prob.hji(&xi).unwrap_or((f64::NAN, f64::NAN));
         let (predicted, predictions) = match &prob.predicted {
             None => (Vec::new(), 0),
             Some(memo) => {
@@ -351,11 +289,11 @@ pub fn search_xi0_predicted(
     let first_predicted = ncons - npred;
     let value = |k: usize, xi: &[f64]| -> f64 {
         let v = if k < 2 {
-            prob.constraints_at_start(xi)[k].1
+            prob.constraints_at_start(xi)[k].value
         } else if k < first_predicted {
-            prob.constraints_at_start(xi)[2 * n + k].1
+            prob.constraints_at_start(xi)[2 * n + k].value
         } else {
-            prob.constraints_predicted(xi)[k - first_predicted].1
+            prob.constraints_predicted(xi)[k - first_predicted].value
         };
         if v.is_finite() { v } else { 1e6 }
     };

@@ -1,66 +1,6 @@
-//! Integrators: Dormand–Prince 5(4) with error control and a 4th-order continuous extension,
-//! and classical fixed-step RK4 with cubic Hermite interpolation. Both allocate nothing per step.
+//! The stepper: Dormand–Prince 5(4) with dense output, and RK4 with Hermite interpolation.
 
-/// A first-order system `ẏ = f(t, y)` whose right-hand side can fail (a controller refusing
-/// its weights, say).
-pub trait OdeSystem {
-    /// Why the right-hand side could not be evaluated.
-    type Error;
-    /// Dimension of `y`.
-    fn dim(&self) -> usize;
-    /// Writes `f(t, y)` into `dy`.
-    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), Self::Error>;
-}
-
-/// Which integrator, with its settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Method {
-    /// Adaptive Dormand–Prince 5(4): mixed error test `|e_i| ≤ atol + rtol max(|y_i|, |y_i'|)`.
-    Dopri5 {
-        /// Relative tolerance.
-        rtol: f64,
-        /// Absolute tolerance.
-        atol: f64,
-    },
-    /// Classical RK4 with a fixed step (real-time use).
-    Rk4 {
-        /// Step size (s).
-        h: f64,
-    },
-}
-
-/// Why a step could not be taken.
-#[derive(Debug, Clone, PartialEq)]
-pub enum StepError<E> {
-    /// The adaptive step size fell below its floor; `cause` is the last right-hand-side failure
-    /// that forced the reduction, if any.
-    StepSizeTooSmall {
-        /// Time reached.
-        t: f64,
-        /// Step size tried.
-        h: f64,
-        /// Last right-hand-side error, if a failure caused the reductions.
-        cause: Option<E>,
-    },
-    /// The right-hand side failed on a fixed-step method.
-    System {
-        /// Time of the step.
-        t: f64,
-        /// The error.
-        error: E,
-    },
-}
-
-/// Counters of the integration.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
-pub struct Stats {
-    /// Accepted steps.
-    pub accepted: usize,
-    /// Rejected steps (error test failed or right-hand side refused a stage).
-    pub rejected: usize,
-    /// Right-hand-side evaluations.
-    pub rhs_evals: usize,
-}
+use super::{Method, OdeSystem, Stats, StepError};
 
 // Dormand–Prince 5(4) coefficients (Dormand & Prince 1980; dense output of Hairer's DOPRI5).
 const C2: f64 = 1.0 / 5.0;
@@ -145,6 +85,25 @@ impl Stepper {
             fsal_valid: false,
             stats: Stats::default(),
         }
+    }
+
+    /// Restarts at `(t0, y0)` (same dimension) with first trial step `h0`, keeping the counters:
+    /// for a right-hand side that jumps at `t0` (a command held between controller calls).
+    /// Allocates nothing.
+    pub fn reset(&mut self, t0: f64, y0: &[f64], h0: f64) {
+        self.t = t0;
+        self.t_prev = t0;
+        if let Method::Dopri5 { .. } = self.method {
+            self.h = h0;
+        }
+        self.y.copy_from_slice(y0);
+        self.y_prev.copy_from_slice(y0);
+        self.fsal_valid = false;
+    }
+
+    /// The step size the adaptive method would try next.
+    pub fn next_step(&self) -> f64 {
+        self.h
     }
 
     /// Current time.
@@ -391,100 +350,5 @@ impl Stepper {
                 }
             }
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// y'' = -y as a first-order system; exact solution (cos t, -sin t).
-    struct Oscillator;
-    impl OdeSystem for Oscillator {
-        type Error = ();
-        fn dim(&self) -> usize {
-            2
-        }
-        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), ()> {
-            dy[0] = y[1];
-            dy[1] = -y[0];
-            Ok(())
-        }
-    }
-
-    fn error_at_end(method: Method, t_end: f64) -> (f64, Stepper) {
-        let mut s = Stepper::new(method, 0.0, &[1.0, 0.0], 1e-3);
-        while s.t() < t_end {
-            s.step(&mut Oscillator, t_end).unwrap();
-        }
-        (
-            (s.y()[0] - t_end.cos())
-                .abs()
-                .max((s.y()[1] + t_end.sin()).abs()),
-            s,
-        )
-    }
-
-    #[test]
-    fn rk4_is_fourth_order() {
-        let e1 = error_at_end(Method::Rk4 { h: 0.02 }, 10.0).0;
-        let e2 = error_at_end(Method::Rk4 { h: 0.01 }, 10.0).0;
-        let order = (e1 / e2).log2();
-        assert!((order - 4.0).abs() < 0.15, "observed order {order}");
-    }
-
-    #[test]
-    fn dopri5_meets_its_tolerance_and_interpolates() {
-        let (e, s) = error_at_end(
-            Method::Dopri5 {
-                rtol: 1e-10,
-                atol: 1e-10,
-            },
-            10.0,
-        );
-        assert!(e < 1e-8, "end error {e}");
-        assert!(s.stats().accepted > 10 && s.stats().accepted < 2000);
-        // Dense output inside the last step.
-        let mut out = [0.0; 2];
-        let tm = 0.5 * (s.t_prev() + s.t());
-        s.interpolate(tm, &mut out);
-        assert!((out[0] - tm.cos()).abs() < 1e-8 && (out[1] + tm.sin()).abs() < 1e-8);
-    }
-
-    #[test]
-    fn dense_output_is_fourth_order_accurate_within_a_step() {
-        // One large step; the continuous extension must stay O(h^5) locally.
-        for (h, tol) in [(0.2, 2e-6), (0.1, 1e-7)] {
-            let mut s = Stepper::new(
-                Method::Dopri5 {
-                    rtol: 1.0,
-                    atol: 1.0,
-                },
-                0.0,
-                &[1.0, 0.0],
-                h,
-            );
-            s.step(&mut Oscillator, h).unwrap();
-            let mut out = [0.0; 2];
-            for k in 1..10 {
-                let t = h * k as f64 / 10.0;
-                s.interpolate(t, &mut out);
-                assert!(
-                    (out[0] - t.cos()).abs() < tol,
-                    "h {h} t {t}: {}",
-                    (out[0] - t.cos()).abs()
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn rk4_hermite_interpolation_is_accurate() {
-        let mut s = Stepper::new(Method::Rk4 { h: 0.05 }, 0.0, &[1.0, 0.0], 0.0);
-        s.step(&mut Oscillator, 1.0).unwrap();
-        s.step(&mut Oscillator, 1.0).unwrap();
-        let mut out = [0.0; 2];
-        s.interpolate(0.075, &mut out);
-        assert!((out[0] - 0.075f64.cos()).abs() < 1e-6);
     }
 }

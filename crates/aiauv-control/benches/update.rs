@@ -1,0 +1,50 @@
+//! One `Controller::update` for n = 8 with the paper's barriers: the game alone (joint
+//! accelerations) and with the feedback linearisation (41) on the AIAUV.
+//! divan reports the fastest, slowest (worst case), median and mean call.
+//!
+//! `cargo bench -p aiauv-control --bench update`
+
+use aiauv_control::{Controller, Measurement, fixtures};
+
+fn main() {
+    divan::main();
+}
+
+/// A state along a motion, so that every call sees a new measurement.
+fn measurement(k: usize, q: &mut [f64; 8], qdot: &mut [f64; 8]) {
+    let s = (k % 1000) as f64 * 1e-3;
+    for i in 0..8 {
+        q[i] = fixtures::Q_INITIAL[i] * (1.0 - 0.5 * s) + 0.01 * (i as f64);
+        qdot[i] = 0.1 * (s * (i + 1) as f64).sin();
+    }
+}
+
+fn bench_update(b: divan::Bencher, mut c: Controller) {
+    let (mut q, mut qdot) = ([0.0; 8], [0.0; 8]);
+    let mut k = 0usize;
+    b.bench_local(|| {
+        measurement(k, &mut q, &mut qdot);
+        k += 1;
+        if k % 1000 == 0 {
+            c.set_xi(&fixtures::XI_0).unwrap();
+        }
+        let m = Measurement::joints(&q, &qdot);
+        divan::black_box(c.update(k as f64 * 1e-3, &m).unwrap()[0])
+    });
+}
+
+/// The game: barrier weights at ξ, Lemma 1 per joint, u*, w*, ξ̇, the Euler step of ξ.
+#[divan::bench]
+fn update_n8_without_plant_model(b: divan::Bencher) {
+    let c = Controller::new(fixtures::paper_double_integrator(1e-3), &[]).unwrap();
+    bench_update(b, c);
+}
+
+/// The game and the feedback linearisation (41) with M̂ = 0.5 M, D̂ = 0.5 D (the estimate model
+/// evaluated at the measurement: mass matrix with added mass, Coriolis, drag, restoring forces,
+/// Cholesky, Schur complement).
+#[divan::bench]
+fn update_n8_with_feedback_linearisation(b: divan::Bencher) {
+    let c = Controller::new(fixtures::paper_case2(1e-3), &[]).unwrap();
+    bench_update(b, c);
+}

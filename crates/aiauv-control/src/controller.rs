@@ -1,0 +1,476 @@
+//! The controller component: measurements in, joint torques out, at a fixed rate.
+
+use crate::margins::{MarginLayout, MarginValues};
+use crate::{BarrierWeights, ControlError, Reference};
+use aiauv_model::dynamics::quat_to_matrix;
+use aiauv_model::geometry::Shape;
+use aiauv_model::{Dynamics, FeedbackLinearisation, Vehicle};
+use h2hinf::{Certificate, Design, GameController};
+use nalgebra::Vector3;
+
+/// What the controller knows of the vehicle: the estimates of (41) and the thruster forces.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VehicleModel {
+    /// The vehicle (links, hydrodynamics, thrusters).
+    pub vehicle: Vehicle,
+    /// `s_M` of `M̂ = s_M M` (hence `Ĉ = s_M C`).
+    pub inertia_estimate: f64,
+    /// `s_D` of `D̂ = s_D D`.
+    pub drag_estimate: f64,
+    /// Thruster forces (N), one per thruster, held constant (empty: none).
+    pub thrust: Vec<f64>,
+}
+
+/// Everything the controller is built from.
+#[derive(Debug, Clone)]
+pub struct ControllerConfig {
+    /// Design constants of the game (γ, b1, b2, κ, R1, R2).
+    pub design: Design,
+    /// Performance weights (46) with their barriers.
+    pub weights: BarrierWeights,
+    /// The joint reference.
+    pub reference: Reference,
+    /// The vehicle model for the feedback linearisation (41); `None`: the joints are double
+    /// integrators (13) and the command is the joint acceleration.
+    pub vehicle: Option<VehicleModel>,
+    /// Call period `dt` (s) of [`Controller::update`].
+    pub dt: f64,
+    /// ξ(0).
+    pub xi0: Vec<f64>,
+    /// Adds the game's worst-case disturbance `w*` to the virtual input (the paper's case 1, a
+    /// simulation study; never on a vehicle).
+    pub inject_worst_case: bool,
+}
+
+/// An obstacle as a sensor gives it at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObstacleState {
+    /// Its shape, in the world, now.
+    pub shape: Shape,
+    /// Its velocity (m/s), now.
+    pub velocity: Vector3<f64>,
+}
+
+/// What the vehicle measures at one instant.
+#[derive(Debug, Clone, Copy)]
+pub struct Measurement<'a> {
+    /// Joint angles (rad).
+    pub q: &'a [f64],
+    /// Joint rates (rad/s).
+    pub qdot: &'a [f64],
+    /// Base position in the world (m).
+    pub base_position: [f64; 3],
+    /// Base attitude, unit quaternion `[w, x, y, z]` (normalised here).
+    pub base_orientation: [f64; 4],
+    /// Base twist `(v, ω)` in base coordinates at the base origin (m/s, rad/s).
+    pub base_twist: [f64; 6],
+    /// Every obstacle of the weights, in their order.
+    pub obstacles: &'a [ObstacleState],
+}
+
+impl<'a> Measurement<'a> {
+    /// Joints only (a fixed or level base at the origin, at rest, no obstacles).
+    pub fn joints(q: &'a [f64], qdot: &'a [f64]) -> Self {
+        Self {
+            q,
+            qdot,
+            base_position: [0.0; 3],
+            base_orientation: [1.0, 0.0, 0.0, 0.0],
+            base_twist: [0.0; 6],
+            obstacles: &[],
+        }
+    }
+}
+
+/// The last stage: torques through (41), or accelerations for a double integrator.
+#[derive(Debug, Clone)]
+enum Stage {
+    Acceleration,
+    Torque {
+        model: Box<Dynamics>,
+        fl: FeedbackLinearisation,
+        thrust: Vec<f64>,
+        zeta: Vec<f64>,
+    },
+}
+
+/// The mixed H2/H∞ controller of the paper as a component a vehicle runs.
+///
+/// At every call of [`Controller::update`] (period `dt`): the reference `q_d(t)`, `q̇_d`, `q̈_d`;
+/// the error state `x = [q - q_d; q̇ - q̇_d]`; the weights' world context (time, measured base
+/// pose, obstacles now); the game's `u*`, `w*` (12) and `ξ̇` (11) at `(x, ξ)`; the virtual input
+/// `v = u* + q̈_d`; the joint torques (41) with the estimates. Then ξ advances by one explicit
+/// Euler step with the measurement held: `ξ_{k+1} = ξ_k + dt ξ̇(x_k, ξ_k)` — first-order in `dt`;
+/// the continuous simulation integrates (11) exactly instead ([`Controller::evaluate`]).
+///
+/// `update` allocates nothing and never panics on a measurement: a wrong length or a
+/// non-finite value is a [`ControlError`].
+#[derive(Debug, Clone)]
+pub struct Controller {
+    game: GameController<BarrierWeights>,
+    reference: Reference,
+    stage: Stage,
+    dt: f64,
+    inject: bool,
+    n: usize,
+    xi: Vec<f64>,
+    xi_eval: Vec<f64>,
+    x: Vec<f64>,
+    v: Vec<f64>,
+    q_d: Vec<f64>,
+    qd_d: Vec<f64>,
+    qdd_d: Vec<f64>,
+    command: Vec<f64>,
+    quat: [f64; 4],
+    layout: MarginLayout,
+    margins: MarginValues,
+    t: f64,
+}
+
+impl Controller {
+    /// Builds the component.
+    ///
+    /// # Errors
+    /// [`ControlError`] for sizes that do not match, a `dt` that is not positive, a malformed
+    /// reference, or a vehicle the model refuses.
+    pub fn new(c: ControllerConfig, obstacle_names: &[String]) -> Result<Self, ControlError> {
+        let n = c.design.n();
+        let len = |what, expected, found| {
+            if expected == found {
+                Ok(())
+            } else {
+                Err(ControlError::WrongLength {
+                    what,
+                    expected,
+                    found,
+                })
+            }
+        };
+        len("xi0", 2 * n, c.xi0.len())?;
+        len("weights (joints)", n, c.weights.q_d.len())?;
+        c.reference.validate(n)?;
+        if !(c.dt > 0.0 && c.dt.is_finite()) {
+            return Err(ControlError::BadSetting {
+                field: "dt",
+                value: c.dt,
+                valid: "the call period must be a finite number of seconds > 0",
+            });
+        }
+        let stage = match c.vehicle {
+            None => Stage::Acceleration,
+            Some(v) => {
+                len("vehicle joints", n, v.vehicle.joints())?;
+                let m = v.vehicle.thrusters.len();
+                let thrust = if v.thrust.is_empty() {
+                    vec![0.0; m]
+                } else {
+                    v.thrust
+                };
+                len("thrust", m, thrust.len())?;
+                let model = Dynamics::with_scales(v.vehicle, v.inertia_estimate, v.drag_estimate)?;
+                let fl = FeedbackLinearisation::new(&model);
+                Stage::Torque {
+                    zeta: vec![0.0; model.dof()],
+                    model: Box::new(model),
+                    fl,
+                    thrust,
+                }
+            }
+        };
+        let layout = MarginLayout::new(&c.weights, obstacle_names);
+        let margins = MarginValues::new(&c.weights);
+        let game = GameController::new(c.design, c.weights)?;
+        Ok(Self {
+            game,
+            reference: c.reference,
+            stage,
+            dt: c.dt,
+            inject: c.inject_worst_case,
+            n,
+            xi_eval: c.xi0.clone(),
+            xi: c.xi0,
+            x: vec![0.0; 2 * n],
+            v: vec![0.0; n],
+            q_d: vec![0.0; n],
+            qd_d: vec![0.0; n],
+            qdd_d: vec![0.0; n],
+            command: vec![0.0; n],
+            quat: [1.0, 0.0, 0.0, 0.0],
+            layout,
+            margins,
+            t: 0.0,
+        })
+    }
+
+    /// One control period: the command for the measurement `m` at time `t` (joint torques in
+    /// N·m through (41), or joint accelerations for a double integrator), then ξ advanced by
+    /// `dt`. Allocates nothing.
+    ///
+    /// # Errors
+    /// [`ControlError`] on a measurement of the wrong size or with a non-finite value, when the
+    /// game refuses (ξ on a pole of its weights), when the model's mass matrix is not positive
+    /// definite, or when ξ becomes non-finite. ξ is left unchanged then.
+    pub fn update(&mut self, t: f64, m: &Measurement<'_>) -> Result<&[f64], ControlError> {
+        self.xi_eval.copy_from_slice(&self.xi);
+        self.law(t, m)?;
+        let xi_dot = self.game.xi_dot();
+        if let Some(index) =
+            (0..2 * self.n).find(|&i| !(self.xi[i] + self.dt * xi_dot[i]).is_finite())
+        {
+            return Err(ControlError::XiNonFinite { index, time: t });
+        }
+        for i in 0..2 * self.n {
+            self.xi[i] += self.dt * xi_dot[i];
+        }
+        Ok(&self.command)
+    }
+
+    /// The control law at the measurement `m` and a given extension `ξ`, without advancing the
+    /// controller's own ξ: what a continuous-time simulation integrates, with ξ in its state.
+    /// Allocates nothing.
+    ///
+    /// # Errors
+    /// As [`Controller::update`].
+    pub fn evaluate(
+        &mut self,
+        t: f64,
+        m: &Measurement<'_>,
+        xi: &[f64],
+    ) -> Result<&[f64], ControlError> {
+        if xi.len() != 2 * self.n {
+            return Err(ControlError::WrongLength {
+                what: "xi",
+                expected: 2 * self.n,
+                found: xi.len(),
+            });
+        }
+        self.xi_eval.copy_from_slice(xi);
+        self.law(t, m)?;
+        Ok(&self.command)
+    }
+
+    /// Takes in a measurement without computing a command: the reference at `t`, the error state,
+    /// and the weights' world context (time, base pose, obstacles) — what the barrier margins
+    /// ([`Controller::margins`]) are evaluated with. Allocates nothing.
+    ///
+    /// # Errors
+    /// [`ControlError`] on a measurement of the wrong size or with a non-finite value.
+    pub fn observe(&mut self, t: f64, m: &Measurement<'_>) -> Result<(), ControlError> {
+        self.check(m)?;
+        self.t = t;
+        let n = self.n;
+        self.reference
+            .eval(t, &mut self.q_d, &mut self.qd_d, &mut self.qdd_d);
+        let w = self.game.weights_mut();
+        w.q_d.copy_from_slice(&self.q_d);
+        let ctx = &mut w.context;
+        ctx.t = t;
+        ctx.base_p = Vector3::from(m.base_position);
+        ctx.base_r = quat_to_matrix(&m.base_orientation);
+        for (s, o) in ctx.obstacles.iter_mut().zip(m.obstacles) {
+            *s = o.shape;
+        }
+        for i in 0..n {
+            self.x[i] = m.q[i] - self.q_d[i];
+            self.x[n + i] = m.qdot[i] - self.qd_d[i];
+        }
+        Ok(())
+    }
+
+    fn law(&mut self, t: f64, m: &Measurement<'_>) -> Result<(), ControlError> {
+        self.observe(t, m)?;
+        let n = self.n;
+        self.game.evaluate(&self.x, &self.xi_eval)?;
+        let (u, w) = (self.game.u(), self.game.w());
+        for i in 0..n {
+            let wi = if self.inject { w[i] } else { 0.0 };
+            self.v[i] = u[i] + wi + self.qdd_d[i];
+        }
+        match &mut self.stage {
+            Stage::Acceleration => self.command.copy_from_slice(&self.v),
+            Stage::Torque {
+                model,
+                fl,
+                thrust,
+                zeta,
+            } => {
+                let q = &m.base_orientation;
+                let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+                for k in 0..4 {
+                    self.quat[k] = q[k] / norm;
+                }
+                zeta[..6].copy_from_slice(&m.base_twist);
+                zeta[6..].copy_from_slice(m.qdot);
+                model.evaluate(&self.quat, m.q, zeta);
+                model.factorize()?;
+                fl.torques(model, &self.v, thrust, &mut self.command);
+            }
+        }
+        Ok(())
+    }
+
+    fn check(&self, m: &Measurement<'_>) -> Result<(), ControlError> {
+        let n = self.n;
+        let no = self.game.weights().context.obstacles.len();
+        for (what, expected, found) in [
+            ("q", n, m.q.len()),
+            ("qdot", n, m.qdot.len()),
+            ("obstacles", no, m.obstacles.len()),
+        ] {
+            if expected != found {
+                return Err(ControlError::WrongLength {
+                    what,
+                    expected,
+                    found,
+                });
+            }
+        }
+        let lists: [(&'static str, &[f64]); 5] = [
+            ("q", m.q),
+            ("qdot", m.qdot),
+            ("base_position", &m.base_position),
+            ("base_orientation", &m.base_orientation),
+            ("base_twist", &m.base_twist),
+        ];
+        for (what, v) in lists {
+            if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+                return Err(ControlError::NonFiniteMeasurement {
+                    what,
+                    index,
+                    value: v[index],
+                });
+            }
+        }
+        let norm = m.base_orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if !(norm > 1e-6) {
+            return Err(ControlError::BadQuaternion { norm });
+        }
+        Ok(())
+    }
+
+    /// The command of the last call (N·m, or rad/s² for a double integrator).
+    pub fn command(&self) -> &[f64] {
+        &self.command
+    }
+
+    /// The game's `u*` of the last call (12).
+    pub fn u_star(&self) -> &[f64] {
+        self.game.u()
+    }
+
+    /// The game's worst-case disturbance `w*` of the last call (12).
+    pub fn w_star(&self) -> &[f64] {
+        self.game.w()
+    }
+
+    /// The virtual input `v = u* (+ w*) + q̈_d` of the last call.
+    pub fn virtual_input(&self) -> &[f64] {
+        &self.v
+    }
+
+    /// `ξ̇` (11) of the last call.
+    pub fn xi_dot(&self) -> &[f64] {
+        self.game.xi_dot()
+    }
+
+    /// The controller's ξ (after the last [`Controller::update`]).
+    pub fn xi(&self) -> &[f64] {
+        &self.xi
+    }
+
+    /// Replaces the controller's ξ (a reset).
+    ///
+    /// # Errors
+    /// [`ControlError::WrongLength`] unless `xi` has 2n entries.
+    pub fn set_xi(&mut self, xi: &[f64]) -> Result<(), ControlError> {
+        if xi.len() != 2 * self.n {
+            return Err(ControlError::WrongLength {
+                what: "xi",
+                expected: 2 * self.n,
+                found: xi.len(),
+            });
+        }
+        self.xi.copy_from_slice(xi);
+        Ok(())
+    }
+
+    /// The ξ at which the last call was evaluated.
+    pub fn xi_evaluated(&self) -> &[f64] {
+        &self.xi_eval
+    }
+
+    /// The error state `x = [q - q_d; q̇ - q̇_d]` of the last call.
+    pub fn error_state(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The reference `q_d` of the last call.
+    pub fn q_desired(&self) -> &[f64] {
+        &self.q_d
+    }
+
+    /// Time of the last call.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    /// The call period `dt` (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Number of joints.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The HJI certificate (10) at the state and ξ of the last call. Allocates nothing.
+    ///
+    /// # Errors
+    /// As [`GameController::certify`].
+    pub fn certificate(&mut self) -> Result<Certificate, ControlError> {
+        Ok(self.game.certify(&self.x, &self.xi_eval)?)
+    }
+
+    /// The barrier margins at the measured configuration of the last call. Allocates nothing.
+    pub fn margins(&mut self) -> &MarginValues {
+        let n = self.n;
+        self.margins.compute(self.game.weights(), &self.x[..n]);
+        &self.margins
+    }
+
+    /// The margins of the last [`Controller::margins`].
+    pub fn last_margins(&self) -> &MarginValues {
+        &self.margins
+    }
+
+    /// Which margins there are.
+    pub fn margin_layout(&self) -> &MarginLayout {
+        &self.layout
+    }
+
+    /// The game controller (design, weights, P̄).
+    pub fn game(&self) -> &GameController<BarrierWeights> {
+        &self.game
+    }
+
+    /// The game controller, mutably (the ξ(0) search evaluates it at candidate points).
+    pub fn game_mut(&mut self) -> &mut GameController<BarrierWeights> {
+        &mut self.game
+    }
+
+    /// The weights.
+    pub fn weights(&self) -> &BarrierWeights {
+        self.game.weights()
+    }
+
+    /// The joint reference.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// Whether the command is a torque through (41) (else a joint acceleration).
+    pub fn drives_torques(&self) -> bool {
+        matches!(self.stage, Stage::Torque { .. })
+    }
+}

@@ -1,0 +1,65 @@
+//! The error type of the crate.
+
+use aiauv_model::ModelError;
+use h2hinf::H2HinfError;
+
+/// Why the controller could not be built or could not compute a command.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControlError {
+    /// A measurement or setting has the wrong number of entries.
+    #[error("{what} has {found} entries where {expected} are needed")]
+    WrongLength {
+        /// What was given.
+        what: &'static str,
+        /// Entries needed.
+        expected: usize,
+        /// Entries given.
+        found: usize,
+    },
+    /// A measurement is NaN or infinite.
+    #[error("the measured {what}[{index}] = {value} is not a finite number")]
+    NonFiniteMeasurement {
+        /// Which measurement.
+        what: &'static str,
+        /// Entry.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The measured base orientation is not a usable quaternion.
+    #[error(
+        "the measured base orientation has norm {norm:e}; a unit quaternion [w, x, y, z] is needed"
+    )]
+    BadQuaternion {
+        /// Its norm.
+        norm: f64,
+    },
+    /// A setting is out of range.
+    #[error("{field} = {value} is invalid: {valid}")]
+    BadSetting {
+        /// The setting.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// What would be valid.
+        valid: &'static str,
+    },
+    /// The joint reference is malformed.
+    #[error("the joint reference is invalid: {0}")]
+    BadReference(String),
+    /// The game controller refused (the extension ξ on a pole of the weights, say).
+    #[error(transparent)]
+    Game(#[from] H2HinfError),
+    /// The vehicle model refused (a mass matrix that lost definiteness, say).
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// ξ became non-finite.
+    #[error("the extension state ξ[{index}] became non-finite at t = {time} s")]
+    XiNonFinite {
+        /// Entry.
+        index: usize,
+        /// Time of the call.
+        time: f64,
+    },
+}

@@ -1,0 +1,43 @@
+//! # aiauv-control — the controller a vehicle runs
+//!
+//! The mixed H2/H∞ game controller of *Collision Avoidance using Mixed H2/H∞ Control for an
+//! Articulated Intervention-AUV* as a component with a fixed-rate `update(measurements) ->
+//! torques` ([`Controller`]), shaped like a ros2_control controller: built once, then called at a
+//! fixed period `dt` with what the vehicle measures (joint angles and rates, base pose and twist,
+//! obstacles now), it returns the joint torques of the feedback linearisation (41) with the
+//! controller's estimates. It owns the dynamic extension ξ of (9)–(11) and its discretisation.
+//!
+//! The pieces: the performance weights (46) with their barriers ([`BarrierWeights`]); the joint
+//! reference, setpoint or trajectory ([`Reference`]); the one description of every barrier
+//! margin ([`MarginLayout`], [`MarginValues`]). The crate knows no simulator and does no I/O.
+//!
+//! ```
+//! use aiauv_control::{Controller, Measurement, fixtures};
+//! let mut c = Controller::new(fixtures::paper_double_integrator(1e-3), &[]).unwrap();
+//! let q = [0.5; 8];
+//! let qdot = [0.0; 8];
+//! let xi0 = c.xi().to_vec();
+//! let a = c.update(0.0, &Measurement::joints(&q, &qdot)).unwrap().to_vec();
+//! // A double integrator's command is the acceleration u* + w* (the paper's case 1 injects the
+//! // worst-case w*; a setpoint has no feed-forward).
+//! for i in 0..8 {
+//!     assert_eq!(a[i], c.u_star()[i] + c.w_star()[i]);
+//! }
+//! // ξ advanced by one explicit Euler step of (11).
+//! for i in 0..16 {
+//!     assert!((c.xi()[i] - (xi0[i] + 1e-3 * c.xi_dot()[i])).abs() < 1e-15);
+//! }
+//! ```
+
+mod controller;
+mod error;
+pub mod fixtures;
+mod margins;
+mod reference;
+mod weights;
+
+pub use controller::{Controller, ControllerConfig, Measurement, ObstacleState, VehicleModel};
+pub use error::ControlError;
+pub use margins::{MarginId, MarginLayout, MarginName, MarginValues};
+pub use reference::Reference;
+pub use weights::{BarrierCache, BarrierWeights};

@@ -1,0 +1,225 @@
+//! The simulated plant of a closed loop: the double integrator (13), or the AIAUV (37) with its
+//! base pose, driven by the controller's command.
+
+use crate::PlantChoice;
+use crate::plant::base_kinematics;
+use aiauv_control::{Measurement, ObstacleState};
+use aiauv_model::{Dynamics, ModelError, Vehicle};
+
+/// The true plant and its state layout.
+#[derive(Debug, Clone)]
+pub enum SimPlant {
+    /// `q̈ = a` (the command is the acceleration). State `[q - q_d(0), q̇]`: the joints relative to
+    /// the reference at t = 0 (the paper's error coordinates for a setpoint).
+    DoubleIntegrator {
+        /// `q_d(0)`.
+        offset: Vec<f64>,
+        /// Absolute joint angles of the last measurement.
+        q: Vec<f64>,
+    },
+    /// The AIAUV with constant thrust. State `[p (3), Q (4), q (n), ζ (6 + n)]`.
+    Aiauv(Box<AiauvState>),
+}
+
+/// The AIAUV's model and buffers.
+#[derive(Debug, Clone)]
+pub struct AiauvState {
+    dynamics: Dynamics,
+    thrust: Vec<f64>,
+    b: Vec<f64>,
+    tau: Vec<f64>,
+    quat: [f64; 4],
+}
+
+impl SimPlant {
+    /// The plant of a run.
+    ///
+    /// # Errors
+    /// What the model refuses of the vehicle.
+    pub fn new(choice: &PlantChoice, vehicle: &Vehicle, q_d0: &[f64]) -> Result<Self, ModelError> {
+        Ok(match choice {
+            PlantChoice::DoubleIntegrator => Self::DoubleIntegrator {
+                offset: q_d0.to_vec(),
+                q: q_d0.to_vec(),
+            },
+            PlantChoice::Aiauv { thrust } => {
+                let dynamics = Dynamics::new(vehicle.clone())?;
+                let (dof, m) = (dynamics.dof(), thrust.len());
+                Self::Aiauv(Box::new(AiauvState {
+                    b: vec![0.0; dof * m],
+                    tau: vec![0.0; dof],
+                    quat: [1.0, 0.0, 0.0, 0.0],
+                    thrust: thrust.clone(),
+                    dynamics,
+                }))
+            }
+        })
+    }
+
+    /// Joints.
+    pub fn n(&self) -> usize {
+        match self {
+            Self::DoubleIntegrator { offset, .. } => offset.len(),
+            Self::Aiauv(a) => a.dynamics.n(),
+        }
+    }
+
+    /// State dimension.
+    pub fn dim(&self) -> usize {
+        match self {
+            Self::DoubleIntegrator { .. } => 2 * self.n(),
+            Self::Aiauv(_) => 13 + 2 * self.n(),
+        }
+    }
+
+    /// Where the joint angles and rates sit in the state, and (AIAUV) the base twist.
+    fn offsets(&self) -> (usize, usize) {
+        let n = self.n();
+        match self {
+            Self::DoubleIntegrator { .. } => (0, n),
+            Self::Aiauv(_) => (7, 13 + n),
+        }
+    }
+
+    /// The state at rest pose (base at the origin, level) with `q(0)`, `q̇(0)`.
+    pub fn initial(&self, q0: &[f64], qdot0: &[f64]) -> Vec<f64> {
+        let n = self.n();
+        let mut y = vec![0.0; self.dim()];
+        let (qo, vo) = self.offsets();
+        match self {
+            Self::DoubleIntegrator { offset, .. } => {
+                for i in 0..n {
+                    y[i] = q0[i] - offset[i];
+                }
+            }
+            Self::Aiauv(_) => {
+                y[3] = 1.0;
+                y[qo..qo + n].copy_from_slice(q0);
+            }
+        }
+        y[vo..vo + n].copy_from_slice(qdot0);
+        y
+    }
+
+    /// What the vehicle would measure in state `y`, with the obstacles `obstacles`.
+    pub fn measure<'a>(
+        &'a mut self,
+        y: &'a [f64],
+        obstacles: &'a [ObstacleState],
+    ) -> Measurement<'a> {
+        let n = self.n();
+        match self {
+            Self::DoubleIntegrator { offset, q } => {
+                for i in 0..n {
+                    q[i] = y[i] + offset[i];
+                }
+                Measurement {
+                    obstacles,
+                    ..Measurement::joints(q, &y[n..2 * n])
+                }
+            }
+            Self::Aiauv(_) => Measurement {
+                q: &y[7..7 + n],
+                qdot: &y[13 + n..13 + 2 * n],
+                base_position: [y[0], y[1], y[2]],
+                base_orientation: [y[3], y[4], y[5], y[6]],
+                base_twist: std::array::from_fn(|k| y[7 + n + k]),
+                obstacles,
+            },
+        }
+    }
+
+    /// Measured joint angles and rates in `y` (after [`SimPlant::measure`] for the double
+    /// integrator's absolute angles).
+    pub fn joints<'a>(&'a self, y: &'a [f64]) -> (&'a [f64], &'a [f64]) {
+        let n = self.n();
+        match self {
+            Self::DoubleIntegrator { q, .. } => (q, &y[n..2 * n]),
+            Self::Aiauv(_) => (&y[7..7 + n], &y[13 + n..13 + 2 * n]),
+        }
+    }
+
+    /// Base position and raw quaternion in `y` (AIAUV).
+    pub fn base<'a>(&self, y: &'a [f64]) -> Option<(&'a [f64], &'a [f64])> {
+        match self {
+            Self::DoubleIntegrator { .. } => None,
+            Self::Aiauv(_) => Some((&y[..3], &y[3..7])),
+        }
+    }
+
+    /// Where `q̈` sits in `ẏ`.
+    pub fn qdd_offset(&self) -> usize {
+        self.offsets().1
+    }
+
+    /// `ẏ` of the plant under the command (joint accelerations, or joint torques on the AIAUV).
+    /// Allocates nothing.
+    ///
+    /// # Errors
+    /// [`ModelError::NotPositive`] when the mass matrix is not positive definite.
+    pub fn derivative(
+        &mut self,
+        y: &[f64],
+        command: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let n = self.n();
+        match self {
+            Self::DoubleIntegrator { .. } => {
+                dy[..n].copy_from_slice(&y[n..2 * n]);
+                dy[n..2 * n].copy_from_slice(command);
+                Ok(())
+            }
+            Self::Aiauv(a) => a.derivative(y, command, dy),
+        }
+    }
+
+    /// Name of component `i` of the plant state.
+    pub fn component_name(&self, i: usize) -> String {
+        let n = self.n();
+        match self {
+            Self::DoubleIntegrator { .. } if i < n => format!("q{}", i + 1),
+            Self::DoubleIntegrator { .. } => format!("qdot{}", i - n + 1),
+            Self::Aiauv(_) => match i {
+                0..3 => ["base x", "base y", "base z"][i].into(),
+                3..7 => format!("quaternion[{}]", i - 3),
+                i if i < 7 + n => format!("q{}", i - 6),
+                i if i < 13 + n => {
+                    ["v_x", "v_y", "v_z", "omega_x", "omega_y", "omega_z"][i - 7 - n].into()
+                }
+                i => format!("qdot{}", i - 12 - n),
+            },
+        }
+    }
+}
+
+impl AiauvState {
+    fn derivative(&mut self, y: &[f64], tau_q: &[f64], dy: &mut [f64]) -> Result<(), ModelError> {
+        let n = self.dynamics.n();
+        let (zi, dof) = (7 + n, 6 + n);
+        let qt = &y[3..7];
+        let norm = qt.iter().map(|v| v * v).sum::<f64>().sqrt();
+        for k in 0..4 {
+            self.quat[k] = qt[k] / norm;
+        }
+        let zeta = &y[zi..zi + dof];
+        self.dynamics.evaluate(&self.quat, &y[7..7 + n], zeta);
+        let m = self.thrust.len();
+        let thrusting = self.thrust.iter().any(|f| *f != 0.0);
+        if thrusting {
+            self.dynamics.thruster_matrix(&mut self.b);
+        }
+        for i in 0..dof {
+            let mut s = if i >= 6 { tau_q[i - 6] } else { 0.0 };
+            if thrusting {
+                for k in 0..m {
+                    s += self.b[i * m + k] * self.thrust[k];
+                }
+            }
+            self.tau[i] = s;
+        }
+        base_kinematics(qt, zeta, &mut dy[..7]);
+        dy[7..7 + n].copy_from_slice(&zeta[6..]);
+        self.dynamics.forward(&self.tau, &mut dy[zi..zi + dof])
+    }
+}

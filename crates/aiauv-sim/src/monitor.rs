@@ -1,0 +1,136 @@
+//! Barrier crossings: after every accepted step, the margins of the robot's configuration (a
+//! contact, a joint past its barrier) and of the ξ configuration (the weights passing a pole) are
+//! checked; a sign change is located by bisection on the dense output.
+
+use crate::closed_loop::Observed;
+use aiauv_control::{BarrierWeights, MarginId, MarginLayout, MarginValues};
+
+/// A margin that is not positive.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Violation {
+    /// Of the robot (`true`) or of the ξ configuration.
+    pub robot: bool,
+    /// Position in the layout.
+    pub k: usize,
+}
+
+/// The monitor's buffers.
+#[derive(Debug, Clone)]
+pub(crate) struct Monitor {
+    robot: MarginValues,
+    xi: MarginValues,
+    xi_q: Vec<f64>,
+    qe: Vec<f64>,
+    /// Whether contacts of the robot stop the run (a prediction looks past them).
+    robot_contacts: bool,
+}
+
+impl Monitor {
+    pub(crate) fn new(w: &BarrierWeights, robot_contacts: bool) -> Self {
+        let n = w.q_d.len();
+        Self {
+            robot: MarginValues::new(w),
+            xi: MarginValues::new(w),
+            xi_q: vec![0.0; n],
+            qe: vec![0.0; n],
+            robot_contacts,
+        }
+    }
+
+    /// The first margin (robot, then ξ) that is not positive at `(t, y)`.
+    pub(crate) fn violated<S: Observed>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+    ) -> Option<Violation> {
+        let n = self.qe.len();
+        let xi = sys.observe(t, y).ok()?;
+        self.xi_q.copy_from_slice(&xi[..n]);
+        let ctrl = sys.controller();
+        self.qe.copy_from_slice(&ctrl.error_state()[..n]);
+        let (w, layout) = (ctrl.weights(), ctrl.margin_layout());
+        if self.robot_contacts {
+            self.robot.compute(w, &self.qe);
+            if let Some(k) = (0..layout.len()).find(|&k| !(self.robot.pole(layout, w, k) > 0.0)) {
+                return Some(Violation { robot: true, k });
+            }
+        }
+        self.xi.compute(w, &self.xi_q);
+        (0..layout.len())
+            .find(|&k| !(self.xi.pole(layout, w, k) > 0.0) && layout.has_pole(w, layout.ids()[k]))
+            .map(|k| Violation { robot: false, k })
+    }
+
+    /// The pole of the weights nearest to the ξ configuration at `(t, y)`, described: why a
+    /// step size collapses (the weights, evaluated at ξ, are stiff next to a pole).
+    pub(crate) fn nearest_pole<S: Observed>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+    ) -> Option<String> {
+        let n = self.qe.len();
+        let xi = sys.observe(t, y).ok()?;
+        self.xi_q.copy_from_slice(&xi[..n]);
+        let ctrl = sys.controller();
+        let (w, layout) = (ctrl.weights(), ctrl.margin_layout());
+        self.xi.compute(w, &self.xi_q);
+        let (k, m) = (0..layout.len())
+            .filter(|&k| layout.has_pole(w, layout.ids()[k]))
+            .map(|k| (k, self.xi.pole(layout, w, k)))
+            .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+        let what = describe(layout, w, Violation { robot: false, k })
+            .replace(" crossed the ", " is next to the ");
+        Some(format!(
+            "nearest pole of the weights, margin {m:.1e}: {what}"
+        ))
+    }
+}
+
+/// What a violation means, in words.
+pub(crate) fn describe(layout: &MarginLayout, w: &BarrierWeights, v: Violation) -> String {
+    let id = layout.ids()[v.k];
+    match (v.robot, id) {
+        (true, MarginId::Pair(p)) => {
+            let (i, j) = layout.pair_links(p);
+            let shapes = match w.collision.shape() {
+                aiauv_model::LinkShape::Sphere => "spheres",
+                aiauv_model::LinkShape::Capsule => "capsules",
+            };
+            format!(
+                "links {} and {} collided (their {shapes} overlap)",
+                i + 1,
+                j + 1
+            )
+        }
+        (true, MarginId::Joint(i)) => format!(
+            "joint {} crossed its barrier limit ±{:.6} rad",
+            i + 1,
+            w.q_lim[i]
+        ),
+        (true, MarginId::Obstacle { obstacle, link }) => format!(
+            "link {} hit obstacle {:?}",
+            link + 1,
+            layout.obstacle_name(obstacle)
+        ),
+        (false, MarginId::Pair(p)) => {
+            let (i, j) = layout.pair_links(p);
+            format!(
+                "the ξ configuration ξ_q + q_d crossed the collision barrier of links {} and {} (the controller's weights pass a pole)",
+                i + 1,
+                j + 1
+            )
+        }
+        (false, MarginId::Joint(i)) => format!(
+            "the ξ configuration of joint {} crossed the barrier limit ±{:.6} rad (the controller's weights pass a pole)",
+            i + 1,
+            w.q_lim[i]
+        ),
+        (false, MarginId::Obstacle { obstacle, link }) => format!(
+            "the ξ configuration of link {} crossed the barrier of obstacle {:?} (the controller's weights pass a pole)",
+            link + 1,
+            layout.obstacle_name(obstacle)
+        ),
+    }
+}

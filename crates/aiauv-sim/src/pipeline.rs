@@ -1,0 +1,71 @@
+//! `run()`: prepare → ξ(0) → simulate → summarize.
+
+use crate::summary::{Summary, summarize};
+use crate::xi::predict::predictor;
+use crate::xi::{XiSearch, search_xi0_predicted};
+use crate::{Prepared, RunError, Scenario, SearchError, SimError, Trajectory, XiMode, prepare};
+use crate::{simulate, simulate_sampled};
+use std::time::Instant;
+
+/// Everything a run produced. `failure` is set when the run stopped early; the trajectory then
+/// holds the samples up to that moment.
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// Samples.
+    pub trajectory: Trajectory,
+    /// Summary.
+    pub summary: Summary,
+    /// Why the run stopped early.
+    pub failure: Option<SimError>,
+}
+
+/// ξ(0) of a prepared scenario: as given, or searched (at t = 0, or on the predicted run).
+///
+/// # Errors
+/// [`SearchError`] when the search finds no admissible point.
+pub fn initial_xi(prep: &mut Prepared) -> Result<(Vec<f64>, Option<XiSearch>), SearchError> {
+    let x0 = prep.x0();
+    match prep.xi.clone() {
+        XiMode::Fixed(v) => Ok((v, None)),
+        XiMode::Search {
+            from,
+            max_evaluations,
+            predict,
+        } => {
+            let predicted = predict.and_then(|p| predictor(prep, p));
+            let phys = prep.physical_limit.clone();
+            let r = search_xi0_predicted(
+                &mut prep.game,
+                &x0,
+                &from,
+                &phys,
+                max_evaluations,
+                predicted,
+            )?;
+            Ok((r.xi0.clone(), Some(r)))
+        }
+    }
+}
+
+/// Runs a scenario: validation, ξ(0) search, simulation (continuous, or sampled-data when
+/// `simulation.controller_rate` is set), summary.
+///
+/// # Errors
+/// [`RunError`] when the scenario is invalid or the ξ(0) search finds nothing. A simulation that
+/// stops early is not an error here: [`RunOutput::failure`] says why, and the output keeps what
+/// was computed.
+pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
+    let start = Instant::now();
+    let mut prep = prepare(s)?;
+    let (xi0, search) = initial_xi(&mut prep)?;
+    let out = match prep.sim.controller_rate {
+        None => simulate(&prep, &xi0),
+        Some(rate) => simulate_sampled(&prep, &xi0, rate),
+    };
+    let summary = summarize(&prep, &out, xi0, search, start.elapsed().as_secs_f64());
+    Ok(RunOutput {
+        trajectory: out.trajectory,
+        summary,
+        failure: out.failure,
+    })
+}

@@ -1,0 +1,214 @@
+//! The controller sections of a scenario: weights, design constants, ξ(0) and the reference.
+
+use super::problems::{Problems, design_field, matrix};
+use super::{PredictSettings, XiMode};
+use crate::spec::{ScalarOrMatrix, Scenario, TrajectorySpec};
+use aiauv_control::Reference;
+use h2hinf::{BlockDiag, Design};
+use nalgebra::DMatrix;
+
+/// The per-joint weights of (46), `Q1` and the constant blocks, before the barriers join them.
+pub(super) struct WeightParts {
+    pub(super) alpha: Vec<f64>,
+    pub(super) beta_l: Vec<f64>,
+    pub(super) beta_c: Vec<f64>,
+    pub(super) beta_o: Vec<f64>,
+    pub(super) q212: Vec<f64>,
+    pub(super) q222: Vec<f64>,
+    pub(super) q1: Option<BlockDiag>,
+}
+
+/// The `[weights]` section.
+pub(super) fn weights(s: &Scenario, n: usize, p: &mut Problems) -> WeightParts {
+    let alpha = p.per_joint("weights.alpha", &s.weights.alpha, n);
+    let beta_l = p.per_joint("weights.beta_l", &s.weights.beta_l, n);
+    let beta_c = p.per_joint("weights.beta_c", &s.weights.beta_c, n);
+    let beta_o = p.per_joint("weights.beta_o", &s.weights.beta_o, n);
+    let q212 = p.per_joint("weights.q212", &s.weights.q212, n);
+    let q222 = p.per_joint("weights.q222", &s.weights.q222, n);
+    for (f, v) in [
+        ("weights.alpha", &alpha),
+        ("weights.beta_l", &beta_l),
+        ("weights.beta_c", &beta_c),
+        ("weights.beta_o", &beta_o),
+        ("weights.q222", &q222),
+    ] {
+        p.nonneg(f, v);
+    }
+    let q1 = match &s.weights.q1 {
+        ScalarOrMatrix::Scalar(v) => {
+            p.nonneg("weights.q1", &[*v]);
+            Some(BlockDiag::scaled_identity(n, *v))
+        }
+        ScalarOrMatrix::Matrix(rows) => {
+            if rows.len() != 2 * n || rows.iter().any(|r| r.len() != 2 * n) {
+                p.push(
+                    "weights.q1",
+                    format!("must be a scalar or a {0}×{0} matrix", 2 * n),
+                );
+                None
+            } else {
+                match BlockDiag::from_dense(
+                    "weights.q1",
+                    &DMatrix::from_fn(2 * n, 2 * n, |i, j| rows[i][j]),
+                ) {
+                    Ok(b) => Some(b),
+                    Err(e) => {
+                        p.push("weights.q1", e.to_string());
+                        None
+                    }
+                }
+            }
+        }
+    };
+    WeightParts {
+        alpha,
+        beta_l,
+        beta_c,
+        beta_o,
+        q212,
+        q222,
+        q1,
+    }
+}
+
+/// The `[controller]` section, and Assumption 2 against the weights.
+pub(super) fn design(s: &Scenario, n: usize, w: &WeightParts, p: &mut Problems) -> Option<Design> {
+    let design = match (
+        matrix("controller.r1", &s.controller.r1, n, p),
+        matrix("controller.r2", &s.controller.r2, n, p),
+    ) {
+        (Some(r1), Some(r2)) => {
+            match Design::new(
+                n,
+                s.controller.gamma,
+                s.controller.b1,
+                s.controller.b2,
+                s.controller.kappa,
+                r1,
+                r2,
+            ) {
+                Ok(d) => Some(d),
+                Err(e) => {
+                    p.push(design_field(&e), e.to_string());
+                    None
+                }
+            }
+        }
+        _ => None,
+    };
+    if let (Some(d), Some(q1)) = (&design, &w.q1) {
+        let bound = d.b1() * d.b2();
+        for (name, v) in [
+            ("weights.q1 (block Q112)", &q1.q12),
+            ("weights.q212", &w.q212),
+        ] {
+            for (i, x) in v.iter().enumerate() {
+                if !(x * x < bound) {
+                    p.push(
+                        format!("{name}[{i}]"),
+                        format!(
+                            "= {x}: Assumption 2 (eq. 15) needs its square below b1·b2 = {bound}"
+                        ),
+                    );
+                }
+            }
+        }
+        for k in 0..n {
+            if q1.q11[k] * q1.q22[k] < q1.q12[k] * q1.q12[k] {
+                p.push(
+                    "weights.q1",
+                    format!("is not positive semidefinite at joint {}", k + 1),
+                );
+            }
+        }
+    }
+    design
+}
+
+/// The `[xi]` section.
+pub(super) fn xi(s: &Scenario, n: usize, p: &mut Problems) -> XiMode {
+    match (&s.xi.initial, &s.xi.search_from) {
+        (Some(v), None) => {
+            if let Some(h) = s.xi.predict_horizon {
+                p.push(
+                    "xi.predict_horizon",
+                    format!(
+                        "= {h} s applies to the search: give `search_from` instead of `initial`"
+                    ),
+                );
+            }
+            XiMode::Fixed(p.vector("xi.initial", v, 2 * n, "2n entries: ξ_q then ξ_q̇"))
+        }
+        (None, Some(v)) => XiMode::Search {
+            from: p.vector("xi.search_from", v, 2 * n, "2n entries: ξ_q then ξ_q̇"),
+            max_evaluations: s.xi.search_max_evaluations,
+            predict: s.xi.predict_horizon.map(|h| {
+                if !(h > 0.0 && h <= s.simulation.t_end) {
+                    p.push(
+                        "xi.predict_horizon",
+                        format!(
+                            "= {h} s must be > 0 and at most simulation.t_end = {} s",
+                            s.simulation.t_end
+                        ),
+                    );
+                }
+                if !(s.xi.predict_clearance >= 0.0 && s.xi.predict_clearance.is_finite()) {
+                    p.push(
+                        "xi.predict_clearance",
+                        format!("= {} m must be a finite number ≥ 0", s.xi.predict_clearance),
+                    );
+                }
+                if let Some(tau) = s.xi.predict_max_torque {
+                    if !(tau > 0.0 && tau.is_finite()) {
+                        p.push(
+                            "xi.predict_max_torque",
+                            format!("= {tau} N·m must be a finite number > 0"),
+                        );
+                    }
+                    if s.plant.model != crate::PlantModel::Aiauv {
+                        p.push(
+                            "xi.predict_max_torque",
+                            "applies to the AIAUV plant (plant.model = \"aiauv\"): the double integrator has no torques",
+                        );
+                    }
+                }
+                PredictSettings {
+                    horizon: h,
+                    clearance: s.xi.predict_clearance,
+                    max_torque: s.xi.predict_max_torque,
+                }
+            }),
+        },
+        _ => {
+            p.push("xi", "give exactly one of `initial = [...]` (ξ(0) fixed) or `search_from = [...]` (ξ_0 of the search)");
+            XiMode::Fixed(vec![0.0; 2 * n])
+        }
+    }
+}
+
+/// The joint reference: the setpoint `goal.q_desired`, or `goal.trajectory`.
+pub(super) fn reference(s: &Scenario, q_d: &[f64], p: &mut Problems) -> Reference {
+    let n = q_d.len();
+    let r = match &s.goal.trajectory {
+        None => Reference::Setpoint(q_d.to_vec()),
+        Some(TrajectorySpec::Waypoints { times, points }) => Reference::Waypoints {
+            times: times.clone(),
+            points: points.clone(),
+        },
+        Some(TrajectorySpec::Sinusoid {
+            amplitude,
+            period,
+            phase,
+        }) => Reference::Sinusoid {
+            centre: q_d.to_vec(),
+            amplitude: p.per_joint("goal.trajectory.amplitude", amplitude, n),
+            period: *period,
+            phase: p.per_joint("goal.trajectory.phase", phase, n),
+        },
+    };
+    if let Err(e) = r.validate(n) {
+        p.push("goal.trajectory", e.to_string());
+    }
+    r
+}

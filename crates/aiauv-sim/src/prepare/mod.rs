@@ -1,0 +1,329 @@
+//! From a scenario to the validated, typed objects of a run, checking every field on the way
+//! and reporting every problem at once. Nothing of the raw scenario is kept.
+
+mod controller;
+mod problems;
+mod simulation;
+mod vehicle;
+mod world;
+
+pub use simulation::SimSettings;
+pub use vehicle::PlantChoice;
+pub(crate) use world::configuration_problem;
+
+use crate::record::Columns;
+use crate::spec::{DisturbanceMode, Scenario};
+use crate::{ScenarioError, World};
+use aiauv_control::{
+    BarrierWeights, ControlError, Controller, ControllerConfig, Reference, VehicleModel,
+};
+use aiauv_model::geometry::Obstacle;
+use aiauv_model::{Chain, LinkShape, SelfCollision, Vehicle, WorldContext};
+use h2hinf::GameController;
+use problems::Problems;
+
+/// Constraints of the trajectory-constrained ξ(0) search on the predicted run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PredictSettings {
+    /// Horizon (s).
+    pub horizon: f64,
+    /// Clearance (m) every pole must keep.
+    pub clearance: f64,
+    /// Largest joint torque (N·m) the predicted run may ask for.
+    pub max_torque: Option<f64>,
+}
+
+/// How ξ(0) is chosen.
+#[derive(Debug, Clone, PartialEq)]
+pub enum XiMode {
+    /// ξ(0) as given.
+    Fixed(Vec<f64>),
+    /// The nearest admissible point to ξ_0.
+    Search {
+        /// ξ_0.
+        from: Vec<f64>,
+        /// Evaluation budget.
+        max_evaluations: usize,
+        /// Constraints on the predicted run, if any.
+        predict: Option<PredictSettings>,
+    },
+}
+
+/// A validated scenario, ready to run: typed values only.
+#[derive(Debug, Clone)]
+pub struct Prepared {
+    /// Scenario name.
+    pub name: String,
+    /// Number of joints.
+    pub n: usize,
+    /// The vehicle (for the plant, the controller's estimates and export).
+    pub vehicle: Vehicle,
+    /// The simulated plant.
+    pub plant: PlantChoice,
+    /// `M̂ = s_M M`.
+    pub inertia_estimate: f64,
+    /// `D̂ = s_D D`.
+    pub drag_estimate: f64,
+    /// The game controller (owning the barrier weights at t = 0), for the ξ(0) search.
+    pub game: GameController<BarrierWeights>,
+    /// The joint reference.
+    pub reference: Reference,
+    /// The obstacles and their motion.
+    pub world: World,
+    /// `q(0)`.
+    pub q0: Vec<f64>,
+    /// `q̇(0)`.
+    pub qdot0: Vec<f64>,
+    /// Physical joint limits.
+    pub physical_limit: Vec<f64>,
+    /// ξ(0) choice.
+    pub xi: XiMode,
+    /// Integration and output.
+    pub sim: SimSettings,
+    /// Disturbance.
+    pub disturbance: DisturbanceMode,
+    /// The trajectory's columns.
+    pub columns: Columns,
+}
+
+impl Prepared {
+    /// The barrier weights (at t = 0).
+    pub fn weights(&self) -> &BarrierWeights {
+        self.game.weights()
+    }
+
+    /// `q_d(0)`.
+    pub fn q_d0(&self) -> Vec<f64> {
+        self.weights().q_d.clone()
+    }
+
+    /// `x(0) = [q(0) - q_d(0); q̇(0) - q̇_d(0)]`.
+    pub fn x0(&self) -> Vec<f64> {
+        let n = self.n;
+        let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        self.reference.eval(0.0, &mut q, &mut qd, &mut qdd);
+        let mut x = vec![0.0; 2 * n];
+        for i in 0..n {
+            x[i] = self.q0[i] - q[i];
+            x[n + i] = self.qdot0[i] - qd[i];
+        }
+        x
+    }
+
+    /// The controller component with ξ(0) = `xi0`, called every `period` seconds.
+    ///
+    /// # Errors
+    /// What [`Controller::new`] refuses (a ξ(0) of the wrong length, say).
+    pub fn controller(&self, xi0: &[f64], period: f64) -> Result<Controller, ControlError> {
+        let vehicle = match self.plant {
+            PlantChoice::DoubleIntegrator => None,
+            PlantChoice::Aiauv { ref thrust } => Some(VehicleModel {
+                vehicle: self.vehicle.clone(),
+                inertia_estimate: self.inertia_estimate,
+                drag_estimate: self.drag_estimate,
+                thrust: thrust.clone(),
+            }),
+        };
+        let config = ControllerConfig {
+            design: self.game.design().clone(),
+            weights: self.game.weights().clone(),
+            reference: self.reference.clone(),
+            vehicle,
+            dt: period,
+            xi0: xi0.to_vec(),
+            inject_worst_case: self.disturbance == DisturbanceMode::WorstCase,
+        };
+        Controller::new(config, &self.world.names())
+    }
+}
+
+/// The chain and its collision function, or `None` with the problems recorded.
+fn chain_and_collision(
+    s: &Scenario,
+    axes: &[aiauv_model::JointAxis],
+    vehicle: Option<&Vehicle>,
+    p: &mut Problems,
+) -> Option<(Chain, SelfCollision)> {
+    let chain = Chain::new(s.vehicle.link_lengths.clone(), axes.to_vec())
+        .map_err(|e| {
+            if p.0.is_empty() {
+                p.push("vehicle", e.to_string());
+            }
+        })
+        .ok()?;
+    let pairs: Vec<(usize, usize)> = s
+        .barriers
+        .collision_pairs
+        .iter()
+        .map(|&[i, j]| (i, j))
+        .collect();
+    let radii: Vec<f64> = vehicle
+        .map(|v| v.links.iter().map(|l| l.radius).collect())
+        .unwrap_or_default();
+    let shape = LinkShape::from(s.barriers.link_shape);
+    let collision = SelfCollision::with_shape(&chain, &pairs, shape, &radii)
+        .map_err(|e| p.push("barriers.collision_pairs", e.to_string()))
+        .ok()?;
+    Some((chain, collision))
+}
+
+/// The joint-limit barriers: poles and physical limits, each checked.
+fn limits(s: &Scenario, n: usize, p: &mut Problems) -> (Vec<f64>, Vec<f64>) {
+    let q_lim = p.per_joint("barriers.q_lim", &s.barriers.q_lim, n);
+    let phys = p.per_joint("barriers.physical_limit", &s.barriers.physical_limit, n);
+    for i in 0..n {
+        if !(q_lim[i] > 0.0) && q_lim[i].is_finite() {
+            p.push(
+                format!("barriers.q_lim[{i}]"),
+                format!("= {} must be > 0", q_lim[i]),
+            );
+        }
+        if q_lim[i].is_finite() && phys[i].is_finite() && !(phys[i] > 0.0 && phys[i] < q_lim[i]) {
+            p.push(
+                format!("barriers.physical_limit[{i}]"),
+                format!(
+                    "= {} must be > 0 and below the barrier pole barriers.q_lim = {}",
+                    phys[i], q_lim[i]
+                ),
+            );
+        }
+    }
+    (q_lim, phys)
+}
+
+/// The start, the goal and a fixed ξ(0) must be admissible.
+fn check_configurations(
+    w: &BarrierWeights,
+    obstacles: &[Obstacle],
+    q0: &[f64],
+    xi: &XiMode,
+    phys: &[f64],
+    t_end: f64,
+    p: &mut Problems,
+) {
+    let q_d = &w.q_d;
+    for (field, q, times) in [
+        ("goal.q_initial", q0, vec![0.0]),
+        ("goal.q_desired", &q_d[..], vec![0.0, t_end]),
+    ] {
+        for t in times {
+            if let Some(m) = world::obstacle_problem(w, obstacles, q, t) {
+                p.push(field, m);
+            }
+        }
+        if let Some(m) = configuration_problem(w, q, phys, false) {
+            p.push(field, m);
+        }
+    }
+    if let XiMode::Fixed(xi0) = xi {
+        let q: Vec<f64> = (0..q_d.len()).map(|i| xi0[i] + q_d[i]).collect();
+        if let Some(m) = configuration_problem(w, &q, &w.q_lim, true) {
+            p.push(
+                "xi.initial",
+                format!("the ξ configuration ξ_q + q_d {m}: the weights have a pole there"),
+            );
+        }
+    }
+}
+
+/// Validates a scenario and builds its run objects. Every problem found is reported at once.
+///
+/// # Errors
+/// [`ScenarioError::Invalid`] listing each invalid field with its value and what would be valid.
+pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
+    let mut p = Problems(Vec::new());
+    let axes = vehicle::joint_axes(s, &mut p);
+    let n = s.vehicle.link_lengths.len().saturating_sub(1).max(1);
+    let vehicle = vehicle::build_vehicle(&s.vehicle, &axes, &mut p);
+    let cc = chain_and_collision(s, &axes, vehicle.as_ref(), &mut p);
+    let q0 = p.vector(
+        "goal.q_initial",
+        &s.goal.q_initial,
+        n,
+        "one angle per joint",
+    );
+    let qdot0 = p.per_joint("goal.qdot_initial", &s.goal.qdot_initial, n);
+    let q_d = p.vector(
+        "goal.q_desired",
+        &s.goal.q_desired,
+        n,
+        "one angle per joint",
+    );
+    let reference = controller::reference(s, &q_d, &mut p);
+    let (q_lim, phys) = limits(s, n, &mut p);
+    let parts = controller::weights(s, n, &mut p);
+    let design = controller::design(s, n, &parts, &mut p);
+    let xi = controller::xi(s, n, &mut p);
+    let plant = vehicle::plant(s, vehicle.as_ref(), &mut p);
+    let sim = simulation::settings(s, &mut p);
+    let (Some(vehicle), Some((chain, collision)), Some(design), Some(q1), true) =
+        (vehicle, cc, design, parts.q1.clone(), p.0.is_empty())
+    else {
+        return Err(ScenarioError::Invalid(p.0));
+    };
+    let Some((obstacles, barrier)) =
+        world::build_obstacles(s, &vehicle, parts.beta_o.clone(), &mut p)
+    else {
+        return Err(ScenarioError::Invalid(p.0));
+    };
+    let (mut q_d0, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    reference.eval(0.0, &mut q_d0, &mut v, &mut a);
+    let world = World::new(obstacles);
+    let weights = BarrierWeights {
+        chain,
+        collision,
+        q_lim,
+        q_d: q_d0,
+        alpha: parts.alpha,
+        beta_l: parts.beta_l,
+        beta_c: parts.beta_c,
+        q1,
+        q212: parts.q212,
+        q222: parts.q222,
+        obstacles: barrier,
+        context: WorldContext::new(world.shapes(0.0)),
+    };
+    check_configurations(
+        &weights,
+        world.obstacles(),
+        &q0,
+        &xi,
+        &phys,
+        sim.t_end,
+        &mut p,
+    );
+    if !p.0.is_empty() {
+        return Err(ScenarioError::Invalid(p.0));
+    }
+    let game = GameController::new(design, weights).map_err(|e| {
+        ScenarioError::Invalid(vec![crate::FieldProblem {
+            field: "controller".into(),
+            message: e.to_string(),
+        }])
+    })?;
+    let columns = Columns::new(game.weights(), &world.names(), &plant, &reference);
+    if let Err(name) = columns.check_unique() {
+        return Err(ScenarioError::Invalid(vec![crate::FieldProblem {
+            field: "obstacles".into(),
+            message: format!("the output column {name:?} would appear twice; rename an obstacle"),
+        }]));
+    }
+    Ok(Prepared {
+        name: s.name.clone(),
+        n,
+        vehicle,
+        plant,
+        inertia_estimate: s.plant.inertia_estimate,
+        drag_estimate: s.plant.drag_estimate,
+        game,
+        reference,
+        world,
+        q0,
+        qdot0,
+        physical_limit: phys,
+        xi,
+        sim,
+        disturbance: s.simulation.disturbance,
+        columns,
+    })
+}

@@ -1,0 +1,149 @@
+//! The vehicle section and the plant section of a scenario.
+
+use super::problems::Problems;
+use crate::spec::{PlantModel, Scenario};
+use aiauv_model::{JointAxis, Link, Thruster, Vehicle};
+use nalgebra::Vector3;
+
+/// The simulated plant, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlantChoice {
+    /// The double integrator (13) directly (Sec. II).
+    DoubleIntegrator,
+    /// The AIAUV (37) with constant thruster forces, one per thruster.
+    Aiauv {
+        /// Thruster forces (N).
+        thrust: Vec<f64>,
+    },
+}
+
+/// The joint axes, each parsed (problems recorded).
+pub(super) fn joint_axes(s: &Scenario, p: &mut Problems) -> Vec<JointAxis> {
+    s.vehicle
+        .joint_axes
+        .iter()
+        .enumerate()
+        .filter_map(|(i, a)| {
+            let field = format!("vehicle.joint_axes[{i}]");
+            JointAxis::parse(&field, a)
+                .map_err(|e| p.push(field, e.to_string()))
+                .ok()
+        })
+        .collect()
+}
+
+/// The plant and the controller's estimates of it.
+pub(super) fn plant(s: &Scenario, vehicle: Option<&Vehicle>, p: &mut Problems) -> PlantChoice {
+    let pl = &s.plant;
+    p.positive("plant.inertia_estimate", pl.inertia_estimate);
+    if !(pl.drag_estimate >= 0.0 && pl.drag_estimate.is_finite()) {
+        p.push(
+            "plant.drag_estimate",
+            format!("= {} must be a finite number ≥ 0", pl.drag_estimate),
+        );
+    }
+    let m = vehicle.map_or(0, |v| v.thrusters.len());
+    if let Some(v) = vehicle {
+        if !pl.thrust.is_empty() && pl.thrust.len() != m {
+            p.push(
+                "plant.thrust",
+                format!(
+                    "has {} entries; the vehicle has {m} thrusters (or leave it empty)",
+                    pl.thrust.len()
+                ),
+            );
+        }
+        for (k, f) in pl.thrust.iter().enumerate() {
+            if let Some(t) = v.thrusters.get(k)
+                && !(f.abs() <= t.max_force)
+            {
+                p.push(
+                    format!("plant.thrust[{k}]"),
+                    format!("= {f} N exceeds the thruster's limit of {} N", t.max_force),
+                );
+            }
+        }
+    }
+    match pl.model {
+        PlantModel::DoubleIntegrator => PlantChoice::DoubleIntegrator,
+        PlantModel::Aiauv => PlantChoice::Aiauv {
+            thrust: if pl.thrust.len() == m {
+                pl.thrust.clone()
+            } else {
+                vec![0.0; m]
+            },
+        },
+    }
+}
+
+/// The vehicle of a scenario, or `None` with the problems recorded.
+pub(super) fn build_vehicle(
+    v: &crate::spec::VehicleSpec,
+    axes: &[JointAxis],
+    p: &mut Problems,
+) -> Option<Vehicle> {
+    let links = v.link_lengths.len();
+    let before = p.0.len();
+    let radius = p.per_joint("vehicle.link_radius", &v.link_radius, links);
+    let cg_z = p.per_joint("vehicle.cg_z", &v.cg_z, links);
+    if v.link_masses.len() != links {
+        p.push(
+            "vehicle.link_masses",
+            format!(
+                "has {} entries; the vehicle has {links} links",
+                v.link_masses.len()
+            ),
+        );
+    }
+    let volumes = match &v.link_volumes {
+        Some(vol) if vol.len() != links => {
+            p.push(
+                "vehicle.link_volumes",
+                format!("has {} entries; the vehicle has {links} links", vol.len()),
+            );
+            None
+        }
+        other => other.clone(),
+    };
+    if p.0.len() > before || axes.len() + 1 != links {
+        return None;
+    }
+    let hydro = v.hydro;
+    let vehicle = Vehicle {
+        links: (0..links)
+            .map(|i| {
+                let l = v.link_lengths[i];
+                Link {
+                    length: l,
+                    radius: radius[i],
+                    mass: v.link_masses[i],
+                    volume: volumes
+                        .as_ref()
+                        .map_or(v.link_masses[i] / hydro.rho, |vol| vol[i]),
+                    cg: Vector3::new(0.5 * l, 0.0, cg_z[i]),
+                    cb: Vector3::new(0.5 * l, 0.0, 0.0),
+                }
+            })
+            .collect(),
+        axes: axes.to_vec(),
+        hydro,
+        thrusters: v
+            .thrusters
+            .iter()
+            .map(|t| Thruster {
+                link: t.link.wrapping_sub(1),
+                position: Vector3::from(t.position),
+                direction: Vector3::from(t.direction),
+                max_force: t.max_force,
+            })
+            .collect(),
+        effects: aiauv_model::Effects::ALL,
+    };
+    match vehicle.validate() {
+        Ok(()) => Some(vehicle),
+        Err(e) => {
+            p.push("vehicle", e.to_string());
+            None
+        }
+    }
+}

@@ -1,0 +1,317 @@
+//! The trajectory's columns as a layout built once ([`Columns`]), and the recorder that fills
+//! one row per output sample. Values are found by field (an offset), never by a name string;
+//! the names are derived from the layout and checked unique.
+
+use crate::PlantChoice;
+use aiauv_control::{BarrierWeights, Controller, MarginValues, Reference};
+use aiauv_model::dynamics::quat_to_matrix;
+
+/// Offsets of every quantity in a trajectory row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Columns {
+    names: Vec<String>,
+    /// Joints.
+    pub n: usize,
+    /// `q1..` (absolute joint angles, rad).
+    pub q: usize,
+    /// `qdot1..` (rad/s).
+    pub qdot: usize,
+    /// `u1..`: the game's u* (rad/s²).
+    pub u: usize,
+    /// `w1..`: the disturbance the double integrator sees, `q̃̈ - u*` (rad/s²).
+    pub w: usize,
+    /// `xi1..xi2n`.
+    pub xi: usize,
+    /// `clearance_<i>_<j>` per collision pair (m).
+    pub pairs: usize,
+    /// Number of collision pairs.
+    pub n_pairs: usize,
+    /// `clearance_min` (m), then `xi_clearance_min`, `hji1`, `hji2`, `hji1_printed`,
+    /// `hji2_printed`, `v1`, `v2`, `h1_sq` at the following offsets.
+    pub clearance_min: usize,
+    /// `obstacle_<name>` (m) and `obstacle_<name>_link` (1-based) per obstacle.
+    pub obstacles: usize,
+    /// Number of obstacles.
+    pub n_obstacles: usize,
+    /// `tau1..` (N·m), on the AIAUV.
+    pub tau: Option<usize>,
+    /// `base_x, base_y, base_z, quat_w..quat_z, roll, pitch, yaw`, on the AIAUV.
+    pub base: Option<usize>,
+    /// `q_desired1..` (rad), when tracking a trajectory.
+    pub q_desired: Option<usize>,
+}
+
+/// Offsets of the scalar columns after `clearance_min`.
+pub mod scalar {
+    /// `xi_clearance_min`.
+    pub const XI_CLEARANCE_MIN: usize = 1;
+    /// `hji1`.
+    pub const HJI1: usize = 2;
+    /// `hji2`.
+    pub const HJI2: usize = 3;
+    /// `hji1_printed`.
+    pub const HJI1_PRINTED: usize = 4;
+    /// `hji2_printed`.
+    pub const HJI2_PRINTED: usize = 5;
+    /// `v1`.
+    pub const V1: usize = 6;
+    /// `v2`.
+    pub const V2: usize = 7;
+    /// `h1_sq`.
+    pub const H1_SQ: usize = 8;
+    /// Names, from `clearance_min` on.
+    pub const NAMES: [&str; 9] = [
+        "clearance_min",
+        "xi_clearance_min",
+        "hji1",
+        "hji2",
+        "hji1_printed",
+        "hji2_printed",
+        "v1",
+        "v2",
+        "h1_sq",
+    ];
+}
+
+const BASE: [&str; 10] = [
+    "base_x", "base_y", "base_z", "quat_w", "quat_x", "quat_y", "quat_z", "roll", "pitch", "yaw",
+];
+
+impl Columns {
+    /// The layout of a run with these weights, obstacles, plant and reference.
+    pub fn new(
+        w: &BarrierWeights,
+        obstacle_names: &[String],
+        plant: &PlantChoice,
+        reference: &Reference,
+    ) -> Self {
+        let n = w.q_d.len();
+        let mut names = vec!["t".to_string()];
+        let block = |names: &mut Vec<String>, prefix: &str, count: usize| {
+            let at = names.len();
+            names.extend((1..=count).map(|i| format!("{prefix}{i}")));
+            at
+        };
+        let (q, qdot, u, wc) = (
+            block(&mut names, "q", n),
+            block(&mut names, "qdot", n),
+            block(&mut names, "u", n),
+            block(&mut names, "w", n),
+        );
+        let xi = block(&mut names, "xi", 2 * n);
+        let pairs = names.len();
+        for p in w.collision.pairs() {
+            names.push(format!("clearance_{}_{}", p.i + 1, p.j + 1));
+        }
+        let clearance_min = names.len();
+        names.extend(scalar::NAMES.iter().map(|s| s.to_string()));
+        let obstacles = names.len();
+        for o in obstacle_names {
+            names.push(format!("obstacle_{o}"));
+            names.push(format!("obstacle_{o}_link"));
+        }
+        let (tau, base) = match plant {
+            PlantChoice::DoubleIntegrator => (None, None),
+            PlantChoice::Aiauv { .. } => {
+                let tau = block(&mut names, "tau", n);
+                let base = names.len();
+                names.extend(BASE.iter().map(|s| s.to_string()));
+                (Some(tau), Some(base))
+            }
+        };
+        let q_desired = (!reference.is_setpoint()).then(|| block(&mut names, "q_desired", n));
+        Self {
+            names,
+            n,
+            q,
+            qdot,
+            u,
+            w: wc,
+            xi,
+            pairs,
+            n_pairs: w.collision.pairs().len(),
+            clearance_min,
+            obstacles,
+            n_obstacles: obstacle_names.len(),
+            tau,
+            base,
+            q_desired,
+        }
+    }
+
+    /// The column names.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Number of columns.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether there are none (never: `t` is always there).
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+
+    /// `Err(name)` for the first name that appears twice.
+    pub fn check_unique(&self) -> Result<(), String> {
+        let mut seen = std::collections::HashSet::new();
+        match self.names.iter().find(|n| !seen.insert(n.as_str())) {
+            Some(n) => Err(n.clone()),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Sampled output of a run: a row of [`Columns`] per sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// The layout.
+    pub layout: Columns,
+    /// Values, one row after the other.
+    pub values: Vec<f64>,
+}
+
+impl Trajectory {
+    /// Column names.
+    pub fn columns(&self) -> &[String] {
+        self.layout.names()
+    }
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.values.len() / self.layout.len()
+    }
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.values.is_empty()
+    }
+    /// Row `i`.
+    pub fn row(&self, i: usize) -> &[f64] {
+        let c = self.layout.len();
+        &self.values[i * c..(i + 1) * c]
+    }
+    /// The values of column `j` (an offset of the layout).
+    pub fn series(&self, j: usize) -> Vec<f64> {
+        (0..self.len()).map(|i| self.row(i)[j]).collect()
+    }
+    /// A column by name (for users; the library reads by offset).
+    pub fn column(&self, name: &str) -> Option<Vec<f64>> {
+        let j = self.layout.names().iter().position(|c| c == name)?;
+        Some(self.series(j))
+    }
+}
+
+/// What the loop knows at a sample, besides the controller's own state.
+#[derive(Debug, Clone, Copy)]
+pub struct Sample<'a> {
+    /// Time.
+    pub t: f64,
+    /// Measured joint angles (rad).
+    pub q: &'a [f64],
+    /// Measured joint rates (rad/s).
+    pub qdot: &'a [f64],
+    /// Joint accelerations of the plant (`None` if they could not be evaluated).
+    pub qdd: Option<&'a [f64]>,
+    /// The u* applied, when it is not the controller's last evaluation (a held command).
+    pub u: Option<&'a [f64]>,
+    /// Base position and (raw) quaternion, on the AIAUV.
+    pub base: Option<(&'a [f64], &'a [f64])>,
+    /// Joint torques applied, on the AIAUV.
+    pub tau: Option<&'a [f64]>,
+}
+
+/// Fills rows. Allocates only in [`Recorder::new`] and when the trajectory grows.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    row: Vec<f64>,
+    xi_margins: MarginValues,
+    qdd_d: Vec<f64>,
+    scratch: Vec<f64>,
+}
+
+impl Recorder {
+    /// A recorder for the weights of a run.
+    pub fn new(w: &BarrierWeights, layout: &Columns) -> Self {
+        Self {
+            row: vec![0.0; layout.len()],
+            xi_margins: MarginValues::new(w),
+            qdd_d: vec![0.0; layout.n],
+            scratch: vec![0.0; 2 * layout.n],
+        }
+    }
+
+    /// One row from the controller's last evaluation (at the sample's measurement and ξ) and the
+    /// plant's `s`.
+    pub fn record(&mut self, ctrl: &mut Controller, s: &Sample<'_>, out: &mut Trajectory) {
+        let c = &out.layout;
+        let n = c.n;
+        let row = &mut self.row;
+        row[0] = s.t;
+        row[c.q..c.q + n].copy_from_slice(s.q);
+        row[c.qdot..c.qdot + n].copy_from_slice(s.qdot);
+        let (q_d, qd_d) = self.scratch.split_at_mut(n);
+        ctrl.reference().eval(s.t, q_d, qd_d, &mut self.qdd_d);
+        match s.qdd {
+            Some(qdd) => {
+                let u = s.u.unwrap_or(ctrl.u_star());
+                for i in 0..n {
+                    row[c.u + i] = u[i];
+                    row[c.w + i] = qdd[i] - self.qdd_d[i] - u[i];
+                }
+            }
+            None => row[c.u..c.u + 2 * n].fill(f64::NAN),
+        }
+        row[c.xi..c.xi + 2 * n].copy_from_slice(ctrl.xi_evaluated());
+        self.xi_margins
+            .compute(ctrl.weights(), &ctrl.xi_evaluated()[..n]);
+        ctrl.margins();
+        let (m, layout) = (ctrl.last_margins(), ctrl.margin_layout());
+        row[c.pairs..c.pairs + c.n_pairs].copy_from_slice(&m.pair_clearance);
+        let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
+        row[c.clearance_min] = min(&m.pair_clearance);
+        row[c.clearance_min + scalar::XI_CLEARANCE_MIN] = min(&self.xi_margins.pair_clearance);
+        for o in 0..c.n_obstacles {
+            let (v, link) = m.nearest_link(layout, o);
+            row[c.obstacles + 2 * o] = v;
+            row[c.obstacles + 2 * o + 1] = (link + 1) as f64;
+        }
+        let cert = ctrl.certificate().ok();
+        let at = c.clearance_min;
+        let vals = cert.map_or([f64::NAN; 7], |k| {
+            [
+                k.hji1,
+                k.hji2,
+                k.hji1_printed,
+                k.hji2_printed,
+                k.v1,
+                k.v2,
+                k.h1_sq,
+            ]
+        });
+        row[at + scalar::HJI1..at + scalar::H1_SQ + 1].copy_from_slice(&vals);
+        if let (Some(j), Some(tau)) = (c.tau, s.tau) {
+            row[j..j + n].copy_from_slice(tau);
+        }
+        if let (Some(j), Some((p, qt))) = (c.base, s.base) {
+            base_columns(p, qt, &mut row[j..j + 10]);
+        }
+        if let Some(j) = c.q_desired {
+            row[j..j + n].copy_from_slice(ctrl.q_desired());
+        }
+        out.values.extend_from_slice(row);
+    }
+}
+
+/// Base position, normalised quaternion, and roll, pitch, yaw (ZYX) into `out` (10).
+fn base_columns(p: &[f64], qt: &[f64], out: &mut [f64]) {
+    out[..3].copy_from_slice(p);
+    let norm = qt.iter().map(|v| v * v).sum::<f64>().sqrt();
+    for k in 0..4 {
+        out[3 + k] = qt[k] / norm;
+    }
+    let r = quat_to_matrix(&out[3..7]);
+    out[7] = r[(2, 1)].atan2(r[(2, 2)]);
+    out[8] = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+    out[9] = r[(1, 0)].atan2(r[(0, 0)]);
+}

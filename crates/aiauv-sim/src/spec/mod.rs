@@ -1,0 +1,310 @@
+//! Scenario files: a TOML document that describes one run completely.
+//!
+//! Matrices are row-major nested arrays. Unknown keys are errors (reported with line and
+//! column). Per-joint quantities take a scalar (the same for every joint) or one value per
+//! joint. `R1`, `R2` take either a 2×2 matrix `r` (meaning `r ⊗ I_n`: the same coupling of
+//! q̃_i and q̇_i for every joint) or the full `2n × 2n` matrix.
+
+use serde::{Deserialize, Serialize};
+
+mod vehicle;
+mod world;
+
+pub use vehicle::{PlantModel, PlantSpec, ThrusterSpec, VehicleSpec};
+pub use world::{MotionSpec, ObstacleSpec, ShapeSpec};
+
+/// A scalar for every joint, or one value per joint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerJoint {
+    /// The same value for every joint.
+    Scalar(f64),
+    /// One value per joint.
+    Vector(Vec<f64>),
+}
+
+/// `s I` or a full matrix.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ScalarOrMatrix {
+    /// `s I_{2n}`.
+    Scalar(f64),
+    /// A `2n × 2n` matrix, row-major.
+    Matrix(Vec<Vec<f64>>),
+}
+
+/// A complete run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name.
+    pub name: String,
+    /// One line on what the run shows.
+    #[serde(default)]
+    pub description: String,
+    /// Geometry of the vehicle.
+    pub vehicle: VehicleSpec,
+    /// Initial state and setpoint.
+    pub goal: GoalSpec,
+    /// Barrier functions of the weight Q211 (Sec. III-C).
+    pub barriers: BarrierSpec,
+    /// Performance weights (Sec. III-C, IV-B).
+    pub weights: WeightSpec,
+    /// Design constants of the game controller (Sec. II, IV-B).
+    pub controller: ControllerSpec,
+    /// The dynamic extension ξ(0).
+    pub xi: XiSpec,
+    /// What the controller drives: the double integrator or the AIAUV (and its estimates).
+    #[serde(default)]
+    pub plant: PlantSpec,
+    /// Obstacles in the world.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Integration and output settings.
+    pub simulation: SimulationSpec,
+}
+
+/// Initial state and setpoint or trajectory (absolute joint angles, rad).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalSpec {
+    /// `q(0)`.
+    pub q_initial: Vec<f64>,
+    /// `q̇(0)`.
+    pub qdot_initial: PerJoint,
+    /// `q_d`: the setpoint, or the centre of a `sinusoid` trajectory.
+    pub q_desired: Vec<f64>,
+    /// A joint trajectory `q_d(t)` to track instead of the setpoint (none: the paper's setpoint).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<TrajectorySpec>,
+}
+
+/// A joint trajectory `q_d(t)` (tracking; the paper's future work).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum TrajectorySpec {
+    /// Rest-to-rest minimum-jerk segments through `points` (rad) reached at `times` (s); held at
+    /// the first point before the first time and at the last after the last.
+    Waypoints {
+        /// Strictly increasing times (s).
+        times: Vec<f64>,
+        /// One configuration per time (rad).
+        points: Vec<Vec<f64>>,
+    },
+    /// `q_d(t) = q_desired + amplitude ∘ sin(2π t / period + phase)`.
+    Sinusoid {
+        /// Amplitude (rad): one for every joint, or per joint.
+        amplitude: PerJoint,
+        /// Period (s).
+        period: f64,
+        /// Phase (rad): one for every joint, or per joint.
+        #[serde(default = "zero")]
+        phase: PerJoint,
+    },
+}
+
+/// Barrier functions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BarrierSpec {
+    /// Link pairs of the collision function (50), 1-based link numbers.
+    pub collision_pairs: Vec<[usize; 2]>,
+    /// Poles `q_lim,i` of the joint-limit function (47) (rad).
+    pub q_lim: PerJoint,
+    /// Physical joint limits (rad): used by the ξ(0) search and reported by a run.
+    pub physical_limit: PerJoint,
+    /// Link shape of every barrier: `sphere` (the paper's, radius half the link length) or
+    /// `capsule` (the link's cylinder, less conservative).
+    #[serde(default = "default_link_shape")]
+    pub link_shape: LinkShapeSpec,
+    /// Links checked against obstacles, 1-based (default: every link).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obstacle_links: Option<Vec<usize>>,
+}
+
+/// How the barriers approximate a link.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinkShapeSpec {
+    /// The paper's sphere about the link centre, radius half the link length.
+    Sphere,
+    /// The link's cylinder with rounded ends.
+    Capsule,
+}
+
+impl From<LinkShapeSpec> for aiauv_model::LinkShape {
+    fn from(s: LinkShapeSpec) -> Self {
+        match s {
+            LinkShapeSpec::Sphere => Self::Sphere,
+            LinkShapeSpec::Capsule => Self::Capsule,
+        }
+    }
+}
+
+pub(crate) fn default_link_shape() -> LinkShapeSpec {
+    LinkShapeSpec::Sphere
+}
+
+/// Performance weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WeightSpec {
+    /// `Q1` (constant): a scalar `s` (meaning `s I_{2n}`) or a `2n × 2n` matrix with diagonal blocks.
+    pub q1: ScalarOrMatrix,
+    /// `α_i` of (46).
+    pub alpha: PerJoint,
+    /// `β^l_i` of (46).
+    pub beta_l: PerJoint,
+    /// `β^c_i` of (46).
+    pub beta_c: PerJoint,
+    /// `β^o_i` of the obstacle barrier (the extension of (46) to obstacles).
+    #[serde(default = "default_beta_o")]
+    pub beta_o: PerJoint,
+    /// Diagonal of the constant `Q212`.
+    #[serde(default = "zero")]
+    pub q212: PerJoint,
+    /// Diagonal of the constant `Q222`.
+    pub q222: PerJoint,
+}
+
+pub(crate) fn default_beta_o() -> PerJoint {
+    PerJoint::Scalar(0.01)
+}
+
+pub(crate) fn zero() -> PerJoint {
+    PerJoint::Scalar(0.0)
+}
+
+/// Design constants.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControllerSpec {
+    /// Attenuation level γ > 2/√3.
+    pub gamma: f64,
+    /// `b1` of Lemma 1.
+    pub b1: f64,
+    /// `b2` of Lemma 1.
+    pub b2: f64,
+    /// Gain κ of (11).
+    pub kappa: f64,
+    /// `R1`: 2×2 (⊗ I_n) or 2n×2n, row-major.
+    pub r1: Vec<Vec<f64>>,
+    /// `R2`: 2×2 (⊗ I_n) or 2n×2n, row-major.
+    pub r2: Vec<Vec<f64>>,
+}
+
+/// ξ(0): fixed, or searched for from a start point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct XiSpec {
+    /// ξ(0) used as given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial: Option<Vec<f64>>,
+    /// ξ_0 of the search for the nearest admissible ξ(0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub search_from: Option<Vec<f64>>,
+    /// Maximum number of objective evaluations of the search.
+    #[serde(default = "default_search_evals")]
+    pub search_max_evaluations: usize,
+    /// Horizon (s) of the predicted run the search constrains (none: constraints at t = 0 only,
+    /// as in the paper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predict_horizon: Option<f64>,
+    /// Clearance (m) every collision pair and every link–obstacle pair with a barrier must keep
+    /// over the predicted run (joints must stay within their physical limits).
+    #[serde(default = "default_predict_clearance")]
+    pub predict_clearance: f64,
+    /// Largest joint torque (N·m) the predicted run may ask for (AIAUV plant only; none: no
+    /// limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub predict_max_torque: Option<f64>,
+}
+
+pub(crate) fn default_predict_clearance() -> f64 {
+    0.02
+}
+
+pub(crate) fn default_search_evals() -> usize {
+    500
+}
+
+/// Integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    /// Adaptive Dormand–Prince 5(4).
+    Dopri5,
+    /// Fixed-step classical Runge–Kutta.
+    Rk4,
+}
+
+/// Disturbance injected into the double integrator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DisturbanceMode {
+    /// `w = w*` of eq. (12) (the paper's case 1).
+    WorstCase,
+    /// `w = 0`.
+    None,
+}
+
+/// Integration and output settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationSpec {
+    /// Final time (s).
+    pub t_end: f64,
+    /// Output sample interval (s).
+    pub dt_out: f64,
+    /// `dopri5` (adaptive) or `rk4` (fixed step).
+    pub integrator: IntegratorKind,
+    /// Relative tolerance (dopri5).
+    pub rtol: f64,
+    /// Absolute tolerance (dopri5).
+    pub atol: f64,
+    /// Step (s) of rk4.
+    pub rk4_step: f64,
+    /// Maximum number of accepted steps.
+    pub max_steps: usize,
+    /// A run stops as diverged when any state component exceeds this in magnitude.
+    pub divergence_limit: f64,
+    /// Injected disturbance.
+    pub disturbance: DisturbanceMode,
+    /// Controller rate (Hz) of a sampled-data run: the controller is called every
+    /// `1 / controller_rate` s and its command held in between (zero-order hold). None: the
+    /// continuous loop, ξ and the plant in one error-controlled ODE (the paper's figures).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub controller_rate: Option<f64>,
+}
+
+impl Default for SimulationSpec {
+    fn default() -> Self {
+        Self {
+            t_end: 30.0,
+            dt_out: 0.01,
+            integrator: IntegratorKind::Dopri5,
+            rtol: 1e-9,
+            atol: 1e-9,
+            rk4_step: 1e-3,
+            max_steps: 1_000_000,
+            divergence_limit: 1e4,
+            disturbance: DisturbanceMode::WorstCase,
+            controller_rate: None,
+        }
+    }
+}
+
+impl Scenario {
+    /// Parses a TOML scenario.
+    ///
+    /// # Errors
+    /// [`crate::ScenarioError::Parse`] with the parser's message (line, column, and what was expected).
+    pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
+        toml::from_str(text).map_err(|e| crate::ScenarioError::Parse(e.to_string()))
+    }
+
+    /// The complete TOML of the scenario ([`Scenario::from_toml`] reads it back unchanged).
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("a scenario always serialises")
+    }
+}

@@ -1,0 +1,390 @@
+//! The summary of a run (`summary.json`), one function a metric, reading the trajectory by
+//! the offsets of its layout.
+
+use crate::ode::{Method, Stats};
+use crate::record::{Trajectory, scalar};
+use crate::xi::XiSearch;
+use crate::{PlantChoice, Prepared, Simulated};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// Summary of a run (`summary.json`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// `completed` or `failed`.
+    pub status: String,
+    /// Why the run stopped early.
+    pub error: Option<String>,
+    /// Last time simulated.
+    pub t_final: f64,
+    /// `‖q̃(t_final)‖` (rad).
+    pub final_error_norm: f64,
+    /// `‖q̇(t_final)‖` (rad/s).
+    pub final_velocity_norm: f64,
+    /// First time after which ‖q̃‖ stays below 1e-2 rad.
+    #[serde(rename = "settle_time_1e-2")]
+    pub settle_time_1e_2: Option<f64>,
+    /// First time after which ‖q̃‖ stays below 1e-3 rad.
+    #[serde(rename = "settle_time_1e-3")]
+    pub settle_time_1e_3: Option<f64>,
+    /// Smallest clearance between link spheres (m) over the samples.
+    pub min_clearance: f64,
+    /// The pair of links where it occurs, e.g. `3-7`.
+    pub min_clearance_pair: String,
+    /// When it occurs.
+    pub min_clearance_time: f64,
+    /// Smallest clearance of every pair.
+    pub min_clearance_per_pair: BTreeMap<String, f64>,
+    /// Per obstacle: smallest clearance (m), when, and the link.
+    pub obstacles: BTreeMap<String, ObstacleClearance>,
+    /// Smallest clearance of the ξ configuration (m).
+    pub xi_min_clearance: f64,
+    /// Largest `|q_i|` (rad).
+    pub max_abs_q: f64,
+    /// Joint of the largest `|q_i|`.
+    pub max_abs_q_joint: usize,
+    /// Whether every `|q_i|` stayed within the physical limit.
+    pub physical_limits_respected: bool,
+    /// Smallest HJI1 (derived form of 10a).
+    pub hji1_min: f64,
+    /// Largest HJI2 (derived form of 10b).
+    pub hji2_max: f64,
+    /// Both derived inequalities at every sample.
+    pub hji_held: bool,
+    /// Smallest printed HJI1.
+    pub hji1_printed_min: f64,
+    /// Largest printed HJI2.
+    pub hji2_printed_max: f64,
+    /// Both printed inequalities at every sample.
+    pub hji_printed_held: bool,
+    /// `∫ ‖u‖² dt`.
+    pub control_effort: f64,
+    /// `∫ ‖w‖² dt` of the injected disturbance.
+    pub disturbance_energy: f64,
+    /// `∫ ‖z1‖² dt = ∫ (xᵀQ1x + ‖u‖²) dt` (trapezoid over the samples).
+    pub z1_energy: f64,
+    /// `∫ ‖w‖² dt` of the disturbance the double integrator sees, `w = q̈ - u*` (trapezoid).
+    pub w_energy: f64,
+    /// `√(∫‖z1‖² / ∫‖w‖²)`: the attenuation achieved (the game bounds it by γ where (10) holds).
+    pub l2_gain_estimate: f64,
+    /// `∫ ‖x‖² dt = ∫ (‖q̃‖² + ‖q̇‖²) dt` (trapezoid).
+    pub x_energy: f64,
+    /// `√(∫‖x‖² / ∫‖w‖²)`: attenuation from the disturbance to the state, independent of `Q1`.
+    pub state_gain_estimate: f64,
+    /// Largest joint torque (N·m), on the AIAUV.
+    pub max_abs_tau: Option<f64>,
+    /// Final base roll, pitch, yaw (rad), on the AIAUV.
+    pub final_rpy: Option<[f64; 3]>,
+    /// The plant model.
+    pub plant: String,
+    /// ξ(0) used.
+    pub xi_initial: Vec<f64>,
+    /// `‖ξ(0) - ξ_0‖` (0 when ξ(0) was fixed).
+    pub xi_search_distance: f64,
+    /// Details of the search, if one ran.
+    pub xi_search: Option<XiSearch>,
+    /// Integrator and its counters.
+    pub solver: SolverSummary,
+    /// `continuous`, or `sampled-data` with the controller rate.
+    pub loop_mode: String,
+    /// Controller calls of a sampled-data run (0 for the continuous loop).
+    pub controller_calls: usize,
+    /// Largest `‖q - q_d(t)‖` over the last quarter of the run (rad): the tracking error once
+    /// the transient has passed (equal to the final error for a setpoint that has settled).
+    pub tracking_error_late: f64,
+    /// Number of samples written.
+    pub samples: usize,
+    /// Wall-clock time of the run (s), search included.
+    pub wall_time_s: f64,
+}
+
+/// The closest approach to one obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObstacleClearance {
+    /// Smallest clearance over the samples (m).
+    pub min_clearance: f64,
+    /// When.
+    pub time: f64,
+    /// Which link (1-based).
+    pub link: usize,
+}
+
+/// Integrator settings and counters.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SolverSummary {
+    /// `dopri5` or `rk4`.
+    pub method: String,
+    /// Relative tolerance (dopri5).
+    pub rtol: Option<f64>,
+    /// Absolute tolerance (dopri5).
+    pub atol: Option<f64>,
+    /// Step (rk4).
+    pub step: Option<f64>,
+    /// Counters.
+    #[serde(flatten)]
+    pub stats: Stats,
+}
+
+/// First time after which `err` stays below `thr` (`None` if it ends above).
+fn settle_time(t: &[f64], err: &[f64], thr: f64) -> Option<f64> {
+    if err.last().is_none_or(|e| !(*e < thr)) {
+        return None;
+    }
+    let last_bad = err.iter().rposition(|e| !(*e < thr));
+    Some(match last_bad {
+        None => t[0],
+        Some(i) => t[i + 1],
+    })
+}
+
+/// `‖row[at..at + n] - offset‖` per row (`offset` may be a column block too).
+fn norms(tr: &Trajectory, at: usize, n: usize, offset: Option<usize>) -> Vec<f64> {
+    (0..tr.len())
+        .map(|r| {
+            let row = tr.row(r);
+            (0..n)
+                .map(|i| (row[at + i] - offset.map_or(0.0, |o| row[o + i])).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .collect()
+}
+
+/// Smallest value of column `j` and its row (NaN-propagating through the comparison order).
+fn argmin(tr: &Trajectory, j: usize) -> (usize, f64) {
+    (0..tr.len())
+        .map(|r| (r, tr.row(r)[j]))
+        .fold((0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a })
+}
+
+/// NaN-propagating minimum and maximum of a column.
+fn extreme(tr: &Trajectory, j: usize, max: bool) -> f64 {
+    let init = if max {
+        f64::NEG_INFINITY
+    } else {
+        f64::INFINITY
+    };
+    (0..tr.len()).map(|r| tr.row(r)[j]).fold(init, |a, b| {
+        let better = if max { b > a } else { b < a };
+        if better || b.is_nan() { b } else { a }
+    })
+}
+
+fn trapezoid(t: &[f64], f: &[f64]) -> f64 {
+    (1..t.len())
+        .map(|r| 0.5 * (f[r] + f[r - 1]) * (t[r] - t[r - 1]))
+        .sum()
+}
+
+/// Per pair: smallest clearance; overall: the smallest, its pair and time.
+fn pair_clearances(
+    tr: &Trajectory,
+    prep: &Prepared,
+) -> (BTreeMap<String, f64>, (f64, String, f64)) {
+    let c = &tr.layout;
+    let t = tr.series(0);
+    let mut per_pair = BTreeMap::new();
+    let mut best = (f64::INFINITY, String::new(), f64::NAN);
+    for (k, p) in prep.weights().collision.pairs().iter().enumerate() {
+        let name = format!("{}-{}", p.i + 1, p.j + 1);
+        let (r, v) = argmin(tr, c.pairs + k);
+        if v < best.0 {
+            best = (v, name.clone(), t.get(r).copied().unwrap_or(f64::NAN));
+        }
+        per_pair.insert(name, v);
+    }
+    (per_pair, best)
+}
+
+/// Per obstacle: closest approach, when, which link.
+fn obstacle_clearances(tr: &Trajectory, prep: &Prepared) -> BTreeMap<String, ObstacleClearance> {
+    let c = &tr.layout;
+    let t = tr.series(0);
+    let mut out = BTreeMap::new();
+    for (o, ob) in prep.world.obstacles().iter().enumerate() {
+        let (r, v) = argmin(tr, c.obstacles + 2 * o);
+        out.insert(
+            ob.name.clone(),
+            ObstacleClearance {
+                min_clearance: v,
+                time: t.get(r).copied().unwrap_or(f64::NAN),
+                link: if tr.is_empty() {
+                    0
+                } else {
+                    tr.row(r)[c.obstacles + 2 * o + 1] as usize
+                },
+            },
+        );
+    }
+    out
+}
+
+/// Largest `|q_i|`, its joint, and whether every joint stayed within its physical limit.
+fn joint_extremes(tr: &Trajectory, prep: &Prepared) -> (f64, usize, bool) {
+    let c = &tr.layout;
+    let (mut max_q, mut max_j, mut ok) = (0.0_f64, 0, true);
+    for r in 0..tr.len() {
+        for i in 0..c.n {
+            let v = tr.row(r)[c.q + i];
+            if v.abs() > max_q {
+                (max_q, max_j) = (v.abs(), i + 1);
+            }
+            if v.abs() > prep.physical_limit[i] * (1.0 + 1e-9) {
+                ok = false;
+            }
+        }
+    }
+    (max_q, max_j, ok)
+}
+
+/// `∫‖z1‖² = ∫ xᵀQ1x + ‖u‖²`, `∫‖w‖²`, `∫‖x‖²` (trapezoid over the samples).
+fn energies(tr: &Trajectory, err: &[f64], vel: &[f64]) -> [f64; 3] {
+    let c = &tr.layout;
+    let t = tr.series(0);
+    let sq = |at: usize, r: usize| (0..c.n).map(|i| tr.row(r)[at + i].powi(2)).sum::<f64>();
+    let z1: Vec<f64> = (0..tr.len())
+        .map(|r| tr.row(r)[c.clearance_min + scalar::H1_SQ] + sq(c.u, r))
+        .collect();
+    let w2: Vec<f64> = (0..tr.len()).map(|r| sq(c.w, r)).collect();
+    let x2: Vec<f64> = (0..tr.len())
+        .map(|r| err[r] * err[r] + vel[r] * vel[r])
+        .collect();
+    [trapezoid(&t, &z1), trapezoid(&t, &w2), trapezoid(&t, &x2)]
+}
+
+fn solver_summary(method: Method, stats: Stats) -> SolverSummary {
+    let (method, rtol, atol, step) = match method {
+        Method::Dopri5 { rtol, atol } => ("dopri5", Some(rtol), Some(atol), None),
+        Method::Rk4 { h } => ("rk4", None, None, Some(h)),
+    };
+    SolverSummary {
+        method: method.into(),
+        rtol,
+        atol,
+        step,
+        stats,
+    }
+}
+
+fn ratio(a: f64, b: f64) -> f64 {
+    if b > 0.0 { (a / b).sqrt() } else { f64::NAN }
+}
+
+/// The summary of a simulation.
+pub(crate) fn summarize(
+    prep: &Prepared,
+    out: &Simulated,
+    xi0: Vec<f64>,
+    search: Option<XiSearch>,
+    wall: f64,
+) -> Summary {
+    let tr = &out.trajectory;
+    let c = &tr.layout;
+    let failure = out.failure.as_ref();
+    let t = tr.series(0);
+    let err = match c.q_desired {
+        Some(qd) => norms(tr, c.q, c.n, Some(qd)),
+        None => {
+            let q_d = prep.q_d0();
+            (0..tr.len())
+                .map(|r| {
+                    (0..c.n)
+                        .map(|i| (tr.row(r)[c.q + i] - q_d[i]).powi(2))
+                        .sum::<f64>()
+                        .sqrt()
+                })
+                .collect()
+        }
+    };
+    let vel = norms(tr, c.qdot, c.n, None);
+    let (per_pair, (min_c, min_pair, min_t)) = pair_clearances(tr, prep);
+    let (max_q, max_j, phys_ok) = joint_extremes(tr, prep);
+    let at = c.clearance_min;
+    let (h1, h2, h1p, h2p) = (
+        extreme(tr, at + scalar::HJI1, false),
+        extreme(tr, at + scalar::HJI2, true),
+        extreme(tr, at + scalar::HJI1_PRINTED, false),
+        extreme(tr, at + scalar::HJI2_PRINTED, true),
+    );
+    let [z1_energy, w_energy, x_energy] = energies(tr, &err, &vel);
+    let max_abs_tau = c.tau.map(|j| {
+        (0..tr.len())
+            .flat_map(|r| tr.row(r)[j..j + c.n].to_vec())
+            .fold(0.0_f64, |a, b| a.max(b.abs()))
+    });
+    let final_rpy = c.base.and_then(|j| {
+        let last = tr.len().checked_sub(1)?;
+        let row = tr.row(last);
+        Some([row[j + 7], row[j + 8], row[j + 9]])
+    });
+    let late = t.last().map_or(0.0, |te| 0.75 * te);
+    let settle = |thr| {
+        if failure.is_some() {
+            None
+        } else {
+            settle_time(&t, &err, thr)
+        }
+    };
+    Summary {
+        scenario: prep.name.clone(),
+        status: if failure.is_some() {
+            "failed"
+        } else {
+            "completed"
+        }
+        .into(),
+        error: failure.map(|f| f.to_string()),
+        t_final: t.last().copied().unwrap_or(0.0),
+        final_error_norm: err.last().copied().unwrap_or(f64::NAN),
+        final_velocity_norm: vel.last().copied().unwrap_or(f64::NAN),
+        settle_time_1e_2: settle(1e-2),
+        settle_time_1e_3: settle(1e-3),
+        min_clearance: min_c,
+        min_clearance_pair: min_pair,
+        min_clearance_time: min_t,
+        min_clearance_per_pair: per_pair,
+        obstacles: obstacle_clearances(tr, prep),
+        xi_min_clearance: extreme(tr, at + scalar::XI_CLEARANCE_MIN, false),
+        max_abs_q: max_q,
+        max_abs_q_joint: max_j,
+        physical_limits_respected: phys_ok,
+        hji1_min: h1,
+        hji2_max: h2,
+        hji_held: h1 >= 0.0 && h2 <= 0.0,
+        hji1_printed_min: h1p,
+        hji2_printed_max: h2p,
+        hji_printed_held: h1p >= 0.0 && h2p <= 0.0,
+        control_effort: out.quadratures[0],
+        disturbance_energy: out.quadratures[1],
+        z1_energy,
+        w_energy,
+        l2_gain_estimate: ratio(z1_energy, w_energy),
+        x_energy,
+        state_gain_estimate: ratio(x_energy, w_energy),
+        max_abs_tau,
+        final_rpy,
+        plant: match prep.plant {
+            PlantChoice::DoubleIntegrator => "DoubleIntegrator",
+            PlantChoice::Aiauv { .. } => "Aiauv",
+        }
+        .into(),
+        xi_search_distance: search.as_ref().map_or(0.0, |s| s.distance),
+        xi_initial: xi0,
+        xi_search: search,
+        solver: solver_summary(prep.sim.method, out.stats),
+        loop_mode: prep
+            .sim
+            .controller_rate
+            .map_or("continuous".into(), |r| format!("sampled-data at {r} Hz")),
+        controller_calls: out.controller_calls,
+        tracking_error_late: t
+            .iter()
+            .zip(&err)
+            .filter(|(ti, _)| **ti >= late)
+            .fold(0.0_f64, |a, (_, e)| a.max(*e)),
+        samples: tr.len(),
+        wall_time_s: wall,
+    }
+}
