@@ -83,3 +83,14 @@ fn link_drag(b: divan::Bencher) {
             divan::black_box(acc)
         });
 }
+
+/// The matrix C(q, ζ) (hydrodynamic vehicle: added mass in the link inertias).
+#[divan::bench]
+fn coriolis_matrix(b: divan::Bencher) {
+    let mut d = dynamics(Effects::ALL);
+    let mut c = [0.0; 14 * 14];
+    b.bench_local(|| {
+        d.coriolis_matrix(divan::black_box(&Q), divan::black_box(&ZETA), &mut c);
+        divan::black_box(c[0])
+    });
+}

@@ -92,6 +92,18 @@ pub fn ad(nu: &Vector6<f64>, x: &Vector6<f64>) -> Vector6<f64> {
     Vector6::new(a.x, a.y, a.z, b.x, b.y, b.z)
 }
 
+/// The 6×6 matrix of [`ad`]: `ad_ν = [[ω×, v×], [0, ω×]]` for `ν = (v, ω)`.
+pub fn ad_matrix(nu: &Vector6<f64>) -> Matrix6<f64> {
+    let v = Vector3::new(nu[0], nu[1], nu[2]);
+    let w = Vector3::new(nu[3], nu[4], nu[5]);
+    let (wx, vx) = (skew(&w), skew(&v));
+    let mut m = Matrix6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&wx);
+    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&vx);
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&wx);
+    m
+}
+
 /// `-ad_νᵀ h`: for a momentum `h = (P, H) = M ν`, the Kirchhoff term `(ω × P, ω × H + v × P)`.
 #[inline]
 pub fn coadjoint_neg(nu: &Vector6<f64>, h: &Vector6<f64>) -> Vector6<f64> {

@@ -13,6 +13,7 @@ fn evaluate_and_forward_allocate_nothing() {
     let mut acc = [0.0; 14];
     let mut minv = [0.0; 64];
     let mut b = [0.0; 14 * 7];
+    let mut c = [0.0; 14 * 14];
     d.evaluate(&quat, &q, &zeta);
     let n = alloc_counter::count(|| {
         for _ in 0..50 {
@@ -24,6 +25,7 @@ fn evaluate_and_forward_allocate_nothing() {
                 .unwrap();
             d.thruster_matrix(&mut b);
             d.mass_matrix(&q);
+            d.coriolis_matrix(&q, &zeta, &mut c);
         }
     });
     assert_eq!(n, 0);
