@@ -10,23 +10,35 @@ fn main() {
     divan::main();
 }
 
-/// A state along a motion, so that every call sees a new measurement.
+/// A state along a motion near the goal (the regime after the start transient), so that every
+/// call sees a new measurement.
 fn measurement(k: usize, q: &mut [f64; 8], qdot: &mut [f64; 8]) {
     let s = (k % 1000) as f64 * 1e-3;
     for i in 0..8 {
-        q[i] = fixtures::Q_INITIAL[i] * (1.0 - 0.5 * s) + 0.01 * (i as f64);
-        qdot[i] = 0.1 * (s * (i + 1) as f64).sin();
+        q[i] = fixtures::Q_DESIRED[i] + 0.05 * (1.0 - s) * ((i as f64) * 0.9).sin();
+        qdot[i] = -0.05 * ((i as f64) * 0.9).sin();
     }
+}
+
+/// ξ on the state, after the transient.
+fn xi_on_state() -> Vec<f64> {
+    let (mut q, mut qdot) = ([0.0; 8], [0.0; 8]);
+    measurement(0, &mut q, &mut qdot);
+    let mut xi: Vec<f64> = (0..8).map(|i| q[i] - fixtures::Q_DESIRED[i]).collect();
+    xi.extend_from_slice(&qdot);
+    xi
 }
 
 fn bench_update(b: divan::Bencher, mut c: Controller) {
     let (mut q, mut qdot) = ([0.0; 8], [0.0; 8]);
+    let xi0 = xi_on_state();
+    c.set_xi(&xi0).unwrap();
     let mut k = 0usize;
     b.bench_local(|| {
         measurement(k, &mut q, &mut qdot);
         k += 1;
         if k % 1000 == 0 {
-            c.set_xi(&fixtures::XI_0).unwrap();
+            c.set_xi(&xi0).unwrap();
         }
         let m = Measurement::joints(&q, &qdot);
         divan::black_box(c.update(k as f64 * 1e-3, &m).unwrap()[0])
@@ -47,4 +59,19 @@ fn update_n8_without_plant_model(b: divan::Bencher) {
 fn update_n8_with_feedback_linearisation(b: divan::Bencher) {
     let c = Controller::new(fixtures::paper_case2(1e-3), &[]).unwrap();
     bench_update(b, c);
+}
+
+/// The first call of the paper's case 1 at 1 kHz from ξ(0) = ξ_0, q(0): ξ̇ is stiff next to the
+/// joint-limit poles (joints 3 and 5 start on their limits), and the adaptive ξ step takes
+/// thousands of substeps: the worst case of the run.
+#[divan::bench(sample_count = 10)]
+fn first_call_of_case1_stiff_start(b: divan::Bencher) {
+    let qdot = [0.0; 8];
+    b.with_inputs(|| Controller::new(fixtures::paper_double_integrator(1e-3), &[]).unwrap())
+        .bench_local_values(|mut c| {
+            divan::black_box(
+                c.update(0.0, &Measurement::joints(&fixtures::Q_INITIAL, &qdot))
+                    .is_ok(),
+            )
+        });
 }

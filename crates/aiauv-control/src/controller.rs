@@ -21,6 +21,59 @@ pub struct VehicleModel {
     pub thrust: Vec<f64>,
 }
 
+/// How [`Controller::update`] advances ξ of (11) over one period `dt`, with the measurement held
+/// (zero-order hold on `x`): `substeps` steps of `dt / substeps` of a Runge–Kutta method on
+/// `ξ̇ = f(x_k, ξ)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum XiIntegrator {
+    /// Explicit Euler, `ξ ← ξ + h f(x_k, ξ)`: first order, one evaluation of the game a step.
+    Euler {
+        /// Steps per period (≥ 1).
+        substeps: usize,
+    },
+    /// Heun (explicit trapezoid): second order, two evaluations a step.
+    Heun {
+        /// Steps per period (≥ 1).
+        substeps: usize,
+    },
+    /// Classical Runge–Kutta: fourth order, four evaluations a step.
+    Rk4 {
+        /// Steps per period (≥ 1).
+        substeps: usize,
+    },
+    /// Heun with an embedded Euler error estimate and adaptive substeps within the period:
+    /// accepted while `max_i |h/2 (k2 - k1)_i| / (tol (1 + |ξ_i|)) ≤ 1`. Near a pole of the
+    /// weights ξ̇ is stiff (hundreds of rad/s at t = 0 in the paper's cases) and a fixed step
+    /// carries ξ across the pole; this one shortens its steps there and takes one step a period
+    /// elsewhere. `max_substeps` bounds the work of one call.
+    Adaptive {
+        /// Relative tolerance per step.
+        tol: f64,
+        /// Most substeps in one period.
+        max_substeps: usize,
+    },
+}
+
+impl XiIntegrator {
+    fn substeps(self) -> usize {
+        match self {
+            Self::Euler { substeps } | Self::Heun { substeps } | Self::Rk4 { substeps } => substeps,
+            Self::Adaptive { max_substeps, .. } => max_substeps,
+        }
+    }
+}
+
+impl Default for XiIntegrator {
+    /// Adaptive Heun–Euler, tolerance 1e-6, at most 100 000 substeps a period (the first calls
+    /// of the paper's cases, with ξ(0) next to the joint-limit poles, need thousands).
+    fn default() -> Self {
+        Self::Adaptive {
+            tol: 1e-6,
+            max_substeps: 100_000,
+        }
+    }
+}
+
 /// Everything the controller is built from.
 #[derive(Debug, Clone)]
 pub struct ControllerConfig {
@@ -40,6 +93,8 @@ pub struct ControllerConfig {
     /// Adds the game's worst-case disturbance `w*` to the virtual input (the paper's case 1, a
     /// simulation study; never on a vehicle).
     pub inject_worst_case: bool,
+    /// How `update` advances ξ.
+    pub xi_integrator: XiIntegrator,
 }
 
 /// An obstacle as a sensor gives it at one instant.
@@ -99,9 +154,9 @@ enum Stage {
 /// At every call of [`Controller::update`] (period `dt`): the reference `q_d(t)`, `q̇_d`, `q̈_d`;
 /// the error state `x = [q - q_d; q̇ - q̇_d]`; the weights' world context (time, measured base
 /// pose, obstacles now); the game's `u*`, `w*` (12) and `ξ̇` (11) at `(x, ξ)`; the virtual input
-/// `v = u* + q̈_d`; the joint torques (41) with the estimates. Then ξ advances by one explicit
-/// Euler step with the measurement held: `ξ_{k+1} = ξ_k + dt ξ̇(x_k, ξ_k)` — first-order in `dt`;
-/// the continuous simulation integrates (11) exactly instead ([`Controller::evaluate`]).
+/// `v = u* + q̈_d`; the joint torques (41) with the estimates. Then ξ advances over `dt` by the
+/// configured [`XiIntegrator`] on `ξ̇ = f(x_k, ξ)`, the measurement held (zero-order hold on `x`);
+/// the continuous simulation integrates (11) with the plant instead ([`Controller::evaluate`]).
 ///
 /// `update` allocates nothing and never panics on a measurement: a wrong length or a
 /// non-finite value is a [`ControlError`].
@@ -115,6 +170,17 @@ pub struct Controller {
     n: usize,
     xi: Vec<f64>,
     xi_eval: Vec<f64>,
+    xi_method: XiIntegrator,
+    /// Telemetry of the last evaluation at `(x, ξ_eval)`: `u*`, `w*`, `ξ̇`.
+    u_star: Vec<f64>,
+    w_star: Vec<f64>,
+    xi_dot: Vec<f64>,
+    /// Stages of the ξ step.
+    stages: [Vec<f64>; 4],
+    xi_new: Vec<f64>,
+    xi_stage: Vec<f64>,
+    /// The adaptive ξ step carried from call to call.
+    h_xi: f64,
     x: Vec<f64>,
     v: Vec<f64>,
     q_d: Vec<f64>,
@@ -149,6 +215,22 @@ impl Controller {
         len("xi0", 2 * n, c.xi0.len())?;
         len("weights (joints)", n, c.weights.q_d.len())?;
         c.reference.validate(n)?;
+        if let XiIntegrator::Adaptive { tol, .. } = c.xi_integrator
+            && !(tol > 0.0 && tol.is_finite())
+        {
+            return Err(ControlError::BadSetting {
+                field: "xi_integrator.tol",
+                value: tol,
+                valid: "a finite tolerance > 0",
+            });
+        }
+        if c.xi_integrator.substeps() == 0 {
+            return Err(ControlError::BadSetting {
+                field: "xi_integrator.substeps",
+                value: 0.0,
+                valid: "at least one step per period",
+            });
+        }
         if !(c.dt > 0.0 && c.dt.is_finite()) {
             return Err(ControlError::BadSetting {
                 field: "dt",
@@ -188,6 +270,14 @@ impl Controller {
             inject: c.inject_worst_case,
             n,
             xi_eval: c.xi0.clone(),
+            xi_method: c.xi_integrator,
+            u_star: vec![0.0; n],
+            w_star: vec![0.0; n],
+            xi_dot: vec![0.0; 2 * n],
+            stages: std::array::from_fn(|_| vec![0.0; 2 * n]),
+            xi_new: vec![0.0; 2 * n],
+            xi_stage: vec![0.0; 2 * n],
+            h_xi: c.dt,
             xi: c.xi0,
             x: vec![0.0; 2 * n],
             v: vec![0.0; n],
@@ -204,25 +294,133 @@ impl Controller {
 
     /// One control period: the command for the measurement `m` at time `t` (joint torques in
     /// N·m through (41), or joint accelerations for a double integrator), then ξ advanced by
-    /// `dt`. Allocates nothing.
+    /// `dt` ([`XiIntegrator`]). Allocates nothing.
     ///
     /// # Errors
     /// [`ControlError`] on a measurement of the wrong size or with a non-finite value, when the
-    /// game refuses (ξ on a pole of its weights), when the model's mass matrix is not positive
-    /// definite, or when ξ becomes non-finite. ξ is left unchanged then.
+    /// game refuses (ξ, or a stage of its step, on a pole of the weights), when the model's mass
+    /// matrix is not positive definite, or when ξ becomes non-finite. ξ is left unchanged then.
     pub fn update(&mut self, t: f64, m: &Measurement<'_>) -> Result<&[f64], ControlError> {
         self.xi_eval.copy_from_slice(&self.xi);
         self.law(t, m)?;
-        let xi_dot = self.game.xi_dot();
-        if let Some(index) =
-            (0..2 * self.n).find(|&i| !(self.xi[i] + self.dt * xi_dot[i]).is_finite())
-        {
+        self.advance_xi(t)?;
+        Ok(&self.command)
+    }
+
+    /// `ξ̇ = f(x, ξ_stage)` into `stages[k]`.
+    fn stage(&mut self, k: usize) -> Result<(), ControlError> {
+        self.game.evaluate(&self.x, &self.xi_stage)?;
+        self.stages[k].copy_from_slice(self.game.xi_dot());
+        Ok(())
+    }
+
+    /// `xi_stage = xi_new + a stages[k]`.
+    fn stage_point(&mut self, k: usize, a: f64) {
+        for i in 0..self.xi_new.len() {
+            self.xi_stage[i] = self.xi_new[i] + a * self.stages[k][i];
+        }
+    }
+
+    /// Adaptive Heun–Euler over one period (see [`XiIntegrator::Adaptive`]).
+    fn advance_xi_adaptive(&mut self, t: f64, tol: f64, max: usize) -> Result<(), ControlError> {
+        let d = self.xi_new.len();
+        self.xi_new.copy_from_slice(&self.xi);
+        self.stages[0].copy_from_slice(&self.xi_dot);
+        let (mut done, mut tried) = (0.0, 0usize);
+        let mut h = self.h_xi.min(self.dt);
+        while done < self.dt * (1.0 - 1e-12) {
+            if tried == max {
+                return Err(ControlError::XiStepBudget {
+                    time: t,
+                    substeps: max,
+                    reached: done,
+                });
+            }
+            tried += 1;
+            h = h.min(self.dt - done);
+            self.stage_point(0, h);
+            self.stage(1)?;
+            let mut err: f64 = 0.0;
+            for i in 0..d {
+                let e = 0.5 * h * (self.stages[1][i] - self.stages[0][i]);
+                err = err.max(e.abs() / (tol * (1.0 + self.xi_new[i].abs())));
+            }
+            let grow = if err > 0.0 {
+                (0.9 / err.sqrt()).clamp(0.2, 5.0)
+            } else {
+                5.0
+            };
+            if !(err <= 1.0) {
+                h *= grow.min(0.9);
+                continue;
+            }
+            for i in 0..d {
+                self.xi_new[i] += 0.5 * h * (self.stages[0][i] + self.stages[1][i]);
+            }
+            done += h;
+            self.h_xi = (h * grow).max(self.dt * 1e-9);
+            if done < self.dt * (1.0 - 1e-12) {
+                self.xi_stage.copy_from_slice(&self.xi_new);
+                self.stage(0)?;
+            }
+        }
+        if let Some(index) = self.xi_new.iter().position(|v| !v.is_finite()) {
             return Err(ControlError::XiNonFinite { index, time: t });
         }
-        for i in 0..2 * self.n {
-            self.xi[i] += self.dt * xi_dot[i];
+        self.xi.copy_from_slice(&self.xi_new);
+        Ok(())
+    }
+
+    /// ξ over one period with `x` held; `ξ̇` at the start is that of the last evaluation.
+    fn advance_xi(&mut self, t: f64) -> Result<(), ControlError> {
+        if let XiIntegrator::Adaptive { tol, max_substeps } = self.xi_method {
+            return self.advance_xi_adaptive(t, tol, max_substeps);
         }
-        Ok(&self.command)
+        let m = self.xi_method.substeps();
+        let h = self.dt / m as f64;
+        self.xi_new.copy_from_slice(&self.xi);
+        for s in 0..m {
+            if s == 0 {
+                self.stages[0].copy_from_slice(&self.xi_dot);
+            } else {
+                self.xi_stage.copy_from_slice(&self.xi_new);
+                self.stage(0)?;
+            }
+            let d = self.xi_new.len();
+            match self.xi_method {
+                XiIntegrator::Euler { .. } => {
+                    for i in 0..d {
+                        self.xi_new[i] += h * self.stages[0][i];
+                    }
+                }
+                XiIntegrator::Heun { .. } => {
+                    self.stage_point(0, h);
+                    self.stage(1)?;
+                    for i in 0..d {
+                        self.xi_new[i] += 0.5 * h * (self.stages[0][i] + self.stages[1][i]);
+                    }
+                }
+                XiIntegrator::Adaptive { .. } => {}
+                XiIntegrator::Rk4 { .. } => {
+                    self.stage_point(0, 0.5 * h);
+                    self.stage(1)?;
+                    self.stage_point(1, 0.5 * h);
+                    self.stage(2)?;
+                    self.stage_point(2, h);
+                    self.stage(3)?;
+                    let k = &self.stages;
+                    for i in 0..d {
+                        self.xi_new[i] +=
+                            h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+                    }
+                }
+            }
+        }
+        if let Some(index) = self.xi_new.iter().position(|v| !v.is_finite()) {
+            return Err(ControlError::XiNonFinite { index, time: t });
+        }
+        self.xi.copy_from_slice(&self.xi_new);
+        Ok(())
     }
 
     /// The control law at the measurement `m` and a given extension `ξ`, without advancing the
@@ -281,7 +479,10 @@ impl Controller {
         self.observe(t, m)?;
         let n = self.n;
         self.game.evaluate(&self.x, &self.xi_eval)?;
-        let (u, w) = (self.game.u(), self.game.w());
+        self.u_star.copy_from_slice(self.game.u());
+        self.w_star.copy_from_slice(self.game.w());
+        self.xi_dot.copy_from_slice(self.game.xi_dot());
+        let (u, w) = (&self.u_star, &self.w_star);
         for i in 0..n {
             let wi = if self.inject { w[i] } else { 0.0 };
             self.v[i] = u[i] + wi + self.qdd_d[i];
@@ -355,12 +556,12 @@ impl Controller {
 
     /// The game's `u*` of the last call (12).
     pub fn u_star(&self) -> &[f64] {
-        self.game.u()
+        &self.u_star
     }
 
     /// The game's worst-case disturbance `w*` of the last call (12).
     pub fn w_star(&self) -> &[f64] {
-        self.game.w()
+        &self.w_star
     }
 
     /// The virtual input `v = u* (+ w*) + q̈_d` of the last call.
@@ -370,7 +571,7 @@ impl Controller {
 
     /// `ξ̇` (11) of the last call.
     pub fn xi_dot(&self) -> &[f64] {
-        self.game.xi_dot()
+        &self.xi_dot
     }
 
     /// The controller's ξ (after the last [`Controller::update`]).

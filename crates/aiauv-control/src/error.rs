@@ -54,6 +54,18 @@ pub enum ControlError {
     /// The vehicle model refused (a mass matrix that lost definiteness, say).
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The adaptive ξ step used up its substeps within one period.
+    #[error(
+        "the ξ step at t = {time} s used its {substeps} substeps and covered only {reached:e} s of the period: ξ is too stiff here (next to a pole of the weights); raise the substep budget or call the controller faster"
+    )]
+    XiStepBudget {
+        /// Time of the call.
+        time: f64,
+        /// The budget.
+        substeps: usize,
+        /// How far into the period it got (s).
+        reached: f64,
+    },
     /// ξ became non-finite.
     #[error("the extension state ξ[{index}] became non-finite at t = {time} s")]
     XiNonFinite {

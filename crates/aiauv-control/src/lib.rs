@@ -12,10 +12,13 @@
 //! margin ([`MarginLayout`], [`MarginValues`]). The crate knows no simulator and does no I/O.
 //!
 //! ```
-//! use aiauv_control::{Controller, Measurement, fixtures};
-//! let mut c = Controller::new(fixtures::paper_double_integrator(1e-3), &[]).unwrap();
-//! let q = [0.5; 8];
-//! let qdot = [0.0; 8];
+//! use aiauv_control::{Controller, ControllerConfig, Measurement, XiIntegrator, fixtures};
+//! let config = ControllerConfig {
+//!     xi_integrator: XiIntegrator::Euler { substeps: 1 },
+//!     ..fixtures::paper_double_integrator(1e-3)
+//! };
+//! let mut c = Controller::new(config, &[]).unwrap();
+//! let (q, qdot) = ([0.5; 8], [0.0; 8]);
 //! let xi0 = c.xi().to_vec();
 //! let a = c.update(0.0, &Measurement::joints(&q, &qdot)).unwrap().to_vec();
 //! // A double integrator's command is the acceleration u* + w* (the paper's case 1 injects the
@@ -23,9 +26,9 @@
 //! for i in 0..8 {
 //!     assert_eq!(a[i], c.u_star()[i] + c.w_star()[i]);
 //! }
-//! // ξ advanced by one explicit Euler step of (11).
+//! // One explicit Euler step of (11) over dt = 1 ms, the measurement held.
 //! for i in 0..16 {
-//!     assert!((c.xi()[i] - (xi0[i] + 1e-3 * c.xi_dot()[i])).abs() < 1e-15);
+//!     assert_eq!(c.xi()[i], xi0[i] + 1e-3 * c.xi_dot()[i]);
 //! }
 //! ```
 
@@ -36,7 +39,9 @@ mod margins;
 mod reference;
 mod weights;
 
-pub use controller::{Controller, ControllerConfig, Measurement, ObstacleState, VehicleModel};
+pub use controller::{
+    Controller, ControllerConfig, Measurement, ObstacleState, VehicleModel, XiIntegrator,
+};
 pub use error::ControlError;
 pub use margins::{MarginId, MarginLayout, MarginName, MarginValues};
 pub use reference::Reference;

@@ -186,18 +186,27 @@ impl Scenario {
     }
 
     /// Tracking (the paper's future work): case 2's vehicle and estimates, the arm following a
-    /// smooth periodic joint path about the paper's `q_d` (amplitudes 0.2–0.3 rad, period 10 s)
-    /// from the paper's `q(0)`, ξ(0) searched from ξ_0. Tracking error against time in the
-    /// figures.
+    /// smooth periodic joint path (amplitudes 0.15 rad, period 10 s) about an open configuration
+    /// (the paper's q(0) with joints 3 and 5 at 1.2 rad, off their limits), from rest on the path;
+    /// ξ(0) searched from x(0). Tracking error against time in the figures.
+    ///
+    /// (Paths about the paper's goal q_d bring links 1 and 9 into contact: that goal is a tight
+    /// configuration, 0.047 m apart at rest.)
     pub fn tracking_sinusoid() -> Self {
         let mut s = Self::paper_case2();
         s.name = "tracking-sinusoid".into();
-        s.description = "Tracking: case 2's AIAUV following a smooth periodic joint path (10 s period) about the paper's q_d".into();
+        s.description = "Tracking: case 2's AIAUV following a smooth periodic joint path (10 s period) about an open configuration".into();
+        let mut centre = P::Q_INITIAL.to_vec();
+        centre[2] = 1.2;
+        centre[4] = 1.2;
+        s.goal.q_initial = centre.clone();
+        s.goal.q_desired = centre;
         s.goal.trajectory = Some(TrajectorySpec::Sinusoid {
-            amplitude: PerJoint::Vector(vec![0.3, 0.2, 0.0, 0.2, 0.0, 0.2, 0.3, 0.2]),
+            amplitude: PerJoint::Vector(vec![0.15, 0.15, 0.0, 0.15, 0.0, 0.15, 0.15, 0.15]),
             period: 10.0,
             phase: PerJoint::Scalar(0.0),
         });
+        s.xi.search_from = Some(vec![0.0; 16]);
         s
     }
 

@@ -117,6 +117,10 @@ fn run_loop<S: Observed>(
         let t1 = ((k + 1) as f64 * period).min(sim.t_end);
         let y = stepper.y().to_vec();
         if let Err(e) = before_segment(sys, t0, &y) {
+            if traj.is_empty() {
+                // Keep the start, so that a run refused at its first call still shows it.
+                sys.record(&mut rec, t0, &y, &mut traj);
+            }
             failure = Some(e);
             break;
         }

@@ -9,9 +9,22 @@
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Per thread, so that tests running in parallel do not count each other's allocations.
+    // A const-initialised `Cell` needs no allocation of its own.
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn bump() {
+    // `try_with`: the slot may already be gone while a thread is being torn down.
+    let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+}
+
+fn current() -> usize {
+    ALLOCS.with(Cell::get)
+}
 
 /// Forwards to the system allocator and counts every allocation and reallocation.
 pub struct Counting;
@@ -19,7 +32,7 @@ pub struct Counting;
 // SAFETY: every call is forwarded unchanged to `System`.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        bump();
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(l) }
     }
@@ -28,15 +41,15 @@ unsafe impl GlobalAlloc for Counting {
         unsafe { System.dealloc(p, l) }
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        bump();
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(p, l, new) }
     }
 }
 
-/// Number of allocations made (by any thread) while `f` runs.
+/// Number of allocations the calling thread made while `f` runs.
 pub fn count(f: impl FnOnce()) -> usize {
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = current();
     f();
-    ALLOCS.load(Ordering::SeqCst) - before
+    current() - before
 }

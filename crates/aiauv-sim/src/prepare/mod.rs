@@ -132,6 +132,7 @@ impl Prepared {
             dt: period,
             xi0: xi0.to_vec(),
             inject_worst_case: self.disturbance == DisturbanceMode::WorstCase,
+            xi_integrator: self.sim.xi_integrator,
         };
         Controller::new(config, &self.world.names())
     }

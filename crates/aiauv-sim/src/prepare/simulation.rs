@@ -2,7 +2,8 @@
 
 use super::problems::Problems;
 use crate::ode::Method;
-use crate::spec::{IntegratorKind, Scenario};
+use crate::spec::{IntegratorKind, Scenario, XiIntegratorKind};
+use aiauv_control::XiIntegrator;
 
 /// Integration and output settings, validated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,6 +20,8 @@ pub struct SimSettings {
     pub divergence_limit: f64,
     /// Controller rate (Hz) of a sampled-data run; `None`: continuous.
     pub controller_rate: Option<f64>,
+    /// How the controller advances ξ between calls.
+    pub xi_integrator: XiIntegrator,
 }
 
 impl SimSettings {
@@ -66,7 +69,30 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
             );
         }
     }
+    let adaptive = sim.xi_integrator == XiIntegratorKind::Adaptive;
+    let substeps = sim
+        .xi_substeps
+        .unwrap_or(if adaptive { 100_000 } else { 1 });
+    if substeps == 0 || substeps > 1_000_000 {
+        p.push(
+            "simulation.xi_substeps",
+            format!("= {substeps} must be between 1 and 1000000"),
+        );
+    }
+    if adaptive {
+        p.positive("simulation.xi_tolerance", sim.xi_tolerance);
+    }
+    let substeps = substeps.max(1);
     SimSettings {
+        xi_integrator: match sim.xi_integrator {
+            XiIntegratorKind::Euler => XiIntegrator::Euler { substeps },
+            XiIntegratorKind::Heun => XiIntegrator::Heun { substeps },
+            XiIntegratorKind::Rk4 => XiIntegrator::Rk4 { substeps },
+            XiIntegratorKind::Adaptive => XiIntegrator::Adaptive {
+                tol: sim.xi_tolerance,
+                max_substeps: substeps,
+            },
+        },
         t_end: sim.t_end,
         dt_out: sim.dt_out,
         method: match sim.integrator {

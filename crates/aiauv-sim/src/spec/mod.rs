@@ -275,6 +275,45 @@ pub struct SimulationSpec {
     /// continuous loop, ξ and the plant in one error-controlled ODE (the paper's figures).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub controller_rate: Option<f64>,
+    /// How a sampled-data controller advances ξ over one period (the measurement held):
+    /// `adaptive` (the default: Heun–Euler with error control), or fixed steps `euler`, `heun`,
+    /// `rk4`.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub xi_integrator: XiIntegratorKind,
+    /// Steps per period of a fixed-step ξ integrator (default 1), or the most substeps a period
+    /// of the adaptive one (default 100 000).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub xi_substeps: Option<usize>,
+    /// Relative tolerance of the adaptive ξ integrator.
+    #[serde(default = "xi_tol", skip_serializing_if = "is_xi_tol")]
+    pub xi_tolerance: f64,
+}
+
+/// The method of [`SimulationSpec::xi_integrator`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum XiIntegratorKind {
+    /// Explicit Euler (first order).
+    Euler,
+    /// Heun (second order).
+    Heun,
+    /// Heun with an embedded Euler error estimate and adaptive substeps.
+    #[default]
+    Adaptive,
+    /// Classical Runge–Kutta (fourth order).
+    Rk4,
+}
+
+fn is_default(k: &XiIntegratorKind) -> bool {
+    *k == XiIntegratorKind::default()
+}
+
+fn xi_tol() -> f64 {
+    1e-6
+}
+
+fn is_xi_tol(v: &f64) -> bool {
+    *v == 1e-6
 }
 
 impl Default for SimulationSpec {
@@ -290,6 +329,9 @@ impl Default for SimulationSpec {
             divergence_limit: 1e4,
             disturbance: DisturbanceMode::WorstCase,
             controller_rate: None,
+            xi_integrator: XiIntegratorKind::Adaptive,
+            xi_substeps: None,
+            xi_tolerance: 1e-6,
         }
     }
 }
