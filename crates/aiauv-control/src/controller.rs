@@ -435,13 +435,7 @@ impl Controller {
         m: &Measurement<'_>,
         xi: &[f64],
     ) -> Result<&[f64], ControlError> {
-        if xi.len() != 2 * self.n {
-            return Err(ControlError::WrongLength {
-                what: "xi",
-                expected: 2 * self.n,
-                found: xi.len(),
-            });
-        }
+        self.check_xi_len(xi)?;
         self.xi_eval.copy_from_slice(xi);
         self.law(t, m)?;
         Ok(&self.command)
@@ -508,6 +502,17 @@ impl Controller {
             }
         }
         Ok(())
+    }
+
+    fn check_xi_len(&self, xi: &[f64]) -> Result<(), ControlError> {
+        if xi.len() == 2 * self.n {
+            return Ok(());
+        }
+        Err(ControlError::WrongLength {
+            what: "xi",
+            expected: 2 * self.n,
+            found: xi.len(),
+        })
     }
 
     fn check(&self, m: &Measurement<'_>) -> Result<(), ControlError> {
@@ -584,13 +589,7 @@ impl Controller {
     /// # Errors
     /// [`ControlError::WrongLength`] unless `xi` has 2n entries.
     pub fn set_xi(&mut self, xi: &[f64]) -> Result<(), ControlError> {
-        if xi.len() != 2 * self.n {
-            return Err(ControlError::WrongLength {
-                what: "xi",
-                expected: 2 * self.n,
-                found: xi.len(),
-            });
-        }
+        self.check_xi_len(xi)?;
         self.xi.copy_from_slice(xi);
         Ok(())
     }

@@ -26,8 +26,16 @@ pub struct Simulated {
     pub controller_calls: usize,
 }
 
-fn plant_of(prep: &Prepared) -> Result<SimPlant, ModelError> {
-    SimPlant::new(&prep.plant, &prep.vehicle, &prep.q_d0())
+/// The controller (ξ(0) = `xi0`, called every `period`) and the plant of a prepared run.
+pub(crate) fn parts(
+    prep: &Prepared,
+    xi0: &[f64],
+    period: f64,
+) -> Result<(Controller, SimPlant), crate::LoopError> {
+    let ctrl = prep.controller(xi0, period)?;
+    let plant: Result<SimPlant, ModelError> =
+        SimPlant::new(&prep.plant, &prep.vehicle, &prep.q_d0());
+    Ok((ctrl, plant?))
 }
 
 fn failed_to_start(prep: &Prepared, e: impl Into<crate::LoopError>) -> Simulated {
@@ -50,10 +58,9 @@ fn failed_to_start(prep: &Prepared, e: impl Into<crate::LoopError>) -> Simulated
 /// `dt_out`; stops with a typed [`SimError`] on a barrier crossing, a non-finite state, divergence
 /// or a refusal of the loop, keeping the samples up to then. Never panics on a failing run.
 pub fn simulate(prep: &Prepared, xi0: &[f64]) -> Simulated {
-    let (ctrl, plant) = match (prep.controller(xi0, prep.sim.dt_out), plant_of(prep)) {
-        (Ok(c), Ok(p)) => (c, p),
-        (Err(e), _) => return failed_to_start(prep, e),
-        (_, Err(e)) => return failed_to_start(prep, e),
+    let (ctrl, plant) = match parts(prep, xi0, prep.sim.dt_out) {
+        Ok(p) => p,
+        Err(e) => return failed_to_start(prep, e),
     };
     let inject = prep.disturbance == crate::DisturbanceMode::WorstCase;
     let mut sys = ContinuousLoop::new(ctrl, plant, prep.world.clone(), inject);
@@ -65,10 +72,9 @@ pub fn simulate(prep: &Prepared, xi0: &[f64]) -> Simulated {
 /// its own discretisation), the plant integrated in between with the command held. A rate too
 /// slow for stability stops with [`SimError::UnstableRate`].
 pub fn simulate_sampled(prep: &Prepared, xi0: &[f64], rate: f64) -> Simulated {
-    let (ctrl, plant) = match (prep.controller(xi0, 1.0 / rate), plant_of(prep)) {
-        (Ok(c), Ok(p)) => (c, p),
-        (Err(e), _) => return failed_to_start(prep, e),
-        (_, Err(e)) => return failed_to_start(prep, e),
+    let (ctrl, plant) = match parts(prep, xi0, 1.0 / rate) {
+        Ok(p) => p,
+        Err(e) => return failed_to_start(prep, e),
     };
     let inject = prep.disturbance == crate::DisturbanceMode::WorstCase;
     let mut sys = HeldLoop::new(ctrl, plant, prep.world.clone(), inject);

@@ -13,7 +13,7 @@
 //! physical limit (rad).
 
 use super::{Predicted, Prediction};
-use crate::closed_loop::{ContinuousLoop, Observed, SimPlant};
+use crate::closed_loop::{ContinuousLoop, Observed};
 use crate::integrate::{Clock, Limits, advance};
 use crate::monitor::Monitor;
 use crate::ode::{OdeSystem, Stepper};
@@ -98,23 +98,9 @@ pub fn predict_margins(
     out: &mut [f64],
 ) -> Option<SimError> {
     out.iter_mut().for_each(|m| *m = f64::INFINITY);
-    let ctrl = match prep.controller(xi0, prep.sim.dt_out) {
-        Ok(c) => c,
-        Err(e) => {
-            return Some(SimError::Loop {
-                time: 0.0,
-                error: e.into(),
-            });
-        }
-    };
-    let plant = match SimPlant::new(&prep.plant, &prep.vehicle, &prep.q_d0()) {
+    let (ctrl, plant) = match crate::simulate::parts(prep, xi0, prep.sim.dt_out) {
         Ok(p) => p,
-        Err(e) => {
-            return Some(SimError::Loop {
-                time: 0.0,
-                error: e.into(),
-            });
-        }
+        Err(error) => return Some(SimError::Loop { time: 0.0, error }),
     };
     let inject = prep.disturbance == DisturbanceMode::WorstCase;
     let mut sys = ContinuousLoop::new(ctrl, plant, prep.world.clone(), inject);
