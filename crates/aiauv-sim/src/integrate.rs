@@ -63,7 +63,8 @@ pub(crate) fn advance<S: Observed>(
     limits: Limits,
     sample: &mut dyn FnMut(&mut S, f64, &[f64]),
 ) -> Result<(), SimError> {
-    let mut buf = vec![0.0; stepper.y().len()];
+    let mut buf = std::mem::take(&mut monitor.buf);
+    buf.resize(stepper.y().len(), 0.0);
     if clock.next == 0 && stepper.t() == 0.0 {
         sample(sys, 0.0, stepper.y());
         clock.next = 1;
@@ -75,8 +76,11 @@ pub(crate) fn advance<S: Observed>(
                 steps: limits.max_steps,
             });
         }
-        step(sys, stepper, t_to, monitor)?;
-        check_state(sys, stepper, limits)?;
+        let r = step(sys, stepper, t_to, monitor).and_then(|()| check_state(sys, stepper, limits));
+        if let Err(e) = r {
+            monitor.buf = buf;
+            return Err(e);
+        }
         let (t_stop, crossing) = crossing(sys, stepper, monitor, &mut buf);
         while let Some(ts) = clock.due(t_stop) {
             stepper.interpolate(ts, &mut buf);
@@ -84,9 +88,11 @@ pub(crate) fn advance<S: Observed>(
             clock.next += 1;
         }
         if let Some(e) = crossing {
+            monitor.buf = buf;
             return Err(e);
         }
     }
+    monitor.buf = buf;
     Ok(())
 }
 

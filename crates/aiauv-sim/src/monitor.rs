@@ -23,6 +23,8 @@ pub(crate) struct Monitor {
     qe: Vec<f64>,
     /// Whether contacts of the robot stop the run (a prediction looks past them).
     robot_contacts: bool,
+    /// A state-sized buffer of the integration loop (dense output), kept across its segments.
+    pub(crate) buf: Vec<f64>,
 }
 
 impl Monitor {
@@ -34,6 +36,7 @@ impl Monitor {
             xi_q: vec![0.0; n],
             qe: vec![0.0; n],
             robot_contacts,
+            buf: Vec::new(),
         }
     }
 

@@ -311,7 +311,7 @@ pub(crate) fn summarize(
     let [z1_energy, w_energy, x_energy] = energies(tr, &err, &vel);
     let max_abs_tau = c.tau.map(|j| {
         (0..tr.len())
-            .flat_map(|r| tr.row(r)[j..j + c.n].to_vec())
+            .flat_map(|r| tr.row(r)[j..j + c.n].iter())
             .fold(0.0_f64, |a, b| a.max(b.abs()))
     });
     let final_rpy = c.base.and_then(|j| {
