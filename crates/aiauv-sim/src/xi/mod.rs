@@ -1,10 +1,12 @@
 //! The ξ(0) search: at t = 0 as in the paper ([`search_xi0`]), or constrained on the predicted
 //! run ([`search_xi0_predicted`], [`predict`]).
 
+mod constraint;
 pub mod predict;
 mod search;
 
-pub use search::{ConstraintKind, search_xi0, search_xi0_predicted};
+pub use constraint::ConstraintKind;
+pub use search::{search_xi0, search_xi0_predicted};
 
 use serde::Serialize;
 use std::collections::HashMap;

@@ -8,53 +8,13 @@
 //! differences of the predicted margins share one prediction per point (memoised, the points of
 //! one gradient integrated in parallel).
 
-use super::{HJI_TOL, Memo, PREDICTED_TOL, Predicted, PredictedMargin, XiSearch};
+use super::constraint::{Constraint, ConstraintKind};
+use super::{Memo, Predicted, PredictedMargin, XiSearch};
 use crate::SearchError;
 use aiauv_control::BarrierWeights;
 use h2hinf::GameController;
 use std::cell::RefCell;
 use std::collections::HashMap;
-
-/// What a constraint of the search is, and so how its feasibility is judged.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ConstraintKind {
-    /// HJI1 ≥ 0 or HJI2 ≤ 0 at t = 0 (to [`HJI_TOL`]).
-    Hji,
-    /// A joint bound of the ξ configuration (exact).
-    JointBound,
-    /// A collision pair of the ξ configuration apart (strict).
-    Collision,
-    /// A margin of the predicted run, or its completion (to [`PREDICTED_TOL`]).
-    Predicted,
-}
-
-/// One constraint in the form `value ≤ 0`.
-#[derive(Debug, Clone, PartialEq)]
-struct Constraint {
-    kind: ConstraintKind,
-    name: String,
-    value: f64,
-}
-
-impl Constraint {
-    fn new(kind: ConstraintKind, name: impl Into<String>, value: f64) -> Self {
-        Self {
-            kind,
-            name: name.into(),
-            value,
-        }
-    }
-
-    fn holds(&self) -> bool {
-        let v = self.value;
-        match self.kind {
-            ConstraintKind::Predicted => v <= PREDICTED_TOL,
-            ConstraintKind::Hji => v <= HJI_TOL,
-            ConstraintKind::Collision => v < 0.0,
-            ConstraintKind::JointBound => v <= 0.0,
-        }
-    }
-}
 
 struct Problem<'a> {
     ctrl: RefCell<&'a mut GameController<BarrierWeights>>,
@@ -182,25 +142,142 @@ pub fn search_xi0_predicted(
     max_evaluations: usize,
     predicted: Option<Predicted<'_>>,
 ) -> Result<XiSearch, SearchError> {
-    let n = ctrl.n();
-    let q_d = ctrl.weights().q_d.clone();
-    let lo: Vec<f64> = (0..n).map(|i| -physical_limit[i] - q_d[i]).collect();
-    let hi: Vec<f64> = (0..n).map(|i| physical_limit[i] - q_d[i]).collect();
-    let prob = Problem {
-        ctrl: RefCell::new(ctrl),
-        x0,
-        lo,
-        hi,
-        predicted: predicted.map(|p| {
-            RefCell::new(Memo {
-                p,
-                cache: HashMap::new(),
-                runs: 0,
+    let prob = Problem::new(ctrl, x0, physical_limit, predicted);
+    if feasible(&prob.constraints(from)) {
+        let status = "xi_0 admissible: no solve needed".to_string();
+        return prob.finish(from.to_vec(), from, true, 0, status);
+    }
+    let (status, x, evaluations) = solve(&prob, from, max_evaluations);
+    prob.finish(x, from, false, evaluations, status)
+}
+
+/// Forward-difference step of the predicted margins, well above the integrator's tolerance; the
+/// prefetched points and the differences must use the very same one (memo keys are bits).
+fn fd_step(x: f64) -> f64 {
+    1e-4 * (1.0 + x.abs())
+}
+
+impl<'a> Problem<'a> {
+    fn new(
+        ctrl: &'a mut GameController<BarrierWeights>,
+        x0: &'a [f64],
+        physical_limit: &[f64],
+        predicted: Option<Predicted<'a>>,
+    ) -> Self {
+        let n = ctrl.n();
+        let q_d = ctrl.weights().q_d.clone();
+        let lo: Vec<f64> = (0..n).map(|i| -physical_limit[i] - q_d[i]).collect();
+        let hi: Vec<f64> = (0..n).map(|i| physical_limit[i] - q_d[i]).collect();
+        Problem {
+            ctrl: RefCell::new(ctrl),
+            x0,
+            lo,
+            hi,
+            predicted: predicted.map(|p| {
+                RefCell::new(Memo {
+                    p,
+                    cache: HashMap::new(),
+                    runs: 0,
+                })
+            }),
+        }
+    }
+
+    /// Number of predicted constraints: the margins and whether the predicted run completes.
+    fn n_predicted(&self) -> usize {
+        self.predicted
+            .as_ref()
+            .map_or(0, |m| m.borrow().p.names.len() + 1)
+    }
+
+    /// Constraint `k` of the solver's list: 0 = HJI1, 1 = HJI2, 2.. = collision pairs, then the
+    /// predicted margins; the joint bounds (2n entries after HJI2) go to the solver as bounds.
+    fn first_predicted(&self) -> usize {
+        2 + self.ctrl.borrow().weights().collision.pairs().len()
+    }
+
+    /// The value of solver constraint `k` at `xi` (a large finite value where it is undefined).
+    fn value(&self, k: usize, xi: &[f64]) -> f64 {
+        let (n, first) = (self.lo.len(), self.first_predicted());
+        let v = if k < 2 {
+            self.constraints_at_start(xi)[k].value
+        } else if k < first {
+            self.constraints_at_start(xi)[2 * n + k].value
+        } else {
+            self.constraints_predicted(xi)[k - first].value
+        };
+        if v.is_finite() { v } else { 1e6 }
+    }
+
+    /// Predicts the forward-difference points of `xi` at once (in parallel).
+    fn prefetch(&self, xi: &[f64]) {
+        if let Some(memo) = &self.predicted {
+            let points: Vec<Vec<f64>> = (0..xi.len())
+                .map(|i| {
+                    let mut z = xi.to_vec();
+                    z[i] = xi[i] + fd_step(xi[i]);
+                    z
+                })
+                .collect();
+            memo.borrow_mut().prefetch(&points);
+        }
+    }
+
+    /// The gradient of solver constraint `k` at `xi` (value `f0`) into `g`.
+    fn gradient(&self, k: usize, xi: &[f64], f0: f64, g: &mut [f64]) {
+        let mut z = xi.to_vec();
+        for i in 0..xi.len() {
+            if k < self.first_predicted() {
+                // Central differences: the constraints at t = 0 are cheap and smooth.
+                let h = 1e-6 * (1.0 + xi[i].abs());
+                z[i] = xi[i] + h;
+                let fp = self.value(k, &z);
+                z[i] = xi[i] - h;
+                let fm = self.value(k, &z);
+                g[i] = (fp - fm) / (2.0 * h);
+            } else {
+                // Forward differences: one predicted run per component, shared by every margin
+                // (all of them integrated at once, in parallel, on the first request).
+                if i == 0 {
+                    self.prefetch(xi);
+                }
+                let h = fd_step(xi[i]);
+                z[i] = xi[i] + h;
+                g[i] = (self.value(k, &z) - f0) / h;
+            }
+            z[i] = xi[i];
+        }
+    }
+
+    /// The margins of the predicted run at `xi`, and the runs integrated so far.
+    fn predicted_margins(&self, xi: &[f64]) -> (Vec<PredictedMargin>, usize) {
+        let Some(memo) = &self.predicted else {
+            return (Vec::new(), 0);
+        };
+        let mut memo = memo.borrow_mut();
+        let m = memo.get(xi).margins;
+        let p = &memo.p;
+        let list = (0..p.names.len())
+            .map(|k| PredictedMargin {
+                name: p.names[k].clone(),
+                margin: m[k],
+                required: p.required[k],
             })
-        }),
-    };
-    let finish = |xi: Vec<f64>, start_feasible: bool, evaluations: usize, status: String| {
-        let cons = prob.constraints(&xi);
+            .collect();
+        (list, memo.runs)
+    }
+
+    /// The outcome at `xi`: the search's result if every constraint holds there, else the
+    /// violated constraints.
+    fn finish(
+        &self,
+        xi: Vec<f64>,
+        from: &[f64],
+        start_feasible: bool,
+        evaluations: usize,
+        status: String,
+    ) -> Result<XiSearch, SearchError> {
+        let cons = self.constraints(&xi);
         if !feasible(&cons) {
             let violated = cons
                 .iter()
@@ -218,23 +295,8 @@ pub fn search_xi0_predicted(
             .filter(|c| c.value.abs() <= 1e-6)
             .map(|c| c.name.clone())
             .collect();
-        let (hji1, hji2) = prob.hji(&xi).unwrap_or((f64::NAN, f64::NAN));
-        let (predicted, predictions) = match &prob.predicted {
-            None => (Vec::new(), 0),
-            Some(memo) => {
-                let mut memo = memo.borrow_mut();
-                let m = memo.get(&xi).margins;
-                let p = &memo.p;
-                let list = (0..p.names.len())
-                    .map(|k| PredictedMargin {
-                        name: p.names[k].clone(),
-                        margin: m[k],
-                        required: p.required[k],
-                    })
-                    .collect();
-                (list, memo.runs)
-            }
-        };
+        let (hji1, hji2) = self.hji(&xi).unwrap_or((f64::NAN, f64::NAN));
+        let (predicted, predictions) = self.predicted_margins(&xi);
         Ok(XiSearch {
             predicted,
             predictions,
@@ -247,17 +309,13 @@ pub fn search_xi0_predicted(
             evaluations,
             solver_status: status,
         })
-    };
-    if feasible(&prob.constraints(from)) {
-        return finish(
-            from.to_vec(),
-            true,
-            0,
-            "xi_0 admissible: no solve needed".into(),
-        );
     }
-    // SLSQP on ‖ξ - ξ_0‖², constraints c(ξ) ≤ 0 with central-difference gradients.
-    let m = 2 * n;
+}
+
+/// SLSQP on ‖ξ - ξ_0‖² under the constraints c(ξ) ≤ 0 and the joint bounds: `(the solver's
+/// status, the point, objective evaluations)`.
+fn solve(prob: &Problem<'_>, from: &[f64], max_evaluations: usize) -> (String, Vec<f64>, usize) {
+    let (n, m) = (prob.lo.len(), from.len());
     let mut bounds = vec![(-1e9, 1e9); m];
     for i in 0..n {
         bounds[i] = (prob.lo[i], prob.hi[i]);
@@ -278,72 +336,16 @@ pub fn search_xi0_predicted(
             .map(|(a, b)| (a - b).powi(2))
             .sum::<f64>()
     };
-    // The margins and whether the predicted run completes.
-    let npred = prob
-        .predicted
-        .as_ref()
-        .map_or(0, |m| m.borrow().p.names.len() + 1);
-    let ncons = 2 + prob.ctrl.borrow().weights().collision.pairs().len() + npred;
-    // Constraint k of the non-bound list: 0 = HJI1, 1 = HJI2, 2.. = collision pairs, then the
-    // predicted margins; the joint bounds (2n entries after HJI2) go to the solver as bounds.
-    let first_predicted = ncons - npred;
-    let value = |k: usize, xi: &[f64]| -> f64 {
-        let v = if k < 2 {
-            prob.constraints_at_start(xi)[k].value
-        } else if k < first_predicted {
-            prob.constraints_at_start(xi)[2 * n + k].value
-        } else {
-            prob.constraints_predicted(xi)[k - first_predicted].value
-        };
-        if v.is_finite() { v } else { 1e6 }
-    };
-    // Forward-difference step of the predicted margins, well above the integrator's tolerance;
-    // the prefetched points and the differences must use the very same one (memo keys are bits).
-    let fd_step = |x: f64| 1e-4 * (1.0 + x.abs());
-    let prefetch = |xi: &[f64]| {
-        if let Some(memo) = &prob.predicted {
-            let points: Vec<Vec<f64>> = (0..m)
-                .map(|i| {
-                    let mut z = xi.to_vec();
-                    z[i] = xi[i] + fd_step(xi[i]);
-                    z
-                })
-                .collect();
-            memo.borrow_mut().prefetch(&points);
-        }
-    };
     let make = |k: usize| {
-        let value = &value;
         move |xi: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
-            let f0 = value(k, xi);
+            let f0 = prob.value(k, xi);
             if let Some(g) = grad {
-                let mut z = xi.to_vec();
-                for i in 0..m {
-                    if k < first_predicted {
-                        // Central differences: the constraints at t = 0 are cheap and smooth.
-                        let h = 1e-6 * (1.0 + xi[i].abs());
-                        z[i] = xi[i] + h;
-                        let fp = value(k, &z);
-                        z[i] = xi[i] - h;
-                        let fm = value(k, &z);
-                        g[i] = (fp - fm) / (2.0 * h);
-                    } else {
-                        // Forward differences: one predicted run per component, shared by every
-                        // margin (all of them integrated at once, in parallel, on the first
-                        // request).
-                        if i == 0 {
-                            prefetch(xi);
-                        }
-                        let h = fd_step(xi[i]);
-                        z[i] = xi[i] + h;
-                        g[i] = (value(k, &z) - f0) / h;
-                    }
-                    z[i] = xi[i];
-                }
+                prob.gradient(k, xi, f0, g);
             }
             f0
         }
     };
+    let ncons = prob.first_predicted() + prob.n_predicted();
     let closures: Vec<_> = (0..ncons).map(make).collect();
     let cons: Vec<&dyn slsqp::Func<()>> =
         closures.iter().map(|c| c as &dyn slsqp::Func<()>).collect();
@@ -367,5 +369,5 @@ pub fn search_xi0_predicted(
     let x: Vec<f64> = (0..m)
         .map(|i| x[i].clamp(bounds[i].0, bounds[i].1))
         .collect();
-    finish(x, false, evals.get(), status)
+    (status, x, evals.get())
 }
