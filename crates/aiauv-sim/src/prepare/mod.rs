@@ -227,6 +227,14 @@ fn check_configurations(
     }
 }
 
+/// A scenario refused for one reason.
+fn invalid(field: &str, message: impl ToString) -> ScenarioError {
+    ScenarioError::Invalid(vec![crate::FieldProblem {
+        field: field.into(),
+        message: message.to_string(),
+    }])
+}
+
 /// Validates a scenario and builds its run objects. Every problem found is reported at once.
 ///
 /// # Errors
@@ -284,31 +292,17 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         obstacles: barrier,
         context: WorldContext::new(world.shapes(0.0)),
     };
-    check_configurations(
-        &weights,
-        world.obstacles(),
-        &q0,
-        &xi,
-        &phys,
-        sim.t_end,
-        &mut p,
-    );
+    let (obstacles, t_end) = (world.obstacles(), sim.t_end);
+    check_configurations(&weights, obstacles, &q0, &xi, &phys, t_end, &mut p);
     if !p.0.is_empty() {
         return Err(ScenarioError::Invalid(p.0));
     }
-    let game = GameController::new(design, weights).map_err(|e| {
-        ScenarioError::Invalid(vec![crate::FieldProblem {
-            field: "controller".into(),
-            message: e.to_string(),
-        }])
-    })?;
+    let game = GameController::new(design, weights).map_err(|e| invalid("controller", e))?;
     let columns = Columns::new(game.weights(), &world.names(), &plant, &reference);
-    if let Err(name) = columns.check_unique() {
-        return Err(ScenarioError::Invalid(vec![crate::FieldProblem {
-            field: "obstacles".into(),
-            message: format!("the output column {name:?} would appear twice; rename an obstacle"),
-        }]));
-    }
+    columns.check_unique().map_err(|name| {
+        let why = format!("the output column {name:?} would appear twice; rename an obstacle");
+        invalid("obstacles", why)
+    })?;
     Ok(Prepared {
         name: s.name.clone(),
         n,

@@ -8,6 +8,83 @@ use aiauv_model::{LinkShape, ObstacleBarrier, Vehicle, WorldContext};
 use nalgebra::Vector3;
 
 /// The obstacles of a scenario, validated.
+fn v3(a: &[f64; 3]) -> Vector3<f64> {
+    Vector3::new(a[0], a[1], a[2])
+}
+
+/// The shape of obstacle `f` (a field prefix for messages), checked.
+fn shape(spec: &ShapeSpec, f: &str, p: &mut Problems) -> Shape {
+    match spec {
+        ShapeSpec::Sphere { centre, radius } => {
+            p.positive(&format!("{f}.shape.radius"), *radius);
+            Shape::Sphere {
+                centre: v3(centre),
+                radius: *radius,
+            }
+        }
+        ShapeSpec::Capsule { a, b, radius } => {
+            p.positive(&format!("{f}.shape.radius"), *radius);
+            Shape::Capsule {
+                a: v3(a),
+                b: v3(b),
+                radius: *radius,
+            }
+        }
+        ShapeSpec::HalfSpace { point, normal } => {
+            let n = v3(normal);
+            if !(n.norm() > 0.0) {
+                p.push(format!("{f}.shape.normal"), "must be a non-zero vector");
+            }
+            Shape::HalfSpace {
+                point: v3(point),
+                normal: n / n.norm(),
+            }
+        }
+    }
+}
+
+/// The motion of obstacle `f`, checked.
+fn motion(spec: &MotionSpec, f: &str, p: &mut Problems) -> Motion {
+    match spec {
+        MotionSpec::Static => Motion::Static,
+        MotionSpec::ConstantVelocity { velocity } => Motion::ConstantVelocity(v3(velocity)),
+        MotionSpec::Waypoints { times, offsets } => {
+            if times.len() != offsets.len() || times.is_empty() {
+                p.push(
+                    format!("{f}.motion"),
+                    format!(
+                        "needs as many offsets as times (got {} and {})",
+                        offsets.len(),
+                        times.len()
+                    ),
+                );
+            }
+            if times.windows(2).any(|w| !(w[1] > w[0])) {
+                p.push(format!("{f}.motion.times"), "must be strictly increasing");
+            }
+            Motion::Waypoints(
+                times
+                    .iter()
+                    .zip(offsets)
+                    .map(|(t, o)| (*t, v3(o)))
+                    .collect(),
+            )
+        }
+        MotionSpec::Periodic {
+            amplitude,
+            period,
+            phase,
+        } => {
+            p.positive(&format!("{f}.motion.period"), *period);
+            Motion::Periodic {
+                amplitude: v3(amplitude),
+                period: *period,
+                phase: *phase,
+            }
+        }
+    }
+}
+
 pub(super) fn build_obstacles(
     s: &Scenario,
     vehicle: &Vehicle,
@@ -15,7 +92,6 @@ pub(super) fn build_obstacles(
     p: &mut Problems,
 ) -> Option<(Vec<Obstacle>, ObstacleBarrier)> {
     let before = p.0.len();
-    let v3 = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
     let mut obstacles = Vec::new();
     for (k, o) in s.obstacles.iter().enumerate() {
         let f = format!("obstacles[{k}] ({:?})", o.name);
@@ -38,71 +114,8 @@ pub(super) fn build_obstacles(
                 ),
             );
         }
-        let shape = match &o.shape {
-            ShapeSpec::Sphere { centre, radius } => {
-                p.positive(&format!("{f}.shape.radius"), *radius);
-                Shape::Sphere {
-                    centre: v3(centre),
-                    radius: *radius,
-                }
-            }
-            ShapeSpec::Capsule { a, b, radius } => {
-                p.positive(&format!("{f}.shape.radius"), *radius);
-                Shape::Capsule {
-                    a: v3(a),
-                    b: v3(b),
-                    radius: *radius,
-                }
-            }
-            ShapeSpec::HalfSpace { point, normal } => {
-                let n = v3(normal);
-                if !(n.norm() > 0.0) {
-                    p.push(format!("{f}.shape.normal"), "must be a non-zero vector");
-                }
-                Shape::HalfSpace {
-                    point: v3(point),
-                    normal: n / n.norm(),
-                }
-            }
-        };
-        let motion = match &o.motion {
-            MotionSpec::Static => Motion::Static,
-            MotionSpec::ConstantVelocity { velocity } => Motion::ConstantVelocity(v3(velocity)),
-            MotionSpec::Waypoints { times, offsets } => {
-                if times.len() != offsets.len() || times.is_empty() {
-                    p.push(
-                        format!("{f}.motion"),
-                        format!(
-                            "needs as many offsets as times (got {} and {})",
-                            offsets.len(),
-                            times.len()
-                        ),
-                    );
-                }
-                if times.windows(2).any(|w| !(w[1] > w[0])) {
-                    p.push(format!("{f}.motion.times"), "must be strictly increasing");
-                }
-                Motion::Waypoints(
-                    times
-                        .iter()
-                        .zip(offsets)
-                        .map(|(t, o)| (*t, v3(o)))
-                        .collect(),
-                )
-            }
-            MotionSpec::Periodic {
-                amplitude,
-                period,
-                phase,
-            } => {
-                p.positive(&format!("{f}.motion.period"), *period);
-                Motion::Periodic {
-                    amplitude: v3(amplitude),
-                    period: *period,
-                    phase: *phase,
-                }
-            }
-        };
+        let shape = shape(&o.shape, &f, p);
+        let motion = motion(&o.motion, &f, p);
         obstacles.push(Obstacle {
             name: o.name.clone(),
             shape,
