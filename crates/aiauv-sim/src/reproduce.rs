@@ -51,31 +51,38 @@ fn fmt_opt(t: Option<f64>) -> String {
     t.map_or("never".into(), |v| format!("{v:.2} s"))
 }
 
-/// Runs the three cases and evaluates the claims.
-///
-/// # Errors
-/// [`RunError`] if a built-in scenario fails to run (it should not).
-pub fn reproduce() -> Result<Reproduction, RunError> {
-    let case1 = run(&Scenario::paper_case1())?;
-    let case1_plant = run(&Scenario::paper_case1_plant())?;
-    let case2 = run(&Scenario::paper_case2())?;
-    let case3 = run(&Scenario::paper_case3())?;
-    let mut claims = Vec::new();
-    let mut add =
-        |id: &str, claim: &str, source: &str, measured: String, holds: bool, note: &str| {
-            claims.push(Claim {
-                id: id.into(),
-                claim: claim.into(),
-                source: source.into(),
-                measured,
-                holds,
-                note: note.into(),
-            })
-        };
-    let cases = [("1", &case1_plant), ("2", &case2), ("3", &case3)];
+/// The claims collected, with one way to add one.
+struct Claims(Vec<Claim>);
+
+impl Claims {
+    fn add(
+        &mut self,
+        id: &str,
+        claim: &str,
+        source: &str,
+        measured: String,
+        holds: bool,
+        note: &str,
+    ) {
+        self.0.push(Claim {
+            id: id.into(),
+            claim: claim.into(),
+            source: source.into(),
+            measured,
+            holds,
+            note: note.into(),
+        })
+    }
+}
+
+/// The paper's three cases on the AIAUV, by number.
+type Cases<'a> = [(&'a str, &'a RunOutput); 3];
+
+/// Convergence, no collision, limits: per case.
+fn per_case(c: &mut Claims, cases: Cases<'_>) {
     for (k, r) in cases {
         let s = &r.summary;
-        add(
+        c.add(
             &format!("case{k}-converges"),
             &format!("Case {k}: the joint errors converge to zero."),
             "Sec. IV-C; Figs. 2a, 3a, 4a",
@@ -88,7 +95,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
             r.failure.is_none() && s.final_error_norm < 1e-3,
             "",
         );
-        add(
+        c.add(
             &format!("case{k}-no-collision"),
             &format!("Case {k}: no collision between links."),
             "Sec. IV-C",
@@ -99,7 +106,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
             r.failure.is_none() && s.min_clearance > 0.0,
             "",
         );
-        add(
+        c.add(
             &format!("case{k}-joint-limits"),
             &format!("Case {k}: the joint limits ±π/2 are respected."),
             "Sec. III-C, IV-B",
@@ -111,14 +118,18 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
             "Joints 3 and 5 start and end at exactly π/2 (q(0) and q_d of the paper).",
         );
     }
+}
+
+/// Case 1's joint groups move alike.
+fn symmetry(c: &mut Claims, case1_plant: &RunOutput) {
     let sym = ["q1 q7", "q3 q5", "q2 q4", "q2 q6", "q2 q8"]
         .iter()
         .map(|p| {
             let (a, b) = p.split_once(' ').unwrap();
-            max_diff(&case1_plant, a, b)
+            max_diff(case1_plant, a, b)
         })
         .fold(0.0, f64::max);
-    add(
+    c.add(
         "case1-symmetry",
         "Case 1: joints 1 and 7, 3 and 5, and 2, 4, 6 and 8 behave alike (their curves coincide).",
         "Sec. IV-B; Fig. 2",
@@ -127,6 +138,10 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
         "They coincide to the eye, not exactly: ∂g^c/∂ξ_j differs per joint, so ξ̇ does. With β^c = 0 \
          they are identical to the last bit.",
     );
+}
+
+/// The inequalities (10) per case, in both forms.
+fn certificates(c: &mut Claims, cases: Cases<'_>) {
     for (k, r) in cases {
         let s = &r.summary;
         let text = match k {
@@ -149,7 +164,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
         };
         let holds_derived = matches(s.hji1_min, s.hji2_max, s.hji_held);
         let holds_printed = matches(s.hji1_printed_min, s.hji2_printed_max, s.hji_printed_held);
-        add(
+        c.add(
             &format!("case{k}-hji-derived"),
             text,
             "Sec. IV-B",
@@ -157,7 +172,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
             holds_derived,
             "Derived form of (10) (consistent with (16) and the substitution of (12)).",
         );
-        add(
+        c.add(
             &format!("case{k}-hji-printed"),
             text,
             "Sec. IV-B",
@@ -166,10 +181,14 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
             "Form of (10) as printed (cross terms ½, ∂V1/∂ξ ξ̇ as last term of (10a)).",
         );
     }
+}
+
+/// Case 3 against case 2: speed, attenuation, effort.
+fn case3_against_case2(c: &mut Claims, case2: &RunOutput, case3: &RunOutput) {
     let (s2, s3) = (&case2.summary, &case3.summary);
     let faster = matches!((s3.settle_time_1e_2, s2.settle_time_1e_2), (Some(a), Some(b)) if a < b)
         && matches!((s3.settle_time_1e_3, s2.settle_time_1e_3), (Some(a), Some(b)) if a < b);
-    add(
+    c.add(
         "case3-faster",
         "Case 3 (Q1 = 10 I) converges faster than case 2.",
         "Sec. IV-C; Figs. 3a, 4a",
@@ -183,7 +202,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
         faster,
         "",
     );
-    add(
+    c.add(
         "case3-attenuation",
         "Case 3 attenuates the disturbance better than case 2.",
         "Sec. IV-C; Figs. 3a, 4a",
@@ -200,7 +219,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
         "w = q̈ - u*, the model mismatch of (42) that the double integrator sees. The gain to z1 is not \
          comparable between the cases (z1 contains Q1); the gain to the state x is.",
     );
-    add(
+    c.add(
         "case3-effort",
         "Case 3 pays for it with more control effort than case 2.",
         "Sec. IV-C; Figs. 3b, 4b",
@@ -214,6 +233,10 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
         s3.control_effort > s2.control_effort,
         "",
     );
+}
+
+/// Case 1 on the plant against the double integrator, and the ξ(0) search.
+fn case1_and_search(c: &mut Claims, case1: &RunOutput, case1_plant: &RunOutput) {
     let d = (1..=8)
         .map(|i| {
             let n = format!("q{i}");
@@ -227,7 +250,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
                 .fold(0.0, f64::max)
         })
         .fold(0.0, f64::max);
-    add(
+    c.add(
         "case1-exact-linearisation",
         "With exact estimates the feedback linearisation (41) yields the double integrator (45).",
         "Sec. III-B",
@@ -238,7 +261,7 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
         "",
     );
     let dist = case1.summary.xi_search_distance;
-    add(
+    c.add(
         "xi0-search-distance",
         "The search for ξ(0) from ξ_0 ends at ‖ξ(0) − ξ_0‖ = 0.07.",
         "Sec. IV-B",
@@ -248,13 +271,17 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
          from the 3–5 symmetry), ξ_0 is admissible, joints 3 and 5 exactly at their lower limit; no reading \
          found explains 0.07.",
     );
+}
+
+/// What the barrier weights buy: the same runs with β^l = β^c = 0 (and the same ξ(0)).
+fn barriers(c: &mut Claims, case1_plant: &RunOutput, case2: &RunOutput) -> Result<(), RunError> {
     // What the barrier weights buy: the same runs with β^l = β^c = 0 (and the same ξ(0)).
     let base1 = run(&Scenario::paper_case1_plant().baseline())?;
     let base2 = run(&Scenario::paper_case2().baseline())?;
     let kept = |r: &RunOutput| {
         r.failure.is_none() && r.summary.min_clearance > 0.0 && r.summary.physical_limits_respected
     };
-    add(
+    c.add(
         "barriers-avoid",
         "The barrier weights (46)–(50) are what keeps the links apart and within their limits (\"boundedness of h2ᵀh2 … is what ensures collision avoidance\").",
         "Sec. III-C, Sec. V",
@@ -275,12 +302,32 @@ pub fn reproduce() -> Result<Reproduction, RunError> {
          any link away. Started from ξ(0) = x(0), links 1 and 9 collide at 0.17–0.26 s for every β^c from 0.01 \
          to 10, the earlier the larger β^c.",
     );
+    Ok(())
+}
+
+/// Runs the three cases and evaluates the claims.
+///
+/// # Errors
+/// [`RunError`] if a built-in scenario fails to run (it should not).
+pub fn reproduce() -> Result<Reproduction, RunError> {
+    let case1 = run(&Scenario::paper_case1())?;
+    let case1_plant = run(&Scenario::paper_case1_plant())?;
+    let case2 = run(&Scenario::paper_case2())?;
+    let case3 = run(&Scenario::paper_case3())?;
+    let mut c = Claims(Vec::new());
+    let cases = [("1", &case1_plant), ("2", &case2), ("3", &case3)];
+    per_case(&mut c, cases);
+    symmetry(&mut c, &case1_plant);
+    certificates(&mut c, cases);
+    case3_against_case2(&mut c, &case2, &case3);
+    case1_and_search(&mut c, &case1, &case1_plant);
+    barriers(&mut c, &case1_plant, &case2)?;
     Ok(Reproduction {
         case1,
         case1_plant,
         case2,
         case3,
-        claims,
+        claims: c.0,
     })
 }
 
