@@ -17,9 +17,16 @@ fn controller_evaluate_n8(b: divan::Bencher) {
     let XiMode::Search { from: xi, .. } = p.xi.clone() else {
         unreachable!()
     };
+    // Two alternating points: the controller reuses an evaluation at the same point, and
+    // this measures a new one each time.
+    let mut xi2 = xi.clone();
+    xi2[0] += 1e-9;
+    let mut k = 0usize;
     b.bench_local(|| {
+        k += 1;
+        let z = if k % 2 == 0 { &xi } else { &xi2 };
         p.game
-            .evaluate(divan::black_box(&x), divan::black_box(&xi))
+            .evaluate(divan::black_box(&x), divan::black_box(z))
             .unwrap();
         divan::black_box(p.game.u()[0])
     });
@@ -33,10 +40,15 @@ fn controller_certify_n8(b: divan::Bencher) {
     let XiMode::Search { from: xi, .. } = p.xi.clone() else {
         unreachable!()
     };
+    let mut xi2 = xi.clone();
+    xi2[0] += 1e-9;
+    let mut k = 0usize;
     b.bench_local(|| {
+        k += 1;
+        let z = if k % 2 == 0 { &xi } else { &xi2 };
         divan::black_box(
             p.game
-                .certify(divan::black_box(&x), divan::black_box(&xi))
+                .certify(divan::black_box(&x), divan::black_box(z))
                 .unwrap(),
         )
     });

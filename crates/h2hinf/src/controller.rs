@@ -72,6 +72,10 @@ pub struct GameController<W: StateWeights> {
     u: Vec<f64>,
     w: Vec<f64>,
     xi_dot: Vec<f64>,
+    /// `x` and `ξ` of the last successful `value_gradients`, whose results are still valid
+    /// (NaN, which equals nothing, whenever the weights may have changed).
+    memo_x: Vec<f64>,
+    memo_xi: Vec<f64>,
 }
 
 /// `R_i` stored for fast products: `r ⊗ I_n` (the paper's form, O(n)) or dense row-major.
@@ -192,6 +196,8 @@ impl<W: StateWeights> GameController<W> {
             u: vec![0.0; n],
             w: vec![0.0; n],
             xi_dot: vec![0.0; m],
+            memo_x: vec![f64::NAN; m],
+            memo_xi: vec![f64::NAN; m],
         })
     }
 
@@ -206,7 +212,13 @@ impl<W: StateWeights> GameController<W> {
     /// The weights, mutably: for weights that depend on an external context (time, a measured
     /// base pose), set that context here before an evaluation.
     pub fn weights_mut(&mut self) -> &mut W {
+        self.forget();
         &mut self.weights
+    }
+
+    /// Marks the stored value gradients stale (the weights or their cache may have changed).
+    fn forget(&mut self) {
+        self.memo_x[0] = f64::NAN;
     }
     /// Number of joints.
     pub fn n(&self) -> usize {
@@ -260,8 +272,22 @@ impl<W: StateWeights> GameController<W> {
 
     /// Everything that depends on (x, ξ) except the pull-backs: weights at ξ, P̄ per joint,
     /// ∂V_i/∂x and the strategies.
+    ///
+    /// Evaluated once per `(x, ξ)`: a second call with the same arguments (the certificate of
+    /// the point just evaluated, say) reuses the results. Allocates nothing.
     fn value_gradients(&mut self, x: &[f64], xi: &[f64]) -> Result<(), H2HinfError> {
         self.check_dims(x, xi)?;
+        if self.memo_x[..] == x[..] && self.memo_xi[..] == xi[..] {
+            return Ok(());
+        }
+        self.forget();
+        self.compute_value_gradients(x, xi)?;
+        self.memo_x.copy_from_slice(x);
+        self.memo_xi.copy_from_slice(xi);
+        Ok(())
+    }
+
+    fn compute_value_gradients(&mut self, x: &[f64], xi: &[f64]) -> Result<(), H2HinfError> {
         let n = self.n;
         self.weights.eval(xi, &mut self.w_xi, &mut self.cache_xi);
         check_weights(&self.design, &self.w_xi)?;
@@ -414,6 +440,7 @@ impl<W: StateWeights> GameController<W> {
 
     /// The dense `P1(ξ)`, `P2(ξ)`, `Σ1`, `Σ2` (diagnostics; allocates).
     pub fn pbar_at(&mut self, xi: &[f64]) -> DensePBar {
+        self.forget();
         self.weights.eval(xi, &mut self.w_xi, &mut self.cache_xi);
         DensePBar::new(&self.design, &self.w_xi)
     }

@@ -228,3 +228,31 @@ fn wrong_state_length_is_reported() {
         "{e}"
     );
 }
+
+/// The certificate of the point just evaluated reuses the evaluation: bit for bit what a fresh
+/// controller computes, and recomputed when the weights change in between.
+#[test]
+fn certificate_after_evaluation_equals_a_fresh_one() {
+    let n = 3;
+    let (x, xi) = random_point(n, 11, 0.5);
+    let mut c = controller(n);
+    c.evaluate(&x, &xi).unwrap();
+    let reused = c.certify(&x, &xi).unwrap();
+    let fresh = controller(n).certify(&x, &xi).unwrap();
+    assert_eq!(reused, fresh);
+    // A different ξ at the same x is not taken for the last one.
+    let mut xi2 = xi.clone();
+    xi2[1] += 1e-3;
+    assert_eq!(
+        c.certify(&x, &xi2).unwrap(),
+        controller(n).certify(&x, &xi2).unwrap()
+    );
+    // Changing the weights between the two calls forgets the evaluation.
+    c.evaluate(&x, &xi).unwrap();
+    c.weights_mut().a1[0] *= 2.0;
+    let mut changed = controller(n);
+    changed.weights_mut().a1[0] *= 2.0;
+    let after = c.certify(&x, &xi).unwrap();
+    assert_eq!(after, changed.certify(&x, &xi).unwrap());
+    assert_ne!(after, fresh);
+}
