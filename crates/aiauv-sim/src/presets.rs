@@ -185,21 +185,27 @@ impl Scenario {
         )
     }
 
-    /// Tracking (the paper's future work): case 2's vehicle and estimates, the arm following a
-    /// smooth periodic joint path (amplitudes 0.15 rad, period 10 s) about an open configuration
-    /// (the paper's q(0) with joints 3 and 5 at 1.2 rad, off their limits), from rest on the path;
-    /// ξ(0) searched from x(0). Tracking error against time in the figures.
+    /// Tracking (the paper's future work): the AIAUV with exact estimates (M̂ = M, D̂ = D, no
+    /// injected disturbance) following a smooth periodic joint path (amplitudes 0.15 rad, period
+    /// 10 s) about an open configuration (the paper's q(0) with joints 3 and 5 at 1.2 rad, off
+    /// their limits), from 0.2 rad off the path on joints 1, 2, 7 and 8; ξ(0) searched from 0.
+    /// Tracking error against time in the figures; it converges to zero.
     ///
     /// (Paths about the paper's goal q_d bring links 1 and 9 into contact: that goal is a tight
     /// configuration, 0.047 m apart at rest.)
     pub fn tracking_sinusoid() -> Self {
-        let mut s = Self::paper_case2();
+        let mut s = Self::paper_case1_plant();
         s.name = "tracking-sinusoid".into();
-        s.description = "Tracking: case 2's AIAUV following a smooth periodic joint path (10 s period) about an open configuration".into();
+        s.description = "Tracking: the AIAUV (exact estimates) following a smooth periodic joint path (10 s period) about an open configuration".into();
+        s.simulation.disturbance = DisturbanceMode::None;
         let mut centre = P::Q_INITIAL.to_vec();
         centre[2] = 1.2;
         centre[4] = 1.2;
-        s.goal.q_initial = centre.clone();
+        let mut start = centre.clone();
+        for (i, d) in [(0, 0.2), (1, -0.2), (6, -0.2), (7, 0.2)] {
+            start[i] += d;
+        }
+        s.goal.q_initial = start;
         s.goal.q_desired = centre;
         s.goal.trajectory = Some(TrajectorySpec::Sinusoid {
             amplitude: PerJoint::Vector(vec![0.15, 0.15, 0.0, 0.15, 0.0, 0.15, 0.15, 0.15]),

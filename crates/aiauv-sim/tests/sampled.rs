@@ -86,16 +86,18 @@ fn a_rate_too_slow_is_reported_as_such() {
     assert_eq!(out.summary.status, "failed");
 }
 
-/// The tracking built-in follows its periodic path: with M̂ = 0.5 M the feed-forward q̈_d is
-/// mis-scaled, so a periodic error remains; over the last quarter of the run it stays below
-/// 0.02 rad (measured 0.0098, of a 0.15 rad amplitude), with the derived certificate held and no
-/// contact.
+/// The tracking built-in converges to its moving reference: with exact estimates the error
+/// obeys the double integrator (13) again, and over the last quarter of the run it is below 1e-4
+/// rad (measured 1.3e-5) from 0.28 rad at the start, settling to 1e-3 rad; the derived
+/// certificate holds, no contact, joints within their limits. With M̂ = 0.5 M the feed-forward
+/// q̈_d is mis-scaled and a periodic error remains, bounded by 0.02 rad (measured 0.0098).
 #[test]
-fn tracking_error_stays_small_on_the_moving_reference() {
+fn tracking_converges_to_the_moving_reference() {
     let out = run(&Scenario::tracking_sinusoid()).unwrap();
     assert!(out.failure.is_none(), "{:?}", out.failure);
     let s = &out.summary;
-    assert!(s.tracking_error_late < 0.02, "{}", s.tracking_error_late);
+    assert!(s.tracking_error_late < 1e-4, "{}", s.tracking_error_late);
+    assert!(s.settle_time_1e_3.is_some());
     assert!(s.hji_held && s.physical_limits_respected);
     // It is a trajectory, not a setpoint: q_desired moves and the error is defined against it.
     let c = &out.trajectory.layout;
@@ -103,6 +105,14 @@ fn tracking_error_stays_small_on_the_moving_reference() {
     let spread =
         qd.iter().fold(0.0_f64, |a, v| a.max(*v)) - qd.iter().fold(0.0_f64, |a, v| a.min(*v));
     assert!(spread > 0.25, "{spread}");
+    // Inexact estimates: bounded, not zero.
+    let mut m = Scenario::tracking_sinusoid();
+    m.plant.inertia_estimate = 0.5;
+    m.plant.drag_estimate = 0.5;
+    let out = run(&m).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let late = out.summary.tracking_error_late;
+    assert!(late < 0.02 && late > 1e-3, "{late}");
 }
 
 /// Obstacles named `a` and `a_link` would share the column `obstacle_a_link`: refused, by name.
