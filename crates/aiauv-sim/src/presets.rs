@@ -114,6 +114,7 @@ impl Scenario {
             inertia_estimate: 0.5,
             drag_estimate: 0.5,
             thrust: Vec::new(),
+            torque_limit: None,
         };
         s.simulation.disturbance = DisturbanceMode::None;
         s

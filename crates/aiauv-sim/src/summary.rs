@@ -75,6 +75,10 @@ pub struct Summary {
     pub state_gain_estimate: f64,
     /// Largest joint torque (N·m), on the AIAUV.
     pub max_abs_tau: Option<f64>,
+    /// Largest torque of each joint (N·m), on the AIAUV.
+    pub max_abs_tau_per_joint: Option<Vec<f64>>,
+    /// Time (s) each joint's torque spent at its limit (`plant.torque_limit`), over the samples.
+    pub torque_saturated_time: Option<Vec<f64>>,
     /// Final base roll, pitch, yaw (rad), on the AIAUV.
     pub final_rpy: Option<[f64; 3]>,
     /// The plant model.
@@ -254,6 +258,35 @@ fn energies(tr: &Trajectory, err: &[f64], vel: &[f64]) -> [f64; 3] {
     [trapezoid(&t, &z1), trapezoid(&t, &w2), trapezoid(&t, &x2)]
 }
 
+/// Per joint: the largest |τ_i|, and the time it spent at its limit (samples at the limit, each
+/// counting the interval that ends there).
+fn torque_stats(tr: &Trajectory, prep: &Prepared) -> (Option<Vec<f64>>, Option<Vec<f64>>) {
+    let c = &tr.layout;
+    let Some(j) = c.tau else {
+        return (None, None);
+    };
+    let peak = (0..c.n)
+        .map(|i| (0..tr.len()).fold(0.0_f64, |a, r| a.max(tr.row(r)[j + i].abs())))
+        .collect();
+    let PlantChoice::Aiauv {
+        torque_limit: Some(limit),
+        ..
+    } = &prep.plant
+    else {
+        return (Some(peak), None);
+    };
+    let t = tr.series(0);
+    let saturated = (0..c.n)
+        .map(|i| {
+            (1..tr.len())
+                .filter(|&r| tr.row(r)[j + i].abs() >= limit[i] * (1.0 - 1e-12))
+                .map(|r| t[r] - t[r - 1])
+                .sum()
+        })
+        .collect();
+    (Some(peak), Some(saturated))
+}
+
 fn solver_summary(method: Method, stats: Stats) -> SolverSummary {
     let (method, rtol, atol, step) = match method {
         Method::Dopri5 { rtol, atol } => ("dopri5", Some(rtol), Some(atol), None),
@@ -320,6 +353,7 @@ pub(crate) fn summarize(
         Some([row[j + 7], row[j + 8], row[j + 9]])
     });
     let late = t.last().map_or(0.0, |te| 0.75 * te);
+    let (max_abs_tau_per_joint, torque_saturated_time) = torque_stats(tr, prep);
     let settle = |thr| {
         if failure.is_some() {
             None
@@ -364,6 +398,8 @@ pub(crate) fn summarize(
         x_energy,
         state_gain_estimate: ratio(x_energy, w_energy),
         max_abs_tau,
+        max_abs_tau_per_joint,
+        torque_saturated_time,
         final_rpy,
         plant: match prep.plant {
             PlantChoice::DoubleIntegrator => "DoubleIntegrator",

@@ -17,7 +17,6 @@ pub struct ContinuousLoop {
     obstacles: Vec<ObstacleState>,
     inject: bool,
     dy: Vec<f64>,
-    tau: Vec<f64>,
 }
 
 impl ContinuousLoop {
@@ -27,7 +26,6 @@ impl ContinuousLoop {
         Self {
             obstacles: world.state_buffer(),
             dy: vec![0.0; dim],
-            tau: vec![0.0; ctrl.n()],
             ctrl,
             plant,
             world,
@@ -98,8 +96,8 @@ impl Observed for ContinuousLoop {
     fn record(&mut self, rec: &mut Recorder, t: f64, y: &[f64], out: &mut Trajectory) {
         let mut dy = std::mem::take(&mut self.dy);
         let ok = self.rhs(t, y, &mut dy).is_ok();
-        self.tau.copy_from_slice(self.ctrl.command());
-        let tau = self.ctrl.drives_torques().then_some(&self.tau[..]);
+        // The torques the plant applied: the command, saturated at the torque limits.
+        let tau = self.plant.applied_torques();
         let row = RowInputs {
             t,
             y,

@@ -26,6 +26,10 @@ pub enum SimPlant {
 pub struct AiauvState {
     dynamics: Dynamics,
     thrust: Vec<f64>,
+    /// Joint torque limits (infinite: none).
+    limit: Vec<f64>,
+    /// The joint torques applied at the last evaluation (the command, saturated).
+    applied: Vec<f64>,
     b: Vec<f64>,
     tau: Vec<f64>,
     quat: [f64; 4],
@@ -42,10 +46,16 @@ impl SimPlant {
                 offset: q_d0.to_vec(),
                 q: q_d0.to_vec(),
             },
-            PlantChoice::Aiauv { thrust } => {
+            PlantChoice::Aiauv {
+                thrust,
+                torque_limit,
+            } => {
                 let dynamics = Dynamics::new(vehicle.clone())?;
-                let (dof, m) = (dynamics.dof(), thrust.len());
+                // The constant thrust is within each thruster's limit (checked by `prepare`).
+                let (n, dof, m) = (dynamics.n(), dynamics.dof(), thrust.len());
                 Self::Aiauv(Box::new(AiauvState {
+                    limit: torque_limit.clone().unwrap_or(vec![f64::INFINITY; n]),
+                    applied: vec![0.0; n],
                     b: vec![0.0; dof * m],
                     tau: vec![0.0; dof],
                     quat: [1.0, 0.0, 0.0, 0.0],
@@ -147,6 +157,15 @@ impl SimPlant {
         }
     }
 
+    /// The joint torques applied at the last [`SimPlant::derivative`]: the command saturated at
+    /// the torque limits (AIAUV).
+    pub fn applied_torques(&self) -> Option<&[f64]> {
+        match self {
+            Self::DoubleIntegrator { .. } => None,
+            Self::Aiauv(a) => Some(&a.applied),
+        }
+    }
+
     /// Where `q̈` sits in `ẏ`.
     pub fn qdd_offset(&self) -> usize {
         self.offsets().1
@@ -209,8 +228,11 @@ impl AiauvState {
         if thrusting {
             self.dynamics.thruster_matrix(&mut self.b);
         }
+        for i in 0..n {
+            self.applied[i] = tau_q[i].clamp(-self.limit[i], self.limit[i]);
+        }
         for i in 0..dof {
-            let mut s = if i >= 6 { tau_q[i - 6] } else { 0.0 };
+            let mut s = if i >= 6 { self.applied[i - 6] } else { 0.0 };
             if thrusting {
                 for k in 0..m {
                     s += self.b[i * m + k] * self.thrust[k];

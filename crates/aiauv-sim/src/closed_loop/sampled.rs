@@ -123,7 +123,7 @@ impl Observed for HeldLoop {
             t,
             y,
             dy: ok.then_some(&dy[..]),
-            tau: self.ctrl.drives_torques().then_some(&self.command[..]),
+            tau: self.plant.applied_torques(),
             u: Some(&self.u_held),
         };
         record_row(&mut self.ctrl, &self.plant, rec, &row, out);

@@ -117,7 +117,7 @@ impl Prepared {
     pub fn controller(&self, xi0: &[f64], period: f64) -> Result<Controller, ControlError> {
         let vehicle = match self.plant {
             PlantChoice::DoubleIntegrator => None,
-            PlantChoice::Aiauv { ref thrust } => Some(VehicleModel {
+            PlantChoice::Aiauv { ref thrust, .. } => Some(VehicleModel {
                 vehicle: self.vehicle.clone(),
                 inertia_estimate: self.inertia_estimate,
                 drag_estimate: self.drag_estimate,

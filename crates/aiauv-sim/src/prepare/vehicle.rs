@@ -14,6 +14,8 @@ pub enum PlantChoice {
     Aiauv {
         /// Thruster forces (N).
         thrust: Vec<f64>,
+        /// Joint torque limits (N·m) at which the plant saturates the command, if any.
+        torque_limit: Option<Vec<f64>>,
     },
 }
 
@@ -64,6 +66,23 @@ pub(super) fn plant(s: &Scenario, vehicle: Option<&Vehicle>, p: &mut Problems) -
             }
         }
     }
+    let n = vehicle.map_or(0, |v| v.joints());
+    let torque_limit = pl.torque_limit.as_ref().map(|l| {
+        let v = p.per_joint("plant.torque_limit", l, n);
+        if let Some(i) = v.iter().position(|x| !(*x > 0.0)) {
+            p.push(
+                format!("plant.torque_limit[{i}]"),
+                format!("= {} N·m must be > 0 (or inf for no limit)", v[i]),
+            );
+        }
+        if pl.model != PlantModel::Aiauv {
+            p.push(
+                "plant.torque_limit",
+                "applies to the AIAUV plant (plant.model = \"aiauv\"): the double integrator has no torques",
+            );
+        }
+        v
+    });
     match pl.model {
         PlantModel::DoubleIntegrator => PlantChoice::DoubleIntegrator,
         PlantModel::Aiauv => PlantChoice::Aiauv {
@@ -72,6 +91,7 @@ pub(super) fn plant(s: &Scenario, vehicle: Option<&Vehicle>, p: &mut Problems) -
             } else {
                 vec![0.0; m]
             },
+            torque_limit,
         },
     }
 }

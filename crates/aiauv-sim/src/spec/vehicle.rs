@@ -26,6 +26,10 @@ pub struct PlantSpec {
     /// Constant thruster forces (N), one per thruster; empty for none (the paper's runs).
     #[serde(default)]
     pub thrust: Vec<f64>,
+    /// Joint torque limits (N·m): one for every joint or one per joint; the plant saturates the
+    /// commanded torques at ±limit (AIAUV plant only; none: no limit).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_limit: Option<PerJoint>,
 }
 
 impl Default for PlantSpec {
@@ -35,6 +39,7 @@ impl Default for PlantSpec {
             inertia_estimate: 1.0,
             drag_estimate: 1.0,
             thrust: Vec::new(),
+            torque_limit: None,
         }
     }
 }
