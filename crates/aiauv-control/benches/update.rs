@@ -75,3 +75,36 @@ fn first_call_of_case1_stiff_start(b: divan::Bencher) {
             )
         });
 }
+
+/// One safety-filter-sized QP (8 inputs + 3 slacks, 60 barrier rows, 3 slack bounds) from a
+/// cold start: a nominal input that violates about a third of the rows.
+#[divan::bench]
+fn qp_solve_8_inputs_60_rows(b: divan::Bencher) {
+    let (n, rows) = (11, 63);
+    let mut s = 0x2545_f491_4f6c_dd1du64;
+    let mut r = move || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let mut h = vec![1.0; n];
+    h[8..].copy_from_slice(&[2e6, 2e4, 2e2]);
+    let f: Vec<f64> = (0..n)
+        .map(|i| if i < 8 { 20.0 * r() } else { 0.0 })
+        .collect();
+    let mut g = vec![0.0; rows * n];
+    let mut rhs = vec![0.0; rows];
+    for k in 0..60 {
+        for i in 0..8 {
+            g[k * n + i] = 3.0 * r();
+        }
+        g[k * n + 8 + k % 3] = 1.0;
+        rhs[k] = 30.0 * r();
+    }
+    for c in 0..3 {
+        g[(60 + c) * n + 8 + c] = 1.0;
+    }
+    let mut qp = aiauv_control::qp::DenseQp::new(n, rows);
+    b.bench_local(|| divan::black_box(qp.solve(&h, &f, &g, &rhs).unwrap()[0]));
+}

@@ -36,6 +36,7 @@ mod controller;
 mod error;
 pub mod fixtures;
 mod margins;
+pub mod qp;
 mod reference;
 mod weights;
 

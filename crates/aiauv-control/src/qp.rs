@@ -1,0 +1,309 @@
+//! A dense, allocation-free solver for the small strictly convex quadratic programs of a safety
+//! filter:
+//!
+//! ```text
+//! minimise ½ zᵀ H z − fᵀ z   over z ∈ Rⁿ,   H = diag(h) > 0,
+//! subject to g_kᵀ z ≥ b_k,   k = 1..m.
+//! ```
+//!
+//! The dual active-set method of Goldfarb and Idnani (1983): it starts at the unconstrained
+//! minimum `z = H⁻¹ f`, adds the most violated constraint at a time, keeps the active constraints'
+//! normals factored as `Jᵀ N = [R; 0]` with `J = L⁻ᵀ Q` (`H = L Lᵀ`), and drops a constraint when
+//! its multiplier would turn negative. Every iterate is dual feasible; the first primal feasible
+//! one is the optimum. Feasibility is judged by checking `G z ≥ b` on the result, not by a flag.
+
+/// Why a program has no solution.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum QpError {
+    /// The constraints cannot all hold (constraint `row` is the one that could not be added).
+    #[error("the constraints are infeasible (row {row} could not be satisfied)")]
+    Infeasible {
+        /// The row.
+        row: usize,
+    },
+    /// The iteration budget ran out.
+    #[error("the QP solver used its {iterations} iterations")]
+    IterationLimit {
+        /// The budget.
+        iterations: usize,
+    },
+    /// Sizes that do not match the solver's.
+    #[error("the QP has {found} {what}; the solver was built for {expected}")]
+    Size {
+        /// Which size.
+        what: &'static str,
+        /// The solver's.
+        expected: usize,
+        /// Given.
+        found: usize,
+    },
+}
+
+/// Workspace for programs with `n` variables and up to `m` constraints. Allocates only in
+/// [`DenseQp::new`].
+#[derive(Debug, Clone)]
+pub struct DenseQp {
+    n: usize,
+    m: usize,
+    /// `J`, n × n, column-major by index `j * n + i`.
+    j: Vec<f64>,
+    /// `R`, upper triangular, column-major `j * n + i`.
+    r: Vec<f64>,
+    z: Vec<f64>,
+    lambda: Vec<f64>,
+    active: Vec<usize>,
+    is_active: Vec<bool>,
+    d: Vec<f64>,
+    zdir: Vec<f64>,
+    rdir: Vec<f64>,
+    multipliers: Vec<f64>,
+    /// `1 / ‖g_k‖` of each row of the current program.
+    inv_norm: Vec<f64>,
+    iterations: usize,
+}
+
+impl DenseQp {
+    /// A solver for `n` variables and at most `m` constraint rows.
+    pub fn new(n: usize, m: usize) -> Self {
+        Self {
+            n,
+            m,
+            j: vec![0.0; n * n],
+            r: vec![0.0; n * n],
+            z: vec![0.0; n],
+            lambda: vec![0.0; n],
+            active: Vec::with_capacity(n),
+            is_active: vec![false; m],
+            d: vec![0.0; n],
+            zdir: vec![0.0; n],
+            rdir: vec![0.0; n],
+            multipliers: vec![0.0; m],
+            inv_norm: vec![0.0; m],
+            iterations: 0,
+        }
+    }
+
+    /// The solution of the last [`DenseQp::solve`].
+    pub fn solution(&self) -> &[f64] {
+        &self.z
+    }
+
+    /// The multiplier of every row at the last solution (zero for inactive rows).
+    pub fn multipliers(&self) -> &[f64] {
+        &self.multipliers
+    }
+
+    /// Iterations (constraints added or dropped) of the last solve.
+    pub fn iterations(&self) -> usize {
+        self.iterations
+    }
+
+    /// Solves the program with diagonal `h` (n), linear term `f` (n), and the rows of `g`
+    /// (`rows` × n, row-major) with right-hand sides `b` (`rows`). Allocates nothing.
+    ///
+    /// # Errors
+    /// [`QpError::Infeasible`] when the constraints cannot all hold, [`QpError::Size`] for sizes
+    /// beyond the workspace, [`QpError::IterationLimit`] (never seen in tests).
+    pub fn solve(&mut self, h: &[f64], f: &[f64], g: &[f64], b: &[f64]) -> Result<&[f64], QpError> {
+        let (n, rows) = (self.n, b.len());
+        for (what, expected, found) in [
+            ("variables", n, h.len()),
+            ("linear terms", n, f.len()),
+            ("constraint entries", rows * n, g.len()),
+        ] {
+            if expected != found {
+                return Err(QpError::Size {
+                    what,
+                    expected,
+                    found,
+                });
+            }
+        }
+        if rows > self.m {
+            return Err(QpError::Size {
+                what: "rows",
+                expected: self.m,
+                found: rows,
+            });
+        }
+        self.start(h, f, rows);
+        let budget = 10 * (rows + n) + 20;
+        let row = |k: usize| &g[k * n..(k + 1) * n];
+        for k in 0..rows {
+            self.inv_norm[k] = 1.0 / norm(row(k)).max(1e-300);
+        }
+        loop {
+            // The most violated constraint (scaled by its normal's length).
+            let mut worst = (usize::MAX, -1e-12);
+            for k in 0..rows {
+                if self.is_active[k] {
+                    continue;
+                }
+                let s = (dot(row(k), &self.z) - b[k]) * self.inv_norm[k];
+                if s < worst.1 {
+                    worst = (k, s);
+                }
+            }
+            let p = worst.0;
+            if p == usize::MAX {
+                break;
+            }
+            self.add_violated(row(p), b[p], p, budget)?;
+        }
+        for (slot, &k) in self.active.iter().enumerate() {
+            self.multipliers[k] = self.lambda[slot];
+        }
+        Ok(&self.z)
+    }
+
+    /// The unconstrained minimum and an empty active set.
+    fn start(&mut self, h: &[f64], f: &[f64], rows: usize) {
+        let n = self.n;
+        self.j.fill(0.0);
+        for i in 0..n {
+            self.z[i] = f[i] / h[i];
+            self.j[i * n + i] = 1.0 / h[i].sqrt();
+        }
+        self.active.clear();
+        self.is_active[..rows].fill(false);
+        self.multipliers[..rows].fill(0.0);
+        self.iterations = 0;
+    }
+
+    /// Steps until the violated row `p` is active (dropping rows whose multipliers would turn
+    /// negative on the way).
+    fn add_violated(
+        &mut self,
+        gp: &[f64],
+        bp: f64,
+        p: usize,
+        budget: usize,
+    ) -> Result<(), QpError> {
+        let n = self.n;
+        let mut u_plus = 0.0;
+        loop {
+            self.iterations += 1;
+            if self.iterations > budget {
+                return Err(QpError::IterationLimit { iterations: budget });
+            }
+            let q = self.active.len();
+            // d = Jᵀ g_p; primal direction J2 d2; dual direction R⁻¹ d1.
+            for c in 0..n {
+                self.d[c] = (0..n).map(|i| self.j[c * n + i] * gp[i]).sum();
+            }
+            for i in 0..n {
+                self.zdir[i] = (q..n).map(|c| self.j[c * n + i] * self.d[c]).sum();
+            }
+            for a in (0..q).rev() {
+                let s: f64 = (a + 1..q).map(|c| self.r[c * n + a] * self.rdir[c]).sum();
+                self.rdir[a] = (self.d[a] - s) / self.r[a * n + a];
+            }
+            // The partial step: the largest before an active multiplier reaches zero.
+            let mut t1 = (f64::INFINITY, usize::MAX);
+            for a in 0..q {
+                if self.rdir[a] > 0.0 {
+                    let t = self.lambda[a] / self.rdir[a];
+                    if t < t1.0 {
+                        t1 = (t, a);
+                    }
+                }
+            }
+            // The full step: onto the constraint.
+            let curv = dot(&self.zdir, gp);
+            let scale = dot(gp, gp).sqrt() * norm(&self.zdir);
+            let t2 = if curv > 1e-14 * scale.max(1e-300) {
+                (bp - dot(gp, &self.z)) / curv
+            } else {
+                f64::INFINITY
+            };
+            let t = t1.0.min(t2);
+            if !t.is_finite() {
+                return Err(QpError::Infeasible { row: p });
+            }
+            for a in 0..q {
+                self.lambda[a] -= t * self.rdir[a];
+            }
+            u_plus += t;
+            if t2.is_finite() {
+                for i in 0..n {
+                    self.z[i] += t * self.zdir[i];
+                }
+            }
+            if t == t2 {
+                self.push(p, u_plus);
+                return Ok(());
+            }
+            self.drop_active(t1.1);
+        }
+    }
+
+    /// Adds row `p` with multiplier `u` to the active set: rotations zero `d[q+1..]`, and `d[..=q]`
+    /// becomes the new column of `R`.
+    fn push(&mut self, p: usize, u: f64) {
+        let n = self.n;
+        let q = self.active.len();
+        for c in (q + 1..n).rev() {
+            let (a, b) = (self.d[c - 1], self.d[c]);
+            if b == 0.0 {
+                continue;
+            }
+            let rho = a.hypot(b);
+            let (cs, sn) = (a / rho, b / rho);
+            self.d[c - 1] = rho;
+            self.d[c] = 0.0;
+            for i in 0..n {
+                let (x, y) = (self.j[(c - 1) * n + i], self.j[c * n + i]);
+                self.j[(c - 1) * n + i] = cs * x + sn * y;
+                self.j[c * n + i] = -sn * x + cs * y;
+            }
+        }
+        for a in 0..=q {
+            self.r[q * n + a] = self.d[a];
+        }
+        self.lambda[q] = u;
+        self.active.push(p);
+        self.is_active[p] = true;
+    }
+
+    /// Drops active slot `l`: its column leaves `R`, rotations restore the triangle, and the same
+    /// rotations act on the columns of `J`.
+    fn drop_active(&mut self, l: usize) {
+        let n = self.n;
+        let q = self.active.len();
+        self.is_active[self.active[l]] = false;
+        self.active.remove(l);
+        for a in l..q - 1 {
+            self.lambda[a] = self.lambda[a + 1];
+            for i in 0..n {
+                self.r[a * n + i] = self.r[(a + 1) * n + i];
+            }
+        }
+        for a in l..q - 1 {
+            let (x, y) = (self.r[a * n + a], self.r[a * n + a + 1]);
+            let rho = x.hypot(y);
+            if rho == 0.0 {
+                continue;
+            }
+            let (cs, sn) = (x / rho, y / rho);
+            for c in a..q - 1 {
+                let (u, v) = (self.r[c * n + a], self.r[c * n + a + 1]);
+                self.r[c * n + a] = cs * u + sn * v;
+                self.r[c * n + a + 1] = -sn * u + cs * v;
+            }
+            for i in 0..n {
+                let (u, v) = (self.j[a * n + i], self.j[(a + 1) * n + i]);
+                self.j[a * n + i] = cs * u + sn * v;
+                self.j[(a + 1) * n + i] = -sn * u + cs * v;
+            }
+        }
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn norm(a: &[f64]) -> f64 {
+    dot(a, a).sqrt()
+}
