@@ -155,3 +155,43 @@ pub struct ChainPose {
     /// Axis of joint i (located at `origins[i + 1]`).
     pub joint_axes: Vec<Vector3<f64>>,
 }
+
+impl ChainPose {
+    /// The velocity `J_p q̇` (base frame) of the point `p` (base coordinates, now) fixed on link
+    /// `link` (0-based): `Σ_{k<link} (a_k × (p − o_{k+1})) q̇_k`, `a_k` the axis of joint `k` at
+    /// `o_{k+1}`. The column of joint `k` of `J_p` is `a_k × (p − o_{k+1})`. Allocates nothing.
+    pub fn point_velocity(&self, link: usize, p: &Vector3<f64>, qdot: &[f64]) -> Vector3<f64> {
+        (0..link).fold(Vector3::zeros(), |v, k| {
+            v + self.joint_axes[k].cross(&(p - self.origins[k + 1])) * qdot[k]
+        })
+    }
+
+    /// The column of joint `k` of the Jacobian of a point `p` fixed on link `link` (base frame):
+    /// zero for joints after the link.
+    pub fn point_jacobian_column(&self, link: usize, p: &Vector3<f64>, k: usize) -> Vector3<f64> {
+        if k < link {
+            self.joint_axes[k].cross(&(p - self.origins[k + 1]))
+        } else {
+            Vector3::zeros()
+        }
+    }
+
+    /// The acceleration bias `J̇_p q̇` (base frame) of a point `p` fixed on link `link`: its
+    /// acceleration is `J_p q̈ + J̇_p q̇`. With `ω_k = Σ_{i<k} a_i q̇_i` the angular velocity of the
+    /// link that carries joint `k` (so `ȧ_k = ω_k × a_k`) and `ȯ_{k+1}` the velocity of the joint:
+    /// `J̇_p q̇ = Σ_{k<link} q̇_k [(ω_k × a_k) × (p − o_{k+1}) + a_k × (ṗ − ȯ_{k+1})]`.
+    /// Allocates nothing; O(link²).
+    pub fn point_bias(&self, link: usize, p: &Vector3<f64>, qdot: &[f64]) -> Vector3<f64> {
+        let v_p = self.point_velocity(link, p, qdot);
+        let mut omega = Vector3::zeros();
+        let mut bias = Vector3::zeros();
+        for k in 0..link {
+            let (a, o) = (self.joint_axes[k], self.origins[k + 1]);
+            // The joint's origin is fixed on link k: its velocity from the joints before it.
+            let v_o = self.point_velocity(k, &o, qdot);
+            bias += (omega.cross(&a).cross(&(p - o)) + a.cross(&(v_p - v_o))) * qdot[k];
+            omega += a * qdot[k];
+        }
+        bias
+    }
+}
