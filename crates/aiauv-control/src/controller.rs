@@ -1,5 +1,6 @@
 //! The controller component: measurements in, joint torques out, at a fixed rate.
 
+use crate::filter::{FilterConfig, FilterState, SafetyFilter, TorqueMap};
 use crate::margins::{MarginLayout, MarginValues};
 use crate::{BarrierWeights, ControlError, Reference};
 use aiauv_model::dynamics::quat_to_matrix;
@@ -95,6 +96,8 @@ pub struct ControllerConfig {
     pub inject_worst_case: bool,
     /// How `update` advances ξ.
     pub xi_integrator: XiIntegrator,
+    /// The safety filter between `u*` and (41), if any.
+    pub filter: Option<FilterConfig>,
 }
 
 /// An obstacle as a sensor gives it at one instant.
@@ -188,6 +191,12 @@ pub struct Controller {
     qdd_d: Vec<f64>,
     command: Vec<f64>,
     quat: [f64; 4],
+    /// The safety filter, if any, and its buffers.
+    filter: Option<SafetyFilter>,
+    u_applied: Vec<f64>,
+    offset: Vec<f64>,
+    s_map: Vec<f64>,
+    tau0: Vec<f64>,
     layout: MarginLayout,
     margins: MarginValues,
     t: f64,
@@ -259,6 +268,7 @@ impl Controller {
                 }
             }
         };
+        let filter = c.filter.map(|f| SafetyFilter::new(f, &c.weights));
         let layout = MarginLayout::new(&c.weights, obstacle_names);
         let margins = MarginValues::new(&c.weights);
         let game = GameController::new(c.design, c.weights)?;
@@ -286,8 +296,13 @@ impl Controller {
             qdd_d: vec![0.0; n],
             command: vec![0.0; n],
             quat: [1.0, 0.0, 0.0, 0.0],
+            u_applied: vec![0.0; n],
+            offset: vec![0.0; n],
+            s_map: vec![0.0; n * n],
+            tau0: vec![0.0; n],
             layout,
             margins,
+            filter,
             t: 0.0,
         })
     }
@@ -476,7 +491,25 @@ impl Controller {
         self.u_star.copy_from_slice(self.game.u());
         self.w_star.copy_from_slice(self.game.w());
         self.xi_dot.copy_from_slice(self.game.xi_dot());
-        let (u, w) = (&self.u_star, &self.w_star);
+        if let Stage::Torque { model, zeta, .. } = &mut self.stage {
+            let q = &m.base_orientation;
+            let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            for k in 0..4 {
+                self.quat[k] = q[k] / norm;
+            }
+            zeta[..6].copy_from_slice(&m.base_twist);
+            zeta[6..].copy_from_slice(m.qdot);
+            model.evaluate(&self.quat, m.q, zeta);
+            model.factorize()?;
+        }
+        for i in 0..n {
+            self.offset[i] = if self.inject { self.w_star[i] } else { 0.0 } + self.qdd_d[i];
+        }
+        self.u_applied.copy_from_slice(&self.u_star);
+        if self.filter.is_some() {
+            self.filter_input(m)?;
+        }
+        let (u, w) = (&self.u_applied, &self.w_star);
         for i in 0..n {
             let wi = if self.inject { w[i] } else { 0.0 };
             self.v[i] = u[i] + wi + self.qdd_d[i];
@@ -484,23 +517,42 @@ impl Controller {
         match &mut self.stage {
             Stage::Acceleration => self.command.copy_from_slice(&self.v),
             Stage::Torque {
-                model,
-                fl,
-                thrust,
-                zeta,
-            } => {
-                let q = &m.base_orientation;
-                let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-                for k in 0..4 {
-                    self.quat[k] = q[k] / norm;
-                }
-                zeta[..6].copy_from_slice(&m.base_twist);
-                zeta[6..].copy_from_slice(m.qdot);
-                model.evaluate(&self.quat, m.q, zeta);
-                model.factorize()?;
-                fl.torques(model, &self.v, thrust, &mut self.command);
-            }
+                model, fl, thrust, ..
+            } => fl.torques(model, &self.v, thrust, &mut self.command),
         }
+        Ok(())
+    }
+
+    /// The safety filter between `u*` and (41): `u_applied` nearest `u*` meeting every barrier
+    /// row (and the torque limits, through the affine map of (41)).
+    fn filter_input(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
+        let n = self.n;
+        let Some(filter) = &mut self.filter else {
+            return Ok(());
+        };
+        self.margins.compute(self.game.weights(), &self.x[..n]);
+        let torques = match &mut self.stage {
+            Stage::Torque {
+                model, fl, thrust, ..
+            } if filter.config().torque_limit.is_some() => {
+                fl.affine_map(model, thrust, &mut self.s_map, &mut self.tau0)?;
+                Some(TorqueMap {
+                    s: &self.s_map,
+                    tau0: &self.tau0,
+                })
+            }
+            _ => None,
+        };
+        let st = FilterState {
+            q: m.q,
+            qdot: m.qdot,
+            offset: &self.offset,
+            pose: self.margins.pose(),
+        };
+        let u = filter
+            .apply(self.game.weights(), &self.u_star, &st, torques)
+            .map_err(ControlError::Filter)?;
+        self.u_applied.copy_from_slice(u);
         Ok(())
     }
 
@@ -569,7 +621,17 @@ impl Controller {
         &self.w_star
     }
 
-    /// The virtual input `v = u* (+ w*) + q̈_d` of the last call.
+    /// The input applied: `u*` filtered by the safety filter (`u*` itself without one).
+    pub fn u_applied(&self) -> &[f64] {
+        &self.u_applied
+    }
+
+    /// The safety filter, if any (its report, rows and multipliers of the last call).
+    pub fn filter(&self) -> Option<&SafetyFilter> {
+        self.filter.as_ref()
+    }
+
+    /// The virtual input `v = u (+ w*) + q̈_d` of the last call (`u` the applied input).
     pub fn virtual_input(&self) -> &[f64] {
         &self.v
     }

@@ -66,6 +66,9 @@ pub enum ControlError {
         /// How far into the period it got (s).
         reached: f64,
     },
+    /// The safety filter's program could not be solved (sizes; never infeasible with slacks).
+    #[error("the safety filter failed: {0}")]
+    Filter(crate::qp::QpError),
     /// ξ became non-finite.
     #[error("the extension state ξ[{index}] became non-finite at t = {time} s")]
     XiNonFinite {

@@ -102,6 +102,7 @@ pub fn paper_double_integrator(dt: f64) -> ControllerConfig {
         xi0: XI_0.to_vec(),
         inject_worst_case: true,
         xi_integrator: crate::XiIntegrator::default(),
+        filter: None,
     }
 }
 

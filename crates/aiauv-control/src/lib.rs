@@ -34,6 +34,7 @@
 
 mod controller;
 mod error;
+pub mod filter;
 pub mod fixtures;
 mod margins;
 pub mod qp;
@@ -44,6 +45,7 @@ pub use controller::{
     Controller, ControllerConfig, Measurement, ObstacleState, VehicleModel, XiIntegrator,
 };
 pub use error::ControlError;
+pub use filter::{FilterConfig, FilterReport, SafetyFilter};
 pub use margins::{MarginId, MarginLayout, MarginName, MarginValues};
 pub use reference::Reference;
 pub use weights::{BarrierCache, BarrierWeights};

@@ -133,6 +133,7 @@ impl Prepared {
             xi0: xi0.to_vec(),
             inject_worst_case: self.disturbance == DisturbanceMode::WorstCase,
             xi_integrator: self.sim.xi_integrator,
+            filter: None,
         };
         Controller::new(config, &self.world.names())
     }

@@ -1,0 +1,199 @@
+//! The safety filter: its barrier rows against finite differences of the margins, its program
+//! against its own rows, the torque rows against the torques (41) it commands, and what it keeps.
+
+use aiauv_control::filter::{FilterConfig, FilterState, RowKind, SafetyFilter};
+use aiauv_control::{Controller, ControllerConfig, MarginId, Measurement, fixtures};
+use aiauv_model::Chain;
+
+#[global_allocator]
+static A: alloc_counter::Counting = alloc_counter::Counting;
+
+fn state(s: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let f = |i: usize, a: f64| ((s * 5 + i * 3) as f64 * a).sin();
+    let q = (0..8)
+        .map(|i| fixtures::Q_DESIRED[i] + 0.4 * f(i, 0.9))
+        .collect();
+    let qdot = (0..8).map(|i| 0.7 * f(i, 1.7)).collect();
+    let qdd = (0..8).map(|i| 2.0 * f(i, 2.3)).collect();
+    (q, qdot, qdd)
+}
+
+/// `(c_h, ḣ, h)` of every row, read off the rows of filters with α = (0, 0), (1, 0), (1, 1):
+/// `−b = c + (α₁ + α₂) ḣ + α₁α₂ h` (no offset, no w̄).
+fn row_terms(q: &[f64], qdot: &[f64]) -> (SafetyFilter, Vec<(f64, f64, f64)>) {
+    let w = fixtures::weights(1.0);
+    let chain = Chain::paper();
+    let mut pose = chain.new_pose();
+    chain.pose_into(q, &mut pose);
+    let zero = vec![0.0; 8];
+    let st = FilterState {
+        q,
+        qdot,
+        offset: &zero,
+        pose: &pose,
+    };
+    let mut filters = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]].map(|alpha| {
+        let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
+        cfg.alpha = alpha;
+        cfg.clearance = 0.0;
+        SafetyFilter::new(cfg, &w)
+    });
+    for f in &mut filters {
+        f.apply(&w, &zero, &st, None).unwrap();
+    }
+    let terms = (0..filters[0].rows().len())
+        .map(|k| {
+            let b: Vec<f64> = filters.iter().map(|f| -f.row(k).1).collect();
+            let c = b[0];
+            let hdot = b[1] - c;
+            (c, hdot, b[2] - c - 2.0 * hdot)
+        })
+        .collect();
+    let [f0, _, _] = filters;
+    (f0, terms)
+}
+
+/// h, ḣ and ḧ = a_h q̈ + c_h of every pair (the paper's spheres) and joint row against central
+/// differences of the margin along q(t) = q + q̇ t + ½ q̈ t².
+#[test]
+fn barrier_rows_match_finite_differences() {
+    let w = fixtures::weights(1.0);
+    let chain = Chain::paper();
+    let mut pose = chain.new_pose();
+    let mut worst = [0.0_f64; 3];
+    for s in 0..30 {
+        let (q, qdot, qdd) = state(s);
+        let (f, terms) = row_terms(&q, &qdot);
+        let mut margin = |t: f64, k: usize| -> f64 {
+            let qt: Vec<f64> = (0..8)
+                .map(|i| q[i] + qdot[i] * t + 0.5 * qdd[i] * t * t)
+                .collect();
+            chain.pose_into(&qt, &mut pose);
+            match f.rows()[k] {
+                RowKind::Barrier {
+                    id: MarginId::Pair(p),
+                    ..
+                } => {
+                    let mut c = vec![0.0; 6];
+                    w.collision.clearances(&pose, &mut c);
+                    c[p]
+                }
+                RowKind::Barrier {
+                    id: MarginId::Joint(i),
+                    upper,
+                } => fixtures::PHYSICAL_LIMIT + if upper { -qt[i] } else { qt[i] },
+                _ => unreachable!(),
+            }
+        };
+        for (k, kind) in f.rows().iter().enumerate() {
+            if !matches!(kind, RowKind::Barrier { .. }) {
+                continue;
+            }
+            let (c, hdot, h) = terms[k];
+            let a = f.row(k).0;
+            let hdd = c + a.iter().zip(&qdd).map(|(x, y)| x * y).sum::<f64>();
+            // Central differences Richardson-extrapolated from steps 4e-3 and 2e-3: O(d⁴).
+            let h0 = margin(0.0, k);
+            let mut diff = |d: f64| {
+                let (hp, hm) = (margin(d, k), margin(-d, k));
+                ((hp - hm) / (2.0 * d), (hp - 2.0 * h0 + hm) / (d * d))
+            };
+            let ((d1, e1), (d2, e2)) = (diff(4e-3), diff(2e-3));
+            worst[0] = worst[0].max((h - h0).abs());
+            worst[1] = worst[1].max((hdot - (4.0 * d2 - d1) / 3.0).abs());
+            worst[2] = worst[2].max((hdd - (4.0 * e2 - e1) / 3.0).abs());
+        }
+    }
+    // Measured: h 4.4e-16 (rounding), ḣ 1.2e-10 and ḧ 4.2e-10 (the extrapolated differences'
+    // own error); tolerances ~25× above.
+    assert!(
+        worst[0] < 1e-14 && worst[1] < 3e-9 && worst[2] < 1e-8,
+        "{worst:?}"
+    );
+}
+
+/// Far from every barrier the filter returns u* exactly; near one, its input meets every row,
+/// moves u* as little as the rows allow (KKT, checked by the QP's own tests), and needs no slack
+/// when the rows are compatible.
+#[test]
+fn the_filter_changes_u_only_where_a_row_binds() {
+    let w = fixtures::weights(1.0);
+    let chain = Chain::paper();
+    let mut pose = chain.new_pose();
+    let zero = vec![0.0; 8];
+    let mut f = SafetyFilter::new(FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]), &w);
+    // At the goal (joints 3 and 5 moved off their limits, where the paper's goal puts them), at
+    // rest: every row slack.
+    let mut q = fixtures::Q_DESIRED.to_vec();
+    q[2] = 1.2;
+    q[4] = 1.2;
+    chain.pose_into(&q, &mut pose);
+    let st = FilterState {
+        q: &q,
+        qdot: &zero,
+        offset: &zero,
+        pose: &pose,
+    };
+    let u_star: Vec<f64> = (0..8).map(|i| 0.1 * (i as f64 - 3.0)).collect();
+    let u = f.apply(&w, &u_star, &st, None).unwrap().to_vec();
+    assert_eq!(u, u_star);
+    assert_eq!(f.report().active_rows, 0);
+    // Joint 1 at 0.05 rad from its limit, moving towards it at 1 rad/s, pushed on by u*.
+    let mut q = q.clone();
+    q[0] = fixtures::PHYSICAL_LIMIT - 0.05;
+    let mut qdot = zero.clone();
+    qdot[0] = 1.0;
+    chain.pose_into(&q, &mut pose);
+    let st = FilterState {
+        q: &q,
+        qdot: &qdot,
+        offset: &zero,
+        pose: &pose,
+    };
+    let u_star = vec![5.0; 8];
+    let u = f.apply(&w, &u_star, &st, None).unwrap().to_vec();
+    // ḧ + 10 ḣ + 25 h ≥ 0 with h = 0.05, ḣ = −1: u_1 ≤ −10 + 1.25 = −8.75.
+    assert!((u[0] - (-8.75)).abs() < 1e-12, "{}", u[0]);
+    for (k, kind) in f.rows().iter().enumerate() {
+        let (a, b) = f.row(k);
+        if matches!(kind, RowKind::Barrier { .. }) {
+            let au: f64 = a.iter().zip(&u).map(|(x, y)| x * y).sum();
+            assert!(au >= b - 1e-12, "row {k} {kind:?}");
+        }
+    }
+    assert_eq!(f.report().slack, [0.0; 3]);
+    assert!(f.report().active_rows >= 1);
+}
+
+/// On the AIAUV with a torque limit the commanded torques (41) stay within it, and the
+/// filtered update allocates nothing.
+#[test]
+fn torque_rows_keep_the_commanded_torques_within_their_limits() {
+    let mut filter = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
+    filter.torque_limit = Some(vec![30.0; 8]);
+    let cfg = ControllerConfig {
+        filter: Some(filter),
+        ..fixtures::paper_case2(1e-3)
+    };
+    let mut c = Controller::new(cfg, &[]).unwrap();
+    let mut free = Controller::new(fixtures::paper_case2(1e-3), &[]).unwrap();
+    let (q, qdot) = (fixtures::Q_INITIAL, [0.0; 8]);
+    let m = Measurement::joints(&q, &qdot);
+    let unlimited = free.update(0.0, &m).unwrap().to_vec();
+    assert!(unlimited.iter().any(|t| t.abs() > 100.0), "{unlimited:?}");
+    let tau = c.update(0.0, &m).unwrap().to_vec();
+    let report = c.filter().unwrap().report();
+    // The exact penalty leaves no slack here (measured 0); each torque exceeds its limit by at
+    // most the torque slack.
+    assert_eq!(report.slack, [0.0; 3]);
+    for t in &tau {
+        assert!(t.abs() <= 30.0 + report.slack[2] + 1e-9, "{tau:?}");
+    }
+    assert!(report.change > 1.0 && report.active_rows > 0, "{report:?}");
+    let n = alloc_counter::count(|| {
+        for k in 1..50 {
+            c.update(k as f64 * 1e-3, &m).unwrap();
+        }
+    });
+    assert_eq!(n, 0);
+}
