@@ -45,11 +45,12 @@ pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use simulate::{Simulated, controller_for, simulate, simulate_sampled};
 pub use spec::{
-    BarrierSpec, ControllerSpec, DisturbanceMode, GoalSpec, IntegratorKind, LinkShapeSpec,
-    MotionSpec, ObstacleSpec, PerJoint, PlantModel, PlantSpec, ScalarOrMatrix, Scenario, ShapeSpec,
-    SimulationSpec, ThrusterSpec, TrajectorySpec, VehicleSpec, WeightSpec, XiSpec,
+    BarrierSpec, ControllerSpec, DisturbanceMode, FilterSpec, GoalSpec, IntegratorKind,
+    LinkShapeSpec, MotionSpec, ObstacleSpec, PerJoint, PlantModel, PlantSpec, ScalarOrMatrix,
+    Scenario, ShapeSpec, SimulationSpec, ThrusterSpec, TrajectorySpec, VehicleSpec, WeightSpec,
+    XiSpec,
 };
-pub use summary::{ObstacleClearance, SolverSummary, Summary};
+pub use summary::{FilterSummary, ObstacleClearance, SolverSummary, Summary};
 pub use world::World;
 pub use xi::{
     HJI_TOL, PREDICTED_TOL, Predicted, PredictedMargin, Prediction, XiSearch, search_xi0,

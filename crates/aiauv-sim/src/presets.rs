@@ -85,6 +85,7 @@ impl Scenario {
             },
             plant: PlantSpec::default(),
             obstacles: Vec::new(),
+            filter: None,
             simulation: SimulationSpec::default(),
         }
     }

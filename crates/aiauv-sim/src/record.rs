@@ -39,6 +39,10 @@ pub struct Columns {
     pub base: Option<usize>,
     /// `q_desired1..` (rad), when tracking a trajectory.
     pub q_desired: Option<usize>,
+    /// With a safety filter: `u_applied1..` (the filtered input, rad/s²), then `filter_du`
+    /// (‖u_applied − u*‖), `filter_active_rows`, `filter_slack_contact`, `filter_slack_limit`,
+    /// `filter_slack_torque`.
+    pub filter: Option<usize>,
 }
 
 /// Offsets of the scalar columns after `clearance_min`.
@@ -73,6 +77,14 @@ pub mod scalar {
     ];
 }
 
+const FILTER: [&str; 5] = [
+    "filter_du",
+    "filter_active_rows",
+    "filter_slack_contact",
+    "filter_slack_limit",
+    "filter_slack_torque",
+];
+
 const BASE: [&str; 10] = [
     "base_x", "base_y", "base_z", "quat_w", "quat_x", "quat_y", "quat_z", "roll", "pitch", "yaw",
 ];
@@ -84,6 +96,7 @@ impl Columns {
         obstacle_names: &[String],
         plant: &PlantChoice,
         reference: &Reference,
+        filtered: bool,
     ) -> Self {
         let n = w.q_d.len();
         let mut names = vec!["t".to_string()];
@@ -120,6 +133,11 @@ impl Columns {
             }
         };
         let q_desired = (!reference.is_setpoint()).then(|| block(&mut names, "q_desired", n));
+        let filter = filtered.then(|| {
+            let at = block(&mut names, "u_applied", n);
+            names.extend(FILTER.iter().map(|s| s.to_string()));
+            at
+        });
         Self {
             names,
             n,
@@ -136,6 +154,7 @@ impl Columns {
             tau,
             base,
             q_desired,
+            filter,
         }
     }
 
@@ -213,8 +232,12 @@ pub struct Sample<'a> {
     pub qdot: &'a [f64],
     /// Joint accelerations of the plant (`None` if they could not be evaluated).
     pub qdd: Option<&'a [f64]>,
-    /// The u* applied, when it is not the controller's last evaluation (a held command).
+    /// The u* of the command, when it is not the controller's last evaluation (a held command).
     pub u: Option<&'a [f64]>,
+    /// The input applied (filtered), when it is not the controller's last evaluation.
+    pub u_applied: Option<&'a [f64]>,
+    /// The filter's report, when it is not that of the controller's last evaluation.
+    pub filter: Option<aiauv_control::FilterReport>,
     /// Base position and (raw) quaternion, on the AIAUV.
     pub base: Option<(&'a [f64], &'a [f64])>,
     /// Joint torques applied, on the AIAUV.
@@ -255,9 +278,10 @@ impl Recorder {
         match s.qdd {
             Some(qdd) => {
                 let u = s.u.unwrap_or(ctrl.u_star());
+                let ua = s.u_applied.unwrap_or(ctrl.u_applied());
                 for i in 0..n {
                     row[c.u + i] = u[i];
-                    row[c.w + i] = qdd[i] - self.qdd_d[i] - u[i];
+                    row[c.w + i] = qdd[i] - self.qdd_d[i] - ua[i];
                 }
             }
             None => row[c.u..c.u + 2 * n].fill(f64::NAN),
@@ -298,6 +322,14 @@ impl Recorder {
         }
         if let Some(j) = c.q_desired {
             row[j..j + n].copy_from_slice(ctrl.q_desired());
+        }
+        if let (Some(j), Some(f)) = (c.filter, ctrl.filter()) {
+            let ua = s.u_applied.unwrap_or(ctrl.u_applied());
+            row[j..j + n].copy_from_slice(ua);
+            let r = s.filter.unwrap_or(f.report());
+            row[j + n] = r.change;
+            row[j + n + 1] = r.active_rows as f64;
+            row[j + n + 2..j + n + 5].copy_from_slice(&r.slack);
         }
         out.values.extend_from_slice(row);
     }

@@ -103,7 +103,7 @@ impl Observed for ContinuousLoop {
             y,
             dy: ok.then_some(&dy[..]),
             tau,
-            u: None,
+            held: None,
         };
         record_row(&mut self.ctrl, &self.plant, rec, &row, out);
         self.dy = dy;

@@ -49,11 +49,11 @@ pub trait Observed: OdeSystem<Error = LoopError> {
     fn record(&mut self, rec: &mut Recorder, t: f64, y: &[f64], out: &mut Trajectory);
 }
 
-/// `[Σ u², Σ w_injected²]` of the controller's last evaluation.
+/// `[Σ u², Σ w_injected²]` of the controller's last evaluation (u the applied input).
 fn squares(ctrl: &Controller, inject: bool) -> [f64; 2] {
     let (mut uu, mut ww) = (0.0, 0.0);
     for i in 0..ctrl.n() {
-        let u = ctrl.u_star()[i];
+        let u = ctrl.u_applied()[i];
         let w = if inject { ctrl.w_star()[i] } else { 0.0 };
         uu += u * u;
         ww += w * w;
@@ -69,8 +69,8 @@ struct RowInputs<'a> {
     dy: Option<&'a [f64]>,
     /// Joint torques applied.
     tau: Option<&'a [f64]>,
-    /// The u* applied, when it is not the controller's last (a held command).
-    u: Option<&'a [f64]>,
+    /// The u* of a held command, its filtered input and the filter's report.
+    held: Option<(&'a [f64], &'a [f64], Option<aiauv_control::FilterReport>)>,
 }
 
 /// A row from the controller's evaluation at `(t, y)`.
@@ -89,7 +89,9 @@ fn record_row(
         q,
         qdot,
         qdd: r.dy.map(|d| &d[o..o + n]),
-        u: r.u,
+        u: r.held.map(|h| h.0),
+        u_applied: r.held.map(|h| h.1),
+        filter: r.held.and_then(|h| h.2),
         base: plant.base(r.y),
         tau: r.tau,
     };

@@ -20,6 +20,8 @@ pub struct HeldLoop {
     inject: bool,
     command: Vec<f64>,
     u_held: Vec<f64>,
+    u_applied: Vec<f64>,
+    report: Option<aiauv_control::FilterReport>,
     squares: [f64; 2],
     xi: Vec<f64>,
     dy: Vec<f64>,
@@ -34,6 +36,8 @@ impl HeldLoop {
             dy: vec![0.0; plant.dim() + 2],
             command: vec![0.0; n],
             u_held: vec![0.0; n],
+            u_applied: vec![0.0; n],
+            report: None,
             xi: ctrl.xi().to_vec(),
             squares: [0.0; 2],
             ctrl,
@@ -61,6 +65,8 @@ impl HeldLoop {
         let c = self.ctrl.update(t, &m)?;
         self.command.copy_from_slice(c);
         self.u_held.copy_from_slice(self.ctrl.u_star());
+        self.u_applied.copy_from_slice(self.ctrl.u_applied());
+        self.report = self.ctrl.filter().map(|f| f.report());
         self.squares = squares(&self.ctrl, self.inject);
         Ok(())
     }
@@ -124,7 +130,7 @@ impl Observed for HeldLoop {
             y,
             dy: ok.then_some(&dy[..]),
             tau: self.plant.applied_torques(),
-            u: Some(&self.u_held),
+            held: Some((&self.u_held, &self.u_applied, self.report)),
         };
         record_row(&mut self.ctrl, &self.plant, rec, &row, out);
         self.dy = dy;

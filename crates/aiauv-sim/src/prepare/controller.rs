@@ -212,3 +212,41 @@ pub(super) fn reference(s: &Scenario, q_d: &[f64], p: &mut Problems) -> Referenc
     }
     r
 }
+
+/// The `[filter]` section: the safety filter's settings, with the physical joint limits and the
+/// plant's torque limits.
+pub(super) fn filter(
+    s: &Scenario,
+    phys: &[f64],
+    plant: &super::PlantChoice,
+    p: &mut Problems,
+) -> Option<aiauv_control::FilterConfig> {
+    let f = s.filter.as_ref()?;
+    let n = phys.len();
+    for (k, a) in f.alpha.iter().enumerate() {
+        p.positive(&format!("filter.alpha[{k}]"), *a);
+    }
+    if !(f.clearance >= 0.0 && f.clearance.is_finite()) {
+        p.push(
+            "filter.clearance",
+            format!("= {} m must be a finite number ≥ 0", f.clearance),
+        );
+    }
+    let w_bar = p.per_joint("filter.w_bar", &f.w_bar, n);
+    p.nonneg("filter.w_bar", &w_bar);
+    for (k, w) in f.slack_weights.iter().enumerate() {
+        p.positive(&format!("filter.slack_weights[{k}]"), *w);
+    }
+    let torque_limit = match plant {
+        super::PlantChoice::Aiauv { torque_limit, .. } => torque_limit.clone(),
+        super::PlantChoice::DoubleIntegrator => None,
+    };
+    Some(aiauv_control::FilterConfig {
+        alpha: f.alpha,
+        clearance: f.clearance,
+        w_bar,
+        physical_limit: phys.to_vec(),
+        torque_limit,
+        slack_weights: f.slack_weights,
+    })
+}

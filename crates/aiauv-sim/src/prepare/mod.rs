@@ -82,6 +82,8 @@ pub struct Prepared {
     pub sim: SimSettings,
     /// Disturbance.
     pub disturbance: DisturbanceMode,
+    /// The safety filter's settings, if any.
+    pub filter: Option<aiauv_control::FilterConfig>,
     /// The trajectory's columns.
     pub columns: Columns,
 }
@@ -133,7 +135,7 @@ impl Prepared {
             xi0: xi0.to_vec(),
             inject_worst_case: self.disturbance == DisturbanceMode::WorstCase,
             xi_integrator: self.sim.xi_integrator,
-            filter: None,
+            filter: self.filter.clone(),
         };
         Controller::new(config, &self.world.names())
     }
@@ -266,6 +268,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let xi = controller::xi(s, n, &mut p);
     let plant = vehicle::plant(s, vehicle.as_ref(), &mut p);
     let sim = simulation::settings(s, &mut p);
+    let filter = controller::filter(s, &phys, &plant, &mut p);
     let (Some(vehicle), Some((chain, collision)), Some(design), Some(q1), true) =
         (vehicle, cc, design, parts.q1.clone(), p.0.is_empty())
     else {
@@ -299,7 +302,13 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         return Err(ScenarioError::Invalid(p.0));
     }
     let game = GameController::new(design, weights).map_err(|e| invalid("controller", e))?;
-    let columns = Columns::new(game.weights(), &world.names(), &plant, &reference);
+    let columns = Columns::new(
+        game.weights(),
+        &world.names(),
+        &plant,
+        &reference,
+        filter.is_some(),
+    );
     columns.check_unique().map_err(|name| {
         let why = format!("the output column {name:?} would appear twice; rename an obstacle");
         invalid("obstacles", why)
@@ -321,5 +330,6 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         sim,
         disturbance: s.simulation.disturbance,
         columns,
+        filter,
     })
 }

@@ -60,8 +60,53 @@ pub struct Scenario {
     /// Obstacles in the world.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub obstacles: Vec<ObstacleSpec>,
+    /// The safety filter between u* and the feedback linearisation (none: the paper's loop).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filter: Option<FilterSpec>,
     /// Integration and output settings.
     pub simulation: SimulationSpec,
+}
+
+/// `[filter]`: the safety filter (second-order control barrier functions for the joint limits
+/// and the self-collision pairs, the torque limits of `plant.torque_limit`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FilterSpec {
+    /// `α₁, α₂` (1/s) of `ḧ + (α₁ + α₂) ḣ + α₁α₂ h ≥ |a_h|ᵀ w̄`.
+    #[serde(default = "default_alpha")]
+    pub alpha: [f64; 2],
+    /// Clearance (m) every collision pair keeps.
+    #[serde(default = "default_filter_clearance")]
+    pub clearance: f64,
+    /// Bound `w̄` (rad/s²) on the model mismatch the rows are robust to: one or per joint.
+    #[serde(default = "zero")]
+    pub w_bar: PerJoint,
+    /// Exact-penalty weights of the slacks: contacts, joint limits, torques.
+    #[serde(default = "default_slack_weights")]
+    pub slack_weights: [f64; 3],
+}
+
+fn default_alpha() -> [f64; 2] {
+    [5.0, 5.0]
+}
+
+fn default_filter_clearance() -> f64 {
+    0.02
+}
+
+fn default_slack_weights() -> [f64; 3] {
+    [1e6, 1e4, 1e2]
+}
+
+impl Default for FilterSpec {
+    fn default() -> Self {
+        Self {
+            alpha: default_alpha(),
+            clearance: default_filter_clearance(),
+            w_bar: zero(),
+            slack_weights: default_slack_weights(),
+        }
+    }
 }
 
 /// Initial state and setpoint or trajectory (absolute joint angles, rad).

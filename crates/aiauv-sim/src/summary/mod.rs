@@ -5,130 +5,31 @@ use crate::ode::{Method, Stats};
 use crate::record::{Trajectory, scalar};
 use crate::xi::XiSearch;
 use crate::{PlantChoice, Prepared, Simulated};
-use serde::Serialize;
 use std::collections::BTreeMap;
 
-/// Summary of a run (`summary.json`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Summary {
-    /// Scenario name.
-    pub scenario: String,
-    /// `completed` or `failed`.
-    pub status: String,
-    /// Why the run stopped early.
-    pub error: Option<String>,
-    /// Last time simulated.
-    pub t_final: f64,
-    /// `‖q̃(t_final)‖` (rad).
-    pub final_error_norm: f64,
-    /// `‖q̇(t_final)‖` (rad/s).
-    pub final_velocity_norm: f64,
-    /// First time after which ‖q̃‖ stays below 1e-2 rad.
-    #[serde(rename = "settle_time_1e-2")]
-    pub settle_time_1e_2: Option<f64>,
-    /// First time after which ‖q̃‖ stays below 1e-3 rad.
-    #[serde(rename = "settle_time_1e-3")]
-    pub settle_time_1e_3: Option<f64>,
-    /// Smallest clearance between link spheres (m) over the samples.
-    pub min_clearance: f64,
-    /// The pair of links where it occurs, e.g. `3-7`.
-    pub min_clearance_pair: String,
-    /// When it occurs.
-    pub min_clearance_time: f64,
-    /// Smallest clearance of every pair.
-    pub min_clearance_per_pair: BTreeMap<String, f64>,
-    /// Per obstacle: smallest clearance (m), when, and the link.
-    pub obstacles: BTreeMap<String, ObstacleClearance>,
-    /// Smallest clearance of the ξ configuration (m).
-    pub xi_min_clearance: f64,
-    /// Largest `|q_i|` (rad).
-    pub max_abs_q: f64,
-    /// Joint of the largest `|q_i|`.
-    pub max_abs_q_joint: usize,
-    /// Whether every `|q_i|` stayed within the physical limit.
-    pub physical_limits_respected: bool,
-    /// Smallest HJI1 (derived form of 10a).
-    pub hji1_min: f64,
-    /// Largest HJI2 (derived form of 10b).
-    pub hji2_max: f64,
-    /// Both derived inequalities at every sample.
-    pub hji_held: bool,
-    /// Smallest printed HJI1.
-    pub hji1_printed_min: f64,
-    /// Largest printed HJI2.
-    pub hji2_printed_max: f64,
-    /// Both printed inequalities at every sample.
-    pub hji_printed_held: bool,
-    /// `∫ ‖u‖² dt`.
-    pub control_effort: f64,
-    /// `∫ ‖w‖² dt` of the injected disturbance.
-    pub disturbance_energy: f64,
-    /// `∫ ‖z1‖² dt = ∫ (xᵀQ1x + ‖u‖²) dt` (trapezoid over the samples).
-    pub z1_energy: f64,
-    /// `∫ ‖w‖² dt` of the disturbance the double integrator sees, `w = q̈ - u*` (trapezoid).
-    pub w_energy: f64,
-    /// `√(∫‖z1‖² / ∫‖w‖²)`: the attenuation achieved (the game bounds it by γ where (10) holds).
-    pub l2_gain_estimate: f64,
-    /// `∫ ‖x‖² dt = ∫ (‖q̃‖² + ‖q̇‖²) dt` (trapezoid).
-    pub x_energy: f64,
-    /// `√(∫‖x‖² / ∫‖w‖²)`: attenuation from the disturbance to the state, independent of `Q1`.
-    pub state_gain_estimate: f64,
-    /// Largest joint torque (N·m), on the AIAUV.
-    pub max_abs_tau: Option<f64>,
-    /// Largest torque of each joint (N·m), on the AIAUV.
-    pub max_abs_tau_per_joint: Option<Vec<f64>>,
-    /// Time (s) each joint's torque spent at its limit (`plant.torque_limit`), over the samples.
-    pub torque_saturated_time: Option<Vec<f64>>,
-    /// Final base roll, pitch, yaw (rad), on the AIAUV.
-    pub final_rpy: Option<[f64; 3]>,
-    /// The plant model.
-    pub plant: String,
-    /// ξ(0) used.
-    pub xi_initial: Vec<f64>,
-    /// `‖ξ(0) - ξ_0‖` (0 when ξ(0) was fixed).
-    pub xi_search_distance: f64,
-    /// Details of the search, if one ran.
-    pub xi_search: Option<XiSearch>,
-    /// Integrator and its counters.
-    pub solver: SolverSummary,
-    /// `continuous`, or `sampled-data` with the controller rate.
-    pub loop_mode: String,
-    /// Controller calls of a sampled-data run (0 for the continuous loop).
-    pub controller_calls: usize,
-    /// Largest `‖q - q_d(t)‖` over the last quarter of the run (rad): the tracking error once
-    /// the transient has passed (equal to the final error for a setpoint that has settled).
-    pub tracking_error_late: f64,
-    /// Number of samples written.
-    pub samples: usize,
-    /// Wall-clock time of the run (s), search included.
-    pub wall_time_s: f64,
-}
+mod types;
 
-/// The closest approach to one obstacle.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ObstacleClearance {
-    /// Smallest clearance over the samples (m).
-    pub min_clearance: f64,
-    /// When.
-    pub time: f64,
-    /// Which link (1-based).
-    pub link: usize,
-}
+pub use types::{FilterSummary, ObstacleClearance, SolverSummary, Summary};
 
-/// Integrator settings and counters.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct SolverSummary {
-    /// `dopri5` or `rk4`.
-    pub method: String,
-    /// Relative tolerance (dopri5).
-    pub rtol: Option<f64>,
-    /// Absolute tolerance (dopri5).
-    pub atol: Option<f64>,
-    /// Step (rk4).
-    pub step: Option<f64>,
-    /// Counters.
-    #[serde(flatten)]
-    pub stats: Stats,
+/// The filter's activity from its columns.
+fn filter_summary(tr: &Trajectory) -> Option<FilterSummary> {
+    let j = tr.layout.filter? + tr.layout.n;
+    let t = tr.series(0);
+    let active_time_s = (1..tr.len())
+        .filter(|&r| tr.row(r)[j + 1] > 0.0)
+        .map(|r| t[r] - t[r - 1])
+        .sum();
+    let (r, max_change) = (0..tr.len())
+        .map(|r| (r, tr.row(r)[j]))
+        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    let max_slack =
+        std::array::from_fn(|c| (0..tr.len()).fold(0.0_f64, |a, r| a.max(tr.row(r)[j + 2 + c])));
+    Some(FilterSummary {
+        active_time_s,
+        max_change,
+        max_change_time: t.get(r).copied().unwrap_or(0.0),
+        max_slack,
+    })
 }
 
 /// First time after which `err` stays below `thr` (`None` if it ends above).
@@ -400,6 +301,7 @@ pub(crate) fn summarize(
         max_abs_tau,
         max_abs_tau_per_joint,
         torque_saturated_time,
+        filter: filter_summary(tr),
         final_rpy,
         plant: match prep.plant {
             PlantChoice::DoubleIntegrator => "DoubleIntegrator",

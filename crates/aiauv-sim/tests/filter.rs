@@ -1,0 +1,76 @@
+//! The safety filter in the closed loop: what the barrier weights cannot do, it does.
+
+use aiauv_sim::{FilterSpec, PerJoint, Scenario, SimError, prepare, run};
+
+/// Case 1 on the AIAUV started from ξ(0) = x(0): links 1 and 9 collide (the weights pull toward
+/// q_d, nothing pushes the links apart).
+fn from_xi_at_the_state() -> Scenario {
+    let mut s = Scenario::paper_case1_plant();
+    let x0 = prepare(&s).unwrap().x0();
+    s.xi.search_from = None;
+    s.xi.initial = Some(x0);
+    s
+}
+
+/// With the filter the same run keeps the pair at its 0.02 m, needs no slack, and converges.
+#[test]
+fn the_filter_keeps_the_links_apart_where_the_weights_do_not() {
+    let s = from_xi_at_the_state();
+    let bare = run(&s).unwrap();
+    let Some(SimError::BarrierCrossed {
+        robot: true, what, ..
+    }) = &bare.failure
+    else {
+        panic!("{:?}", bare.failure)
+    };
+    assert!(what.contains("links 1 and 9"), "{what}");
+
+    let mut f = s.clone();
+    f.filter = Some(FilterSpec::default());
+    let out = run(&f).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let sum = &out.summary;
+    // The integration tolerance (1e-9) bounds how far below 0.02 m the sampled clearance goes.
+    assert!(sum.min_clearance > 0.02 - 1e-6, "{}", sum.min_clearance);
+    assert!(sum.final_error_norm < 1e-3, "{}", sum.final_error_norm);
+    assert!(sum.physical_limits_respected);
+    let fs = sum.filter.as_ref().unwrap();
+    assert_eq!(fs.max_slack, [0.0; 3]);
+    assert!(fs.active_time_s > 0.5 && fs.max_change > 1.0, "{fs:?}");
+    // The trajectory carries the filtered input and the filter's activity.
+    let c = &out.trajectory.layout;
+    let j = c.filter.unwrap();
+    assert_eq!(out.trajectory.columns()[j], "u_applied1");
+    assert_eq!(out.trajectory.columns()[j + 8], "filter_du");
+    // u_applied differs from u* exactly where the filter was active.
+    for r in 0..out.trajectory.len() {
+        let row = out.trajectory.row(r);
+        let du = (0..8)
+            .map(|i| (row[j + i] - row[c.u + i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!((du - row[j + 8]).abs() < 1e-12);
+        if row[j + 9] == 0.0 {
+            assert_eq!(du, 0.0, "row {r}");
+        }
+    }
+}
+
+/// A bad filter setting is named.
+#[test]
+fn filter_settings_are_validated() {
+    let mut s = Scenario::paper_case2();
+    s.filter = Some(FilterSpec {
+        alpha: [0.0, 5.0],
+        w_bar: PerJoint::Scalar(-1.0),
+        ..FilterSpec::default()
+    });
+    let e = prepare(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("filter.alpha[0]") && e.contains("filter.w_bar"),
+        "{e}"
+    );
+    let mut ok = Scenario::paper_case2();
+    ok.filter = Some(FilterSpec::default());
+    assert_eq!(Scenario::from_toml(&ok.to_toml()).unwrap(), ok);
+}
