@@ -1,6 +1,6 @@
 //! The controller component: measurements in, joint torques out, at a fixed rate.
 
-use crate::filter::{FilterConfig, FilterState, SafetyFilter, TorqueMap};
+use crate::filter::{BaseMotion, FilterConfig, FilterState, SafetyFilter, TorqueMap};
 use crate::margins::{MarginLayout, MarginValues};
 use crate::{BarrierWeights, ControlError, Reference};
 use aiauv_model::dynamics::quat_to_matrix;
@@ -197,6 +197,9 @@ pub struct Controller {
     offset: Vec<f64>,
     s_map: Vec<f64>,
     tau0: Vec<f64>,
+    acc_map: Vec<f64>,
+    thrust_matrix: Vec<f64>,
+    obstacle_velocity: Vec<Vector3<f64>>,
     layout: MarginLayout,
     margins: MarginValues,
     t: f64,
@@ -271,6 +274,11 @@ impl Controller {
         let filter = c.filter.map(|f| SafetyFilter::new(f, &c.weights));
         let layout = MarginLayout::new(&c.weights, obstacle_names);
         let margins = MarginValues::new(&c.weights);
+        let thrust_matrix = match &stage {
+            Stage::Torque { model, .. } => vec![0.0; model.dof() * model.vehicle().thrusters.len()],
+            Stage::Acceleration => Vec::new(),
+        };
+        let obstacle_velocity = vec![Vector3::zeros(); c.weights.obstacles.count()];
         let game = GameController::new(c.design, c.weights)?;
         Ok(Self {
             game,
@@ -300,6 +308,9 @@ impl Controller {
             offset: vec![0.0; n],
             s_map: vec![0.0; n * n],
             tau0: vec![0.0; n],
+            acc_map: vec![0.0; 6 * n],
+            thrust_matrix,
+            obstacle_velocity,
             layout,
             margins,
             filter,
@@ -543,11 +554,34 @@ impl Controller {
             }
             _ => None,
         };
+        let base = if self.game.weights().obstacles.count() > 0 {
+            for (v, o) in self.obstacle_velocity.iter_mut().zip(m.obstacles) {
+                *v = o.velocity;
+            }
+            let acc_bias = match &mut self.stage {
+                Stage::Torque { model, thrust, .. } => crate::filter::base_acceleration(
+                    model,
+                    thrust,
+                    &mut self.thrust_matrix,
+                    &mut self.acc_map,
+                )?,
+                Stage::Acceleration => [0.0; 6],
+            };
+            Some(BaseMotion {
+                twist: m.base_twist,
+                acc_map: &self.acc_map,
+                acc_bias,
+                obstacle_velocity: &self.obstacle_velocity,
+            })
+        } else {
+            None
+        };
         let st = FilterState {
             q: m.q,
             qdot: m.qdot,
             offset: &self.offset,
             pose: self.margins.pose(),
+            base,
         };
         let u = filter
             .apply(self.game.weights(), &self.u_star, &st, torques)

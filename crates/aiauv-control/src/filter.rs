@@ -17,6 +17,21 @@
 //! `n = (p_b − p_a)/d`, `ḣ = n·(v_b − v_a)`, `ḧ = n·(a_b − a_a) + ‖(I − nnᵀ)(v_b − v_a)‖²/d`. The
 //! torque limits enter through the affine map of (41), `τ = S v + τ₀`: `|τ_i| ≤ τ_max,i`.
 //!
+//! Each (obstacle, link) pair, `h = clearance − d_safe`, in the world: the link's point `p`
+//! (sphere centre, or the closest point of the capsule's axis, held on the link) at
+//! `p_w = P + R p_b`, the obstacle's closest point `c` moving with the obstacle's measured velocity
+//! `v_o` (its acceleration taken as zero: only the present is known). With the base twist
+//! `(v, ω)` and its acceleration `ν̇_b = A q̈ + a` (the base rows of (37) with the controller's
+//! estimates, `ν̇_b = −M̂_bb⁻¹ (M̂_bq q̈ + n̂_b)`),
+//!
+//! ```text
+//! p̈_w = R (v̇ + ω×v + ω̇×p_b + ω×(ω×p_b) + 2 ω×ṗ_b + p̈_b),   ṗ_b = J_p q̇,  p̈_b = J_p q̈ + J̇_p q̇,
+//! ḣ = n·(ṗ_w − v_o),   ḧ = n·p̈_w + ‖(I − nnᵀ)(ṗ_w − v_o)‖² / d,
+//! ```
+//!
+//! `n` the unit normal from `c` to `p`, `d = |p − c|` (a half-space: `n` its normal, no turning
+//! term).
+//!
 //! When the rows cannot all hold, slacks relax them by class with priorities, contacts before
 //! limits before torques:
 //!
@@ -29,10 +44,13 @@
 //! (a quadratic penalty alone would relax every active row a little). When no row is active,
 //! `u = u*` exactly.
 
-use crate::BarrierWeights;
 use crate::margins::MarginId;
 use crate::qp::{DenseQp, QpError};
+use crate::{BarrierWeights, ControlError};
 use aiauv_model::ChainPose;
+use aiauv_model::Dynamics;
+use aiauv_model::geometry::{Shape, link_contact};
+use nalgebra::Vector3;
 
 /// Settings of the safety filter.
 #[derive(Debug, Clone, PartialEq)]
@@ -132,6 +150,22 @@ pub struct FilterState<'a> {
     pub offset: &'a [f64],
     /// The pose of the chain at `q` (base frame).
     pub pose: &'a ChainPose,
+    /// The base's motion and the obstacles' velocities (needed by obstacle rows).
+    pub base: Option<BaseMotion<'a>>,
+}
+
+/// The floating base as the filter needs it: twist, the affine map of its acceleration, and the
+/// obstacles' measured velocities.
+#[derive(Debug, Clone, Copy)]
+pub struct BaseMotion<'a> {
+    /// `(v, ω)` in base coordinates.
+    pub twist: [f64; 6],
+    /// `A` of `ν̇_b = A q̈ + a`, 6 × n row-major.
+    pub acc_map: &'a [f64],
+    /// `a`.
+    pub acc_bias: [f64; 6],
+    /// Each obstacle's velocity (m/s), world frame.
+    pub obstacle_velocity: &'a [nalgebra::Vector3<f64>],
 }
 
 /// `τ = S v + τ₀`: the affine map of (41) from the virtual input to the joint torques.
@@ -158,6 +192,14 @@ impl SafetyFilter {
                 kinds.push(RowKind::Barrier {
                     id: MarginId::Joint(i),
                     upper,
+                });
+            }
+        }
+        for obstacle in 0..w.obstacles.count() {
+            for &link in &w.obstacles.links {
+                kinds.push(RowKind::Barrier {
+                    id: MarginId::Obstacle { obstacle, link },
+                    upper: false,
                 });
             }
         }
@@ -259,9 +301,20 @@ impl SafetyFilter {
                     (LIMIT, 0.0, sign * st.qdot[i], h)
                 }
                 RowKind::Barrier {
-                    id: MarginId::Obstacle { .. },
+                    id: MarginId::Obstacle { obstacle, link },
                     ..
-                } => (CONTACT, 0.0, 0.0, 0.0),
+                } => match st.base {
+                    Some(base) => {
+                        let (c, hd, hh) =
+                            obstacle_row(w, st, &base, obstacle, link, self.cfg.clearance, a);
+                        (CONTACT, c, hd, hh)
+                    }
+                    // Without the base's motion the row is void: 0 ≥ −1.
+                    None => {
+                        self.b[k] = -1.0;
+                        continue;
+                    }
+                },
                 RowKind::Torque { joint, upper } => {
                     let (Some(tm), Some(lim)) = (torques, &self.cfg.torque_limit) else {
                         // Without a torque map the row is void: 0 ≥ −1.
@@ -345,4 +398,108 @@ fn pair_row(
         *ak = nrm.dot(&col);
     }
     (drift, hdot, h)
+}
+
+/// `[x]×` applied: `x × y`.
+fn cross(x: &Vector3<f64>, y: &Vector3<f64>) -> Vector3<f64> {
+    x.cross(y)
+}
+
+/// The row of obstacle `o` against link `link` into `a` (over q̈); returns `(c_h, ḣ, h)`.
+fn obstacle_row(
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    base: &BaseMotion<'_>,
+    o: usize,
+    link: usize,
+    clearance: f64,
+    a: &mut [f64],
+) -> (f64, f64, f64) {
+    let ctx = &w.context;
+    let shape = &ctx.obstacles[o];
+    let (ca, cb, r) = w.obstacles.link_core(&w.chain, st.pose, ctx, link);
+    let contact = link_contact(&ca, &cb, r, shape);
+    let (r_w, nrm) = (ctx.base_r, contact.normal);
+    let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
+    let (v, om) = (
+        Vector3::new(base.twist[0], base.twist[1], base.twist[2]),
+        Vector3::new(base.twist[3], base.twist[4], base.twist[5]),
+    );
+    let pd_b = st.pose.point_velocity(link, &p_b, st.qdot);
+    let pdot_w = r_w * (v + cross(&om, &p_b) + pd_b);
+    let rel = pdot_w - base.obstacle_velocity[o];
+    let h = contact.clearance - clearance;
+    let hdot = nrm.dot(&rel);
+    // The turning normal of a sphere or capsule: d the distance between the two cores.
+    let turning = match shape {
+        Shape::HalfSpace { .. } => 0.0,
+        Shape::Sphere { radius, .. } | Shape::Capsule { radius, .. } => {
+            let d = (contact.clearance + r + radius).max(1e-12);
+            (rel - nrm * hdot).norm_squared() / d
+        }
+    };
+    let (av, aw) = (
+        Vector3::new(base.acc_bias[0], base.acc_bias[1], base.acc_bias[2]),
+        Vector3::new(base.acc_bias[3], base.acc_bias[4], base.acc_bias[5]),
+    );
+    let bias_b = av + cross(&om, &v) - cross(&p_b, &aw)
+        + cross(&om, &cross(&om, &p_b))
+        + 2.0 * cross(&om, &pd_b)
+        + st.pose.point_bias(link, &p_b, st.qdot);
+    let drift = nrm.dot(&(r_w * bias_b)) + turning;
+    let n = a.len();
+    let m = base.acc_map;
+    for (k, ak) in a.iter_mut().enumerate() {
+        let col_v = Vector3::new(m[k], m[n + k], m[2 * n + k]);
+        let col_w = Vector3::new(m[3 * n + k], m[4 * n + k], m[5 * n + k]);
+        let col = col_v - cross(&p_b, &col_w) + st.pose.point_jacobian_column(link, &p_b, k);
+        *ak = nrm.dot(&(r_w * col));
+    }
+    (drift, hdot, h)
+}
+
+/// The base's acceleration `ν̇_b = A q̈ + a` from the base rows of (37) with the controller's
+/// estimates: `M̂_bb ν̇_b + M̂_bq q̈ + n̂_b = (B τ_thr)_b`, so `A = −M̂_bb⁻¹ M̂_bq` (into `acc_map`,
+/// 6 × n row-major) and `a = −M̂_bb⁻¹ (n̂_b − (B τ_thr)_b)` (returned), `n̂ = Ĉζ + D̂ζ + g`, at the
+/// model's last evaluation; `b` holds the thruster matrix (dof × thrusters). Allocates nothing.
+///
+/// # Errors
+/// [`ControlError::Model`] when the base block of `M̂` is not positive definite.
+pub fn base_acceleration(
+    model: &mut Dynamics,
+    thrust: &[f64],
+    b: &mut [f64],
+    acc_map: &mut [f64],
+) -> Result<[f64; 6], ControlError> {
+    let (n, dof, mt) = (model.n(), model.dof(), thrust.len());
+    let mm = model.m();
+    let mbb = nalgebra::Matrix6::from_fn(|r, c| mm[r * dof + c]);
+    let chol = mbb.cholesky().ok_or_else(|| {
+        ControlError::Model(aiauv_model::ModelError::NotPositive {
+            field: "base block of the estimated mass matrix".into(),
+            value: 0.0,
+        })
+    })?;
+    for k in 0..n {
+        let col = nalgebra::Vector6::from_fn(|r, _| mm[r * dof + 6 + k]);
+        let z = chol.solve(&col);
+        for r in 0..6 {
+            acc_map[r * n + k] = -z[r];
+        }
+    }
+    let thrusting = thrust.iter().any(|f| *f != 0.0);
+    if thrusting {
+        model.thruster_matrix(b);
+    }
+    let nb = nalgebra::Vector6::from_fn(|r, _| {
+        let mut s = model.c_zeta()[r] + model.d_zeta()[r] + model.g()[r];
+        if thrusting {
+            for k in 0..mt {
+                s -= b[r * mt + k] * thrust[k];
+            }
+        }
+        s
+    });
+    let a = -chol.solve(&nb);
+    Ok([a[0], a[1], a[2], a[3], a[4], a[5]])
 }

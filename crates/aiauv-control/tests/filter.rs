@@ -31,6 +31,7 @@ fn row_terms(q: &[f64], qdot: &[f64]) -> (SafetyFilter, Vec<(f64, f64, f64)>) {
         qdot,
         offset: &zero,
         pose: &pose,
+        base: None,
     };
     let mut filters = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]].map(|alpha| {
         let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
@@ -133,6 +134,7 @@ fn the_filter_changes_u_only_where_a_row_binds() {
         qdot: &zero,
         offset: &zero,
         pose: &pose,
+        base: None,
     };
     let u_star: Vec<f64> = (0..8).map(|i| 0.1 * (i as f64 - 3.0)).collect();
     let u = f.apply(&w, &u_star, &st, None).unwrap().to_vec();
@@ -149,6 +151,7 @@ fn the_filter_changes_u_only_where_a_row_binds() {
         qdot: &qdot,
         offset: &zero,
         pose: &pose,
+        base: None,
     };
     let u_star = vec![5.0; 8];
     let u = f.apply(&w, &u_star, &st, None).unwrap().to_vec();
@@ -196,4 +199,177 @@ fn torque_rows_keep_the_commanded_torques_within_their_limits() {
         }
     });
     assert_eq!(n, 0);
+}
+
+/// The rows of a ball against every link, on a floating base that moves and accelerates
+/// (`ν̇_b = A q̈ + a` with arbitrary `A`, `a`), the ball moving at constant velocity: h, ḣ and
+/// ḧ = a_h q̈ + c_h against Richardson differences of the clearance along the motion, the base
+/// pose integrated from the twist (RK4, 400 steps).
+#[test]
+fn obstacle_rows_match_finite_differences_on_a_moving_base() {
+    use aiauv_control::filter::BaseMotion;
+    use aiauv_model::geometry::{Shape, link_contact};
+    use nalgebra::{Matrix3, Vector3};
+    let skew = |w: &Vector3<f64>| Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0);
+    let mut worst = [0.0_f64; 3];
+    for s in 0..12 {
+        let f = |i: usize, a: f64| ((s * 11 + i * 7) as f64 * a).sin();
+        let (q, qdot, qdd) = state(s);
+        let (v0, w0) = (
+            Vector3::new(0.2 * f(1, 0.3), 0.1 * f(2, 0.4), -0.15 * f(3, 0.5)),
+            Vector3::new(0.3 * f(4, 0.6), -0.2 * f(5, 0.7), 0.25 * f(6, 0.8)),
+        );
+        let acc_map: Vec<f64> = (0..48).map(|k| 0.3 * f(k, 1.1)).collect();
+        let acc_bias: [f64; 6] = std::array::from_fn(|k| 0.5 * f(k + 50, 0.9));
+        let nudot: Vec<f64> = (0..6)
+            .map(|r| acc_bias[r] + (0..8).map(|k| acc_map[r * 8 + k] * qdd[k]).sum::<f64>())
+            .collect();
+        let (vd, wd) = (
+            Vector3::new(nudot[0], nudot[1], nudot[2]),
+            Vector3::new(nudot[3], nudot[4], nudot[5]),
+        );
+        let p0 = Vector3::new(0.1, -0.2, 0.05);
+        let r0 = aiauv_model::dynamics::quat_to_matrix(&[0.9, 0.1 * f(7, 1.0), -0.2, 0.3]);
+        let (centre, v_ball) = (Vector3::new(0.6, 1.1, -0.4), Vector3::new(0.1, -0.3, 0.2));
+        let ball = |t: f64| Shape::Sphere {
+            centre: centre + v_ball * t,
+            radius: 0.1,
+        };
+        let mut w = fixtures::weights(1.0);
+        w.obstacles = aiauv_model::ObstacleBarrier {
+            weights: vec![1.0],
+            beta_o: vec![0.0; 8],
+            links: (0..9).collect(),
+            shape: aiauv_model::LinkShape::Sphere,
+            radii: vec![0.085; 9],
+        };
+        w.context = aiauv_model::WorldContext {
+            t: 0.0,
+            base_p: p0,
+            base_r: r0,
+            obstacles: vec![ball(0.0)],
+        };
+        // Base pose at t along the motion: Ṗ = R v, Ṙ = R [ω]×, v = v0 + v̇ t, ω = ω0 + ω̇ t.
+        let base_at = |t: f64| {
+            let steps = 400;
+            let hstep = t / steps as f64;
+            let (mut p, mut r) = (p0, r0);
+            let rhs = |tt: f64, r: &Matrix3<f64>| (r * (v0 + vd * tt), r * skew(&(w0 + wd * tt)));
+            for k in 0..steps {
+                let tt = k as f64 * hstep;
+                let (k1p, k1r) = rhs(tt, &r);
+                let (k2p, k2r) = rhs(tt + 0.5 * hstep, &(r + k1r * (0.5 * hstep)));
+                let (k3p, k3r) = rhs(tt + 0.5 * hstep, &(r + k2r * (0.5 * hstep)));
+                let (k4p, k4r) = rhs(tt + hstep, &(r + k3r * hstep));
+                p += (k1p + 2.0 * k2p + 2.0 * k3p + k4p) * (hstep / 6.0);
+                r += (k1r + 2.0 * k2r + 2.0 * k3r + k4r) * (hstep / 6.0);
+            }
+            (p, r)
+        };
+        let chain = Chain::paper();
+        let mut pose = chain.new_pose();
+        chain.pose_into(&q, &mut pose);
+        let zero = vec![0.0; 8];
+        let vel = [v_ball];
+        let base = BaseMotion {
+            twist: [v0.x, v0.y, v0.z, w0.x, w0.y, w0.z],
+            acc_map: &acc_map,
+            acc_bias,
+            obstacle_velocity: &vel,
+        };
+        let st = FilterState {
+            q: &q,
+            qdot: &qdot,
+            offset: &zero,
+            pose: &pose,
+            base: Some(base),
+        };
+        let mut filters = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]].map(|alpha| {
+            let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
+            cfg.alpha = alpha;
+            cfg.clearance = 0.0;
+            SafetyFilter::new(cfg, &w)
+        });
+        for fl in &mut filters {
+            fl.apply(&w, &zero, &st, None).unwrap();
+        }
+        let mut pose_t = chain.new_pose();
+        for (k, kind) in filters[0].rows().iter().enumerate() {
+            let RowKind::Barrier {
+                id: MarginId::Obstacle { link, .. },
+                ..
+            } = *kind
+            else {
+                continue;
+            };
+            let b: Vec<f64> = filters.iter().map(|fl| -fl.row(k).1).collect();
+            let (c, hdot) = (b[0], b[1] - b[0]);
+            let h = b[2] - c - 2.0 * hdot;
+            let a = filters[0].row(k).0;
+            let hdd = c + a.iter().zip(&qdd).map(|(x, y)| x * y).sum::<f64>();
+            let mut margin = |t: f64| {
+                let qt: Vec<f64> = (0..8)
+                    .map(|i| q[i] + qdot[i] * t + 0.5 * qdd[i] * t * t)
+                    .collect();
+                chain.pose_into(&qt, &mut pose_t);
+                let (p, r) = base_at(t);
+                let ctx = aiauv_model::WorldContext {
+                    t,
+                    base_p: p,
+                    base_r: r,
+                    obstacles: vec![ball(t)],
+                };
+                let (ca, cb, rad) = w.obstacles.link_core(&chain, &pose_t, &ctx, link);
+                link_contact(&ca, &cb, rad, &ball(t)).clearance
+            };
+            let h0 = margin(0.0);
+            let mut diff = |d: f64| {
+                let (hp, hm) = (margin(d), margin(-d));
+                ((hp - hm) / (2.0 * d), (hp - 2.0 * h0 + hm) / (d * d))
+            };
+            let ((d1, e1), (d2, e2)) = (diff(4e-3), diff(2e-3));
+            worst[0] = worst[0].max((h - h0).abs());
+            worst[1] = worst[1].max((hdot - (4.0 * d2 - d1) / 3.0).abs());
+            worst[2] = worst[2].max((hdd - (4.0 * e2 - e1) / 3.0).abs());
+        }
+    }
+    // Measured: h 4.4e-16, ḣ 1.3e-10, ḧ 5.2e-10 (the differences' own error); ~20× above.
+    assert!(
+        worst[0] < 1e-14 && worst[1] < 3e-9 && worst[2] < 1e-8,
+        "{worst:?}"
+    );
+}
+
+/// The base's acceleration map `ν̇_b = A q̈ + a` is the base part of the forward dynamics (37)
+/// under the torques that give q̈ (floating-base inverse dynamics), at a bent, moving state.
+#[test]
+fn base_acceleration_map_matches_the_forward_dynamics() {
+    use aiauv_model::{Dynamics, Vehicle};
+    let mut d = Dynamics::new(Vehicle::paper(-0.0425)).unwrap();
+    let (q, qdot, qdd) = state(3);
+    let mut zeta = vec![0.0; 14];
+    for k in 0..6 {
+        zeta[k] = 0.1 * ((k as f64) * 1.9).sin();
+    }
+    zeta[6..].copy_from_slice(&qdot);
+    d.evaluate(&[0.9, 0.1, -0.3, 0.2], &q, &zeta);
+    let (mut map, mut b) = (vec![0.0; 48], vec![0.0; 14 * 7]);
+    let a = aiauv_control::filter::base_acceleration(&mut d, &[], &mut b, &mut map).unwrap();
+    let (mut tau_q, mut base_acc) = (vec![0.0; 8], vec![0.0; 6]);
+    d.joint_torques_for(&qdd, &mut tau_q, &mut base_acc)
+        .unwrap();
+    let mut tau = vec![0.0; 14];
+    tau[6..].copy_from_slice(&tau_q);
+    let mut zdot = vec![0.0; 14];
+    d.forward(&tau, &mut zdot).unwrap();
+    let mut worst: f64 = 0.0;
+    for r in 0..6 {
+        let predicted = a[r] + (0..8).map(|k| map[r * 8 + k] * qdd[k]).sum::<f64>();
+        worst = worst.max((predicted - zdot[r]).abs() / (1.0 + zdot[r].abs()));
+    }
+    for k in 0..8 {
+        worst = worst.max((zdot[6 + k] - qdd[k]).abs() / (1.0 + qdd[k].abs()));
+    }
+    // Measured 3.1e-14 (two factorisations of the same M, relative).
+    assert!(worst < 1e-12, "{worst:e}");
 }
