@@ -8,21 +8,26 @@ use aiauv_control::fixtures as P;
 pub type Builtin = (&'static str, fn() -> Scenario);
 
 /// The built-in scenarios: the one table the CLI, the tests and the benches use.
-pub const BUILTINS: [Builtin; 7] = [
+pub const BUILTINS: [Builtin; 9] = [
     ("paper-case1", Scenario::paper_case1),
     ("paper-case1-plant", Scenario::paper_case1_plant),
     ("paper-case2", Scenario::paper_case2),
     ("paper-case3", Scenario::paper_case3),
     ("obstacle-pipe", Scenario::obstacle_pipe),
     ("obstacle-moving-ball", Scenario::obstacle_moving_ball),
+    ("obstacle-pipe-filter", Scenario::obstacle_pipe_filter),
+    (
+        "obstacle-moving-ball-filter",
+        Scenario::obstacle_moving_ball_filter,
+    ),
     ("tracking-sinusoid", Scenario::tracking_sinusoid),
 ];
 
 /// Names of the built-in scenarios.
-pub const BUILTIN: [&str; 7] = {
-    let mut names = [""; 7];
+pub const BUILTIN: [&str; 9] = {
+    let mut names = [""; 9];
     let mut k = 0;
-    while k < 7 {
+    while k < 9 {
         names[k] = BUILTINS[k].0;
         k += 1;
     }
@@ -216,6 +221,33 @@ impl Scenario {
         });
         s.xi.search_from = Some(vec![0.0; 16]);
         s
+    }
+
+    /// An obstacle scenario avoided online: the safety filter instead of the predicted-run search
+    /// (ξ(0) searched at t = 0 only, from the paper's ξ_0), joint torques limited to 150 N·m,
+    /// 20 s.
+    fn with_filter(mut s: Self) -> Self {
+        s.name = format!("{}-filter", s.name);
+        s.description = format!(
+            "{}; online: safety filter, torques within 150 N·m, xi(0) from the t = 0 search",
+            s.description.split(';').next().unwrap_or_default()
+        );
+        s.xi.predict_horizon = None;
+        s.plant.torque_limit = Some(PerJoint::Scalar(150.0));
+        s.filter = Some(FilterSpec::default());
+        s.simulation.t_end = 20.0;
+        s
+    }
+
+    /// [`Scenario::obstacle_pipe`] avoided by the safety filter.
+    pub fn obstacle_pipe_filter() -> Self {
+        Self::with_filter(Self::obstacle_pipe())
+    }
+
+    /// [`Scenario::obstacle_moving_ball`] avoided by the safety filter (the ball's velocity is
+    /// measured, its path unknown to the controller).
+    pub fn obstacle_moving_ball_filter() -> Self {
+        Self::with_filter(Self::obstacle_moving_ball())
     }
 
     /// A built-in scenario by name.

@@ -17,8 +17,7 @@ fn filter_summary(tr: &Trajectory) -> Option<FilterSummary> {
     let t = tr.series(0);
     let active_time_s = (1..tr.len())
         .filter(|&r| tr.row(r)[j + 1] > 0.0)
-        .map(|r| t[r] - t[r - 1])
-        .sum();
+        .fold(0.0, |a, r| a + (t[r] - t[r - 1]));
     let (r, max_change) = (0..tr.len())
         .map(|r| (r, tr.row(r)[j]))
         .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
@@ -181,8 +180,7 @@ fn torque_stats(tr: &Trajectory, prep: &Prepared) -> (Option<Vec<f64>>, Option<V
         .map(|i| {
             (1..tr.len())
                 .filter(|&r| tr.row(r)[j + i].abs() >= limit[i] * (1.0 - 1e-12))
-                .map(|r| t[r] - t[r - 1])
-                .sum()
+                .fold(0.0, |a, r| a + (t[r] - t[r - 1]))
         })
         .collect();
     (Some(peak), Some(saturated))
