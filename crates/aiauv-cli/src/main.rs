@@ -1,5 +1,6 @@
 //! `aiauv`: run the paper's scenarios and your own from the command line.
 
+mod compare;
 mod export;
 mod figures;
 mod output;
@@ -50,6 +51,31 @@ enum Command {
     Reproduce {
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/reproduce")]
+        out: PathBuf,
+    },
+    /// Every obstacle-avoidance method on the same random scenes: DIR/table.md, table.json,
+    /// runs.csv and clearances.png.
+    Compare {
+        /// Number of random scenes.
+        #[arg(long, default_value_t = 20)]
+        scenes: u64,
+        /// Seed of the scenes.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Run the (slow) predicted-run search on the first K scenes only.
+        #[arg(long, default_value_t = 0)]
+        predicted: u64,
+        /// The filter's α₁ = α₂ (1/s).
+        #[arg(long, default_value_t = 5.0)]
+        alpha: f64,
+        /// The clearance (m) the filter keeps.
+        #[arg(long, default_value_t = 0.02)]
+        clearance: f64,
+        /// The filter's bound w̄ on the model mismatch (rad/s², every joint).
+        #[arg(long, default_value_t = 0.0)]
+        w_bar: f64,
+        /// Output directory (created if missing).
+        #[arg(long, default_value = "out/compare")]
         out: PathBuf,
     },
     /// Export the vehicle of a scenario for other tools.
@@ -275,6 +301,23 @@ fn main() -> ExitCode {
         } => run(&scenario, &out, no_figures, baseline),
         Command::Export { what } => export(what),
         Command::Reproduce { out } => reproduce(&out),
+        Command::Compare {
+            scenes,
+            seed,
+            predicted,
+            alpha,
+            clearance,
+            w_bar,
+            out,
+        } => {
+            let filter = aiauv_sim::FilterSpec {
+                alpha: [alpha, alpha],
+                clearance,
+                w_bar: aiauv_sim::PerJoint::Scalar(w_bar),
+                ..aiauv_sim::FilterSpec::default()
+            };
+            compare::run(&filter, scenes, seed, predicted, &out).map(|()| ExitCode::SUCCESS)
+        }
     };
     match result {
         Ok(code) => code,

@@ -19,6 +19,7 @@
 //! ```
 
 pub mod closed_loop;
+pub mod compare;
 mod error;
 mod integrate;
 mod monitor;
@@ -29,6 +30,7 @@ mod prepare;
 mod presets;
 pub mod record;
 mod reproduce;
+pub mod scenes;
 mod simulate;
 mod spec;
 mod summary;

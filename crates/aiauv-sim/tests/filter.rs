@@ -108,6 +108,10 @@ fn the_obstacle_built_ins_are_avoided_online() {
         );
         assert!(sum.max_abs_tau.unwrap() <= 150.0, "{}", s.name);
         assert_eq!(sum.filter.as_ref().unwrap().max_slack, [0.0; 3]);
-        assert!(sum.max_abs_q < std::f64::consts::FRAC_PI_2 + 5e-3, "{}", sum.max_abs_q);
+        assert!(
+            sum.max_abs_q < std::f64::consts::FRAC_PI_2 + 5e-3,
+            "{}",
+            sum.max_abs_q
+        );
     }
 }
