@@ -215,3 +215,33 @@ fn reproduce_writes_the_claims_and_every_case() {
         assert!(header.split(',').any(|h| h == c), "missing {c}");
     }
 }
+
+#[test]
+fn compare_writes_its_table_and_figure() {
+    let d = scratch("compare");
+    let o = aiauv(&[
+        "compare",
+        "--scenes",
+        "2",
+        "--seed",
+        "3",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(d.join("table.md")).unwrap();
+    for m in [
+        "| baseline |",
+        "| paper |",
+        "| filter |",
+        "| filter-baseline |",
+    ] {
+        assert!(md.contains(m), "{md}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("table.json")).unwrap()).unwrap();
+    assert_eq!(json["runs"].as_array().unwrap().len(), 8);
+    let csv = std::fs::read_to_string(d.join("runs.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 8);
+    assert!(std::fs::metadata(d.join("clearances.png")).unwrap().len() > 1000);
+}

@@ -108,3 +108,55 @@ fn qp_solve_8_inputs_60_rows(b: divan::Bencher) {
     let mut qp = aiauv_control::qp::DenseQp::new(n, rows);
     b.bench_local(|| divan::black_box(qp.solve(&h, &f, &g, &rhs).unwrap()[0]));
 }
+
+/// One filtered update on the AIAUV: the game, the safety filter with 6 pairs, 16 joint-limit
+/// rows, 4 obstacles × 9 links and 16 torque rows (77 rows with the slack bounds), and (41).
+#[divan::bench]
+fn update_n8_with_filter_4_obstacles(b: divan::Bencher) {
+    use aiauv_control::{FilterConfig, ObstacleState};
+    use aiauv_model::geometry::Shape;
+    use nalgebra::Vector3;
+    let mut cfg = fixtures::paper_case2(1e-3);
+    let shapes: Vec<Shape> = (0..4)
+        .map(|k| Shape::Sphere {
+            centre: Vector3::new(0.3 * k as f64, 0.8, -0.5 + 0.2 * k as f64),
+            radius: 0.08,
+        })
+        .collect();
+    cfg.weights.obstacles = aiauv_model::ObstacleBarrier {
+        weights: vec![0.0; 4],
+        beta_o: vec![0.0; 8],
+        links: (0..9).collect(),
+        shape: aiauv_model::LinkShape::Capsule,
+        radii: vec![0.085; 9],
+    };
+    cfg.weights.context.obstacles = shapes.clone();
+    let mut filter = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
+    filter.torque_limit = Some(vec![150.0; 8]);
+    cfg.filter = Some(filter);
+    let mut c = Controller::new(cfg, &[]).unwrap();
+    let obstacles: Vec<ObstacleState> = shapes
+        .iter()
+        .map(|s| ObstacleState {
+            shape: *s,
+            velocity: Vector3::new(0.0, 0.0, 0.1),
+        })
+        .collect();
+    let (mut q, mut qdot) = ([0.0; 8], [0.0; 8]);
+    let xi0 = xi_on_state();
+    c.set_xi(&xi0).unwrap();
+    let mut k = 0usize;
+    b.bench_local(|| {
+        measurement(k, &mut q, &mut qdot);
+        k += 1;
+        if k % 1000 == 0 {
+            c.set_xi(&xi0).unwrap();
+        }
+        let m = Measurement {
+            obstacles: &obstacles,
+            base_twist: [0.01, 0.0, -0.02, 0.05, 0.0, 0.02],
+            ..Measurement::joints(&q, &qdot)
+        };
+        divan::black_box(c.update(k as f64 * 1e-3, &m).unwrap()[0])
+    });
+}
