@@ -76,10 +76,9 @@ fn first_call_of_case1_stiff_start(b: divan::Bencher) {
         });
 }
 
-/// One safety-filter-sized QP (8 inputs + 3 slacks, 60 barrier rows, 3 slack bounds) from a
-/// cold start: a nominal input that violates about a third of the rows.
-#[divan::bench]
-fn qp_solve_8_inputs_60_rows(b: divan::Bencher) {
+/// A safety-filter-sized QP (8 inputs + 3 slacks, 60 barrier rows, 3 slack bounds): a nominal
+/// input that violates about a third of the rows. `(h, f, g, b)`.
+fn filter_sized_qp() -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let (n, rows) = (11, 63);
     let mut s = 0x2545_f491_4f6c_dd1du64;
     let mut r = move || {
@@ -88,10 +87,15 @@ fn qp_solve_8_inputs_60_rows(b: divan::Bencher) {
         s ^= s << 17;
         (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
     };
-    let mut h = vec![1.0; n];
-    h[8..].copy_from_slice(&[2e6, 2e4, 2e2]);
+    let h = vec![1.0; n];
     let f: Vec<f64> = (0..n)
-        .map(|i| if i < 8 { 20.0 * r() } else { 0.0 })
+        .map(|i| {
+            if i < 8 {
+                20.0 * r()
+            } else {
+                -[1e6, 1e4, 1e2][i - 8]
+            }
+        })
         .collect();
     let mut g = vec![0.0; rows * n];
     let mut rhs = vec![0.0; rows];
@@ -105,8 +109,46 @@ fn qp_solve_8_inputs_60_rows(b: divan::Bencher) {
     for c in 0..3 {
         g[(60 + c) * n + 8 + c] = 1.0;
     }
-    let mut qp = aiauv_control::qp::DenseQp::new(n, rows);
+    (h, f, g, rhs)
+}
+
+/// The dense active-set solver on [`filter_sized_qp`], from a cold start.
+#[divan::bench]
+fn qp_solve_8_inputs_60_rows(b: divan::Bencher) {
+    let (h, f, g, rhs) = filter_sized_qp();
+    let mut qp = aiauv_control::qp::DenseQp::new(11, 63);
     b.bench_local(|| divan::black_box(qp.solve(&h, &f, &g, &rhs).unwrap()[0]));
+}
+
+/// Clarabel (interior point) on the same program, solver set up once, for comparison.
+#[divan::bench(sample_count = 30)]
+fn clarabel_solve_8_inputs_60_rows(b: divan::Bencher) {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT};
+    let (h, f, g, rhs) = filter_sized_qp();
+    let (n, m) = (11, 63);
+    let pm = CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), h);
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for i in 0..n {
+        for k in 0..m {
+            rowval.push(k);
+            nzval.push(-g[k * n + i]);
+        }
+        colptr.push(rowval.len());
+    }
+    let am = CscMatrix::new(m, n, colptr, rowval, nzval);
+    let q: Vec<f64> = f.iter().map(|v| -v).collect();
+    let bb: Vec<f64> = rhs.iter().map(|v| -v).collect();
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .unwrap();
+    let cones = [NonnegativeConeT(m)];
+    let mut solver = DefaultSolver::new(&pm, &q, &am, &bb, &cones, settings).unwrap();
+    b.bench_local(|| {
+        solver.solve();
+        divan::black_box(solver.solution.x[0])
+    });
 }
 
 /// One filtered update on the AIAUV: the game, the safety filter with 6 pairs, 16 joint-limit

@@ -153,7 +153,7 @@ fn solving_allocates_nothing() {
 }
 
 /// Clarabel (interior point, `Ax + s = b, s ≥ 0`: a row `g z ≥ b` enters as `−g z + s = −b`)
-/// finds the same optimum, to its own tolerance.
+/// finds the same optimum, to its own tolerance, on 1000 programs.
 #[test]
 fn agrees_with_clarabel() {
     use clarabel::algebra::CscMatrix;
@@ -162,7 +162,7 @@ fn agrees_with_clarabel() {
     };
     let mut qp = DenseQp::new(11, 80);
     let (mut worst, mut kkt_worst): (f64, f64) = (0.0, 0.0);
-    for seed in 0..300 {
+    for seed in 0..1000 {
         let p = program(1000 + seed, 20 + (seed as usize % 41), [10.0, 3.0, 1.0]);
         let (n, m) = (p.h.len(), p.b.len());
         let z = qp.solve(&p.h, &p.f, &p.g, &p.b).unwrap().to_vec();
