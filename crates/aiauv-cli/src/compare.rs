@@ -112,7 +112,8 @@ fn csv(runs: &[CompareRun]) -> String {
     s
 }
 
-/// The smallest clearance of every run, one column of points per method (clipped at −0.1 m).
+/// The smallest clearance of every run, one column of points per method (red: without the
+/// filter), with lines at 0 and at the filter's clearance.
 fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
     register_font();
     let tmp = temp_path(path);
@@ -132,7 +133,7 @@ fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
             .margin(20)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d(-0.5f64..4.5f64, -0.1f64..hi * 1.05)
+            .build_cartesian_2d(-0.5f64..4.5f64, -0.01f64..hi * 1.05)
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .configure_mesh()
@@ -165,7 +166,7 @@ fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
                 .filter(|r| r.method == *m && r.min_clearance.is_finite())
                 .map(|r| {
                     let jitter = ((r.scene * 2654435761) % 1000) as f64 / 1000.0 - 0.5;
-                    (k as f64 + 0.6 * jitter, r.min_clearance.max(-0.1))
+                    (k as f64 + 0.6 * jitter, r.min_clearance.max(-0.01))
                 });
             let color = if r_contact_color(*m) {
                 RGBColor(200, 40, 40)
