@@ -198,6 +198,7 @@ pub struct Controller {
     s_map: Vec<f64>,
     tau0: Vec<f64>,
     acc_map: Vec<f64>,
+    filter_pose: aiauv_model::ChainPose,
     thrust_matrix: Vec<f64>,
     obstacle_velocity: Vec<Vector3<f64>>,
     layout: MarginLayout,
@@ -272,6 +273,7 @@ impl Controller {
             }
         };
         let filter = c.filter.map(|f| SafetyFilter::new(f, &c.weights));
+        let filter_pose = c.weights.chain.new_pose();
         let layout = MarginLayout::new(&c.weights, obstacle_names);
         let margins = MarginValues::new(&c.weights);
         let thrust_matrix = match &stage {
@@ -309,6 +311,7 @@ impl Controller {
             s_map: vec![0.0; n * n],
             tau0: vec![0.0; n],
             acc_map: vec![0.0; 6 * n],
+            filter_pose,
             thrust_matrix,
             obstacle_velocity,
             layout,
@@ -537,11 +540,13 @@ impl Controller {
     /// The safety filter between `u*` and (41): `u_applied` nearest `u*` meeting every barrier
     /// row (and the torque limits, through the affine map of (41)).
     fn filter_input(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
-        let n = self.n;
         let Some(filter) = &mut self.filter else {
             return Ok(());
         };
-        self.margins.compute(self.game.weights(), &self.x[..n]);
+        self.game
+            .weights()
+            .chain
+            .pose_into(m.q, &mut self.filter_pose);
         let torques = match &mut self.stage {
             Stage::Torque {
                 model, fl, thrust, ..
@@ -580,7 +585,7 @@ impl Controller {
             q: m.q,
             qdot: m.qdot,
             offset: &self.offset,
-            pose: self.margins.pose(),
+            pose: &self.filter_pose,
             base,
         };
         let u = filter

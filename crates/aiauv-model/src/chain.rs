@@ -180,15 +180,17 @@ impl ChainPose {
     /// acceleration is `J_p q̈ + J̇_p q̇`. With `ω_k = Σ_{i<k} a_i q̇_i` the angular velocity of the
     /// link that carries joint `k` (so `ȧ_k = ω_k × a_k`) and `ȯ_{k+1}` the velocity of the joint:
     /// `J̇_p q̇ = Σ_{k<link} q̇_k [(ω_k × a_k) × (p − o_{k+1}) + a_k × (ṗ − ȯ_{k+1})]`.
-    /// Allocates nothing; O(link²).
+    /// Allocates nothing; O(link).
     pub fn point_bias(&self, link: usize, p: &Vector3<f64>, qdot: &[f64]) -> Vector3<f64> {
         let v_p = self.point_velocity(link, p, qdot);
         let mut omega = Vector3::zeros();
         let mut bias = Vector3::zeros();
+        // Velocity of o_k (the joint before link k), carried up the chain: o_{k+1} is on link k,
+        // so v(o_{k+1}) = v(o_k) + ω_k × (o_{k+1} − o_k).
+        let mut v_o = Vector3::zeros();
         for k in 0..link {
             let (a, o) = (self.joint_axes[k], self.origins[k + 1]);
-            // The joint's origin is fixed on link k: its velocity from the joints before it.
-            let v_o = self.point_velocity(k, &o, qdot);
+            v_o += omega.cross(&(o - self.origins[k]));
             bias += (omega.cross(&a).cross(&(p - o)) + a.cross(&(v_p - v_o))) * qdot[k];
             omega += a * qdot[k];
         }
