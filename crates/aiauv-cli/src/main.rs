@@ -78,6 +78,19 @@ enum Command {
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
     },
+    /// Print the TOML of random scene K of `aiauv compare` (the method's settings applied), to
+    /// run it on its own.
+    Scene {
+        /// Seed of the scenes.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Scene index.
+        #[arg(long, default_value_t = 0)]
+        index: u64,
+        /// Method: baseline, paper, predicted, filter or filter-baseline.
+        #[arg(long, default_value = "filter")]
+        method: String,
+    },
     /// Export the vehicle of a scenario for other tools.
     Export {
         #[command(subcommand)]
@@ -134,6 +147,24 @@ fn export(what: ExportKind) -> Result<ExitCode> {
             println!("{}", serde_json::to_string(&samples)?);
         }
     }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn scene(seed: u64, index: u64, method: &str) -> Result<ExitCode> {
+    use aiauv_sim::compare::{AvoidMethod, compare_template};
+    let m = AvoidMethod::ALL
+        .into_iter()
+        .find(|m| m.name() == method)
+        .with_context(|| {
+            format!(
+                "no method {method:?}; methods: baseline, paper, predicted, filter, filter-baseline"
+            )
+        })?;
+    let s = aiauv_sim::scenes::random_scene(&compare_template(), seed, index)?;
+    print!(
+        "{}",
+        m.apply(&s, &aiauv_sim::FilterSpec::default()).to_toml()
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -300,6 +331,11 @@ fn main() -> ExitCode {
             baseline,
         } => run(&scenario, &out, no_figures, baseline),
         Command::Export { what } => export(what),
+        Command::Scene {
+            seed,
+            index,
+            method,
+        } => scene(seed, index, &method),
         Command::Reproduce { out } => reproduce(&out),
         Command::Compare {
             scenes,

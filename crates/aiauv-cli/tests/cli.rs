@@ -245,3 +245,15 @@ fn compare_writes_its_table_and_figure() {
     assert_eq!(csv.lines().count(), 1 + 8);
     assert!(std::fs::metadata(d.join("clearances.png")).unwrap().len() > 1000);
 }
+
+#[test]
+fn scene_prints_a_runnable_scene_of_the_comparison() {
+    let o = aiauv(&["scene", "--seed", "2", "--index", "3", "--method", "filter"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let s = aiauv_sim::Scenario::from_toml(&text).unwrap();
+    assert!(s.filter.is_some() && !s.obstacles.is_empty());
+    let bad = aiauv(&["scene", "--method", "magic"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("filter-baseline"), "{}", stderr(&bad));
+}
