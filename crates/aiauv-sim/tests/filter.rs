@@ -115,3 +115,39 @@ fn the_obstacle_built_ins_are_avoided_online() {
         );
     }
 }
+
+/// The paper's cases with the filter on: joints 3 and 5 start (and end) exactly on their physical
+/// limits, so the filter acts there (at t = 0 in case 1, by 0.5 rad/s²) and nowhere else that
+/// matters: the runs converge as without it (final error within 5 %: measured 0, 0.6 and 4.2 %;
+/// settle time within 0.02 s),
+/// clear, with the derived certificate held and no slack.
+#[test]
+fn the_paper_cases_reproduce_with_the_filter_on() {
+    for s in [
+        Scenario::paper_case1_plant(),
+        Scenario::paper_case2(),
+        Scenario::paper_case3(),
+    ] {
+        let bare = run(&s).unwrap().summary;
+        let mut f = s.clone();
+        f.filter = Some(FilterSpec::default());
+        let out = run(&f).unwrap();
+        assert!(out.failure.is_none(), "{}: {:?}", s.name, out.failure);
+        let sum = &out.summary;
+        let rel = (sum.final_error_norm - bare.final_error_norm).abs() / bare.final_error_norm;
+        assert!(
+            rel < 0.05,
+            "{}: {} vs {}",
+            s.name,
+            sum.final_error_norm,
+            bare.final_error_norm
+        );
+        let (a, b) = (
+            sum.settle_time_1e_2.unwrap(),
+            bare.settle_time_1e_2.unwrap(),
+        );
+        assert!((a - b).abs() <= 0.02, "{}: {a} vs {b}", s.name);
+        assert!(sum.hji_held, "{}", s.name);
+        assert_eq!(sum.filter.as_ref().unwrap().max_slack, [0.0; 3]);
+    }
+}
