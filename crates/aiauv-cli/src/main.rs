@@ -8,6 +8,7 @@ mod output;
 use aiauv_sim::{BUILTIN, Scenario, ScenarioError};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -132,7 +133,7 @@ fn export(what: ExportKind) -> Result<ExitCode> {
             let text = aiauv_model::urdf::to_urdf(&p.vehicle, &s.name);
             match out {
                 Some(path) => output::write_atomic(&path, text.as_bytes())?,
-                None => print!("{text}"),
+                None => emit(&text)?,
             }
         }
         ExportKind::DynamicsSamples {
@@ -144,7 +145,7 @@ fn export(what: ExportKind) -> Result<ExitCode> {
             let s = load(&scenario)?;
             let p = aiauv_sim::prepare(&s)?;
             let samples = export::dynamics_samples(p.vehicle, count, seed, rigid)?;
-            println!("{}", serde_json::to_string(&samples)?);
+            emit(&format!("{}\n", serde_json::to_string(&samples)?))?;
         }
     }
     Ok(ExitCode::SUCCESS)
@@ -161,11 +162,44 @@ fn scene(seed: u64, index: u64, method: &str) -> Result<ExitCode> {
             )
         })?;
     let s = aiauv_sim::scenes::random_scene(&compare_template(), seed, index)?;
-    print!(
-        "{}",
-        m.apply(&s, &aiauv_sim::FilterSpec::default()).to_toml()
-    );
+    emit(&m.apply(&s, &aiauv_sim::FilterSpec::default()).to_toml())?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// Writes `text` to standard output (a closed pipe is reported as an I/O error, which `main`
+/// ends quietly).
+fn emit(text: &str) -> Result<()> {
+    let mut so = std::io::stdout().lock();
+    so.write_all(text.as_bytes())?;
+    so.flush()?;
+    Ok(())
+}
+
+fn broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}
+
+/// The exit code of a failure: 2 an invalid scenario or command, 3 a ξ(0) search that found
+/// nothing, 4 an input or output error (0 done and 1 a run stopped early are returned directly).
+fn exit_code(e: &anyhow::Error) -> u8 {
+    for c in e.chain() {
+        if let Some(r) = c.downcast_ref::<aiauv_sim::RunError>() {
+            return match r {
+                aiauv_sim::RunError::Search(_) => 3,
+                _ => 2,
+            };
+        }
+        if c.downcast_ref::<aiauv_sim::SearchError>().is_some() {
+            return 3;
+        }
+        if c.downcast_ref::<std::io::Error>().is_some() {
+            return 4;
+        }
+    }
+    2
 }
 
 /// Loads a built-in scenario or a TOML file.
@@ -216,6 +250,7 @@ fn write_outputs(
 }
 
 fn reproduce(out: &Path) -> Result<ExitCode> {
+    let mut so = std::io::stdout().lock();
     let r = aiauv_sim::reproduce()?;
     for (s, res) in [
         (Scenario::paper_case1(), &r.case1),
@@ -232,71 +267,81 @@ fn reproduce(out: &Path) -> Result<ExitCode> {
         serde_json::to_string_pretty(&r.claims)?.as_bytes(),
     )?;
     for c in &r.claims {
-        println!(
+        writeln!(
+            so,
             "{:<28} {:<4} {}",
             c.id,
             if c.holds { "yes" } else { "NO" },
             c.measured
-        );
+        )?;
     }
     let held = r.claims.iter().filter(|c| c.holds).count();
-    println!(
+    writeln!(
+        so,
         "{held} of {} claims hold; details in {}",
         r.claims.len(),
         out.join("claims.md").display()
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 
 fn run(scenario: &str, out: &Path, no_figures: bool, baseline: bool) -> Result<ExitCode> {
+    let mut so = std::io::stdout().lock();
     let s = load(scenario)?;
     let s = if baseline { s.baseline() } else { s };
     let result = aiauv_sim::run(&s)?;
     write_outputs(&s, &result, out, no_figures)?;
     let sm = &result.summary;
-    println!("scenario        {}", sm.scenario);
-    println!("status          {}", sm.status);
-    println!(
+    writeln!(so, "scenario        {}", sm.scenario)?;
+    writeln!(so, "status          {}", sm.status)?;
+    writeln!(
+        so,
         "final |q~|      {:.3e} rad at t = {} s",
         sm.final_error_norm, sm.t_final
-    );
-    println!(
+    )?;
+    writeln!(
+        so,
         "settle 1e-2     {}",
         sm.settle_time_1e_2
             .map_or("never".into(), |t| format!("{t:.2} s"))
-    );
-    println!(
+    )?;
+    writeln!(
+        so,
         "min clearance   {:.4} m (links {}, t = {:.2} s)",
         sm.min_clearance, sm.min_clearance_pair, sm.min_clearance_time
-    );
-    println!(
+    )?;
+    writeln!(
+        so,
         "HJI held        derived: {}, printed: {}",
         sm.hji_held, sm.hji_printed_held
-    );
+    )?;
     for (name, o) in &sm.obstacles {
-        println!(
+        writeln!(
+            so,
             "obstacle {name:<7}min clearance {:.4} m (link {}, t = {:.2} s)",
             o.min_clearance, o.link, o.time
-        );
+        )?;
     }
-    println!("xi(0) distance  {:.4}", sm.xi_search_distance);
+    writeln!(so, "xi(0) distance  {:.4}", sm.xi_search_distance)?;
     if let Some(se) = sm.xi_search.as_ref().filter(|se| !se.predicted.is_empty()) {
         let tightest = se
             .predicted
             .iter()
             .min_by(|a, b| (a.margin - a.required).total_cmp(&(b.margin - b.required)))
             .expect("not empty");
-        println!(
+        writeln!(
+            so,
             "xi(0) search    {} predicted runs; tightest: {} = {:.4} (required {})",
             se.predictions, tightest.name, tightest.margin, tightest.required
-        );
+        )?;
     }
-    println!(
+    writeln!(
+        so,
         "steps           {} accepted, {} rejected",
         sm.solver.stats.accepted, sm.solver.stats.rejected
-    );
-    println!("wall time       {:.1} ms", 1e3 * sm.wall_time_s);
-    println!("outputs         {}", out.display());
+    )?;
+    writeln!(so, "wall time       {:.1} ms", 1e3 * sm.wall_time_s)?;
+    writeln!(so, "outputs         {}", out.display())?;
     if let Some(f) = &result.failure {
         eprintln!("error: the run stopped early: {f}");
         eprintln!(
@@ -312,18 +357,16 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::List => {
-            for name in BUILTIN {
-                let s = Scenario::builtin(name).expect("listed");
-                println!("{name:<21} {}", s.description);
+            let mut text = String::new();
+            for (name, make) in aiauv_sim::BUILTINS {
+                text.push_str(&format!("{name:<27} {}\n", make().description));
             }
-            Ok(ExitCode::SUCCESS)
+            emit(&text).map(|()| ExitCode::SUCCESS)
         }
         Command::Show { scenario } => load(&scenario)
-            .map(|s| {
-                print!("{}", s.to_toml());
-                ExitCode::SUCCESS
-            })
-            .map_err(Into::into),
+            .map_err(anyhow::Error::from)
+            .and_then(|s| emit(&s.to_toml()))
+            .map(|()| ExitCode::SUCCESS),
         Command::Run {
             scenario,
             out,
@@ -357,9 +400,11 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(code) => code,
+        // A reader that closed the pipe early (`aiauv show … | head`) is not an error.
+        Err(e) if broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            ExitCode::from(exit_code(&e))
         }
     }
 }

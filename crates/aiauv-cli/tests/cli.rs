@@ -257,3 +257,53 @@ fn scene_prints_a_runnable_scene_of_the_comparison() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("filter-baseline"), "{}", stderr(&bad));
 }
+
+/// A reader that closes the pipe early ends the program quietly.
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::Read as _;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aiauv"))
+        .args(["export", "dynamics-samples", "paper-case2", "--count", "2000"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Read one byte, then close the pipe while the program is still writing (its output is
+    // far beyond a pipe buffer).
+    let mut pipe = child.stdout.take().unwrap();
+    let mut one = [0u8; 1];
+    pipe.read_exact(&mut one).unwrap();
+    drop(pipe);
+    let o = child.wait_with_output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+}
+
+/// A ξ(0) search that finds nothing exits 3 (an invalid scenario is 2).
+#[test]
+fn a_failed_search_exits_3() {
+    let mut s = aiauv_sim::Scenario::paper_case1();
+    s.barriers.link_shape = aiauv_sim::LinkShapeSpec::Capsule;
+    s.obstacles = vec![aiauv_sim::ObstacleSpec {
+        name: "ball".into(),
+        shape: aiauv_sim::ShapeSpec::Sphere {
+            centre: [0.32, 1.0, 0.0],
+            radius: 0.08,
+        },
+        motion: aiauv_sim::MotionSpec::Static,
+        weight: 1.0,
+    }];
+    s.xi.predict_horizon = Some(5.0);
+    s.xi.search_max_evaluations = 1;
+    let d = scratch("search3");
+    let file = d.join("s.toml");
+    std::fs::write(&file, s.to_toml()).unwrap();
+    let o = aiauv(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        d.join("out").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no admissible point"), "{}", stderr(&o));
+}
