@@ -263,7 +263,13 @@ fn scene_prints_a_runnable_scene_of_the_comparison() {
 fn a_closed_pipe_ends_quietly() {
     use std::io::Read as _;
     let mut child = Command::new(env!("CARGO_BIN_EXE_aiauv"))
-        .args(["export", "dynamics-samples", "paper-case2", "--count", "2000"])
+        .args([
+            "export",
+            "dynamics-samples",
+            "paper-case2",
+            "--count",
+            "2000",
+        ])
         .stdout(std::process::Stdio::piped())
         .stderr(std::process::Stdio::piped())
         .spawn()
