@@ -1,6 +1,7 @@
 //! `aiauv compare`: every avoidance method on the same random scenes — table and figure.
 
 use crate::figures::register_font;
+use crate::outdir::{Origin, OutputDir};
 use crate::output::{temp_path, write_atomic};
 use aiauv_sim::FilterSpec;
 use aiauv_sim::compare::{
@@ -12,8 +13,17 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// Runs the comparison and writes `DIR/table.md`, `table.json`, `runs.csv`, `clearances.png`.
-pub fn run(filter: &FilterSpec, scenes: u64, seed: u64, predicted: u64, out: &Path) -> Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+pub fn run(
+    filter: &FilterSpec,
+    scenes: u64,
+    seed: u64,
+    predicted: u64,
+    target: &Path,
+    force: bool,
+) -> Result<()> {
+    let subject = format!("seed {seed}");
+    let dir = OutputDir::prepare(target, Origin::new("compare", &subject), force)?;
+    let out = dir.path();
     let runs = compare(&compare_template(), filter, scenes, seed, predicted)?;
     let rows = aggregate(&runs);
     let mut md = markdown(&rows, &runs, scenes, seed, predicted);
@@ -32,7 +42,8 @@ pub fn run(filter: &FilterSpec, scenes: u64, seed: u64, predicted: u64, out: &Pa
     write_atomic(&out.join("table.json"), json.as_bytes())?;
     write_atomic(&out.join("runs.csv"), csv(&runs).as_bytes())?;
     figure(&runs, &out.join("clearances.png"))?;
-    print!("{md}");
+    dir.commit()?;
+    crate::emit(&md)?;
     Ok(())
 }
 

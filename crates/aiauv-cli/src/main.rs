@@ -3,7 +3,9 @@
 mod compare;
 mod export;
 mod figures;
+mod outdir;
 mod output;
+mod progress;
 
 use aiauv_sim::{BUILTIN, Scenario, ScenarioError};
 use anyhow::{Context, Result};
@@ -20,6 +22,9 @@ use std::process::ExitCode;
     about = "Robust, collision-avoiding control of articulated underwater robots (mixed H2/H∞ differential game)"
 )]
 struct Cli {
+    /// No progress on stderr (it is shown only when stderr is a terminal).
+    #[arg(long, short, global = true)]
+    quiet: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -46,6 +51,10 @@ enum Command {
         /// Switch every barrier weight off (β^l = β^c = β^o = 0) to see what the barriers prevent.
         #[arg(long)]
         baseline: bool,
+        /// Replace DIR whole even when it holds something other than an earlier output of this
+        /// scenario.
+        #[arg(long)]
+        force: bool,
     },
     /// Run the paper's three cases and hold every claim of Sec. IV against the results:
     /// writes DIR/CASE/… for each case, DIR/claims.md and DIR/claims.json.
@@ -53,6 +62,9 @@ enum Command {
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/reproduce")]
         out: PathBuf,
+        /// Replace DIR whole even when it holds something else.
+        #[arg(long)]
+        force: bool,
     },
     /// Every obstacle-avoidance method on the same random scenes: DIR/table.md, table.json,
     /// runs.csv and clearances.png.
@@ -78,6 +90,9 @@ enum Command {
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
+        /// Replace DIR whole even when it holds something else.
+        #[arg(long)]
+        force: bool,
     },
     /// Print the TOML of random scene K of `aiauv compare` (the method's settings applied), to
     /// run it on its own.
@@ -249,8 +264,10 @@ fn write_outputs(
     Ok(())
 }
 
-fn reproduce(out: &Path) -> Result<ExitCode> {
+fn reproduce(target: &Path, force: bool) -> Result<ExitCode> {
     let mut so = std::io::stdout().lock();
+    let dir = outdir::OutputDir::prepare(target, outdir::Origin::new("reproduce", "paper"), force)?;
+    let out = dir.path();
     let r = aiauv_sim::reproduce()?;
     for (s, res) in [
         (Scenario::paper_case1(), &r.case1),
@@ -275,22 +292,36 @@ fn reproduce(out: &Path) -> Result<ExitCode> {
             c.measured
         )?;
     }
+    dir.commit()?;
     let held = r.claims.iter().filter(|c| c.holds).count();
     writeln!(
         so,
         "{held} of {} claims hold; details in {}",
         r.claims.len(),
-        out.join("claims.md").display()
+        target.join("claims.md").display()
     )?;
     Ok(ExitCode::SUCCESS)
 }
 
-fn run(scenario: &str, out: &Path, no_figures: bool, baseline: bool) -> Result<ExitCode> {
+fn run(
+    scenario: &str,
+    target: &Path,
+    no_figures: bool,
+    baseline: bool,
+    force: bool,
+) -> Result<ExitCode> {
     let mut so = std::io::stdout().lock();
     let s = load(scenario)?;
     let s = if baseline { s.baseline() } else { s };
-    let result = aiauv_sim::run(&s)?;
-    write_outputs(&s, &result, out, no_figures)?;
+    let dir = outdir::OutputDir::prepare(target, outdir::Origin::new("run", &s.name), force)?;
+    let result = match aiauv_sim::run(&s) {
+        Ok(r) => r,
+        Err(aiauv_sim::RunError::Search(e)) => return failed_search(&s, &e, dir, no_figures),
+        Err(e) => return Err(e.into()),
+    };
+    write_outputs(&s, &result, dir.path(), no_figures)?;
+    dir.commit()?;
+    let out = target;
     let sm = &result.summary;
     writeln!(so, "scenario        {}", sm.scenario)?;
     writeln!(so, "status          {}", sm.status)?;
@@ -344,6 +375,13 @@ fn run(scenario: &str, out: &Path, no_figures: bool, baseline: bool) -> Result<E
     writeln!(so, "outputs         {}", out.display())?;
     if let Some(f) = &result.failure {
         eprintln!("error: the run stopped early: {f}");
+        if matches!(f, aiauv_sim::SimError::Interrupted { .. }) {
+            eprintln!(
+                "       the samples up to that moment are in {}",
+                out.join("trajectory.csv").display()
+            );
+            return Ok(ExitCode::from(progress::INTERRUPTED));
+        }
         eprintln!(
             "       the samples up to that moment are in {}",
             out.join("trajectory.csv").display()
@@ -353,8 +391,42 @@ fn run(scenario: &str, out: &Path, no_figures: bool, baseline: bool) -> Result<E
     Ok(ExitCode::SUCCESS)
 }
 
+/// A ξ(0) search that found no admissible point: the run from its best attempt is written,
+/// marked as such (`status: search-failed`), unless the search was interrupted.
+fn failed_search(
+    s: &Scenario,
+    e: &aiauv_sim::SearchError,
+    dir: outdir::OutputDir,
+    no_figures: bool,
+) -> Result<ExitCode> {
+    eprintln!("error: {e}");
+    if e.interrupted() {
+        let text = serde_json::to_string_pretty(&serde_json::json!({
+            "scenario": s.name, "status": "interrupted", "error": e.to_string(),
+        }))?;
+        output::write_atomic(&dir.path().join("summary.json"), text.as_bytes())?;
+        let target = dir.target().to_path_buf();
+        dir.commit()?;
+        eprintln!(
+            "       what the search found is in {}",
+            target.join("summary.json").display()
+        );
+        return Ok(ExitCode::from(progress::INTERRUPTED));
+    }
+    let attempt = aiauv_sim::run_best_attempt(s, e)?;
+    write_outputs(s, &attempt, dir.path(), no_figures)?;
+    let target = dir.target().to_path_buf();
+    dir.commit()?;
+    eprintln!(
+        "       the run from its best attempt (not a result: summary.json says status \"search-failed\") is in {}",
+        target.display()
+    );
+    Ok(ExitCode::from(3))
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let _progress = progress::start(cli.quiet);
     let result = match cli.command {
         Command::List => {
             let mut text = String::new();
@@ -372,14 +444,15 @@ fn main() -> ExitCode {
             out,
             no_figures,
             baseline,
-        } => run(&scenario, &out, no_figures, baseline),
+            force,
+        } => run(&scenario, &out, no_figures, baseline, force),
         Command::Export { what } => export(what),
         Command::Scene {
             seed,
             index,
             method,
         } => scene(seed, index, &method),
-        Command::Reproduce { out } => reproduce(&out),
+        Command::Reproduce { out, force } => reproduce(&out, force),
         Command::Compare {
             scenes,
             seed,
@@ -388,6 +461,7 @@ fn main() -> ExitCode {
             clearance,
             w_bar,
             out,
+            force,
         } => {
             let filter = aiauv_sim::FilterSpec {
                 alpha: [alpha, alpha],
@@ -395,7 +469,7 @@ fn main() -> ExitCode {
                 w_bar: aiauv_sim::PerJoint::Scalar(w_bar),
                 ..aiauv_sim::FilterSpec::default()
             };
-            compare::run(&filter, scenes, seed, predicted, &out).map(|()| ExitCode::SUCCESS)
+            compare::run(&filter, scenes, seed, predicted, &out, force).map(|()| ExitCode::SUCCESS)
         }
     };
     match result {

@@ -15,12 +15,30 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".partial-{}-{name}", std::process::id()))
 }
 
-/// Writes `bytes` to `path` atomically.
+/// Writes `bytes` to `path` atomically: to a temporary sibling, then renamed; the temporary is
+/// removed when either step fails.
+///
+/// # Errors
+/// `path` is a directory, or the write or the rename failed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    if path.is_dir() {
+        let why = format!(
+            "cannot write {}: it is a directory; name a file",
+            path.display()
+        );
+        return Err(std::io::Error::new(std::io::ErrorKind::IsADirectory, why).into());
+    }
     let tmp = temp_path(path);
-    std::fs::write(&tmp, bytes).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot move {} into place", path.display()))
+    let r = std::fs::write(&tmp, bytes)
+        .with_context(|| format!("cannot write {}", path.display()))
+        .and_then(|()| {
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("cannot move {} into place", path.display()))
+        });
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    r
 }
 
 /// The trajectory as CSV: one header line, then one line per sample.

@@ -313,3 +313,206 @@ fn a_failed_search_exits_3() {
     assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
     assert!(stderr(&o).contains("no admissible point"), "{}", stderr(&o));
 }
+
+/// The ball scene of `a_failed_search_exits_3`, whose predicted-run search cannot succeed.
+fn hopeless_search() -> aiauv_sim::Scenario {
+    let mut s = aiauv_sim::Scenario::paper_case1();
+    s.barriers.link_shape = aiauv_sim::LinkShapeSpec::Capsule;
+    s.obstacles = vec![aiauv_sim::ObstacleSpec {
+        name: "ball".into(),
+        shape: aiauv_sim::ShapeSpec::Sphere {
+            centre: [0.32, 1.0, 0.0],
+            radius: 0.08,
+        },
+        motion: aiauv_sim::MotionSpec::Static,
+        weight: 1.0,
+    }];
+    s.xi.predict_horizon = Some(5.0);
+    s
+}
+
+#[test]
+fn a_failed_search_says_what_was_closest_and_writes_its_best_attempt_marked() {
+    let mut s = hopeless_search();
+    s.xi.search_max_evaluations = 3;
+    let d = scratch("attempt");
+    let file = d.join("s.toml");
+    std::fs::write(&file, s.to_toml()).unwrap();
+    let out = d.join("out");
+    let o = aiauv(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("the closest attempt") && e.contains("misses"),
+        "{e}"
+    );
+    let sm: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sm["status"], "search-failed");
+    assert!(sm["error"].as_str().unwrap().starts_with("not a result"));
+    assert!(out.join("trajectory.csv").exists());
+}
+
+#[test]
+fn the_search_keeps_to_its_time_budget() {
+    // Without a time budget this search spends its 100000 evaluations (minutes); with 0.5 s it
+    // stops within seconds (the prediction under way is finished, then the best attempt is
+    // run: 5 s of a double integrator).
+    let mut s = hopeless_search();
+    s.xi.search_max_evaluations = 100_000;
+    s.xi.search_max_seconds = 0.5;
+    let d = scratch("budget");
+    let file = d.join("s.toml");
+    std::fs::write(&file, s.to_toml()).unwrap();
+    let start = std::time::Instant::now();
+    let o = aiauv(&[
+        "run",
+        file.to_str().unwrap(),
+        "--out",
+        d.join("out").to_str().unwrap(),
+    ]);
+    let took = start.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("xi.search_max_seconds = 0.5 s, ran out"),
+        "{}",
+        stderr(&o)
+    );
+    // Measured 4.3 s in a debug build.
+    assert!(took < 20.0, "took {took} s");
+}
+
+#[test]
+fn ctrl_c_stops_a_run_and_keeps_what_it_computed() {
+    let s = aiauv_sim::Scenario::paper_case1();
+    let mut text = s.to_toml();
+    text = text.replace("t_end = 30.0", "t_end = 100000.0");
+    assert!(text.contains("t_end = 100000.0"));
+    let d = scratch("ctrlc");
+    let file = d.join("s.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = d.join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_aiauv"))
+        .args([
+            "run",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let pid = child.id().to_string();
+    assert!(
+        Command::new("kill")
+            .args(["-INT", &pid])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    assert!(stderr(&o).contains("interrupted at t = "), "{}", stderr(&o));
+    let sm: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(sm["status"], "failed");
+    assert!(sm["error"].as_str().unwrap().starts_with("interrupted"));
+    let rows = std::fs::read_to_string(out.join("trajectory.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows as u64, sm["samples"].as_u64().unwrap());
+    assert!(rows > 10, "{rows} samples");
+}
+
+#[test]
+fn the_output_directory_is_checked_before_the_run_and_never_mixed() {
+    let d = scratch("outdir");
+    let out = d.join("out");
+    let o = aiauv(&[
+        "run",
+        "paper-case1",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-figures",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    // A rerun of the same scenario replaces it whole: a stale figure does not survive.
+    std::fs::create_dir_all(out.join("figures")).unwrap();
+    std::fs::write(out.join("figures/case.png"), "stale").unwrap();
+    let o = aiauv(&[
+        "run",
+        "paper-case1",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-figures",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!out.join("figures/case.png").exists());
+    // Another scenario's output is refused at once (before the 30 s search of obstacle-pipe),
+    // then replaced whole with --force.
+    let start = std::time::Instant::now();
+    let o = aiauv(&["run", "obstacle-pipe", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("holds the output of `run paper-case1`"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(start.elapsed().as_secs_f64() < 5.0);
+    let o = aiauv(&[
+        "run",
+        "paper-case2",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-figures",
+        "--force",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sm = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(sm.contains("\"paper-case2\""));
+    // A file in the way, and an unwritable place, are refused before the run.
+    std::fs::write(d.join("file"), "x").unwrap();
+    let o = aiauv(&[
+        "run",
+        "paper-case1",
+        "--out",
+        d.join("file").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is a file"), "{}", stderr(&o));
+    let o = aiauv(&["run", "paper-case1", "--out", "/proc/aiauv-out"]);
+    assert_ne!(o.status.code(), Some(0), "{}", stderr(&o));
+    // No temporaries anywhere.
+    let names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn a_failed_write_leaves_no_temporary() {
+    let d = scratch("failedwrite");
+    std::fs::create_dir_all(d.join("urdf")).unwrap();
+    let o = aiauv(&[
+        "export",
+        "urdf",
+        "paper-case2",
+        "--out",
+        d.join("urdf").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is a directory"), "{}", stderr(&o));
+    let count = |p: &std::path::Path| std::fs::read_dir(p).unwrap().count();
+    assert_eq!(count(&d), 1);
+    assert_eq!(count(&d.join("urdf")), 0);
+}

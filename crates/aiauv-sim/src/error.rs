@@ -52,17 +52,23 @@ fn list(p: &[FieldProblem]) -> String {
 pub enum SearchError {
     /// The best point found violates constraints.
     #[error(
-        "the search for xi(0) found no admissible point after {evaluations} evaluations: the best point, \
-         at distance {distance:.4} from xi_0, violates {}; try another xi.search_from, or fix xi.initial",
-        .violated.join(", ")
+        "the search for xi(0){} found no admissible point in {evaluations} evaluations: the closest attempt, \
+         at distance {distance:.4} from xi_0, misses {}{}; try another xi.search_from, a larger budget, or fix xi.initial",
+        .stopped.as_ref().map(|w| format!(" stopped ({w}) and")).unwrap_or_default(),
+        .violated.first().map_or("nothing", String::as_str),
+        match .violated.len() { 0 | 1 => String::new(), k => format!(" (and {} more: {})", k - 1, .violated[1..].join(", ")) }
     )]
     Infeasible {
         /// Distance of the best point from ξ_0.
         distance: f64,
-        /// Violated constraints with their values.
+        /// Violated constraints with their values, the furthest from holding first.
         violated: Vec<String>,
         /// Objective evaluations used.
         evaluations: usize,
+        /// The best attempt.
+        xi: Vec<f64>,
+        /// Why the search stopped before its solver finished (time budget, interrupted).
+        stopped: Option<String>,
     },
 }
 
@@ -145,6 +151,12 @@ pub enum SimError {
         /// The budget.
         steps: usize,
     },
+    /// A stop was requested from outside ([`crate::interrupt::request`], Ctrl-C).
+    #[error("interrupted at t = {time:.6} s")]
+    Interrupted {
+        /// Time reached.
+        time: f64,
+    },
 }
 
 impl SimError {
@@ -157,7 +169,8 @@ impl SimError {
             | SimError::UnstableRate { time, .. }
             | SimError::StepSizeTooSmall { time, .. }
             | SimError::Loop { time, .. }
-            | SimError::MaxSteps { time, .. } => *time,
+            | SimError::MaxSteps { time, .. }
+            | SimError::Interrupted { time } => *time,
         }
     }
 
@@ -172,6 +185,7 @@ impl SimError {
             SimError::StepSizeTooSmall { .. } => "step-size",
             SimError::Loop { .. } => "loop-error",
             SimError::MaxSteps { .. } => "max-steps",
+            SimError::Interrupted { .. } => "interrupted",
         }
     }
 }
@@ -186,4 +200,20 @@ pub enum RunError {
     /// The ξ(0) search failed.
     #[error(transparent)]
     Search(#[from] SearchError),
+}
+
+impl SearchError {
+    /// The best attempt of the search (ξ(0) nearest to admissible that it saw).
+    pub fn best_attempt(&self) -> &[f64] {
+        match self {
+            SearchError::Infeasible { xi, .. } => xi,
+        }
+    }
+
+    /// Whether the search was stopped by a request ([`crate::interrupt::request`], Ctrl-C).
+    pub fn interrupted(&self) -> bool {
+        match self {
+            SearchError::Infeasible { stopped, .. } => stopped.as_deref() == Some("interrupted"),
+        }
+    }
 }

@@ -48,6 +48,8 @@ pub(crate) struct Limits {
     pub divergence_limit: f64,
     /// The controller rate of a sampled-data loop (its instability is reported as such).
     pub rate: Option<f64>,
+    /// Report the simulated time to [`crate::progress`] (the run itself, not a prediction).
+    pub report: Option<f64>,
 }
 
 /// Integrates `sys` from the stepper's state to `t_to`, sampling at the clock's times.
@@ -70,6 +72,16 @@ pub(crate) fn advance<S: Observed>(
         clock.next = 1;
     }
     while stepper.t() < t_to {
+        if crate::interrupt::requested() {
+            monitor.buf = buf;
+            return Err(SimError::Interrupted { time: stepper.t() });
+        }
+        if let Some(t_end) = limits.report {
+            crate::progress::report(&crate::progress::Progress::Simulation {
+                t: stepper.t(),
+                t_end,
+            });
+        }
         if stepper.stats().accepted >= limits.max_steps {
             return Err(SimError::MaxSteps {
                 time: stepper.t(),

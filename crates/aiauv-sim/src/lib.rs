@@ -22,12 +22,14 @@ pub mod closed_loop;
 pub mod compare;
 mod error;
 mod integrate;
+pub mod interrupt;
 mod monitor;
 pub mod ode;
 mod pipeline;
 pub mod plant;
 mod prepare;
 mod presets;
+pub mod progress;
 pub mod record;
 mod reproduce;
 pub mod scenes;
@@ -40,7 +42,7 @@ pub mod xi;
 pub use aiauv_model::LinkShape;
 pub use closed_loop::LoopError;
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
-pub use pipeline::{RunOutput, initial_xi, run};
+pub use pipeline::{RunOutput, initial_xi, run, run_best_attempt};
 pub use prepare::{PlantChoice, PredictSettings, Prepared, SimSettings, XiMode, prepare};
 pub use presets::{BUILTIN, BUILTINS};
 pub use record::{Columns, Trajectory};
@@ -55,6 +57,6 @@ pub use spec::{
 pub use summary::{FilterSummary, ObstacleClearance, SolverSummary, Summary};
 pub use world::World;
 pub use xi::{
-    HJI_TOL, PREDICTED_TOL, Predicted, PredictedMargin, Prediction, XiSearch, search_xi0,
-    search_xi0_predicted,
+    HJI_TOL, PREDICTED_TOL, Predicted, PredictedMargin, Prediction, SearchBudget, XiSearch,
+    search_xi0, search_xi0_predicted, search_xi0_within,
 };

@@ -2,7 +2,7 @@
 
 use crate::summary::{Summary, summarize};
 use crate::xi::predict::predictor;
-use crate::xi::{XiSearch, search_xi0_predicted};
+use crate::xi::{SearchBudget, XiSearch, search_xi0_within};
 use crate::{Prepared, RunError, Scenario, SearchError, SimError, Trajectory, XiMode, prepare};
 use crate::{simulate, simulate_sampled};
 use std::time::Instant;
@@ -30,18 +30,16 @@ pub fn initial_xi(prep: &mut Prepared) -> Result<(Vec<f64>, Option<XiSearch>), S
         XiMode::Search {
             from,
             max_evaluations,
+            max_seconds,
             predict,
         } => {
             let predicted = predict.and_then(|p| predictor(prep, p));
             let phys = prep.physical_limit.clone();
-            let r = search_xi0_predicted(
-                &mut prep.game,
-                &x0,
-                &from,
-                &phys,
-                max_evaluations,
-                predicted,
-            )?;
+            let budget = SearchBudget {
+                evaluations: max_evaluations,
+                seconds: max_seconds,
+            };
+            let r = search_xi0_within(&mut prep.game, &x0, &from, &phys, budget, predicted)?;
             Ok((r.xi0.clone(), Some(r)))
         }
     }
@@ -63,6 +61,35 @@ pub fn run(s: &Scenario) -> Result<RunOutput, RunError> {
         Some(rate) => simulate_sampled(&prep, &xi0, rate),
     };
     let summary = summarize(&prep, &out, xi0, search, start.elapsed().as_secs_f64());
+    Ok(RunOutput {
+        trajectory: out.trajectory,
+        summary,
+        failure: out.failure,
+    })
+}
+
+/// The run from the best attempt of a ξ(0) search that failed, marked as such: its summary's
+/// `status` is `search-failed` and its `error` says why the search failed (what was closest and
+/// which constraint was short). For looking at what went wrong, never as a result.
+///
+/// # Errors
+/// [`RunError::Scenario`] when the scenario is invalid.
+pub fn run_best_attempt(s: &Scenario, failed: &SearchError) -> Result<RunOutput, RunError> {
+    let start = Instant::now();
+    let prep = prepare(s)?;
+    let SearchError::Infeasible { xi, .. } = failed;
+    let out = match prep.sim.controller_rate {
+        None => simulate(&prep, xi),
+        Some(rate) => simulate_sampled(&prep, xi, rate),
+    };
+    let mut summary = summarize(&prep, &out, xi.clone(), None, start.elapsed().as_secs_f64());
+    summary.status = "search-failed".into();
+    let run = out.failure.as_ref().map_or(String::new(), |f| {
+        format!("; this run then stopped early: {f}")
+    });
+    summary.error = Some(format!(
+        "not a result: the run from the best attempt of a failed search ({failed}){run}"
+    ));
     Ok(RunOutput {
         trajectory: out.trajectory,
         summary,

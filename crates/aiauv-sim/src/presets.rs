@@ -84,6 +84,7 @@ impl Scenario {
                 initial: None,
                 search_from: Some(P::XI_0.to_vec()),
                 search_max_evaluations: default_search_evals(),
+                search_max_seconds: crate::spec::DEFAULT_SEARCH_SECONDS,
                 predict_horizon: None,
                 predict_clearance: default_predict_clearance(),
                 predict_max_torque: None,

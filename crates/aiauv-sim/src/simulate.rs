@@ -111,6 +111,7 @@ fn run_loop<S: Observed>(
         max_steps: sim.max_steps,
         divergence_limit: sim.divergence_limit,
         rate,
+        report: crate::progress::observed().then_some(sim.t_end),
     };
     let period = limits.rate.map_or(sim.t_end, |r| 1.0 / r);
     let mut failure = None;

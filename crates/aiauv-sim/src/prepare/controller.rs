@@ -143,6 +143,16 @@ pub(super) fn xi(s: &Scenario, n: usize, p: &mut Problems) -> XiMode {
         (None, Some(v)) => XiMode::Search {
             from: p.vector("xi.search_from", v, 2 * n, "2n entries: ξ_q then ξ_q̇"),
             max_evaluations: s.xi.search_max_evaluations,
+            max_seconds: {
+                let v = s.xi.search_max_seconds;
+                if !(v > 0.0) {
+                    p.push(
+                        "xi.search_max_seconds",
+                        format!("= {v} s must be > 0 (inf: no limit)"),
+                    );
+                }
+                v
+            },
             predict: s.xi.predict_horizon.map(|h| {
                 if !(h > 0.0 && h <= s.simulation.t_end) {
                     p.push(

@@ -44,6 +44,8 @@ pub enum XiMode {
         from: Vec<f64>,
         /// Evaluation budget.
         max_evaluations: usize,
+        /// Wall-clock budget (s).
+        max_seconds: f64,
         /// Constraints on the predicted run, if any.
         predict: Option<PredictSettings>,
     },

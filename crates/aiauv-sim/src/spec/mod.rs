@@ -251,6 +251,13 @@ pub struct XiSpec {
     /// Maximum number of objective evaluations of the search.
     #[serde(default = "default_search_evals")]
     pub search_max_evaluations: usize,
+    /// Wall-clock budget (s) of the search: past it, the search stops and reports its best
+    /// attempt.
+    #[serde(
+        default = "default_search_seconds",
+        skip_serializing_if = "is_default_search_seconds"
+    )]
+    pub search_max_seconds: f64,
     /// Horizon (s) of the predicted run the search constrains (none: constraints at t = 0 only,
     /// as in the paper).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -271,6 +278,17 @@ pub(crate) fn default_predict_clearance() -> f64 {
 
 pub(crate) fn default_search_evals() -> usize {
     500
+}
+
+/// Default of [`XiSpec::search_max_seconds`].
+pub const DEFAULT_SEARCH_SECONDS: f64 = 600.0;
+
+pub(crate) fn default_search_seconds() -> f64 {
+    DEFAULT_SEARCH_SECONDS
+}
+
+fn is_default_search_seconds(v: &f64) -> bool {
+    *v == DEFAULT_SEARCH_SECONDS
 }
 
 /// Integrator.
@@ -332,6 +350,41 @@ pub struct SimulationSpec {
     /// Relative tolerance of the adaptive ξ integrator.
     #[serde(default = "xi_tol", skip_serializing_if = "is_xi_tol")]
     pub xi_tolerance: f64,
+    /// Largest `trajectory.csv` (MB) a run may write: a run whose estimate (samples × columns ×
+    /// ≈ 21 bytes) exceeds it is refused before it starts.
+    #[serde(
+        default = "default_max_output_mb",
+        skip_serializing_if = "is_default_max_output_mb"
+    )]
+    pub max_output_mb: f64,
+    /// Largest memory (MB) the samples of a run may take (estimated as samples × columns × 16
+    /// bytes: the samples and one copy of them); a run past it is refused before it starts.
+    #[serde(
+        default = "default_max_memory_mb",
+        skip_serializing_if = "is_default_max_memory_mb"
+    )]
+    pub max_memory_mb: f64,
+}
+
+/// Default of [`SimulationSpec::max_output_mb`].
+pub const DEFAULT_MAX_OUTPUT_MB: f64 = 1000.0;
+/// Default of [`SimulationSpec::max_memory_mb`].
+pub const DEFAULT_MAX_MEMORY_MB: f64 = 4000.0;
+
+fn default_max_output_mb() -> f64 {
+    DEFAULT_MAX_OUTPUT_MB
+}
+
+fn is_default_max_output_mb(v: &f64) -> bool {
+    *v == DEFAULT_MAX_OUTPUT_MB
+}
+
+fn default_max_memory_mb() -> f64 {
+    DEFAULT_MAX_MEMORY_MB
+}
+
+fn is_default_max_memory_mb(v: &f64) -> bool {
+    *v == DEFAULT_MAX_MEMORY_MB
 }
 
 /// The method of [`SimulationSpec::xi_integrator`].
@@ -377,6 +430,8 @@ impl Default for SimulationSpec {
             xi_integrator: XiIntegratorKind::Adaptive,
             xi_substeps: None,
             xi_tolerance: 1e-6,
+            max_output_mb: DEFAULT_MAX_OUTPUT_MB,
+            max_memory_mb: DEFAULT_MAX_MEMORY_MB,
         }
     }
 }

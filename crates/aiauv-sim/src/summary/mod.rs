@@ -253,13 +253,9 @@ pub(crate) fn summarize(
     });
     let late = t.last().map_or(0.0, |te| 0.75 * te);
     let (max_abs_tau_per_joint, torque_saturated_time) = torque_stats(tr, prep);
-    let settle = |thr| {
-        if failure.is_some() {
-            None
-        } else {
-            settle_time(&t, &err, thr)
-        }
-    };
+    // Over the samples written: up to the stop when the run stopped early (a run that reached
+    // 1e-10 rad and then ran out of steps has settled).
+    let settle = |thr| settle_time(&t, &err, thr);
     Summary {
         scenario: prep.name.clone(),
         status: if failure.is_some() {

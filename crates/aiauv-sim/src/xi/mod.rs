@@ -6,7 +6,7 @@ pub mod predict;
 mod search;
 
 pub use constraint::ConstraintKind;
-pub use search::{search_xi0, search_xi0_predicted};
+pub use search::{SearchBudget, search_xi0, search_xi0_predicted, search_xi0_within};
 
 use serde::Serialize;
 use std::collections::HashMap;
@@ -57,6 +57,11 @@ fn key(xi: &[f64]) -> Vec<u64> {
 }
 
 impl Memo<'_> {
+    /// The prediction of `xi`, if already made.
+    pub(crate) fn cached(&self, xi: &[f64]) -> Option<Prediction> {
+        self.cache.get(&key(xi)).cloned()
+    }
+
     pub(crate) fn get(&mut self, xi: &[f64]) -> Prediction {
         if let Some(r) = self.cache.get(&key(xi)) {
             return r.clone();

@@ -118,6 +118,7 @@ pub fn predict_margins(
         max_steps: prep.sim.max_steps,
         divergence_limit: prep.sim.divergence_limit,
         rate: None,
+        report: None,
     };
     let phys = &prep.physical_limit;
     let mut sample = |sys: &mut ContinuousLoop, t: f64, y: &[f64]| {

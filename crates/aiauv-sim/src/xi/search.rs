@@ -9,19 +9,47 @@
 //! one gradient integrated in parallel).
 
 use super::constraint::{Constraint, ConstraintKind};
-use super::{Memo, Predicted, PredictedMargin, XiSearch};
+use super::{Memo, Predicted, PredictedMargin, Prediction, XiSearch};
 use crate::SearchError;
 use aiauv_control::BarrierWeights;
 use h2hinf::GameController;
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
+use std::time::Instant;
+
+/// What a search may spend: objective evaluations and wall-clock seconds. Past either, or when
+/// a stop is requested ([`crate::interrupt`]), it stops and reports its best attempt.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SearchBudget {
+    /// Objective evaluations of the solver.
+    pub evaluations: usize,
+    /// Wall-clock seconds (`f64::INFINITY`: no limit).
+    pub seconds: f64,
+}
+
+/// The best point seen: admissible before not, then the smallest worst violation, then the
+/// nearest.
+struct Best {
+    admissible: bool,
+    worst: f64,
+    distance: f64,
+    xi: Vec<f64>,
+}
 
 struct Problem<'a> {
     ctrl: RefCell<&'a mut GameController<BarrierWeights>>,
     x0: &'a [f64],
+    from: Vec<f64>,
     lo: Vec<f64>,
     hi: Vec<f64>,
     predicted: Option<RefCell<Memo<'a>>>,
+    started: Instant,
+    budget: SearchBudget,
+    /// Why the search stopped before the solver finished, once it has.
+    stopped: RefCell<Option<String>>,
+    best: RefCell<Option<Best>>,
+    evaluations: Cell<usize>,
+    evaluations_at_stop: Cell<usize>,
 }
 
 impl Problem<'_> {
@@ -78,8 +106,17 @@ impl Problem<'_> {
     fn constraints_predicted(&self, xi: &[f64]) -> Vec<Constraint> {
         let mut out = Vec::new();
         if let Some(memo) = &self.predicted {
+            let stopped = self.expired();
             let mut memo = memo.borrow_mut();
-            let r = memo.get(xi);
+            // Once stopped, no new prediction: an unknown point counts as violating everything.
+            let r = match memo.cached(xi) {
+                Some(r) => r,
+                None if stopped => Prediction {
+                    margins: vec![f64::NAN; memo.p.names.len()],
+                    failure: Some((0.0, "not predicted: the search had stopped".into())),
+                },
+                None => memo.get(xi),
+            };
             let p = &memo.p;
             for (k, name) in p.names.iter().enumerate() {
                 let m = r.margins[k];
@@ -142,13 +179,41 @@ pub fn search_xi0_predicted(
     max_evaluations: usize,
     predicted: Option<Predicted<'_>>,
 ) -> Result<XiSearch, SearchError> {
-    let prob = Problem::new(ctrl, x0, physical_limit, predicted);
+    let budget = SearchBudget {
+        evaluations: max_evaluations,
+        seconds: f64::INFINITY,
+    };
+    search_xi0_within(ctrl, x0, from, physical_limit, budget, predicted)
+}
+
+/// As [`search_xi0_predicted`], within a budget of evaluations and seconds. A search stopped by
+/// its time budget or by [`crate::interrupt::request`] returns the nearest admissible point it
+/// had seen (its status says so), or fails with its best attempt.
+///
+/// # Errors
+/// [`SearchError::Infeasible`] if no point seen satisfies every constraint.
+pub fn search_xi0_within(
+    ctrl: &mut GameController<BarrierWeights>,
+    x0: &[f64],
+    from: &[f64],
+    physical_limit: &[f64],
+    budget: SearchBudget,
+    predicted: Option<Predicted<'_>>,
+) -> Result<XiSearch, SearchError> {
+    let prob = Problem::new(ctrl, x0, from, physical_limit, budget, predicted);
     if feasible(&prob.constraints(from)) {
         let status = "xi_0 admissible: no solve needed".to_string();
-        return prob.finish(from.to_vec(), from, true, 0, status);
+        return prob.finish(from.to_vec(), true, 0, status);
     }
-    let (status, x, evaluations) = solve(&prob, from, max_evaluations);
-    prob.finish(x, from, false, evaluations, status)
+    let (status, x, evaluations) = solve(&prob, from, budget.evaluations);
+    let stopped = prob.stopped.borrow().clone();
+    match (stopped, prob.best.borrow_mut().take()) {
+        (Some(why), Some(best)) => {
+            let status = format!("stopped: {why}; the best point seen");
+            prob.finish(best.xi, false, prob.evaluations_at_stop.get(), status)
+        }
+        _ => prob.finish(x, false, evaluations, status),
+    }
 }
 
 /// Forward-difference step of the predicted margins, well above the integrator's tolerance; the
@@ -161,7 +226,9 @@ impl<'a> Problem<'a> {
     fn new(
         ctrl: &'a mut GameController<BarrierWeights>,
         x0: &'a [f64],
+        from: &[f64],
         physical_limit: &[f64],
+        budget: SearchBudget,
         predicted: Option<Predicted<'a>>,
     ) -> Self {
         let n = ctrl.n();
@@ -171,6 +238,13 @@ impl<'a> Problem<'a> {
         Problem {
             ctrl: RefCell::new(ctrl),
             x0,
+            from: from.to_vec(),
+            started: Instant::now(),
+            budget,
+            stopped: RefCell::new(None),
+            best: RefCell::new(None),
+            evaluations: Cell::new(0),
+            evaluations_at_stop: Cell::new(0),
             lo,
             hi,
             predicted: predicted.map(|p| {
@@ -181,6 +255,71 @@ impl<'a> Problem<'a> {
                 })
             }),
         }
+    }
+
+    /// Whether the search must stop (time budget, or a stop requested); latched.
+    fn expired(&self) -> bool {
+        if self.stopped.borrow().is_some() {
+            return true;
+        }
+        let why = if crate::interrupt::requested() {
+            "interrupted".to_string()
+        } else if self.started.elapsed().as_secs_f64() > self.budget.seconds {
+            format!(
+                "its time budget, xi.search_max_seconds = {} s, ran out",
+                self.budget.seconds
+            )
+        } else {
+            return false;
+        };
+        *self.stopped.borrow_mut() = Some(why);
+        self.evaluations_at_stop.set(self.evaluations.get());
+        true
+    }
+
+    /// Records the point the solver evaluates (while the search runs), and reports progress.
+    fn observe(&self, xi: &[f64]) {
+        self.evaluations.set(self.evaluations.get() + 1);
+        if self.expired() {
+            return;
+        }
+        let cons = self.constraints(xi);
+        let worst = cons
+            .iter()
+            .max_by(|a, b| a.value.total_cmp(&b.value))
+            .map_or((f64::NEG_INFINITY, String::new()), |c| {
+                (c.value, c.name.clone())
+            });
+        let cand = Best {
+            admissible: feasible(&cons),
+            worst: if worst.0.is_nan() {
+                f64::INFINITY
+            } else {
+                worst.0
+            },
+            distance: dist(xi, &self.from),
+            xi: xi.to_vec(),
+        };
+        let mut best = self.best.borrow_mut();
+        let better = best
+            .as_ref()
+            .is_none_or(|b| match (cand.admissible, b.admissible) {
+                (true, false) => true,
+                (false, true) => false,
+                (true, true) => cand.distance < b.distance,
+                (false, false) => cand.worst < b.worst,
+            });
+        if better {
+            *best = Some(cand);
+        }
+        let b = best.as_ref().expect("set above");
+        crate::progress::report(&crate::progress::Progress::Search {
+            evaluations: self.evaluations.get(),
+            max_evaluations: self.budget.evaluations,
+            best_violation: if b.admissible { 0.0 } else { b.worst },
+            worst_constraint: if b.admissible { String::new() } else { worst.1 },
+            elapsed_s: self.started.elapsed().as_secs_f64(),
+        });
     }
 
     /// Number of predicted constraints: the margins and whether the predicted run completes.
@@ -198,6 +337,11 @@ impl<'a> Problem<'a> {
 
     /// The value of solver constraint `k` at `xi` (a large finite value where it is undefined).
     fn value(&self, k: usize, xi: &[f64]) -> f64 {
+        if self.expired() {
+            // Stopped: the solver's remaining evaluations cost nothing (the best point seen is
+            // what the search returns).
+            return 1e6;
+        }
         let (n, first) = (self.lo.len(), self.first_predicted());
         let v = if k < 2 {
             self.constraints_at_start(xi)[k].value
@@ -211,6 +355,9 @@ impl<'a> Problem<'a> {
 
     /// Predicts the forward-difference points of `xi` at once (in parallel).
     fn prefetch(&self, xi: &[f64]) {
+        if self.expired() {
+            return;
+        }
         if let Some(memo) = &self.predicted {
             let points: Vec<Vec<f64>> = (0..xi.len())
                 .map(|i| {
@@ -225,6 +372,10 @@ impl<'a> Problem<'a> {
 
     /// The gradient of solver constraint `k` at `xi` (value `f0`) into `g`.
     fn gradient(&self, k: usize, xi: &[f64], f0: f64, g: &mut [f64]) {
+        if self.expired() {
+            g.fill(0.0);
+            return;
+        }
         let mut z = xi.to_vec();
         for i in 0..xi.len() {
             if k < self.first_predicted() {
@@ -272,22 +423,25 @@ impl<'a> Problem<'a> {
     fn finish(
         &self,
         xi: Vec<f64>,
-        from: &[f64],
         start_feasible: bool,
         evaluations: usize,
         status: String,
     ) -> Result<XiSearch, SearchError> {
+        let from = &self.from[..];
         let cons = self.constraints(&xi);
         if !feasible(&cons) {
-            let violated = cons
+            let mut short: Vec<&Constraint> = cons.iter().filter(|c| !c.holds()).collect();
+            short.sort_by(|a, b| b.value.total_cmp(&a.value));
+            let violated = short
                 .iter()
-                .filter(|c| !c.holds())
                 .map(|c| format!("{} (by {:.3e})", c.name, c.value))
                 .collect();
             return Err(SearchError::Infeasible {
                 distance: dist(&xi, from),
                 violated,
                 evaluations,
+                xi,
+                stopped: self.stopped.borrow().clone(),
             });
         }
         let binding = cons
@@ -326,6 +480,7 @@ fn solve(prob: &Problem<'_>, from: &[f64], max_evaluations: usize) -> (String, V
     let evals = std::cell::Cell::new(0usize);
     let objective = |xi: &[f64], grad: Option<&mut [f64]>, _: &mut ()| {
         evals.set(evals.get() + 1);
+        prob.observe(xi);
         if let Some(g) = grad {
             for i in 0..m {
                 g[i] = 2.0 * (xi[i] - from[i]);
