@@ -38,6 +38,11 @@ enum Command {
         /// Built-in name or path of a TOML file.
         scenario: String,
     },
+    /// Check a scenario file: every problem at once, with line and column (nothing is run).
+    Validate {
+        /// Path of a TOML file (or a built-in name).
+        scenario: String,
+    },
     /// Run a scenario and write trajectory.csv, summary.json and figures/ into DIR.
     Run {
         /// Built-in name or path of a TOML file.
@@ -217,6 +222,35 @@ fn exit_code(e: &anyhow::Error) -> u8 {
     2
 }
 
+/// `aiauv validate`: every problem of a scenario file, with line and column; exit 2 if any.
+fn validate(name: &str) -> Result<ExitCode> {
+    let (text, shown) = match Scenario::builtin(name) {
+        Some(s) => (s.to_toml(), name.to_string()),
+        None => {
+            let path = Path::new(name);
+            if !path.is_file() {
+                return Err(load(name).map(|_| ()).unwrap_err().into());
+            }
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?;
+            (text, path.display().to_string())
+        }
+    };
+    match aiauv_sim::diagnose(&text) {
+        Ok(s) => {
+            emit(&format!("{shown}: valid ({})\n", s.name))?;
+            Ok(ExitCode::SUCCESS)
+        }
+        Err(problems) => {
+            for p in &problems {
+                eprintln!("{shown}:{p}");
+            }
+            eprintln!("{shown}: {} problem(s); nothing was run", problems.len());
+            Ok(ExitCode::from(2))
+        }
+    }
+}
+
 /// Loads a built-in scenario or a TOML file.
 fn load(name: &str) -> Result<Scenario, ScenarioError> {
     if let Some(s) = Scenario::builtin(name) {
@@ -245,10 +279,7 @@ fn write_outputs(
     no_figures: bool,
 ) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    output::write_atomic(
-        &out.join("trajectory.csv"),
-        output::trajectory_csv(&result.trajectory).as_bytes(),
-    )?;
+    output::write_trajectory_csv(&out.join("trajectory.csv"), &result.trajectory)?;
     let json = serde_json::to_string_pretty(&result.summary)?;
     output::write_atomic(&out.join("summary.json"), json.as_bytes())?;
     if !no_figures && result.trajectory.len() > 1 {
@@ -314,6 +345,15 @@ fn run(
     let s = load(scenario)?;
     let s = if baseline { s.baseline() } else { s };
     let dir = outdir::OutputDir::prepare(target, outdir::Origin::new("run", &s.name), force)?;
+    if let Ok(p) = aiauv_sim::prepare(&s) {
+        let e = p.estimate;
+        if e.output_mb > 50.0 {
+            eprintln!(
+                "note: {:.0} samples of {} columns: trajectory.csv will take about {:.0} MB",
+                e.samples, e.columns, e.output_mb
+            );
+        }
+    }
     let result = match aiauv_sim::run(&s) {
         Ok(r) => r,
         Err(aiauv_sim::RunError::Search(e)) => return failed_search(&s, &e, dir, no_figures),
@@ -447,6 +487,7 @@ fn main() -> ExitCode {
             force,
         } => run(&scenario, &out, no_figures, baseline, force),
         Command::Export { what } => export(what),
+        Command::Validate { scenario } => validate(&scenario),
         Command::Scene {
             seed,
             index,

@@ -3,7 +3,6 @@
 
 use aiauv_sim::Trajectory;
 use anyhow::{Context, Result};
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// A temporary sibling of `path` that keeps its extension (plotters picks the format from it).
@@ -41,18 +40,42 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     r
 }
 
-/// The trajectory as CSV: one header line, then one line per sample.
-pub fn trajectory_csv(t: &Trajectory) -> String {
-    let mut s = t.columns().join(",");
-    s.push('\n');
-    for i in 0..t.len() {
-        for (j, v) in t.row(i).iter().enumerate() {
-            if j > 0 {
-                s.push(',');
-            }
-            let _ = write!(s, "{v}");
-        }
-        s.push('\n');
+/// Writes the trajectory as CSV to `path` atomically, streamed (no copy of it in memory).
+///
+/// # Errors
+/// As [`write_atomic`].
+pub fn write_trajectory_csv(path: &Path, t: &Trajectory) -> Result<()> {
+    use std::io::Write as _;
+    if path.is_dir() {
+        let why = format!(
+            "cannot write {}: it is a directory; name a file",
+            path.display()
+        );
+        return Err(std::io::Error::new(std::io::ErrorKind::IsADirectory, why).into());
     }
-    s
+    let tmp = temp_path(path);
+    let write = || -> std::io::Result<()> {
+        let mut w = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
+        writeln!(w, "{}", t.columns().join(","))?;
+        for i in 0..t.len() {
+            for (j, v) in t.row(i).iter().enumerate() {
+                if j > 0 {
+                    w.write_all(b",")?;
+                }
+                write!(w, "{v}")?;
+            }
+            w.write_all(b"\n")?;
+        }
+        w.into_inner().map_err(|e| e.into_error())?.sync_all()
+    };
+    let r = write()
+        .with_context(|| format!("cannot write {}", path.display()))
+        .and_then(|()| {
+            std::fs::rename(&tmp, path)
+                .with_context(|| format!("cannot move {} into place", path.display()))
+        });
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    r
 }

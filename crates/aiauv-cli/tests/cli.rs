@@ -516,3 +516,34 @@ fn a_failed_write_leaves_no_temporary() {
     assert_eq!(count(&d), 1);
     assert_eq!(count(&d.join("urdf")), 0);
 }
+
+#[test]
+fn validate_reports_every_problem_with_its_line_and_runs_nothing() {
+    let text = aiauv_sim::Scenario::paper_case2()
+        .to_toml()
+        .replace("gamma = 1.2", "gamma = 1.0\ngama = 3.0")
+        .replace("t_end = 30.0", "t_end = \"long\"")
+        .replace("rtol = 0.000000001", "rtol = -1.0");
+    let line = |needle: &str| text.lines().position(|l| l.starts_with(needle)).unwrap() + 1;
+    let d = scratch("validate");
+    let file = d.join("bad.toml");
+    std::fs::write(&file, &text).unwrap();
+    let o = aiauv(&["validate", file.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    for (needle, field) in [
+        ("gamma = 1.0", "controller.gamma"),
+        ("gama", "controller.gama"),
+        ("t_end", "simulation.t_end"),
+        ("rtol", "simulation.rtol"),
+    ] {
+        let at = format!("bad.toml:{}:", line(needle));
+        assert!(
+            e.lines().any(|l| l.contains(&at) && l.contains(field)),
+            "{field} at {at}: {e}"
+        );
+    }
+    assert!(e.contains("4 problem(s); nothing was run"), "{e}");
+    let o = aiauv(&["validate", "paper-case2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}

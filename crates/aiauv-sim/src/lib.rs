@@ -43,16 +43,19 @@ pub use aiauv_model::LinkShape;
 pub use closed_loop::LoopError;
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use pipeline::{RunOutput, initial_xi, run, run_best_attempt};
-pub use prepare::{PlantChoice, PredictSettings, Prepared, SimSettings, XiMode, prepare};
+pub use prepare::{
+    CSV_BYTES_PER_VALUE, Estimate, PlantChoice, PredictSettings, Prepared, SimSettings, XiMode,
+    prepare,
+};
 pub use presets::{BUILTIN, BUILTINS};
 pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use simulate::{Simulated, controller_for, simulate, simulate_sampled};
 pub use spec::{
-    BarrierSpec, ControllerSpec, DisturbanceMode, FilterSpec, GoalSpec, IntegratorKind,
+    BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FilterSpec, GoalSpec, IntegratorKind,
     LinkShapeSpec, MotionSpec, ObstacleSpec, PerJoint, PlantModel, PlantSpec, ScalarOrMatrix,
     Scenario, ShapeSpec, SimulationSpec, ThrusterSpec, TrajectorySpec, VehicleSpec, WeightSpec,
-    XiSpec,
+    XiSpec, diagnose,
 };
 pub use summary::{FilterSummary, ObstacleClearance, SolverSummary, Summary};
 pub use world::World;

@@ -7,7 +7,7 @@ mod simulation;
 mod vehicle;
 mod world;
 
-pub use simulation::SimSettings;
+pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, SimSettings};
 pub use vehicle::PlantChoice;
 pub(crate) use world::configuration_problem;
 
@@ -88,6 +88,8 @@ pub struct Prepared {
     pub filter: Option<aiauv_control::FilterConfig>,
     /// The trajectory's columns.
     pub columns: Columns,
+    /// What the run will write and hold, estimated.
+    pub estimate: simulation::Estimate,
 }
 
 impl Prepared {
@@ -240,12 +242,61 @@ fn invalid(field: &str, message: impl ToString) -> ScenarioError {
     }])
 }
 
+/// The most links of a vehicle (64 joints: the collision pairs grow as its square).
+pub const MAX_LINKS: usize = 65;
+/// The most obstacles of a scenario.
+pub const MAX_OBSTACLES: usize = 256;
+/// The most thrusters of a vehicle.
+pub const MAX_THRUSTERS: usize = 256;
+
+/// The sizes a scenario may have: a vehicle of 2 to [`MAX_LINKS`] links, at most
+/// [`MAX_OBSTACLES`] obstacles and [`MAX_THRUSTERS`] thrusters.
+fn sizes(s: &Scenario, p: &mut Problems) {
+    let links = s.vehicle.link_lengths.len();
+    if links < 2 {
+        p.push(
+            "vehicle.link_lengths",
+            format!(
+                "has {links} entries; a vehicle needs at least 2 links (one joint between them)"
+            ),
+        );
+    } else if links > MAX_LINKS {
+        p.push(
+            "vehicle.link_lengths",
+            format!("has {links} entries; at most {MAX_LINKS} links (64 joints) are supported"),
+        );
+    }
+    if s.obstacles.len() > MAX_OBSTACLES {
+        p.push(
+            "obstacles",
+            format!(
+                "has {} entries; at most {MAX_OBSTACLES} obstacles are supported",
+                s.obstacles.len()
+            ),
+        );
+    }
+    if s.vehicle.thrusters.len() > MAX_THRUSTERS {
+        p.push(
+            "vehicle.thrusters",
+            format!(
+                "has {} entries; at most {MAX_THRUSTERS} thrusters are supported",
+                s.vehicle.thrusters.len()
+            ),
+        );
+    }
+}
+
 /// Validates a scenario and builds its run objects. Every problem found is reported at once.
 ///
 /// # Errors
 /// [`ScenarioError::Invalid`] listing each invalid field with its value and what would be valid.
 pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let mut p = Problems(Vec::new());
+    sizes(s, &mut p);
+    if !p.0.is_empty() {
+        // Without a sound number of links every per-joint field would only repeat it.
+        return Err(ScenarioError::Invalid(p.0));
+    }
     let axes = vehicle::joint_axes(s, &mut p);
     let n = s.vehicle.link_lengths.len().saturating_sub(1).max(1);
     let vehicle = vehicle::build_vehicle(&s.vehicle, &axes, &mut p);
@@ -315,6 +366,10 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         let why = format!("the output column {name:?} would appear twice; rename an obstacle");
         invalid("obstacles", why)
     })?;
+    let estimate = simulation::resources(&s.simulation, columns.len(), &mut p);
+    if !p.0.is_empty() {
+        return Err(ScenarioError::Invalid(p.0));
+    }
     Ok(Prepared {
         name: s.name.clone(),
         n,
@@ -333,5 +388,6 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         disturbance: s.simulation.disturbance,
         columns,
         filter,
+        estimate,
     })
 }

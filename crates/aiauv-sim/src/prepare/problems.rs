@@ -35,21 +35,35 @@ impl Problems {
             );
             return vec![f64::NAN; len];
         }
-        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        for (i, x) in v.iter().enumerate().filter(|(_, x)| !x.is_finite()) {
             self.push(
                 format!("{field}[{i}]"),
-                format!("= {} is not a finite number", v[i]),
+                format!("= {x} is not a finite number"),
             );
         }
         v.to_vec()
     }
 
     pub(crate) fn nonneg(&mut self, field: &str, v: &[f64]) {
-        if let Some(i) = v.iter().position(|x| !(*x >= 0.0 && x.is_finite())) {
-            self.push(
-                format!("{field}[{i}]"),
-                format!("= {} must be a finite number ≥ 0", v[i]),
-            );
+        for (i, x) in v.iter().enumerate() {
+            if !(*x >= 0.0 && x.is_finite()) {
+                self.push(
+                    format!("{field}[{i}]"),
+                    format!("= {x} must be a finite number ≥ 0"),
+                );
+            }
+        }
+    }
+
+    /// Every entry of `v` a finite number > 0 (each bad one named).
+    pub(crate) fn all_positive(&mut self, field: &str, v: &[f64], unit: &str) {
+        for (i, x) in v.iter().enumerate() {
+            if !(*x > 0.0 && x.is_finite()) {
+                self.push(
+                    format!("{field}[{i}]"),
+                    format!("= {x} {unit} must be a finite number > 0"),
+                );
+            }
         }
     }
 

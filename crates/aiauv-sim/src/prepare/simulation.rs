@@ -2,7 +2,7 @@
 
 use super::problems::Problems;
 use crate::ode::Method;
-use crate::spec::{IntegratorKind, Scenario, XiIntegratorKind};
+use crate::spec::{IntegratorKind, Scenario, SimulationSpec, XiIntegratorKind};
 use aiauv_control::XiIntegrator;
 
 /// Integration and output settings, validated.
@@ -106,4 +106,70 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
         divergence_limit: sim.divergence_limit,
         controller_rate: sim.controller_rate,
     }
+}
+
+/// Bytes per value of `trajectory.csv` (19–22 measured on the built-ins: shortest round-trip
+/// decimals and a comma).
+pub const CSV_BYTES_PER_VALUE: f64 = 21.0;
+
+/// Bytes per value held in memory during a run: the samples and one copy of them.
+pub const MEMORY_BYTES_PER_VALUE: f64 = 16.0;
+
+/// What a run will write and hold, estimated before it starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// Output samples.
+    pub samples: f64,
+    /// Columns per sample.
+    pub columns: usize,
+    /// Size of `trajectory.csv` (MB).
+    pub output_mb: f64,
+    /// Memory of the samples (MB).
+    pub memory_mb: f64,
+}
+
+impl Estimate {
+    /// The estimate for these settings and this many columns.
+    pub fn new(sim: &SimulationSpec, columns: usize) -> Self {
+        let samples = (sim.t_end / sim.dt_out).floor() + 1.0;
+        let values = samples * columns as f64;
+        Self {
+            samples,
+            columns,
+            output_mb: values * CSV_BYTES_PER_VALUE / 1e6,
+            memory_mb: values * MEMORY_BYTES_PER_VALUE / 1e6,
+        }
+    }
+}
+
+/// Refuses a run whose estimated output or memory exceeds the scenario's limits.
+pub(super) fn resources(sim: &SimulationSpec, columns: usize, p: &mut Problems) -> Estimate {
+    let e = Estimate::new(sim, columns);
+    p.positive("simulation.max_output_mb", sim.max_output_mb);
+    p.positive("simulation.max_memory_mb", sim.max_memory_mb);
+    let what = format!(
+        "= {} s at simulation.dt_out = {} s is {:.3e} samples of {columns} columns",
+        sim.t_end, sim.dt_out, e.samples
+    );
+    if e.output_mb > sim.max_output_mb {
+        p.push(
+            "simulation.t_end",
+            format!(
+                "{what}: trajectory.csv would take about {:.0} MB, more than simulation.max_output_mb = {} MB; \
+                 raise that key, shorten t_end or lengthen dt_out",
+                e.output_mb, sim.max_output_mb
+            ),
+        );
+    }
+    if e.memory_mb > sim.max_memory_mb {
+        p.push(
+            "simulation.t_end",
+            format!(
+                "{what}: the samples would take about {:.0} MB of memory, more than simulation.max_memory_mb = {} MB; \
+                 raise that key, shorten t_end or lengthen dt_out",
+                e.memory_mb, sim.max_memory_mb
+            ),
+        );
+    }
+    e
 }

@@ -104,6 +104,11 @@ pub(super) fn build_vehicle(
 ) -> Option<Vehicle> {
     let links = v.link_lengths.len();
     let before = p.0.len();
+    p.all_positive("vehicle.link_lengths", &v.link_lengths, "m");
+    p.all_positive("vehicle.link_masses", &v.link_masses, "kg");
+    if let Some(vol) = &v.link_volumes {
+        p.all_positive("vehicle.link_volumes", vol, "m³");
+    }
     let radius = p.per_joint("vehicle.link_radius", &v.link_radius, links);
     let cg_z = p.per_joint("vehicle.cg_z", &v.cg_z, links);
     if v.link_masses.len() != links {
@@ -126,6 +131,10 @@ pub(super) fn build_vehicle(
         other => other.clone(),
     };
     if p.0.len() > before || axes.len() + 1 != links {
+        return None;
+    }
+    p.all_positive("vehicle.link_radius", &radius, "m");
+    if p.0.len() > before {
         return None;
     }
     let hydro = v.hydro;

@@ -7,9 +7,11 @@
 
 use serde::{Deserialize, Serialize};
 
+mod diagnose;
 mod vehicle;
 mod world;
 
+pub use diagnose::{Diagnostic, diagnose};
 pub use vehicle::{PlantModel, PlantSpec, ThrusterSpec, VehicleSpec};
 pub use world::{MotionSpec, ObstacleSpec, ShapeSpec};
 
@@ -442,7 +444,10 @@ impl Scenario {
     /// # Errors
     /// [`crate::ScenarioError::Parse`] with the parser's message (line, column, and what was expected).
     pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
-        toml::from_str(text).map_err(|e| crate::ScenarioError::Parse(e.to_string()))
+        toml::from_str(text).map_err(|e| {
+            let field = diagnose::field_at(text, &e).map_or(String::new(), |f| format!("`{f}`: "));
+            crate::ScenarioError::Parse(format!("{field}{e}"))
+        })
     }
 
     /// The complete TOML of the scenario ([`Scenario::from_toml`] reads it back unchanged).
