@@ -28,6 +28,14 @@ pub enum ModelError {
         /// Value given.
         value: f64,
     },
+    /// A quantity that must be non-negative and finite is not.
+    #[error("{field} = {value} is invalid: it must be a finite number ≥ 0")]
+    Negative {
+        /// Field name, with index.
+        field: String,
+        /// Value given.
+        value: f64,
+    },
     /// A joint axis other than `y` or `z`.
     #[error("{field} = {value:?} is not a joint axis: use \"y\" or \"z\"")]
     UnknownAxis {

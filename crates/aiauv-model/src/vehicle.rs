@@ -187,8 +187,8 @@ impl Vehicle {
             ("v_ref", h.v_ref),
         ] {
             if !(v >= 0.0 && v.is_finite()) {
-                return Err(ModelError::NotPositive {
-                    field: format!("vehicle.hydro.{name} (must be ≥ 0)"),
+                return Err(ModelError::Negative {
+                    field: format!("vehicle.hydro.{name}"),
                     value: v,
                 });
             }

@@ -171,7 +171,21 @@ pub(super) fn build_vehicle(
     match vehicle.validate() {
         Ok(()) => Some(vehicle),
         Err(e) => {
-            p.push("vehicle", e.to_string());
+            match &e {
+                aiauv_model::ModelError::NotPositive { field, value } => {
+                    p.push(
+                        field.clone(),
+                        format!("= {value} must be a finite number > 0"),
+                    );
+                }
+                aiauv_model::ModelError::Negative { field, value } => {
+                    p.push(
+                        field.clone(),
+                        format!("= {value} must be a finite number ≥ 0"),
+                    );
+                }
+                _ => p.push("vehicle", e.to_string()),
+            }
             None
         }
     }

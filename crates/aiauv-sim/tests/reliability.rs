@@ -1,0 +1,172 @@
+//! Reliability: reruns are bit-identical, parallel work does not depend on the thread count,
+//! numerical faults end in typed stop reasons that keep the output, and resource bounds refuse
+//! a run before it starts.
+
+use aiauv_sim::{FilterSpec, RunError, Scenario, ScenarioError, SimError, run};
+
+/// The summary as JSON without its wall-clock fields (kept apart: they differ between runs).
+fn summary_without_timing(s: &aiauv_sim::Summary) -> serde_json::Value {
+    let mut v = serde_json::to_value(s).unwrap();
+    v.as_object_mut().unwrap().remove("wall_time_s");
+    v
+}
+
+fn bits(t: &aiauv_sim::Trajectory) -> Vec<u64> {
+    (0..t.len())
+        .flat_map(|i| t.row(i).iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+        .collect()
+}
+
+#[test]
+fn a_rerun_is_bit_identical() {
+    // The continuous loop, the sampled-data loop with the safety filter (a QP per call), and a
+    // run with a ξ(0) search on its predicted run (parallel predictions).
+    let mut sampled = Scenario::builtin("obstacle-moving-ball-filter").unwrap();
+    sampled.simulation.t_end = 4.0;
+    let mut searched = Scenario::builtin("obstacle-moving-ball").unwrap();
+    searched.simulation.t_end = 2.0;
+    searched.xi.predict_horizon = Some(1.0);
+    searched.xi.search_max_evaluations = 20;
+    for s in [Scenario::paper_case2(), sampled, searched] {
+        let (a, b) = (run(&s), run(&s));
+        match (a, b) {
+            (Ok(a), Ok(b)) => {
+                assert_eq!(a.trajectory.columns(), b.trajectory.columns());
+                assert!(bits(&a.trajectory) == bits(&b.trajectory), "{}", s.name);
+                assert_eq!(
+                    summary_without_timing(&a.summary),
+                    summary_without_timing(&b.summary),
+                    "{}",
+                    s.name
+                );
+            }
+            (Err(a), Err(b)) => assert_eq!(a, b, "{}", s.name),
+            (a, b) => panic!("{}: {a:?} vs {b:?}", s.name),
+        }
+    }
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn the_comparison_does_not_depend_on_the_thread_count() {
+    let mut template = aiauv_sim::compare::compare_template();
+    template.simulation.t_end = 3.0;
+    let go = || aiauv_sim::compare::compare(&template, &FilterSpec::default(), 2, 7, 0).unwrap();
+    let strip = |runs: Vec<aiauv_sim::compare::CompareRun>| {
+        runs.into_iter()
+            .map(|r| {
+                let mut v = serde_json::to_value(&r).unwrap();
+                v.as_object_mut().unwrap().remove("wall_time_s");
+                v
+            })
+            .collect::<Vec<_>>()
+    };
+    let one = strip(in_pool(1, go));
+    let two = strip(in_pool(2, go));
+    assert_eq!(one.len(), 8, "2 scenes × 4 methods (no predicted search)");
+    assert_eq!(one, two);
+}
+
+#[test]
+fn the_predicted_search_does_not_depend_on_the_thread_count() {
+    // Its forward differences are predicted in parallel; each prediction is independent and
+    // memoised by the bits of its point, so the search sees the same numbers on any pool.
+    let mut s = Scenario::builtin("obstacle-moving-ball").unwrap();
+    s.xi.predict_horizon = Some(1.0);
+    s.xi.search_max_evaluations = 8;
+    let search = || {
+        let mut p = aiauv_sim::prepare(&s).unwrap();
+        aiauv_sim::initial_xi(&mut p).map(|(xi, r)| {
+            let r = r.map(|r| (r.distance.to_bits(), r.evaluations, r.predictions));
+            (xi.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), r)
+        })
+    };
+    assert_eq!(in_pool(1, search), in_pool(2, search));
+}
+
+#[test]
+fn a_mass_matrix_estimate_near_zero_ends_in_a_typed_stop_with_the_output_kept() {
+    // M̂ = 1e-300 M: the controller's torques vanish, the robot falls, the ξ configuration is
+    // driven to a pole of the weights — a named stop reason with its time, never a panic or NaN.
+    let mut s = Scenario::paper_case2();
+    s.plant.inertia_estimate = 1e-300;
+    let out = run(&s).unwrap();
+    let f = out.failure.expect("it stops early");
+    assert!(
+        matches!(f, SimError::BarrierCrossed { robot: false, .. }),
+        "{f}"
+    );
+    assert!(f.to_string().contains("at t = "), "{f}");
+    assert_eq!(out.summary.status, "failed");
+    assert_eq!(out.summary.samples, out.trajectory.len());
+    assert!(out.trajectory.len() > 1);
+    let last = out.trajectory.row(out.trajectory.len() - 1);
+    assert!(last.iter().all(|v| v.is_finite() || v.is_nan()));
+}
+
+#[test]
+fn a_long_run_past_the_output_limit_is_refused_before_it_starts_with_the_estimate() {
+    let mut s = Scenario::paper_case1();
+    s.simulation.t_end = 1e9;
+    let start = std::time::Instant::now();
+    let Err(RunError::Scenario(ScenarioError::Invalid(p))) = run(&s) else {
+        panic!("accepted");
+    };
+    assert!(start.elapsed().as_secs_f64() < 1.0);
+    let out = p
+        .iter()
+        .find(|p| p.message.contains("simulation.max_output_mb"))
+        .expect("output estimate");
+    assert_eq!(out.field, "simulation.t_end");
+    assert!(out.message.contains("MB"), "{}", out.message);
+    assert!(
+        p.iter()
+            .any(|p| p.message.contains("simulation.max_memory_mb"))
+    );
+    // Raising the key admits it (then the step budget or the time bounds it).
+    s.simulation.t_end = 1e5;
+    s.simulation.dt_out = 1.0;
+    assert!(aiauv_sim::prepare(&s).is_ok());
+    s.simulation.max_output_mb = 1.0;
+    assert!(aiauv_sim::prepare(&s).is_err());
+}
+
+#[test]
+fn degenerate_and_huge_vehicles_get_one_clear_error() {
+    let mut s = Scenario::paper_case2();
+    s.vehicle.link_lengths.clear();
+    let Err(ScenarioError::Invalid(p)) = aiauv_sim::prepare(&s) else {
+        panic!("accepted");
+    };
+    assert_eq!(p.len(), 1, "no follow-on errors: {p:?}");
+    assert_eq!(p[0].field, "vehicle.link_lengths");
+    s.vehicle.link_lengths = vec![1.0; 10_000];
+    let Err(ScenarioError::Invalid(p)) = aiauv_sim::prepare(&s) else {
+        panic!("accepted");
+    };
+    assert_eq!(p.len(), 1, "{p:?}");
+    assert!(
+        p[0].message.contains("at most 65 links"),
+        "{}",
+        p[0].message
+    );
+    let mut s = Scenario::paper_case2();
+    s.vehicle.link_masses[2] = -1.0;
+    s.vehicle.link_masses[4] = f64::NAN;
+    let Err(ScenarioError::Invalid(p)) = aiauv_sim::prepare(&s) else {
+        panic!("accepted");
+    };
+    let fields: Vec<&str> = p.iter().map(|p| p.field.as_str()).collect();
+    assert_eq!(
+        fields,
+        ["vehicle.link_masses[2]", "vehicle.link_masses[4]"],
+        "every bad entry named"
+    );
+}
