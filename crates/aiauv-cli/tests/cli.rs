@@ -547,3 +547,79 @@ fn validate_reports_every_problem_with_its_line_and_runs_nothing() {
     let o = aiauv(&["validate", "paper-case2"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// An output directory holds one complete run: its summary, as many rows as it says, its
+/// figures and its marker, and no temporary file.
+fn assert_complete(out: &std::path::Path) {
+    let sm: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    assert_eq!(
+        csv.lines().count() as u64 - 1,
+        sm["samples"].as_u64().unwrap()
+    );
+    assert!(csv.ends_with('\n'));
+    for f in ["figures/case.png", "figures/case.svg", ".aiauv-output.json"] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    for dir in [out.to_path_buf(), out.join("figures")] {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let name = e.unwrap().file_name().to_string_lossy().into_owned();
+            assert!(!name.contains("partial"), "temporary {name} left");
+        }
+    }
+}
+
+#[test]
+fn a_run_killed_at_any_moment_leaves_the_earlier_output_or_the_new_one_whole() {
+    let d = scratch("sigkill");
+    let out = d.join("out");
+    let args = ["run", "paper-case1", "--out", out.to_str().unwrap()];
+    let o = aiauv(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_complete(&out);
+    let started = std::time::Instant::now();
+    let o = aiauv(&args);
+    assert!(o.status.success());
+    let full = started.elapsed().as_millis() as u64;
+    // Kill moments spread over a whole run (a fixed sequence, so a failure can be replayed).
+    let mut x = 0x9e37_79b9_7f4a_7c15_u64;
+    for _ in 0..12 {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        let delay = x % (full + full / 4);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_aiauv"))
+            .args(args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(delay));
+        let _ = child.kill();
+        let _ = child.wait();
+        if out.exists() {
+            assert_complete(&out);
+        } else {
+            // Killed between moving the earlier output aside and its own into place: the
+            // earlier one is whole beside it, and the next run puts it back.
+            let aside = std::fs::read_dir(&d).unwrap().find_map(|e| {
+                let p = e.unwrap().path();
+                p.file_name()?
+                    .to_str()?
+                    .starts_with(".out.replaced-")
+                    .then_some(p)
+            });
+            assert_complete(&aside.expect("the earlier output is kept"));
+        }
+    }
+    // The next run clears what the killed ones left beside it.
+    let o = aiauv(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_complete(&out);
+    let left: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(left, ["out"]);
+}
