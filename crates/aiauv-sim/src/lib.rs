@@ -21,6 +21,7 @@
 pub mod closed_loop;
 pub mod compare;
 mod error;
+pub mod fuzzing;
 mod integrate;
 pub mod interrupt;
 mod monitor;

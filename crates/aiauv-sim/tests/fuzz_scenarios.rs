@@ -1,0 +1,70 @@
+//! Mutated scenarios at volume: field deletions, type swaps, extreme and non-finite numbers,
+//! wrong lengths, empty and huge arrays, duplicated (colliding) obstacle names — none may panic,
+//! every rejection names its field, every accepted scenario ends in a result or a typed stop
+//! ([`aiauv_sim::fuzzing`]). `PROPTEST_CASES` sets the number of inputs (5 000 per test by
+//! default, two tests); failures shrink to the smallest mutation list and are kept in
+//! `proptest-regressions/`.
+
+#[path = "support/mutate.rs"]
+mod mutate;
+
+use aiauv_sim::fuzzing::{Outcome, check_scenario_text};
+use mutate::{Edit, mutated, scenario_edits};
+use proptest::prelude::*;
+use proptest::sample::Index;
+
+fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|c| c.parse().ok())
+        .unwrap_or(5_000);
+    ProptestConfig {
+        cases,
+        max_shrink_iters: 2_000,
+        ..ProptestConfig::default()
+    }
+}
+
+fn check(builtin: usize, edits: Vec<(Index, Edit)>) -> Result<(), TestCaseError> {
+    let Some(text) = mutated(builtin, &edits) else {
+        return Ok(());
+    };
+    match check_scenario_text(&text) {
+        Ok(_) => Ok(()),
+        Err(why) => Err(TestCaseError::fail(format!(
+            "{why}\n--- scenario ---\n{text}"
+        ))),
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// The paper's cases and the tracking scenario (index 0–3 and 8 of the built-ins).
+    #[test]
+    fn mutated_paper_scenarios_keep_the_contract(
+        (b, edits) in scenario_edits(prop::sample::select(vec![0usize, 1, 2, 3, 8])),
+    ) {
+        check(b, edits)?;
+    }
+
+    /// The obstacle scenes, with and without the safety filter (index 4–7).
+    #[test]
+    fn mutated_obstacle_scenarios_keep_the_contract((b, edits) in scenario_edits(4usize..8)) {
+        check(b, edits)?;
+    }
+}
+
+#[test]
+fn every_builtin_keeps_the_contract_unmutated() {
+    for (name, make) in aiauv_sim::BUILTINS {
+        let r = check_scenario_text(&make().to_toml());
+        assert!(
+            matches!(
+                r,
+                Ok(Outcome::Ran | Outcome::Stopped | Outcome::SearchFailed)
+            ),
+            "{name}: {r:?}"
+        );
+    }
+}
