@@ -280,7 +280,7 @@ fn write_outputs(
 ) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     output::write_trajectory_csv(&out.join("trajectory.csv"), &result.trajectory)?;
-    let json = serde_json::to_string_pretty(&result.summary)?;
+    let json = serde_json::to_string_pretty(&aiauv_sim::summary_json(&result.summary))?;
     output::write_atomic(&out.join("summary.json"), json.as_bytes())?;
     if !no_figures && result.trajectory.len() > 1 {
         let dir = out.join("figures");

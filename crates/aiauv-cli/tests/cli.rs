@@ -85,10 +85,14 @@ fn show_output_runs_back_and_writes_every_output() {
         "xi_initial",
         "xi_search_distance",
         "solver",
-        "wall_time_s",
+        "timing",
+        "units",
+        "notes",
     ] {
         assert!(summary.get(k).is_some(), "summary lacks {k}");
     }
+    assert_eq!(summary["units"]["final_error_norm"], "rad");
+    assert!(summary["timing"]["wall_time_s"].as_f64().unwrap() > 0.0);
     assert_eq!(summary["hji_held"], serde_json::Value::Bool(true));
     for ext in ["png", "svg"] {
         let f = out.join("figures").join(format!("case.{ext}"));

@@ -58,7 +58,7 @@ pub use spec::{
     Scenario, ShapeSpec, SimulationSpec, ThrusterSpec, TrajectorySpec, VehicleSpec, WeightSpec,
     XiSpec, diagnose,
 };
-pub use summary::{FilterSummary, ObstacleClearance, SolverSummary, Summary};
+pub use summary::{FilterSummary, ObstacleClearance, SolverSummary, Summary, summary_json};
 pub use world::World;
 pub use xi::{
     HJI_TOL, PREDICTED_TOL, Predicted, PredictedMargin, Prediction, SearchBudget, XiSearch,

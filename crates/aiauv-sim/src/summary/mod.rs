@@ -7,8 +7,10 @@ use crate::xi::XiSearch;
 use crate::{PlantChoice, Prepared, Simulated};
 use std::collections::BTreeMap;
 
+mod json;
 mod types;
 
+pub use json::{COUNTS, NOTES, UNITS, summary_json};
 pub use types::{FilterSummary, ObstacleClearance, SolverSummary, Summary};
 
 /// The filter's activity from its columns.

@@ -59,10 +59,12 @@ pub struct Summary {
     /// `∫ ‖u‖² dt`.
     pub control_effort: f64,
     /// `∫ ‖w‖² dt` of the injected disturbance.
+    #[serde(rename = "w_injected_energy")]
     pub disturbance_energy: f64,
     /// `∫ ‖z1‖² dt = ∫ (xᵀQ1x + ‖u‖²) dt` (trapezoid over the samples).
     pub z1_energy: f64,
     /// `∫ ‖w‖² dt` of the disturbance the double integrator sees, `w = q̈ - u*` (trapezoid).
+    #[serde(rename = "w_seen_energy")]
     pub w_energy: f64,
     /// `√(∫‖z1‖² / ∫‖w‖²)`: the attenuation achieved (the game bounds it by γ where (10) holds).
     pub l2_gain_estimate: f64,

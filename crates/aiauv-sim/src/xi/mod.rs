@@ -99,8 +99,10 @@ pub struct XiSearch {
     /// Constraints active at ξ(0) (within 1e-6).
     pub binding: Vec<String>,
     /// HJI1 at t = 0.
+    #[serde(rename = "hji1_at_t0")]
     pub hji1: f64,
     /// HJI2 at t = 0.
+    #[serde(rename = "hji2_at_t0")]
     pub hji2: f64,
     /// Objective evaluations of the solver (0 if ξ_0 was admissible).
     pub evaluations: usize,
