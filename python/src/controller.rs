@@ -42,7 +42,8 @@ fn build(s: &aiauv_sim::Scenario, xi0: Option<Vec<f64>>) -> Result<Built, BuildE
         }
     };
     let ctrl = aiauv_sim::controller_for(&prep, &xi0).map_err(BuildError::Control)?;
-    let plant = SimPlant::new(&prep.plant, &prep.vehicle, &prep.q_d0()).map_err(BuildError::Model)?;
+    let plant =
+        SimPlant::new(&prep.plant, &prep.vehicle, &prep.q_d0()).map_err(BuildError::Model)?;
     let y0 = plant.initial(&prep.q0, &prep.qdot0);
     Ok((ctrl, plant, prep.world.clone(), xi0, y0, prep.q0.clone()))
 }
@@ -61,6 +62,7 @@ fn build(s: &aiauv_sim::Scenario, xi0: Option<Vec<f64>>) -> Result<Built, BuildE
 /// q̇]` on the double integrator); `update_measured(t, q, qdot, ...)` takes the quantities one
 /// by one. The obstacles are the scenario's, where its world puts them at `t`.
 #[pyclass(module = "aiauv", name = "Controller")]
+#[derive(Clone)]
 pub struct PyController {
     ctrl: Controller,
     plant: SimPlant,
@@ -177,6 +179,38 @@ impl PyController {
         };
         self.ctrl.update(t, &m).map_err(errors::control)?;
         Ok(arr(py, self.ctrl.command()))
+    }
+
+    /// An independent copy (its own ξ and telemetry).
+    fn copy(&self) -> Self {
+        self.clone()
+    }
+
+    fn __copy__(&self) -> Self {
+        self.clone()
+    }
+
+    /// Benchmark helper: seconds per `update` call when `count` calls at `t0 + k dt` with the
+    /// fixed state `state` run inside Rust (no Python in the loop), for comparison with the
+    /// same calls made from Python. Raises as `update` does.
+    fn _time_updates(&mut self, t0: f64, state: &Bound<'_, PyAny>, count: usize) -> PyResult<f64> {
+        let y = to_vec(state)?;
+        if y.len() != self.plant.dim() {
+            return Err(errors::control(ControlError::WrongLength {
+                what: "state",
+                expected: self.plant.dim(),
+                found: y.len(),
+            }));
+        }
+        let dt = self.ctrl.dt();
+        let start = std::time::Instant::now();
+        for k in 0..count {
+            let t = t0 + k as f64 * dt;
+            self.world.states(t, &mut self.obstacles);
+            let m = self.plant.measure(&y, &self.obstacles);
+            self.ctrl.update(t, &m).map_err(errors::control)?;
+        }
+        Ok(start.elapsed().as_secs_f64() / count.max(1) as f64)
     }
 
     /// The plant state at t = 0 of the scenario (`q(0)`, `q̇(0)`, base at the origin, level).

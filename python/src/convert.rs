@@ -67,9 +67,9 @@ pub fn to_vec(obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
 
 /// A square or rectangular matrix (nested sequences or a 2-D array) as nalgebra's `DMatrix`.
 pub fn to_dmat(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<nalgebra::DMatrix<f64>> {
-    let rows: Vec<Vec<f64>> = obj.extract().map_err(|_| {
-        PyTypeError::new_err(format!("{what} must be a 2-D array of numbers"))
-    })?;
+    let rows: Vec<Vec<f64>> = obj
+        .extract()
+        .map_err(|_| PyTypeError::new_err(format!("{what} must be a 2-D array of numbers")))?;
     let r = rows.len();
     let c = rows.first().map_or(0, Vec::len);
     if let Some((i, row)) = rows.iter().enumerate().find(|(_, row)| row.len() != c) {
@@ -155,9 +155,9 @@ pub fn py_to_toml(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<toml::Value> {
     if let Ok(d) = obj.cast::<PyDict>() {
         let mut t = toml::map::Map::new();
         for (k, v) in d.iter() {
-            let k: String = k.extract().map_err(|_| {
-                PyTypeError::new_err(format!("{path}: table keys must be strings"))
-            })?;
+            let k: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("{path}: table keys must be strings")))?;
             let sub = format!("{path}.{k}");
             t.insert(k, py_to_toml(&v, &sub)?);
         }

@@ -216,7 +216,10 @@ impl PyPlant {
         self.evaluate(q, zeta, orientation)?;
         let dof = self.dynamics.dof();
         let d = PyDict::new(py);
-        d.set_item("mass_matrix", mat(py, dof, dof, self.dynamics.m().to_vec())?)?;
+        d.set_item(
+            "mass_matrix",
+            mat(py, dof, dof, self.dynamics.m().to_vec())?,
+        )?;
         d.set_item("c_zeta", vec1(py, self.dynamics.c_zeta()))?;
         d.set_item("d_zeta", vec1(py, self.dynamics.d_zeta()))?;
         d.set_item("g", vec1(py, self.dynamics.g()))?;
@@ -250,8 +253,9 @@ impl PyPlant {
         if !thrust.is_empty() {
             check("thrust", &thrust, m)?;
         }
-        let mut model = Dynamics::with_scales(self.vehicle.clone(), inertia_estimate, drag_estimate)
-            .map_err(errors::model)?;
+        let mut model =
+            Dynamics::with_scales(self.vehicle.clone(), inertia_estimate, drag_estimate)
+                .map_err(errors::model)?;
         model.evaluate(&quat, &q, &zeta);
         model.factorize().map_err(errors::model)?;
         let mut fl = FeedbackLinearisation::new(&model);

@@ -61,7 +61,11 @@ fn shown(steps: &[Step]) -> String {
             Step::Index(i) => s.push_str(&format!("[{i}]")),
         }
     }
-    if s.is_empty() { "the scenario".into() } else { s }
+    if s.is_empty() {
+        "the scenario".into()
+    } else {
+        s
+    }
 }
 
 fn keys(t: &toml::Table) -> String {
@@ -84,7 +88,9 @@ fn lookup<'a>(root: &'a toml::Value, steps: &[Step]) -> Result<&'a toml::Value, 
             (Step::Index(i), toml::Value::Array(a)) => a.get(*i).ok_or_else(|| {
                 format!("{here} has {} entries; index {i} is out of range", a.len())
             })?,
-            (Step::Key(key), _) => return Err(format!("{here} is not a table (asked for {key:?})")),
+            (Step::Key(key), _) => {
+                return Err(format!("{here} is not a table (asked for {key:?})"));
+            }
             (Step::Index(i), _) => return Err(format!("{here} is not an array (asked for [{i}])")),
         };
     }
@@ -92,11 +98,7 @@ fn lookup<'a>(root: &'a toml::Value, steps: &[Step]) -> Result<&'a toml::Value, 
 }
 
 /// Stores `value` at `steps` (a missing table key is added; `None` removes it).
-fn store(
-    root: &mut toml::Value,
-    steps: &[Step],
-    value: Option<toml::Value>,
-) -> Result<(), String> {
+fn store(root: &mut toml::Value, steps: &[Step], value: Option<toml::Value>) -> Result<(), String> {
     let (last, parents) = steps.split_last().ok_or("an empty path names no field")?;
     let mut v = root;
     for (k, st) in parents.iter().enumerate() {
@@ -113,7 +115,9 @@ fn store(
                 a.get_mut(*i)
                     .ok_or_else(|| format!("{here} has {n} entries; index {i} is out of range"))?
             }
-            (Step::Key(key), _) => return Err(format!("{here} is not a table (asked for {key:?})")),
+            (Step::Key(key), _) => {
+                return Err(format!("{here} is not a table (asked for {key:?})"));
+            }
             (Step::Index(i), _) => return Err(format!("{here} is not an array (asked for [{i}])")),
         };
     }

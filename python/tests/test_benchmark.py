@@ -1,0 +1,88 @@
+"""Overheads of the bindings, printed (run pytest with -s to see them) and bounded.
+
+- One `Controller.update` from Python against the same calls made inside Rust, from copies of
+  the same controller along the same inputs. Measured here (2 shared cores): 2-4 µs of binding
+  overhead on a call that takes ~10 µs in Rust; bounded at 50 µs.
+- A full case-2 run from Python against the Rust run inside it (the summary's wall time): the
+  bindings add the conversion of the trajectory and summary, measured ~1-3 ms; bounded at 100
+  ms. The CLI's time for the same run (process start, CSV and JSON writing) is printed beside.
+"""
+
+import pathlib
+import subprocess
+import tempfile
+import time
+
+import numpy as np
+
+import aiauv
+
+UPDATE_OVERHEAD_BOUND_US = 50.0
+RUN_OVERHEAD_BOUND_S = 0.1
+
+
+def best_of(f, repeats=5):
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        f()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def test_update_call_overhead():
+    s = aiauv.Scenario.builtin("paper-case2")
+    s.set("simulation.controller_rate", 1000.0)
+    base = aiauv.Controller(s)
+    # A state along the run (after 2 s), where ξ's step is not stiff.
+    r = aiauv.run(s)
+    i = int(np.searchsorted(r["t"], 2.0))
+    plant = aiauv.Plant(s)
+    y = plant.initial_state(r.array[i, 1:9], r.array[i, 9:17])
+    for k in range(2000):  # settle ξ first
+        base.update(k * base.dt, y)
+    count = 2000
+    t0 = 2000 * base.dt
+
+    def from_python():
+        c = base.copy()
+        dt, upd = c.dt, c.update
+        for k in range(count):
+            upd(t0 + k * dt, y)
+
+    def in_rust():
+        base.copy()._time_updates(t0, y, count)
+
+    py_call = best_of(from_python) / count
+    rust_call = best_of(in_rust) / count
+    overhead_us = (py_call - rust_call) * 1e6
+    print(
+        f"Controller.update: {py_call * 1e6:.2f} µs per call from Python, {rust_call * 1e6:.2f} µs "
+        f"in Rust: binding overhead {overhead_us:.2f} µs"
+    )
+    assert overhead_us < UPDATE_OVERHEAD_BOUND_US
+
+
+def test_full_run_overhead(cli):
+    r = None
+
+    def from_python():
+        nonlocal r
+        r = aiauv.run("paper-case2")
+
+    py_run = best_of(from_python, 3)
+    inner = r.summary["wall_time_s"]
+    with tempfile.TemporaryDirectory() as d:
+        cli_run = best_of(
+            lambda: subprocess.run(
+                [cli, "run", "paper-case2", "--out", d, "--no-figures"],
+                check=True,
+                stdout=subprocess.DEVNULL,
+            ),
+            3,
+        )
+    print(
+        f"case 2 run: {py_run:.3f} s from Python (Rust run inside: {inner:.3f} s), "
+        f"{cli_run:.3f} s with the CLI ({pathlib.Path(cli).parent.name} build)"
+    )
+    assert py_run - inner < RUN_OVERHEAD_BOUND_S
