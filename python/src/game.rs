@@ -109,8 +109,8 @@ impl PyDesign {
 
 #[derive(Debug, Clone)]
 enum Game {
-    Constant(GameController<ConstantWeights>),
-    Barrier(GameController<BarrierWeights>),
+    Constant(Box<GameController<ConstantWeights>>),
+    Barrier(Box<GameController<BarrierWeights>>),
 }
 
 macro_rules! with_game {
@@ -137,7 +137,7 @@ impl PyGameController {
     /// Wraps a controller over barrier weights.
     pub fn barrier(g: GameController<BarrierWeights>) -> Self {
         Self {
-            inner: Game::Barrier(g),
+            inner: Game::Barrier(Box::new(g)),
         }
     }
 
@@ -171,7 +171,7 @@ impl PyGameController {
         let w = ConstantWeights(WeightBlocks { q1, q2 });
         GameController::new(design.inner, w)
             .map(|g| Self {
-                inner: Game::Constant(g),
+                inner: Game::Constant(Box::new(g)),
             })
             .map_err(errors::design)
     }
