@@ -1,11 +1,10 @@
 """Overheads of the bindings, printed (run pytest with -s to see them) and bounded.
 
 - One `Controller.update` from Python against the same calls made inside Rust, from copies of
-  the same controller along the same inputs. Measured here (2 shared cores): 2-4 µs of binding
-  overhead on a call that takes ~10 µs in Rust; bounded at 50 µs.
+  the same controller along the same inputs. Measured here (2 shared cores): 0.35 µs of binding
+  overhead (numpy in and out) on a call that takes 3.5 µs in Rust; bounded at 20 µs.
 - A full case-2 run from Python against the Rust run inside it (the summary's wall time): the
-  bindings add the conversion of the trajectory and summary, measured ~1-3 ms; bounded at 100
-  ms. The CLI's time for the same run (process start, CSV and JSON writing) is printed beside.
+  bindings add the conversion of the trajectory and summary, measured ~1 ms; bounded at 100 ms. The CLI's time for the same run (process start, CSV and JSON writing) is printed beside.
 """
 
 import pathlib
@@ -17,7 +16,7 @@ import numpy as np
 
 import aiauv
 
-UPDATE_OVERHEAD_BOUND_US = 50.0
+UPDATE_OVERHEAD_BOUND_US = 20.0
 RUN_OVERHEAD_BOUND_S = 0.1
 
 
@@ -41,20 +40,18 @@ def test_update_call_overhead():
     y = plant.initial_state(r.array[i, 1:9], r.array[i, 9:17])
     for k in range(2000):  # settle ξ first
         base.update(k * base.dt, y)
-    count = 2000
-    t0 = 2000 * base.dt
-
-    def from_python():
+    # Short batches from copies of the same controller along the same inputs, the two ways
+    # interleaved, the fastest batch of each kept (the machine may be shared).
+    count, t0 = 200, 2000 * base.dt
+    py_call = rust_call = float("inf")
+    for _ in range(60):
         c = base.copy()
         dt, upd = c.dt, c.update
+        start = time.perf_counter()
         for k in range(count):
             upd(t0 + k * dt, y)
-
-    def in_rust():
-        base.copy()._time_updates(t0, y, count)
-
-    py_call = best_of(from_python) / count
-    rust_call = best_of(in_rust) / count
+        py_call = min(py_call, (time.perf_counter() - start) / count)
+        rust_call = min(rust_call, base.copy()._time_updates(t0, y, count))
     overhead_us = (py_call - rust_call) * 1e6
     print(
         f"Controller.update: {py_call * 1e6:.2f} µs per call from Python, {rust_call * 1e6:.2f} µs "
@@ -72,6 +69,8 @@ def test_full_run_overhead(cli):
 
     py_run = best_of(from_python, 3)
     inner = r.summary["wall_time_s"]
+    # A debug build of the CLI is ~50x slower than a release build: time it once.
+    build = pathlib.Path(cli).parent.name
     with tempfile.TemporaryDirectory() as d:
         cli_run = best_of(
             lambda: subprocess.run(
@@ -79,10 +78,10 @@ def test_full_run_overhead(cli):
                 check=True,
                 stdout=subprocess.DEVNULL,
             ),
-            3,
+            3 if build == "release" else 1,
         )
     print(
         f"case 2 run: {py_run:.3f} s from Python (Rust run inside: {inner:.3f} s), "
-        f"{cli_run:.3f} s with the CLI ({pathlib.Path(cli).parent.name} build)"
+        f"{cli_run:.3f} s with the CLI ({build} build)"
     )
     assert py_run - inner < RUN_OVERHEAD_BOUND_S
