@@ -5,6 +5,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.16,<2" pytest numpy pandas matplotlib pin
+cargo fmt --manifest-path python/Cargo.toml -- --check
 # Share the workspace's target directory, so that the crates' dependencies build once.
 CARGO_TARGET_DIR="$PWD/target" python3 -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./python
 # The CLI the tests compare against.
