@@ -15,7 +15,7 @@ import aiauv
 from conftest import cli_run
 
 TOL = 1e-12
-# Wall-clock fields differ between any two runs.
+# Wall-clock fields (at any depth) differ between any two runs.
 VOLATILE = {"wall_time_s"}
 
 
@@ -23,7 +23,7 @@ def assert_same_values(a, b, path="summary"):
     if isinstance(a, dict):
         assert isinstance(b, dict) and set(a) == set(b), path
         for k in a:
-            if k not in VOLATILE and not (path == "summary.xi_search" and k == "wall_time_s"):
+            if k not in VOLATILE:
                 assert_same_values(a[k], b[k], f"{path}.{k}")
     elif isinstance(a, list):
         assert isinstance(b, list) and len(a) == len(b), path

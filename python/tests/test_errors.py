@@ -9,10 +9,8 @@ import pytest
 import aiauv
 from aiauv.h2hinf import Design, GameController
 
-PanicException = None
 
-
-def subclasses():
+def test_hierarchy():
     for e in [
         aiauv.ScenarioError,
         aiauv.SearchError,
@@ -22,10 +20,6 @@ def subclasses():
         aiauv.SimulationError,
     ]:
         assert issubclass(e, aiauv.AiauvError) and issubclass(e, Exception)
-
-
-def test_hierarchy():
-    subclasses()
 
 
 def test_scenario_errors():
