@@ -137,7 +137,7 @@ impl PyRunResult {
 pub fn run(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<PyRunResult> {
     let s = scenario_arg(scenario)?;
     let out = py.detach(move || aiauv_sim::run(&s)).map_err(errors::run)?;
-    let summary = serde_json::to_value(&out.summary).map_err(errors::scenario)?;
+    let summary = aiauv_sim::summary_json(&out.summary);
     let columns = out.trajectory.columns().to_vec();
     let rows = out.trajectory.len();
     let array = mat(py, rows, columns.len(), out.trajectory.values)?.unbind();

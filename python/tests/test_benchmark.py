@@ -68,7 +68,7 @@ def test_full_run_overhead(cli):
         r = aiauv.run("paper-case2")
 
     py_run = best_of(from_python, 3)
-    inner = r.summary["wall_time_s"]
+    inner = r.summary["timing"]["wall_time_s"]
     # A debug build of the CLI is ~50x slower than a release build: time it once.
     build = pathlib.Path(cli).parent.name
     with tempfile.TemporaryDirectory() as d:
