@@ -33,11 +33,17 @@ struct Cli {
 enum Command {
     /// List the built-in scenarios.
     List,
-    /// Print the complete TOML of a scenario (which `run` accepts back unchanged).
+    /// Print the complete TOML of a scenario, each field commented with its meaning, unit and
+    /// valid values (`run` accepts it back unchanged).
     Show {
         /// Built-in name or path of a TOML file.
         scenario: String,
+        /// Without the comments.
+        #[arg(long)]
+        plain: bool,
     },
+    /// Print the scenario reference (every field, unit, default, valid range) as Markdown.
+    Reference,
     /// Check a scenario file: every problem at once, with line and column (nothing is run).
     Validate {
         /// Path of a TOML file (or a built-in name).
@@ -475,10 +481,18 @@ fn main() -> ExitCode {
             }
             emit(&text).map(|()| ExitCode::SUCCESS)
         }
-        Command::Show { scenario } => load(&scenario)
+        Command::Show { scenario, plain } => load(&scenario)
             .map_err(anyhow::Error::from)
-            .and_then(|s| emit(&s.to_toml()))
+            .and_then(|s| {
+                let text = s.to_toml();
+                emit(&if plain {
+                    text
+                } else {
+                    aiauv_sim::commented(&text)
+                })
+            })
             .map(|()| ExitCode::SUCCESS),
+        Command::Reference => emit(&aiauv_sim::reference_markdown()).map(|()| ExitCode::SUCCESS),
         Command::Run {
             scenario,
             out,

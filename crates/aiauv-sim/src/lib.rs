@@ -53,12 +53,14 @@ pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use simulate::{Simulated, controller_for, simulate, simulate_sampled};
 pub use spec::{
-    BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FilterSpec, GoalSpec, IntegratorKind,
-    LinkShapeSpec, MotionSpec, ObstacleSpec, PerJoint, PlantModel, PlantSpec, ScalarOrMatrix,
-    Scenario, ShapeSpec, SimulationSpec, ThrusterSpec, TrajectorySpec, VehicleSpec, WeightSpec,
-    XiSpec, diagnose,
+    BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FIELDS, FieldDoc, FilterSpec,
+    GoalSpec, IntegratorKind, LinkShapeSpec, MotionSpec, ObstacleSpec, PerJoint, PlantModel,
+    PlantSpec, ScalarOrMatrix, Scenario, ShapeSpec, SimulationSpec, ThrusterSpec, TrajectorySpec,
+    VehicleSpec, WeightSpec, XiSpec, commented, diagnose, field_doc, reference_markdown,
 };
-pub use summary::{FilterSummary, ObstacleClearance, SolverSummary, Summary, summary_json};
+pub use summary::{
+    COUNTS, FilterSummary, NOTES, ObstacleClearance, SolverSummary, Summary, UNITS, summary_json,
+};
 pub use world::World;
 pub use xi::{
     HJI_TOL, PREDICTED_TOL, Predicted, PredictedMargin, Prediction, SearchBudget, XiSearch,

@@ -8,10 +8,12 @@
 use serde::{Deserialize, Serialize};
 
 mod diagnose;
+mod reference;
 mod vehicle;
 mod world;
 
 pub use diagnose::{Diagnostic, diagnose};
+pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
 pub use vehicle::{PlantModel, PlantSpec, ThrusterSpec, VehicleSpec};
 pub use world::{MotionSpec, ObstacleSpec, ShapeSpec};
 

@@ -1,0 +1,944 @@
+//! The scenario reference: every field of a scenario file with its meaning, unit, default and
+//! valid range. One table, the source of both the comments of `aiauv show` ([`commented`]) and
+//! the generated `docs/scenario-reference.md` ([`reference_markdown`]).
+//!
+//! ```
+//! let text = aiauv_sim::Scenario::paper_case2().to_toml();
+//! let shown = aiauv_sim::commented(&text);
+//! assert!(shown.lines().any(|l| l.starts_with("t_end = 30.0") && l.contains("# Final time (s)")));
+//! // The comments do not change what the file says.
+//! assert_eq!(aiauv_sim::Scenario::from_toml(&shown).unwrap(), aiauv_sim::Scenario::paper_case2());
+//! ```
+
+/// One field of a scenario file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FieldDoc {
+    /// Dotted path (`[[tables]]` without index, e.g. `obstacles.shape.radius`).
+    pub path: &'static str,
+    /// What it means.
+    pub meaning: &'static str,
+    /// Unit (`1` for a pure number, empty for text and choices).
+    pub unit: &'static str,
+    /// Default when the key is left out (`required` if it cannot be).
+    pub default: &'static str,
+    /// What is accepted.
+    pub valid: &'static str,
+}
+
+const fn f(
+    path: &'static str,
+    meaning: &'static str,
+    unit: &'static str,
+    default: &'static str,
+    valid: &'static str,
+) -> FieldDoc {
+    FieldDoc {
+        path,
+        meaning,
+        unit,
+        default,
+        valid,
+    }
+}
+
+/// "One value for every joint, or a list of one per joint."
+const PJ: &str = "a number, or a list of one per joint";
+
+/// Every field, in file order.
+pub const FIELDS: &[FieldDoc] = &[
+    f(
+        "name",
+        "Short name of the scenario (outputs and reports)",
+        "",
+        "required",
+        "text",
+    ),
+    f(
+        "description",
+        "One line on what the run shows",
+        "",
+        "\"\"",
+        "text",
+    ),
+    // [vehicle]
+    f(
+        "vehicle.link_lengths",
+        "Link lengths, from the base (link 1) on",
+        "m",
+        "required",
+        "2 to 65 numbers > 0",
+    ),
+    f(
+        "vehicle.joint_axes",
+        "Axis of each joint in the frame of the link before it",
+        "",
+        "required",
+        "one of \"y\", \"z\" per joint (links − 1)",
+    ),
+    f(
+        "vehicle.link_radius",
+        "Link radius",
+        "m",
+        "required",
+        "a number > 0, or one per link",
+    ),
+    f(
+        "vehicle.link_masses",
+        "Dry mass of each link",
+        "kg",
+        "required",
+        "one number > 0 per link",
+    ),
+    f(
+        "vehicle.link_volumes",
+        "Displaced volume of each link",
+        "m³",
+        "mass / ρ (neutral buoyancy)",
+        "one number > 0 per link",
+    ),
+    f(
+        "vehicle.cg_z",
+        "Height of the centre of gravity relative to the centre of buoyancy, on the link axis",
+        "m",
+        "-r/2",
+        "a number, or one per link",
+    ),
+    f(
+        "vehicle.hydro.rho",
+        "Water density ρ",
+        "kg/m³",
+        "required",
+        "> 0",
+    ),
+    f(
+        "vehicle.hydro.gravity",
+        "Gravity, along −z of the inertial frame",
+        "m/s²",
+        "required",
+        "> 0",
+    ),
+    f(
+        "vehicle.hydro.ca",
+        "Transverse added-mass coefficient C_a",
+        "1",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.hydro.alpha",
+        "Axial added-mass ratio α",
+        "1",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.hydro.cd1",
+        "Axial quadratic drag coefficient C_d1",
+        "1",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.hydro.cd4",
+        "Roll quadratic drag coefficient C_d4",
+        "1",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.hydro.cdc",
+        "Cross-flow quadratic drag coefficient C_dC",
+        "1",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.hydro.cdl",
+        "Linear drag coefficient C_dL",
+        "1",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.hydro.beta",
+        "Axial factor β of the linear drag",
+        "1",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.hydro.gamma",
+        "Roll factor γ of the linear drag",
+        "1",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.hydro.v_ref",
+        "Reference speed of the linear drag",
+        "m/s",
+        "required",
+        "≥ 0",
+    ),
+    f(
+        "vehicle.thrusters.link",
+        "Parent link of the thruster (1-based)",
+        "1",
+        "required",
+        "1 ..= links",
+    ),
+    f(
+        "vehicle.thrusters.position",
+        "Position in the parent link's frame, from its back end",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "vehicle.thrusters.direction",
+        "Direction of positive thrust in the parent link's frame",
+        "1",
+        "required",
+        "3 numbers, not all 0",
+    ),
+    f(
+        "vehicle.thrusters.max_force",
+        "Largest thrust",
+        "N",
+        "required",
+        "> 0",
+    ),
+    // [goal]
+    f(
+        "goal.q_initial",
+        "Initial joint angles q(0)",
+        "rad",
+        "required",
+        "one finite number per joint",
+    ),
+    f(
+        "goal.qdot_initial",
+        "Initial joint rates q̇(0)",
+        "rad/s",
+        "0",
+        PJ,
+    ),
+    f(
+        "goal.q_desired",
+        "Setpoint q_d (or the centre of a sinusoid)",
+        "rad",
+        "required",
+        "one finite number per joint",
+    ),
+    f(
+        "goal.trajectory.kind",
+        "A trajectory q_d(t) to track instead of the setpoint",
+        "",
+        "none (the setpoint)",
+        "\"waypoints\" or \"sinusoid\"",
+    ),
+    f(
+        "goal.trajectory.times",
+        "Waypoints: times at which the points are reached",
+        "s",
+        "required",
+        "strictly increasing",
+    ),
+    f(
+        "goal.trajectory.points",
+        "Waypoints: one configuration per time (minimum-jerk between)",
+        "rad",
+        "required",
+        "one list of one angle per joint per time",
+    ),
+    f(
+        "goal.trajectory.amplitude",
+        "Sinusoid: amplitude of q_desired + a ∘ sin(2π t / T + φ)",
+        "rad",
+        "required",
+        PJ,
+    ),
+    f(
+        "goal.trajectory.period",
+        "Sinusoid: period T",
+        "s",
+        "required",
+        "> 0",
+    ),
+    f("goal.trajectory.phase", "Sinusoid: phase φ", "rad", "0", PJ),
+    // [barriers]
+    f(
+        "barriers.collision_pairs",
+        "Link pairs of the collision function (50), 1-based",
+        "",
+        "required",
+        "pairs [i, j] of different links",
+    ),
+    f(
+        "barriers.q_lim",
+        "Poles q_lim,i of the joint-limit function (47)",
+        "rad",
+        "required",
+        "> 0, a number or one per joint",
+    ),
+    f(
+        "barriers.physical_limit",
+        "Physical joint limits (the ξ(0) search, the filter, the report)",
+        "rad",
+        "required",
+        "> 0, a number or one per joint",
+    ),
+    f(
+        "barriers.link_shape",
+        "Link shape of every barrier",
+        "",
+        "\"sphere\"",
+        "\"sphere\" (the paper's) or \"capsule\"",
+    ),
+    f(
+        "barriers.obstacle_links",
+        "Links checked against obstacles (1-based)",
+        "",
+        "every link",
+        "link numbers",
+    ),
+    // [weights]
+    f(
+        "weights.q1",
+        "Q1: s (meaning s I_2n), or a 2n × 2n matrix with diagonal blocks",
+        "1",
+        "required",
+        "≥ 0; a number or rows of a square matrix",
+    ),
+    f(
+        "weights.alpha",
+        "α_i of the weights (46)",
+        "1",
+        "required",
+        PJ,
+    ),
+    f(
+        "weights.beta_l",
+        "β^l_i of (46): joint-limit barrier weight",
+        "1",
+        "required",
+        PJ,
+    ),
+    f(
+        "weights.beta_c",
+        "β^c_i of (46): collision barrier weight",
+        "1",
+        "required",
+        PJ,
+    ),
+    f(
+        "weights.beta_o",
+        "β^o_i: obstacle barrier weight",
+        "1",
+        "0.01",
+        PJ,
+    ),
+    f(
+        "weights.q212",
+        "Diagonal of the constant Q212",
+        "1",
+        "0",
+        PJ,
+    ),
+    f(
+        "weights.q222",
+        "Diagonal of the constant Q222",
+        "1",
+        "required",
+        PJ,
+    ),
+    // [controller]
+    f(
+        "controller.gamma",
+        "Attenuation level γ",
+        "1",
+        "required",
+        "> 2/√3 ≈ 1.1547 (Lemma 1)",
+    ),
+    f("controller.b1", "b1 of Lemma 1", "1", "required", "> 0"),
+    f("controller.b2", "b2 of Lemma 1", "1", "required", "> 0"),
+    f(
+        "controller.kappa",
+        "Gain κ of the ξ dynamics (11)",
+        "1/s",
+        "required",
+        "> 0",
+    ),
+    f(
+        "controller.r1",
+        "R1: 2×2 (⊗ I_n) or 2n×2n, row-major",
+        "1",
+        "required",
+        "symmetric positive definite",
+    ),
+    f(
+        "controller.r2",
+        "R2: 2×2 (⊗ I_n) or 2n×2n, row-major",
+        "1",
+        "required",
+        "symmetric",
+    ),
+    // [xi]
+    f(
+        "xi.initial",
+        "ξ(0) used as given (ξ_q then ξ_q̇)",
+        "rad, rad/s",
+        "none (searched)",
+        "2n numbers",
+    ),
+    f(
+        "xi.search_from",
+        "ξ_0: start of the search for the nearest admissible ξ(0)",
+        "rad, rad/s",
+        "none",
+        "2n numbers; give this or initial",
+    ),
+    f(
+        "xi.search_max_evaluations",
+        "Objective evaluations the search may spend",
+        "1",
+        "500",
+        "≥ 1",
+    ),
+    f(
+        "xi.search_max_seconds",
+        "Wall-clock budget of the search (then its best attempt is reported)",
+        "s",
+        "600",
+        "> 0 (inf: none)",
+    ),
+    f(
+        "xi.predict_horizon",
+        "Horizon of the predicted run the search constrains",
+        "s",
+        "none (constraints at t = 0, as in the paper)",
+        "(0, simulation.t_end]",
+    ),
+    f(
+        "xi.predict_clearance",
+        "Clearance every pair must keep over the predicted run",
+        "m",
+        "0.02",
+        "≥ 0",
+    ),
+    f(
+        "xi.predict_max_torque",
+        "Largest joint torque the predicted run may ask for",
+        "N·m",
+        "none",
+        "> 0 (AIAUV plant)",
+    ),
+    // [plant]
+    f(
+        "plant.model",
+        "What the controller drives",
+        "",
+        "\"double-integrator\"",
+        "\"double-integrator\" or \"aiauv\"",
+    ),
+    f(
+        "plant.inertia_estimate",
+        "s_M in M̂ = s_M M of the feedback linearisation",
+        "1",
+        "1",
+        "> 0",
+    ),
+    f(
+        "plant.drag_estimate",
+        "s_D in D̂ = s_D D of the feedback linearisation",
+        "1",
+        "1",
+        "≥ 0",
+    ),
+    f(
+        "plant.thrust",
+        "Constant thruster forces, one per thruster",
+        "N",
+        "[] (none)",
+        "|f| ≤ max_force",
+    ),
+    f(
+        "plant.torque_limit",
+        "Joint torque limits: the plant saturates at ± this",
+        "N·m",
+        "none",
+        "> 0, a number or one per joint",
+    ),
+    // [[obstacles]]
+    f(
+        "obstacles.name",
+        "Obstacle name (reports, column names)",
+        "",
+        "required",
+        "unique text",
+    ),
+    f(
+        "obstacles.weight",
+        "Weight of this obstacle's barrier term (0: monitored only)",
+        "1",
+        "1",
+        "≥ 0",
+    ),
+    f(
+        "obstacles.shape.kind",
+        "Shape",
+        "",
+        "required",
+        "\"sphere\", \"capsule\" or \"half-space\"",
+    ),
+    f(
+        "obstacles.shape.centre",
+        "Sphere: centre, world frame (z up)",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.shape.radius",
+        "Sphere or capsule: radius",
+        "m",
+        "required",
+        "> 0",
+    ),
+    f(
+        "obstacles.shape.a",
+        "Capsule: one end of its axis",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.shape.b",
+        "Capsule: the other end",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.shape.point",
+        "Half-space: a point of its plane",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.shape.normal",
+        "Half-space: outward normal",
+        "1",
+        "required",
+        "3 numbers, not all 0",
+    ),
+    f(
+        "obstacles.motion.kind",
+        "Motion of the shape",
+        "",
+        "\"static\"",
+        "\"static\", \"constant-velocity\", \"waypoints\", \"periodic\"",
+    ),
+    f(
+        "obstacles.motion.velocity",
+        "Constant velocity",
+        "m/s",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.motion.times",
+        "Waypoints: times",
+        "s",
+        "required",
+        "increasing",
+    ),
+    f(
+        "obstacles.motion.offsets",
+        "Waypoints: offsets at the times (linear between)",
+        "m",
+        "required",
+        "one [x, y, z] per time",
+    ),
+    f(
+        "obstacles.motion.amplitude",
+        "Periodic: amplitude of a · sin(2π t / T + φ)",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.motion.period",
+        "Periodic: period T",
+        "s",
+        "required",
+        "> 0",
+    ),
+    f(
+        "obstacles.motion.phase",
+        "Periodic: phase φ",
+        "rad",
+        "0",
+        "a number",
+    ),
+    // [filter]
+    f(
+        "filter.alpha",
+        "α₁, α₂ of the rows ḧ + (α₁ + α₂) ḣ + α₁α₂ h ≥ |a_h|ᵀ w̄",
+        "1/s",
+        "[5, 5]",
+        "> 0",
+    ),
+    f(
+        "filter.clearance",
+        "Clearance every pair and obstacle keeps",
+        "m",
+        "0.02",
+        "≥ 0",
+    ),
+    f(
+        "filter.w_bar",
+        "Bound w̄ on the model mismatch the rows are robust to",
+        "rad/s²",
+        "0",
+        "≥ 0, a number or one per joint",
+    ),
+    f(
+        "filter.slack_weights",
+        "Exact-penalty weights of the slacks: contacts, joint limits, torques",
+        "1",
+        "[1e6, 1e4, 1e2]",
+        "> 0",
+    ),
+    // [simulation]
+    f(
+        "simulation.t_end",
+        "Final time",
+        "s",
+        "30",
+        "> 0 (output and memory bounded, see max_output_mb)",
+    ),
+    f(
+        "simulation.dt_out",
+        "Output sample interval",
+        "s",
+        "0.01",
+        "(0, t_end]",
+    ),
+    f(
+        "simulation.integrator",
+        "Integrator",
+        "",
+        "\"dopri5\"",
+        "\"dopri5\" (adaptive) or \"rk4\"",
+    ),
+    f(
+        "simulation.rtol",
+        "Relative tolerance (dopri5)",
+        "1",
+        "1e-9",
+        "> 0",
+    ),
+    f(
+        "simulation.atol",
+        "Absolute tolerance (dopri5)",
+        "rad, rad/s",
+        "1e-9",
+        "> 0",
+    ),
+    f("simulation.rk4_step", "Step (rk4)", "s", "1e-3", "> 0"),
+    f(
+        "simulation.max_steps",
+        "Accepted-step budget",
+        "1",
+        "1000000",
+        "≥ 1",
+    ),
+    f(
+        "simulation.divergence_limit",
+        "A run stops as diverged past this in any state component",
+        "rad, rad/s",
+        "1e4",
+        "> 0",
+    ),
+    f(
+        "simulation.disturbance",
+        "Disturbance injected into the virtual input",
+        "",
+        "\"worst-case\"",
+        "\"worst-case\" (w = w*) or \"none\"",
+    ),
+    f(
+        "simulation.controller_rate",
+        "Controller rate of a sampled-data run (zero-order hold)",
+        "Hz",
+        "none (the continuous loop)",
+        "(0, 1e6]",
+    ),
+    f(
+        "simulation.xi_integrator",
+        "How the sampled-data controller advances ξ over a period",
+        "",
+        "\"adaptive\"",
+        "\"adaptive\", \"euler\", \"heun\", \"rk4\"",
+    ),
+    f(
+        "simulation.xi_substeps",
+        "Steps per period (fixed), or the most substeps (adaptive)",
+        "1",
+        "1 (fixed), 100000 (adaptive)",
+        "1 ..= 1000000",
+    ),
+    f(
+        "simulation.xi_tolerance",
+        "Relative tolerance of the adaptive ξ integrator",
+        "1",
+        "1e-6",
+        "> 0",
+    ),
+    f(
+        "simulation.max_output_mb",
+        "Largest trajectory.csv a run may write (estimated before it starts)",
+        "MB",
+        "1000",
+        "> 0",
+    ),
+    f(
+        "simulation.max_memory_mb",
+        "Largest memory the samples of a run may take (estimated)",
+        "MB",
+        "4000",
+        "> 0",
+    ),
+];
+
+/// The field at `path` (array indices dropped).
+pub fn field_doc(path: &str) -> Option<&'static FieldDoc> {
+    let mut p = String::with_capacity(path.len());
+    let mut skip = false;
+    for c in path.chars() {
+        match c {
+            '[' => skip = true,
+            ']' => skip = false,
+            _ if !skip => p.push(c),
+            _ => {}
+        }
+    }
+    FIELDS.iter().find(|f| f.path == p)
+}
+
+fn comment(d: &FieldDoc) -> String {
+    let unit = match d.unit {
+        "" | "1" => String::new(),
+        u => format!(" ({u})"),
+    };
+    format!("# {}{unit}; {}", d.meaning, d.valid)
+}
+
+/// A scenario's TOML with a comment at the end of every key line: its meaning, unit and valid
+/// values. The comments change nothing of what the file says.
+pub fn commented(text: &str) -> String {
+    let mut table = String::new();
+    let mut out = String::with_capacity(text.len() * 2);
+    for line in text.lines() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            table = t.trim_matches(|c| c == '[' || c == ']').trim().to_string();
+            out.push_str(line);
+        } else if let Some((key, _)) = t.split_once(" = ").filter(|_| !t.starts_with('#')) {
+            let path = if table.is_empty() {
+                key.trim().to_string()
+            } else {
+                format!("{table}.{}", key.trim())
+            };
+            out.push_str(line);
+            if let Some(d) = field_doc(&path) {
+                out.push_str("  ");
+                out.push_str(&comment(d));
+            }
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// The scenario reference in Markdown: one table per section.
+pub fn reference_markdown() -> String {
+    let mut s = String::from(
+        "# Scenario reference\n\n\
+         Every field of a scenario file (`aiauv show NAME` prints a complete one, with these \
+         meanings as comments; `aiauv validate FILE` checks one). Generated from the table in \
+         `crates/aiauv-sim/src/spec/reference.rs` by `cargo run -p aiauv-cli -- reference`; a \
+         test keeps it current. `[[vehicle.thrusters]]` and `[[obstacles]]` are arrays of \
+         tables (one block per thruster or obstacle); \"per joint\" fields take one number for \
+         every joint or a list of one per joint (n joints = links − 1).\n",
+    );
+    let mut section = "";
+    for d in FIELDS {
+        let sec = match d.path.split_once('.') {
+            Some((head, _)) => head,
+            None => "(top level)",
+        };
+        if sec != section {
+            section = sec;
+            s.push_str(&format!(
+                "\n## `{sec}`\n\n| field | meaning | unit | default | valid |\n|---|---|---|---|---|\n"
+            ));
+        }
+        let cell = |x: &str| x.replace('|', "\\|");
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} | {} |\n",
+            d.path,
+            cell(d.meaning),
+            cell(d.unit),
+            cell(d.default),
+            cell(d.valid)
+        ));
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Paths of every key of a TOML text (indices dropped).
+    fn keys(text: &str) -> Vec<String> {
+        fn walk(v: &toml::Value, at: &str, out: &mut Vec<String>) {
+            match v {
+                toml::Value::Table(t) => {
+                    for (k, x) in t {
+                        let p = if at.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{at}.{k}")
+                        };
+                        let inner = matches!(x, toml::Value::Table(_))
+                            || matches!(x, toml::Value::Array(a) if a.first().is_some_and(|e| e.is_table()));
+                        if !inner {
+                            out.push(p.clone());
+                        }
+                        walk(x, &p, out);
+                    }
+                }
+                toml::Value::Array(a) => a
+                    .iter()
+                    .filter(|e| e.is_table())
+                    .for_each(|e| walk(e, at, out)),
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        walk(&toml::from_str(text).unwrap(), "", &mut out);
+        out
+    }
+
+    /// A scenario with every optional field set (each variant of the enums in turn).
+    fn every_field() -> Vec<String> {
+        let mut texts: Vec<String> = crate::BUILTINS.iter().map(|(_, m)| m().to_toml()).collect();
+        let mut s = crate::Scenario::paper_case2();
+        s.vehicle.link_volumes = Some(vec![0.01; 9]);
+        s.barriers.obstacle_links = Some(vec![1, 2]);
+        s.xi.predict_horizon = Some(1.0);
+        s.xi.predict_max_torque = Some(100.0);
+        s.xi.search_max_seconds = 5.0;
+        s.simulation.controller_rate = Some(500.0);
+        s.simulation.xi_integrator = crate::spec::XiIntegratorKind::Rk4;
+        s.simulation.xi_substeps = Some(2);
+        s.simulation.xi_tolerance = 1e-5;
+        s.simulation.max_output_mb = 10.0;
+        s.simulation.max_memory_mb = 10.0;
+        s.goal.trajectory = Some(crate::spec::TrajectorySpec::Waypoints {
+            times: vec![0.0, 1.0],
+            points: vec![vec![0.0; 8]; 2],
+        });
+        s.plant.torque_limit = Some(crate::PerJoint::Scalar(100.0));
+        use crate::{MotionSpec, ObstacleSpec, ShapeSpec};
+        let ob = |shape, motion| ObstacleSpec {
+            name: "o".into(),
+            shape,
+            motion,
+            weight: 0.5,
+        };
+        s.obstacles = vec![
+            ob(
+                ShapeSpec::Capsule {
+                    a: [0.0; 3],
+                    b: [1.0; 3],
+                    radius: 0.1,
+                },
+                MotionSpec::Waypoints {
+                    times: vec![0.0],
+                    offsets: vec![[0.0; 3]],
+                },
+            ),
+            ob(
+                ShapeSpec::HalfSpace {
+                    point: [0.0; 3],
+                    normal: [0.0, 0.0, 1.0],
+                },
+                MotionSpec::Periodic {
+                    amplitude: [0.1; 3],
+                    period: 1.0,
+                    phase: 0.5,
+                },
+            ),
+            ob(
+                ShapeSpec::Sphere {
+                    centre: [0.0; 3],
+                    radius: 0.1,
+                },
+                MotionSpec::ConstantVelocity { velocity: [0.1; 3] },
+            ),
+        ];
+        s.filter = Some(crate::FilterSpec::default());
+        texts.push(s.to_toml());
+        s.xi.initial = Some(vec![0.0; 16]);
+        s.xi.search_from = None;
+        texts.push(s.to_toml());
+        texts.iter().flat_map(|t| keys(t)).collect()
+    }
+
+    #[test]
+    fn every_field_a_scenario_can_hold_is_documented_and_nothing_else() {
+        let all = every_field();
+        for k in &all {
+            assert!(field_doc(k).is_some(), "{k} is not in the reference");
+        }
+        for d in FIELDS {
+            assert!(
+                all.iter().any(|k| k == d.path),
+                "{} is documented but never written",
+                d.path
+            );
+        }
+    }
+
+    #[test]
+    fn every_key_line_of_every_builtin_gets_a_comment_and_the_file_reads_back() {
+        for (name, make) in crate::BUILTINS {
+            let s = make();
+            let shown = commented(&s.to_toml());
+            for line in shown.lines().filter(|l| l.contains(" = ")) {
+                assert!(line.contains("  # "), "{name}: no comment on {line}");
+            }
+            assert_eq!(crate::Scenario::from_toml(&shown).unwrap(), s, "{name}");
+        }
+    }
+
+    #[test]
+    fn the_reference_in_the_repository_is_current() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../docs/scenario-reference.md"
+        );
+        let on_disk = std::fs::read_to_string(path).unwrap_or_default();
+        assert!(
+            on_disk == reference_markdown(),
+            "docs/scenario-reference.md is stale: run `cargo run -p aiauv-cli -- reference > docs/scenario-reference.md`"
+        );
+    }
+}
