@@ -170,3 +170,18 @@ fn degenerate_and_huge_vehicles_get_one_clear_error() {
         "every bad entry named"
     );
 }
+
+#[test]
+fn a_mass_matrix_that_loses_definiteness_is_a_typed_error_not_a_panic() {
+    // A NaN joint angle (a corrupted measurement reaching the plant) makes M non-finite: the
+    // Cholesky factorisation names the pivot instead of returning NaN accelerations.
+    let v = aiauv_model::Vehicle::paper(-0.0425);
+    let n = v.links.len() - 1;
+    let mut d = aiauv_model::Dynamics::new(v).unwrap();
+    let mut q = vec![0.1; n];
+    q[3] = f64::NAN;
+    d.evaluate(&[1.0, 0.0, 0.0, 0.0], &q, &vec![0.0; 6 + n]);
+    let mut acc = vec![0.0; 6 + n];
+    let e = d.forward(&vec![0.0; 6 + n], &mut acc).unwrap_err();
+    assert!(e.to_string().contains("of the mass matrix"), "{e}");
+}
