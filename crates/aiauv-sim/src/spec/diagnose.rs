@@ -260,7 +260,7 @@ fn structure(
             field,
             message: message_of(&e),
         });
-        let Some(entry) = entry else { return None };
+        let entry = entry?;
         let message = message_of(&e);
         if message.starts_with("missing field") {
             return None;
