@@ -1,4 +1,9 @@
 //! Figures like the paper's Figs. 2–4, as PNG and SVG, with a bundled font (no system fonts).
+//!
+//! Each panel keeps its legend in a strip beside the plot (never over the data), draws reference
+//! lines (zero, the configured clearance, joint and torque limits) and marks the contact of a run
+//! that stopped on one. The inputs and torques, whose t ≈ 0 spike would flatten the rest, get a
+//! second panel zoomed on what follows the transient.
 
 use crate::output::temp_path;
 use aiauv_sim::Trajectory;
@@ -20,34 +25,212 @@ pub fn register_font() {
     });
 }
 
-/// One panel: a set of named series against time.
+/// Line colours: distinguishable on white (no yellow or pale cyan).
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+    RGBColor(77, 77, 77),
+    RGBColor(57, 59, 121),
+];
+
+const CONTACT: RGBColor = RGBColor(198, 40, 40);
+
+/// One curve of a panel.
+pub struct Curve {
+    /// Legend label.
+    pub label: String,
+    /// One value per sample.
+    pub values: Vec<f64>,
+    /// Dashed (drawn over a solid curve it may coincide with).
+    pub dashed: bool,
+    /// Colour index into the palette.
+    pub colour: usize,
+}
+
+/// A horizontal reference line.
+pub struct RefLine {
+    /// Value on the panel's axis (before any transform).
+    pub value: f64,
+    /// Label drawn on the line.
+    pub label: String,
+}
+
+/// One panel: a set of curves against time.
 pub struct Panel {
-    /// Panel title.
+    /// Panel title (wrapped when long).
     pub title: String,
     /// Y-axis label.
     pub ylabel: String,
-    /// `(legend label, values)`.
-    pub series: Vec<(String, Vec<f64>)>,
-    /// Plot `sign(v) log10(1 + |v| / 1e-6)` instead of `v` (values spanning many decades of both
-    /// signs, where small excursions below zero matter).
+    /// The curves.
+    pub series: Vec<Curve>,
+    /// Symmetric log axis `sign(v) log10(1 + |v| / 1e-6)` (values spanning many decades of both
+    /// signs, where small excursions across zero matter); ticks are labelled with the values.
     pub symlog: bool,
+    /// Reference lines.
+    pub refs: Vec<RefLine>,
+    /// Time window (the whole run when `None`).
+    pub window: Option<(f64, f64)>,
+    /// A line under the title (what is dashed, what coincides).
+    pub note: Option<String>,
 }
 
-fn symlog(v: f64) -> f64 {
-    v.signum() * (1.0 + v.abs() / SYMLOG_SCALE).log10()
+impl Panel {
+    fn new(title: impl Into<String>, ylabel: impl Into<String>, series: Vec<Curve>) -> Self {
+        Self {
+            title: title.into(),
+            ylabel: ylabel.into(),
+            series,
+            symlog: false,
+            refs: Vec::new(),
+            window: None,
+            note: None,
+        }
+    }
+}
+
+/// What the figure marks beside the curves.
+#[derive(Debug, Clone, Default)]
+pub struct Marks {
+    /// The clearance the run must keep (m), and what asks for it.
+    pub clearance: Option<(f64, String)>,
+    /// Physical joint limits (rad).
+    pub physical_limit: Vec<f64>,
+    /// Joint torque limits (N·m).
+    pub torque_limit: Option<Vec<f64>>,
+    /// When and what the run hit.
+    pub contact: Option<(f64, String)>,
 }
 
 /// Linear scale of the symmetric log axis.
 const SYMLOG_SCALE: f64 = 1e-6;
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, t: &[f64], p: &Panel) -> Result<()>
+fn symlog(v: f64) -> f64 {
+    v.signum() * (1.0 + v.abs() / SYMLOG_SCALE).log10()
+}
+
+fn symlog_inv(y: f64) -> f64 {
+    y.signum() * SYMLOG_SCALE * (10f64.powf(y.abs()) - 1.0)
+}
+
+/// A tick label with as many decimals as the axis span needs, never "-0".
+fn tick(v: f64, span: f64) -> String {
+    let span = span.abs().max(1e-300);
+    if !(1e-3..1e5).contains(&span) {
+        let s = format!("{v:.1e}");
+        return if v.abs() < span * 1e-9 { "0".into() } else { s };
+    }
+    let d = (1.0 - span.log10().floor()).clamp(0.0, 6.0) as usize;
+    let s = format!("{v:.d$}");
+    if s.parse::<f64>().is_ok_and(|x| x == 0.0) {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// A tick label of the symlog axis: the value it stands for, rounded to a power of ten.
+fn symlog_tick(y: f64) -> String {
+    let v = symlog_inv(y);
+    if v.abs() < 0.5 * SYMLOG_SCALE {
+        return "0".into();
+    }
+    let e = v.abs().log10().round() as i32;
+    format!("{}1e{e}", if v < 0.0 { "−" } else { "" })
+}
+
+/// Splits `text` into lines of at most `width` characters at spaces.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
+    anyhow!("{e:?}")
+}
+
+const TITLE_FONT: u32 = 20;
+const LEGEND_W: u32 = 190;
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    t: &[f64],
+    p: &Panel,
+    contact: Option<&(f64, String)>,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
+    let (w, _) = area.dim_in_pixel();
+    // Title (wrapped) and note over the panel.
+    let chars = ((w as f64 - 20.0) / (0.56 * TITLE_FONT as f64)) as usize;
+    let mut lines = wrap(&p.title, chars.max(20));
+    let note_lines = p
+        .note
+        .as_deref()
+        .map(|n| wrap(n, (chars as f64 * 1.3) as usize))
+        .unwrap_or_default();
+    let head = 8 + (TITLE_FONT + 4) * lines.len() as u32 + 17 * note_lines.len() as u32;
+    let (top, rest) = area.split_vertically(head);
+    for (k, l) in lines.drain(..).enumerate() {
+        top.draw(&Text::new(
+            l,
+            (10, 4 + (TITLE_FONT as i32 + 4) * k as i32),
+            ("sans-serif", TITLE_FONT).into_font(),
+        ))
+        .map_err(err)?;
+    }
+    let y0 = head as i32 - 17 * note_lines.len() as i32 - 2;
+    for (k, l) in note_lines.iter().enumerate() {
+        top.draw(&Text::new(
+            l.clone(),
+            (10, y0 + 17 * k as i32),
+            ("sans-serif", 14).into_font().color(&RGBColor(80, 80, 80)),
+        ))
+        .map_err(err)?;
+    }
+    let (plot, legend) = rest.split_horizontally(w.saturating_sub(LEGEND_W));
+
+    let (t0, t1) = p.window.unwrap_or((
+        t.first().copied().unwrap_or(0.0),
+        t.last().copied().unwrap_or(1.0),
+    ));
+    let t1 = if t1 > t0 { t1 } else { t0 + 1.0 };
     let tr = |v: f64| if p.symlog { symlog(v) } else { v };
+    let inside = |k: usize| t[k] >= t0 - 1e-12 && t[k] <= t1 + 1e-12;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for (_, s) in &p.series {
-        for v in s.iter().map(|v| tr(*v)).filter(|v| v.is_finite()) {
+    for c in &p.series {
+        for (k, v) in c.values.iter().enumerate() {
+            let v = tr(*v);
+            if v.is_finite() && inside(k) {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+    }
+    // Reference lines just outside the data stay visible (within 15 % of the span).
+    for r in &p.refs {
+        let v = tr(r.value);
+        let span = (hi - lo).max(1e-12);
+        if v.is_finite() && v >= lo - 0.15 * span && v <= hi + 0.15 * span {
             lo = lo.min(v);
             hi = hi.max(v);
         }
@@ -55,96 +238,223 @@ where
     if !lo.is_finite() {
         (lo, hi) = (-1.0, 1.0);
     }
-    let pad = 0.05 * (hi - lo).max(1e-9);
-    let (t0, t1) = (
-        t.first().copied().unwrap_or(0.0),
-        t.last().copied().unwrap_or(1.0).max(1e-9),
-    );
-    let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, ("sans-serif", 22))
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
-        .map_err(|e| anyhow!("{e:?}"))?;
+    if hi - lo < 1e-12 {
+        (lo, hi) = (lo - 0.5, hi + 0.5);
+    }
+    let pad = 0.06 * (hi - lo);
+    let (ylo, yhi) = (lo - pad, hi + pad);
+    let symlog_axis = p.symlog;
+    let yspan = yhi - ylo;
+    let xspan = t1 - t0;
+    let mut chart = ChartBuilder::on(&plot)
+        .margin_top(6)
+        .margin_left(6)
+        .margin_right(28)
+        .margin_bottom(4)
+        .x_label_area_size(44)
+        .y_label_area_size(78)
+        .build_cartesian_2d(t0..t1, ylo..yhi)
+        .map_err(err)?;
+    let xfmt = move |x: &f64| tick(*x, xspan);
+    let yfmt = move |y: &f64| {
+        if symlog_axis {
+            symlog_tick(*y)
+        } else {
+            tick(*y, yspan)
+        }
+    };
     chart
         .configure_mesh()
         .x_desc("t [s]")
         .y_desc(p.ylabel.as_str())
+        .x_labels(8)
+        .y_labels(8)
+        .x_label_formatter(&xfmt)
+        .y_label_formatter(&yfmt)
         .label_style(("sans-serif", 15))
-        .axis_desc_style(("sans-serif", 17))
+        .axis_desc_style(("sans-serif", 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(205, 205, 205))
         .draw()
-        .map_err(|e| anyhow!("{e:?}"))?;
-    for (k, (label, s)) in p.series.iter().enumerate() {
-        let color = Palette99::pick(k).to_rgba();
+        .map_err(err)?;
+    for r in &p.refs {
+        let v = tr(r.value);
+        if !(v >= ylo && v <= yhi) {
+            continue;
+        }
+        let zero = r.value == 0.0;
+        let colour = if zero {
+            RGBColor(60, 60, 60)
+        } else {
+            RGBColor(190, 30, 45)
+        };
+        if zero {
+            chart
+                .draw_series(LineSeries::new([(t0, v), (t1, v)], colour.stroke_width(1)))
+                .map_err(err)?;
+        } else {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(t0, v), (t1, v)],
+                    8,
+                    6,
+                    colour.stroke_width(1),
+                ))
+                .map_err(err)?;
+        }
         chart
-            .draw_series(LineSeries::new(
-                t.iter()
-                    .zip(s)
-                    .filter(|(_, v)| v.is_finite())
-                    .map(|(a, b)| (*a, tr(*b))),
-                color.stroke_width(2),
-            ))
-            .map_err(|e| anyhow!("{e:?}"))?
-            .label(label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
+            .draw_series(std::iter::once(Text::new(
+                r.label.clone(),
+                (t0 + 0.01 * (t1 - t0), v + 0.012 * yspan),
+                ("sans-serif", 13).into_font().color(&colour),
+            )))
+            .map_err(err)?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|e| anyhow!("{e:?}"))?;
+    for c in &p.series {
+        let colour = PALETTE[c.colour % PALETTE.len()];
+        let pts: Vec<(f64, f64)> = t
+            .iter()
+            .zip(&c.values)
+            .enumerate()
+            .filter(|(k, (_, v))| v.is_finite() && inside(*k))
+            .map(|(_, (a, b))| (*a, tr(*b)))
+            .collect();
+        if c.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(pts, 9, 6, colour.stroke_width(2)))
+                .map_err(err)?;
+        } else {
+            chart
+                .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+                .map_err(err)?;
+        }
+    }
+    if let Some((tc, _)) = contact.filter(|(tc, _)| *tc >= t0 && *tc <= t1) {
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(*tc, ylo), (*tc, yhi)],
+                6,
+                4,
+                CONTACT.stroke_width(2),
+            ))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                "contact",
+                (*tc - 0.09 * xspan, yhi - 0.05 * yspan),
+                ("sans-serif", 14).into_font().color(&CONTACT),
+            )))
+            .map_err(err)?;
+    }
+    // The legend, beside the plot.
+    let mut y = 12;
+    for c in &p.series {
+        let colour = PALETTE[c.colour % PALETTE.len()];
+        let style = colour.stroke_width(2);
+        if c.dashed {
+            for k in 0..3 {
+                legend
+                    .draw(&PathElement::new(
+                        vec![(4 + 10 * k, y), (10 + 10 * k, y)],
+                        style,
+                    ))
+                    .map_err(err)?;
+            }
+        } else {
+            legend
+                .draw(&PathElement::new(vec![(4, y), (30, y)], style))
+                .map_err(err)?;
+        }
+        for (k, l) in wrap(&c.label, 20).into_iter().enumerate() {
+            legend
+                .draw(&Text::new(
+                    l,
+                    (36, y - 8 + 16 * k as i32),
+                    ("sans-serif", 14).into_font(),
+                ))
+                .map_err(err)?;
+            if k > 0 {
+                y += 16;
+            }
+        }
+        y += 20;
+    }
     Ok(())
 }
 
 fn draw_all<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    title: &str,
+    title: &[String],
     t: &[f64],
     panels: &[Panel],
+    contact: Option<&(f64, String)>,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(|e| anyhow!("{e:?}"))?;
-    let root = root
-        .titled(title, ("sans-serif", 26))
-        .map_err(|e| anyhow!("{e:?}"))?;
-    let rows = panels.len().div_ceil(2);
-    let areas = root.split_evenly((rows, 2));
-    for (a, p) in areas.iter().zip(panels) {
-        draw_panel(a, t, p)?;
+    root.fill(&WHITE).map_err(err)?;
+    let head = 12 + 30 * title.len() as u32;
+    let (top, body) = root.split_vertically(head);
+    let (w, _) = top.dim_in_pixel();
+    for (k, l) in title.iter().enumerate() {
+        let style = ("sans-serif", 24).into_font().color(&BLACK).pos(
+            plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            ),
+        );
+        top.draw(&Text::new(
+            l.clone(),
+            ((w / 2) as i32, 8 + 30 * k as i32),
+            style,
+        ))
+        .map_err(err)?;
     }
-    root.present().map_err(|e| anyhow!("{e:?}"))?;
+    let rows = panels.len().div_ceil(2);
+    let areas = body.split_evenly((rows, 2));
+    for (a, p) in areas.iter().zip(panels) {
+        draw_panel(a, t, p, contact)?;
+    }
+    root.present().map_err(err)?;
     Ok(())
 }
 
-/// Renders the panels to `stem.png` and `stem.svg` in `dir`.
-pub fn render(dir: &Path, stem: &str, title: &str, t: &[f64], panels: &[Panel]) -> Result<()> {
+const WIDTH: u32 = 1700;
+
+/// Renders the panels to `stem.png` and `stem.svg` in `dir`, under `title` (wrapped).
+pub fn render(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    t: &[f64],
+    panels: &[Panel],
+    contact: Option<&(f64, String)>,
+) -> Result<()> {
     register_font();
     let rows = panels.len().div_ceil(2) as u32;
-    let size = (1600, 520 * rows);
+    let lines: Vec<String> = title
+        .lines()
+        .flat_map(|l| wrap(l, (WIDTH as f64 / 13.5) as usize))
+        .collect();
+    let size = (WIDTH, 12 + 30 * lines.len() as u32 + 500 * rows);
     for ext in ["png", "svg"] {
         let path = dir.join(format!("{stem}.{ext}"));
         let tmp = temp_path(&path);
         if ext == "png" {
             draw_all(
                 BitMapBackend::new(&tmp, size).into_drawing_area(),
-                title,
+                &lines,
                 t,
                 panels,
+                contact,
             )?;
         } else {
             draw_all(
                 SVGBackend::new(&tmp, size).into_drawing_area(),
-                title,
+                &lines,
                 t,
                 panels,
+                contact,
             )?;
         }
         std::fs::rename(&tmp, &path)
@@ -153,13 +463,90 @@ pub fn render(dir: &Path, stem: &str, title: &str, t: &[f64], panels: &[Panel]) 
     Ok(())
 }
 
-/// The case figure: joint errors (against `q_d(t)` when tracking), virtual inputs, clearances and
-/// the inequalities (10).
-pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Result<()> {
+/// The start of the calm after an initial spike of `series`: the first time after which every
+/// value stays within a quarter of the overall peak, when the peak is more than four times what
+/// follows and the calm covers at least half of the run; `None` when there is no such spike.
+fn after_transient(t: &[f64], series: &[Curve]) -> Option<f64> {
+    let env: Vec<f64> = (0..t.len())
+        .map(|k| {
+            series
+                .iter()
+                .map(|c| c.values.get(k).copied().unwrap_or(0.0).abs())
+                .filter(|v| v.is_finite())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let peak = env.iter().copied().fold(0.0, f64::max);
+    if !(peak > 0.0) || t.len() < 4 {
+        return None;
+    }
+    let last_big = env.iter().rposition(|v| *v > 0.25 * peak)?;
+    let k = (last_big + 1).min(t.len() - 1);
+    let rest = env[k..].iter().copied().fold(0.0, f64::max);
+    let (t0, t1) = (t[0], t[t.len() - 1]);
+    (peak > 4.0 * rest && t1 - t[k] >= 0.5 * (t1 - t0)).then_some(t[k])
+}
+
+fn same_value(limits: &[f64]) -> Option<f64> {
+    let first = *limits.first()?;
+    limits
+        .iter()
+        .all(|l| (l - first).abs() < 1e-12)
+        .then_some(first)
+}
+
+fn plus_minus(v: f64, what: &str) -> Vec<RefLine> {
+    vec![
+        RefLine {
+            value: v,
+            label: format!("+{what}"),
+        },
+        RefLine {
+            value: -v,
+            label: format!("−{what}"),
+        },
+    ]
+}
+
+fn zero() -> RefLine {
+    RefLine {
+        value: 0.0,
+        label: String::new(),
+    }
+}
+
+/// Largest `|a − b|` relative to the largest `|a|` (NaN-free samples).
+fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
+    let (mut gap, mut scale) = (0.0f64, 0.0f64);
+    for (x, y) in a.iter().zip(b) {
+        if x.is_finite() && y.is_finite() {
+            gap = gap.max((x - y).abs());
+            scale = scale.max(x.abs());
+        }
+    }
+    if scale > 0.0 { gap / scale } else { gap }
+}
+
+/// The case figure: joint errors (against `q_d(t)` when tracking), joint angles with their
+/// limits, virtual inputs and torques (with a panel after the initial transient), base attitude,
+/// clearances with the configured clearance, and the inequalities (10).
+pub fn case_figure(
+    dir: &Path,
+    title: &str,
+    tr: &Trajectory,
+    q_d: &[f64],
+    marks: &Marks,
+) -> Result<()> {
     let c = &tr.layout;
     let t = tr.series(0);
     let n = c.n;
     let col = |s: &str| tr.column(s).unwrap_or_default();
+    let curve = |label: String, values: Vec<f64>, colour: usize| Curve {
+        label,
+        values,
+        dashed: false,
+        colour,
+    };
     let errors = (0..n)
         .map(|i| {
             let q = tr.series(c.q + i);
@@ -167,93 +554,228 @@ pub fn case_figure(dir: &Path, title: &str, tr: &Trajectory, q_d: &[f64]) -> Res
                 Some(j) => q.iter().zip(tr.series(j + i)).map(|(a, b)| a - b).collect(),
                 None => q.iter().map(|v| v - q_d[i]).collect(),
             };
-            (format!("Δq{}", i + 1), e)
+            curve(format!("Δq{}", i + 1), e, i)
         })
         .collect();
-    let inputs = (0..n)
-        .map(|i| (format!("u{}", i + 1), tr.series(c.u + i)))
+    let mut panels = Vec::new();
+    let mut p = Panel::new(
+        if c.q_desired.is_some() {
+            "Tracking errors"
+        } else {
+            "Joint errors"
+        },
+        if c.q_desired.is_some() {
+            "q − q_d(t) [rad]"
+        } else {
+            "q − q_d [rad]"
+        },
+        errors,
+    );
+    p.refs.push(zero());
+    panels.push(p);
+    let angles = (0..n)
+        .map(|i| curve(format!("q{}", i + 1), tr.series(c.q + i), i))
         .collect();
+    let mut p = Panel::new("Joint angles", "q [rad]", angles);
+    match same_value(&marks.physical_limit) {
+        Some(l) => p.refs.extend(plus_minus(l, "physical limit")),
+        None if !marks.physical_limit.is_empty() => {
+            p.note = Some(format!("physical limits ±{:?} rad", marks.physical_limit))
+        }
+        None => {}
+    }
+    panels.push(p);
+    let mut with_zoom = |title: &str, ylabel: &str, series: Vec<Curve>, refs: Vec<RefLine>| {
+        let zoom = after_transient(&t, &series);
+        let copy: Vec<Curve> = series
+            .iter()
+            .map(|s| Curve {
+                label: s.label.clone(),
+                values: s.values.clone(),
+                dashed: s.dashed,
+                colour: s.colour,
+            })
+            .collect();
+        let copy_refs: Vec<RefLine> = refs
+            .iter()
+            .map(|r| RefLine {
+                value: r.value,
+                label: r.label.clone(),
+            })
+            .collect();
+        let mut p = Panel::new(title, ylabel, series);
+        p.refs = refs;
+        panels.push(p);
+        if let Some(tz) = zoom {
+            let mut z = Panel::new(
+                format!("{title} after the initial transient (t ≥ {tz:.2} s)"),
+                ylabel,
+                copy,
+            );
+            z.refs = copy_refs;
+            z.window = Some((tz, t.last().copied().unwrap_or(tz)));
+            panels.push(z);
+        }
+    };
+    let mut inputs: Vec<Curve> = (0..n)
+        .map(|i| curve(format!("u*{}", i + 1), tr.series(c.u + i), i))
+        .collect();
+    if let Some(j) = c.filter {
+        inputs.extend((0..n).map(|i| Curve {
+            dashed: true,
+            ..curve(format!("applied {}", i + 1), tr.series(j + i), i)
+        }));
+    }
+    with_zoom("Virtual inputs u*", "u [rad/s²]", inputs, vec![zero()]);
+    if let Some(j) = c.tau {
+        let taus = (0..n)
+            .map(|i| curve(format!("τ{}", i + 1), tr.series(j + i), i))
+            .collect();
+        let mut refs = vec![zero()];
+        if let Some(l) = marks.torque_limit.as_deref().and_then(same_value) {
+            refs.extend(plus_minus(l, "torque limit"));
+        }
+        with_zoom("Joint torques", "τ [N·m]", taus, refs);
+    }
+    if c.tau.is_some() {
+        let att = ["roll", "pitch", "yaw"]
+            .iter()
+            .enumerate()
+            .map(|(k, a)| curve(a.to_string(), col(a), k))
+            .collect();
+        panels.push(Panel::new("Base attitude", "angle [rad]", att));
+    }
     let names = tr.columns();
-    let mut clear: Vec<(String, Vec<f64>)> = (0..c.n_pairs)
+    let mut clear: Vec<Curve> = (0..c.n_pairs)
         .map(|k| {
             let name = names[c.pairs + k]
                 .trim_start_matches("clearance_")
                 .replace('_', "–");
-            (name, tr.series(c.pairs + k))
+            curve(format!("links {name}"), tr.series(c.pairs + k), k)
         })
         .collect();
     // Obstacles: the closest link at each sample (`obstacle_<name>`, not its `_link` column).
     for o in 0..c.n_obstacles {
         let j = c.obstacles + 2 * o;
-        clear.push((names[j].replacen("obstacle_", "obstacle ", 1), tr.series(j)));
-    }
-    let has_obstacles = c.n_obstacles > 0;
-    let hji = vec![
-        ("HJI1 (≥ 0)".to_string(), col("hji1")),
-        ("HJI2 (≤ 0)".to_string(), col("hji2")),
-        ("HJI1 printed".to_string(), col("hji1_printed")),
-        ("HJI2 printed".to_string(), col("hji2_printed")),
-    ];
-    let mut panels = vec![
-        Panel {
-            title: if c.q_desired.is_some() {
-                "(a) Tracking errors".into()
-            } else {
-                "(a) Joint errors".into()
-            },
-            ylabel: if c.q_desired.is_some() {
-                "q − q_d(t) [rad]".into()
-            } else {
-                "q − q_d [rad]".into()
-            },
-            series: errors,
-            symlog: false,
-        },
-        Panel {
-            title: "(b) Virtual inputs u*".into(),
-            ylabel: "u [rad/s²]".into(),
-            series: inputs,
-            symlog: false,
-        },
-    ];
-    if let Some(j) = c.tau {
-        let taus = (0..n)
-            .map(|i| (format!("τ{}", i + 1), tr.series(j + i)))
-            .collect();
-        panels.push(Panel {
-            title: "(c) Joint torques".into(),
-            ylabel: "τ [N·m]".into(),
-            series: taus,
-            symlog: false,
-        });
-        let att = ["roll", "pitch", "yaw"]
-            .iter()
-            .map(|a| (a.to_string(), col(a)))
-            .collect();
-        panels.push(Panel {
-            title: "(d) Base attitude".into(),
-            ylabel: "angle [rad]".into(),
-            series: att,
-            symlog: false,
+        clear.push(Curve {
+            dashed: true,
+            ..curve(
+                names[j].replacen("obstacle_", "obstacle ", 1),
+                tr.series(j),
+                c.n_pairs + o,
+            )
         });
     }
-    let k = panels.len();
-    let letter = |i: usize| (b'a' + (k + i) as u8) as char;
-    panels.push(Panel {
-        title: if !has_obstacles {
-            format!("({}) Link clearances", letter(0))
+    let mut p = Panel::new(
+        if c.n_obstacles == 0 {
+            "Link clearances"
         } else {
-            format!("({}) Link and obstacle clearances", letter(0))
+            "Link and obstacle clearances"
         },
-        ylabel: "clearance [m]".into(),
-        series: clear,
-        symlog: false,
+        "clearance [m]",
+        clear,
+    );
+    p.refs.push(RefLine {
+        value: 0.0,
+        label: "contact".into(),
     });
-    panels.push(Panel {
-        title: format!("({}) Inequalities (10)", letter(1)),
-        ylabel: "sign·log10(1 + |HJI|/1e-6)".into(),
-        series: hji,
-        symlog: true,
+    if let Some((v, what)) = &marks.clearance {
+        p.refs.push(RefLine {
+            value: *v,
+            label: what.clone(),
+        });
+    }
+    if c.n_obstacles > 0 {
+        p.note = Some("dashed: obstacle to its nearest link".into());
+    }
+    panels.push(p);
+    let (h1, h2, h1p, h2p) = (
+        col("hji1"),
+        col("hji2"),
+        col("hji1_printed"),
+        col("hji2_printed"),
+    );
+    // Measured on paper-case1: printed − derived ≤ 1e-12 relative; a gap below 1e-6 cannot be
+    // seen on this axis.
+    let same = relative_gap(&h1, &h1p) < 1e-6 && relative_gap(&h2, &h2p) < 1e-6;
+    let hji = vec![
+        curve("HJI1 (≥ 0)".into(), h1, 1),
+        curve("HJI2 (≤ 0)".into(), h2, 0),
+        Curve {
+            dashed: true,
+            ..curve("HJI1 printed".into(), h1p, 4)
+        },
+        Curve {
+            dashed: true,
+            ..curve("HJI2 printed".into(), h2p, 7)
+        },
+    ];
+    let mut p = Panel::new("Inequalities (10)", "HJI (symmetric log axis)", hji);
+    p.symlog = true;
+    p.refs.push(zero());
+    p.note = Some(if same {
+        "printed form = derived form here (dashed over solid); axis logarithmic beyond ±1e-6, \
+         linear within"
+            .into()
+    } else {
+        "dashed: the printed form; axis logarithmic beyond ±1e-6, linear within".into()
     });
-    render(dir, "case", title, &t, &panels)
+    panels.push(p);
+    let letters: Vec<Panel> = panels
+        .into_iter()
+        .enumerate()
+        .map(|(k, mut p)| {
+            p.title = format!("({}) {}", (b'a' + k as u8) as char, p.title);
+            p
+        })
+        .collect();
+    render(dir, "case", title, &t, &letters, marks.contact.as_ref())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_have_no_negative_zero() {
+        assert_eq!(tick(-0.0, 1.0), "0");
+        assert_eq!(tick(-1e-17, 0.5), "0");
+        assert_eq!(tick(-0.2, 1.2), "-0.20");
+        assert_eq!(tick(30.0, 30.0), "30");
+        assert_eq!(symlog_tick(symlog(-1e-3)), "−1e-3");
+        assert_eq!(symlog_tick(0.0), "0");
+    }
+
+    #[test]
+    fn wraps_long_titles() {
+        let l = wrap(
+            "obstacle-pipe — Case 2 with a static pipe across link 7's sweep",
+            30,
+        );
+        assert!(l.len() >= 2 && l.iter().all(|s| s.chars().count() <= 30));
+    }
+
+    #[test]
+    fn finds_the_transient() {
+        let t: Vec<f64> = (0..1000).map(|k| k as f64 * 0.01).collect();
+        let v: Vec<f64> = t
+            .iter()
+            .map(|t| -16.0 * (-20.0 * t).exp() + 0.3 * (t * 2.0).sin())
+            .collect();
+        let c = vec![Curve {
+            label: String::new(),
+            values: v,
+            dashed: false,
+            colour: 0,
+        }];
+        let tz = after_transient(&t, &c).expect("a spike");
+        assert!(tz > 0.0 && tz < 0.5, "{tz}");
+        let calm = vec![Curve {
+            label: String::new(),
+            values: t.iter().map(|t| t.sin()).collect(),
+            dashed: false,
+            colour: 0,
+        }];
+        assert!(after_transient(&t, &calm).is_none());
+    }
 }

@@ -4,6 +4,7 @@ mod compare;
 mod export;
 mod figures;
 mod output;
+mod report;
 
 use aiauv_sim::{BUILTIN, Scenario, ScenarioError};
 use anyhow::{Context, Result};
@@ -230,20 +231,32 @@ fn write_outputs(
     no_figures: bool,
 ) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    // The scene columns (link frames and obstacles in the world) and the report need the
+    // prepared vehicle and world; preparing again is cheap and the scenario is known valid.
+    let prep = aiauv_sim::prepare(s)?;
+    let scene = result
+        .trajectory
+        .with_scene(&prep.vehicle.chain(), &prep.world);
     output::write_atomic(
         &out.join("trajectory.csv"),
-        output::trajectory_csv(&result.trajectory).as_bytes(),
+        output::trajectory_csv(&scene).as_bytes(),
     )?;
     let json = serde_json::to_string_pretty(&result.summary)?;
     output::write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    let summary = serde_json::to_value(&result.summary)?;
+    report::write(
+        out,
+        &report::ReportData::new(s, &prep, &scene, &summary, result.failure.as_ref()),
+    )?;
     if !no_figures && result.trajectory.len() > 1 {
         let dir = out.join("figures");
         std::fs::create_dir_all(&dir)?;
         figures::case_figure(
             &dir,
             &format!("{} — {}", s.name, s.description),
-            &result.trajectory,
+            &scene,
             &s.goal.q_desired,
+            &report::figure_marks(&prep, &scene, result.failure.as_ref()),
         )?;
     }
     Ok(())
@@ -262,6 +275,7 @@ fn reproduce(out: &Path) -> Result<ExitCode> {
     }
     let md = aiauv_sim::claims_markdown(&r.claims);
     output::write_atomic(&out.join("claims.md"), md.as_bytes())?;
+    report::write_index(out, &report_index(&r), &md)?;
     output::write_atomic(
         &out.join("claims.json"),
         serde_json::to_string_pretty(&r.claims)?.as_bytes(),
@@ -283,6 +297,26 @@ fn reproduce(out: &Path) -> Result<ExitCode> {
         out.join("claims.md").display()
     )?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The lines of the index page of `reproduce`.
+fn report_index(r: &aiauv_sim::Reproduction) -> Vec<report::IndexEntry> {
+    [
+        (Scenario::paper_case1(), &r.case1),
+        (Scenario::paper_case1_plant(), &r.case1_plant),
+        (Scenario::paper_case2(), &r.case2),
+        (Scenario::paper_case3(), &r.case3),
+    ]
+    .into_iter()
+    .map(|(s, res)| report::IndexEntry {
+        name: s.name,
+        description: s.description,
+        status: res
+            .failure
+            .as_ref()
+            .map_or("completed".into(), |f| format!("stopped: {f}")),
+    })
+    .collect()
 }
 
 fn run(scenario: &str, out: &Path, no_figures: bool, baseline: bool) -> Result<ExitCode> {

@@ -1,0 +1,450 @@
+// The report page: header, summary table, curves (uPlot) and the 3D scene (three.js), all driven
+// by one animation time. Data: the JSON block #report-data written by `aiauv run`.
+"use strict";
+(function () {
+  const D = JSON.parse(document.getElementById("report-data").textContent);
+  const S = D.samples;
+  const N = S.t.length;
+  const T0 = N ? S.t[0] : 0;
+  const T1 = N ? S.t[N - 1] : 0;
+  const api = { ready: false, error: null, data: D, time: T0 };
+  window.aiauvReport = api;
+  const PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b",
+    "#e377c2", "#17becf", "#4d4d4d", "#393b79", "#637939", "#843c39"];
+
+  function fail(e) {
+    api.error = String(e && e.stack ? e.stack : e);
+    console.error("report:", e);
+    const box = document.getElementById("stop");
+    box.hidden = false;
+    box.textContent = "This page failed to draw: " + e;
+  }
+
+  // ---- header, summary, TOML ------------------------------------------------------------
+  function fmt(v) {
+    if (v === null || v === undefined) return "—";
+    if (typeof v === "boolean") return v ? "yes" : "no";
+    if (typeof v === "number") {
+      if (Number.isInteger(v)) return String(v);
+      const a = Math.abs(v);
+      if (a !== 0 && (a < 1e-3 || a >= 1e6)) return v.toExponential(5);
+      return String(Number(v.toPrecision(6)));
+    }
+    if (Array.isArray(v)) return v.map(fmt).join(", ");
+    return String(v);
+  }
+
+  function header() {
+    const m = D.meta;
+    document.getElementById("title").textContent = m.scenario + " — " + m.status;
+    document.getElementById("description").textContent = m.description + " (" +
+      m.samples_kept + " of " + m.samples_total + " samples shown, t = " + fmt(T0) + "–" +
+      fmt(m.t_final) + " s)";
+    if (m.stop_reason) {
+      const box = document.getElementById("stop");
+      box.hidden = false;
+      box.textContent = "The run stopped early: " + m.stop_reason +
+        (D.contact ? " — the contact is marked in red in the scene and on the curves." : "");
+    }
+    const body = document.querySelector("#summary tbody");
+    for (const r of D.summary) {
+      const tr = document.createElement("tr");
+      tr.dataset.key = r.key;
+      tr.dataset.value = JSON.stringify(r.value);
+      const k = document.createElement("td");
+      k.textContent = r.key;
+      const v = document.createElement("td");
+      v.textContent = fmt(r.value);
+      if (typeof r.value === "number" || Array.isArray(r.value)) v.className = "num";
+      const u = document.createElement("td");
+      u.textContent = r.unit;
+      tr.append(k, v, u);
+      body.append(tr);
+    }
+    document.getElementById("toml").textContent = D.toml;
+  }
+
+  // ---- curves ------------------------------------------------------------------------------
+  const charts = [];
+  function refLines(refs) {
+    return {
+      hooks: {
+        draw: [(u) => {
+          const ctx = u.ctx;
+          ctx.save();
+          ctx.lineWidth = 1;
+          ctx.font = Math.round(11 * devicePixelRatio) + "px sans-serif";
+          for (const r of refs) {
+            const y = u.valToPos(r.value, "y", true);
+            if (!(y >= u.bbox.top && y <= u.bbox.top + u.bbox.height)) continue;
+            ctx.strokeStyle = r.value === 0 ? "#555" : "#c62828";
+            ctx.setLineDash(r.value === 0 ? [] : [6, 4]);
+            ctx.beginPath();
+            ctx.moveTo(u.bbox.left, y);
+            ctx.lineTo(u.bbox.left + u.bbox.width, y);
+            ctx.stroke();
+            ctx.fillStyle = ctx.strokeStyle;
+            ctx.fillText(r.label, u.bbox.left + 4, y - 3);
+          }
+          ctx.restore();
+        }],
+      },
+    };
+  }
+
+  function curves() {
+    const host = document.getElementById("curves");
+    const width = Math.max(380, host.clientWidth - 10);
+    const sync = uPlot.sync("aiauv");
+    for (const p of D.panels) {
+      const div = document.createElement("div");
+      div.className = "panel";
+      div.id = "panel-" + p.id;
+      const h = document.createElement("h3");
+      h.textContent = p.title + " [" + p.ylabel + "]";
+      div.append(h);
+      if (p.note) {
+        const n = document.createElement("p");
+        n.className = "note";
+        n.textContent = p.note;
+        div.append(n);
+      }
+      host.append(div);
+      const data = [S.t].concat(p.series.map((s) => s.values));
+      const y = p.scale === "asinh" ? { distr: 4, asinh: p.asinh } : {};
+      const opts = {
+        width: width,
+        height: 210,
+        cursor: { sync: { key: sync.key } },
+        scales: { x: { time: false }, y: y },
+        axes: [{ label: "t [s]" }, { label: p.ylabel, size: 62 }],
+        series: [{ label: "t [s]", value: (u, v) => (v == null ? "—" : v.toFixed(3)) }].concat(
+          p.series.map((s, k) => ({
+            label: s.label,
+            stroke: PALETTE[k % PALETTE.length],
+            width: 1.5,
+            dash: s.dash ? [7, 4] : undefined,
+            spanGaps: false,
+            value: (u, v) => (v == null ? "—" : fmt(v)),
+          }))),
+        plugins: [refLines(p.refs)],
+      };
+      const u = new uPlot(opts, data, div);
+      const cur = document.createElement("div");
+      cur.className = "cursor-t";
+      u.over.append(cur);
+      if (D.contact) {
+        const c = document.createElement("div");
+        c.className = "contact-t";
+        c.title = D.contact.label;
+        c.style.left = u.valToPos(D.contact.t, "x") + "px";
+        u.over.append(c);
+      }
+      charts.push({ u: u, cursor: cur });
+    }
+  }
+
+  function moveCursors(t) {
+    for (const c of charts) c.cursor.style.left = c.u.valToPos(t, "x") + "px";
+  }
+
+  // ---- 3D scene ------------------------------------------------------------------------------
+  async function loadThree() {
+    const text = (id) => document.getElementById(id).textContent;
+    const url = (src) => URL.createObjectURL(new Blob([src], { type: "text/javascript" }));
+    const core = url(text("three-core"));
+    const mod = url(text("three-module").split("\"./three.core.min.js\"").join(JSON.stringify(core)));
+    const orbit = url(text("orbit-controls").replace(/from\s*['"]three['"]/g, "from " + JSON.stringify(mod)));
+    const THREE = await import(mod);
+    const { OrbitControls } = await import(orbit);
+    return { THREE, OrbitControls };
+  }
+
+  function sampleAt(t) {
+    if (N <= 1 || t <= T0) return [0, 0, 0];
+    if (t >= T1) return [N - 1, N - 1, 0];
+    let lo = 0, hi = N - 1;
+    while (hi - lo > 1) {
+      const mid = (lo + hi) >> 1;
+      if (S.t[mid] <= t) lo = mid; else hi = mid;
+    }
+    const a = (t - S.t[lo]) / (S.t[hi] - S.t[lo]);
+    return [lo, hi, a];
+  }
+
+  function scene(THREE, OrbitControls) {
+    const V = D.vehicle;
+    const L = V.lengths.length;
+    const host = document.getElementById("scene");
+    const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    renderer.setPixelRatio(window.devicePixelRatio || 1);
+    renderer.setSize(host.clientWidth, host.clientHeight);
+    host.append(renderer.domElement);
+    const sc = new THREE.Scene();
+    sc.background = new THREE.Color(0xeef2f5);
+    const camera = new THREE.PerspectiveCamera(45, host.clientWidth / host.clientHeight, 0.01, 200);
+    camera.up.set(0, 0, 1);
+    sc.add(new THREE.HemisphereLight(0xffffff, 0x667788, 2.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.6);
+    sun.position.set(2, -3, 5);
+    sc.add(sun);
+    sc.add(new THREE.AxesHelper(0.25));
+
+    // Forward kinematics (eq. 48): frame i+1 = frame i, moved L_i along x_i, turned q_i about
+    // the joint axis; frame 1 is the base pose of the run (the origin on the double integrator).
+    const q4 = new THREE.Quaternion();
+    const tmpQ = new THREE.Quaternion();
+    function baseAt(lo, hi, a, out) {
+      if (!S.base) { out.p.set(0, 0, 0); out.r.identity(); return; }
+      const b0 = S.base[lo], b1 = S.base[hi];
+      out.p.set(b0[0] + a * (b1[0] - b0[0]), b0[1] + a * (b1[1] - b0[1]), b0[2] + a * (b1[2] - b0[2]));
+      q4.set(b0[4], b0[5], b0[6], b0[3]).normalize();
+      tmpQ.set(b1[4], b1[5], b1[6], b1[3]).normalize();
+      q4.slerp(tmpQ, a);
+      out.r.copy(q4);
+    }
+    function chain(q, p, r, mats) {
+      const m = new THREE.Matrix4().makeRotationFromQuaternion(r).setPosition(p);
+      const step = new THREE.Matrix4();
+      const rot = new THREE.Matrix4();
+      for (let i = 0; i < L; i++) {
+        mats[i].copy(m);
+        step.makeTranslation(V.lengths[i], 0, 0);
+        m.multiply(step);
+        if (i < L - 1) {
+          if (V.axes[i] === "y") rot.makeRotationY(q[i]); else rot.makeRotationZ(q[i]);
+          m.multiply(rot);
+        }
+      }
+      mats[L].copy(m);
+    }
+    const lerpRow = (rows, lo, hi, a) => rows[lo].map((v, k) => v + a * (rows[hi][k] - v));
+    const mats = Array.from({ length: L + 1 }, () => new THREE.Matrix4());
+    const ghostMats = Array.from({ length: L + 1 }, () => new THREE.Matrix4());
+    const pose = { p: new THREE.Vector3(), r: new THREE.Quaternion() };
+
+    // Link groups: the link cylinder, its barrier shape, its joint frame and thrusters.
+    const linkColor = (i) => (i % 2 === 0 ? 0x2f5d8a : 0x8aa6c1);
+    const groups = [], ghosts = [], bodies = [];
+    const barrierMat = new THREE.MeshStandardMaterial({ color: 0x4caf50, transparent: true,
+      opacity: 0.18, depthWrite: false });
+    for (let i = 0; i < L; i++) {
+      const g = new THREE.Group();
+      g.matrixAutoUpdate = false;
+      const len = V.lengths[i], r = V.radii[i];
+      const cyl = new THREE.Mesh(new THREE.CylinderGeometry(r, r, len, 24),
+        new THREE.MeshStandardMaterial({ color: linkColor(i), roughness: 0.6 }));
+      cyl.rotation.z = -Math.PI / 2;
+      cyl.position.x = len / 2;
+      g.add(cyl);
+      bodies.push(cyl);
+      let barrier;
+      if (V.shape === "sphere") {
+        barrier = new THREE.Mesh(new THREE.SphereGeometry(len / 2, 24, 16), barrierMat);
+      } else {
+        barrier = new THREE.Mesh(new THREE.CapsuleGeometry(r * 1.03, len, 8, 24), barrierMat);
+        barrier.rotation.z = -Math.PI / 2;
+      }
+      barrier.position.x = len / 2;
+      g.add(barrier);
+      const axes = new THREE.AxesHelper(Math.max(0.08, 1.6 * r));
+      g.add(axes);
+      sc.add(g);
+      groups.push(g);
+      const gh = new THREE.Group();
+      gh.matrixAutoUpdate = false;
+      const wire = new THREE.Mesh(new THREE.CylinderGeometry(r, r, len, 12, 1, true),
+        new THREE.MeshBasicMaterial({ color: 0x7b1fa2, wireframe: true, transparent: true, opacity: 0.35 }));
+      wire.rotation.z = -Math.PI / 2;
+      wire.position.x = len / 2;
+      gh.add(wire);
+      sc.add(gh);
+      ghosts.push(gh);
+    }
+    for (const th of V.thrusters) {
+      const dir = new THREE.Vector3().fromArray(th.direction).normalize();
+      const pos = new THREE.Vector3().fromArray(th.position);
+      const arrow = new THREE.ArrowHelper(dir, pos, 0.16, 0xe65100, 0.05, 0.03);
+      groups[th.link].add(arrow);
+    }
+
+    // Obstacles and half-spaces.
+    const obstacleMeshes = [];
+    const obstacleMat = new THREE.MeshStandardMaterial({ color: 0xa0522d, roughness: 0.8 });
+    const up = new THREE.Vector3(0, 1, 0);
+    for (const o of D.obstacles) {
+      let mesh = null;
+      if (o.kind === "sphere") {
+        mesh = new THREE.Mesh(new THREE.SphereGeometry(o.radius, 32, 20), obstacleMat);
+      } else if (o.kind === "capsule") {
+        const axis = new THREE.Vector3().fromArray(o.axis);
+        const len = axis.length();
+        const geo = new THREE.CapsuleGeometry(o.radius, len, 8, 32);
+        geo.translate(0, len / 2, 0);
+        mesh = new THREE.Mesh(geo, obstacleMat);
+        if (len > 0) mesh.quaternion.setFromUnitVectors(up, axis.clone().normalize());
+      } else {
+        const n = new THREE.Vector3().fromArray(o.axis).normalize();
+        const geo = new THREE.PlaneGeometry(6, 6);
+        const mat = new THREE.MeshStandardMaterial({ color: 0xc2b280, transparent: true, opacity: 0.55,
+          side: THREE.DoubleSide, depthWrite: false });
+        mesh = new THREE.Mesh(geo, mat);
+        mesh.quaternion.setFromUnitVectors(new THREE.Vector3(0, 0, 1), n);
+        const grid = new THREE.GridHelper(6, 24, 0x8d7b50, 0xa8966a);
+        grid.rotation.x = Math.PI / 2;
+        mesh.add(grid);
+      }
+      mesh.userData.obstacle = o;
+      sc.add(mesh);
+      obstacleMeshes.push(mesh);
+    }
+
+    // Contact marker.
+    let marker = null;
+    if (D.contact && D.contact.point) {
+      marker = new THREE.Mesh(new THREE.SphereGeometry(0.035, 20, 14),
+        new THREE.MeshBasicMaterial({ color: 0xff0000 }));
+      marker.position.fromArray(D.contact.point);
+      marker.add(new THREE.Mesh(new THREE.SphereGeometry(0.07, 20, 14),
+        new THREE.MeshBasicMaterial({ color: 0xff0000, transparent: true, opacity: 0.25, depthWrite: false })));
+      sc.add(marker);
+    }
+    const red = new THREE.MeshStandardMaterial({ color: 0xd50000, roughness: 0.5 });
+    const normalMats = bodies.map((b) => b.material);
+
+    // Base trail.
+    if (S.base) {
+      const pts = S.base.map((b) => new THREE.Vector3(b[0], b[1], b[2]));
+      sc.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
+        new THREE.LineBasicMaterial({ color: 0x546e7a })));
+    }
+
+    // Camera: fit every frame position of the run (and the obstacles of finite size).
+    const box = new THREE.Box3();
+    const v = new THREE.Vector3();
+    const stride = Math.max(1, Math.floor(N / 200));
+    for (let k = 0; k < N; k += stride) {
+      baseAt(k, k, 0, pose);
+      chain(S.q[k], pose.p, pose.r, mats);
+      for (const m of mats) box.expandByPoint(v.setFromMatrixPosition(m));
+    }
+    for (const mesh of obstacleMeshes) {
+      const o = mesh.userData.obstacle;
+      if (o.kind !== "halfspace") box.expandByPoint(v.fromArray(o.positions[0]));
+    }
+    const centre = box.getCenter(new THREE.Vector3());
+    const size = Math.max(0.5, box.getSize(new THREE.Vector3()).length());
+    camera.position.copy(centre).add(new THREE.Vector3(0.75, -1.0, 0.65).multiplyScalar(size));
+    const controls = new OrbitControls(camera, renderer.domElement);
+    controls.target.copy(centre);
+    controls.update();
+    // Half-spaces: centred under the vehicle.
+    for (const mesh of obstacleMeshes) {
+      const o = mesh.userData.obstacle;
+      if (o.kind !== "halfspace") continue;
+      const n = new THREE.Vector3().fromArray(o.axis).normalize();
+      const p = new THREE.Vector3().fromArray(o.positions[0]);
+      const d = centre.clone().sub(p).dot(n);
+      mesh.position.copy(centre).addScaledVector(n, -d);
+      mesh.scale.setScalar(Math.max(1, size / 3));
+    }
+
+    function setPose(t) {
+      const [lo, hi, a] = sampleAt(t);
+      baseAt(lo, hi, a, pose);
+      chain(lerpRow(S.q, lo, hi, a), pose.p, pose.r, mats);
+      const qd = S.q_desired ? lerpRow(S.q_desired, lo, hi, a) : D.goal;
+      chain(qd, pose.p, pose.r, ghostMats);
+      for (let i = 0; i < L; i++) {
+        groups[i].matrix.copy(mats[i]);
+        groups[i].matrixWorldNeedsUpdate = true;
+        ghosts[i].matrix.copy(ghostMats[i]);
+        ghosts[i].matrixWorldNeedsUpdate = true;
+      }
+      for (const mesh of obstacleMeshes) {
+        const o = mesh.userData.obstacle;
+        if (o.kind === "halfspace") continue;
+        const ps = o.positions;
+        if (!o.moving || ps.length < N) { mesh.position.fromArray(ps[0]); continue; }
+        mesh.position.set(...ps[lo].map((x, k) => x + a * (ps[hi][k] - x)));
+      }
+      const hit = D.contact && t >= D.contact.t - 1e-9;
+      bodies.forEach((b, i) => {
+        b.material = hit && D.contact.links.includes(i) ? red : normalMats[i];
+      });
+      if (marker) marker.visible = !!hit;
+    }
+
+    // World positions of the frame origins (and the tip) at kept sample k, for checks.
+    api.framesAtSample = (k) => {
+      baseAt(k, k, 0, pose);
+      const ms = Array.from({ length: L + 1 }, () => new THREE.Matrix4());
+      chain(S.q[k], pose.p, pose.r, ms);
+      return { t: S.t[k], origins: ms.map((m) => v.setFromMatrixPosition(m).toArray()) };
+    };
+    return { renderer, sc, camera, controls, setPose };
+  }
+
+  function legend3d() {
+    const items = [["#2f5d8a", "links"], ["#4caf50", "barrier shapes (" + D.vehicle.shape + "s)"],
+      ["#e65100", "thrusters"], ["#7b1fa2", "goal (ghost)"], ["#a0522d", "obstacles"],
+      ["#c2b280", "half-spaces"], ["#d50000", "contact"]];
+    const el = document.getElementById("legend3d");
+    for (const [c, label] of items) {
+      const s = document.createElement("span");
+      const i = document.createElement("i");
+      i.style.background = c;
+      s.append(i, label);
+      el.append(s);
+    }
+    const ax = document.createElement("span");
+    ax.textContent = "joint frames: x red, y green, z blue";
+    el.append(ax);
+  }
+
+  async function main() {
+    header();
+    curves();
+    legend3d();
+    const { THREE, OrbitControls } = await loadThree();
+    const view = scene(THREE, OrbitControls);
+    const slider = document.getElementById("slider");
+    const clock = document.getElementById("clock");
+    const play = document.getElementById("play");
+    const speed = document.getElementById("speed");
+    let playing = false, last = null;
+    function setTime(t) {
+      api.time = Math.min(Math.max(t, T0), T1);
+      view.setPose(api.time);
+      moveCursors(api.time);
+      clock.textContent = "t = " + api.time.toFixed(2) + " s";
+      if (T1 > T0) slider.value = String(Math.round(1000 * (api.time - T0) / (T1 - T0)));
+      view.renderer.render(view.sc, view.camera);
+    }
+    api.setTime = setTime;
+    slider.addEventListener("input", () => {
+      playing = false;
+      play.textContent = "Play";
+      setTime(T0 + (T1 - T0) * Number(slider.value) / 1000);
+    });
+    play.addEventListener("click", () => {
+      playing = !playing;
+      if (playing && api.time >= T1) setTime(T0);
+      play.textContent = playing ? "Pause" : "Play";
+      last = null;
+    });
+    view.controls.addEventListener("change", () => view.renderer.render(view.sc, view.camera));
+    function frame(now) {
+      if (playing) {
+        if (last !== null) setTime(api.time + (now - last) / 1000 * Number(speed.value));
+        last = now;
+        if (api.time >= T1) { playing = false; play.textContent = "Play"; }
+      }
+      requestAnimationFrame(frame);
+    }
+    setTime(D.contact && D.meta.stop_reason ? D.contact.t : T0);
+    requestAnimationFrame(frame);
+    api.ready = true;
+  }
+  main().catch(fail);
+})();
