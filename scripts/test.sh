@@ -8,3 +8,5 @@ cargo test --workspace
 cargo build -q -p aiauv-cli
 python3 scripts/check_pinocchio.py target/debug/aiauv
 python3 scripts/check_pinocchio.py target/debug/aiauv scenarios/four-link.toml
+# The HTML report in headless Chromium and the MJCF export in MuJoCo.
+scripts/test-report.sh

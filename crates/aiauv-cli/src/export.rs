@@ -1,9 +1,21 @@
-//! `aiauv export`: the vehicle as URDF, and our dynamics at random states for cross-checking
+//! `aiauv export`: the vehicle as URDF and MJCF, and our dynamics at random states for cross-checking
 //! against other tools.
 
 use aiauv_model::{Dynamics, Effects, Vehicle};
 use anyhow::Result;
 use serde::Serialize;
+
+/// The scenario's joint limits, torque limits and barrier shape, for the URDF and MJCF exports.
+pub fn options(p: &aiauv_sim::Prepared) -> aiauv_model::urdf::ExportOptions {
+    aiauv_model::urdf::ExportOptions {
+        joint_limits: p.physical_limit.clone(),
+        torque_limits: match &p.plant {
+            aiauv_sim::PlantChoice::Aiauv { torque_limit, .. } => torque_limit.clone(),
+            aiauv_sim::PlantChoice::DoubleIntegrator => None,
+        },
+        shape: p.weights().collision.shape(),
+    }
+}
 
 /// One state with our mass matrix and forward dynamics there.
 #[derive(Serialize)]

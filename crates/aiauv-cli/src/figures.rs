@@ -463,10 +463,14 @@ pub fn render(
     Ok(())
 }
 
-/// The start of the calm after an initial spike of `series`: the first time after which every
-/// value stays within a quarter of the overall peak, when the peak is more than four times what
-/// follows and the calm covers at least half of the run; `None` when there is no such spike.
+/// The start of the calm after an initial spike of `series`: with `late` the largest value after
+/// the first tenth of the run, the first time after which every value stays within 1.5 `late`,
+/// when the overall peak exceeds 4 `late` (a spike that flattens the rest) and the calm covers at
+/// least half of the run; `None` when there is no such spike.
 fn after_transient(t: &[f64], series: &[Curve]) -> Option<f64> {
+    if t.len() < 4 {
+        return None;
+    }
     let env: Vec<f64> = (0..t.len())
         .map(|k| {
             series
@@ -476,15 +480,19 @@ fn after_transient(t: &[f64], series: &[Curve]) -> Option<f64> {
                 .fold(0.0, f64::max)
         })
         .collect();
+    let (t0, t1) = (t[0], t[t.len() - 1]);
     let peak = env.iter().copied().fold(0.0, f64::max);
-    if !(peak > 0.0) || t.len() < 4 {
+    let tenth = t.partition_point(|x| *x < t0 + 0.1 * (t1 - t0));
+    let late = env[tenth..].iter().copied().fold(0.0, f64::max);
+    if !(peak > 4.0 * late) {
         return None;
     }
-    let last_big = env.iter().rposition(|v| *v > 0.25 * peak)?;
-    let k = (last_big + 1).min(t.len() - 1);
-    let rest = env[k..].iter().copied().fold(0.0, f64::max);
-    let (t0, t1) = (t[0], t[t.len() - 1]);
-    (peak > 4.0 * rest && t1 - t[k] >= 0.5 * (t1 - t0)).then_some(t[k])
+    let k = env
+        .iter()
+        .rposition(|v| *v > 1.5 * late)
+        .map_or(0, |k| k + 1);
+    let k = k.min(t.len() - 1);
+    (t1 - t[k] >= 0.5 * (t1 - t0)).then_some(t[k])
 }
 
 fn same_value(limits: &[f64]) -> Option<f64> {

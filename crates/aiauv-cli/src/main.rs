@@ -110,6 +110,15 @@ enum ExportKind {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The rigid part of the vehicle as MJCF for MuJoCo (free joint at the base, joint limits,
+    /// barrier shapes as geoms, torque and thrust motors).
+    Mjcf {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+        /// Write to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Our mass matrix and forward dynamics at random states, as JSON (for cross-checks).
     DynamicsSamples {
         /// Built-in name or path of a TOML file.
@@ -131,7 +140,16 @@ fn export(what: ExportKind) -> Result<ExitCode> {
         ExportKind::Urdf { scenario, out } => {
             let s = load(&scenario)?;
             let p = aiauv_sim::prepare(&s)?;
-            let text = aiauv_model::urdf::to_urdf(&p.vehicle, &s.name);
+            let text = aiauv_model::urdf::to_urdf_with(&p.vehicle, &s.name, &export::options(&p));
+            match out {
+                Some(path) => output::write_atomic(&path, text.as_bytes())?,
+                None => emit(&text)?,
+            }
+        }
+        ExportKind::Mjcf { scenario, out } => {
+            let s = load(&scenario)?;
+            let p = aiauv_sim::prepare(&s)?;
+            let text = aiauv_model::mjcf::to_mjcf(&p.vehicle, &s.name, &export::options(&p));
             match out {
                 Some(path) => output::write_atomic(&path, text.as_bytes())?,
                 None => emit(&text)?,

@@ -29,6 +29,7 @@ mod error;
 mod feedback;
 pub mod geometry;
 pub mod linalg;
+pub mod mjcf;
 mod obstacle_barrier;
 mod paper;
 pub mod spatial;

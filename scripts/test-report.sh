@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The HTML report in a real browser and the MJCF export in MuJoCo: installs Debian's chromium and
+# the PyPI packages (playwright, mujoco, numpy), builds the CLI, runs `paper-case2` and
+# `obstacle-pipe`, opens both report.html in headless Chromium (scripts/check_report.py), and
+# compares MuJoCo's mass matrix of the exported MJCF with ours (scripts/check_mujoco.py). Every
+# check fails, never skips, when a tool is missing.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+start=$SECONDS
+if ! command -v chromium >/dev/null; then
+    if [ "$(id -u)" = 0 ]; then
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+    else
+        sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
+    fi
+fi
+python3 -m pip install --quiet --disable-pip-version-check playwright mujoco numpy
+# The optimised test profile shares its build with `cargo test` (the ξ(0) search of
+# obstacle-pipe takes minutes unoptimised).
+cargo build -q -p aiauv-cli --profile test
+bin=target/debug/aiauv
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+for case in paper-case2 obstacle-pipe; do
+    "$bin" run "$case" --out "$out/$case" >/dev/null
+    python3 scripts/check_report.py "$out/$case"
+done
+python3 scripts/check_mujoco.py "$bin"
+python3 scripts/check_mujoco.py "$bin" scenarios/four-link.toml
+python3 scripts/check_mujoco.py "$bin" obstacle-pipe-filter
+echo "test-report.sh: $((SECONDS - start)) s"
