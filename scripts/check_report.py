@@ -4,7 +4,10 @@ that it works offline: no console errors or page exceptions, no network request,
 canvas draws and changes when the time slider moves, every curve renders, the summary table holds
 the numbers of summary.json, and the 3D scene's link frames are where trajectory.csv puts them.
 
-usage: check_report.py RUN_DIR [SCREENSHOT.png]
+With --stopped, the run must have stopped early: the reason is at the top of the page and the
+contact is marked (red links and marker in the scene from its moment on, a line on every curve).
+
+usage: check_report.py [--stopped] RUN_DIR [SCREENSHOT.png]
 """
 
 import csv
@@ -48,8 +51,10 @@ def numbers_of(text):
 
 
 def main():
-    run = Path(sys.argv[1])
-    shot = Path(sys.argv[2]) if len(sys.argv) > 2 else None
+    args = [a for a in sys.argv[1:] if a != "--stopped"]
+    stopped = "--stopped" in sys.argv[1:]
+    run = Path(args[0])
+    shot = Path(args[1]) if len(args) > 1 else None
     page_path = run / "report.html"
     if not page_path.is_file():
         fail(f"{page_path} missing")
@@ -188,6 +193,26 @@ def main():
         # Measured 2e-6 m (the page holds joint angles and base pose to 6 significant digits).
         if worst > 1e-4:
             fail(f"the scene's link frames are {worst} m from trajectory.csv's")
+
+        # A run that stopped early: the reason on top, the contact marked.
+        banner = page.evaluate("(() => { const s = document.getElementById('stop');"
+                               " return s.hidden ? null : s.textContent; })()")
+        if stopped:
+            if summary.get("status") != "failed" or not summary.get("error"):
+                fail("the run was expected to stop early")
+            if not banner or summary["error"] not in banner:
+                fail(f"the stop reason is not at the top: {banner!r}")
+            page.evaluate("window.aiauvReport.setTime(%r)" % csv_t[0])
+            before = page.evaluate("window.aiauvReport.contactShown()")
+            page.evaluate("window.aiauvReport.setTime(%r)" % csv_t[-1])
+            after = page.evaluate("window.aiauvReport.contactShown()")
+            if before["marker"] or before["red"] or not after["marker"] or not after["red"]:
+                fail(f"contact marking: at the start {before}, at the end {after}")
+            lines = page.evaluate("document.querySelectorAll('#curves .contact-t').length")
+            if lines != len(panels):
+                fail(f"{lines} contact lines for {len(panels)} panels")
+        elif banner:
+            fail(f"a completed run shows a stop banner: {banner!r}")
 
         if errors:
             fail("console: " + "; ".join(errors[:5]))

@@ -25,6 +25,10 @@ for case in paper-case2 obstacle-pipe; do
     "$bin" run "$case" --out "$out/$case" >/dev/null
     python3 scripts/check_report.py "$out/$case"
 done
+# A run that stops on a contact still gets its report (exit code 1 expected).
+rc=0; "$bin" run scenarios/obstacle-pipe-unsearched.toml --out "$out/stopped" >/dev/null 2>&1 || rc=$?
+[ "$rc" = 1 ] || { echo "obstacle-pipe-unsearched: exit code $rc, expected 1"; exit 1; }
+python3 scripts/check_report.py --stopped "$out/stopped"
 python3 scripts/check_mujoco.py "$bin"
 python3 scripts/check_mujoco.py "$bin" scenarios/four-link.toml
 python3 scripts/check_mujoco.py "$bin" obstacle-pipe-filter

@@ -329,10 +329,13 @@ where
                 .map_err(err)?;
         }
     }
+    // A run that stopped on a contact ends at its last sample, at or just before it.
+    let t_end = t.last().copied().unwrap_or(t1);
+    let contact = contact.map(|(tc, l)| (tc.min(t_end), l));
     if let Some((tc, _)) = contact.filter(|(tc, _)| *tc >= t0 && *tc <= t1) {
         chart
             .draw_series(DashedLineSeries::new(
-                [(*tc, ylo), (*tc, yhi)],
+                [(tc, ylo), (tc, yhi)],
                 6,
                 4,
                 CONTACT.stroke_width(2),
@@ -341,7 +344,7 @@ where
         chart
             .draw_series(std::iter::once(Text::new(
                 "contact",
-                (*tc - 0.09 * xspan, yhi - 0.05 * yspan),
+                (tc - 0.09 * xspan, yhi - 0.05 * yspan),
                 ("sans-serif", 14).into_font().color(&CONTACT),
             )))
             .map_err(err)?;
@@ -434,7 +437,7 @@ pub fn render(
     let rows = panels.len().div_ceil(2) as u32;
     let lines: Vec<String> = title
         .lines()
-        .flat_map(|l| wrap(l, (WIDTH as f64 / 13.5) as usize))
+        .flat_map(|l| wrap(l, (WIDTH as f64 / 15.0) as usize))
         .collect();
     let size = (WIDTH, 12 + 30 * lines.len() as u32 + 500 * rows);
     for ext in ["png", "svg"] {
@@ -523,16 +526,13 @@ fn zero() -> RefLine {
     }
 }
 
-/// Largest `|a − b|` relative to the largest `|a|` (NaN-free samples).
-fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
-    let (mut gap, mut scale) = (0.0f64, 0.0f64);
-    for (x, y) in a.iter().zip(b) {
-        if x.is_finite() && y.is_finite() {
-            gap = gap.max((x - y).abs());
-            scale = scale.max(x.abs());
-        }
-    }
-    if scale > 0.0 { gap / scale } else { gap }
+/// Largest distance between `a` and `b` on the symmetric log axis (decades; NaN-free samples).
+fn relative_gap_symlog(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .map(|(x, y)| (symlog(*x) - symlog(*y)).abs())
+        .fold(0.0, f64::max)
 }
 
 /// The case figure: joint errors (against `q_d(t)` when tracking), joint angles with their
@@ -703,9 +703,9 @@ pub fn case_figure(
         col("hji1_printed"),
         col("hji2_printed"),
     );
-    // Measured on paper-case1: printed − derived ≤ 1e-12 relative; a gap below 1e-6 cannot be
-    // seen on this axis.
-    let same = relative_gap(&h1, &h1p) < 1e-6 && relative_gap(&h2, &h2p) < 1e-6;
+    // How far apart the printed and derived forms are on this axis (decades): on paper-case1
+    // at most 0.18, so the dashed curves run over the solid ones and the note says so.
+    let gap = relative_gap_symlog(&h1, &h1p).max(relative_gap_symlog(&h2, &h2p));
     let hji = vec![
         curve("HJI1 (≥ 0)".into(), h1, 1),
         curve("HJI2 (≤ 0)".into(), h2, 0),
@@ -721,10 +721,11 @@ pub fn case_figure(
     let mut p = Panel::new("Inequalities (10)", "HJI (symmetric log axis)", hji);
     p.symlog = true;
     p.refs.push(zero());
-    p.note = Some(if same {
-        "printed form = derived form here (dashed over solid); axis logarithmic beyond ±1e-6, \
-         linear within"
-            .into()
+    p.note = Some(if gap < 0.3 {
+        format!(
+            "dashed: the printed form, within {gap:.2} decades of the derived one (it runs over \
+             it); axis logarithmic beyond ±1e-6, linear within"
+        )
     } else {
         "dashed: the printed form; axis logarithmic beyond ±1e-6, linear within".into()
     });

@@ -133,19 +133,27 @@
       const cur = document.createElement("div");
       cur.className = "cursor-t";
       u.over.append(cur);
+      let contact = null;
       if (D.contact) {
-        const c = document.createElement("div");
-        c.className = "contact-t";
-        c.title = D.contact.label;
-        c.style.left = u.valToPos(D.contact.t, "x") + "px";
-        u.over.append(c);
+        contact = document.createElement("div");
+        contact.className = "contact-t";
+        contact.title = D.contact.label;
+        u.over.append(contact);
       }
-      charts.push({ u: u, cursor: cur });
+      charts.push({ u: u, cursor: cur, contact: contact });
     }
   }
 
+  // The contact as the samples see it: a run ends at its last sample, at or just before it.
+  function contactTime() {
+    return D.contact ? Math.min(D.contact.t, T1) : null;
+  }
+
   function moveCursors(t) {
-    for (const c of charts) c.cursor.style.left = c.u.valToPos(t, "x") + "px";
+    for (const c of charts) {
+      c.cursor.style.left = c.u.valToPos(t, "x") + "px";
+      if (c.contact) c.contact.style.left = c.u.valToPos(contactTime(), "x") + "px";
+    }
   }
 
   // ---- 3D scene ------------------------------------------------------------------------------
@@ -253,8 +261,9 @@
       groups.push(g);
       const gh = new THREE.Group();
       gh.matrixAutoUpdate = false;
-      const wire = new THREE.Mesh(new THREE.CylinderGeometry(r, r, len, 12, 1, true),
-        new THREE.MeshBasicMaterial({ color: 0x7b1fa2, wireframe: true, transparent: true, opacity: 0.35 }));
+      const wire = new THREE.LineSegments(
+        new THREE.EdgesGeometry(new THREE.CylinderGeometry(r, r, len, 10, 1, false), 1),
+        new THREE.LineBasicMaterial({ color: 0x7b1fa2, transparent: true, opacity: 0.45 }));
       wire.rotation.z = -Math.PI / 2;
       wire.position.x = len / 2;
       gh.add(wire);
@@ -368,13 +377,18 @@
         if (!o.moving || ps.length < N) { mesh.position.fromArray(ps[0]); continue; }
         mesh.position.set(...ps[lo].map((x, k) => x + a * (ps[hi][k] - x)));
       }
-      const hit = D.contact && t >= D.contact.t - 1e-9;
+      const hit = D.contact && t >= contactTime() - 1e-9;
       bodies.forEach((b, i) => {
         b.material = hit && D.contact.links.includes(i) ? red : normalMats[i];
       });
       if (marker) marker.visible = !!hit;
     }
 
+    // What the scene shows of the contact now: the marker and the links drawn red.
+    api.contactShown = () => ({
+      marker: !!(marker && marker.visible),
+      red: bodies.map((b, i) => (b.material === red ? i : -1)).filter((i) => i >= 0),
+    });
     // World positions of the frame origins (and the tip) at kept sample k, for checks.
     api.framesAtSample = (k) => {
       baseAt(k, k, 0, pose);
@@ -442,7 +456,7 @@
       }
       requestAnimationFrame(frame);
     }
-    setTime(D.contact && D.meta.stop_reason ? D.contact.t : T0);
+    setTime(D.contact && D.meta.stop_reason ? contactTime() : T0);
     requestAnimationFrame(frame);
     api.ready = true;
   }
