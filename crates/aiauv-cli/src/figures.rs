@@ -226,11 +226,11 @@ where
             }
         }
     }
-    // Reference lines just outside the data stay visible (within 15 % of the span).
+    // Reference lines near the data stay visible (within 35 % of the span beyond it).
+    let span = (hi - lo).max(1e-12);
     for r in &p.refs {
         let v = tr(r.value);
-        let span = (hi - lo).max(1e-12);
-        if v.is_finite() && v >= lo - 0.15 * span && v <= hi + 0.15 * span {
+        if v.is_finite() && v >= lo - 0.35 * span && v <= hi + 0.35 * span {
             lo = lo.min(v);
             hi = hi.max(v);
         }
@@ -305,7 +305,15 @@ where
         chart
             .draw_series(std::iter::once(Text::new(
                 r.label.clone(),
-                (t0 + 0.01 * (t1 - t0), v + 0.012 * yspan),
+                // Zero's label on the left, the others' on the right (they may be close).
+                (
+                    if zero {
+                        t0 + 0.01 * (t1 - t0)
+                    } else {
+                        t0 + 0.72 * (t1 - t0)
+                    },
+                    v + 0.012 * yspan,
+                ),
                 ("sans-serif", 13).into_font().color(&colour),
             )))
             .map_err(err)?;
@@ -533,6 +541,26 @@ fn relative_gap_symlog(a: &[f64], b: &[f64]) -> f64 {
         .filter(|(x, y)| x.is_finite() && y.is_finite())
         .map(|(x, y)| (symlog(*x) - symlog(*y)).abs())
         .fold(0.0, f64::max)
+}
+
+/// The title of a run's figure: the scenario, then what ξ(0) actually was (a description may
+/// promise a search that the run did not need).
+pub fn title(s: &aiauv_sim::Scenario, summary: &aiauv_sim::Summary) -> String {
+    let xi = match &summary.xi_search {
+        None => "ξ(0) as given".to_string(),
+        Some(x) if x.evaluations == 0 && x.predictions == 0 => {
+            "ξ(0) = ξ_0: admissible as given, no search run".to_string()
+        }
+        Some(x) if x.predictions > 0 => format!(
+            "ξ(0) searched on the predicted run: {} predicted runs, ‖ξ(0) − ξ_0‖ = {:.3}",
+            x.predictions, x.distance
+        ),
+        Some(x) => format!(
+            "ξ(0) searched at t = 0: {} evaluations, ‖ξ(0) − ξ_0‖ = {:.3}",
+            x.evaluations, x.distance
+        ),
+    };
+    format!("{} — {}\n{xi}; {}", s.name, s.description, summary.status)
 }
 
 /// The case figure: joint errors (against `q_d(t)` when tracking), joint angles with their

@@ -271,7 +271,7 @@ fn write_outputs(
         std::fs::create_dir_all(&dir)?;
         figures::case_figure(
             &dir,
-            &format!("{} — {}", s.name, s.description),
+            &figures::title(s, &result.summary),
             &scene,
             &s.goal.q_desired,
             &report::figure_marks(&prep, &scene, result.failure.as_ref()),

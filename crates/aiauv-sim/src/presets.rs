@@ -263,7 +263,15 @@ impl Scenario {
     pub fn baseline(&self) -> Self {
         let mut s = self.clone();
         s.name = format!("{}-baseline", self.name);
-        s.description = format!("{} — baseline without barrier weights", self.description);
+        // Without barrier weights ξ_0 is usually admissible as given (obstacle-pipe: no search
+        // runs), so the description does not promise a search; the figure's title says what ξ(0)
+        // was.
+        let setting = self
+            .description
+            .split("; xi(0) searched")
+            .next()
+            .unwrap_or(&self.description);
+        s.description = format!("{setting} — baseline without barrier weights");
         s.weights.beta_l = PerJoint::Scalar(0.0);
         s.weights.beta_c = PerJoint::Scalar(0.0);
         s.weights.beta_o = PerJoint::Scalar(0.0);
