@@ -777,7 +777,8 @@ mod tests {
     fn ticks_have_no_negative_zero() {
         assert_eq!(tick(-0.0, 1.0), "0");
         assert_eq!(tick(-1e-17, 0.5), "0");
-        assert_eq!(tick(-0.2, 1.2), "-0.20");
+        assert_eq!(tick(-0.2, 1.2), "-0.2");
+        assert_eq!(tick(0.25, 0.4), "0.25");
         assert_eq!(tick(30.0, 30.0), "30");
         assert_eq!(symlog_tick(symlog(-1e-3)), "−1e-3");
         assert_eq!(symlog_tick(0.0), "0");
