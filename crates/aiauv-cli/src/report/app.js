@@ -73,9 +73,11 @@
           const ctx = u.ctx;
           ctx.save();
           ctx.lineWidth = 1;
+          ctx.textAlign = "left";
+          ctx.textBaseline = "bottom";
           ctx.font = Math.round(11 * devicePixelRatio) + "px sans-serif";
           for (const r of refs) {
-            const y = u.valToPos(r.value, "y", true);
+            const y = u.valToPos(u.tr ? u.tr(r.value) : r.value, "y", true);
             if (!(y >= u.bbox.top && y <= u.bbox.top + u.bbox.height)) continue;
             ctx.strokeStyle = r.value === 0 ? "#555" : "#c62828";
             ctx.setLineDash(r.value === 0 ? [] : [6, 4]);
@@ -110,14 +112,33 @@
         div.append(n);
       }
       host.append(div);
-      const data = [S.t].concat(p.series.map((s) => s.values));
-      const y = p.scale === "asinh" ? { distr: 4, asinh: p.asinh } : {};
+      // The symmetric log axis: y ↦ sign(y)·log10(1 + |y|/c), ticks labelled with the values.
+      const c = p.symlog_scale;
+      const sym = p.scale === "symlog";
+      const tr = (v) => (v == null ? v : Math.sign(v) * Math.log10(1 + Math.abs(v) / c));
+      const inv = (y) => Math.sign(y) * c * (Math.pow(10, Math.abs(y)) - 1);
+      const data = [S.t].concat(p.series.map((s) => (sym ? s.values.map(tr) : s.values)));
+      const y = {};
+      const yAxis = { label: p.ylabel, size: 62 };
+      if (sym) {
+        yAxis.splits = (u, i, lo, hi) => {
+          const step = Math.max(1, Math.ceil((hi - lo) / 6));
+          const out = [];
+          for (let k = Math.ceil(lo / step) * step; k <= hi; k += step) out.push(k);
+          return out;
+        };
+        yAxis.values = (u, splits) => splits.map((k) => {
+          const v = inv(k);
+          if (Math.abs(v) < c / 2) return "0";
+          return (v < 0 ? "−" : "") + "1e" + Math.round(Math.log10(Math.abs(v)));
+        });
+      }
       const opts = {
         width: width,
         height: 210,
         cursor: { sync: { key: sync.key } },
         scales: { x: { time: false }, y: y },
-        axes: [{ label: "t [s]" }, { label: p.ylabel, size: 62 }],
+        axes: [{ label: "t [s]" }, yAxis],
         series: [{ label: "t [s]", value: (u, v) => (v == null ? "—" : v.toFixed(3)) }].concat(
           p.series.map((s, k) => ({
             label: s.label,
@@ -125,11 +146,12 @@
             width: 1.5,
             dash: s.dash ? [7, 4] : undefined,
             spanGaps: false,
-            value: (u, v) => (v == null ? "—" : fmt(v)),
+            value: (u, v) => (v == null ? "—" : fmt(sym ? inv(v) : v)),
           }))),
         plugins: [refLines(p.refs)],
       };
       const u = new uPlot(opts, data, div);
+      u.tr = sym ? tr : null;
       const cur = document.createElement("div");
       cur.className = "cursor-t";
       u.over.append(cur);
@@ -343,7 +365,7 @@
     }
     const centre = box.getCenter(new THREE.Vector3());
     const size = Math.max(0.5, box.getSize(new THREE.Vector3()).length());
-    camera.position.copy(centre).add(new THREE.Vector3(0.75, -1.0, 0.65).multiplyScalar(size));
+    camera.position.copy(centre).add(new THREE.Vector3(0.5, -0.7, 0.45).multiplyScalar(size));
     const controls = new OrbitControls(camera, renderer.domElement);
     controls.target.copy(centre);
     controls.update();

@@ -103,9 +103,10 @@ struct PanelData {
     id: String,
     title: String,
     ylabel: String,
-    /// `linear`, or `asinh` (linear within ±`asinh`, logarithmic beyond).
+    /// `linear`, or `symlog`: `sign(v) log10(1 + |v| / symlog_scale)` (linear within
+    /// ±`symlog_scale`, logarithmic beyond).
     scale: &'static str,
-    asinh: f64,
+    symlog_scale: f64,
     series: Vec<Series>,
     refs: Vec<RefLine>,
     note: Option<String>,
@@ -499,7 +500,7 @@ impl ReportData {
             },
             ylabel: "rad".into(),
             scale: "linear",
-            asinh: 0.0,
+            symlog_scale: 0.0,
             series: err,
             refs: vec![RefLine {
                 value: 0.0,
@@ -513,7 +514,7 @@ impl ReportData {
             title: "Joint angles q".into(),
             ylabel: "rad".into(),
             scale: "linear",
-            asinh: 0.0,
+            symlog_scale: 0.0,
             series: (0..n)
                 .map(|k| series(format!("q{}", k + 1), c.q + k))
                 .collect(),
@@ -555,7 +556,7 @@ impl ReportData {
             title: "Virtual inputs u*".into(),
             ylabel: "rad/s²".into(),
             scale: "linear",
-            asinh: 0.0,
+            symlog_scale: 0.0,
             series: u,
             refs: Vec::new(),
             note: c
@@ -569,7 +570,7 @@ impl ReportData {
                 title: "Joint torques τ".into(),
                 ylabel: "N·m".into(),
                 scale: "linear",
-                asinh: 0.0,
+                symlog_scale: 0.0,
                 series: (0..n)
                     .map(|k| series(format!("τ{}", k + 1), j + k))
                     .collect(),
@@ -619,7 +620,7 @@ impl ReportData {
             title: "Clearances per link pair and per obstacle".into(),
             ylabel: "m".into(),
             scale: "linear",
-            asinh: 0.0,
+            symlog_scale: 0.0,
             series: clear,
             refs,
             note: (c.n_obstacles > 0).then(|| "dashed: obstacle to its nearest link".into()),
@@ -642,17 +643,17 @@ impl ReportData {
             id: "hji".into(),
             title: "Inequalities (10): derived (solid) and as printed (dashed)".into(),
             ylabel: "HJI".into(),
-            scale: "asinh",
-            asinh: 1e-6,
+            scale: "symlog",
+            symlog_scale: 1e-6,
             series: hji,
             refs: vec![RefLine {
                 value: 0.0,
                 label: "0".into(),
             }],
             note: Some(
-                "axis: asinh scale, linear within ±1e-6 and logarithmic beyond (both signs \
-                 visible); where the printed form equals the derived one the dashed curve lies \
-                 on the solid one"
+                "axis: sign(v)·log10(1 + |v|/1e-6), i.e. logarithmic beyond ±1e-6 and linear \
+                 within, ticks labelled with the values; where the printed form equals the \
+                 derived one the dashed curve runs over the solid one"
                     .into(),
             ),
         });
@@ -662,7 +663,7 @@ impl ReportData {
                 title: "Safety filter: change of the input".into(),
                 ylabel: "rad/s²".into(),
                 scale: "linear",
-                asinh: 0.0,
+                symlog_scale: 0.0,
                 series: vec![series("‖u applied − u*‖".into(), j + n)],
                 refs: Vec::new(),
                 note: None,
@@ -672,7 +673,7 @@ impl ReportData {
                 title: "Safety filter: active constraints".into(),
                 ylabel: "rows".into(),
                 scale: "linear",
-                asinh: 0.0,
+                symlog_scale: 0.0,
                 series: vec![series("active rows".into(), j + n + 1)],
                 refs: Vec::new(),
                 note: None,
@@ -684,7 +685,7 @@ impl ReportData {
                 title: "Base attitude".into(),
                 ylabel: "rad".into(),
                 scale: "linear",
-                asinh: 0.0,
+                symlog_scale: 0.0,
                 series: ["roll", "pitch", "yaw"]
                     .iter()
                     .enumerate()
@@ -695,6 +696,19 @@ impl ReportData {
             });
         }
 
+        // What a reader of a collision-avoidance run looks for first.
+        let order = [
+            "clearance",
+            "errors",
+            "hji",
+            "u",
+            "tau",
+            "filter",
+            "filter_rows",
+            "angles",
+            "attitude",
+        ];
+        panels.sort_by_key(|p| order.iter().position(|o| *o == p.id).unwrap_or(order.len()));
         let v = &prep.vehicle;
         let vehicle = VehicleData {
             lengths: v.links.iter().map(|l| l.length).collect(),
