@@ -86,7 +86,9 @@
             ctx.lineTo(u.bbox.left + u.bbox.width, y);
             ctx.stroke();
             ctx.fillStyle = ctx.strokeStyle;
-            ctx.fillText(r.label, u.bbox.left + 4, y - 3);
+            // Zero's label on the left, the others' on the right (they may lie close).
+            const x = r.value === 0 ? u.bbox.left + 4 : u.bbox.left + 0.7 * u.bbox.width;
+            ctx.fillText(r.label, x, y - 3);
           }
           ctx.restore();
         }],
