@@ -9,3 +9,5 @@ cargo build -q -p aiauv-cli
 python3 scripts/check_pinocchio.py target/debug/aiauv
 python3 scripts/check_pinocchio.py target/debug/aiauv scenarios/four-link.toml
 bash scripts/test-python.sh
+# The HTML report in headless Chromium and the MJCF export in MuJoCo.
+bash scripts/test-report.sh

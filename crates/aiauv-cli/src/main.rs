@@ -6,6 +6,7 @@ mod figures;
 mod outdir;
 mod output;
 mod progress;
+mod report;
 
 use aiauv_sim::{BUILTIN, Scenario, ScenarioError};
 use anyhow::{Context, Result};
@@ -135,6 +136,15 @@ enum ExportKind {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The rigid part of the vehicle as MJCF for MuJoCo (free joint at the base, joint limits,
+    /// barrier shapes as geoms, torque and thrust motors).
+    Mjcf {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+        /// Write to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Our mass matrix and forward dynamics at random states, as JSON (for cross-checks).
     DynamicsSamples {
         /// Built-in name or path of a TOML file.
@@ -156,7 +166,16 @@ fn export(what: ExportKind) -> Result<ExitCode> {
         ExportKind::Urdf { scenario, out } => {
             let s = load(&scenario)?;
             let p = aiauv_sim::prepare(&s)?;
-            let text = aiauv_model::urdf::to_urdf(&p.vehicle, &s.name);
+            let text = aiauv_model::urdf::to_urdf_with(&p.vehicle, &s.name, &export::options(&p));
+            match out {
+                Some(path) => output::write_atomic(&path, text.as_bytes())?,
+                None => emit(&text)?,
+            }
+        }
+        ExportKind::Mjcf { scenario, out } => {
+            let s = load(&scenario)?;
+            let p = aiauv_sim::prepare(&s)?;
+            let text = aiauv_model::mjcf::to_mjcf(&p.vehicle, &s.name, &export::options(&p));
             match out {
                 Some(path) => output::write_atomic(&path, text.as_bytes())?,
                 None => emit(&text)?,
@@ -285,17 +304,29 @@ fn write_outputs(
     no_figures: bool,
 ) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    output::write_trajectory_csv(&out.join("trajectory.csv"), &result.trajectory)?;
-    let json = serde_json::to_string_pretty(&aiauv_sim::summary_json(&result.summary))?;
+    // The scene columns (link frames and obstacles in the world) and the report need the
+    // prepared vehicle and world; preparing again is cheap and the scenario is known valid.
+    let prep = aiauv_sim::prepare(s)?;
+    let scene = result
+        .trajectory
+        .with_scene(&prep.vehicle.chain(), &prep.world);
+    output::write_trajectory_csv(&out.join("trajectory.csv"), &scene)?;
+    let summary = aiauv_sim::summary_json(&result.summary);
+    let json = serde_json::to_string_pretty(&summary)?;
     output::write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    report::write(
+        out,
+        &report::ReportData::new(s, &prep, &scene, &summary, result.failure.as_ref()),
+    )?;
     if !no_figures && result.trajectory.len() > 1 {
         let dir = out.join("figures");
         std::fs::create_dir_all(&dir)?;
         figures::case_figure(
             &dir,
-            &format!("{} — {}", s.name, s.description),
-            &result.trajectory,
+            &figures::title(s, &result.summary),
+            &scene,
             &s.goal.q_desired,
+            &report::figure_marks(&prep, &scene, result.failure.as_ref()),
         )?;
     }
     Ok(())
@@ -316,6 +347,7 @@ fn reproduce(target: &Path, force: bool) -> Result<ExitCode> {
     }
     let md = aiauv_sim::claims_markdown(&r.claims);
     output::write_atomic(&out.join("claims.md"), md.as_bytes())?;
+    report::write_index(out, &report_index(&r), &md)?;
     output::write_atomic(
         &out.join("claims.json"),
         serde_json::to_string_pretty(&r.claims)?.as_bytes(),
@@ -338,6 +370,26 @@ fn reproduce(target: &Path, force: bool) -> Result<ExitCode> {
         target.join("claims.md").display()
     )?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The lines of the index page of `reproduce`.
+fn report_index(r: &aiauv_sim::Reproduction) -> Vec<report::IndexEntry> {
+    [
+        (Scenario::paper_case1(), &r.case1),
+        (Scenario::paper_case1_plant(), &r.case1_plant),
+        (Scenario::paper_case2(), &r.case2),
+        (Scenario::paper_case3(), &r.case3),
+    ]
+    .into_iter()
+    .map(|(s, res)| report::IndexEntry {
+        name: s.name,
+        description: s.description,
+        status: res
+            .failure
+            .as_ref()
+            .map_or("completed".into(), |f| format!("stopped: {f}")),
+    })
+    .collect()
 }
 
 fn run(

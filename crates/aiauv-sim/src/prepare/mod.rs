@@ -366,7 +366,9 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         let why = format!("the output column {name:?} would appear twice; rename an obstacle");
         invalid("obstacles", why)
     })?;
-    let estimate = simulation::resources(&s.simulation, columns.len(), &mut p);
+    // The written file adds the scene columns: every link frame and the tip, every obstacle.
+    let scene = 3 * (vehicle.links.len() + 1) + 3 * world.obstacles().len();
+    let estimate = simulation::resources(&s.simulation, columns.len() + scene, &mut p);
     if !p.0.is_empty() {
         return Err(ScenarioError::Invalid(p.0));
     }
