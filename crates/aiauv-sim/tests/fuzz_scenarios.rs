@@ -8,6 +8,7 @@
 #[path = "support/mutate.rs"]
 mod mutate;
 
+use aiauv_sim::Scenario;
 use aiauv_sim::fuzzing::{Outcome, check_scenario_text};
 use mutate::{Edit, mutated, scenario_edits};
 use proptest::prelude::*;
@@ -66,5 +67,28 @@ fn every_builtin_keeps_the_contract_unmutated() {
             ),
             "{name}: {r:?}"
         );
+    }
+}
+
+/// Inputs the long fuzzing session found breaking the contract, kept as regression cases.
+#[test]
+fn regressions_found_by_fuzzing() {
+    let pipe = Scenario::builtin("obstacle-pipe").unwrap().to_toml();
+    for (from, to) in [
+        // A NaN physical limit reached the ξ(0) search, whose bounds panicked in `clamp`.
+        (
+            "physical_limit = 1.5707963267948966",
+            "physical_limit = nan",
+        ),
+        (
+            "physical_limit = 1.5707963267948966",
+            "physical_limit = inf",
+        ),
+        // A NaN barrier pole was accepted and only failed the search.
+        ("q_lim = 1.6707963267948966", "q_lim = nan"),
+    ] {
+        assert!(pipe.contains(from), "{from}");
+        let text = pipe.replace(from, to);
+        assert_eq!(check_scenario_text(&text), Ok(Outcome::Invalid), "{to}");
     }
 }

@@ -16,10 +16,26 @@ impl Problems {
         });
     }
 
+    /// One value per joint from a scalar or a list; every entry must be finite (each bad one is
+    /// named). A list of the wrong length is reported and gives NaN entries, which the checks
+    /// that follow do not report again.
     pub(crate) fn per_joint(&mut self, field: &str, v: &PerJoint, n: usize) -> Vec<f64> {
         match v {
-            PerJoint::Scalar(s) => vec![*s; n],
-            PerJoint::Vector(v) if v.len() == n => v.clone(),
+            PerJoint::Scalar(s) => {
+                if !s.is_finite() {
+                    self.push(field, format!("= {s} is not a finite number"));
+                }
+                vec![*s; n]
+            }
+            PerJoint::Vector(v) if v.len() == n => {
+                for (i, x) in v.iter().enumerate().filter(|(_, x)| !x.is_finite()) {
+                    self.push(
+                        format!("{field}[{i}]"),
+                        format!("= {x} is not a finite number"),
+                    );
+                }
+                v.clone()
+            }
             PerJoint::Vector(v) => {
                 self.push(field, format!("has {} entries; the vehicle has {n} joints, so give {n} values or one scalar", v.len()));
                 vec![f64::NAN; n]
