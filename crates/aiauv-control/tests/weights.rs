@@ -127,12 +127,13 @@ fn state() -> impl Strategy<Value = Vec<f64>> {
 fn defined(w: &aiauv_control::BarrierWeights, x: &[f64]) -> bool {
     let q: Vec<f64> = (0..8).map(|i| x[i] + w.q_d[i]).collect();
     let c = centres(&q);
-    let pairs_apart = [(1, 5), (1, 7), (1, 9), (3, 7), (3, 9), (5, 9)]
-        .iter()
-        .all(|&(a, b): &(usize, usize)| {
-            let rho = 0.5 * (PAPER_LINK_LENGTHS[a - 1] + PAPER_LINK_LENGTHS[b - 1]);
-            (c[b - 1] - c[a - 1]).norm() > rho + 0.02
-        });
+    let pairs_apart =
+        [(1, 5), (1, 7), (1, 9), (3, 7), (3, 9), (5, 9)]
+            .iter()
+            .all(|&(a, b): &(usize, usize)| {
+                let rho = 0.5 * (PAPER_LINK_LENGTHS[a - 1] + PAPER_LINK_LENGTHS[b - 1]);
+                (c[b - 1] - c[a - 1]).norm() > rho + 0.02
+            });
     let (p, r) = base();
     let ball_apart = [2usize, 4, 6, 8].iter().all(|&j| {
         (p + r * c[j] - Vector3::from(BALL.0)).norm() > 0.5 * PAPER_LINK_LENGTHS[j] + BALL.1 + 0.02
