@@ -197,3 +197,53 @@ fn capsules_are_less_conservative_than_spheres() {
     assert!(cs.iter().zip(&cc).all(|(a, b)| b > a), "{cs:?} vs {cc:?}");
     assert!(SelfCollision::with_shape(&chain, &[(1, 5)], LinkShape::Capsule, &[0.085; 3]).is_err());
 }
+
+/// Pairs are given 1-based and stored 0-based, each in increasing order, with the sum of the
+/// sphere radii (half lengths) of exactly the links it names; each margin and clearance measures
+/// those two links (against link centres computed here from the paper's lengths and axes), on an
+/// asymmetric list where a neighbouring link would give another value.
+#[test]
+fn collision_pairs_name_the_links_they_measure() {
+    let chain = Chain::paper();
+    let pairs = [(1, 5), (9, 2), (4, 6), (3, 8)];
+    let c = SelfCollision::new(&chain, &pairs).unwrap();
+    let got: Vec<(usize, usize)> = c.pairs().iter().map(|p| (p.i, p.j)).collect();
+    assert_eq!(got, vec![(0, 4), (1, 8), (3, 5), (2, 7)]);
+    let l = aiauv_model::PAPER_LINK_LENGTHS;
+    for (k, &(a, b)) in [(1usize, 5usize), (2, 9), (4, 6), (3, 8)]
+        .iter()
+        .enumerate()
+    {
+        let rho = 0.5 * (l[a - 1] + l[b - 1]);
+        assert_eq!(c.radius_sq()[k], rho * rho, "pair {a}-{b}");
+    }
+    let q = [0.4, -0.9, 1.2, 0.3, -0.5, 1.1, -0.2, 0.7];
+    // Centres by hand: origin_{i+1} = origin_i + R_i (L_i, 0, 0), R_{i+1} = R_i Rot(q_i).
+    let (mut o, mut r) = (nalgebra::Vector3::zeros(), nalgebra::Matrix3::identity());
+    let mut centres = Vec::new();
+    for i in 0..9 {
+        centres.push(o + r * nalgebra::Vector3::new(0.5 * l[i], 0.0, 0.0));
+        if i < 8 {
+            o += r * nalgebra::Vector3::new(l[i], 0.0, 0.0);
+            r *= chain.axes()[i].rotation(q[i]);
+        }
+    }
+    let mut pose = chain.new_pose();
+    chain.pose_into(&q, &mut pose);
+    let (mut m, mut cl) = ([0.0; 4], [0.0; 4]);
+    c.margins(&pose, &mut m);
+    c.clearances(&pose, &mut cl);
+    for (k, &(a, b)) in [(1usize, 5usize), (2, 9), (4, 6), (3, 8)]
+        .iter()
+        .enumerate()
+    {
+        let d = (centres[b - 1] - centres[a - 1]).norm();
+        let rho = 0.5 * (l[a - 1] + l[b - 1]);
+        assert!((m[k] - (d * d - rho * rho)).abs() < 1e-14, "margin {a}-{b}");
+        assert!((cl[k] - (d - rho)).abs() < 1e-14, "clearance {a}-{b}");
+    }
+    // Refused: link 0, link 10, a link paired with itself.
+    for bad in [(0, 3), (2, 10), (4, 4)] {
+        assert!(SelfCollision::new(&chain, &[bad]).is_err(), "{bad:?}");
+    }
+}
