@@ -65,10 +65,11 @@ fn test_weights_pullback_matches_finite_difference() {
         }
         s
     };
+    // Measured: 1.3e-10 (central differences, step 1e-6); tolerance 3e-9.
     for j in 0..2 * n {
         let fd = central(&mut f, &x, j, 1e-6);
         assert!(
-            (fd - g[j]).abs() < 1e-7 * (1.0 + fd.abs()),
+            (fd - g[j]).abs() < 3e-9 * (1.0 + fd.abs()),
             "j={j}: {fd} vs {}",
             g[j]
         );
@@ -79,6 +80,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(40))]
 
     /// ∂P_i/∂ξ_j (chain rule through (25), (28), (29), (36)) against central differences.
+    /// Measured: 3.2e-9 over 400 cases (the differences' error, step 1e-6); tolerance 1e-7.
     #[test]
     fn dpbar_dxi_matches_finite_difference(n in 1usize..6, seed in any::<u64>()) {
         let mut c = controller(n);
@@ -93,12 +95,14 @@ proptest! {
             let (pp, pm) = (c.pbar_at(&xp), c.pbar_at(&xm));
             let fd1 = (&pp.p1 - &pm.p1) / (2.0 * h);
             let fd2 = (&pp.p2 - &pm.p2) / (2.0 * h);
-            prop_assert!((&fd1 - &dp1[j]).amax() < 1e-6 * (1.0 + fd1.amax()), "dP1/dxi_{j}");
-            prop_assert!((&fd2 - &dp2[j]).amax() < 1e-6 * (1.0 + fd2.amax()), "dP2/dxi_{j}");
+            prop_assert!((&fd1 - &dp1[j]).amax() < 1e-7 * (1.0 + fd1.amax()), "dP1/dxi_{j}");
+            prop_assert!((&fd2 - &dp2[j]).amax() < 1e-7 * (1.0 + fd2.amax()), "dP2/dxi_{j}");
         }
     }
 
     /// ∂V_i/∂x and ∂V_i/∂ξ of (9) against central differences of V_i; ξ̇ = -κ(∂V2/∂ξ - ∂V1/∂ξ).
+    /// Measured over 400 cases: 9.6e-9 (∂V/∂x), 1.2e-8 (∂V/∂ξ), 1.1e-8 (ξ̇), all the
+    /// differences' error at step 1e-6; tolerance 3e-7.
     #[test]
     fn value_gradients_match_finite_difference(n in 1usize..6, seed in any::<u64>()) {
         let mut c = controller(n);
@@ -111,7 +115,7 @@ proptest! {
         let xi_dot = c.xi_dot().to_vec();
         let h = 1e-6;
         for j in 0..2 * n {
-            let tol = |fd: f64| 1e-6 * (1.0 + fd.abs());
+            let tol = |fd: f64| 3e-7 * (1.0 + fd.abs());
             let mut fx = |z: &[f64]| c.values(z, &xi).unwrap();
             let fd1 = central(&mut |z| fx(z).0, &x, j, h);
             let fd2 = central(&mut |z| fx(z).1, &x, j, h);
@@ -124,7 +128,7 @@ proptest! {
             prop_assert!((fd2 - v2xi[j]).abs() < tol(fd2), "dV2/dxi_{j}: {fd2} vs {}", v2xi[j]);
             let kappa = c.design().kappa();
             let want = -kappa * (fd2 - fd1);
-            prop_assert!((xi_dot[j] - want).abs() < 1e-5 * (1.0 + want.abs()), "xi_dot_{j}");
+            prop_assert!((xi_dot[j] - want).abs() < 3e-7 * (1.0 + want.abs()), "xi_dot_{j}");
             prop_assert!((xi_dot_cert[j] - xi_dot[j]).abs() < 1e-12 * (1.0 + want.abs()));
         }
     }
@@ -161,33 +165,55 @@ proptest! {
         let g2 = c.design().gamma().powi(2);
         let l1 = 0.5 * (-cert.h1_sq - uu + g2 * ww);
         let l2 = 0.5 * (cert.h2_sq + uu);
-        let tol = 1e-6 * (1.0 + dv1.abs() + dv2.abs() + l1.abs() + l2.abs());
+        // Measured: 3.2e-11 of the scale over 400 cases; tolerance 1e-9.
+        let tol = 1e-9 * (1.0 + dv1.abs() + dv2.abs() + l1.abs() + l2.abs());
         prop_assert!((cert.hji1 - (dv1 + l1)).abs() < tol, "HJI1 {} vs {}", cert.hji1, dv1 + l1);
         prop_assert!((cert.hji2 - (dv2 + l2)).abs() < tol, "HJI2 {} vs {}", cert.hji2, dv2 + l2);
-        // The printed form differs exactly by its cross terms.
-        prop_assert!((cert.hji1_printed - cert.hji1 - 0.5 * a12).abs() < 1e-9 * (1.0 + a12.abs()));
-        prop_assert!((cert.hji2_printed - cert.hji2 - (1.0 / g2 - 0.5) * a12).abs() < 1e-9 * (1.0 + a12.abs()));
+        // The printed form differs exactly by its cross terms. Measured 2.1e-15; tolerance 1e-13.
+        prop_assert!((cert.hji1_printed - cert.hji1 - 0.5 * a12).abs() < 1e-13 * (1.0 + a12.abs()));
+        prop_assert!((cert.hji2_printed - cert.hji2 - (1.0 / g2 - 0.5) * a12).abs() < 1e-13 * (1.0 + a12.abs()));
     }
 }
 
-/// At ξ = x = 0 the game is at rest: zero strategies, zero values, zero Hamiltonians.
-#[test]
-fn origin_is_an_equilibrium() {
-    let n = 3;
-    let mut c = controller(n);
-    let z = vec![0.0; 2 * n];
-    let cert = c.certify(&z, &z).unwrap();
-    assert!(
-        c.u()
-            .iter()
-            .chain(c.w())
-            .chain(c.xi_dot())
-            .all(|v| *v == 0.0)
-    );
-    assert_eq!(
-        (cert.hji1, cert.hji2, cert.v1, cert.v2),
-        (0.0, 0.0, 0.0, 0.0)
-    );
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// At ξ = x the extension terms of (9) vanish: `V_i = ½ xᵀ P_i(x) x`, `∂V_i/∂x = xᵀ P_i(x)`,
+    /// and the strategies (12) are the state feedbacks `u* = −[P212 P222] x`,
+    /// `w* = −γ⁻² [P112 P122] x` of the dense `P̄` at x (large states included: the weights grow
+    /// with x). At x = ξ = 0 everything is zero. Measured: below 1e-15 relative; tolerance 1e-13.
+    #[test]
+    fn at_xi_equal_x_the_strategies_are_the_state_feedback(
+        n in 1usize..5,
+        seed in any::<u64>(),
+        scale in prop_oneof![Just(0.0), 0.01..3.0f64],
+    ) {
+        let mut c = controller(n);
+        let (x, _) = random_point(n, seed, scale);
+        let cert = c.certify(&x, &x).unwrap();
+        let (u, w, v1x, v2x) = (c.u().to_vec(), c.w().to_vec(), c.v1_x().to_vec(), c.v2_x().to_vec());
+        let p = c.pbar_at(&x);
+        let xv = nalgebra::DVector::from_column_slice(&x);
+        let (p1x, p2x) = (&p.p1 * &xv, &p.p2 * &xv);
+        let g2 = c.design().gamma().powi(2);
+        let tol = 1e-13 * (1.0 + p1x.amax() + p2x.amax());
+        for j in 0..2 * n {
+            prop_assert!((v1x[j] - p1x[j]).abs() <= tol, "V1x[{j}]");
+            prop_assert!((v2x[j] - p2x[j]).abs() <= tol, "V2x[{j}]");
+        }
+        for j in 0..n {
+            prop_assert!((u[j] + p2x[n + j]).abs() <= tol, "u[{j}]: {} vs {}", u[j], -p2x[n + j]);
+            prop_assert!((w[j] + p1x[n + j] / g2).abs() <= tol, "w[{j}]");
+        }
+        prop_assert!((cert.v1 - 0.5 * xv.dot(&p1x)).abs() <= tol * (1.0 + xv.amax()));
+        prop_assert!((cert.v2 - 0.5 * xv.dot(&p2x)).abs() <= tol * (1.0 + xv.amax()));
+        if scale == 0.0 {
+            prop_assert!(u.iter().chain(&w).chain(c.xi_dot()).all(|v| *v == 0.0));
+            prop_assert_eq!((cert.hji1, cert.hji2, cert.v1, cert.v2), (0.0, 0.0, 0.0, 0.0));
+        } else {
+            prop_assert!(cert.v1 < 0.0 && cert.v2 > 0.0);
+        }
+    }
 }
 
 /// A weight that violates Assumption 2 at the evaluated state is an error, not a silent result.

@@ -53,8 +53,10 @@ proptest! {
         let p = DensePBar::new(&d, &w);
         let (r16a, r16b) = p.residuals_eq16(&d, &w);
         let scale = 1.0 + p.p1.amax().powi(2) + p.p2.amax().powi(2) + w.q1.to_dense().amax() + w.q2.to_dense().amax();
-        prop_assert!(r16a.amax() / scale < 1e-10, "(16a) residual {} (scale {})", r16a.amax(), scale);
-        prop_assert!(r16b.amax() / scale < 1e-10, "(16b) residual {} (scale {})", r16b.amax(), scale);
+        // Measured: 3.2e-16 of the scale over 3000 cases (the algebraic solution is exact to
+        // rounding); tolerance 1e-14.
+        prop_assert!(r16a.amax() / scale < 1e-14, "(16a) residual {} (scale {})", r16a.amax(), scale);
+        prop_assert!(r16b.amax() / scale < 1e-14, "(16b) residual {} (scale {})", r16b.amax(), scale);
         prop_assert!(min_eig(&p.p2) > 0.0, "P2 not positive definite");
         prop_assert!(min_eig(&(-&p.p1)) > 0.0, "-P1 not positive definite");
         prop_assert!(min_eig(&p.sigma1) >= -1e-12 * scale, "Σ1 min eig {}", min_eig(&p.sigma1));
