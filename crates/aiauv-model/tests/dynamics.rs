@@ -17,6 +17,7 @@ fn lcg(seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
+#[derive(Debug, Clone)]
 struct State {
     quat: [f64; 4],
     q: Vec<f64>,
@@ -35,6 +36,39 @@ fn random_state(seed: u64) -> State {
     }
 }
 
+/// A joint angle: the physical limits ±π/2 themselves, zero, or anything within ±1.5 rad beyond.
+fn joint_angle() -> impl Strategy<Value = f64> {
+    use std::f64::consts::FRAC_PI_2;
+    prop_oneof![
+        1 => Just(FRAC_PI_2),
+        1 => Just(-FRAC_PI_2),
+        1 => Just(0.0),
+        6 => -1.5..1.5f64,
+    ]
+}
+
+/// A random state: unit quaternion, joint angles with the edges, generalised velocity zero or
+/// within ±1.
+fn state() -> impl Strategy<Value = State> {
+    let quat = prop::array::uniform4(-1.0..1.0f64)
+        .prop_filter("away from zero", |q| {
+            q.iter().map(|v| v * v).sum::<f64>() > 0.01
+        })
+        .prop_map(|q| {
+            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+            q.map(|v| v / n)
+        });
+    let zeta = prop_oneof![
+        1 => Just(vec![0.0; 14]),
+        4 => prop::collection::vec(-1.0..1.0f64, 14),
+    ];
+    (quat, prop::collection::vec(joint_angle(), 8), zeta).prop_map(|(quat, q, zeta)| State {
+        quat,
+        q,
+        zeta,
+    })
+}
+
 fn dense(d: &[f64], n: usize) -> DMatrix<f64> {
     DMatrix::from_row_slice(n, n, d)
 }
@@ -49,32 +83,33 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(50))]
 
     /// M is symmetric positive definite, independent of the base pose, and equals Σ J_iᵀ M_i J_i.
+    /// Measured over 600 cases (relative to |M|): asymmetry 1.8e-16, pose dependence exactly 0,
+    /// CRBA vs Σ JᵀMJ 8.2e-16; tolerances 1e-14, 1e-15, 3e-14.
     #[test]
-    fn mass_matrix_is_symmetric_pd_pose_independent_and_matches_jacobians(seed in any::<u64>()) {
+    fn mass_matrix_is_symmetric_pd_pose_independent_and_matches_jacobians(s in state(), other in state()) {
         let mut d = dynamics(Effects::ALL);
-        let s = random_state(seed);
         d.evaluate(&s.quat, &s.q, &s.zeta);
         let m = dense(d.m(), 14);
-        prop_assert!((&m - m.transpose()).amax() < 1e-12 * m.amax());
+        prop_assert!((&m - m.transpose()).amax() < 1e-14 * m.amax());
         prop_assert!(SymmetricEigen::new(m.clone()).eigenvalues.min() > 0.0);
-        let other = random_state(seed ^ 77);
         d.evaluate(&other.quat, &s.q, &other.zeta);
-        prop_assert!((dense(d.m(), 14) - &m).amax() < 1e-13 * m.amax());
+        prop_assert!((dense(d.m(), 14) - &m).amax() <= 1e-15 * m.amax());
         let js = d.jacobians(&s.q);
         let mut mj = DMatrix::zeros(14, 14);
         for (j, mi) in js.iter().zip(d.link_inertias()) {
             let mi = DMatrix::from_fn(6, 6, |r, c| mi[(r, c)]);
             mj += j.transpose() * mi * j;
         }
-        prop_assert!((&mj - &m).amax() < 1e-12 * m.amax(), "CRBA vs Σ JᵀMJ: {}", (&mj - &m).amax());
+        prop_assert!((&mj - &m).amax() < 3e-14 * m.amax(), "CRBA vs Σ JᵀMJ: {}", (&mj - &m).amax());
     }
 
     /// Cζ from Newton–Euler equals the closed form Σ J_iᵀ (M_i J̇_i ζ - ad_{ν_i}ᵀ M_i ν_i), with J̇_i
     /// a finite difference of the Jacobians along q̇; and ζᵀ(Ṁ - 2C)ζ = 0 with Ṁ by finite differences.
+    /// Measured over 600 cases (central differences, step 1e-6): closed form 9.4e-10, ζᵀṀζ vs
+    /// 2ζᵀCζ 2.2e-8 (relative); tolerances 3e-8 and 5e-7.
     #[test]
-    fn coriolis_matches_closed_form_and_mdot_minus_2c_is_skew(seed in any::<u64>()) {
+    fn coriolis_matches_closed_form_and_mdot_minus_2c_is_skew(s in state()) {
         let mut d = dynamics(Effects::ALL);
-        let s = random_state(seed);
         d.evaluate(&s.quat, &s.q, &s.zeta);
         let cz = DVector::from_column_slice(d.c_zeta());
         let z = DVector::from_column_slice(&s.zeta);
@@ -97,36 +132,33 @@ proptest! {
             let f = &mi * jdot_z + DVector::from_column_slice(kir.as_slice());
             closed += js[i].transpose() * f;
         }
-        prop_assert!((&closed - &cz).amax() < 1e-6 * (1.0 + cz.amax()), "C: {}", (&closed - &cz).amax());
+        prop_assert!((&closed - &cz).amax() < 3e-8 * (1.0 + cz.amax()), "C: {}", (&closed - &cz).amax());
         let mp = dense(d.mass_matrix(&qp), 14);
         let mm = dense(d.mass_matrix(&qm), 14);
         let mdot = (mp - mm) / (2.0 * h);
         let lhs = (z.transpose() * &mdot * &z)[(0, 0)];
         let rhs = 2.0 * z.dot(&cz);
-        prop_assert!((lhs - rhs).abs() < 1e-6 * (1.0 + lhs.abs()), "ζᵀṀζ = {lhs}, 2ζᵀCζ = {rhs}");
+        prop_assert!((lhs - rhs).abs() < 5e-7 * (1.0 + lhs.abs()), "ζᵀṀζ = {lhs}, 2ζᵀCζ = {rhs}");
     }
 
-    /// Forward dynamics solves (37): M ζ̇ + Cζ + Dζ + g = τ.
+    /// Forward dynamics solves (37): M ζ̇ + Cζ + Dζ + g = τ. Measured over 600 cases: 2.4e-14
+    /// relative to |M|; tolerance 1e-12.
     #[test]
-    fn forward_dynamics_satisfies_eq37(seed in any::<u64>()) {
+    fn forward_dynamics_satisfies_eq37(s in state(), tau in prop::collection::vec(-10.0..10.0f64, 14)) {
         let mut d = dynamics(Effects::ALL);
-        let s = random_state(seed);
-        let mut r = lcg(seed ^ 5);
-        let tau: Vec<f64> = (0..14).map(|_| 10.0 * r()).collect();
         d.evaluate(&s.quat, &s.q, &s.zeta);
         let mut acc = vec![0.0; 14];
         d.forward(&tau, &mut acc).unwrap();
         let m = dense(d.m(), 14);
         let res = &m * DVector::from_column_slice(&acc) + DVector::from_column_slice(d.c_zeta())
             + DVector::from_column_slice(d.d_zeta()) + DVector::from_column_slice(d.g()) - DVector::from_column_slice(&tau);
-        prop_assert!(res.amax() < 1e-10 * (1.0 + m.amax()), "residual {}", res.amax());
+        prop_assert!(res.amax() < 1e-12 * (1.0 + m.amax()), "residual {}", res.amax());
     }
 
-    /// Thruster columns of B(q) are J_pᵀ [t; r × t].
+    /// Thruster columns of B(q) are J_pᵀ [t; r × t]. Measured: 8.9e-16; tolerance 3e-14.
     #[test]
-    fn thruster_matrix_matches_jacobians(seed in any::<u64>()) {
+    fn thruster_matrix_matches_jacobians(s in state()) {
         let mut d = dynamics(Effects::ALL);
-        let s = random_state(seed);
         d.evaluate(&s.quat, &s.q, &s.zeta);
         let mut b = vec![0.0; 14 * 7];
         d.thruster_matrix(&mut b);
@@ -136,7 +168,7 @@ proptest! {
             let w = DVector::from_column_slice(&[t.direction.x, t.direction.y, t.direction.z, m.x, m.y, m.z]);
             let col = js[t.link].transpose() * w;
             for row in 0..14 {
-                prop_assert!((col[row] - b[row * 7 + k]).abs() < 1e-12);
+                prop_assert!((col[row] - b[row * 7 + k]).abs() < 3e-14);
             }
         }
     }
@@ -178,8 +210,17 @@ fn restoring_forces() {
     // Whole straight vehicle: moment = Σ m_i g r/2.
     let expected: f64 = 81.3 * 9.81 * 0.0425;
     assert!((g[3].abs() - expected).abs() < 1e-9, "roll moment {}", g[3]);
-    let link1: f64 = 14.3 * 9.81 * 0.0425;
-    assert!((link1 - 5.96).abs() < 0.01);
+    // Link 1 alone (the other links' centres of gravity moved onto their centres of buoyancy):
+    // about 6 N·m, MODEL.md's figure.
+    let mut one = Vehicle::paper(-0.0425);
+    for l in &mut one.links[1..] {
+        l.cg = l.cb;
+    }
+    let mut d1 = Dynamics::new(one).unwrap();
+    d1.evaluate(&roll90, &[0.0; 8], &[0.0; 14]);
+    let link1 = d1.g()[3];
+    assert!((link1 - 14.3 * 9.81 * 0.0425).abs() < 1e-12, "{link1}");
+    assert!((link1 - 5.96).abs() < 0.01, "{link1}");
     let mut v = Vehicle::paper(0.0);
     v.effects = Effects::ALL;
     let mut d0 = Dynamics::new(v).unwrap();
@@ -647,9 +688,21 @@ fn inertia_transform_matches_adjoint_sandwich() {
 fn joint_transform_matches_general_transform() {
     let mut r = lcg(5);
     for axis in [aiauv_model::JointAxis::Y, aiauv_model::JointAxis::Z] {
-        let j = aiauv_model::spatial::JointTransform::new(axis, r() * 3.0, r());
+        let (angle, len) = (r() * 3.0, r());
+        let j = aiauv_model::spatial::JointTransform::new(axis, angle, len);
         let g = j.to_transform();
-        assert!((g.r - axis.rotation(0.0) * axis.rotation(0.0) * g.r).amax() < 1e-15);
+        // Frame i+1: translate L along x, then rotate by the joint angle about the axis.
+        let (s, c) = angle.sin_cos();
+        let want = match axis {
+            aiauv_model::JointAxis::Z => {
+                nalgebra::Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+            }
+            aiauv_model::JointAxis::Y => {
+                nalgebra::Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+            }
+        };
+        assert!((g.r - want).amax() < 1e-15, "{axis:?}: {}", g.r);
+        assert_eq!(g.p, Vector3::new(len, 0.0, 0.0));
         let nu = Vector6::from_fn(|_, _| r());
         assert!((j.twist_to_child(&nu) - g.twist_to_child(&nu)).amax() < 1e-14);
         assert!((j.wrench_to_parent(&nu) - g.wrench_to_parent(&nu)).amax() < 1e-14);
