@@ -94,8 +94,13 @@ fn energy_balance_along_a_simulation() {
     let (e0, e1) = (ke(&mut plant, &y0), ke(&mut plant, &y));
     let work = y[l.work()];
     assert!(e1 > 0.1, "the vehicle should be moving: KE = {e1}");
+    // Measured: 5.4e-11 relative (the integration tolerance, 1e-11); tolerance 2e-9.
+    eprintln!(
+        "energy balance: {:e} (relative)",
+        (e1 - e0 - work).abs() / (1.0 + e1)
+    );
     assert!(
-        (e1 - e0 - work).abs() < 1e-7 * (1.0 + e1),
+        (e1 - e0 - work).abs() < 2e-9 * (1.0 + e1),
         "ΔKE = {}, work = {work}",
         e1 - e0
     );
@@ -138,6 +143,12 @@ fn momentum_conserved_free_floating() {
         let (p1, l1) = momentum(&mut plant, &y);
         worst = worst.max((p1 - p0).norm()).max((l1 - l0).norm());
         assert!(moved > 0.1, "joints should move");
+        // Measured: 3.1e-9 from rest, 2.3e-10 moving (integration at 1e-11 over 5 s); the
+        // tolerance, 1e-8, is kept: a lost Munk moment or added-mass term drifts by O(1).
+        eprintln!(
+            "momentum drift (moving = {moving}): {:e}",
+            worst / (1.0 + p0.norm() + l0.norm())
+        );
         assert!(
             worst < 1e-8 * (1.0 + p0.norm() + l0.norm()),
             "moving = {moving}: momentum drift {worst:e}"

@@ -61,9 +61,14 @@ fn linearising_torques_match_eq41_evaluated_densely() {
             - DVector::from_column_slice(d.g());
         let yq = (&m_hat_inv * rhs).rows(6, 8).into_owned();
         let want = minv_q.try_inverse().unwrap() * (DVector::from_column_slice(&u) - yq);
+        let worst = (0..8)
+            .map(|i| (tau[i] - want[i]).abs() / (1.0 + want[i].abs()))
+            .fold(0.0, f64::max);
+        eprintln!("(41) s = ({sm}, {sd}): torques off by {worst:e} (relative)");
+        // Measured: 3.0e-14 relative at worst; tolerance 1e-12.
         for i in 0..8 {
             assert!(
-                (tau[i] - want[i]).abs() < 1e-8 * (1.0 + want[i].abs()),
+                (tau[i] - want[i]).abs() < 1e-12 * (1.0 + want[i].abs()),
                 "s = ({sm}, {sd}) joint {}: {} vs {}",
                 i + 1,
                 tau[i],
@@ -80,9 +85,14 @@ fn linearising_torques_match_eq41_evaluated_densely() {
             yy.extend_from_slice(&[0.0, 0.0]);
             let mut dy = vec![0.0; yy.len()];
             sys.rhs(0.0, &yy, &mut dy).unwrap();
+            let worst = (0..8)
+                .map(|i| (dy[21 + i] - u[i]).abs() / (1.0 + u[i].abs()))
+                .fold(0.0, f64::max);
+            eprintln!("q̈ − u*: {worst:e} (relative)");
+            // Measured: 1.2e-14 relative; tolerance 5e-13.
             for i in 0..8 {
                 assert!(
-                    (dy[21 + i] - u[i]).abs() < 1e-9 * (1.0 + u[i].abs()),
+                    (dy[21 + i] - u[i]).abs() < 5e-13 * (1.0 + u[i].abs()),
                     "q̈ ≠ u at joint {}",
                     i + 1
                 );
