@@ -5,7 +5,10 @@ Usage: check_pinocchio.py PATH/TO/aiauv [SCENARIO]
 
 The rigid limit of our model (no added mass, drag or restoring forces) must match Pinocchio's
 mass matrix (CRBA) and forward dynamics (ABA) on the exported URDF with a free-flyer root, at 100
-pseudo-random states, to 1e-9 relative. Exits non-zero on any mismatch (never skips).
+pseudo-random states: the mass matrix to 5e-14 relative, the forward dynamics to 1e-11 (measured
+with pinocchio 4.1.0: 8.0e-16 and 2.1e-13 on the paper's vehicle, 5.2e-16 and 1.9e-14 on the
+four-link one; the accelerations carry the conditioning of M). Exits non-zero on any mismatch
+(never skips).
 """
 import json
 import subprocess
@@ -15,7 +18,8 @@ import time
 import numpy as np
 import pinocchio as pin
 
-TOL = 1e-9
+TOL_M = 5e-14
+TOL_A = 1e-11
 
 
 def main() -> int:
@@ -45,7 +49,7 @@ def main() -> int:
         ours_a = np.array(s["zeta_dot"])
         rel_a = np.abs(a - ours_a).max() / max(1.0, np.abs(a).max())
         worst_m, worst_a = max(worst_m, rel_m), max(worst_a, rel_a)
-        if rel_m < TOL and rel_a < TOL:
+        if rel_m < TOL_M and rel_a < TOL_A:
             passed += 1
         else:
             failed += 1
