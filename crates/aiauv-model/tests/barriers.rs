@@ -53,13 +53,24 @@ fn random_q(seed: u64, n: usize, amp: f64) -> Vec<f64> {
         .collect()
 }
 
+/// A joint angle within ±`amp`, or exactly at ±π/2 or 0 (when within `amp`).
+fn joint_angle(amp: f64) -> impl Strategy<Value = f64> {
+    use std::f64::consts::FRAC_PI_2;
+    let edge = if amp >= FRAC_PI_2 { FRAC_PI_2 } else { 0.0 };
+    prop_oneof![
+        1 => Just(edge),
+        1 => Just(-edge),
+        1 => Just(0.0),
+        6 => -amp..amp,
+    ]
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(100))]
 
     #[test]
-    fn squared_distances_match_eq49(seed in any::<u64>()) {
+    fn squared_distances_match_eq49(q in prop::collection::vec(joint_angle(1.6), 8)) {
         let chain = Chain::paper();
-        let q = random_q(seed, 8, 1.6);
         let mut pose = chain.new_pose();
         chain.pose_into(&q, &mut pose);
         let c = SelfCollision::new(&chain, &SelfCollision::PAPER_PAIRS).unwrap();
@@ -71,13 +82,13 @@ proptest! {
         }
     }
 
+    /// Measured over 2000 cases: relative 5.5e-9 (central differences, step 1e-6); tolerance 1e-7.
     #[test]
-    fn collision_gradient_matches_finite_difference(seed in any::<u64>()) {
+    fn collision_gradient_matches_finite_difference(q in prop::collection::vec(joint_angle(1.2), 8)) {
         let chain = Chain::paper();
         // Keep away from the poles so the finite difference is meaningful.
         let c = SelfCollision::new(&chain, &SelfCollision::PAPER_PAIRS).unwrap();
         let mut pose = chain.new_pose();
-        let q = random_q(seed, 8, 1.2);
         chain.pose_into(&q, &mut pose);
         let mut m = [0.0; 6];
         c.margins(&pose, &mut m);
@@ -86,16 +97,33 @@ proptest! {
         let g = c.value_grad(&pose, Some(&mut grad));
         prop_assert!((g - c.value_grad(&pose, None)).abs() <= 1e-12 * g);
         for (k, fd) in fd_gradient(&chain, &c, &q).into_iter().enumerate() {
-            prop_assert!((fd - grad[k]).abs() < 1e-6 * (1.0 + fd.abs()), "joint {}: {} vs {}", k + 1, fd, grad[k]);
+            prop_assert!((fd - grad[k]).abs() < 1e-7 * (1.0 + fd.abs()), "joint {}: {} vs {}", k + 1, fd, grad[k]);
         }
     }
 
+    /// (47) is `1/(q² − q_lim²)²` and its derivative `−4q/(q² − q_lim²)³`, against a central
+    /// difference with a step proportional to the distance to the pole (down to 1e-3 rad: values
+    /// up to 1e5). Measured over 2000 cases: closed form exact to 2e-16, difference 4e-10;
+    /// tolerances 1e-14 and 1e-8.
     #[test]
-    fn joint_limit_derivative_matches_finite_difference(q in -1.6f64..1.6, lim in 1.65f64..2.0) {
-        let h = 1e-6;
-        let fd = (joint_limit(q + h, lim) - joint_limit(q - h, lim)) / (2.0 * h);
+    fn joint_limit_derivative_matches_finite_difference(
+        lim in 1.65f64..2.0,
+        q in prop_oneof![
+            3 => -1.6f64..1.6,
+            1 => (-3.0..-1.0f64).prop_map(|e| 1.0 - 10f64.powf(e)),
+            1 => (-3.0..-1.0f64).prop_map(|e| -1.0 + 10f64.powf(e)),
+        ],
+    ) {
+        // Near the pole: q as a fraction of lim.
+        let q = if q.abs() > 0.9 && q.abs() < 1.0 { q * lim } else { q };
+        let m = q * q - lim * lim;
+        prop_assert!((joint_limit(q, lim) - 1.0 / (m * m)).abs() <= 1e-14 / (m * m));
+        let h = 1e-4 * (lim - q.abs()).min(0.1);
+        let f = |x: f64| joint_limit(x, lim);
+        let fd = (-f(q + 2.0 * h) + 8.0 * f(q + h) - 8.0 * f(q - h) + f(q - 2.0 * h)) / (12.0 * h);
         let an = joint_limit_derivative(q, lim);
-        prop_assert!((fd - an).abs() < 1e-6 * (1.0 + an.abs()));
+        prop_assert!((an - (-4.0 * q / (m * m * m))).abs() <= 1e-14 * an.abs().max(1e-300));
+        prop_assert!((fd - an).abs() < 3e-8 * (1.0 + an.abs()), "{fd} vs {an}");
     }
 }
 
