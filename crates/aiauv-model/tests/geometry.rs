@@ -14,13 +14,30 @@ fn sample_segment(a: &Vector3<f64>, b: &Vector3<f64>, k: usize) -> Vec<Vector3<f
         .collect()
 }
 
+type Segments = (Vector3<f64>, Vector3<f64>, Vector3<f64>, Vector3<f64>);
+
+/// Two segments: general, parallel (the second a shifted, scaled copy of the first, possibly
+/// reversed), or degenerate (one or both reduced to a point).
+fn segment_pair() -> impl Strategy<Value = Segments> {
+    let p = || prop::array::uniform3(-1.0..1.0f64).prop_map(Vector3::from);
+    let general = (p(), p(), p(), p());
+    let parallel = (p(), p(), p(), -1.5..1.5f64).prop_map(|(a, b, off, k)| {
+        let d = (b - a) * k;
+        (a, b, a + off * 0.5, a + off * 0.5 + d)
+    });
+    let one_point = (p(), p(), p()).prop_map(|(a, b, c)| (a, b, c, c));
+    let both_points = (p(), p()).prop_map(|(a, c)| (a, a, c, c));
+    prop_oneof![3 => general, 2 => parallel, 1 => one_point, 1 => both_points]
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
-    /// Segment–segment distance against a fine sampling of both segments.
+    /// Segment–segment distance against a fine sampling of both segments: general pairs,
+    /// parallel and anti-parallel pairs (overlapping or not), one or both segments a point.
     #[test]
-    fn segment_distance_matches_sampling(c in proptest::collection::vec(-1.0f64..1.0, 12)) {
-        let (p1, q1, p2, q2) = (v3(c[0], c[1], c[2]), v3(c[3], c[4], c[5]), v3(c[6], c[7], c[8]), v3(c[9], c[10], c[11]));
+    fn segment_distance_matches_sampling(seg in segment_pair()) {
+        let (p1, q1, p2, q2) = seg;
         let (s, t) = closest_between_segments(&p1, &q1, &p2, &q2);
         let d = ((p1 + (q1 - p1) * s) - (p2 + (q2 - p2) * t)).norm();
         let (a, b) = (sample_segment(&p1, &q1, 400), sample_segment(&p2, &q2, 400));
