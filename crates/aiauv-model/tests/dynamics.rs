@@ -776,3 +776,47 @@ fn other_vehicles_of_the_same_kind() {
     d.thruster_matrix(&mut b);
     assert!(b.iter().any(|v| *v != 0.0));
 }
+
+/// A near-kink strip state: link length, the station `s*` of minimum strip speed (inside the
+/// link, at an end, or just beyond), the minimum speed `d` (0: a kink; down to 1e-9 m/s), the
+/// rotation rate and direction; as `(L, ν)`.
+fn near_kink_state() -> impl Strategy<Value = (f64, Vector6<f64>)> {
+    let len = prop::sample::select(vec![0.104, 0.37, 0.584, 0.62, 0.726, 1.0, 3.0]);
+    let frac = prop_oneof![
+        3 => 0.0..1.0f64,
+        1 => Just(0.0),
+        1 => Just(1.0),
+        1 => Just(0.5),
+        1 => (-1e-3..1e-3f64).prop_map(|e| 1.0 + e),
+        1 => (-1e-3..1e-3f64).prop_map(|e| e),
+    ];
+    let d = prop_oneof![1 => Just(0.0), 3 => (-9.0..-1.0f64).prop_map(|e| 10f64.powf(e))];
+    let omega = (-2.0..1.0f64).prop_map(|e| 10f64.powf(e));
+    let th = -std::f64::consts::PI..std::f64::consts::PI;
+    (len, frac, d, omega, th, any::<bool>()).prop_map(|(len, frac, d, omega, th, flip)| {
+        let s_star = frac * len;
+        let (bx, by) = (omega * th.cos(), omega * th.sin());
+        let sign = if flip { -1.0 } else { 1.0 };
+        let (nx, ny) = (-th.sin(), th.cos());
+        let (v, w) = (sign * d * nx - s_star * bx, sign * d * ny - s_star * by);
+        (len, Vector6::new(0.0, v, w, 0.0, -by, bx))
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// Cross-flow drag at kinks and near-kinks (the minimum strip speed down to 1e-9 m/s, on the
+    /// link, at its ends or just beyond) against the high-precision reference. Tolerance as in
+    /// `drag_quadrature_matches_high_precision_integration` (measured 7.3e-15 over 10⁶ states).
+    #[test]
+    fn drag_at_near_kinks_matches_high_precision_integration(state in near_kink_state()) {
+        let (len, nu) = state;
+        let h = Hydro { cdl: 0.0, cd1: 0.0, cd4: 0.0, ..Hydro::default() };
+        let k = h.rho * 0.085 * h.cdc;
+        let got = link_drag(&drag_link(len), &h, &nu);
+        let want = drag_reference::integral(len, nu[1], nu[2], nu[4], nu[5], 1e-15);
+        let (err, norm) = cross_flow_error(len, &got, &want, k);
+        prop_assert!(err <= 1e-13 * norm, "relative {:e} at L = {len}, ν = {:?}", err / norm, nu.as_slice());
+    }
+}
