@@ -534,3 +534,115 @@ fn collision_pairs_keep_their_link_numbers() {
         ["1-4", "2-9", "3-6"]
     );
 }
+
+/// The AIAUV's entries of the summary recomputed from the trajectory: peak torques per joint,
+/// the time at the torque limit, the final attitude (and the roll, pitch, yaw columns from the
+/// recorded quaternion, ZYX), and the safety filter's activity. The pipe scenario with the
+/// filter, torques limited to 100 N·m (case 2 asks 127 N·m at the start), 2 s.
+#[test]
+fn aiauv_summary_entries_are_recomputed_from_the_trajectory() {
+    let mut s = Scenario::obstacle_pipe_filter();
+    s.simulation.t_end = 2.0;
+    s.plant.torque_limit = Some(aiauv_sim::PerJoint::Scalar(100.0));
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let (tr, sum) = (&out.trajectory, &out.summary);
+    let col = |n: &str| tr.column(n).unwrap_or_else(|| panic!("no column {n}"));
+    let t = col("t");
+    let rows = t.len();
+    let taus: Vec<Vec<f64>> = (1..=8).map(|i| col(&format!("tau{i}"))).collect();
+    let peak: Vec<f64> = taus
+        .iter()
+        .map(|c| c.iter().fold(0.0f64, |a, v| a.max(v.abs())))
+        .collect();
+    assert_eq!(sum.max_abs_tau_per_joint.as_ref().unwrap(), &peak);
+    assert_eq!(
+        sum.max_abs_tau,
+        Some(peak.iter().copied().fold(0.0, f64::max))
+    );
+    assert!(peak.iter().all(|p| *p <= 100.0 * (1.0 + 1e-12)), "{peak:?}");
+    // Time at the limit: each sample at the limit counts the interval ending there.
+    let sat: Vec<f64> = taus
+        .iter()
+        .map(|c| {
+            (1..rows)
+                .filter(|&r| c[r].abs() >= 100.0 * (1.0 - 1e-12))
+                .map(|r| t[r] - t[r - 1])
+                .sum()
+        })
+        .collect();
+    assert_eq!(sum.torque_saturated_time.as_ref().unwrap(), &sat);
+    assert!(
+        sat.iter().any(|v| *v > 0.0),
+        "some joint saturates: {sat:?}"
+    );
+
+    // Attitude: roll, pitch, yaw (ZYX) of the recorded unit quaternion.
+    let quat: Vec<Vec<f64>> = ["quat_w", "quat_x", "quat_y", "quat_z"]
+        .iter()
+        .map(|n| col(n))
+        .collect();
+    let (roll, pitch, yaw) = (col("roll"), col("pitch"), col("yaw"));
+    for r in (0..rows).step_by(23) {
+        let (w, x, y, z) = (quat[0][r], quat[1][r], quat[2][r], quat[3][r]);
+        assert!((w * w + x * x + y * y + z * z - 1.0).abs() < 1e-15);
+        let want = [
+            (2.0 * (w * x + y * z)).atan2(1.0 - 2.0 * (x * x + y * y)),
+            (2.0 * (w * y - z * x)).clamp(-1.0, 1.0).asin(),
+            (2.0 * (w * z + x * y)).atan2(1.0 - 2.0 * (y * y + z * z)),
+        ];
+        let got = [roll[r], pitch[r], yaw[r]];
+        for k in 0..3 {
+            assert!(
+                (got[k] - want[k]).abs() < 1e-14,
+                "row {r}: {got:?} vs {want:?}"
+            );
+        }
+    }
+    let last = rows - 1;
+    assert_eq!(sum.final_rpy, Some([roll[last], pitch[last], yaw[last]]));
+    assert!(roll[last].abs() > 1e-6, "the base turned: {}", roll[last]);
+
+    // The filter's activity.
+    let f = sum.filter.as_ref().expect("a filter summary");
+    let active = col("filter_active_rows");
+    let du = col("filter_du");
+    let want_active: f64 = (1..rows)
+        .filter(|&r| active[r] > 0.0)
+        .map(|r| t[r] - t[r - 1])
+        .sum();
+    assert_eq!(f.active_time_s, want_active);
+    let (r_max, du_max) = du
+        .iter()
+        .copied()
+        .enumerate()
+        .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    assert_eq!((f.max_change, f.max_change_time), (du_max, t[r_max]));
+    for (k, name) in [
+        "filter_slack_contact",
+        "filter_slack_limit",
+        "filter_slack_torque",
+    ]
+    .iter()
+    .enumerate()
+    {
+        assert_eq!(
+            f.max_slack[k],
+            col(name).iter().fold(0.0f64, |a, v| a.max(*v))
+        );
+    }
+    // filter_du is ‖u_applied − u*‖ of the recorded columns.
+    for r in (0..rows).step_by(17) {
+        let d: f64 = (1..=8)
+            .map(|i| (col(&format!("u_applied{i}"))[r] - col(&format!("u{i}"))[r]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(
+            (du[r] - d).abs() <= 1e-12 * (1.0 + d),
+            "row {r}: {} vs {d}",
+            du[r]
+        );
+    }
+    assert_eq!(sum.plant, "Aiauv");
+    assert_eq!(sum.loop_mode, "continuous");
+}
