@@ -646,3 +646,51 @@ fn aiauv_summary_entries_are_recomputed_from_the_trajectory() {
     assert_eq!(sum.plant, "Aiauv");
     assert_eq!(sum.loop_mode, "continuous");
 }
+
+/// Settle times at the edges: a run that starts at its goal has settled at its first sample; a
+/// run that ends above a threshold has not settled to it; a run that fails has no settle time,
+/// and its summary still recomputes from the samples it kept.
+#[test]
+fn settle_times_at_the_edges() {
+    // At the goal with ξ(0) = x(0) = 0 the game is at rest (u* = w* = 0, ξ̇ = 0).
+    let mut s = Scenario::paper_case1();
+    s.goal.q_initial = s.goal.q_desired.clone();
+    s.xi.search_from = None;
+    s.xi.initial = Some(vec![0.0; 16]);
+    s.simulation.t_end = 0.5;
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_none());
+    let t = out.trajectory.column("t").unwrap();
+    assert_eq!(out.summary.settle_time_1e_3, Some(t[0]));
+    assert_eq!(out.summary.final_error_norm, 0.0);
+
+    // Case 1 stopped at 1 s: still far from the goal.
+    let mut s = case1_with_ball();
+    s.simulation.t_end = 1.0;
+    let out = run(&s).unwrap();
+    assert!(out.summary.final_error_norm > 1e-2);
+    assert_eq!(out.summary.settle_time_1e_2, None);
+    assert_eq!(out.summary.settle_time_1e_3, None);
+
+    // A ξ(0) outside Ω: links 1 and 9 collide at about 0.4 s and the run stops.
+    let mut s = Scenario::paper_case1();
+    let mut xi = s.xi.search_from.take().unwrap();
+    xi[10] = 10.0;
+    s.xi.initial = Some(xi);
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_some());
+    let sum = &out.summary;
+    assert_eq!(sum.status, "failed");
+    assert!(sum.error.as_ref().unwrap().contains("links 1 and 9"));
+    assert_eq!((sum.settle_time_1e_2, sum.settle_time_1e_3), (None, None));
+    let t = out.trajectory.column("t").unwrap();
+    assert_eq!(sum.t_final, *t.last().unwrap());
+    assert_eq!(sum.samples, t.len());
+    let c = out.trajectory.column("clearance_1_9").unwrap();
+    let (r, v) = argmin(&c);
+    assert_eq!(sum.min_clearance_per_pair["1-9"], v);
+    assert_eq!(
+        (sum.min_clearance_pair.as_str(), sum.min_clearance_time),
+        ("1-9", t[r])
+    );
+}
