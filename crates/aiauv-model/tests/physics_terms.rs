@@ -468,3 +468,51 @@ fn unbalanced_vehicle_net_force() {
         -net
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// Drag: the terms besides the cross flow
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    /// With the cross flow off, a link's drag is MODEL.md's axial and roll quadratic terms plus
+    /// the linear terms, entry by entry, for any coefficients; with it on, the wrench is that plus
+    /// the cross flow alone (the terms add). Measured: relative 2e-16; tolerance 1e-14.
+    #[test]
+    fn drag_besides_the_cross_flow_is_model_md_entry_by_entry(
+        len in 0.05..3.0f64,
+        radius in 0.02..0.2f64,
+        nu in prop::array::uniform6(-2.0..2.0f64),
+        zero in prop::sample::select(vec![None, Some(0usize), Some(3), Some(5)]),
+        cd1 in 0.05..0.5f64, cd4 in 0.05..0.5f64, cdl in 0.05..0.5f64,
+        beta in 0.05..0.5f64, gamma in 0.05..0.5f64, v_ref in 0.5..2.0f64,
+    ) {
+        let mut nu = nalgebra::Vector6::from(nu);
+        if let Some(k) = zero {
+            nu[k] = 0.0;
+        }
+        let l = Link { length: len, radius, mass: 1.0, volume: 1e-3, cg: Vector3::zeros(), cb: Vector3::zeros() };
+        let h = aiauv_model::Hydro { cd1, cd4, cdl, beta, gamma, v_ref, cdc: 0.0, ..aiauv_model::Hydro::default() };
+        let got = aiauv_model::dynamics::link_drag(&l, &h, &nu);
+        let (u, v, w, p, q, r) = (nu[0], nu[1], nu[2], nu[3], nu[4], nu[5]);
+        let rho = h.rho;
+        let kl = rho * radius * len * cdl * v_ref;
+        let want = [
+            0.5 * rho * PI * radius * radius * cd1 * u.abs() * u + kl * beta * u,
+            kl * (v + len * r / 2.0),
+            kl * (w - len * q / 2.0),
+            0.5 * rho * PI * len * radius.powi(4) * cd4 * p.abs() * p + kl * gamma * radius * radius * p,
+            kl * (-len * w / 2.0 + len * len * q / 3.0),
+            kl * (len * v / 2.0 + len * len * r / 3.0),
+        ];
+        let scale = want.iter().fold(1e-300f64, |a, b| a.max(b.abs()));
+        for k in 0..6 {
+            prop_assert!((got[k] - want[k]).abs() <= 1e-14 * scale, "entry {k}: {} vs {}", got[k], want[k]);
+        }
+        let with_cross = aiauv_model::Hydro { cdc: 0.5, ..h };
+        let cross_only = aiauv_model::Hydro { cd1: 0.0, cd4: 0.0, cdl: 0.0, ..with_cross };
+        let sum = aiauv_model::dynamics::link_drag(&l, &with_cross, &nu);
+        let parts = got + aiauv_model::dynamics::link_drag(&l, &cross_only, &nu);
+        prop_assert!((sum - parts).amax() <= 1e-14 * sum.amax().max(1e-300));
+    }
+}
