@@ -516,3 +516,69 @@ proptest! {
         prop_assert!((sum - parts).amax() <= 1e-14 * sum.amax().max(1e-300));
     }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Energy, momentum, inverse dynamics
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// The kinetic energy is `½ Σ ν_iᵀ M_i ν_i` over the links, and the total momentum in the
+    /// inertial frame is the sum of the links' momenta, each moved to the world with the link's
+    /// own pose (hand forward kinematics): `P = Σ R_i μ_i`, `L = Σ (R_i λ_i + p_i × R_i μ_i)` for
+    /// `(μ_i, λ_i) = M_i ν_i`. Measured: relative 1.2e-15 and 1.0e-15; tolerance 1e-13.
+    #[test]
+    fn kinetic_energy_and_momentum_are_sums_over_the_links(
+        q in prop::collection::vec(joint_angle(), 8),
+        quat in unit_quaternion(),
+        zeta in velocity(14),
+        p in prop::array::uniform3(-3.0..3.0f64),
+    ) {
+        let v = Vehicle::paper(-0.0425);
+        let mut d = Dynamics::new(v.clone()).unwrap();
+        d.evaluate(&quat, &q, &zeta);
+        let nus = d.twists().to_vec();
+        let mis = d.link_inertias().to_vec();
+        let ke: f64 = nus.iter().zip(&mis).map(|(nu, m)| 0.5 * nu.dot(&(m * nu))).sum();
+        let got = d.kinetic_energy(&zeta);
+        prop_assert!((got - ke).abs() <= 1e-13 * (1.0 + ke), "{got} vs {ke}");
+        let p = Vector3::from(p);
+        let (mut pw, mut lw) = (Vector3::zeros(), Vector3::zeros());
+        for ((nu, m), (pi, ri)) in nus.iter().zip(&mis).zip(frames(&v, p, quat_to_matrix(&quat), &q)) {
+            let mu = m * nu;
+            let lin = ri * Vector3::new(mu[0], mu[1], mu[2]);
+            pw += lin;
+            lw += ri * Vector3::new(mu[3], mu[4], mu[5]) + pi.cross(&lin);
+        }
+        let (gp, gl) = d.momentum_world(&p, &zeta);
+        let scale = 1.0 + pw.norm() + lw.norm();
+        prop_assert!((gp - pw).norm() <= 1e-13 * scale, "P {gp} vs {pw}");
+        prop_assert!((gl - lw).norm() <= 1e-13 * scale, "L {gl} vs {lw}");
+    }
+
+    /// Floating-base inverse dynamics: the joint torques and base acceleration of
+    /// `joint_torques_for` give back, through the forward dynamics with every effect on, the joint
+    /// accelerations asked for and that base acceleration. Measured: 5.7e-13; tolerance 1e-11.
+    #[test]
+    fn inverse_dynamics_inverts_the_forward_dynamics(
+        q in prop::collection::vec(joint_angle(), 8),
+        quat in unit_quaternion(),
+        zeta in velocity(14),
+        qdd in prop::collection::vec(-3.0..3.0f64, 8),
+    ) {
+        let mut d = Dynamics::new(Vehicle::paper(-0.0425)).unwrap();
+        d.evaluate(&quat, &q, &zeta);
+        let (mut tau_q, mut base) = (vec![0.0; 8], vec![0.0; 6]);
+        d.joint_torques_for(&qdd, &mut tau_q, &mut base).unwrap();
+        let mut tau = vec![0.0; 14];
+        tau[6..].copy_from_slice(&tau_q);
+        let mut acc = vec![0.0; 14];
+        d.forward(&tau, &mut acc).unwrap();
+        for k in 0..6 {
+            prop_assert!((acc[k] - base[k]).abs() <= 1e-11 * (1.0 + base[k].abs()), "base {k}: {} vs {}", acc[k], base[k]);
+        }
+        for i in 0..8 {
+            prop_assert!((acc[6 + i] - qdd[i]).abs() <= 1e-11 * (1.0 + qdd[i].abs()), "q̈_{}", i + 1);
+        }
+    }
+}
