@@ -66,11 +66,11 @@ fn scaled_identity_is_s_times_the_identity() {
 /// What is not a block-diagonal symmetric weight is refused with the offending entry named.
 #[test]
 fn dense_weights_of_the_wrong_form_are_refused() {
-    // Not square, odd, empty.
-    for (r, c) in [(4, 2), (3, 3), (0, 0)] {
+    // Not square, odd, empty: the rows found, and the even size the columns ask for.
+    for (r, c, expected) in [(4, 2, 2), (3, 3, 4), (0, 0, 2), (5, 6, 6)] {
         let e = BlockDiag::from_dense("Q1", &DMatrix::zeros(r, c)).unwrap_err();
         assert!(
-            matches!(e, H2HinfError::DimensionMismatch { found, .. } if found == r),
+            matches!(e, H2HinfError::DimensionMismatch { found, expected: x, .. } if found == r && x == expected),
             "{r}×{c}: {e:?}"
         );
     }
