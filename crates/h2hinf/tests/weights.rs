@@ -100,6 +100,14 @@ fn dense_weights_of_the_wrong_form_are_refused() {
         } => assert_eq!((which, row, col, value), ("Q1", 0, 3, 0.1)),
         e => panic!("{e:?}"),
     }
+    // Found in any row: a coupling of joint 2's angle with joint 1's rate, in the last rows.
+    let mut q = BlockDiag::scaled_identity(2, 1.0).to_dense();
+    q[(1, 2)] = -0.3;
+    q[(2, 1)] = -0.3;
+    match BlockDiag::from_dense("Q2", &q).unwrap_err() {
+        H2HinfError::NonDiagonalWeight { row, col, .. } => assert_eq!((row, col), (1, 2)),
+        e => panic!("{e:?}"),
+    }
 }
 
 /// Constant weights return their blocks at every state and contribute nothing to the gradient.
