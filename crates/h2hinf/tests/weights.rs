@@ -128,7 +128,8 @@ fn constant_weights_are_constant() {
     let c = ConstantWeights(w.clone());
     assert_eq!(c.n(), 2);
     let mut out = WeightBlocks::zeros(2);
-    let mut cache = c.new_cache();
+    c.new_cache();
+    let mut cache = ();
     for x in [[0.0; 4], [1.0, -2.0, 3.0, 0.5]] {
         c.eval(&x, &mut out, &mut cache);
         assert_eq!(out, w);
