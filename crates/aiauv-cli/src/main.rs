@@ -4,6 +4,7 @@ mod compare;
 mod export;
 mod figures;
 mod output;
+mod sweep;
 
 use aiauv_sim::{BUILTIN, Scenario, ScenarioError};
 use anyhow::{Context, Result};
@@ -92,6 +93,9 @@ enum Command {
         #[arg(long, default_value = "filter")]
         method: String,
     },
+    /// Monte Carlo sweeps of a study file: `sweep STUDY --out DIR` (optionally one
+    /// `--shard i/N`), `sweep merge DIR`, `sweep slurm STUDY --shards N`.
+    Sweep(sweep::SweepArgs),
     /// Export the vehicle of a scenario for other tools.
     Export {
         #[command(subcommand)]
@@ -374,6 +378,7 @@ fn main() -> ExitCode {
             baseline,
         } => run(&scenario, &out, no_figures, baseline),
         Command::Export { what } => export(what),
+        Command::Sweep(args) => sweep::run(args),
         Command::Scene {
             seed,
             index,

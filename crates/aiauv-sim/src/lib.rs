@@ -34,6 +34,7 @@ pub mod scenes;
 mod simulate;
 mod spec;
 mod summary;
+pub mod sweep;
 mod world;
 pub mod xi;
 

@@ -1,0 +1,525 @@
+//! Study files: a base scenario, fixed changes to it, the swept fields and their
+//! distributions, the number of samples, a seed.
+//!
+//! ```toml
+//! name = "case2-inertia"
+//! base = "paper-case2"          # a built-in name, or a scenario file (relative to this file)
+//! samples = 1000                # per grid cell
+//! seed = 2026
+//!
+//! [set]                         # fixed changes to the base, by path
+//! "simulation.t_end" = 20.0
+//!
+//! [[param]]
+//! path = "plant.inertia_estimate"
+//! uniform = [0.3, 1.7]          # or normal = { mean, std, low, high }, log-uniform = [a, b],
+//!                               # choice = [..], grid = [..] or grid = { low, high, count }
+//!
+//! [scenes]                      # random obstacle scenes (scenes::random_scene), optional
+//! seed = 7
+//! ```
+
+use super::dist::{Dist, GridSpec, NormalSpec, grid_values};
+use super::error::{StudyProblem, SweepError};
+use super::path::FieldPath;
+use crate::scenes::random_scene;
+use crate::{BUILTIN, Scenario, prepare};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::Path;
+use toml::Value;
+
+/// A study file as written.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySpec {
+    /// Short name.
+    pub name: String,
+    /// What the study asks.
+    #[serde(default)]
+    pub description: String,
+    /// A built-in scenario name or a scenario file (relative to the study file).
+    pub base: String,
+    /// Samples per grid cell (every run when there is no grid).
+    #[serde(default = "one")]
+    pub samples: u64,
+    /// Seed of every random stream.
+    pub seed: u64,
+    /// Fixed changes to the base scenario, by path.
+    #[serde(default)]
+    pub set: BTreeMap<String, Value>,
+    /// The swept fields.
+    #[serde(default, rename = "param")]
+    pub params: Vec<ParamSpec>,
+    /// Random obstacle scenes.
+    #[serde(default)]
+    pub scenes: Option<ScenesSpec>,
+    /// What the report plots.
+    #[serde(default)]
+    pub report: ReportSpec,
+}
+
+fn one() -> u64 {
+    1
+}
+
+/// `[[param]]`: a field and one distribution.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct ParamSpec {
+    /// Path of the field in the scenario.
+    pub path: String,
+    /// `[low, high]`.
+    #[serde(default)]
+    pub uniform: Option<[f64; 2]>,
+    /// `{ mean, std, low, high }`.
+    #[serde(default)]
+    pub normal: Option<NormalSpec>,
+    /// `[low, high]`, `0 < low`.
+    #[serde(default)]
+    pub log_uniform: Option<[f64; 2]>,
+    /// Values drawn with equal probability.
+    #[serde(default)]
+    pub choice: Option<Vec<Value>>,
+    /// Values of a full-factorial grid.
+    #[serde(default)]
+    pub grid: Option<GridSpec>,
+}
+
+/// `[scenes]`: every run gets random obstacles ([`random_scene`]) in place of the base's. The
+/// scene index is the run's replicate: every grid cell draws from the same scene stream, and
+/// sees the same scenes where the swept fields do not change which draws are clear of the start
+/// and the goal (the barrier weights, the estimates; not the link shape or the goal).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenesSpec {
+    /// Seed of the scenes (default: the study's seed).
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+/// `[report]`: the outcome plotted against every swept parameter.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReportSpec {
+    /// A numeric outcome column (default `settle_time_1e-2`).
+    #[serde(default = "default_outcome")]
+    pub outcome: String,
+}
+
+fn default_outcome() -> String {
+    "settle_time_1e-2".into()
+}
+
+impl Default for ReportSpec {
+    fn default() -> Self {
+        Self {
+            outcome: default_outcome(),
+        }
+    }
+}
+
+/// A swept field, checked.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    /// Where.
+    pub path: FieldPath,
+    /// How it varies.
+    pub dist: Dist,
+}
+
+/// A study ready to run: the spec checked, the base scenario resolved, the layout of the runs
+/// fixed.
+#[derive(Debug, Clone)]
+pub struct Study {
+    /// The spec.
+    pub spec: StudySpec,
+    /// The text of the study file.
+    pub text: String,
+    /// The base scenario with `set` applied, as a TOML tree.
+    base: Value,
+    /// The base scenario with `set` applied.
+    pub base_scenario: Scenario,
+    /// The swept fields, in file order.
+    pub params: Vec<Param>,
+    /// Grid parameters (indices into `params`), slowest-varying first, and their sizes.
+    grids: Vec<(usize, usize)>,
+    /// The resolved base scenario before `set`, as TOML (shards carry it, so that a merge
+    /// needs no file but the shards).
+    pub base_toml: String,
+    /// FNV-1a of the study text, the base scenario and the crate version.
+    pub hash: String,
+}
+
+/// One run of a study: its index, where it lies, its sampled values and its scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Run index, `0..runs`.
+    pub run: u64,
+    /// Grid cell.
+    pub cell: u64,
+    /// Replicate within the cell (also the scene index).
+    pub replicate: u64,
+    /// One value per parameter.
+    pub values: Vec<Value>,
+    /// The scenario of the run.
+    pub scenario: Scenario,
+}
+
+/// 64-bit FNV-1a, hex.
+fn fnv1a(parts: &[&str]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for p in parts {
+        for b in p.bytes().chain([0u8]) {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    format!("{h:016x}")
+}
+
+fn problem(field: impl Into<String>, message: impl Into<String>) -> StudyProblem {
+    StudyProblem {
+        field: field.into(),
+        message: message.into(),
+    }
+}
+
+/// The scenario of a TOML tree, or why the scenario reader refuses it.
+fn read_scenario(tree: &Value) -> Result<Scenario, String> {
+    Scenario::deserialize(tree.clone()).map_err(|e| e.to_string().trim().replace('\n', " "))
+}
+
+/// A built-in scenario, or a scenario file relative to `dir`.
+pub fn load_base(name: &str, dir: &Path) -> Result<Scenario, StudyProblem> {
+    if let Some(s) = Scenario::builtin(name) {
+        return Ok(s);
+    }
+    let path = dir.join(name);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        problem(
+            "base",
+            format!(
+                "{name:?} is neither a built-in scenario ({}) nor a readable file ({}: {e})",
+                BUILTIN.join(", "),
+                path.display()
+            ),
+        )
+    })?;
+    Scenario::from_toml(&text).map_err(|e| problem("base", format!("{}: {e}", path.display())))
+}
+
+impl ParamSpec {
+    fn dist(&self) -> Result<Dist, String> {
+        let mut found = Vec::new();
+        if let Some([low, high]) = self.uniform {
+            found.push(Dist::Uniform { low, high });
+        }
+        if let Some(n) = &self.normal {
+            found.push(Dist::Normal(n.clone()));
+        }
+        if let Some([low, high]) = self.log_uniform {
+            found.push(Dist::LogUniform { low, high });
+        }
+        if let Some(v) = &self.choice {
+            found.push(Dist::Choice(v.clone()));
+        }
+        if let Some(g) = &self.grid {
+            if let GridSpec::Range(r) = g
+                && r.count == 0
+            {
+                return Err("grid count must be at least 1".into());
+            }
+            found.push(Dist::Grid(grid_values(g)));
+        }
+        match found.len() {
+            1 => Ok(found.pop().expect("one")),
+            0 => Err("needs one distribution: uniform, normal, log-uniform, choice or grid".into()),
+            _ => Err("has more than one distribution; give exactly one".into()),
+        }
+    }
+}
+
+/// Joints of a scenario tree (`goal.q_initial`'s length) and links (`vehicle.link_lengths`').
+fn sizes(tree: &Value) -> (usize, usize) {
+    let len = |a: &str, b: &str| {
+        tree.get(a)
+            .and_then(|t| t.get(b))
+            .and_then(Value::as_array)
+            .map_or(0, Vec::len)
+    };
+    (len("goal", "q_initial"), len("vehicle", "link_lengths"))
+}
+
+/// Sets `path` to `value` in `tree`, spreading a scalar over the joints (or the links, under
+/// `vehicle`).
+fn set_in(tree: &mut Value, path: &FieldPath, value: Value) -> Result<(), String> {
+    let (joints, links) = sizes(tree);
+    let n = if path.root() == "vehicle" {
+        links
+    } else {
+        joints
+    };
+    path.set(tree, value, n)
+}
+
+impl Study {
+    /// Reads a study file; the base scenario is resolved relative to its directory.
+    ///
+    /// # Errors
+    /// [`SweepError::Io`], [`SweepError::Parse`], or [`SweepError::Invalid`] listing every
+    /// problem of the spec, its paths and its distributions' extremes.
+    pub fn from_file(path: &Path) -> Result<Self, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(SweepError::io(path))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Self::from_text(&text, &path.display().to_string(), |name| {
+            load_base(name, dir)
+        })
+    }
+
+    /// A study from its text, `load` resolving the base scenario.
+    ///
+    /// # Errors
+    /// As [`Study::from_file`].
+    pub fn from_text(
+        text: &str,
+        origin: &str,
+        load: impl FnOnce(&str) -> Result<Scenario, StudyProblem>,
+    ) -> Result<Self, SweepError> {
+        let spec: StudySpec = toml::from_str(text).map_err(|e| SweepError::Parse {
+            path: origin.into(),
+            message: e.to_string(),
+        })?;
+        let base = load(&spec.base).map_err(|p| SweepError::Invalid(vec![p]))?;
+        Self::new(spec, text.to_string(), base)
+    }
+
+    /// A study from its spec, its text (hashed) and its resolved base scenario.
+    ///
+    /// # Errors
+    /// [`SweepError::Invalid`] listing every problem found.
+    pub fn new(spec: StudySpec, text: String, base: Scenario) -> Result<Self, SweepError> {
+        let mut problems = Vec::new();
+        if spec.samples == 0 {
+            problems.push(problem("samples", "must be at least 1"));
+        }
+        let base_toml = base.to_toml();
+        let mut tree = Value::try_from(&base).expect("a scenario always serialises");
+        for (path, value) in &spec.set {
+            let field = format!("set.{path:?}");
+            match FieldPath::parse(path) {
+                Err(m) => problems.push(problem(field, m)),
+                Ok(p) => {
+                    if let Err(m) = set_in(&mut tree, &p, value.clone()) {
+                        problems.push(problem(field, m));
+                    }
+                }
+            }
+        }
+        if spec.scenes.is_some()
+            && let Some(t) = tree.as_table_mut()
+        {
+            // The scenes replace the base's obstacles.
+            t.remove("obstacles");
+        }
+        let base_scenario = match read_scenario(&tree) {
+            Ok(s) => Some(s),
+            Err(m) => {
+                problems.push(problem("set", format!("the base scenario refuses it: {m}")));
+                None
+            }
+        };
+        let mut params = Vec::new();
+        for (k, ps) in spec.params.iter().enumerate() {
+            let field = format!("param[{k}] ({})", ps.path);
+            let path = FieldPath::parse(&ps.path).map_err(|m| problem(&field, m));
+            let dist = ps.dist().map_err(|m| problem(&field, m));
+            match (path, dist) {
+                (Ok(path), Ok(dist)) => {
+                    for m in dist.problems() {
+                        problems.push(problem(&field, m));
+                    }
+                    if params.iter().any(|p: &Param| p.path == path) {
+                        problems.push(problem(&field, "this path is swept twice"));
+                    }
+                    params.push(Param { path, dist });
+                }
+                (a, b) => problems.extend(a.err().into_iter().chain(b.err())),
+            }
+        }
+        if spec.scenes.is_some() {
+            for p in &params {
+                if p.path.root() == "obstacles" {
+                    problems.push(problem(
+                        format!("param {}", p.path),
+                        "[scenes] draws the obstacles, so obstacle fields cannot be swept with it",
+                    ));
+                }
+            }
+        }
+        if !super::row::OUTCOMES.contains(&spec.report.outcome.as_str()) {
+            problems.push(problem(
+                "report.outcome",
+                format!(
+                    "{:?} is not a numeric outcome; choose one of {}",
+                    spec.report.outcome,
+                    super::row::OUTCOMES.join(", ")
+                ),
+            ));
+        }
+        let (Some(base_scenario), true) = (base_scenario, problems.is_empty()) else {
+            return Err(SweepError::Invalid(problems));
+        };
+        let grids = params
+            .iter()
+            .enumerate()
+            .filter_map(|(k, p)| match &p.dist {
+                Dist::Grid(v) => Some((k, v.len())),
+                _ => None,
+            })
+            .collect();
+        let hash = fnv1a(&[
+            concat!("aiauv-sweep ", env!("CARGO_PKG_VERSION")),
+            &text,
+            &base_toml,
+        ]);
+        let study = Self {
+            spec,
+            text,
+            base: tree,
+            base_scenario,
+            params,
+            grids,
+            base_toml,
+            hash,
+        };
+        study.check_extremes()?;
+        Ok(study)
+    }
+
+    /// Every parameter at each of its extremes (the others as in the base): an unknown path,
+    /// a value of the wrong type or out of its valid range is reported with the parameter.
+    fn check_extremes(&self) -> Result<(), SweepError> {
+        let mut problems = Vec::new();
+        if let Err(e) = prepare(&self.base_scenario) {
+            problems.push(problem("base", e.to_string()));
+        }
+        for p in &self.params {
+            for v in p.dist.probes() {
+                let field = format!("param {}", p.path);
+                let mut tree = self.base.clone();
+                let res = set_in(&mut tree, &p.path, v.clone())
+                    .and_then(|()| read_scenario(&tree))
+                    .and_then(|s| prepare(&s).map(|_| ()).map_err(|e| e.to_string()));
+                if let Err(m) = res {
+                    problems.push(problem(
+                        field,
+                        format!("at {v} the scenario is invalid: {m}"),
+                    ));
+                    break;
+                }
+            }
+        }
+        if problems.is_empty() {
+            Ok(())
+        } else {
+            Err(SweepError::Invalid(problems))
+        }
+    }
+
+    /// Grid cells (1 without a grid).
+    pub fn cells(&self) -> u64 {
+        self.grids.iter().map(|(_, n)| *n as u64).product()
+    }
+
+    /// Runs: cells × samples.
+    pub fn runs(&self) -> u64 {
+        self.cells() * self.spec.samples
+    }
+
+    /// Run `run`: its grid values from its cell, the others drawn from its own stream
+    /// (ChaCha8 seeded with the study's seed, stream `run`), its scene from
+    /// `(scene seed, replicate)`.
+    ///
+    /// # Errors
+    /// The problems of this run's scenario.
+    pub fn sample(&self, run: u64) -> Result<Sample, StudyProblem> {
+        let (cell, replicate) = (run / self.spec.samples, run % self.spec.samples);
+        let mut rng = ChaCha8Rng::seed_from_u64(self.spec.seed);
+        rng.set_stream(run);
+        let mut grid_at = BTreeMap::new();
+        let mut rest = cell;
+        for &(k, n) in self.grids.iter().rev() {
+            grid_at.insert(k, (rest % n as u64) as usize);
+            rest /= n as u64;
+        }
+        let field = || format!("run {run}");
+        let mut tree = self.base.clone();
+        let mut values = Vec::with_capacity(self.params.len());
+        for (k, p) in self.params.iter().enumerate() {
+            let v = match (&p.dist, grid_at.get(&k)) {
+                (Dist::Grid(vals), Some(&i)) => vals[i].clone(),
+                (d, _) => d
+                    .draw(&mut rng)
+                    .map_err(|m| problem(field(), format!("{}: {m}", p.path)))?,
+            };
+            set_in(&mut tree, &p.path, v.clone()).map_err(|m| problem(field(), m))?;
+            values.push(v);
+        }
+        let describe = |values: &[Value]| {
+            self.params
+                .iter()
+                .zip(values)
+                .map(|(p, v)| format!("{} = {v}", p.path))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut scenario = read_scenario(&tree)
+            .map_err(|m| problem(field(), format!("({}) {m}", describe(&values))))?;
+        scenario.name = format!("{}-run{run}", self.spec.name);
+        if let Some(sc) = &self.spec.scenes {
+            scenario = random_scene(&scenario, sc.seed.unwrap_or(self.spec.seed), replicate)
+                .map_err(|e| problem(field(), format!("({}) {e}", describe(&values))))?;
+            scenario.name = format!("{}-run{run}", self.spec.name);
+        } else if let Err(e) = prepare(&scenario) {
+            return Err(problem(field(), format!("({}) {e}", describe(&values))));
+        }
+        Ok(Sample {
+            run,
+            cell,
+            replicate,
+            values,
+            scenario,
+        })
+    }
+
+    /// Every run's sample, checked, in parallel: the runs in `select`, or the problems of
+    /// every run of the study (the first 20 listed) — a study whose distributions reach an
+    /// invalid scenario anywhere runs nowhere, whatever the shard.
+    ///
+    /// # Errors
+    /// [`SweepError::Invalid`] with the runs whose scenario is invalid.
+    pub fn samples(&self, select: impl Fn(u64) -> bool + Sync) -> Result<Vec<Sample>, SweepError> {
+        use rayon::prelude::*;
+        let all: Vec<Result<Sample, StudyProblem>> = (0..self.runs())
+            .into_par_iter()
+            .map(|r| self.sample(r))
+            .collect();
+        let bad: Vec<StudyProblem> = all.iter().filter_map(|r| r.clone().err()).collect();
+        if !bad.is_empty() {
+            let n = bad.len();
+            let mut shown: Vec<StudyProblem> = bad.into_iter().take(20).collect();
+            if n > 20 {
+                shown.push(problem("…", format!("{} more runs are invalid", n - 20)));
+            }
+            return Err(SweepError::Invalid(shown));
+        }
+        Ok(all
+            .into_iter()
+            .filter_map(Result::ok)
+            .filter(|s| select(s.run))
+            .collect())
+    }
+}
