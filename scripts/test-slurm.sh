@@ -49,7 +49,7 @@ trap cleanup EXIT
 # munge on its own socket, so that a munged already running on the machine is left alone.
 mkdir -p "$WORK/munge" "$WORK/state" "$WORK/spool" "$WORK/log"
 chown munge:munge "$WORK/munge"
-chmod 700 "$WORK/munge"
+chmod 755 "$WORK/munge"
 if [ ! -s /etc/munge/munge.key ]; then
   mungekey --create --keyfile /etc/munge/munge.key
   chown munge:munge /etc/munge/munge.key

@@ -8,3 +8,4 @@ cargo test --workspace
 cargo build -q -p aiauv-cli
 python3 scripts/check_pinocchio.py target/debug/aiauv
 python3 scripts/check_pinocchio.py target/debug/aiauv scenarios/four-link.toml
+bash scripts/test-slurm.sh target/debug/aiauv
