@@ -1,8 +1,8 @@
 //! The 1,000-run benchmark: case 2 on the AIAUV with the inertia estimate drawn uniformly from
 //! [0.3, 1.7] (`studies/case2-inertia.toml`), every core, the table and aggregate written.
 //!
-//! `cargo bench -p aiauv-sim --features parquet --bench sweep` (a study file as the first
-//! argument replaces the default one).
+//! `cargo bench -p aiauv-sim --features parquet --bench sweep [-- STUDY [OUT]]`: another study
+//! file in place of the default one, and a directory to keep its outputs in.
 //!
 //! Log (2-core CI-like machine, shared):
 //! see the README's "Sweeps" section for the measured figures.
@@ -16,13 +16,17 @@ fn main() {
         env!("CARGO_MANIFEST_DIR"),
         "/../../studies/case2-inertia.toml"
     );
-    let path: PathBuf = std::env::args()
+    let args: Vec<String> = std::env::args()
         .skip(1)
-        .find(|a| !a.starts_with('-'))
-        .unwrap_or_else(|| default.into())
-        .into();
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let path = PathBuf::from(args.first().map_or(default, String::as_str));
     let study = Study::from_file(&path).expect("the study is valid");
-    let dir = std::env::temp_dir().join(format!("aiauv-sweep-bench-{}", std::process::id()));
+    // A second argument keeps the outputs there.
+    let keep = args.get(1).map(PathBuf::from);
+    let dir = keep.clone().unwrap_or_else(|| {
+        std::env::temp_dir().join(format!("aiauv-sweep-bench-{}", std::process::id()))
+    });
     let _ = std::fs::remove_dir_all(&dir);
     let threads = rayon::current_num_threads();
     let start = Instant::now();
@@ -48,5 +52,7 @@ fn main() {
         100.0 * a.rates.hji_held,
         100.0 * a.rates.completed
     );
-    let _ = std::fs::remove_dir_all(&dir);
+    if keep.is_none() {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

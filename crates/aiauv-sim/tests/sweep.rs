@@ -441,11 +441,9 @@ fn random_scenes_give_every_cell_the_same_scenes() {
     let s = study(
         r#"
 name = "scenes"
-base = "obstacle-pipe"
+base = "paper-case2"
 samples = 2
 seed = 4
-[set]
-"xi.predict_horizon" = 1.0
 [[param]]
 path = "weights.beta_o"
 grid = [0.01, 0.03]

@@ -190,6 +190,11 @@ fn standard_normal<R: Rng>(rng: &mut R) -> f64 {
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
+/// `v` rounded to 12 significant digits: the grid value 0.225, not 0.22499999999999998.
+fn decimal(v: f64) -> f64 {
+    format!("{v:.11e}").parse().unwrap_or(v)
+}
+
 /// The values of a grid.
 pub(crate) fn grid_values(g: &GridSpec) -> Vec<Value> {
     match g {
@@ -201,7 +206,7 @@ pub(crate) fn grid_values(g: &GridSpec) -> Vec<Value> {
                 Value::Float(if k + 1 == r.count {
                     r.high
                 } else {
-                    r.low + s * (r.high - r.low)
+                    decimal(r.low + s * (r.high - r.low))
                 })
             })
             .collect(),
@@ -281,5 +286,6 @@ mod tests {
         }));
         assert_eq!(g.len(), 20);
         assert_eq!(g[19], Value::Float(2.0));
+        assert_eq!(g[5], Value::Float(0.6));
     }
 }

@@ -101,8 +101,8 @@ pub enum SweepError {
         /// What needed it.
         what: &'static str,
     },
-    /// An input or output error.
-    #[error("{}: {source}", .path.display())]
+    /// An input or output error (the cause is its source).
+    #[error("cannot read or write {}", .path.display())]
     Io {
         /// The file or directory.
         path: PathBuf,
