@@ -8,6 +8,7 @@ cargo test --workspace
 cargo build -q -p aiauv-cli
 python3 scripts/check_pinocchio.py target/debug/aiauv
 python3 scripts/check_pinocchio.py target/debug/aiauv scenarios/four-link.toml
+bash scripts/test-slurm.sh target/debug/aiauv
 bash scripts/test-python.sh
 # The HTML report in headless Chromium and the MJCF export in MuJoCo.
 bash scripts/test-report.sh

@@ -7,6 +7,7 @@ mod outdir;
 mod output;
 mod progress;
 mod report;
+mod sweep;
 
 use aiauv_sim::{BUILTIN, Scenario, ScenarioError};
 use anyhow::{Context, Result};
@@ -119,6 +120,9 @@ enum Command {
         #[arg(long, default_value = "filter")]
         method: String,
     },
+    /// Monte Carlo sweeps of a study file: `sweep STUDY --out DIR` (optionally one
+    /// `--shard i/N`), `sweep merge DIR`, `sweep slurm STUDY --shards N`.
+    Sweep(sweep::SweepArgs),
     /// Export the vehicle of a scenario for other tools.
     Export {
         #[command(subcommand)]
@@ -554,6 +558,7 @@ fn main() -> ExitCode {
         } => run(&scenario, &out, no_figures, baseline, force),
         Command::Export { what } => export(what),
         Command::Validate { scenario } => validate(&scenario),
+        Command::Sweep(args) => sweep::run(args),
         Command::Scene {
             seed,
             index,
