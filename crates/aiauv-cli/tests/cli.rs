@@ -395,8 +395,12 @@ fn the_search_keeps_to_its_time_budget() {
 fn ctrl_c_stops_a_run_and_keeps_what_it_computed() {
     let s = aiauv_sim::Scenario::paper_case1();
     let mut text = s.to_toml();
-    text = text.replace("t_end = 30.0", "t_end = 100000.0");
-    assert!(text.contains("t_end = 100000.0"));
+    // Long enough not to end within the test; one sample a second keeps the 1e5 samples within the
+    // output and memory limits.
+    text = text
+        .replace("t_end = 30.0", "t_end = 100000.0")
+        .replace("dt_out = 0.01", "dt_out = 1.0");
+    assert!(text.contains("t_end = 100000.0") && text.contains("dt_out = 1.0"));
     let d = scratch("ctrlc");
     let file = d.join("s.toml");
     std::fs::write(&file, text).unwrap();
