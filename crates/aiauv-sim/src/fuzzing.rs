@@ -1,6 +1,7 @@
-//! The contract every scenario text must meet, whatever it holds: shared by the fuzz target
-//! (`fuzz/fuzz_targets/scenario.rs`, `cargo fuzz`), the property test of the suite
-//! (`tests/fuzz_scenarios.rs`) and the long-session driver (`examples/fuzz_scenarios.rs`).
+//! The contract every scenario text (and every study file) must meet, whatever it holds: shared
+//! by the fuzz targets (`fuzz/fuzz_targets/scenario.rs`, `study.rs`; `cargo fuzz`), the property
+//! tests of the suite (`tests/fuzz_scenarios.rs`, `tests/fuzz_studies.rs`) and the long-session
+//! driver (`examples/fuzz_scenarios.rs`).
 //!
 //! The contract: no panic; a rejection names a field (a parse error its line and the field at
 //! it, an invalid scenario every bad field by its path); an accepted scenario ends, within a time
@@ -83,8 +84,84 @@ fn shorten(s: &mut Scenario) {
 /// What broke the contract: a panic (with its message), a rejection that names no field, a run
 /// past the time bound, a summary that disagrees with its trajectory.
 pub fn check_scenario_text(text: &str) -> Result<Outcome, String> {
+    guarded(|| check(text))
+}
+
+/// Checks the contract on a study file's `text`: no panic; a rejection names its field (a parse
+/// error its line, an invalid study every problem by its field); an accepted study holds at most
+/// [`MAX_RUNS`](crate::sweep::MAX_RUNS) runs, and its first and last runs' scenarios keep the
+/// scenario contract (built, shortened and run). The base must be a built-in: no file is read.
+///
+/// ```
+/// use aiauv_sim::fuzzing::{Outcome, check_study_text};
+/// let study = "name = \"s\"\nbase = \"paper-case2\"\nseed = 1\n\
+///              [[param]]\npath = \"plant.inertia_estimate\"\nuniform = [0.3, 1.7]\n";
+/// assert_eq!(check_study_text(study), Ok(Outcome::Ran));
+/// assert_eq!(check_study_text("name = 3"), Ok(Outcome::Unreadable));
+/// let bad = study.replace("0.3", "-0.3");
+/// assert_eq!(check_study_text(&bad), Ok(Outcome::Invalid));
+/// ```
+///
+/// # Errors
+/// As [`check_scenario_text`].
+pub fn check_study_text(text: &str) -> Result<Outcome, String> {
+    guarded(|| check_study(text))
+}
+
+fn check_study(text: &str) -> Result<Outcome, String> {
+    use crate::sweep::{MAX_RUNS, Study, StudyProblem, SweepError};
+    let load = |name: &str| {
+        Scenario::builtin(name).ok_or_else(|| StudyProblem {
+            field: "base".into(),
+            message: format!("{name:?} is not a built-in"),
+        })
+    };
+    let study = match Study::from_text(text, "study.toml", load) {
+        Ok(s) => s,
+        Err(SweepError::Parse { message, .. }) if message.contains("line ") => {
+            return Ok(Outcome::Unreadable);
+        }
+        Err(SweepError::Invalid(problems)) => {
+            if problems.is_empty() {
+                return Err("an invalid study with no problem listed".into());
+            }
+            if let Some(p) = problems
+                .iter()
+                .find(|p| p.field.trim().is_empty() || p.message.trim().is_empty())
+            {
+                return Err(format!("a problem that names no field: {p:?}"));
+            }
+            return Ok(Outcome::Invalid);
+        }
+        Err(e) => return Err(format!("an unexpected rejection: {e}")),
+    };
+    let runs = study.runs();
+    if runs == 0 || runs > MAX_RUNS {
+        return Err(format!("an accepted study of {runs} runs"));
+    }
+    let mut worst = Outcome::Ran;
+    for run in [0, runs - 1] {
+        let sample = match study.sample(run) {
+            Ok(s) => s,
+            Err(p) if p.field == format!("run {run}") && !p.message.is_empty() => {
+                return Ok(Outcome::Invalid);
+            }
+            Err(p) => return Err(format!("run {run} refused without naming it: {p:?}")),
+        };
+        match check(&sample.scenario.to_toml())? {
+            Outcome::Ran => {}
+            Outcome::Unreadable => {
+                return Err(format!("run {run}'s scenario does not read back"));
+            }
+            o => worst = o,
+        }
+    }
+    Ok(worst)
+}
+
+fn guarded(f: impl FnOnce() -> Result<Outcome, String>) -> Result<Outcome, String> {
     let start = Instant::now();
-    let r = catch_unwind(AssertUnwindSafe(|| check(text)));
+    let r = catch_unwind(AssertUnwindSafe(f));
     let out = r.map_err(|p| {
         let what = p
             .downcast_ref::<String>()

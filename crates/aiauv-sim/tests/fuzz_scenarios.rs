@@ -6,6 +6,7 @@
 //! `proptest-regressions/`.
 
 #[path = "support/mutate.rs"]
+#[allow(dead_code)]
 mod mutate;
 
 use aiauv_sim::Scenario;

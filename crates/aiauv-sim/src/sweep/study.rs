@@ -31,6 +31,10 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use toml::Value;
 
+/// The most runs a study may hold (samples × grid cells): a million runs of the paper's case 2
+/// are ≈ 15 core-hours, and every run's scenario is built and checked before any runs.
+pub const MAX_RUNS: u64 = 1_000_000;
+
 /// A study file as written.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -228,9 +232,12 @@ impl ParamSpec {
         }
         if let Some(g) = &self.grid {
             if let GridSpec::Range(r) = g
-                && r.count == 0
+                && !(1..=MAX_RUNS).contains(&(r.count as u64))
             {
-                return Err("grid count must be at least 1".into());
+                return Err(format!(
+                    "grid count = {} must be between 1 and {MAX_RUNS}",
+                    r.count
+                ));
             }
             found.push(Dist::Grid(grid_values(g)));
         }
@@ -369,6 +376,23 @@ impl Study {
                 ),
             ));
         }
+        let runs = params
+            .iter()
+            .filter_map(|p| match &p.dist {
+                Dist::Grid(v) => Some(v.len() as u64),
+                _ => None,
+            })
+            .try_fold(spec.samples, u64::checked_mul);
+        if runs.is_none_or(|r| r > MAX_RUNS) {
+            problems.push(problem(
+                "samples",
+                format!(
+                    "{} samples × the grid cells make {} runs, more than the {MAX_RUNS} a study may hold; split the study",
+                    spec.samples,
+                    runs.map_or("more than 2^64".to_string(), |r| r.to_string())
+                ),
+            ));
+        }
         let (Some(base_scenario), true) = (base_scenario, problems.is_empty()) else {
             return Err(SweepError::Invalid(problems));
         };
@@ -503,9 +527,13 @@ impl Study {
     /// [`SweepError::Invalid`] with the runs whose scenario is invalid.
     pub fn samples(&self, select: impl Fn(u64) -> bool + Sync) -> Result<Vec<Sample>, SweepError> {
         use rayon::prelude::*;
+        // Every run is checked; only the selected ones are kept.
         let all: Vec<Result<Sample, StudyProblem>> = (0..self.runs())
             .into_par_iter()
-            .map(|r| self.sample(r))
+            .filter_map(|r| match self.sample(r) {
+                Ok(_) if !select(r) => None,
+                res => Some(res),
+            })
             .collect();
         let bad: Vec<StudyProblem> = all.iter().filter_map(|r| r.clone().err()).collect();
         if !bad.is_empty() {
@@ -516,10 +544,6 @@ impl Study {
             }
             return Err(SweepError::Invalid(shown));
         }
-        Ok(all
-            .into_iter()
-            .filter_map(Result::ok)
-            .filter(|s| select(s.run))
-            .collect())
+        Ok(all.into_iter().filter_map(Result::ok).collect())
     }
 }

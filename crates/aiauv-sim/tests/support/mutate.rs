@@ -1,6 +1,6 @@
-//! Mutations of the built-in scenarios' TOML trees, as proptest strategies: shared by the
-//! property test (`tests/fuzz_scenarios.rs`) and the long-session driver
-//! (`examples/fuzz_scenarios.rs`).
+//! Mutations of TOML trees (the built-in scenarios, the study files), as proptest strategies:
+//! shared by the property tests (`tests/fuzz_scenarios.rs`, `tests/fuzz_studies.rs`) and the
+//! long-session driver (`examples/fuzz_scenarios.rs`).
 
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -155,7 +155,12 @@ fn apply(root: &mut Value, path: &[Step], e: &Edit) {
 
 pub fn mutated(builtin: usize, edits: &[(Index, Edit)]) -> Option<String> {
     let (_, make) = aiauv_sim::BUILTINS[builtin % aiauv_sim::BUILTINS.len()];
-    let mut root: Value = toml::from_str(&make().to_toml()).ok()?;
+    mutated_text(&make().to_toml(), edits)
+}
+
+/// Any TOML text (a scenario, a study file) with `edits` applied to its tree.
+pub fn mutated_text(text: &str, edits: &[(Index, Edit)]) -> Option<String> {
+    let mut root: Value = toml::from_str(text).ok()?;
     for (target, e) in edits {
         let mut all = Vec::new();
         paths(&root, &mut Vec::new(), &mut all);
@@ -176,4 +181,27 @@ pub fn scenario_edits(
         builtins,
         prop::collection::vec((any::<Index>(), edit()), 1..4),
     )
+}
+
+/// The edits of [`edit`], and field paths and distribution names put where a study has text
+/// (a `path`, a `base`, a choice), so that paths into every kind of field are tried.
+pub fn study_edit() -> impl Strategy<Value = Edit> {
+    let texts = prop::sample::select(vec![
+        "goal.q_desired[3]",
+        "goal.q_desired[99]",
+        "goal.q_desired",
+        "vehicle.link_lengths[0]",
+        "vehicle.hydro.cdc",
+        "obstacles[0].shape.radius",
+        "weights.beta_c[2]",
+        "filter.clearance",
+        "simulation.max_steps",
+        "simulation",
+        "plant.inertia_estimate.x",
+        "name",
+        "obstacle-pipe",
+        "capsule",
+        "paper-case1",
+    ]);
+    prop_oneof![4 => edit(), 1 => texts.prop_map(Edit::Text)]
 }
