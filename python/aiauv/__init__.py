@@ -8,6 +8,7 @@ Control for an Articulated Intervention-AUV*:
   arrays (:class:`Result`);
 - :class:`Controller` — the deployable controller component, for a simulator loop of your own;
 - :class:`Plant` — the simulated plant and the vehicle's multibody model;
+- :func:`sweep` — a Monte Carlo study file run as `aiauv sweep` does, its table as columns;
 - :mod:`aiauv.h2hinf` — the game controller alone (design, P̄(ξ), u*, w*, ξ̇, HJI).
 
 Errors are raised as subclasses of :class:`AiauvError` carrying the Rust messages.
@@ -33,8 +34,10 @@ from ._aiauv import (
     ScenarioError,
     SearchError,
     SimulationError,
+    SweepError,
     __version__,
     run,
+    sweep,
 )
 from . import h2hinf
 
@@ -51,7 +54,9 @@ __all__ = [
     "ScenarioError",
     "SearchError",
     "SimulationError",
+    "SweepError",
     "__version__",
     "h2hinf",
     "run",
+    "sweep",
 ]

@@ -1,7 +1,7 @@
 """Type stubs of the native module behind :mod:`aiauv` (see the docstrings there)."""
 
 import os
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -35,6 +35,10 @@ class ModelError(AiauvError):
 
 class SimulationError(AiauvError):
     """A run stopped before its final time (from Result.raise_for_status())."""
+
+class SweepError(AiauvError):
+    """A study that cannot be read or run (every problem listed), an unfinished sweep
+    without resume, or a file that cannot be written."""
 
 class Scenario:
     """A simulation scenario (the TOML file the CLI runs), with fields by dotted path."""
@@ -112,6 +116,16 @@ class Result:
 def run(scenario: Union[Scenario, str]) -> Result:
     """Runs a scenario (or a built-in by name) as `aiauv run` does, the GIL released.
     Raises ScenarioError or SearchError; an early stop is reported in the Result."""
+
+def sweep(
+    study: Union[str, "os.PathLike[str]"],
+    out: Union[str, "os.PathLike[str]"],
+    shard: Optional[str] = None,
+    resume: bool = False,
+) -> Dict[str, Any]:
+    """Runs a study file into `out` as `aiauv sweep` does, the GIL released: returns
+    {"table": {column: array or list}, "aggregate": dict or None, "files": [...],
+    "wall_time_s": float}. Raises SweepError."""
 
 class Controller:
     """The controller component of a scenario, for a loop of your own."""

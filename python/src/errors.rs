@@ -51,6 +51,15 @@ pyo3::create_exception!(
     "A run stopped before its final time (raised by Result.raise_for_status())."
 );
 
+pyo3::create_exception!(
+    aiauv,
+    SweepError,
+    AiauvError,
+    "A study that cannot be read or run: TOML syntax, an unknown path, a distribution that \
+     reaches an invalid scenario (every problem listed), an unfinished sweep without resume, \
+     a file that cannot be written."
+);
+
 /// Registers the exception types on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -61,6 +70,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ControlError", py.get_type::<ControlError>())?;
     m.add("ModelError", py.get_type::<ModelError>())?;
     m.add("SimulationError", py.get_type::<SimulationError>())?;
+    m.add("SweepError", py.get_type::<SweepError>())?;
     Ok(())
 }
 

@@ -136,11 +136,22 @@ impl PyRunResult {
 #[pyfunction]
 pub fn run(py: Python<'_>, scenario: &Bound<'_, PyAny>) -> PyResult<PyRunResult> {
     let s = scenario_arg(scenario)?;
-    let out = py.detach(move || aiauv_sim::run(&s)).map_err(errors::run)?;
+    let (out, scene) = py
+        .detach(move || {
+            let out = aiauv_sim::run(&s)?;
+            // The scene columns (link frames, tip and obstacles in the world), as the CLI's
+            // trajectory.csv has them; the scenario ran, so it prepares.
+            let prep = aiauv_sim::prepare(&s)?;
+            let scene = out
+                .trajectory
+                .with_scene(&prep.vehicle.chain(), &prep.world);
+            Ok::<_, aiauv_sim::RunError>((out, scene))
+        })
+        .map_err(errors::run)?;
     let summary = aiauv_sim::summary_json(&out.summary);
-    let columns = out.trajectory.columns().to_vec();
-    let rows = out.trajectory.len();
-    let array = mat(py, rows, columns.len(), out.trajectory.values)?.unbind();
+    let columns = scene.columns().to_vec();
+    let rows = scene.len();
+    let array = mat(py, rows, columns.len(), scene.values)?.unbind();
     Ok(PyRunResult {
         array,
         columns,

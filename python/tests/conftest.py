@@ -26,6 +26,8 @@ def cli_run(cli: str, scenario, out: pathlib.Path):
         path = out / "scenario.toml"
         path.write_text(scenario.to_toml())
         scenario = str(path)
+    # The CLI writes only into a new directory (or one of its own runs of the same scenario).
+    out = out / "run"
     subprocess.run(
         [cli, "run", scenario, "--out", str(out), "--no-figures"],
         check=True,
