@@ -199,7 +199,8 @@ impl Vehicle {
                     index: k,
                     message: format!(
                         "is on link {}, but the vehicle has links 1..={}",
-                        t.link + 1,
+                        // 1-based; a link 0 arrives here as usize::MAX.
+                        t.link.wrapping_add(1),
                         self.links.len()
                     ),
                 });

@@ -29,8 +29,9 @@ fn main() {
             let mut key = [0u8; 32];
             key[..8].copy_from_slice(&seed.to_le_bytes());
             key[8..12].copy_from_slice(&c.to_le_bytes());
+            // The first `total mod chunks` chunks take one input more: `total` in all.
             let config = Config {
-                cases: total / chunks,
+                cases: total / chunks + u32::from(c < total % chunks),
                 failure_persistence: None,
                 ..Config::default()
             };

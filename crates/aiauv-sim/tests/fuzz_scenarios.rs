@@ -92,4 +92,15 @@ fn regressions_found_by_fuzzing() {
         let text = pipe.replace(from, to);
         assert_eq!(check_scenario_text(&text), Ok(Outcome::Invalid), "{to}");
     }
+    // A thruster on link 0 (links are numbered from 1) overflowed while its error message was
+    // written.
+    let filter = Scenario::builtin("obstacle-pipe-filter").unwrap();
+    let text = filter.to_toml().replacen("link = 3", "link = 0", 1);
+    assert_ne!(text, filter.to_toml());
+    assert_eq!(check_scenario_text(&text), Ok(Outcome::Invalid));
+    let err = aiauv_sim::prepare(&Scenario::from_toml(&text).unwrap())
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("is on link 0, but the vehicle has links 1..=9"), "{err}");
 }
