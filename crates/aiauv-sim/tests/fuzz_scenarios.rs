@@ -102,5 +102,8 @@ fn regressions_found_by_fuzzing() {
         .err()
         .unwrap()
         .to_string();
-    assert!(err.contains("is on link 0, but the vehicle has links 1..=9"), "{err}");
+    assert!(
+        err.contains("is on link 0, but the vehicle has links 1..=9"),
+        "{err}"
+    );
 }
