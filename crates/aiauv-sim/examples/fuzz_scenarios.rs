@@ -3,8 +3,11 @@
 //! count of the outcomes. The first contract violation is shrunk and printed.
 //!
 //! ```text
-//! cargo run --release -p aiauv-sim --example fuzz_scenarios -- 100000 [seed]
+//! cargo run --profile test -p aiauv-sim --example fuzz_scenarios -- 100000 [seed]
 //! ```
+//!
+//! The test profile optimises and keeps overflow checks and debug assertions, which a release
+//! build would not: an arithmetic overflow is a panic, and so a contract violation.
 
 #[path = "../tests/support/mutate.rs"]
 #[allow(dead_code)]
