@@ -282,3 +282,79 @@ fn certificate_after_evaluation_equals_a_fresh_one() {
     assert_eq!(after, changed.certify(&x, &xi).unwrap());
     assert_ne!(after, fresh);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// Away from ξ = x, (9) with its extension terms, against dense algebra: `V1 = ½ xᵀP1(ξ)x −
+    /// ½ (x−ξ)ᵀR1(x−ξ)`, `V2 = ½ xᵀP2(ξ)x + ½ (x−ξ)ᵀR2(x−ξ)`, `∂V1/∂x = P1(ξ)x − R1(x−ξ)`,
+    /// `∂V2/∂x = P2(ξ)x + R2(x−ξ)`, with `P̄` from [`GameController::pbar_at`] and R from the
+    /// design (Kronecker and dense). Measured: below 4e-16 relative; tolerance 1e-13.
+    #[test]
+    fn value_functions_away_from_xi_are_eq9_with_r(n in 1usize..6, seed in any::<u64>()) {
+        let mut c = controller(n);
+        prop_assert_eq!(c.n(), n);
+        let (x, xi) = random_point(n, seed, 1.0);
+        let (v1, v2) = c.values(&x, &xi).unwrap();
+        let (v1x, v2x) = (c.v1_x().to_vec(), c.v2_x().to_vec());
+        let p = c.pbar_at(&xi);
+        let xv = nalgebra::DVector::from_column_slice(&x);
+        let dx = &xv - nalgebra::DVector::from_column_slice(&xi);
+        let (r1, r2) = (c.design().r1().clone(), c.design().r2().clone());
+        let g1 = &p.p1 * &xv - &r1 * &dx;
+        let g2 = &p.p2 * &xv + &r2 * &dx;
+        let want1 = 0.5 * xv.dot(&(&p.p1 * &xv)) - 0.5 * dx.dot(&(&r1 * &dx));
+        let want2 = 0.5 * xv.dot(&(&p.p2 * &xv)) + 0.5 * dx.dot(&(&r2 * &dx));
+        let scale = 1.0 + g1.amax() + g2.amax() + want1.abs() + want2.abs();
+        prop_assert!(dx.amax() > 1e-3 && (r1.amax() > 0.0 || r2.amax() > 0.0));
+        prop_assert!((v1 - want1).abs() < 1e-13 * scale, "V1 {} vs {}", v1, want1);
+        prop_assert!((v2 - want2).abs() < 1e-13 * scale, "V2 {} vs {}", v2, want2);
+        for j in 0..2 * n {
+            prop_assert!((v1x[j] - g1[j]).abs() < 1e-13 * scale, "dV1/dx_{}", j);
+            prop_assert!((v2x[j] - g2[j]).abs() < 1e-13 * scale, "dV2/dx_{}", j);
+        }
+    }
+}
+
+/// A weight block that is not positive semidefinite or not finite (either player, either
+/// diagonal, or the 2 × 2 determinant) is refused by name at evaluation.
+#[test]
+fn weights_that_are_not_psd_or_not_finite_are_refused() {
+    let n = 2;
+    let base = controller(n).weights_at(&[0.1; 4]);
+    type Edit = fn(&mut WeightBlocks);
+    let edits: [(&str, Edit); 6] = [
+        ("q1 q11 < 0", |w| w.q1.q11[1] = -1.0),
+        ("q2 q22 < 0", |w| w.q2.q22[0] = -1.0),
+        ("q1 det < 0", |w| {
+            w.q1.q11[0] = 1e-3;
+            w.q1.q22[0] = 1e-3;
+            w.q1.q12[0] = 1.0;
+        }),
+        ("q1 q11 NaN", |w| w.q1.q11[0] = f64::NAN),
+        ("q2 q11 inf", |w| w.q2.q11[1] = f64::INFINITY),
+        ("q1 q22 NaN", |w| w.q1.q22[1] = f64::NAN),
+    ];
+    // The unedited blocks are accepted.
+    let mut ok = GameController::new(
+        common::dense_r_design(n),
+        h2hinf::ConstantWeights(base.clone()),
+    )
+    .unwrap();
+    let (x, xi) = random_point(n, 3, 0.1);
+    ok.evaluate(&x, &xi).unwrap();
+    for (what, edit) in edits {
+        let mut w = base.clone();
+        edit(&mut w);
+        let mut c =
+            GameController::new(common::dense_r_design(n), h2hinf::ConstantWeights(w)).unwrap();
+        let e = c.evaluate(&x, &xi).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                H2HinfError::WeightNotPsd { .. } | H2HinfError::AssumptionTwo { .. }
+            ),
+            "{what}: {e}"
+        );
+    }
+}
