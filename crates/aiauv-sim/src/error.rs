@@ -157,6 +157,13 @@ pub enum SimError {
         /// Time reached.
         time: f64,
     },
+    /// A predicted run of the ξ(0) search passed the search's time budget
+    /// (`xi.search_max_seconds`).
+    #[error("stopped at t = {time:.6} s: the xi(0) search's time budget ran out")]
+    OverBudget {
+        /// Time reached.
+        time: f64,
+    },
 }
 
 impl SimError {
@@ -170,7 +177,8 @@ impl SimError {
             | SimError::StepSizeTooSmall { time, .. }
             | SimError::Loop { time, .. }
             | SimError::MaxSteps { time, .. }
-            | SimError::Interrupted { time } => *time,
+            | SimError::Interrupted { time }
+            | SimError::OverBudget { time } => *time,
         }
     }
 
@@ -186,6 +194,7 @@ impl SimError {
             SimError::Loop { .. } => "loop-error",
             SimError::MaxSteps { .. } => "max-steps",
             SimError::Interrupted { .. } => "interrupted",
+            SimError::OverBudget { .. } => "time-budget",
         }
     }
 }

@@ -50,6 +50,9 @@ pub(crate) struct Limits {
     pub rate: Option<f64>,
     /// Report the simulated time to [`crate::progress`] (the run itself, not a prediction).
     pub report: Option<f64>,
+    /// Wall-clock time past which the integration stops (a prediction of a search with a time
+    /// budget): [`SimError::OverBudget`].
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// Integrates `sys` from the stepper's state to `t_to`, sampling at the clock's times.
@@ -81,6 +84,13 @@ pub(crate) fn advance<S: Observed>(
                 t: stepper.t(),
                 t_end,
             });
+        }
+        if limits
+            .deadline
+            .is_some_and(|d| std::time::Instant::now() > d)
+        {
+            monitor.buf = buf;
+            return Err(SimError::OverBudget { time: stepper.t() });
         }
         if stepper.stats().accepted >= limits.max_steps {
             return Err(SimError::MaxSteps {

@@ -1,7 +1,7 @@
 //! `run()`: prepare → ξ(0) → simulate → summarize.
 
 use crate::summary::{Summary, summarize};
-use crate::xi::predict::predictor;
+use crate::xi::predict::predictor_until;
 use crate::xi::{SearchBudget, XiSearch, search_xi0_within};
 use crate::{Prepared, RunError, Scenario, SearchError, SimError, Trajectory, XiMode, prepare};
 use crate::{simulate, simulate_sampled};
@@ -33,7 +33,12 @@ pub fn initial_xi(prep: &mut Prepared) -> Result<(Vec<f64>, Option<XiSearch>), S
             max_seconds,
             predict,
         } => {
-            let predicted = predict.and_then(|p| predictor(prep, p));
+            // The predicted runs stop at the search's time budget (a run of a stiff scenario
+            // can take far longer than the budget by itself).
+            let deadline = std::time::Duration::try_from_secs_f64(max_seconds)
+                .ok()
+                .and_then(|d| std::time::Instant::now().checked_add(d));
+            let predicted = predict.and_then(|p| predictor_until(prep, p, deadline));
             let phys = prep.physical_limit.clone();
             let budget = SearchBudget {
                 evaluations: max_evaluations,

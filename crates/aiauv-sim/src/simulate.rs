@@ -112,6 +112,7 @@ fn run_loop<S: Observed>(
         divergence_limit: sim.divergence_limit,
         rate,
         report: crate::progress::observed().then_some(sim.t_end),
+        deadline: None,
     };
     let period = limits.rate.map_or(sim.t_end, |r| 1.0 / r);
     let mut failure = None;

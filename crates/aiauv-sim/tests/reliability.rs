@@ -185,3 +185,32 @@ fn a_mass_matrix_that_loses_definiteness_is_a_typed_error_not_a_panic() {
     let e = d.forward(&vec![0.0; 6 + n], &mut acc).unwrap_err();
     assert!(e.to_string().contains("of the mass matrix"), "{e}");
 }
+
+/// A predicted run of the ξ(0) search stops at the search's time budget: a stiff loop (roll
+/// drag γ = 1e9, found by fuzzing) took seconds per predicted run — longer than a whole budget
+/// by itself — because the budget was checked only between runs. With 0.05 s of budget the
+/// search now ends within it, its best attempt's prediction marked as cut short.
+#[test]
+fn predicted_runs_stop_at_the_search_time_budget() {
+    let mut s = Scenario::builtin("obstacle-moving-ball").unwrap();
+    s.vehicle.hydro.gamma = 1e9;
+    s.xi.search_max_seconds = 0.05;
+    let start = std::time::Instant::now();
+    let r = aiauv_sim::run(&s);
+    let took = start.elapsed().as_secs_f64();
+    let Err(aiauv_sim::RunError::Search(aiauv_sim::SearchError::Infeasible {
+        violated,
+        stopped,
+        ..
+    })) = r
+    else {
+        panic!("{r:?}");
+    };
+    assert!(stopped.is_some_and(|w| w.contains("time budget")));
+    assert!(
+        violated.iter().any(|v| v.contains("time budget ran out")),
+        "{violated:?}"
+    );
+    // Without the deadline the first predicted run alone takes seconds.
+    assert!(took < 3.0, "{took:.2} s");
+}

@@ -19,6 +19,7 @@ use crate::monitor::Monitor;
 use crate::ode::{OdeSystem, Stepper};
 use crate::{DisturbanceMode, PredictSettings, Prepared, SimError};
 use aiauv_control::{BarrierWeights, MarginId, MarginLayout, MarginValues};
+use std::time::Instant;
 
 /// What a predicted margin measures.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -97,6 +98,18 @@ pub fn predict_margins(
     xi0: &[f64],
     out: &mut [f64],
 ) -> Option<SimError> {
+    predict_margins_until(prep, set, horizon, xi0, out, None)
+}
+
+/// [`predict_margins`] that stops with [`SimError::OverBudget`] once `deadline` has passed.
+fn predict_margins_until(
+    prep: &Prepared,
+    set: &MarginSet,
+    horizon: f64,
+    xi0: &[f64],
+    out: &mut [f64],
+    deadline: Option<Instant>,
+) -> Option<SimError> {
     out.iter_mut().for_each(|m| *m = f64::INFINITY);
     let (ctrl, plant) = match crate::simulate::parts(prep, xi0, prep.sim.dt_out) {
         Ok(p) => p,
@@ -119,6 +132,7 @@ pub fn predict_margins(
         divergence_limit: prep.sim.divergence_limit,
         rate: None,
         report: None,
+        deadline,
     };
     let phys = &prep.physical_limit;
     let mut sample = |sys: &mut ContinuousLoop, t: f64, y: &[f64]| {
@@ -161,6 +175,16 @@ pub fn predict_margins(
 /// physical limits, torques within the limit). `None` when there is nothing to constrain:
 /// without barrier weights (β = 0) there is no pole to keep off.
 pub fn predictor(prep: &Prepared, settings: PredictSettings) -> Option<Predicted<'static>> {
+    predictor_until(prep, settings, None)
+}
+
+/// [`predictor`] whose predicted runs stop at `deadline` (the search's time budget), so that a
+/// search cannot outlast its budget by more than one step of each run in flight.
+pub(crate) fn predictor_until(
+    prep: &Prepared,
+    settings: PredictSettings,
+    deadline: Option<Instant>,
+) -> Option<Predicted<'static>> {
     let own = prep.clone();
     let layout = MarginLayout::new(own.weights(), &own.world.names());
     let mut set = MarginSet::of(own.weights(), &layout);
@@ -183,7 +207,7 @@ pub fn predictor(prep: &Prepared, settings: PredictSettings) -> Option<Predicted
     let horizon = settings.horizon;
     let predict = move |xi0: &[f64]| -> Prediction {
         let mut out = vec![0.0; set.len()];
-        let r = predict_margins(&own, &set, horizon, xi0, &mut out);
+        let r = predict_margins_until(&own, &set, horizon, xi0, &mut out, deadline);
         Prediction {
             margins: out,
             failure: r.map(|e| (e.time() / horizon, e.to_string())),
