@@ -151,10 +151,17 @@ def main():
         # Summary table = summary.json.
         flat = {}
         leaves("", summary, flat)
-        flat = {k: v for k, v in flat.items() if not k.startswith("units.")}
+        # units and notes are not rows: they are the unit and meaning columns of the rows.
+        flat = {k: v for k, v in flat.items() if not k.startswith(("units.", "notes."))}
         table = page.evaluate("""() => Array.from(document.querySelectorAll('#summary tbody tr')).map(r =>
-            [r.dataset.key, r.dataset.value, r.children[1].textContent])""")
-        got = {k: (json.loads(v), shown) for k, v, shown in table}
+            [r.dataset.key, r.dataset.value, r.children[1].textContent, r.children[3].textContent])""")
+        got = {k: (json.loads(v), shown) for k, v, shown, _ in table}
+        meanings = {k: note for k, _, _, note in table}
+        for k, note in summary.get("notes", {}).items():
+            if k in meanings and meanings[k] != note:
+                fail(f"summary {k}: meaning {meanings[k]!r}, summary.json notes {note!r}")
+        if summary.get("notes") and not any(meanings.get(k) for k in summary["notes"]):
+            fail("no row shows its meaning from summary.json's notes")
         if set(got) != set(flat):
             fail(f"summary rows differ: missing {sorted(set(flat) - set(got))[:5]}, "
                  f"extra {sorted(set(got) - set(flat))[:5]}")

@@ -58,7 +58,10 @@
       if (typeof r.value === "number" || Array.isArray(r.value)) v.className = "num";
       const u = document.createElement("td");
       u.textContent = r.unit;
-      tr.append(k, v, u);
+      const n = document.createElement("td");
+      n.className = "note";
+      n.textContent = r.note;
+      tr.append(k, v, u, n);
       body.append(tr);
     }
     document.getElementById("toml").textContent = D.toml;

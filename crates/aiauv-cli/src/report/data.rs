@@ -131,6 +131,8 @@ pub struct SummaryRow {
     pub value: Value,
     /// Unit (empty when dimensionless or not known).
     pub unit: String,
+    /// What it means, from summary.json's `notes` (empty when the name says it).
+    pub note: String,
 }
 
 /// Six significant digits (enough for a curve, a third of the JSON).
@@ -213,6 +215,7 @@ fn flatten(prefix: &str, v: &Value, out: &mut Vec<(String, Value)>) {
 /// The rows of the summary table: every leaf of `summary` (arrays of numbers in one row).
 pub fn summary_rows(summary: &Value) -> Vec<SummaryRow> {
     let units = summary.get("units").and_then(Value::as_object);
+    let notes = summary.get("notes").and_then(Value::as_object);
     let mut leaves = Vec::new();
     flatten("", summary, &mut leaves);
     leaves
@@ -220,6 +223,11 @@ pub fn summary_rows(summary: &Value) -> Vec<SummaryRow> {
         .filter(|(k, _)| !k.starts_with("units.") && !k.starts_with("notes."))
         .map(|(key, value)| SummaryRow {
             unit: unit_of(&key, units),
+            note: notes
+                .and_then(|n| n.get(&key))
+                .and_then(Value::as_str)
+                .unwrap_or_default()
+                .to_string(),
             key,
             value,
         })
