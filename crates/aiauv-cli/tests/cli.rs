@@ -1,24 +1,12 @@
 //! The `aiauv` binary as a user runs it.
 
-use std::path::PathBuf;
+mod support;
+
 use std::process::{Command, Output};
+use support::{aiauv, stderr};
 
-fn aiauv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aiauv"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aiauv-cli-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+fn scratch(name: &str) -> std::path::PathBuf {
+    support::scratch("test", name)
 }
 
 #[test]
@@ -292,18 +280,7 @@ fn a_closed_pipe_ends_quietly() {
 /// A ξ(0) search that finds nothing exits 3 (an invalid scenario is 2).
 #[test]
 fn a_failed_search_exits_3() {
-    let mut s = aiauv_sim::Scenario::paper_case1();
-    s.barriers.link_shape = aiauv_sim::LinkShapeSpec::Capsule;
-    s.obstacles = vec![aiauv_sim::ObstacleSpec {
-        name: "ball".into(),
-        shape: aiauv_sim::ShapeSpec::Sphere {
-            centre: [0.32, 1.0, 0.0],
-            radius: 0.08,
-        },
-        motion: aiauv_sim::MotionSpec::Static,
-        weight: 1.0,
-    }];
-    s.xi.predict_horizon = Some(5.0);
+    let mut s = hopeless_search();
     s.xi.search_max_evaluations = 1;
     let d = scratch("search3");
     let file = d.join("s.toml");
@@ -318,7 +295,7 @@ fn a_failed_search_exits_3() {
     assert!(stderr(&o).contains("no admissible point"), "{}", stderr(&o));
 }
 
-/// The ball scene of `a_failed_search_exits_3`, whose predicted-run search cannot succeed.
+/// A ball scene whose predicted-run search cannot succeed.
 fn hopeless_search() -> aiauv_sim::Scenario {
     let mut s = aiauv_sim::Scenario::paper_case1();
     s.barriers.link_shape = aiauv_sim::LinkShapeSpec::Capsule;

@@ -2,20 +2,13 @@
 //! a small sweep's outputs, and the Slurm batch script.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
-fn aiauv(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aiauv"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+mod support;
+
+use support::aiauv;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aiauv-cli-sweep-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    support::scratch("sweep", name)
 }
 
 const STUDY: &str = r#"
