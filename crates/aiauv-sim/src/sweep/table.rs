@@ -14,11 +14,16 @@ pub(crate) fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".partial-{}-{name}", std::process::id()))
 }
 
-/// Writes `bytes` to `path` through a temporary file.
+/// Writes `bytes` to `path` through a temporary file, removed if the write or the rename fails.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
     let tmp = temp_path(path);
-    std::fs::write(&tmp, bytes).map_err(SweepError::io(&tmp))?;
-    std::fs::rename(&tmp, path).map_err(SweepError::io(path))
+    let r = std::fs::write(&tmp, bytes)
+        .map_err(SweepError::io(&tmp))
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(SweepError::io(path)));
+    if r.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    r
 }
 
 /// A number as text that reads back to the same bits (shortest round-trip form; exponent
@@ -270,5 +275,26 @@ pub fn read_parquet(path: &Path) -> Result<ReadTable, SweepError> {
         Err(SweepError::NoParquet {
             what: "reading a shard",
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A write whose rename fails (the target is a directory) leaves no temporary behind.
+    #[test]
+    fn a_failed_write_leaves_no_temporary() {
+        let d = std::env::temp_dir().join(format!("aiauv-sweep-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        let target = d.join("runs.csv");
+        std::fs::create_dir_all(target.join("inside")).unwrap();
+        assert!(write_atomic(&target, b"x").is_err());
+        let left: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(left, vec![std::ffi::OsString::from("runs.csv")]);
+        let _ = std::fs::remove_dir_all(&d);
     }
 }
