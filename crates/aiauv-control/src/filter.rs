@@ -32,6 +32,19 @@
 //! `n` the unit normal from `c` to `p`, `d = |p − c|` (a half-space: `n` its normal, no turning
 //! term).
 //!
+//! Capsules: a closest point inside its segment is not a material point; it slides along the
+//! axis as the bodies move, and ḧ of the distance is smaller than that of the two points held
+//! (by `gᵀH⁻¹g`, see `sliding`): with `r = r₀ + Σ_k σ_k G_k` over the parameters free inside
+//! their segments (`G_k` the signed axis), `Π = I − nnᵀ`, `H_kl = (ΠG_k)·(ΠG_l)/d` and
+//! `g_k = (Πṙ)·G_k/d + n·Ġ_k`,
+//!
+//! ```text
+//! ḧ = n·r̈ + ‖Π ṙ‖²/d − gᵀ H⁻¹ g.
+//! ```
+//!
+//! Held points alone overstate ḧ by up to metres per second squared, and the filter then lets a
+//! capsule link drift into a pipe or ball it believes it is turning away from.
+//!
 //! When the rows cannot all hold, slacks relax them by class with priorities, contacts before
 //! limits before torques:
 //!
@@ -391,7 +404,25 @@ fn pair_row(
         st.pose.point_bias(pair.j, &pb, st.qdot),
     );
     let tangential = dv - nrm * hdot;
-    let drift = nrm.dot(&(bb - ba)) + tangential.norm_squared() / d;
+    // Capsules: a closest point inside its segment slides along it (r = p_j(t) − p_i(s)).
+    let slide = match w.collision.shape() {
+        aiauv_model::LinkShape::Sphere => 0.0,
+        aiauv_model::LinkShape::Capsule => {
+            let (s, t) = w.collision.closest_parameters(st.pose, p);
+            let axis = |link: usize, sign: f64| {
+                let (a0, b0) = w.collision.core(st.pose, link);
+                let rate = st.pose.point_velocity(link, &b0, st.qdot)
+                    - st.pose.point_velocity(link, &a0, st.qdot);
+                ((b0 - a0) * sign, rate * sign)
+            };
+            let free = [
+                interior(s).then(|| axis(pair.i, -1.0)),
+                interior(t).then(|| axis(pair.j, 1.0)),
+            ];
+            sliding(&nrm, d, &dv, &free)
+        }
+    };
+    let drift = nrm.dot(&(bb - ba)) + tangential.norm_squared() / d - slide;
     for (k, ak) in a.iter_mut().enumerate() {
         let col = st.pose.point_jacobian_column(pair.j, &pb, k)
             - st.pose.point_jacobian_column(pair.i, &pa, k);
@@ -430,12 +461,29 @@ fn obstacle_row(
     let rel = pdot_w - base.obstacle_velocity[o];
     let h = contact.clearance - clearance;
     let hdot = nrm.dot(&rel);
-    // The turning normal of a sphere or capsule: d the distance between the two cores.
-    let turning = match shape {
+    // The turning normal of a sphere or capsule (d the distance between the two cores), less
+    // what the closest points' sliding along a capsule's axis takes back.
+    let turning = match *shape {
         Shape::HalfSpace { .. } => 0.0,
-        Shape::Sphere { radius, .. } | Shape::Capsule { radius, .. } => {
+        Shape::Sphere { radius, centre } => {
             let d = (contact.clearance + r + radius).max(1e-12);
-            (rel - nrm * hdot).norm_squared() / d
+            let s = aiauv_model::geometry::closest_on_segment(&centre, &ca, &cb);
+            let free = [link_axis(w, st, base, link, s), None];
+            (rel - nrm * hdot).norm_squared() / d - sliding(&nrm, d, &rel, &free)
+        }
+        Shape::Capsule {
+            radius,
+            a: c0,
+            b: c1,
+        } => {
+            let d = (contact.clearance + r + radius).max(1e-12);
+            let (s, t) = aiauv_model::geometry::closest_between_segments(&ca, &cb, &c0, &c1);
+            // The obstacle translates: its axis keeps its direction.
+            let free = [
+                link_axis(w, st, base, link, s),
+                interior(t).then(|| (c0 - c1, Vector3::zeros())),
+            ];
+            (rel - nrm * hdot).norm_squared() / d - sliding(&nrm, d, &rel, &free)
         }
     };
     let (av, aw) = (
@@ -456,6 +504,77 @@ fn obstacle_row(
         *ak = nrm.dot(&(r_w * col));
     }
     (drift, hdot, h)
+}
+
+/// Whether a closest-point parameter lies strictly inside its segment (free to slide).
+fn interior(s: f64) -> bool {
+    s > 0.0 && s < 1.0
+}
+
+/// The axis of link `link`'s capsule core in the world and its rate, when the obstacle's closest
+/// point lies at parameter `s` strictly inside it (`None` for sphere links and at an end).
+fn link_axis(
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    base: &BaseMotion<'_>,
+    link: usize,
+    s: f64,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    if !interior(s) || w.obstacles.shape != aiauv_model::LinkShape::Capsule {
+        return None;
+    }
+    let a0 = st.pose.origins[link];
+    let b0 = a0 + st.pose.rotations[link].column(0) * w.chain.lengths()[link];
+    let om = Vector3::new(base.twist[3], base.twist[4], base.twist[5]);
+    let e = b0 - a0;
+    let rate = cross(&om, &e) + st.pose.point_velocity(link, &b0, st.qdot)
+        - st.pose.point_velocity(link, &a0, st.qdot);
+    let r_w = w.context.base_r;
+    Some((r_w * e, r_w * rate))
+}
+
+/// How much the sliding of closest points lowers ḧ below its value for the points held on their
+/// bodies. With `r = r₀ + Σ_k σ_k G_k` over the parameters `σ_k` free inside their segments
+/// (`free[k] = (G_k, Ġ_k)`), `Π = I − nnᵀ`, the distance's Hessian in σ is
+/// `H_kl = (Π G_k)·(Π G_l) / d` and its rate `g_k = (Π ṙ)·G_k / d + n·Ġ_k`; the minimiser moves
+/// at `σ̇ = −H⁻¹ g`, so `ḧ = ḧ_held − gᵀ H⁻¹ g` (returned: `gᵀ H⁻¹ g ≥ 0`). Two parallel axes
+/// (the Schur complement below 1e-6 of its diagonal) leave the minimiser a line: only the first
+/// parameter slides.
+fn sliding(
+    nrm: &Vector3<f64>,
+    d: f64,
+    rdot: &Vector3<f64>,
+    free: &[Option<(Vector3<f64>, Vector3<f64>)>; 2],
+) -> f64 {
+    let proj = |x: &Vector3<f64>| x - nrm * nrm.dot(x);
+    let prd = proj(rdot);
+    let term = |(g, gd): &(Vector3<f64>, Vector3<f64>)| {
+        let pg = proj(g);
+        (pg, prd.dot(g) / d + nrm.dot(gd), pg.norm_squared() / d)
+    };
+    match (free[0].as_ref().map(term), free[1].as_ref().map(term)) {
+        (None, None) => 0.0,
+        (Some((_, g, h)), None) | (None, Some((_, g, h))) => {
+            if h > 0.0 {
+                g * g / h
+            } else {
+                0.0
+            }
+        }
+        (Some((p0, g0, h00)), Some((p1, g1, h11))) => {
+            if h00 <= 0.0 {
+                return if h11 > 0.0 { g1 * g1 / h11 } else { 0.0 };
+            }
+            let h01 = p0.dot(&p1) / d;
+            let schur = h11 - h01 * h01 / h00;
+            let mut q = g0 * g0 / h00;
+            if schur > 1e-6 * h11 {
+                let e = g1 - h01 * g0 / h00;
+                q += e * e / schur;
+            }
+            q
+        }
+    }
 }
 
 /// The base's acceleration `ν̇_b = A q̈ + a` from the base rows of (37) with the controller's

@@ -20,8 +20,11 @@ fn state(s: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
 
 /// `(c_h, ḣ, h)` of every row, read off the rows of filters with α = (0, 0), (1, 0), (1, 1):
 /// `−b = c + (α₁ + α₂) ḣ + α₁α₂ h` (no offset, no w̄).
-fn row_terms(q: &[f64], qdot: &[f64]) -> (SafetyFilter, Vec<(f64, f64, f64)>) {
-    let w = fixtures::weights(1.0);
+fn row_terms(
+    w: &aiauv_control::BarrierWeights,
+    q: &[f64],
+    qdot: &[f64],
+) -> (SafetyFilter, Vec<(f64, f64, f64)>) {
     let chain = Chain::paper();
     let mut pose = chain.new_pose();
     chain.pose_into(q, &mut pose);
@@ -37,10 +40,10 @@ fn row_terms(q: &[f64], qdot: &[f64]) -> (SafetyFilter, Vec<(f64, f64, f64)>) {
         let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
         cfg.alpha = alpha;
         cfg.clearance = 0.0;
-        SafetyFilter::new(cfg, &w)
+        SafetyFilter::new(cfg, w)
     });
     for f in &mut filters {
-        f.apply(&w, &zero, &st, None).unwrap();
+        f.apply(w, &zero, &st, None).unwrap();
     }
     let terms = (0..filters[0].rows().len())
         .map(|k| {
@@ -54,57 +57,107 @@ fn row_terms(q: &[f64], qdot: &[f64]) -> (SafetyFilter, Vec<(f64, f64, f64)>) {
     (f0, terms)
 }
 
-/// h, ḣ and ḧ = a_h q̈ + c_h of every pair (the paper's spheres) and joint row against central
-/// differences of the margin along q(t) = q + q̇ t + ½ q̈ t².
+/// The paper's weights with capsule links of radius 0.085 m.
+fn capsule_weights() -> aiauv_control::BarrierWeights {
+    let mut w = fixtures::weights(1.0);
+    w.collision = aiauv_model::SelfCollision::with_shape(
+        &w.chain,
+        &aiauv_model::SelfCollision::PAPER_PAIRS,
+        aiauv_model::LinkShape::Capsule,
+        &[0.085; 9],
+    )
+    .unwrap();
+    w
+}
+
+/// Richardson-extrapolated central differences (steps 4e-3, 2e-3: O(d⁴)) of `margin` at 0:
+/// `(h, ḣ, ḧ)`.
+fn differences(margin: &mut dyn FnMut(f64) -> f64) -> (f64, f64, f64) {
+    let h0 = margin(0.0);
+    let mut diff = |d: f64| {
+        let (hp, hm) = (margin(d), margin(-d));
+        ((hp - hm) / (2.0 * d), (hp - 2.0 * h0 + hm) / (d * d))
+    };
+    let ((d1, e1), (d2, e2)) = (diff(4e-3), diff(2e-3));
+    (h0, (4.0 * d2 - d1) / 3.0, (4.0 * e2 - e1) / 3.0)
+}
+
+/// Whether a closest-point parameter lies inside its segment.
+fn inside(s: f64) -> bool {
+    s > 0.0 && s < 1.0
+}
+
+/// h, ḣ and ḧ = a_h q̈ + c_h of every pair and joint row against central differences of the
+/// margin along q(t) = q + q̇ t + ½ q̈ t², for the paper's spheres and for capsules (whose
+/// closest points slide along the axes: a pair is compared where neither point crosses an end
+/// of its segment within the differences' reach).
 #[test]
 fn barrier_rows_match_finite_differences() {
-    let w = fixtures::weights(1.0);
     let chain = Chain::paper();
     let mut pose = chain.new_pose();
     let mut worst = [0.0_f64; 3];
-    for s in 0..30 {
-        let (q, qdot, qdd) = state(s);
-        let (f, terms) = row_terms(&q, &qdot);
-        let mut margin = |t: f64, k: usize| -> f64 {
-            let qt: Vec<f64> = (0..8)
-                .map(|i| q[i] + qdot[i] * t + 0.5 * qdd[i] * t * t)
-                .collect();
-            chain.pose_into(&qt, &mut pose);
-            match f.rows()[k] {
-                RowKind::Barrier {
+    let mut sliding = 0;
+    for w in [fixtures::weights(1.0), capsule_weights()] {
+        for s in 0..30 {
+            let (q, qdot, qdd) = state(s);
+            let (f, terms) = row_terms(&w, &q, &qdot);
+            let at = |t: f64| -> Vec<f64> {
+                (0..8)
+                    .map(|i| q[i] + qdot[i] * t + 0.5 * qdd[i] * t * t)
+                    .collect()
+            };
+            for (k, kind) in f.rows().iter().enumerate() {
+                let mut margin = |t: f64| -> f64 {
+                    let qt = at(t);
+                    chain.pose_into(&qt, &mut pose);
+                    match *kind {
+                        RowKind::Barrier {
+                            id: MarginId::Pair(p),
+                            ..
+                        } => {
+                            let mut c = vec![0.0; 6];
+                            w.collision.clearances(&pose, &mut c);
+                            c[p]
+                        }
+                        RowKind::Barrier {
+                            id: MarginId::Joint(i),
+                            upper,
+                        } => fixtures::PHYSICAL_LIMIT + if upper { -qt[i] } else { qt[i] },
+                        _ => unreachable!(),
+                    }
+                };
+                if !matches!(kind, RowKind::Barrier { .. }) {
+                    continue;
+                }
+                if let RowKind::Barrier {
                     id: MarginId::Pair(p),
                     ..
-                } => {
-                    let mut c = vec![0.0; 6];
-                    w.collision.clearances(&pose, &mut c);
-                    c[p]
+                } = *kind
+                {
+                    let mut other = chain.new_pose();
+                    let mut class = |t: f64| {
+                        chain.pose_into(&at(t), &mut other);
+                        let (a, b) = w.collision.closest_parameters(&other, p);
+                        (inside(a), inside(b))
+                    };
+                    let c0 = class(0.0);
+                    if class(-1e-2) != c0 || class(1e-2) != c0 {
+                        continue;
+                    }
+                    sliding += usize::from(c0.0 || c0.1);
                 }
-                RowKind::Barrier {
-                    id: MarginId::Joint(i),
-                    upper,
-                } => fixtures::PHYSICAL_LIMIT + if upper { -qt[i] } else { qt[i] },
-                _ => unreachable!(),
+                let (c, hdot, h) = terms[k];
+                let a = f.row(k).0;
+                let hdd = c + a.iter().zip(&qdd).map(|(x, y)| x * y).sum::<f64>();
+                let (h0, d1, d2) = differences(&mut margin);
+                worst[0] = worst[0].max((h - h0).abs());
+                worst[1] = worst[1].max((hdot - d1).abs());
+                worst[2] = worst[2].max((hdd - d2).abs());
             }
-        };
-        for (k, kind) in f.rows().iter().enumerate() {
-            if !matches!(kind, RowKind::Barrier { .. }) {
-                continue;
-            }
-            let (c, hdot, h) = terms[k];
-            let a = f.row(k).0;
-            let hdd = c + a.iter().zip(&qdd).map(|(x, y)| x * y).sum::<f64>();
-            // Central differences Richardson-extrapolated from steps 4e-3 and 2e-3: O(d⁴).
-            let h0 = margin(0.0, k);
-            let mut diff = |d: f64| {
-                let (hp, hm) = (margin(d, k), margin(-d, k));
-                ((hp - hm) / (2.0 * d), (hp - 2.0 * h0 + hm) / (d * d))
-            };
-            let ((d1, e1), (d2, e2)) = (diff(4e-3), diff(2e-3));
-            worst[0] = worst[0].max((h - h0).abs());
-            worst[1] = worst[1].max((hdot - (4.0 * d2 - d1) / 3.0).abs());
-            worst[2] = worst[2].max((hdd - (4.0 * e2 - e1) / 3.0).abs());
         }
     }
+    // Every state has capsule pairs whose closest points slide.
+    assert!(sliding >= 60, "{sliding}");
     // Measured: h 4.4e-16 (rounding), ḣ 1.2e-10 and ḧ 4.2e-10 (the extrapolated differences'
     // own error); tolerances ~25× above.
     assert!(
@@ -201,17 +254,27 @@ fn torque_rows_keep_the_commanded_torques_within_their_limits() {
     assert_eq!(n, 0);
 }
 
-/// The rows of a ball against every link, on a floating base that moves and accelerates
-/// (`ν̇_b = A q̈ + a` with arbitrary `A`, `a`), the ball moving at constant velocity: h, ḣ and
-/// ḧ = a_h q̈ + c_h against Richardson differences of the clearance along the motion, the base
-/// pose integrated from the twist (RK4, 400 steps).
-#[test]
-fn obstacle_rows_match_finite_differences_on_a_moving_base() {
+/// An obstacle moving at constant velocity: its shape at time t.
+type Moving = dyn Fn(f64) -> aiauv_model::geometry::Shape;
+
+/// The worst errors `(h, ḣ, ḧ)` of the rows of `obstacle` against every link of `shape`, on a
+/// floating base that moves and accelerates (`ν̇_b = A q̈ + a` with arbitrary `A`, `a`), against
+/// Richardson differences of the clearance along the motion (the base pose integrated from the
+/// twist, RK4, 400 steps); and how many rows had a closest point sliding inside a segment. A row
+/// whose closest points cross a segment's end within the differences' reach is not compared.
+fn obstacle_row_errors(
+    shape: aiauv_model::LinkShape,
+    obstacle: &Moving,
+    v_obstacle: nalgebra::Vector3<f64>,
+) -> ([f64; 3], usize) {
     use aiauv_control::filter::BaseMotion;
-    use aiauv_model::geometry::{Shape, link_contact};
+    use aiauv_model::geometry::{
+        Shape, closest_between_segments, closest_on_segment, link_contact,
+    };
     use nalgebra::{Matrix3, Vector3};
     let skew = |w: &Vector3<f64>| Matrix3::new(0.0, -w.z, w.y, w.z, 0.0, -w.x, -w.y, w.x, 0.0);
     let mut worst = [0.0_f64; 3];
+    let mut sliding = 0;
     for s in 0..12 {
         let f = |i: usize, a: f64| ((s * 11 + i * 7) as f64 * a).sin();
         let (q, qdot, qdd) = state(s);
@@ -230,24 +293,19 @@ fn obstacle_rows_match_finite_differences_on_a_moving_base() {
         );
         let p0 = Vector3::new(0.1, -0.2, 0.05);
         let r0 = aiauv_model::dynamics::quat_to_matrix(&[0.9, 0.1 * f(7, 1.0), -0.2, 0.3]);
-        let (centre, v_ball) = (Vector3::new(0.6, 1.1, -0.4), Vector3::new(0.1, -0.3, 0.2));
-        let ball = |t: f64| Shape::Sphere {
-            centre: centre + v_ball * t,
-            radius: 0.1,
-        };
         let mut w = fixtures::weights(1.0);
         w.obstacles = aiauv_model::ObstacleBarrier {
             weights: vec![1.0],
             beta_o: vec![0.0; 8],
             links: (0..9).collect(),
-            shape: aiauv_model::LinkShape::Sphere,
+            shape,
             radii: vec![0.085; 9],
         };
         w.context = aiauv_model::WorldContext {
             t: 0.0,
             base_p: p0,
             base_r: r0,
-            obstacles: vec![ball(0.0)],
+            obstacles: vec![obstacle(0.0)],
         };
         // Base pose at t along the motion: Ṗ = R v, Ṙ = R [ω]×, v = v0 + v̇ t, ω = ω0 + ω̇ t.
         let base_at = |t: f64| {
@@ -270,7 +328,7 @@ fn obstacle_rows_match_finite_differences_on_a_moving_base() {
         let mut pose = chain.new_pose();
         chain.pose_into(&q, &mut pose);
         let zero = vec![0.0; 8];
-        let vel = [v_ball];
+        let vel = [v_obstacle];
         let base = BaseMotion {
             twist: [v0.x, v0.y, v0.z, w0.x, w0.y, w0.z],
             acc_map: &acc_map,
@@ -302,12 +360,8 @@ fn obstacle_rows_match_finite_differences_on_a_moving_base() {
             else {
                 continue;
             };
-            let b: Vec<f64> = filters.iter().map(|fl| -fl.row(k).1).collect();
-            let (c, hdot) = (b[0], b[1] - b[0]);
-            let h = b[2] - c - 2.0 * hdot;
-            let a = filters[0].row(k).0;
-            let hdd = c + a.iter().zip(&qdd).map(|(x, y)| x * y).sum::<f64>();
-            let mut margin = |t: f64| {
+            // The link's core at t, and which closest-point parameters lie inside a segment.
+            let mut core = |t: f64| {
                 let qt: Vec<f64> = (0..8)
                     .map(|i| q[i] + qdot[i] * t + 0.5 * qdd[i] * t * t)
                     .collect();
@@ -317,27 +371,108 @@ fn obstacle_rows_match_finite_differences_on_a_moving_base() {
                     t,
                     base_p: p,
                     base_r: r,
-                    obstacles: vec![ball(t)],
+                    obstacles: vec![obstacle(t)],
                 };
-                let (ca, cb, rad) = w.obstacles.link_core(&chain, &pose_t, &ctx, link);
-                link_contact(&ca, &cb, rad, &ball(t)).clearance
+                w.obstacles.link_core(&chain, &pose_t, &ctx, link)
             };
-            let h0 = margin(0.0);
-            let mut diff = |d: f64| {
-                let (hp, hm) = (margin(d), margin(-d));
-                ((hp - hm) / (2.0 * d), (hp - 2.0 * h0 + hm) / (d * d))
+            let mut class = |t: f64| {
+                let (ca, cb, _) = core(t);
+                match obstacle(t) {
+                    Shape::Sphere { centre, .. } => {
+                        (inside(closest_on_segment(&centre, &ca, &cb)), false)
+                    }
+                    Shape::Capsule { a, b, .. } => {
+                        let (x, y) = closest_between_segments(&ca, &cb, &a, &b);
+                        (inside(x), inside(y))
+                    }
+                    // The end nearest the plane: which one.
+                    Shape::HalfSpace { normal, .. } => (normal.dot(&(cb - ca)) > 0.0, false),
+                }
             };
-            let ((d1, e1), (d2, e2)) = (diff(4e-3), diff(2e-3));
+            let c0 = class(0.0);
+            if class(-1e-2) != c0 || class(1e-2) != c0 {
+                continue;
+            }
+            if !matches!(obstacle(0.0), Shape::HalfSpace { .. }) {
+                sliding += usize::from(c0.0 || c0.1);
+            }
+            let b: Vec<f64> = filters.iter().map(|fl| -fl.row(k).1).collect();
+            let (c, hdot) = (b[0], b[1] - b[0]);
+            let h = b[2] - c - 2.0 * hdot;
+            let a = filters[0].row(k).0;
+            let hdd = c + a.iter().zip(&qdd).map(|(x, y)| x * y).sum::<f64>();
+            let (h0, d1, d2) = differences(&mut |t| {
+                let (ca, cb, rad) = core(t);
+                link_contact(&ca, &cb, rad, &obstacle(t)).clearance
+            });
             worst[0] = worst[0].max((h - h0).abs());
-            worst[1] = worst[1].max((hdot - (4.0 * d2 - d1) / 3.0).abs());
-            worst[2] = worst[2].max((hdd - (4.0 * e2 - e1) / 3.0).abs());
+            worst[1] = worst[1].max((hdot - d1).abs());
+            worst[2] = worst[2].max((hdd - d2).abs());
         }
     }
-    // Measured: h 4.4e-16, ḣ 1.3e-10, ḧ 5.2e-10 (the differences' own error); ~20× above.
-    assert!(
-        worst[0] < 1e-14 && worst[1] < 3e-9 && worst[2] < 1e-8,
-        "{worst:?}"
+    (worst, sliding)
+}
+
+/// The obstacle rows against differences of the clearance, for every link shape and obstacle
+/// kind: a ball and a pipe (capsule) moving at constant velocity, a tilted seabed; sphere links
+/// (the closest point is the centre) and capsule links (it slides along the axis, and along the
+/// pipe's).
+#[test]
+fn obstacle_rows_match_finite_differences_on_a_moving_base() {
+    use aiauv_model::LinkShape;
+    use aiauv_model::geometry::Shape;
+    use nalgebra::Vector3;
+    let v = Vector3::new(0.1, -0.3, 0.2);
+    let (centre, a, b) = (
+        Vector3::new(0.6, 1.1, -0.4),
+        Vector3::new(-0.4, 0.9, -0.5),
+        Vector3::new(1.2, 0.7, -0.2),
     );
+    let ball = move |t: f64| Shape::Sphere {
+        centre: centre + v * t,
+        radius: 0.1,
+    };
+    let pipe = move |t: f64| Shape::Capsule {
+        a: a + v * t,
+        b: b + v * t,
+        radius: 0.05,
+    };
+    let seabed = |_: f64| Shape::HalfSpace {
+        point: Vector3::new(0.0, 0.0, -0.9),
+        normal: Vector3::new(0.2, -0.1, 1.0).normalize(),
+    };
+    let cases: [(&str, LinkShape, &Moving, Vector3<f64>); 6] = [
+        ("sphere links, ball", LinkShape::Sphere, &ball, v),
+        ("capsule links, ball", LinkShape::Capsule, &ball, v),
+        ("sphere links, pipe", LinkShape::Sphere, &pipe, v),
+        ("capsule links, pipe", LinkShape::Capsule, &pipe, v),
+        (
+            "sphere links, seabed",
+            LinkShape::Sphere,
+            &seabed,
+            Vector3::zeros(),
+        ),
+        (
+            "capsule links, seabed",
+            LinkShape::Capsule,
+            &seabed,
+            Vector3::zeros(),
+        ),
+    ];
+    for (name, shape, obstacle, vel) in cases {
+        let (worst, sliding) = obstacle_row_errors(shape, obstacle, vel);
+        // Measured: h ≤ 1.1e-15, ḣ ≤ 3.6e-10, ḧ ≤ 4.0e-9 (the differences' own error, largest
+        // for capsule links against the pipe); without the sliding term ḧ is off by
+        // 2.9 m/s² already for capsule links against the ball.
+        assert!(
+            worst[0] < 1e-14 && worst[1] < 3e-9 && worst[2] < 1e-8,
+            "{name}: {worst:?}"
+        );
+        if shape == LinkShape::Capsule && !matches!(obstacle(0.0), Shape::HalfSpace { .. }) {
+            // Measured: 19 (ball) and 102 (pipe) rows with a sliding closest point.
+            assert!(sliding >= 10, "{name}: {sliding}");
+        }
+    }
 }
 
 /// The base's acceleration map `ν̇_b = A q̈ + a` is the base part of the forward dynamics (37)

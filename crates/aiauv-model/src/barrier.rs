@@ -98,18 +98,37 @@ impl SelfCollision {
     #[inline]
     pub fn closest_points(&self, pose: &ChainPose, k: usize) -> (Vector3<f64>, Vector3<f64>) {
         let p = self.pairs[k];
+        let ((a1, b1), (a2, b2)) = (self.core(pose, p.i), self.core(pose, p.j));
         match self.shape {
-            LinkShape::Sphere => (pose.centres[p.i], pose.centres[p.j]),
+            LinkShape::Sphere => (a1, a2),
             LinkShape::Capsule => {
-                let seg = |j: usize| {
-                    (
-                        pose.origins[j],
-                        pose.origins[j] + pose.rotations[j].column(0) * self.lengths[j],
-                    )
-                };
-                let ((a1, b1), (a2, b2)) = (seg(p.i), seg(p.j));
                 let (s, t) = crate::geometry::closest_between_segments(&a1, &b1, &a2, &b2);
                 (a1 + (b1 - a1) * s, a2 + (b2 - a2) * t)
+            }
+        }
+    }
+
+    /// The core of link `j` in the base frame: its axis segment (back end, front end) for a
+    /// capsule, its centre twice for a sphere.
+    pub fn core(&self, pose: &ChainPose, j: usize) -> (Vector3<f64>, Vector3<f64>) {
+        match self.shape {
+            LinkShape::Sphere => (pose.centres[j], pose.centres[j]),
+            LinkShape::Capsule => (
+                pose.origins[j],
+                pose.origins[j] + pose.rotations[j].column(0) * self.lengths[j],
+            ),
+        }
+    }
+
+    /// Where the closest points of pair `k` lie on the cores of its links `i` and `j`, as
+    /// parameters `(s, t) ∈ [0, 1]²` along them (`(0, 0)` for spheres).
+    pub fn closest_parameters(&self, pose: &ChainPose, k: usize) -> (f64, f64) {
+        let p = self.pairs[k];
+        match self.shape {
+            LinkShape::Sphere => (0.0, 0.0),
+            LinkShape::Capsule => {
+                let ((a1, b1), (a2, b2)) = (self.core(pose, p.i), self.core(pose, p.j));
+                crate::geometry::closest_between_segments(&a1, &b1, &a2, &b2)
             }
         }
     }

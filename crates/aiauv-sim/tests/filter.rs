@@ -77,9 +77,9 @@ fn filter_settings_are_validated() {
 
 /// The obstacle built-ins avoided online, from ξ_0 with the t = 0 search only (no predicted
 /// run): no contact (the clearance dips below the filter's 0.02 m under the model mismatch
-/// M̂ = 0.5 M, to 0.0194 m at the pipe and 0.0069 m at the ball, with w̄ = 0), convergence by
-/// 20 s, torques within 150 N·m, no slack. The joint limits hold to 5 mrad: at the ball the
-/// mismatch carries joint 5 4.4 mrad past π/2 (a w̄ > 0 would keep it off the limit, but the
+/// M̂ = 0.5 M, to 0.0195 m at the pipe and 0.0119 m at the ball, with w̄ = 0), convergence by
+/// 20 s, torques within 150 N·m, no slack. The joint limits hold to 6 mrad: at the ball the
+/// mismatch carries joint 5 5.3 mrad past π/2 (a w̄ > 0 would keep it off the limit, but the
 /// paper's goal lies on that limit and could then not be reached).
 #[test]
 fn the_obstacle_built_ins_are_avoided_online() {
@@ -93,7 +93,7 @@ fn the_obstacle_built_ins_are_avoided_online() {
         assert_eq!(sum.xi_search_distance, 0.0, "{}", s.name);
         for (name, o) in &sum.obstacles {
             assert!(
-                o.min_clearance > 0.005,
+                o.min_clearance > 0.01,
                 "{} {name}: {}",
                 s.name,
                 o.min_clearance
@@ -109,7 +109,7 @@ fn the_obstacle_built_ins_are_avoided_online() {
         assert!(sum.max_abs_tau.unwrap() <= 150.0, "{}", s.name);
         assert_eq!(sum.filter.as_ref().unwrap().max_slack, [0.0; 3]);
         assert!(
-            sum.max_abs_q < std::f64::consts::FRAC_PI_2 + 5e-3,
+            sum.max_abs_q < std::f64::consts::FRAC_PI_2 + 6e-3,
             "{}",
             sum.max_abs_q
         );
