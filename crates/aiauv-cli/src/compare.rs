@@ -55,19 +55,23 @@ fn markdown(rows: &[MethodRow], runs: &[CompareRun], scenes: u64, seed: u64, pre
     let mut s = format!(
         "# Avoidance methods on {scenes} random scenes (seed {seed})\n\n\
          Case 2 on the AIAUV (M̂ = 0.5 M, D̂ = 0.5 D), capsule links, joint torques limited to 150 N·m, 20 s; \
-         the predicted search on the first {pred} scenes only.\n\n\
-         | method | scenes | collision-free | converged | within torque | all three | median / worst clearance (m) | median settle (s) | median ∫‖u‖² | median peak τ (N·m) | median time (s) |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n"
+         the predicted search on the first {pred} scenes only. *Safe*: the run reached the end (nothing \
+         stopped it), with no contact, no joint past its barrier and no torque saturated.\n\n\
+         | method | scenes | safe | collision-free | joints within barriers | within torque | collision-free and within torque | converged | all three | median / worst clearance (m) | median settle (s) | median ∫‖u‖² | median peak τ (N·m) | median time (s) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.4} / {:.4} | {} | {:.1} | {:.1} | {:.3} |",
+            "| {} | {} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.4} / {:.4} | {} | {:.1} | {:.1} | {:.3} |",
             r.method.name(),
             r.scenes,
+            100.0 * r.safe,
             100.0 * r.collision_free,
-            100.0 * r.converged,
+            100.0 * r.joints_within,
             100.0 * r.within_torque,
+            100.0 * r.collision_free_within_torque,
+            100.0 * r.converged,
             100.0 * r.all_three,
             r.median_clearance,
             r.worst_clearance,
@@ -77,40 +81,72 @@ fn markdown(rows: &[MethodRow], runs: &[CompareRun], scenes: u64, seed: u64, pre
             r.median_wall_time_s,
         );
     }
-    s.push_str("\n## Failures of the filter\n\n");
-    for r in runs.iter().filter(|r| {
-        r.method == AvoidMethod::Filter && !(r.collision_free && r.converged && r.within_torque)
-    }) {
-        let _ = writeln!(
+    s.push_str("\n## Why runs are not safe\n\n| method | ");
+    let causes = [
+        "contact",
+        "contact after relaxing",
+        "joint limit",
+        "controller stopped",
+        "saturated",
+        "search failed",
+        "invalid",
+    ];
+    s.push_str(&causes.join(" | "));
+    s.push_str(" |\n|---|");
+    s.push_str(&"---|".repeat(causes.len()));
+    s.push('\n');
+    for r in rows {
+        let _ = write!(s, "| {} |", r.method.name());
+        for c in causes {
+            let k = runs
+                .iter()
+                .filter(|x| x.method == r.method && x.failure.as_deref() == Some(c))
+                .count();
+            let _ = write!(s, " {k} |");
+        }
+        s.push('\n');
+    }
+    for m in [AvoidMethod::Filter, AvoidMethod::FilterBaseline] {
+        let _ = write!(
             s,
-            "- scene {}: {}{}{} {}",
-            r.scene,
-            if r.collision_free { "" } else { "contact; " },
-            if r.converged { "" } else { "not converged; " },
-            if r.within_torque {
-                ""
-            } else {
-                "torque saturated; "
-            },
-            r.reason.as_deref().unwrap_or("")
+            "\n## Runs of `{}` that are not safe or did not converge\n\n",
+            m.name()
         );
+        for r in runs
+            .iter()
+            .filter(|r| r.method == m && !(r.safe && r.converged))
+        {
+            let _ = writeln!(
+                s,
+                "- scene {}: {}{} {}",
+                r.scene,
+                r.failure
+                    .as_deref()
+                    .map_or(String::new(), |f| format!("{f}; ")),
+                if r.converged { "" } else { "not converged;" },
+                r.reason.as_deref().unwrap_or("")
+            );
+        }
     }
     s
 }
 
 fn csv(runs: &[CompareRun]) -> String {
     let mut s = String::from(
-        "scene,method,status,stop,collision_free,converged,within_torque,min_clearance,settle_time,effort,peak_torque,wall_time_s\n",
+        "scene,method,status,stop,safe,failure,collision_free,joints_within,converged,within_torque,min_clearance,settle_time,effort,peak_torque,wall_time_s\n",
     );
     for r in runs {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.scene,
             r.method.name(),
             r.status,
             r.stop.as_deref().unwrap_or(""),
+            r.safe,
+            r.failure.as_deref().unwrap_or(""),
             r.collision_free,
+            r.joints_within,
             r.converged,
             r.within_torque,
             r.min_clearance,

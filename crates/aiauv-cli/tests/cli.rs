@@ -233,6 +233,18 @@ fn compare_writes_its_table_and_figure() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("table.json")).unwrap()).unwrap();
     assert_eq!(json["runs"].as_array().unwrap().len(), 8);
+    assert!(md.contains("| method | scenes | safe |"), "{md}");
+    // Safe means it ran to the end, with no contact, no joint past its barrier, no saturation;
+    // every other run names why.
+    for r in json["runs"].as_array().unwrap() {
+        let flag = |k: &str| r[k].as_bool().unwrap();
+        let all = r["status"] == "completed"
+            && flag("collision_free")
+            && flag("joints_within")
+            && flag("within_torque");
+        assert_eq!(flag("safe"), all, "{r}");
+        assert_eq!(r["failure"].is_null(), all, "{r}");
+    }
     let csv = std::fs::read_to_string(d.join("runs.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 8);
     assert!(std::fs::metadata(d.join("clearances.png")).unwrap().len() > 1000);

@@ -79,8 +79,16 @@ pub struct CompareRun {
     pub stop: Option<String>,
     /// The stop reason or search failure, in words.
     pub reason: Option<String>,
-    /// No contact with a link or an obstacle.
+    /// No contact with a link or an obstacle (while the run lasted).
     pub collision_free: bool,
+    /// No joint past its barrier limit (the physical limit plus the barrier's margin).
+    pub joints_within: bool,
+    /// Ran to `t_end` (no stop of the loop: contact, a joint past its barrier, a ξ configuration
+    /// through a pole, divergence), collision-free and never saturated: what a user can call safe.
+    pub safe: bool,
+    /// Why the run is not safe, in a word: `contact`, `contact after relaxing`, `joint limit`,
+    /// `saturated`, `controller stopped`, `search failed` (`None` when it is safe).
+    pub failure: Option<String>,
     /// ‖q̃‖ < 1e-2 rad at the end of the run, which reached t_end without stopping.
     pub converged: bool,
     /// Never asked for more torque than the limit (no time saturated).
@@ -106,6 +114,9 @@ fn record(scene: u64, method: AvoidMethod, s: &Scenario) -> CompareRun {
         stop: None,
         reason: Some(reason),
         collision_free: false,
+        joints_within: false,
+        safe: false,
+        failure: Some(status.to_string().replace('-', " ")),
         converged: false,
         within_torque: false,
         min_clearance: f64::NAN,
@@ -134,6 +145,38 @@ fn record(scene: u64, method: AvoidMethod, s: &Scenario) -> CompareRun {
             ..
         })
     );
+    let joint = matches!(
+        out.failure,
+        Some(SimError::BarrierCrossed {
+            robot: true,
+            margin: MarginId::Joint(_),
+            ..
+        })
+    );
+    let collision_free = !contact && sm.min_clearance > 0.0 && obst > 0.0;
+    let within_torque = sm
+        .torque_saturated_time
+        .as_ref()
+        .is_none_or(|t| t.iter().all(|v| *v == 0.0));
+    let relaxed = sm
+        .filter
+        .as_ref()
+        .is_some_and(|f| f.max_slack.iter().any(|v| *v > 0.0));
+    let failure = if !collision_free {
+        Some(if relaxed {
+            "contact after relaxing"
+        } else {
+            "contact"
+        })
+    } else if joint {
+        Some("joint limit")
+    } else if out.failure.is_some() {
+        Some("controller stopped")
+    } else if !within_torque {
+        Some("saturated")
+    } else {
+        None
+    };
     CompareRun {
         scene,
         method,
@@ -145,12 +188,12 @@ fn record(scene: u64, method: AvoidMethod, s: &Scenario) -> CompareRun {
         .into(),
         stop: out.failure.as_ref().map(|f| f.kind().to_string()),
         reason: out.failure.as_ref().map(|f| f.to_string()),
-        collision_free: !contact && sm.min_clearance > 0.0 && obst > 0.0,
+        collision_free,
+        joints_within: !joint,
+        safe: failure.is_none(),
+        failure: failure.map(str::to_string),
         converged: out.failure.is_none() && sm.final_error_norm < 1e-2,
-        within_torque: sm
-            .torque_saturated_time
-            .as_ref()
-            .is_none_or(|t| t.iter().all(|v| *v == 0.0)),
+        within_torque,
         min_clearance: sm.min_clearance.min(obst),
         settle_time: sm.settle_time_1e_2,
         effort: sm.control_effort,
@@ -174,6 +217,12 @@ pub struct MethodRow {
     pub within_torque: f64,
     /// Collision-free, converged and within torque.
     pub all_three: f64,
+    /// Collision-free and within torque (the filter's target).
+    pub collision_free_within_torque: f64,
+    /// No joint past its barrier.
+    pub joints_within: f64,
+    /// Safe: ran to the end, collision-free, joints within their barriers, never saturated.
+    pub safe: f64,
     /// Median and worst smallest clearance (m).
     pub median_clearance: f64,
     /// Worst.
@@ -223,6 +272,9 @@ pub fn aggregate(runs: &[CompareRun]) -> Vec<MethodRow> {
                 converged: share(&|x| x.converged),
                 within_torque: share(&|x| x.within_torque),
                 all_three: share(&|x| x.collision_free && x.converged && x.within_torque),
+                collision_free_within_torque: share(&|x| x.collision_free && x.within_torque),
+                joints_within: share(&|x| x.joints_within),
+                safe: share(&|x| x.safe),
                 median_clearance: median(col(&|x| x.min_clearance)),
                 worst_clearance: col(&|x| x.min_clearance)
                     .into_iter()
