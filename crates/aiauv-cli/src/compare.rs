@@ -106,7 +106,11 @@ fn markdown(rows: &[MethodRow], runs: &[CompareRun], scenes: u64, seed: u64, pre
         }
         s.push('\n');
     }
-    for m in [AvoidMethod::Filter, AvoidMethod::FilterBaseline] {
+    for m in [
+        AvoidMethod::Filter,
+        AvoidMethod::FilterBaseline,
+        AvoidMethod::FilterThrusters,
+    ] {
         let _ = write!(
             s,
             "\n## Runs of `{}` that are not safe or did not converge\n\n",
@@ -180,11 +184,11 @@ fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
             .margin(20)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d(-0.5f64..4.5f64, -0.01f64..hi * 1.05)
+            .build_cartesian_2d(-0.5f64..5.5f64, -0.01f64..hi * 1.05)
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .configure_mesh()
-            .x_labels(5)
+            .x_labels(6)
             .x_label_formatter(&|x| {
                 let k = x.round() as usize;
                 AvoidMethod::ALL
@@ -197,13 +201,13 @@ fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .draw_series(LineSeries::new(
-                [(-0.5, 0.0), (4.5, 0.0)],
+                [(-0.5, 0.0), (5.5, 0.0)],
                 BLACK.stroke_width(2),
             ))
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .draw_series(LineSeries::new(
-                [(-0.5, 0.02), (4.5, 0.02)],
+                [(-0.5, 0.02), (5.5, 0.02)],
                 RGBColor(120, 120, 120),
             ))
             .map_err(|e| anyhow!("{e}"))?;

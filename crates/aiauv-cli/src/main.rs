@@ -116,7 +116,7 @@ enum Command {
         /// Scene index.
         #[arg(long, default_value_t = 0)]
         index: u64,
-        /// Method: baseline, paper, predicted, filter or filter-baseline.
+        /// Method: baseline, paper, predicted, filter, filter-baseline or filter-thrusters.
         #[arg(long, default_value = "filter")]
         method: String,
     },
@@ -207,7 +207,7 @@ fn scene(seed: u64, index: u64, method: &str) -> Result<ExitCode> {
         .find(|m| m.name() == method)
         .with_context(|| {
             format!(
-                "no method {method:?}; methods: baseline, paper, predicted, filter, filter-baseline"
+                "no method {method:?}; methods: baseline, paper, predicted, filter, filter-baseline, filter-thrusters"
             )
         })?;
     let s = aiauv_sim::scenes::random_scene(&compare_template(), seed, index)?;

@@ -200,6 +200,12 @@ pub struct Controller {
     acc_map: Vec<f64>,
     filter_pose: aiauv_model::ChainPose,
     thrust_matrix: Vec<f64>,
+    /// The thruster forces of the command (N): the nominal ones, plus the filter's `δ` when the
+    /// thrusters are its inputs.
+    thrust_cmd: Vec<f64>,
+    /// `E` (6 × m) and `T` (n × m) of the filter's thruster inputs (empty without them).
+    thrust_e: Vec<f64>,
+    thrust_t: Vec<f64>,
     obstacle_velocity: Vec<Vector3<f64>>,
     layout: MarginLayout,
     margins: MarginValues,
@@ -272,6 +278,19 @@ impl Controller {
                 }
             }
         };
+        if let Some(t) = c.filter.as_ref().and_then(|f| f.thrusters.as_ref()) {
+            let m = match &stage {
+                Stage::Torque { model, .. } => model.vehicle().thrusters.len(),
+                Stage::Acceleration => 0,
+            };
+            if m == 0 || t.max_force.len() != m {
+                return Err(ControlError::WrongLength {
+                    what: "filter thrusters (max_force, one per thruster of the vehicle)",
+                    expected: m,
+                    found: t.max_force.len(),
+                });
+            }
+        }
         let filter = c.filter.map(|f| SafetyFilter::new(f, &c.weights));
         let filter_pose = c.weights.chain.new_pose();
         let layout = MarginLayout::new(&c.weights, obstacle_names);
@@ -279,6 +298,19 @@ impl Controller {
         let thrust_matrix = match &stage {
             Stage::Torque { model, .. } => vec![0.0; model.dof() * model.vehicle().thrusters.len()],
             Stage::Acceleration => Vec::new(),
+        };
+        let thrust_cmd = match &stage {
+            Stage::Torque { thrust, .. } => thrust.clone(),
+            Stage::Acceleration => Vec::new(),
+        };
+        let steer = filter
+            .as_ref()
+            .is_some_and(|f| f.config().thrusters.is_some());
+        let (thrust_e, thrust_t) = if steer {
+            let m = thrust_cmd.len();
+            (vec![0.0; 6 * m], vec![0.0; n * m])
+        } else {
+            (Vec::new(), Vec::new())
         };
         let obstacle_velocity = vec![Vector3::zeros(); c.weights.obstacles.count()];
         let game = GameController::new(c.design, c.weights)?;
@@ -313,6 +345,9 @@ impl Controller {
             acc_map: vec![0.0; 6 * n],
             filter_pose,
             thrust_matrix,
+            thrust_cmd,
+            thrust_e,
+            thrust_t,
             obstacle_velocity,
             layout,
             margins,
@@ -530,11 +565,18 @@ impl Controller {
         }
         match &mut self.stage {
             Stage::Acceleration => self.command.copy_from_slice(&self.v),
-            Stage::Torque {
-                model, fl, thrust, ..
-            } => fl.torques(model, &self.v, thrust, &mut self.command),
+            Stage::Torque { model, fl, .. } => {
+                fl.torques(model, &self.v, &self.thrust_cmd, &mut self.command)
+            }
         }
         Ok(())
+    }
+
+    /// The thruster forces of the last command (N, one per thruster; empty on a double
+    /// integrator): the nominal ones, or with [`crate::filter::ThrusterInputs`] those the filter
+    /// chose. The torques of the command are those of (41) under these forces.
+    pub fn thrust(&self) -> &[f64] {
+        &self.thrust_cmd
     }
 
     /// The safety filter between `u*` and (41): `u_applied` nearest `u*` meeting every barrier
@@ -547,14 +589,19 @@ impl Controller {
             .weights()
             .chain
             .pose_into(m.q, &mut self.filter_pose);
+        let steer = !self.thrust_e.is_empty();
         let torques = match &mut self.stage {
             Stage::Torque {
                 model, fl, thrust, ..
             } if filter.config().torque_limit.is_some() => {
                 fl.affine_map(model, thrust, &mut self.s_map, &mut self.tau0)?;
+                if steer {
+                    fl.thrust_map(model, &mut self.thrust_t);
+                }
                 Some(TorqueMap {
                     s: &self.s_map,
                     tau0: &self.tau0,
+                    thrust: &self.thrust_t,
                 })
             }
             _ => None,
@@ -569,6 +616,7 @@ impl Controller {
                     thrust,
                     &mut self.thrust_matrix,
                     &mut self.acc_map,
+                    &mut self.thrust_e,
                 )?,
                 Stage::Acceleration => [0.0; 6],
             };
@@ -576,10 +624,15 @@ impl Controller {
                 twist: m.base_twist,
                 acc_map: &self.acc_map,
                 acc_bias,
+                thrust_map: &self.thrust_e,
                 obstacle_velocity: &self.obstacle_velocity,
             })
         } else {
             None
+        };
+        let nominal = match &self.stage {
+            Stage::Torque { thrust, .. } => &thrust[..],
+            Stage::Acceleration => &[],
         };
         let st = FilterState {
             q: m.q,
@@ -587,11 +640,17 @@ impl Controller {
             offset: &self.offset,
             pose: &self.filter_pose,
             base,
+            thrust: nominal,
         };
         let u = filter
             .apply(self.game.weights(), &self.u_star, &st, torques)
             .map_err(ControlError::Filter)?;
         self.u_applied.copy_from_slice(u);
+        if steer {
+            for (k, d) in filter.thrust_change().iter().enumerate() {
+                self.thrust_cmd[k] = nominal[k] + d;
+            }
+        }
         Ok(())
     }
 

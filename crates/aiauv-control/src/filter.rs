@@ -81,6 +81,22 @@ pub struct FilterConfig {
     /// Exact-penalty weights `ρ` of the slack classes: contacts, joint limits, torques (each
     /// larger than the multipliers its rows need, and ordered by priority).
     pub slack_weights: [f64; 3],
+    /// The thrusters as inputs of the filter too, if given: their forces may depart from the
+    /// nominal ones, within their limits, where the joints alone cannot keep a row.
+    pub thrusters: Option<ThrusterInputs>,
+}
+
+/// The thrusters as inputs of the filter: `τ_thr = τ_thr,0 + δ`, `|τ_thr| ≤ max_force`, at the
+/// cost `½ weight ‖δ‖²` beside `½‖u − u*‖²`. A floating base with no thrust cannot move its centre
+/// of mass: a link near it barely moves when the joints do, and only the thrusters can take it
+/// away from an obstacle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThrusterInputs {
+    /// Each thruster's largest force (N).
+    pub max_force: Vec<f64>,
+    /// Weight of `‖δ‖²` ((rad/s²)²/N²): 0.01 makes 50 N cost what 5 rad/s² of joint
+    /// acceleration costs.
+    pub weight: f64,
 }
 
 impl FilterConfig {
@@ -94,6 +110,7 @@ impl FilterConfig {
             physical_limit: limit,
             torque_limit: None,
             slack_weights: [1e6, 1e4, 1e2],
+            thrusters: None,
         }
     }
 }
@@ -115,6 +132,13 @@ pub enum RowKind {
         /// The upper limit.
         upper: bool,
     },
+    /// A thruster's force limit, upper or lower (always kept: no slack).
+    Thrust {
+        /// Thruster (0-based).
+        thruster: usize,
+        /// The upper limit.
+        upper: bool,
+    },
     /// A slack's bound `s_c ≥ 0`.
     Slack(usize),
 }
@@ -128,6 +152,8 @@ pub struct FilterReport {
     pub change: f64,
     /// Slack of each class (contacts, limits, torques): how far its rows were relaxed.
     pub slack: [f64; 3],
+    /// `‖δ‖` (N): how far the thrusters depart from their nominal forces.
+    pub thrust_change: f64,
 }
 
 /// Slack classes.
@@ -140,6 +166,8 @@ const TORQUE: usize = 2;
 pub struct SafetyFilter {
     cfg: FilterConfig,
     n: usize,
+    /// Thrusters among the inputs (0 without [`FilterConfig::thrusters`]).
+    m: usize,
     qp: DenseQp,
     kinds: Vec<RowKind>,
     h: Vec<f64>,
@@ -148,6 +176,7 @@ pub struct SafetyFilter {
     b: Vec<f64>,
     rows: usize,
     u: Vec<f64>,
+    thrust: Vec<f64>,
     report: FilterReport,
 }
 
@@ -165,6 +194,8 @@ pub struct FilterState<'a> {
     pub pose: &'a ChainPose,
     /// The base's motion and the obstacles' velocities (needed by obstacle rows).
     pub base: Option<BaseMotion<'a>>,
+    /// The nominal thruster forces `τ_thr,0` (N), when the thrusters are inputs.
+    pub thrust: &'a [f64],
 }
 
 /// The floating base as the filter needs it: twist, the affine map of its acceleration, and the
@@ -177,6 +208,8 @@ pub struct BaseMotion<'a> {
     pub acc_map: &'a [f64],
     /// `a`.
     pub acc_bias: [f64; 6],
+    /// `E` of `ν̇_b = A q̈ + a + E δ` (6 × thrusters, row-major; empty without thruster inputs).
+    pub thrust_map: &'a [f64],
     /// Each obstacle's velocity (m/s), world frame.
     pub obstacle_velocity: &'a [nalgebra::Vector3<f64>],
 }
@@ -188,6 +221,8 @@ pub struct TorqueMap<'a> {
     pub s: &'a [f64],
     /// `τ₀`.
     pub tau0: &'a [f64],
+    /// `T` of `τ = S v + τ₀ + T δ` (n × thrusters; empty without thruster inputs).
+    pub thrust: &'a [f64],
 }
 
 impl SafetyFilter {
@@ -223,15 +258,26 @@ impl SafetyFilter {
                 }
             }
         }
+        let mt = cfg.thrusters.as_ref().map_or(0, |t| t.max_force.len());
+        for thruster in 0..mt {
+            for upper in [true, false] {
+                kinds.push(RowKind::Thrust { thruster, upper });
+            }
+        }
         kinds.extend((0..3).map(RowKind::Slack));
-        let (nz, m) = (n + 3, kinds.len());
-        let h = vec![1.0; nz];
+        let (nz, m) = (n + mt + 3, kinds.len());
+        let mut h = vec![1.0; nz];
+        if let Some(t) = &cfg.thrusters {
+            h[n..n + mt].fill(t.weight);
+        }
         Self {
             qp: DenseQp::new(nz, m),
             g: vec![0.0; m * nz],
             b: vec![0.0; m],
             f: vec![0.0; nz],
             u: vec![0.0; n],
+            thrust: vec![0.0; mt],
+            m: mt,
             rows: m,
             report: FilterReport::default(),
             kinds,
@@ -261,16 +307,28 @@ impl SafetyFilter {
         &self.u
     }
 
+    /// `δ` of the last call: the thruster forces less their nominal ones (N; empty without
+    /// thruster inputs).
+    pub fn thrust_change(&self) -> &[f64] {
+        &self.thrust
+    }
+
     /// The multiplier of every row at the last solution (positive: the row bound).
     pub fn multipliers(&self) -> &[f64] {
         &self.qp.multipliers()[..self.rows]
     }
 
     /// The row coefficients `a_h` (over `u`, n entries) and right-hand side of row `k` of the
-    /// last call: `a_h u + s ≥ b`.
+    /// last call: `a_h u + t_h δ + s ≥ b`.
     pub fn row(&self, k: usize) -> (&[f64], f64) {
-        let nz = self.n + 3;
+        let nz = self.n + self.m + 3;
         (&self.g[k * nz..k * nz + self.n], self.b[k])
+    }
+
+    /// The coefficients `t_h` of row `k` over the thrusters' `δ` (empty without thruster inputs).
+    pub fn thrust_row(&self, k: usize) -> &[f64] {
+        let nz = self.n + self.m + 3;
+        &self.g[k * nz + self.n..k * nz + self.n + self.m]
     }
 
     /// The input nearest `u_star` meeting every row at state `st` (and the torque limits through
@@ -285,10 +343,12 @@ impl SafetyFilter {
         st: &FilterState<'_>,
         torques: Option<TorqueMap<'_>>,
     ) -> Result<&[f64], QpError> {
-        let (n, nz) = (self.n, self.n + 3);
+        let (n, mt) = (self.n, self.m);
+        let nz = n + mt + 3;
         self.f[..n].copy_from_slice(u_star);
+        self.f[n..n + mt].fill(0.0);
         for c in 0..3 {
-            self.f[n + c] = -self.cfg.slack_weights[c];
+            self.f[n + mt + c] = -self.cfg.slack_weights[c];
         }
         self.g.fill(0.0);
         let [a1, a2] = self.cfg.alpha;
@@ -296,6 +356,7 @@ impl SafetyFilter {
         for k in 0..self.rows {
             let row = &mut self.g[k * nz..(k + 1) * nz];
             let (a, rest) = row.split_at_mut(n);
+            let (t, rest) = rest.split_at_mut(mt);
             let (class, drift, hdot, h) = match self.kinds[k] {
                 RowKind::Barrier {
                     id: MarginId::Pair(p),
@@ -319,7 +380,7 @@ impl SafetyFilter {
                 } => match st.base {
                     Some(base) => {
                         let (c, hd, hh) =
-                            obstacle_row(w, st, &base, obstacle, link, self.cfg.clearance, a);
+                            obstacle_row(w, st, &base, obstacle, link, self.cfg.clearance, a, t);
                         (CONTACT, c, hd, hh)
                     }
                     // Without the base's motion the row is void: 0 ≥ −1.
@@ -342,8 +403,26 @@ impl SafetyFilter {
                         a[c] = sign * si[c];
                         t_off += si[c] * st.offset[c];
                     }
+                    if mt > 0 && !tm.thrust.is_empty() {
+                        for c in 0..mt {
+                            t[c] = sign * tm.thrust[joint * mt + c];
+                        }
+                    }
                     rest[TORQUE] = 1.0;
                     self.b[k] = -lim[joint] - sign * t_off;
+                    continue;
+                }
+                RowKind::Thrust { thruster, upper } => {
+                    // ∓δ ≥ −(F ∓ τ_thr,0): the force within ±F, no slack.
+                    let max = self
+                        .cfg
+                        .thrusters
+                        .as_ref()
+                        .map_or(0.0, |c| c.max_force[thruster]);
+                    let nominal = st.thrust.get(thruster).copied().unwrap_or(0.0);
+                    let sign = if upper { -1.0 } else { 1.0 };
+                    t[thruster] = sign;
+                    self.b[k] = -max - sign * nominal;
                     continue;
                 }
                 RowKind::Slack(c) => {
@@ -361,7 +440,8 @@ impl SafetyFilter {
         }
         let z = self.qp.solve(&self.h, &self.f, &self.g, &self.b)?;
         self.u.copy_from_slice(&z[..n]);
-        let slack = [z[n], z[n + 1], z[n + 2]];
+        self.thrust.copy_from_slice(&z[n..n + mt]);
+        let slack = [z[n + mt], z[n + mt + 1], z[n + mt + 2]];
         let change = (0..n)
             .map(|i| (self.u[i] - u_star[i]).powi(2))
             .sum::<f64>()
@@ -374,6 +454,7 @@ impl SafetyFilter {
             active_rows,
             change,
             slack,
+            thrust_change: self.thrust.iter().map(|v| v * v).sum::<f64>().sqrt(),
         };
         Ok(&self.u)
     }
@@ -436,7 +517,9 @@ fn cross(x: &Vector3<f64>, y: &Vector3<f64>) -> Vector3<f64> {
     x.cross(y)
 }
 
-/// The row of obstacle `o` against link `link` into `a` (over q̈); returns `(c_h, ḣ, h)`.
+/// The row of obstacle `o` against link `link` into `a` (over q̈) and `t` (over the thrusters'
+/// `δ`, when they are inputs); returns `(c_h, ḣ, h)`.
+#[allow(clippy::too_many_arguments)]
 fn obstacle_row(
     w: &BarrierWeights,
     st: &FilterState<'_>,
@@ -445,6 +528,7 @@ fn obstacle_row(
     link: usize,
     clearance: f64,
     a: &mut [f64],
+    t: &mut [f64],
 ) -> (f64, f64, f64) {
     let ctx = &w.context;
     let shape = &ctx.obstacles[o];
@@ -502,6 +586,14 @@ fn obstacle_row(
         let col_w = Vector3::new(m[3 * n + k], m[4 * n + k], m[5 * n + k]);
         let col = col_v - cross(&p_b, &col_w) + st.pose.point_jacobian_column(link, &p_b, k);
         *ak = nrm.dot(&(r_w * col));
+    }
+    let (e, mt) = (base.thrust_map, t.len());
+    if mt > 0 && e.len() == 6 * mt {
+        for (k, tk) in t.iter_mut().enumerate() {
+            let col_v = Vector3::new(e[k], e[mt + k], e[2 * mt + k]);
+            let col_w = Vector3::new(e[3 * mt + k], e[4 * mt + k], e[5 * mt + k]);
+            *tk = nrm.dot(&(r_w * (col_v - cross(&p_b, &col_w))));
+        }
     }
     (drift, hdot, h)
 }
@@ -580,7 +672,9 @@ fn sliding(
 /// The base's acceleration `ν̇_b = A q̈ + a` from the base rows of (37) with the controller's
 /// estimates: `M̂_bb ν̇_b + M̂_bq q̈ + n̂_b = (B τ_thr)_b`, so `A = −M̂_bb⁻¹ M̂_bq` (into `acc_map`,
 /// 6 × n row-major) and `a = −M̂_bb⁻¹ (n̂_b − (B τ_thr)_b)` (returned), `n̂ = Ĉζ + D̂ζ + g`, at the
-/// model's last evaluation; `b` holds the thruster matrix (dof × thrusters). Allocates nothing.
+/// model's last evaluation; `b` holds the thruster matrix (dof × thrusters). With a `thrust_map`
+/// of 6 × thrusters entries (empty: not wanted), also `E = M̂_bb⁻¹ B_b` of `ν̇_b = A q̈ + a + E δ`
+/// for thrust `δ` beyond `thrust`. Allocates nothing.
 ///
 /// # Errors
 /// [`ControlError::Model`] when the base block of `M̂` is not positive definite.
@@ -589,8 +683,10 @@ pub fn base_acceleration(
     thrust: &[f64],
     b: &mut [f64],
     acc_map: &mut [f64],
+    thrust_map: &mut [f64],
 ) -> Result<[f64; 6], ControlError> {
-    let (n, dof, mt) = (model.n(), model.dof(), thrust.len());
+    // The thruster matrix is dof × (the vehicle's thrusters); `thrust` is empty or one a thruster.
+    let (n, dof, mt) = (model.n(), model.dof(), model.vehicle().thrusters.len());
     let mm = model.m();
     let mbb = nalgebra::Matrix6::from_fn(|r, c| mm[r * dof + c]);
     let chol = mbb.cholesky().ok_or_else(|| {
@@ -607,14 +703,24 @@ pub fn base_acceleration(
         }
     }
     let thrusting = thrust.iter().any(|f| *f != 0.0);
-    if thrusting {
+    let mapping = !thrust_map.is_empty() && thrust_map.len() == 6 * mt;
+    if thrusting || mapping {
         model.thruster_matrix(b);
+    }
+    if mapping {
+        for k in 0..mt {
+            let col = nalgebra::Vector6::from_fn(|r, _| b[r * mt + k]);
+            let z = chol.solve(&col);
+            for r in 0..6 {
+                thrust_map[r * mt + k] = z[r];
+            }
+        }
     }
     let nb = nalgebra::Vector6::from_fn(|r, _| {
         let mut s = model.c_zeta()[r] + model.d_zeta()[r] + model.g()[r];
         if thrusting {
-            for k in 0..mt {
-                s -= b[r * mt + k] * thrust[k];
+            for (k, f) in thrust.iter().enumerate() {
+                s -= b[r * mt + k] * f;
             }
         }
         s

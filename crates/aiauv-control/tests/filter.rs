@@ -35,6 +35,7 @@ fn row_terms(
         offset: &zero,
         pose: &pose,
         base: None,
+        thrust: &[],
     };
     let mut filters = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]].map(|alpha| {
         let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
@@ -188,6 +189,7 @@ fn the_filter_changes_u_only_where_a_row_binds() {
         offset: &zero,
         pose: &pose,
         base: None,
+        thrust: &[],
     };
     let u_star: Vec<f64> = (0..8).map(|i| 0.1 * (i as f64 - 3.0)).collect();
     let u = f.apply(&w, &u_star, &st, None).unwrap().to_vec();
@@ -205,6 +207,7 @@ fn the_filter_changes_u_only_where_a_row_binds() {
         offset: &zero,
         pose: &pose,
         base: None,
+        thrust: &[],
     };
     let u_star = vec![5.0; 8];
     let u = f.apply(&w, &u_star, &st, None).unwrap().to_vec();
@@ -258,7 +261,8 @@ fn torque_rows_keep_the_commanded_torques_within_their_limits() {
 type Moving = dyn Fn(f64) -> aiauv_model::geometry::Shape;
 
 /// The worst errors `(h, ḣ, ḧ)` of the rows of `obstacle` against every link of `shape`, on a
-/// floating base that moves and accelerates (`ν̇_b = A q̈ + a` with arbitrary `A`, `a`), against
+/// floating base that moves and accelerates (`ν̇_b = A q̈ + a + E δ` with arbitrary `A`, `a`, `E`
+/// and thrust `δ`: the rows' thrust coefficients are checked with them), against
 /// Richardson differences of the clearance along the motion (the base pose integrated from the
 /// twist, RK4, 400 steps); and how many rows had a closest point sliding inside a segment. A row
 /// whose closest points cross a segment's end within the differences' reach is not compared.
@@ -284,8 +288,17 @@ fn obstacle_row_errors(
         );
         let acc_map: Vec<f64> = (0..48).map(|k| 0.3 * f(k, 1.1)).collect();
         let acc_bias: [f64; 6] = std::array::from_fn(|k| 0.5 * f(k + 50, 0.9));
+        // Three thrusters as inputs: ν̇_b gains E δ.
+        let thrust_map: Vec<f64> = (0..18).map(|k| 0.02 * f(k + 70, 1.3)).collect();
+        let delta: Vec<f64> = (0..3).map(|k| 20.0 * f(k + 90, 0.7)).collect();
         let nudot: Vec<f64> = (0..6)
-            .map(|r| acc_bias[r] + (0..8).map(|k| acc_map[r * 8 + k] * qdd[k]).sum::<f64>())
+            .map(|r| {
+                acc_bias[r]
+                    + (0..8).map(|k| acc_map[r * 8 + k] * qdd[k]).sum::<f64>()
+                    + (0..3)
+                        .map(|k| thrust_map[r * 3 + k] * delta[k])
+                        .sum::<f64>()
+            })
             .collect();
         let (vd, wd) = (
             Vector3::new(nudot[0], nudot[1], nudot[2]),
@@ -333,6 +346,7 @@ fn obstacle_row_errors(
             twist: [v0.x, v0.y, v0.z, w0.x, w0.y, w0.z],
             acc_map: &acc_map,
             acc_bias,
+            thrust_map: &thrust_map,
             obstacle_velocity: &vel,
         };
         let st = FilterState {
@@ -341,11 +355,16 @@ fn obstacle_row_errors(
             offset: &zero,
             pose: &pose,
             base: Some(base),
+            thrust: &[0.0; 3],
         };
         let mut filters = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]].map(|alpha| {
             let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
             cfg.alpha = alpha;
             cfg.clearance = 0.0;
+            cfg.thrusters = Some(aiauv_control::filter::ThrusterInputs {
+                max_force: vec![50.0; 3],
+                weight: 0.01,
+            });
             SafetyFilter::new(cfg, &w)
         });
         for fl in &mut filters {
@@ -400,7 +419,14 @@ fn obstacle_row_errors(
             let (c, hdot) = (b[0], b[1] - b[0]);
             let h = b[2] - c - 2.0 * hdot;
             let a = filters[0].row(k).0;
-            let hdd = c + a.iter().zip(&qdd).map(|(x, y)| x * y).sum::<f64>();
+            let hdd = c
+                + a.iter().zip(&qdd).map(|(x, y)| x * y).sum::<f64>()
+                + filters[0]
+                    .thrust_row(k)
+                    .iter()
+                    .zip(&delta)
+                    .map(|(x, y)| x * y)
+                    .sum::<f64>();
             let (h0, d1, d2) = differences(&mut |t| {
                 let (ca, cb, rad) = core(t);
                 link_contact(&ca, &cb, rad, &obstacle(t)).clearance
@@ -489,7 +515,8 @@ fn base_acceleration_map_matches_the_forward_dynamics() {
     zeta[6..].copy_from_slice(&qdot);
     d.evaluate(&[0.9, 0.1, -0.3, 0.2], &q, &zeta);
     let (mut map, mut b) = (vec![0.0; 48], vec![0.0; 14 * 7]);
-    let a = aiauv_control::filter::base_acceleration(&mut d, &[], &mut b, &mut map).unwrap();
+    let a =
+        aiauv_control::filter::base_acceleration(&mut d, &[], &mut b, &mut map, &mut []).unwrap();
     let (mut tau_q, mut base_acc) = (vec![0.0; 8], vec![0.0; 6]);
     d.joint_torques_for(&qdd, &mut tau_q, &mut base_acc)
         .unwrap();
@@ -506,5 +533,64 @@ fn base_acceleration_map_matches_the_forward_dynamics() {
         worst = worst.max((zdot[6 + k] - qdd[k]).abs() / (1.0 + qdd[k].abs()));
     }
     // Measured 3.1e-14 (two factorisations of the same M, relative).
+    assert!(worst < 1e-12, "{worst:e}");
+}
+
+/// With the thrusters as inputs: the torques (41) are affine in the thrust, `τ = S v + τ₀ + T δ`
+/// (against the torques themselves), and under those torques and that thrust the forward
+/// dynamics give `q̈ = v` and the base `ν̇_b = A q̈ + a + E δ`, at a bent, moving state.
+#[test]
+fn thruster_maps_match_the_forward_dynamics() {
+    use aiauv_model::{Dynamics, FeedbackLinearisation, Vehicle};
+    let mut d = Dynamics::new(Vehicle::paper(-0.0425)).unwrap();
+    let m = d.vehicle().thrusters.len();
+    assert!(m > 0);
+    let (q, qdot, qdd) = state(5);
+    let mut zeta = vec![0.0; 14];
+    for k in 0..6 {
+        zeta[k] = 0.1 * ((k as f64) * 1.3).cos();
+    }
+    zeta[6..].copy_from_slice(&qdot);
+    d.evaluate(&[0.8, -0.2, 0.3, 0.1], &q, &zeta);
+    d.factorize().unwrap();
+    let (mut map, mut b, mut e) = (vec![0.0; 48], vec![0.0; 14 * m], vec![0.0; 6 * m]);
+    let a =
+        aiauv_control::filter::base_acceleration(&mut d, &[], &mut b, &mut map, &mut e).unwrap();
+    let mut fl = FeedbackLinearisation::new(&d);
+    let (mut s, mut tau0, mut t) = (vec![0.0; 64], vec![0.0; 8], vec![0.0; 8 * m]);
+    fl.affine_map(&mut d, &[], &mut s, &mut tau0).unwrap();
+    fl.thrust_map(&mut d, &mut t);
+    let delta: Vec<f64> = (0..m)
+        .map(|k| 30.0 * ((k as f64) * 2.1 + 0.4).sin())
+        .collect();
+    let mut tau_q = vec![0.0; 8];
+    fl.torques(&mut d, &qdd, &delta, &mut tau_q);
+    let mut worst: f64 = 0.0;
+    for i in 0..8 {
+        let affine = tau0[i]
+            + (0..8).map(|c| s[i * 8 + c] * qdd[c]).sum::<f64>()
+            + (0..m).map(|k| t[i * m + k] * delta[k]).sum::<f64>();
+        worst = worst.max((affine - tau_q[i]).abs() / (1.0 + tau_q[i].abs()));
+    }
+    d.thruster_matrix(&mut b);
+    let mut tau = vec![0.0; 14];
+    for r in 0..14 {
+        tau[r] = if r >= 6 { tau_q[r - 6] } else { 0.0 }
+            + (0..m).map(|k| b[r * m + k] * delta[k]).sum::<f64>();
+    }
+    let mut zdot = vec![0.0; 14];
+    d.forward(&tau, &mut zdot).unwrap();
+    for r in 0..6 {
+        let predicted = a[r]
+            + (0..8).map(|k| map[r * 8 + k] * qdd[k]).sum::<f64>()
+            + (0..m).map(|k| e[r * m + k] * delta[k]).sum::<f64>();
+        worst = worst.max((predicted - zdot[r]).abs() / (1.0 + zdot[r].abs()));
+    }
+    for k in 0..8 {
+        worst = worst.max((zdot[6 + k] - qdd[k]).abs() / (1.0 + qdd[k].abs()));
+    }
+    // Thrust moves the base: E is not zero.
+    assert!(e.iter().any(|v| v.abs() > 1e-3), "{e:?}");
+    // Measured 1.2e-14 (factorisations of the same M, relative).
     assert!(worst < 1e-12, "{worst:e}");
 }

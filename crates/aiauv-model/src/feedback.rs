@@ -94,6 +94,30 @@ impl FeedbackLinearisation {
         model.joint_schur_complement(s)
     }
 
+    /// `T = ∂τ_q/∂τ_thr` of (41), row-major into `t` (n × thrusters): the torques change by
+    /// `T δ` when the thrusters push `δ` more, for the same `v` (`T = −S [0 I] M̂⁻¹ B`), at the
+    /// state of the last evaluation. With it `τ_q = S v + τ_0 + T (τ_thr − τ_thr,0)`, `τ_0` that of
+    /// the thrust `τ_thr,0` given to [`FeedbackLinearisation::affine_map`]. Allocates nothing.
+    pub fn thrust_map(&mut self, model: &mut Dynamics, t: &mut [f64]) {
+        let (n, dof, m) = (model.n(), model.dof(), model.vehicle().thrusters.len());
+        model.thruster_matrix(&mut self.b);
+        for k in 0..m {
+            for i in 0..dof {
+                self.r[i] = self.b[i * m + k];
+            }
+            model.solve(&mut self.r);
+            for i in 0..n {
+                self.tmp[i] = -self.r[6 + i];
+            }
+            // The column into r's first n entries (free after the solve was read).
+            let (col, _) = self.r.split_at_mut(n);
+            model.apply_joint_schur(&self.tmp, col);
+            for i in 0..n {
+                t[i * m + k] = col[i];
+            }
+        }
+    }
+
     /// `r ← M̂⁻¹ (B τ_thr - Ĉζ - D̂ζ - g)`.
     fn residual(&mut self, model: &mut Dynamics, thrust: &[f64]) {
         let dof = model.dof();

@@ -21,16 +21,19 @@ pub enum AvoidMethod {
     Filter,
     /// No barrier weights, with the safety filter.
     FilterBaseline,
+    /// No barrier weights, with the safety filter steering the thrusters too.
+    FilterThrusters,
 }
 
 impl AvoidMethod {
     /// Every method, in table order.
-    pub const ALL: [AvoidMethod; 5] = [
+    pub const ALL: [AvoidMethod; 6] = [
         AvoidMethod::Baseline,
         AvoidMethod::Paper,
         AvoidMethod::Predicted,
         AvoidMethod::Filter,
         AvoidMethod::FilterBaseline,
+        AvoidMethod::FilterThrusters,
     ];
 
     /// Its name in tables.
@@ -41,13 +44,16 @@ impl AvoidMethod {
             AvoidMethod::Predicted => "predicted",
             AvoidMethod::Filter => "filter",
             AvoidMethod::FilterBaseline => "filter-baseline",
+            AvoidMethod::FilterThrusters => "filter-thrusters",
         }
     }
 
     /// The scene as this method runs it, with `filter` for the filtered methods.
     pub fn apply(self, scene: &Scenario, filter: &FilterSpec) -> Scenario {
         let mut s = match self {
-            AvoidMethod::Baseline | AvoidMethod::FilterBaseline => scene.baseline(),
+            AvoidMethod::Baseline | AvoidMethod::FilterBaseline | AvoidMethod::FilterThrusters => {
+                scene.baseline()
+            }
             _ => scene.clone(),
         };
         s.xi.predict_horizon = None;
@@ -58,7 +64,16 @@ impl AvoidMethod {
                 s.xi.search_max_evaluations = 200;
             }
             AvoidMethod::Filter | AvoidMethod::FilterBaseline => {
-                s.filter = Some(filter.clone());
+                s.filter = Some(FilterSpec {
+                    thrusters: false,
+                    ..filter.clone()
+                });
+            }
+            AvoidMethod::FilterThrusters => {
+                s.filter = Some(FilterSpec {
+                    thrusters: true,
+                    ..filter.clone()
+                });
             }
             _ => {}
         }

@@ -151,3 +151,57 @@ fn the_paper_cases_reproduce_with_the_filter_on() {
         assert_eq!(sum.filter.as_ref().unwrap().max_slack, [0.0; 3]);
     }
 }
+
+/// A scene where the joints alone cannot keep the filter's rows (seed 1, scene 6: a pipe by
+/// link 7, near the middle of the floating body, which joint torques barely move in the world):
+/// filtering u only, joint 3 is driven past its barrier; with the thrusters as inputs of the
+/// filter too the run completes, clear of the pipe and the ball, the joints within their limits
+/// and the torques within 150 N·m, and converges.
+#[test]
+fn the_thrusters_take_the_body_where_the_joints_cannot() {
+    use aiauv_sim::compare::{AvoidMethod, compare_template};
+    let scene = aiauv_sim::scenes::random_scene(&compare_template(), 1, 6).unwrap();
+    let joints_only =
+        run(&AvoidMethod::FilterBaseline.apply(&scene, &FilterSpec::default())).unwrap();
+    let Some(SimError::BarrierCrossed { what, .. }) = &joints_only.failure else {
+        panic!("{:?}", joints_only.failure)
+    };
+    assert!(what.contains("joint 3"), "{what}");
+    let s = AvoidMethod::FilterThrusters.apply(&scene, &FilterSpec::default());
+    assert!(s.filter.as_ref().unwrap().thrusters);
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let sum = &out.summary;
+    for (name, o) in &sum.obstacles {
+        assert!(o.min_clearance > 0.01, "{name}: {}", o.min_clearance);
+    }
+    // Measured: joints within π/2, 118 N·m, ‖q̃(20 s)‖ = 1.6e-3 rad, no slack.
+    assert!(sum.physical_limits_respected, "{}", sum.max_abs_q);
+    assert!(sum.max_abs_tau.unwrap() <= 150.0);
+    assert!(sum.final_error_norm < 1e-2, "{}", sum.final_error_norm);
+    assert_eq!(sum.filter.as_ref().unwrap().max_slack, [0.0; 3]);
+}
+
+/// `filter.thrusters` needs a vehicle with thrusters.
+#[test]
+fn thruster_inputs_need_thrusters() {
+    let mut s = Scenario::paper_case1();
+    s.filter = Some(FilterSpec {
+        thrusters: true,
+        ..FilterSpec::default()
+    });
+    let e = prepare(&s).unwrap_err().to_string();
+    assert!(e.contains("filter.thrusters"), "{e}");
+    let mut s = Scenario::paper_case2();
+    s.vehicle.thrusters.clear();
+    s.filter = Some(FilterSpec {
+        thrusters: true,
+        thrust_weight: 0.0,
+        ..FilterSpec::default()
+    });
+    let e = prepare(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("filter.thrusters") && e.contains("filter.thrust_weight"),
+        "{e}"
+    );
+}

@@ -56,8 +56,10 @@ impl OdeSystem for ContinuousLoop {
         let (p, n) = (self.plant.dim(), self.ctrl.n());
         self.world.states(t, &mut self.obstacles);
         let m = self.plant.measure(&y[..p], &self.obstacles);
-        let command = self.ctrl.evaluate(t, &m, &y[p..p + 2 * n])?;
-        self.plant.derivative(&y[..p], command, &mut dy[..p])?;
+        self.ctrl.evaluate(t, &m, &y[p..p + 2 * n])?;
+        self.plant.set_thrust(self.ctrl.thrust());
+        self.plant
+            .derivative(&y[..p], self.ctrl.command(), &mut dy[..p])?;
         dy[p..p + 2 * n].copy_from_slice(self.ctrl.xi_dot());
         let [uu, ww] = squares(&self.ctrl, self.inject);
         dy[p + 2 * n] = uu;

@@ -25,7 +25,10 @@ pub enum SimPlant {
 #[derive(Debug, Clone)]
 pub struct AiauvState {
     dynamics: Dynamics,
+    /// The thruster forces applied (N): the scenario's, or the controller's command saturated at
+    /// `max_force`.
     thrust: Vec<f64>,
+    max_force: Vec<f64>,
     /// Joint torque limits (infinite: none).
     limit: Vec<f64>,
     /// The joint torques applied at the last evaluation (the command, saturated).
@@ -52,14 +55,19 @@ impl SimPlant {
             } => {
                 let dynamics = Dynamics::new(vehicle.clone())?;
                 // The constant thrust is within each thruster's limit (checked by `prepare`).
-                let (n, dof, m) = (dynamics.n(), dynamics.dof(), thrust.len());
+                let (n, dof, m) = (dynamics.n(), dynamics.dof(), vehicle.thrusters.len());
                 Self::Aiauv(Box::new(AiauvState {
                     limit: torque_limit.clone().unwrap_or(vec![f64::INFINITY; n]),
                     applied: vec![0.0; n],
                     b: vec![0.0; dof * m],
                     tau: vec![0.0; dof],
                     quat: [1.0, 0.0, 0.0, 0.0],
-                    thrust: thrust.clone(),
+                    thrust: if thrust.is_empty() {
+                        vec![0.0; m]
+                    } else {
+                        thrust.clone()
+                    },
+                    max_force: vehicle.thrusters.iter().map(|t| t.max_force).collect(),
                     dynamics,
                 }))
             }
@@ -163,6 +171,26 @@ impl SimPlant {
         match self {
             Self::DoubleIntegrator { .. } => None,
             Self::Aiauv(a) => Some(&a.applied),
+        }
+    }
+
+    /// Sets the thruster forces (N) from the controller's command, each saturated at its
+    /// `max_force` (AIAUV; ignored on the double integrator, and when the lengths differ).
+    pub fn set_thrust(&mut self, f: &[f64]) {
+        if let Self::Aiauv(a) = self
+            && f.len() == a.thrust.len()
+        {
+            for (k, v) in f.iter().enumerate() {
+                a.thrust[k] = v.clamp(-a.max_force[k], a.max_force[k]);
+            }
+        }
+    }
+
+    /// The thruster forces applied (AIAUV).
+    pub fn applied_thrust(&self) -> Option<&[f64]> {
+        match self {
+            Self::DoubleIntegrator { .. } => None,
+            Self::Aiauv(a) => Some(&a.thrust),
         }
     }
 

@@ -64,6 +64,8 @@ impl HeldLoop {
         let m = self.plant.measure(&y[..p], &self.obstacles);
         let c = self.ctrl.update(t, &m)?;
         self.command.copy_from_slice(c);
+        // The thrust is held with the torques.
+        self.plant.set_thrust(self.ctrl.thrust());
         self.u_held.copy_from_slice(self.ctrl.u_star());
         self.u_applied.copy_from_slice(self.ctrl.u_applied());
         self.report = self.ctrl.filter().map(|f| f.report());

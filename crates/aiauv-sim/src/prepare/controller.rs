@@ -251,6 +251,24 @@ pub(super) fn filter(
         super::PlantChoice::Aiauv { torque_limit, .. } => torque_limit.clone(),
         super::PlantChoice::DoubleIntegrator => None,
     };
+    p.positive("filter.thrust_weight", f.thrust_weight);
+    let thrusters = f.thrusters.then(|| aiauv_control::filter::ThrusterInputs {
+        max_force: s.vehicle.thrusters.iter().map(|t| t.max_force).collect(),
+        weight: f.thrust_weight,
+    });
+    if f.thrusters {
+        if matches!(plant, super::PlantChoice::DoubleIntegrator) {
+            p.push(
+                "filter.thrusters",
+                "= true needs a vehicle to push: set plant.model = \"aiauv\"".to_string(),
+            );
+        } else if s.vehicle.thrusters.is_empty() {
+            p.push(
+                "filter.thrusters",
+                "= true but the vehicle has no thrusters (vehicle.thrusters is empty)".to_string(),
+            );
+        }
+    }
     Some(aiauv_control::FilterConfig {
         alpha: f.alpha,
         clearance: f.clearance,
@@ -258,5 +276,6 @@ pub(super) fn filter(
         physical_limit: phys.to_vec(),
         torque_limit,
         slack_weights: f.slack_weights,
+        thrusters,
     })
 }

@@ -88,6 +88,13 @@ pub struct FilterSpec {
     /// Exact-penalty weights of the slacks: contacts, joint limits, torques.
     #[serde(default = "default_slack_weights")]
     pub slack_weights: [f64; 3],
+    /// The thrusters as inputs of the filter too: their forces may leave `plant.thrust`, within
+    /// each thruster's `max_force`, where the joints alone cannot keep a row (AIAUV).
+    #[serde(default)]
+    pub thrusters: bool,
+    /// Weight of `‖δ‖²` (the thrust change, N) beside `‖u − u*‖²` ((rad/s²)²/N²).
+    #[serde(default = "default_thrust_weight")]
+    pub thrust_weight: f64,
 }
 
 fn default_alpha() -> [f64; 2] {
@@ -102,6 +109,10 @@ fn default_slack_weights() -> [f64; 3] {
     [1e6, 1e4, 1e2]
 }
 
+fn default_thrust_weight() -> f64 {
+    0.01
+}
+
 impl Default for FilterSpec {
     fn default() -> Self {
         Self {
@@ -109,6 +120,8 @@ impl Default for FilterSpec {
             clearance: default_filter_clearance(),
             w_bar: zero(),
             slack_weights: default_slack_weights(),
+            thrusters: false,
+            thrust_weight: default_thrust_weight(),
         }
     }
 }

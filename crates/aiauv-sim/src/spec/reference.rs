@@ -611,6 +611,20 @@ pub const FIELDS: &[FieldDoc] = &[
         "[1e6, 1e4, 1e2]",
         "> 0",
     ),
+    f(
+        "filter.thrusters",
+        "Whether the thrusters are inputs of the filter too (forces within max_force)",
+        "–",
+        "false",
+        "true or false (AIAUV with thrusters)",
+    ),
+    f(
+        "filter.thrust_weight",
+        "Weight of the thrust change ‖δ‖² beside ‖u − u*‖²",
+        "(rad/s²)²/N²",
+        "0.01",
+        "> 0",
+    ),
     // [simulation]
     f(
         "simulation.t_end",
