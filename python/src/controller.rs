@@ -252,6 +252,12 @@ impl PyController {
     fn command<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         arr(py, self.ctrl.command())
     }
+    /// The thruster forces of the last call (N): the nominal ones, or those the safety filter
+    /// chose when the thrusters are its inputs (empty on a double integrator).
+    #[getter]
+    fn thrust<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        arr(py, self.ctrl.thrust())
+    }
     /// `u*` (12) of the last call.
     #[getter]
     fn u_star<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {

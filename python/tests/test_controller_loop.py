@@ -96,6 +96,8 @@ def test_controller_telemetry():
     np.testing.assert_array_equal(xi0, ctrl.xi0)
     tau = ctrl.update(0.0, y)
     np.testing.assert_array_equal(tau, ctrl.command)
+    # No thrust in case 2, and no filter to steer it: one zero per thruster.
+    np.testing.assert_array_equal(ctrl.thrust, np.zeros(7))
     # ξ advanced over dt from where it was evaluated.
     np.testing.assert_array_equal(ctrl.xi_evaluated, xi0)
     assert np.abs(ctrl.xi - xi0).max() > 0

@@ -155,6 +155,16 @@ fn clarabel_solve_8_inputs_60_rows(b: divan::Bencher) {
 /// rows, 4 obstacles × 9 links and 16 torque rows (77 rows with the slack bounds), and (41).
 #[divan::bench]
 fn update_n8_with_filter_4_obstacles(b: divan::Bencher) {
+    filtered_update(b, false);
+}
+
+/// The same with the 7 thrusters as inputs of the filter too (15 inputs, 14 more rows).
+#[divan::bench]
+fn update_n8_with_filter_4_obstacles_and_thrusters(b: divan::Bencher) {
+    filtered_update(b, true);
+}
+
+fn filtered_update(b: divan::Bencher, thrusters: bool) {
     use aiauv_control::{FilterConfig, ObstacleState};
     use aiauv_model::geometry::Shape;
     use nalgebra::Vector3;
@@ -175,6 +185,13 @@ fn update_n8_with_filter_4_obstacles(b: divan::Bencher) {
     cfg.weights.context.obstacles = shapes.clone();
     let mut filter = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
     filter.torque_limit = Some(vec![150.0; 8]);
+    if thrusters {
+        let m = cfg.vehicle.as_ref().unwrap().vehicle.thrusters.len();
+        filter.thrusters = Some(aiauv_control::filter::ThrusterInputs {
+            max_force: vec![50.0; m],
+            weight: 0.01,
+        });
+    }
     cfg.filter = Some(filter);
     let mut c = Controller::new(cfg, &[]).unwrap();
     let obstacles: Vec<ObstacleState> = shapes

@@ -594,3 +594,73 @@ fn thruster_maps_match_the_forward_dynamics() {
     // Measured 1.2e-14 (factorisations of the same M, relative).
     assert!(worst < 1e-12, "{worst:e}");
 }
+
+/// With the thrusters as inputs and 4 obstacles close to the body: the command's thrust stays
+/// within max_force, far from every row the thrust is the nominal one exactly, and the filtered
+/// update allocates nothing.
+#[test]
+fn thruster_inputs_stay_within_their_limits_and_allocate_nothing() {
+    use aiauv_control::ObstacleState;
+    use aiauv_control::filter::ThrusterInputs;
+    use aiauv_model::geometry::Shape;
+    use nalgebra::Vector3;
+    let build = |centre: f64| {
+        let mut cfg = fixtures::paper_case2(1e-3);
+        let m = cfg.vehicle.as_ref().unwrap().vehicle.thrusters.len();
+        let shapes: Vec<Shape> = (0..4)
+            .map(|k| Shape::Sphere {
+                centre: Vector3::new(0.3 * k as f64, centre, -0.2),
+                radius: 0.08,
+            })
+            .collect();
+        cfg.weights.obstacles = aiauv_model::ObstacleBarrier {
+            weights: vec![0.0; 4],
+            beta_o: vec![0.0; 8],
+            links: (0..9).collect(),
+            shape: aiauv_model::LinkShape::Capsule,
+            radii: vec![0.085; 9],
+        };
+        cfg.weights.context.obstacles = shapes.clone();
+        let mut f = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
+        f.torque_limit = Some(vec![150.0; 8]);
+        f.thrusters = Some(ThrusterInputs {
+            max_force: vec![20.0; m],
+            weight: 0.01,
+        });
+        cfg.filter = Some(f);
+        let obstacles: Vec<ObstacleState> = shapes
+            .iter()
+            .map(|s| ObstacleState {
+                shape: *s,
+                velocity: Vector3::new(0.0, -0.3, 0.0),
+            })
+            .collect();
+        (Controller::new(cfg, &[]).unwrap(), obstacles)
+    };
+    let (q, qdot) = (fixtures::Q_INITIAL, [0.0; 8]);
+    // Far: the balls 10 m away.
+    let (mut far, obstacles) = build(10.0);
+    let m = Measurement {
+        obstacles: &obstacles,
+        ..Measurement::joints(&q, &qdot)
+    };
+    far.update(0.0, &m).unwrap();
+    assert!(far.thrust().iter().all(|f| *f == 0.0), "{:?}", far.thrust());
+    // Near: the balls moving into the body; the thrusters push.
+    let (mut near, obstacles) = build(0.35);
+    let m = Measurement {
+        obstacles: &obstacles,
+        base_twist: [0.0, 0.1, 0.0, 0.0, 0.0, 0.0],
+        ..Measurement::joints(&q, &qdot)
+    };
+    near.update(0.0, &m).unwrap();
+    let thrust = near.thrust().to_vec();
+    assert!(thrust.iter().any(|f| f.abs() > 1e-3), "{thrust:?}");
+    assert!(thrust.iter().all(|f| f.abs() <= 20.0 + 1e-9), "{thrust:?}");
+    let n = alloc_counter::count(|| {
+        for k in 1..50 {
+            near.update(k as f64 * 1e-3, &m).unwrap();
+        }
+    });
+    assert_eq!(n, 0);
+}
