@@ -81,29 +81,13 @@ impl StateWeights for BarrierWeights {
     }
 
     fn eval(&self, x: &[f64], out: &mut WeightBlocks, c: &mut BarrierCache) {
-        let n = self.n();
-        for i in 0..n {
-            c.q[i] = x[i] + self.q_d[i];
-        }
-        self.chain.pose_into(&c.q, &mut c.pose);
-        c.gc = self.collision.value_grad(&c.pose, Some(&mut c.grad_gc));
-        c.go = if self.context.obstacles.is_empty() {
-            0.0
-        } else {
-            self.obstacles
-                .value_grad(&self.chain, &c.pose, &self.context, &mut c.grad_go)
-        };
-        out.q1.copy_from(&self.q1);
-        for i in 0..n {
-            let gl = joint_limit(c.q[i], self.q_lim[i]);
-            c.dgl[i] = joint_limit_derivative(c.q[i], self.q_lim[i]);
-            out.q2.q11[i] = self.alpha[i]
-                + self.beta_l[i] * gl
-                + self.beta_c[i] * c.gc
-                + self.obstacles.beta_o[i] * c.go;
-            out.q2.q12[i] = self.q212[i];
-            out.q2.q22[i] = self.q222[i];
-        }
+        self.eval_with(x, out, c, true);
+    }
+
+    /// The pose, `q` and the barrier values in the cache; `grad_gc`, `grad_go` and `dgl` are
+    /// left as they were.
+    fn eval_values(&self, x: &[f64], out: &mut WeightBlocks, c: &mut BarrierCache) {
+        self.eval_with(x, out, c, false);
     }
 
     fn pullback(&self, c: &BarrierCache, cot: &WeightBlocks, grad: &mut [f64]) {
@@ -116,6 +100,47 @@ impl StateWeights for BarrierWeights {
         for j in 0..n {
             grad[j] +=
                 cot.q2.q11[j] * self.beta_l[j] * c.dgl[j] + s * c.grad_gc[j] + so * c.grad_go[j];
+        }
+    }
+}
+
+impl BarrierWeights {
+    /// The weights at `x` into `out`, the pose and barrier values into the cache, and, with
+    /// `derivatives`, the barrier derivatives the pull-back needs.
+    fn eval_with(
+        &self,
+        x: &[f64],
+        out: &mut WeightBlocks,
+        c: &mut BarrierCache,
+        derivatives: bool,
+    ) {
+        let n = self.n();
+        for i in 0..n {
+            c.q[i] = x[i] + self.q_d[i];
+        }
+        self.chain.pose_into(&c.q, &mut c.pose);
+        let grad_gc = derivatives.then_some(&mut c.grad_gc[..]);
+        c.gc = self.collision.value_grad(&c.pose, grad_gc);
+        c.go = match (self.context.obstacles.is_empty(), derivatives) {
+            (true, _) => 0.0,
+            (false, true) => {
+                self.obstacles
+                    .value_grad(&self.chain, &c.pose, &self.context, &mut c.grad_go)
+            }
+            (false, false) => self.obstacles.value(&self.chain, &c.pose, &self.context),
+        };
+        out.q1.copy_from(&self.q1);
+        for i in 0..n {
+            let gl = joint_limit(c.q[i], self.q_lim[i]);
+            if derivatives {
+                c.dgl[i] = joint_limit_derivative(c.q[i], self.q_lim[i]);
+            }
+            out.q2.q11[i] = self.alpha[i]
+                + self.beta_l[i] * gl
+                + self.beta_c[i] * c.gc
+                + self.obstacles.beta_o[i] * c.go;
+            out.q2.q12[i] = self.q212[i];
+            out.q2.q22[i] = self.q222[i];
         }
     }
 }

@@ -108,6 +108,23 @@ impl ObstacleBarrier {
         }
     }
 
+    /// `g^o` alone: the value of [`ObstacleBarrier::value_grad`], without the gradient.
+    /// Allocates nothing.
+    pub fn value(&self, chain: &Chain, pose: &ChainPose, ctx: &WorldContext) -> f64 {
+        let mut g = 0.0;
+        for (shape, &w) in ctx.obstacles.iter().zip(&self.weights) {
+            if w == 0.0 {
+                continue;
+            }
+            for &j in &self.links {
+                let (a, b, r) = self.link_core(chain, pose, ctx, j);
+                let m = link_contact(&a, &b, r, shape).clearance;
+                g += w / (m * m);
+            }
+        }
+        g
+    }
+
     /// `g^o` and its gradient with respect to the joint angles (written into `grad`).
     /// Allocates nothing.
     pub fn value_grad(

@@ -61,6 +61,9 @@ pub struct GameController<W: StateWeights> {
     cache_xi: W::Cache,
     cache_x: W::Cache,
     pj: Vec<PJoint>,
+    /// `PJoint::quadratic_sensitivities` per joint at the memoised `(x, ξ)`, when `sens_fresh`.
+    sens: Vec<[[f64; 2]; 2]>,
+    sens_fresh: bool,
     cot: WeightBlocks,
     dx: Vec<f64>,
     r1dx: Vec<f64>,
@@ -185,6 +188,8 @@ impl<W: StateWeights> GameController<W> {
             w_xi: WeightBlocks::zeros(n),
             w_x: WeightBlocks::zeros(n),
             pj: vec![PJoint::default(); n],
+            sens: vec![[[0.0; 2]; 2]; n],
+            sens_fresh: false,
             cot: WeightBlocks::zeros(n),
             dx: vec![0.0; m],
             r1dx: vec![0.0; m],
@@ -219,6 +224,7 @@ impl<W: StateWeights> GameController<W> {
     /// Marks the stored value gradients stale (the weights or their cache may have changed).
     fn forget(&mut self) {
         self.memo_x[0] = f64::NAN;
+        self.sens_fresh = false;
     }
     /// Number of joints.
     pub fn n(&self) -> usize {
@@ -255,6 +261,17 @@ impl<W: StateWeights> GameController<W> {
     /// The weights at ξ of the last evaluation.
     pub fn weights_at_xi(&self) -> &WeightBlocks {
         &self.w_xi
+    }
+    /// The weights' cache of the last evaluation at ξ (left by [`StateWeights::eval`]; the ξ it
+    /// belongs to is that of the last `evaluate`, `certify` or `values`, whether or not the
+    /// weights there passed the checks).
+    pub fn cache_at_xi(&self) -> &W::Cache {
+        &self.cache_xi
+    }
+    /// The weights' cache of the last evaluation at x by [`GameController::certify`] (left by
+    /// [`StateWeights::eval_values`]).
+    pub fn cache_at_x(&self) -> &W::Cache {
+        &self.cache_x
     }
 
     fn check_dims(&self, x: &[f64], xi: &[f64]) -> Result<(), H2HinfError> {
@@ -322,11 +339,18 @@ impl<W: StateWeights> GameController<W> {
     }
 
     /// Cotangents of `½ xᵀ P_i(ξ) x` on the weight entries: `c1·(player-1 sensitivities) +
-    /// c2·(player-2 sensitivities)`.
+    /// c2·(player-2 sensitivities)`, at the `(x, ξ)` of the last `value_gradients` (the
+    /// sensitivities computed once there, shared by ξ̇ and the certificate).
     fn set_cotangent(&mut self, x: &[f64], c1: f64, c2: f64) {
         let n = self.n;
+        if !self.sens_fresh {
+            for j in 0..n {
+                self.sens[j] = self.pj[j].quadratic_sensitivities(&self.design, x[j], x[n + j]);
+            }
+            self.sens_fresh = true;
+        }
         for j in 0..n {
-            let s = self.pj[j].quadratic_sensitivities(&self.design, x[j], x[n + j]);
+            let s = self.sens[j];
             let ds1 = c1 * s[0][0] + c2 * s[1][0];
             let ds2 = c1 * s[0][1] + c2 * s[1][1];
             // s1 = q111 + q211, s2 = q122 + q222: both entries of a sum get the same cotangent.
@@ -385,7 +409,9 @@ impl<W: StateWeights> GameController<W> {
             self.xi_dot[i] = -kappa * (self.v2xi[i] - self.v1xi[i]);
         }
 
-        self.weights.eval(x, &mut self.w_x, &mut self.cache_x);
+        // Only the weights at x enter (10); their derivatives are never pulled back.
+        self.weights
+            .eval_values(x, &mut self.w_x, &mut self.cache_x);
         check_weights(&self.design, &self.w_x)?;
         let h1_sq = self.w_x.q1.quadratic_form(x);
         let h2_sq = self.w_x.q2.quadratic_form(x);

@@ -165,6 +165,13 @@ pub trait StateWeights {
     /// Writes `Q1(x)`, `Q2(x)` into `out`. Must not allocate.
     fn eval(&self, x: &[f64], out: &mut WeightBlocks, cache: &mut Self::Cache);
 
+    /// Writes `Q1(x)`, `Q2(x)` into `out` as [`StateWeights::eval`] does (the same values), where
+    /// only the weights are wanted: the cache need not be ready for `pullback` afterwards (the
+    /// derivatives may be skipped). Must not allocate. Defaults to `eval`.
+    fn eval_values(&self, x: &[f64], out: &mut WeightBlocks, cache: &mut Self::Cache) {
+        self.eval(x, out, cache);
+    }
+
     /// Adds `Jᵀ cot` to `grad` (length `2n`), `J` the Jacobian of the block entries with respect
     /// to `x`, at the state of the last `eval` that filled `cache`. Must not allocate.
     fn pullback(&self, cache: &Self::Cache, cot: &WeightBlocks, grad: &mut [f64]);
