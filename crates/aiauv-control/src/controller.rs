@@ -734,9 +734,12 @@ impl Controller {
     }
 
     /// The barrier margins at the measured configuration of the last call. Allocates nothing.
+    /// After [`Controller::certificate`] at that call the kinematics of the certificate's weights
+    /// at x are reused.
     pub fn margins(&mut self) -> &MarginValues {
         let n = self.n;
-        self.margins.compute(self.game.weights(), &self.x[..n]);
+        self.margins
+            .compute_reusing(self.game.weights(), &self.x[..n], self.game.cache_at_x());
         &self.margins
     }
 

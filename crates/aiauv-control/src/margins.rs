@@ -6,8 +6,8 @@
 //! Order: the collision pairs of (50), then the joints of (47), then every (obstacle, link) pair
 //! of the obstacle barrier, obstacle-major.
 
-use crate::BarrierWeights;
-use aiauv_model::ChainPose;
+use crate::{BarrierCache, BarrierWeights};
+use aiauv_model::{Chain, ChainPose};
 use std::fmt;
 
 /// One barrier margin.
@@ -193,18 +193,62 @@ impl MarginValues {
     /// Evaluates every margin for the joint error `q̃` (so `q = q̃ + q_d`), with the base pose and
     /// obstacles of `w.context`. Allocates nothing.
     pub fn compute(&mut self, w: &BarrierWeights, q_tilde: &[f64]) {
+        self.set_q(w, q_tilde);
+        w.chain.pose_into(&self.q, &mut self.pose);
+        self.from_pose(w);
+    }
+
+    /// As [`MarginValues::compute`] (the same values), taking the pose from the weights' cache
+    /// `known` when it was evaluated at the same configuration (its `q` equal to `q̃ + q_d`), so
+    /// that the kinematics are not evaluated again. Allocates nothing.
+    pub fn compute_reusing(&mut self, w: &BarrierWeights, q_tilde: &[f64], known: &BarrierCache) {
+        self.set_q(w, q_tilde);
+        if same_configuration(&known.q, &self.q) {
+            self.pose.clone_from(&known.pose);
+        } else {
+            w.chain.pose_into(&self.q, &mut self.pose);
+        }
+        self.from_pose(w);
+    }
+
+    fn set_q(&mut self, w: &BarrierWeights, q_tilde: &[f64]) {
         for i in 0..self.q.len() {
             self.q[i] = q_tilde[i] + w.q_d[i];
         }
-        w.chain.pose_into(&self.q, &mut self.pose);
-        w.collision.margins(&self.pose, &mut self.pair_pole);
-        w.collision.clearances(&self.pose, &mut self.pair_clearance);
+    }
+
+    /// The margins at `self.pose`.
+    fn from_pose(&mut self, w: &BarrierWeights) {
+        w.collision.margins_and_clearances(
+            &self.pose,
+            &mut self.pair_pole,
+            &mut self.pair_clearance,
+        );
         w.obstacles.clearances(
             &w.chain,
             &self.pose,
             &w.context,
             &mut self.obstacle_clearance,
         );
+    }
+
+    /// Surface clearance `√d_ij - ρ_ij` (m) of each collision pair at the joint error `q̃` into
+    /// `out` (the values of [`MarginValues::pair_clearance`]), the pose taken from `known` when
+    /// it is at that configuration, else evaluated into `pose` (`q` a buffer of `n`). Allocates
+    /// nothing.
+    pub fn pair_clearances_reusing(
+        w: &BarrierWeights,
+        q_tilde: &[f64],
+        known: &BarrierCache,
+        buffers: (&mut [f64], &mut ChainPose),
+        out: &mut [f64],
+    ) {
+        let (q, pose) = buffers;
+        for i in 0..q.len() {
+            q[i] = q_tilde[i] + w.q_d[i];
+        }
+        let pose = pose_of(&w.chain, q, known, pose);
+        w.collision.clearances(pose, out);
     }
 
     /// The absolute configuration `q` of the last [`MarginValues::compute`].
@@ -260,4 +304,26 @@ impl MarginValues {
                 |a, b| if b.0 < a.0 { b } else { a },
             )
     }
+}
+
+/// The pose of `chain` at `q`: that of `known` when it was evaluated at `q`, else evaluated into
+/// `buf`.
+fn pose_of<'a>(
+    chain: &Chain,
+    q: &[f64],
+    known: &'a BarrierCache,
+    buf: &'a mut ChainPose,
+) -> &'a ChainPose {
+    if same_configuration(&known.q, q) {
+        &known.pose
+    } else {
+        chain.pose_into(q, buf);
+        buf
+    }
+}
+
+/// Whether two configurations are the same numbers bit for bit (so that the pose of one is the
+/// pose of the other exactly, signed zeros included).
+fn same_configuration(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }

@@ -140,6 +140,17 @@ impl SelfCollision {
         }
     }
 
+    /// [`SelfCollision::margins`] and [`SelfCollision::clearances`] (the same values) in one pass
+    /// over the pairs: the closest points found once a pair.
+    pub fn margins_and_clearances(&self, pose: &ChainPose, margins: &mut [f64], clear: &mut [f64]) {
+        for k in 0..self.pairs.len() {
+            let (a, b) = self.closest_points(pose, k);
+            let d = b - a;
+            margins[k] = d.norm_squared() - self.r2[k];
+            clear[k] = d.norm() - self.r2[k].sqrt();
+        }
+    }
+
     /// `∂d_ij/∂q` of one pair added, times `scale`, into `grad`.
     ///
     /// The closest points move with their links (their parameters may be held fixed: the

@@ -4,9 +4,9 @@
 
 use crate::PlantChoice;
 use aiauv_control::{BarrierWeights, Controller, MarginValues, Reference};
-use aiauv_model::Chain;
 use aiauv_model::dynamics::quat_to_matrix;
 use aiauv_model::geometry::Shape;
+use aiauv_model::{Chain, ChainPose};
 use nalgebra::{Matrix3, Vector3};
 
 /// Offsets of every quantity in a trajectory row.
@@ -319,7 +319,10 @@ pub struct Sample<'a> {
 #[derive(Debug, Clone)]
 pub struct Recorder {
     row: Vec<f64>,
-    xi_margins: MarginValues,
+    /// The ξ configuration, its pose (when the controller's is not at it) and its clearances.
+    xi_q: Vec<f64>,
+    xi_pose: ChainPose,
+    xi_clearance: Vec<f64>,
     qdd_d: Vec<f64>,
     scratch: Vec<f64>,
 }
@@ -329,7 +332,9 @@ impl Recorder {
     pub fn new(w: &BarrierWeights, layout: &Columns) -> Self {
         Self {
             row: vec![0.0; layout.len()],
-            xi_margins: MarginValues::new(w),
+            xi_q: vec![0.0; layout.n],
+            xi_pose: w.chain.new_pose(),
+            xi_clearance: vec![0.0; w.collision.pairs().len()],
             qdd_d: vec![0.0; layout.n],
             scratch: vec![0.0; 2 * layout.n],
         }
@@ -358,20 +363,27 @@ impl Recorder {
             None => row[c.u..c.u + 2 * n].fill(f64::NAN),
         }
         row[c.xi..c.xi + 2 * n].copy_from_slice(ctrl.xi_evaluated());
-        self.xi_margins
-            .compute(ctrl.weights(), &ctrl.xi_evaluated()[..n]);
+        // The kinematics at ξ are those of the controller's evaluation at ξ, and those at the
+        // state those of the certificate's weights at x (computed first for that reason).
+        MarginValues::pair_clearances_reusing(
+            ctrl.weights(),
+            &ctrl.xi_evaluated()[..n],
+            ctrl.game().cache_at_xi(),
+            (&mut self.xi_q, &mut self.xi_pose),
+            &mut self.xi_clearance,
+        );
+        let cert = ctrl.certificate().ok();
         ctrl.margins();
         let (m, layout) = (ctrl.last_margins(), ctrl.margin_layout());
         row[c.pairs..c.pairs + c.n_pairs].copy_from_slice(&m.pair_clearance);
         let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         row[c.clearance_min] = min(&m.pair_clearance);
-        row[c.clearance_min + scalar::XI_CLEARANCE_MIN] = min(&self.xi_margins.pair_clearance);
+        row[c.clearance_min + scalar::XI_CLEARANCE_MIN] = min(&self.xi_clearance);
         for o in 0..c.n_obstacles {
             let (v, link) = m.nearest_link(layout, o);
             row[c.obstacles + 2 * o] = v;
             row[c.obstacles + 2 * o + 1] = (link + 1) as f64;
         }
-        let cert = ctrl.certificate().ok();
         let at = c.clearance_min;
         let vals = cert.map_or([f64::NAN; 7], |k| {
             [
