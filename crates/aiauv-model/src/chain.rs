@@ -57,6 +57,35 @@ impl JointAxis {
     }
 }
 
+impl JointAxis {
+    /// `r` times [`JointAxis::rotation`]`(angle)` in place, with only the products that are not
+    /// by an exact zero or one of the rotation: the same entries as the full product up to the
+    /// sign of an entry that is exactly zero.
+    #[inline]
+    fn rotate_frame(self, r: &mut Matrix3<f64>, angle: f64) {
+        let (s, c) = angle.sin_cos();
+        // The two columns the rotation mixes: (0, 2) about y, (0, 1) about z.
+        let (a, b, sa, sb) = match self {
+            Self::Y => (0, 2, -s, s),
+            Self::Z => (0, 1, s, -s),
+        };
+        for i in 0..3 {
+            let (ra, rb) = (r[(i, a)], r[(i, b)]);
+            r[(i, a)] = ra * c + rb * sa;
+            r[(i, b)] = ra * sb + rb * c;
+        }
+    }
+
+    /// `r` times [`JointAxis::unit`]: the column of the axis.
+    #[inline]
+    fn axis_of(self, r: &Matrix3<f64>) -> Vector3<f64> {
+        match self {
+            Self::Y => r.column(1).into_owned(),
+            Self::Z => r.column(2).into_owned(),
+        }
+    }
+}
+
 /// Link lengths and joint axes of an articulated vehicle with `n + 1` links and `n` joints.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chain {
@@ -136,8 +165,8 @@ impl Chain {
             if i + 1 < self.links() {
                 o += ex * l;
                 let axis = self.axes[i];
-                pose.joint_axes[i] = r * axis.unit();
-                r *= axis.rotation(q[i]);
+                pose.joint_axes[i] = axis.axis_of(&r);
+                axis.rotate_frame(&mut r, q[i]);
             }
         }
     }
