@@ -59,7 +59,9 @@ impl Monitor {
                 return Some(Violation { robot: true, k });
             }
         }
-        self.xi.compute(w, &self.xi_q);
+        // After a step, the controller's last evaluation at ξ is that of the step's end.
+        self.xi
+            .compute_reusing(w, &self.xi_q, ctrl.game().cache_at_xi());
         (0..layout.len())
             .find(|&k| !(self.xi.pole(layout, w, k) > 0.0) && layout.has_pole(w, layout.ids()[k]))
             .map(|k| Violation { robot: false, k })
