@@ -229,72 +229,15 @@ impl Stepper {
             if last {
                 h = t_max - t;
             }
-            let stages = (|| -> Result<(), S::Error> {
-                self.stage(sys, t + C2 * h, h, &[(0, A21)], 1)?;
-                self.stage(sys, t + C3 * h, h, &[(0, A31), (1, A32)], 2)?;
-                self.stage(sys, t + C4 * h, h, &[(0, A41), (1, A42), (2, A43)], 3)?;
-                self.stage(
-                    sys,
-                    t + C5 * h,
-                    h,
-                    &[(0, A51), (1, A52), (2, A53), (3, A54)],
-                    4,
-                )?;
-                self.stage(
-                    sys,
-                    t + h,
-                    h,
-                    &[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)],
-                    5,
-                )?;
-                for i in 0..self.y.len() {
-                    self.y_new[i] = self.y[i]
-                        + h * (A71 * self.k[0][i]
-                            + A73 * self.k[2][i]
-                            + A74 * self.k[3][i]
-                            + A75 * self.k[4][i]
-                            + A76 * self.k[5][i]);
-                }
-                self.stats.rhs_evals += 1;
-                sys.rhs(t + h, &self.y_new, &mut self.k[6])
-            })();
-            if let Err(e) = stages {
+            if let Err(e) = self.dopri_stages(sys, t, h) {
                 cause = Some(e);
                 self.stats.rejected += 1;
                 self.h = 0.25 * h;
                 continue;
             }
-            let d = self.y.len();
-            let mut err2 = 0.0;
-            for i in 0..d {
-                let e = h
-                    * (E1 * self.k[0][i]
-                        + E3 * self.k[2][i]
-                        + E4 * self.k[3][i]
-                        + E5 * self.k[4][i]
-                        + E6 * self.k[5][i]
-                        + E7 * self.k[6][i]);
-                let sc = atol + rtol * self.y[i].abs().max(self.y_new[i].abs());
-                err2 += (e / sc) * (e / sc);
-            }
-            let err = (err2 / d as f64).sqrt();
+            let err = self.dopri_error(h, rtol, atol);
             if err.is_finite() && err <= 1.0 {
-                // Continuous extension on [t, t + h].
-                for i in 0..d {
-                    let dy = self.y_new[i] - self.y[i];
-                    let bspl = h * self.k[0][i] - dy;
-                    self.rcont[0][i] = self.y[i];
-                    self.rcont[1][i] = dy;
-                    self.rcont[2][i] = bspl;
-                    self.rcont[3][i] = dy - h * self.k[6][i] - bspl;
-                    self.rcont[4][i] = h
-                        * (D1 * self.k[0][i]
-                            + D3 * self.k[2][i]
-                            + D4 * self.k[3][i]
-                            + D5 * self.k[4][i]
-                            + D6 * self.k[5][i]
-                            + D7 * self.k[6][i]);
-                }
+                self.dopri_dense_output(h);
                 let fac = if err == 0.0 {
                     5.0
                 } else {
@@ -311,6 +254,76 @@ impl Stepper {
                 0.1
             };
             self.h = h * fac;
+        }
+    }
+
+    /// Stages 2–7 of a Dormand–Prince step of size `h` from `(t, y)` (`k[0]` given): the
+    /// fifth-order solution in `y_new` and its derivative (FSAL) in `k[6]`.
+    fn dopri_stages<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64) -> Result<(), S::Error> {
+        self.stage(sys, t + C2 * h, h, &[(0, A21)], 1)?;
+        self.stage(sys, t + C3 * h, h, &[(0, A31), (1, A32)], 2)?;
+        self.stage(sys, t + C4 * h, h, &[(0, A41), (1, A42), (2, A43)], 3)?;
+        self.stage(
+            sys,
+            t + C5 * h,
+            h,
+            &[(0, A51), (1, A52), (2, A53), (3, A54)],
+            4,
+        )?;
+        self.stage(
+            sys,
+            t + h,
+            h,
+            &[(0, A61), (1, A62), (2, A63), (3, A64), (4, A65)],
+            5,
+        )?;
+        for i in 0..self.y.len() {
+            self.y_new[i] = self.y[i]
+                + h * (A71 * self.k[0][i]
+                    + A73 * self.k[2][i]
+                    + A74 * self.k[3][i]
+                    + A75 * self.k[4][i]
+                    + A76 * self.k[5][i]);
+        }
+        self.stats.rhs_evals += 1;
+        sys.rhs(t + h, &self.y_new, &mut self.k[6])
+    }
+
+    /// The RMS of the embedded error estimate of the step of size `h`, scaled by
+    /// `atol + rtol max(|y|, |y_new|)` per component.
+    fn dopri_error(&self, h: f64, rtol: f64, atol: f64) -> f64 {
+        let d = self.y.len();
+        let mut err2 = 0.0;
+        for i in 0..d {
+            let e = h
+                * (E1 * self.k[0][i]
+                    + E3 * self.k[2][i]
+                    + E4 * self.k[3][i]
+                    + E5 * self.k[4][i]
+                    + E6 * self.k[5][i]
+                    + E7 * self.k[6][i]);
+            let sc = atol + rtol * self.y[i].abs().max(self.y_new[i].abs());
+            err2 += (e / sc) * (e / sc);
+        }
+        (err2 / d as f64).sqrt()
+    }
+
+    /// The continuous extension on `[t, t + h]` of the step just computed, into `rcont`.
+    fn dopri_dense_output(&mut self, h: f64) {
+        for i in 0..self.y.len() {
+            let dy = self.y_new[i] - self.y[i];
+            let bspl = h * self.k[0][i] - dy;
+            self.rcont[0][i] = self.y[i];
+            self.rcont[1][i] = dy;
+            self.rcont[2][i] = bspl;
+            self.rcont[3][i] = dy - h * self.k[6][i] - bspl;
+            self.rcont[4][i] = h
+                * (D1 * self.k[0][i]
+                    + D3 * self.k[2][i]
+                    + D4 * self.k[3][i]
+                    + D5 * self.k[4][i]
+                    + D6 * self.k[5][i]
+                    + D7 * self.k[6][i]);
         }
     }
 
