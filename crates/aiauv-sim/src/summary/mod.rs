@@ -206,19 +206,10 @@ fn ratio(a: f64, b: f64) -> f64 {
     if b > 0.0 { (a / b).sqrt() } else { f64::NAN }
 }
 
-/// The summary of a simulation.
-pub(crate) fn summarize(
-    prep: &Prepared,
-    out: &Simulated,
-    xi0: Vec<f64>,
-    search: Option<XiSearch>,
-    wall: f64,
-) -> Summary {
-    let tr = &out.trajectory;
+/// `‖q - q_d‖` per row: against the `q_desired` columns when tracking, else the setpoint.
+fn error_norms(tr: &Trajectory, prep: &Prepared) -> Vec<f64> {
     let c = &tr.layout;
-    let failure = out.failure.as_ref();
-    let t = tr.series(0);
-    let err = match c.q_desired {
+    match c.q_desired {
         Some(qd) => norms(tr, c.q, c.n, Some(qd)),
         None => {
             let q_d = prep.q_d0();
@@ -231,29 +222,80 @@ pub(crate) fn summarize(
                 })
                 .collect()
         }
-    };
-    let vel = norms(tr, c.qdot, c.n, None);
-    let (per_pair, (min_c, min_pair, min_t)) = pair_clearances(tr, prep);
-    let (max_q, max_j, phys_ok) = joint_extremes(tr, prep);
-    let at = c.clearance_min;
-    let (h1, h2, h1p, h2p) = (
+    }
+}
+
+/// `[min hji1, max hji2, min hji1_printed, max hji2_printed]` over the samples.
+fn hji_extremes(tr: &Trajectory) -> [f64; 4] {
+    let at = tr.layout.clearance_min;
+    [
         extreme(tr, at + scalar::HJI1, false),
         extreme(tr, at + scalar::HJI2, true),
         extreme(tr, at + scalar::HJI1_PRINTED, false),
         extreme(tr, at + scalar::HJI2_PRINTED, true),
-    );
-    let [z1_energy, w_energy, x_energy] = energies(tr, &err, &vel);
-    let max_abs_tau = c.tau.map(|j| {
+    ]
+}
+
+/// The largest `|τ_i|` over every joint and sample, on the AIAUV.
+fn max_abs_tau(tr: &Trajectory) -> Option<f64> {
+    let c = &tr.layout;
+    c.tau.map(|j| {
         (0..tr.len())
             .flat_map(|r| tr.row(r)[j..j + c.n].iter())
             .fold(0.0_f64, |a, b| a.max(b.abs()))
-    });
-    let final_rpy = c.base.and_then(|j| {
-        let last = tr.len().checked_sub(1)?;
-        let row = tr.row(last);
-        Some([row[j + 7], row[j + 8], row[j + 9]])
-    });
+    })
+}
+
+/// Roll, pitch, yaw of the base at the last sample, on the AIAUV.
+fn final_rpy(tr: &Trajectory) -> Option<[f64; 3]> {
+    let j = tr.layout.base?;
+    let last = tr.len().checked_sub(1)?;
+    let row = tr.row(last);
+    Some([row[j + 7], row[j + 8], row[j + 9]])
+}
+
+/// The largest error over the last quarter of the samples' time span.
+fn tracking_error_late(t: &[f64], err: &[f64]) -> f64 {
     let late = t.last().map_or(0.0, |te| 0.75 * te);
+    t.iter()
+        .zip(err)
+        .filter(|(ti, _)| **ti >= late)
+        .fold(0.0_f64, |a, (_, e)| a.max(*e))
+}
+
+/// The plant's name in the summary.
+fn plant_name(prep: &Prepared) -> String {
+    match prep.plant {
+        PlantChoice::DoubleIntegrator => "DoubleIntegrator",
+        PlantChoice::Aiauv { .. } => "Aiauv",
+    }
+    .into()
+}
+
+/// `continuous`, or the controller rate of a sampled-data run.
+fn loop_mode(prep: &Prepared) -> String {
+    prep.sim
+        .controller_rate
+        .map_or("continuous".into(), |r| format!("sampled-data at {r} Hz"))
+}
+
+/// The summary of a simulation.
+pub(crate) fn summarize(
+    prep: &Prepared,
+    out: &Simulated,
+    xi0: Vec<f64>,
+    search: Option<XiSearch>,
+    wall: f64,
+) -> Summary {
+    let tr = &out.trajectory;
+    let failure = out.failure.as_ref();
+    let t = tr.series(0);
+    let err = error_norms(tr, prep);
+    let vel = norms(tr, tr.layout.qdot, tr.layout.n, None);
+    let (per_pair, (min_c, min_pair, min_t)) = pair_clearances(tr, prep);
+    let (max_q, max_j, phys_ok) = joint_extremes(tr, prep);
+    let [h1, h2, h1p, h2p] = hji_extremes(tr);
+    let [z1_energy, w_energy, x_energy] = energies(tr, &err, &vel);
     let (max_abs_tau_per_joint, torque_saturated_time) = torque_stats(tr, prep);
     // Over the samples written: up to the stop when the run stopped early (a run that reached
     // 1e-10 rad and then ran out of steps has settled).
@@ -277,7 +319,11 @@ pub(crate) fn summarize(
         min_clearance_time: min_t,
         min_clearance_per_pair: per_pair,
         obstacles: obstacle_clearances(tr, prep),
-        xi_min_clearance: extreme(tr, at + scalar::XI_CLEARANCE_MIN, false),
+        xi_min_clearance: extreme(
+            tr,
+            tr.layout.clearance_min + scalar::XI_CLEARANCE_MIN,
+            false,
+        ),
         max_abs_q: max_q,
         max_abs_q_joint: max_j,
         physical_limits_respected: phys_ok,
@@ -294,30 +340,19 @@ pub(crate) fn summarize(
         l2_gain_estimate: ratio(z1_energy, w_energy),
         x_energy,
         state_gain_estimate: ratio(x_energy, w_energy),
-        max_abs_tau,
+        max_abs_tau: max_abs_tau(tr),
         max_abs_tau_per_joint,
         torque_saturated_time,
         filter: filter_summary(tr),
-        final_rpy,
-        plant: match prep.plant {
-            PlantChoice::DoubleIntegrator => "DoubleIntegrator",
-            PlantChoice::Aiauv { .. } => "Aiauv",
-        }
-        .into(),
+        final_rpy: final_rpy(tr),
+        plant: plant_name(prep),
         xi_search_distance: search.as_ref().map_or(0.0, |s| s.distance),
         xi_initial: xi0,
         xi_search: search,
         solver: solver_summary(prep.sim.method, out.stats),
-        loop_mode: prep
-            .sim
-            .controller_rate
-            .map_or("continuous".into(), |r| format!("sampled-data at {r} Hz")),
+        loop_mode: loop_mode(prep),
         controller_calls: out.controller_calls,
-        tracking_error_late: t
-            .iter()
-            .zip(&err)
-            .filter(|(ti, _)| **ti >= late)
-            .fold(0.0_f64, |a, (_, e)| a.max(*e)),
+        tracking_error_late: tracking_error_late(&t, &err),
         samples: tr.len(),
         wall_time_s: wall,
     }
