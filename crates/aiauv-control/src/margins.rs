@@ -195,7 +195,7 @@ impl MarginValues {
     pub fn compute(&mut self, w: &BarrierWeights, q_tilde: &[f64]) {
         self.set_q(w, q_tilde);
         w.chain.pose_into(&self.q, &mut self.pose);
-        self.from_pose(w);
+        self.margins_at_pose(w);
     }
 
     /// As [`MarginValues::compute`] (the same values), taking the pose from the weights' cache
@@ -204,11 +204,11 @@ impl MarginValues {
     pub fn compute_reusing(&mut self, w: &BarrierWeights, q_tilde: &[f64], known: &BarrierCache) {
         self.set_q(w, q_tilde);
         if same_configuration(&known.q, &self.q) {
-            self.pose.clone_from(&known.pose);
+            self.pose.copy_from(&known.pose);
         } else {
             w.chain.pose_into(&self.q, &mut self.pose);
         }
-        self.from_pose(w);
+        self.margins_at_pose(w);
     }
 
     fn set_q(&mut self, w: &BarrierWeights, q_tilde: &[f64]) {
@@ -218,7 +218,7 @@ impl MarginValues {
     }
 
     /// The margins at `self.pose`.
-    fn from_pose(&mut self, w: &BarrierWeights) {
+    fn margins_at_pose(&mut self, w: &BarrierWeights) {
         w.collision.margins_and_clearances(
             &self.pose,
             &mut self.pair_pole,

@@ -2,7 +2,7 @@
 //! with every β non-zero: the values against the barriers computed here from hand forward
 //! kinematics, and the pull-back against finite differences, at states near the poles.
 
-use aiauv_control::fixtures;
+use aiauv_control::{MarginValues, fixtures};
 use aiauv_model::geometry::Shape;
 use aiauv_model::{JointAxis, LinkShape, ObstacleBarrier, PAPER_JOINT_AXES, PAPER_LINK_LENGTHS};
 use h2hinf::{StateWeights, WeightBlocks};
@@ -202,5 +202,50 @@ proptest! {
             prop_assert!(rel < 1e-7, "x[{j}]: {fd} vs {} ({rel:e})", grad[j]);
         }
         prop_assert!(grad[8..].iter().all(|g| *g == 0.0));
+    }
+}
+
+/// The same numbers bit for bit.
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(100))]
+
+    /// `eval_values` writes the weights of `eval` bit for bit, with the pose and `q` of the state
+    /// in the cache; the margins that reuse that pose are those computed from scratch, bit for
+    /// bit, at the cache's configuration and at another one (where the pose is evaluated).
+    #[test]
+    fn values_only_weights_and_reused_kinematics_are_bit_identical(x in state(), y in state()) {
+        let w = weights();
+        prop_assume!(defined(&w, &x) && defined(&w, &y));
+        let (mut full, mut values) = (WeightBlocks::zeros(8), WeightBlocks::zeros(8));
+        let (mut c_full, mut c_values) = (w.new_cache(), w.new_cache());
+        w.eval(&x, &mut full, &mut c_full);
+        w.eval_values(&x, &mut values, &mut c_values);
+        for (a, b) in [(&full.q1, &values.q1), (&full.q2, &values.q2)] {
+            prop_assert_eq!(bits(&a.q11), bits(&b.q11));
+            prop_assert_eq!(bits(&a.q12), bits(&b.q12));
+            prop_assert_eq!(bits(&a.q22), bits(&b.q22));
+        }
+        prop_assert_eq!(bits(&c_full.q), bits(&c_values.q));
+        prop_assert_eq!(&c_full.pose, &c_values.pose);
+        prop_assert_eq!(c_full.gc.to_bits(), c_values.gc.to_bits());
+        prop_assert_eq!(c_full.go.to_bits(), c_values.go.to_bits());
+        let (mut scratch, mut reused) = (MarginValues::new(&w), MarginValues::new(&w));
+        let mut q = vec![0.0; 8];
+        let mut pose = w.chain.new_pose();
+        let mut clear = vec![0.0; w.collision.pairs().len()];
+        for z in [&x, &y] {
+            scratch.compute(&w, &z[..8]);
+            reused.compute_reusing(&w, &z[..8], &c_values);
+            prop_assert_eq!(bits(&scratch.pair_pole), bits(&reused.pair_pole));
+            prop_assert_eq!(bits(&scratch.pair_clearance), bits(&reused.pair_clearance));
+            prop_assert_eq!(bits(&scratch.obstacle_clearance), bits(&reused.obstacle_clearance));
+            prop_assert_eq!(scratch.pose(), reused.pose());
+            MarginValues::pair_clearances_reusing(&w, &z[..8], &c_values, (&mut q, &mut pose), &mut clear);
+            prop_assert_eq!(bits(&scratch.pair_clearance), bits(&clear));
+        }
     }
 }

@@ -186,6 +186,14 @@ pub struct ChainPose {
 }
 
 impl ChainPose {
+    /// Copies `other` (a pose of the same chain) into `self` without allocating.
+    pub fn copy_from(&mut self, other: &Self) {
+        self.origins.copy_from_slice(&other.origins);
+        self.rotations.copy_from_slice(&other.rotations);
+        self.centres.copy_from_slice(&other.centres);
+        self.joint_axes.copy_from_slice(&other.joint_axes);
+    }
+
     /// The velocity `J_p q̇` (base frame) of the point `p` (base coordinates, now) fixed on link
     /// `link` (0-based): `Σ_{k<link} (a_k × (p − o_{k+1})) q̇_k`, `a_k` the axis of joint `k` at
     /// `o_{k+1}`. The column of joint `k` of `J_p` is `a_k × (p − o_{k+1})`. Allocates nothing.

@@ -67,3 +67,38 @@ fn point_velocity_and_bias_match_finite_differences() {
         "{worst:?}"
     );
 }
+
+/// The forward kinematics against the frames composed by hand with full 3×3 rotation products:
+/// the same numbers (an exact zero may differ in sign only).
+#[test]
+fn pose_matches_full_rotation_products() {
+    use aiauv_model::JointAxis;
+    use nalgebra::Matrix3;
+    let chain = Chain::paper();
+    let n = chain.joints();
+    let mut pose = chain.new_pose();
+    for s in 0..50 {
+        let mut q: Vec<f64> = (0..n)
+            .map(|i| 1.5 * ((s * 5 + i * 11) as f64 * 0.37).sin())
+            .collect();
+        if s % 5 == 0 {
+            q[s % n] = 0.0;
+        }
+        chain.pose_into(&q, &mut pose);
+        let (mut o, mut r) = (Vector3::zeros(), Matrix3::identity());
+        for i in 0..chain.links() {
+            assert_eq!(pose.origins[i], o, "origin {i} at {q:?}");
+            assert_eq!(pose.rotations[i], r, "rotation {i} at {q:?}");
+            if i < n {
+                let axis = chain.axes()[i];
+                let unit = match axis {
+                    JointAxis::Y => Vector3::y(),
+                    JointAxis::Z => Vector3::z(),
+                };
+                assert_eq!(pose.joint_axes[i], r * unit, "axis {i} at {q:?}");
+                o += r.column(0).into_owned() * chain.lengths()[i];
+                r *= axis.rotation(q[i]);
+            }
+        }
+    }
+}
