@@ -103,6 +103,8 @@ pub struct Marks {
     pub physical_limit: Vec<f64>,
     /// Joint torque limits (N·m).
     pub torque_limit: Option<Vec<f64>>,
+    /// Each thruster's largest force (N).
+    pub max_force: Vec<f64>,
     /// When and what the run hit.
     pub contact: Option<(f64, String)>,
 }
@@ -758,6 +760,17 @@ pub fn case_figure(
         "dashed: the printed form; axis logarithmic beyond ±1e-6, linear within".into()
     });
     panels.push(p);
+    if let Some(j) = c.thrust {
+        let forces = (0..c.n_thrust)
+            .map(|k| curve(format!("thruster {}", k + 1), tr.series(j + k), k))
+            .collect();
+        let mut p = Panel::new("Thruster forces (the filter's)", "force [N]", forces);
+        p.refs.push(zero());
+        if let Some(l) = same_value(&marks.max_force) {
+            p.refs.extend(plus_minus(l, "max_force"));
+        }
+        panels.push(p);
+    }
     let letters: Vec<Panel> = panels
         .into_iter()
         .enumerate()

@@ -46,6 +46,10 @@ pub struct Columns {
     /// (‖u_applied − u*‖), `filter_active_rows`, `filter_slack_contact`, `filter_slack_limit`,
     /// `filter_slack_torque`.
     pub filter: Option<usize>,
+    /// `thrust1..` (N): the thruster forces applied, when the filter steers them.
+    pub thrust: Option<usize>,
+    /// Number of thrust columns.
+    pub n_thrust: usize,
     /// Scene columns, added by [`Trajectory::with_scene`]: `frame<i>_x, frame<i>_y, frame<i>_z`
     /// (world position of the frame of link `i`, its back end, m) for every link, `tip_x, tip_y,
     /// tip_z` (the front end of the last link), then `pos_obstacle_<name>_x, _y, _z` per obstacle
@@ -106,6 +110,7 @@ impl Columns {
         plant: &PlantChoice,
         reference: &Reference,
         filtered: bool,
+        thrusters: usize,
     ) -> Self {
         let n = w.q_d.len();
         let mut names = vec!["t".to_string()];
@@ -147,6 +152,7 @@ impl Columns {
             names.extend(FILTER.iter().map(|s| s.to_string()));
             at
         });
+        let thrust = (thrusters > 0).then(|| block(&mut names, "thrust", thrusters));
         Self {
             names,
             n,
@@ -164,6 +170,8 @@ impl Columns {
             base,
             q_desired,
             filter,
+            thrust,
+            n_thrust: thrusters,
             scene: None,
         }
     }
@@ -313,6 +321,8 @@ pub struct Sample<'a> {
     pub base: Option<(&'a [f64], &'a [f64])>,
     /// Joint torques applied, on the AIAUV.
     pub tau: Option<&'a [f64]>,
+    /// Thruster forces applied, on the AIAUV.
+    pub thrust: Option<&'a [f64]>,
 }
 
 /// Fills rows. Allocates only in [`Recorder::new`] and when the trajectory grows.
@@ -413,6 +423,11 @@ impl Recorder {
             row[j + n] = r.change;
             row[j + n + 1] = r.active_rows as f64;
             row[j + n + 2..j + n + 5].copy_from_slice(&r.slack);
+        }
+        if let (Some(j), Some(f)) = (c.thrust, s.thrust)
+            && f.len() == c.n_thrust
+        {
+            row[j..j + c.n_thrust].copy_from_slice(f);
         }
         out.values.extend_from_slice(row);
     }

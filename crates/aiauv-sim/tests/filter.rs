@@ -175,6 +175,13 @@ fn the_thrusters_take_the_body_where_the_joints_cannot() {
     for (name, o) in &sum.obstacles {
         assert!(o.min_clearance > 0.01, "{name}: {}", o.min_clearance);
     }
+    // The thrust applied, in the trajectory and the summary, within the thrusters' 50 N.
+    let c = &out.trajectory.layout;
+    let j = c.thrust.unwrap();
+    assert_eq!(out.trajectory.columns()[j], "thrust1");
+    assert_eq!(c.n_thrust, 7);
+    let peak = sum.filter.as_ref().unwrap().max_abs_thrust.unwrap();
+    assert!(peak > 1.0 && peak <= 50.0, "{peak}");
     // Measured: joints within π/2, 118 N·m, ‖q̃(20 s)‖ = 1.6e-3 rad, no slack.
     assert!(sum.physical_limits_respected, "{}", sum.max_abs_q);
     assert!(sum.max_abs_tau.unwrap() <= 150.0);

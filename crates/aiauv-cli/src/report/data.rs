@@ -393,6 +393,7 @@ pub fn figure_marks(
         clearance: configured_clearance(prep).map(|(v, what)| (v, what.to_string())),
         physical_limit: prep.physical_limit.clone(),
         torque_limit: torque_limit(prep),
+        max_force: prep.vehicle.thrusters.iter().map(|t| t.max_force).collect(),
         contact: contact(prep, tr, &t, failure).map(|c| (c.t, c.label)),
     }
 }

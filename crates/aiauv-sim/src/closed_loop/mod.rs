@@ -94,6 +94,7 @@ fn record_row(
         filter: r.held.and_then(|h| h.2),
         base: plant.base(r.y),
         tau: r.tau,
+        thrust: plant.applied_thrust(),
     };
     rec.record(ctrl, &sample, out);
 }

@@ -361,6 +361,10 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         &plant,
         &reference,
         filter.is_some(),
+        filter
+            .as_ref()
+            .and_then(|f| f.thrusters.as_ref())
+            .map_or(0, |t| t.max_force.len()),
     );
     columns.check_unique().map_err(|name| {
         let why = format!("the output column {name:?} would appear twice; rename an obstacle");

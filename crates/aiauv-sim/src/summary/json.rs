@@ -38,6 +38,7 @@ pub const UNITS: &[(&str, &str)] = &[
     ("filter.max_change", "rad/s²"),
     ("filter.max_change_time", "s"),
     ("filter.max_slack", "[m/s², rad/s², N·m]"),
+    ("filter.max_abs_thrust", "N"),
     ("final_rpy", "rad"),
     ("xi_initial", "[rad ×n, rad/s ×n]"),
     ("xi_search_distance", "1 (‖ξ(0) − ξ_0‖ over rad and rad/s)"),

@@ -25,11 +25,19 @@ fn filter_summary(tr: &Trajectory) -> Option<FilterSummary> {
         .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
     let max_slack =
         std::array::from_fn(|c| (0..tr.len()).fold(0.0_f64, |a, r| a.max(tr.row(r)[j + 2 + c])));
+    let max_abs_thrust = tr.layout.thrust.map(|k| {
+        (0..tr.len()).fold(0.0_f64, |a, r| {
+            tr.row(r)[k..k + tr.layout.n_thrust]
+                .iter()
+                .fold(a, |a, v| a.max(v.abs()))
+        })
+    });
     Some(FilterSummary {
         active_time_s,
         max_change,
         max_change_time: t.get(r).copied().unwrap_or(0.0),
         max_slack,
+        max_abs_thrust,
     })
 }
 

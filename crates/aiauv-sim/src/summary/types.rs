@@ -116,6 +116,8 @@ pub struct FilterSummary {
     pub max_change_time: f64,
     /// Largest slack of each class: contacts (m/s²), joint limits (rad/s²), torques (N·m).
     pub max_slack: [f64; 3],
+    /// Largest thruster force applied (N), when the filter steers the thrusters.
+    pub max_abs_thrust: Option<f64>,
 }
 
 /// The closest approach to one obstacle.
