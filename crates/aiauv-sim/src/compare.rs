@@ -2,7 +2,7 @@
 
 use crate::scenes::random_scene;
 use crate::spec::{FilterSpec, PerJoint, Scenario};
-use crate::{RunError, ScenarioError, SimError, run};
+use crate::{RunError, RunOutput, ScenarioError, SimError, run};
 use aiauv_control::MarginId;
 use serde::Serialize;
 use std::time::Instant;
@@ -120,9 +120,15 @@ pub struct CompareRun {
     pub wall_time_s: f64,
 }
 
-fn record(scene: u64, method: AvoidMethod, s: &Scenario) -> CompareRun {
-    let start = Instant::now();
-    let blank = |status: &str, reason: String| CompareRun {
+/// A run that did not start: `status` (`search-failed`, `invalid`) and why.
+fn not_run(
+    scene: u64,
+    method: AvoidMethod,
+    status: &str,
+    reason: String,
+    start: Instant,
+) -> CompareRun {
+    CompareRun {
         scene,
         method,
         status: status.into(),
@@ -139,51 +145,40 @@ fn record(scene: u64, method: AvoidMethod, s: &Scenario) -> CompareRun {
         effort: f64::NAN,
         peak_torque: f64::NAN,
         wall_time_s: start.elapsed().as_secs_f64(),
-    };
-    let out = match run(s) {
-        Ok(o) => o,
-        Err(RunError::Search(e)) => return blank("search-failed", e.to_string()),
-        Err(e) => return blank("invalid", e.to_string()),
-    };
-    let sm = &out.summary;
-    let obst = sm
-        .obstacles
-        .values()
-        .map(|o| o.min_clearance)
-        .fold(f64::INFINITY, f64::min);
-    // A contact: a pair or an obstacle crossed (a joint past its barrier is not a collision).
-    let contact = matches!(
-        out.failure,
+    }
+}
+
+/// Whether the run stopped because a robot barrier of this kind was crossed: a pair or an
+/// obstacle (a contact), or a joint past its barrier (not a collision).
+fn crossed(out: &RunOutput, joint: bool) -> bool {
+    match &out.failure {
         Some(SimError::BarrierCrossed {
             robot: true,
-            margin: MarginId::Pair(_) | MarginId::Obstacle { .. },
+            margin,
             ..
-        })
-    );
-    let joint = matches!(
-        out.failure,
-        Some(SimError::BarrierCrossed {
-            robot: true,
-            margin: MarginId::Joint(_),
-            ..
-        })
-    );
-    let collision_free = !contact && sm.min_clearance > 0.0 && obst > 0.0;
-    let within_torque = sm
-        .torque_saturated_time
-        .as_ref()
-        .is_none_or(|t| t.iter().all(|v| *v == 0.0));
-    let relaxed = sm
+        }) => matches!(margin, MarginId::Joint(_)) == joint,
+        _ => false,
+    }
+}
+
+/// Why a run is not safe, in a word (see [`CompareRun::failure`]).
+fn failure_cause(
+    out: &RunOutput,
+    collision_free: bool,
+    within_torque: bool,
+) -> Option<&'static str> {
+    let relaxed = out
+        .summary
         .filter
         .as_ref()
         .is_some_and(|f| f.max_slack.iter().any(|v| *v > 0.0));
-    let failure = if !collision_free {
+    if !collision_free {
         Some(if relaxed {
             "contact after relaxing"
         } else {
             "contact"
         })
-    } else if joint {
+    } else if crossed(out, true) {
         Some("joint limit")
     } else if out.failure.is_some() {
         Some("controller stopped")
@@ -191,7 +186,30 @@ fn record(scene: u64, method: AvoidMethod, s: &Scenario) -> CompareRun {
         Some("saturated")
     } else {
         None
+    }
+}
+
+fn record(scene: u64, method: AvoidMethod, s: &Scenario) -> CompareRun {
+    let start = Instant::now();
+    let out = match run(s) {
+        Ok(o) => o,
+        Err(RunError::Search(e)) => {
+            return not_run(scene, method, "search-failed", e.to_string(), start);
+        }
+        Err(e) => return not_run(scene, method, "invalid", e.to_string(), start),
     };
+    let sm = &out.summary;
+    let obst = sm
+        .obstacles
+        .values()
+        .map(|o| o.min_clearance)
+        .fold(f64::INFINITY, f64::min);
+    let collision_free = !crossed(&out, false) && sm.min_clearance > 0.0 && obst > 0.0;
+    let within_torque = sm
+        .torque_saturated_time
+        .as_ref()
+        .is_none_or(|t| t.iter().all(|v| *v == 0.0));
+    let failure = failure_cause(&out, collision_free, within_torque);
     CompareRun {
         scene,
         method,
@@ -204,7 +222,7 @@ fn record(scene: u64, method: AvoidMethod, s: &Scenario) -> CompareRun {
         stop: out.failure.as_ref().map(|f| f.kind().to_string()),
         reason: out.failure.as_ref().map(|f| f.to_string()),
         collision_free,
-        joints_within: !joint,
+        joints_within: !crossed(&out, true),
         safe: failure.is_none(),
         failure: failure.map(str::to_string),
         converged: out.failure.is_none() && sm.final_error_norm < 1e-2,

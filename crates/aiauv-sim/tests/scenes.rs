@@ -48,14 +48,16 @@ fn comparison_is_deterministic_and_counted() {
         .unwrap();
     let b = without_times(pool.install(|| compare(&t, &f, 3, 5, 0).unwrap()));
     assert_eq!(a, b);
-    assert_eq!(a.len(), 3 * 4);
+    assert_eq!(a.len(), 3 * 5);
     assert!(a.iter().all(|r| r.method != AvoidMethod::Predicted));
     let rows = aggregate(&a);
-    assert_eq!(rows.len(), 4);
+    assert_eq!(rows.len(), 5);
     for row in &rows {
         let mine: Vec<&CompareRun> = a.iter().filter(|r| r.method == row.method).collect();
         let free = mine.iter().filter(|r| r.collision_free).count();
         assert_eq!(row.collision_free, free as f64 / 3.0);
+        let safe = mine.iter().filter(|r| r.safe).count();
+        assert_eq!(row.safe, safe as f64 / 3.0);
         let worst = mine
             .iter()
             .map(|r| r.min_clearance)

@@ -286,6 +286,45 @@ fn sizes(s: &Scenario, p: &mut Problems) {
     }
 }
 
+/// `goal.q_initial`, `goal.qdot_initial`, `goal.q_desired`, one entry a joint.
+fn goal(s: &Scenario, n: usize, p: &mut Problems) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let q0 = p.vector(
+        "goal.q_initial",
+        &s.goal.q_initial,
+        n,
+        "one angle per joint",
+    );
+    let qdot0 = p.per_joint("goal.qdot_initial", &s.goal.qdot_initial, n);
+    let q_d = p.vector(
+        "goal.q_desired",
+        &s.goal.q_desired,
+        n,
+        "one angle per joint",
+    );
+    (q0, qdot0, q_d)
+}
+
+/// The output's column names checked unique, and its size within the simulation's bounds (the
+/// written file adds the scene columns: every link frame and the tip, every obstacle).
+fn output_size(
+    s: &Scenario,
+    columns: &Columns,
+    links: usize,
+    world: &World,
+    p: &mut Problems,
+) -> Result<simulation::Estimate, ScenarioError> {
+    columns.check_unique().map_err(|name| {
+        let why = format!("the output column {name:?} would appear twice; rename an obstacle");
+        invalid("obstacles", why)
+    })?;
+    let scene = 3 * (links + 1) + 3 * world.obstacles().len();
+    let estimate = simulation::resources(&s.simulation, columns.len() + scene, p);
+    if !p.0.is_empty() {
+        return Err(ScenarioError::Invalid(std::mem::take(&mut p.0)));
+    }
+    Ok(estimate)
+}
+
 /// Validates a scenario and builds its run objects. Every problem found is reported at once.
 ///
 /// # Errors
@@ -301,19 +340,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let n = s.vehicle.link_lengths.len().saturating_sub(1).max(1);
     let vehicle = vehicle::build_vehicle(&s.vehicle, &axes, &mut p);
     let cc = chain_and_collision(s, &axes, vehicle.as_ref(), &mut p);
-    let q0 = p.vector(
-        "goal.q_initial",
-        &s.goal.q_initial,
-        n,
-        "one angle per joint",
-    );
-    let qdot0 = p.per_joint("goal.qdot_initial", &s.goal.qdot_initial, n);
-    let q_d = p.vector(
-        "goal.q_desired",
-        &s.goal.q_desired,
-        n,
-        "one angle per joint",
-    );
+    let (q0, qdot0, q_d) = goal(s, n, &mut p);
     let reference = controller::reference(s, &q_d, &mut p);
     let (q_lim, phys) = limits(s, n, &mut p);
     let parts = controller::weights(s, n, &mut p);
@@ -366,16 +393,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
             .and_then(|f| f.thrusters.as_ref())
             .map_or(0, |t| t.max_force.len()),
     );
-    columns.check_unique().map_err(|name| {
-        let why = format!("the output column {name:?} would appear twice; rename an obstacle");
-        invalid("obstacles", why)
-    })?;
-    // The written file adds the scene columns: every link frame and the tip, every obstacle.
-    let scene = 3 * (vehicle.links.len() + 1) + 3 * world.obstacles().len();
-    let estimate = simulation::resources(&s.simulation, columns.len() + scene, &mut p);
-    if !p.0.is_empty() {
-        return Err(ScenarioError::Invalid(p.0));
-    }
+    let estimate = output_size(s, &columns, vehicle.links.len(), &world, &mut p)?;
     Ok(Prepared {
         name: s.name.clone(),
         n,

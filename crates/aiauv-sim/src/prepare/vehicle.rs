@@ -96,6 +96,16 @@ pub(super) fn plant(s: &Scenario, vehicle: Option<&Vehicle>, p: &mut Problems) -
     }
 }
 
+/// A thruster of the spec (its link 1-based there, 0-based here).
+fn thruster(t: &crate::spec::ThrusterSpec) -> Thruster {
+    Thruster {
+        link: t.link.wrapping_sub(1),
+        position: Vector3::from(t.position),
+        direction: Vector3::from(t.direction),
+        max_force: t.max_force,
+    }
+}
+
 /// The vehicle of a scenario, or `None` with the problems recorded.
 pub(super) fn build_vehicle(
     v: &crate::spec::VehicleSpec,
@@ -156,37 +166,31 @@ pub(super) fn build_vehicle(
             .collect(),
         axes: axes.to_vec(),
         hydro,
-        thrusters: v
-            .thrusters
-            .iter()
-            .map(|t| Thruster {
-                link: t.link.wrapping_sub(1),
-                position: Vector3::from(t.position),
-                direction: Vector3::from(t.direction),
-                max_force: t.max_force,
-            })
-            .collect(),
+        thrusters: v.thrusters.iter().map(thruster).collect(),
         effects: aiauv_model::Effects::ALL,
     };
-    match vehicle.validate() {
-        Ok(()) => Some(vehicle),
-        Err(e) => {
-            match &e {
-                aiauv_model::ModelError::NotPositive { field, value } => {
-                    p.push(
-                        field.clone(),
-                        format!("= {value} must be a finite number > 0"),
-                    );
-                }
-                aiauv_model::ModelError::Negative { field, value } => {
-                    p.push(
-                        field.clone(),
-                        format!("= {value} must be a finite number ≥ 0"),
-                    );
-                }
-                _ => p.push("vehicle", e.to_string()),
-            }
-            None
+    validated(vehicle, p)
+}
+
+/// The vehicle if the model accepts it; its refusal recorded with the field otherwise.
+fn validated(vehicle: Vehicle, p: &mut Problems) -> Option<Vehicle> {
+    let Err(e) = vehicle.validate() else {
+        return Some(vehicle);
+    };
+    match &e {
+        aiauv_model::ModelError::NotPositive { field, value } => {
+            p.push(
+                field.clone(),
+                format!("= {value} must be a finite number > 0"),
+            );
         }
+        aiauv_model::ModelError::Negative { field, value } => {
+            p.push(
+                field.clone(),
+                format!("= {value} must be a finite number ≥ 0"),
+            );
+        }
+        _ => p.push("vehicle", e.to_string()),
     }
+    None
 }

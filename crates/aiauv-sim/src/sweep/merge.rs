@@ -45,33 +45,7 @@ pub fn merge(dir: &Path) -> Result<Finished, SweepError> {
         dir: dir.into(),
         message,
     };
-    let mut found: Vec<(u64, u64, PathBuf)> = Vec::new();
-    for e in std::fs::read_dir(dir).map_err(SweepError::io(dir))? {
-        let e = e.map_err(SweepError::io(dir))?;
-        if let Some((i, n)) = e.file_name().to_str().and_then(shard_of) {
-            found.push((i, n, e.path()));
-        }
-    }
-    found.sort();
-    let Some(&(_, count, _)) = found.first() else {
-        return Err(fail("no shard-i-of-N.parquet files in it".into()));
-    };
-    let counts: std::collections::BTreeSet<u64> = found.iter().map(|f| f.1).collect();
-    if counts.len() > 1 {
-        return Err(fail(format!(
-            "shards of different counts N = {counts:?}; keep the shards of one sharding"
-        )));
-    }
-    let missing: Vec<String> = (0..count)
-        .filter(|i| !found.iter().any(|f| f.0 == *i))
-        .map(|i| i.to_string())
-        .collect();
-    if !missing.is_empty() {
-        return Err(fail(format!(
-            "shard(s) {} of {count} missing (shard-i-of-{count}.parquet)",
-            missing.join(", ")
-        )));
-    }
+    let found = find_shards(dir)?;
     let mut study: Option<(Study, Layout, PathBuf)> = None;
     let mut rows: Vec<Row> = Vec::new();
     for (i, n, path) in &found {
@@ -106,34 +80,7 @@ pub fn merge(dir: &Path) -> Result<Finished, SweepError> {
             index: *i,
             count: *n,
         };
-        if t.get(meta::SHARD) != Some(&format!("{i}/{n}")) {
-            return Err(fail(format!(
-                "{} says it is shard {:?}",
-                path.display(),
-                t.get(meta::SHARD)
-            )));
-        }
-        let columns: Vec<(String, _)> = layout
-            .columns
-            .iter()
-            .map(|c| (c.name.clone(), c.kind))
-            .collect();
-        if t.columns != columns {
-            return Err(fail(format!(
-                "{} does not have the columns of its study",
-                path.display()
-            )));
-        }
-        let expected: Vec<u64> = (0..s.runs()).filter(|r| shard.contains(*r)).collect();
-        let got: Vec<u64> = t.rows.iter().map(Row::run).collect();
-        if got != expected {
-            return Err(fail(format!(
-                "{} holds {} runs, not the {} runs of shard {i}/{n}",
-                path.display(),
-                got.len(),
-                expected.len()
-            )));
-        }
+        check_shard(&t, path, shard, s, layout).map_err(fail)?;
         rows.extend(t.rows);
     }
     let (study, layout, _) = study.expect("at least one shard");
@@ -147,6 +94,82 @@ pub fn merge(dir: &Path) -> Result<Finished, SweepError> {
         resumed: 0,
         wall_s: start.elapsed().as_secs_f64(),
     })
+}
+
+/// Every `shard-i-of-N.parquet` of `dir`, sorted: one N, and every i of it there.
+fn find_shards(dir: &Path) -> Result<Vec<(u64, u64, PathBuf)>, SweepError> {
+    let fail = |message: String| SweepError::Merge {
+        dir: dir.into(),
+        message,
+    };
+    let mut found: Vec<(u64, u64, PathBuf)> = Vec::new();
+    for e in std::fs::read_dir(dir).map_err(SweepError::io(dir))? {
+        let e = e.map_err(SweepError::io(dir))?;
+        if let Some((i, n)) = e.file_name().to_str().and_then(shard_of) {
+            found.push((i, n, e.path()));
+        }
+    }
+    found.sort();
+    let Some(&(_, count, _)) = found.first() else {
+        return Err(fail("no shard-i-of-N.parquet files in it".into()));
+    };
+    let counts: std::collections::BTreeSet<u64> = found.iter().map(|f| f.1).collect();
+    if counts.len() > 1 {
+        return Err(fail(format!(
+            "shards of different counts N = {counts:?}; keep the shards of one sharding"
+        )));
+    }
+    let missing: Vec<String> = (0..count)
+        .filter(|i| !found.iter().any(|f| f.0 == *i))
+        .map(|i| i.to_string())
+        .collect();
+    if !missing.is_empty() {
+        return Err(fail(format!(
+            "shard(s) {} of {count} missing (shard-i-of-{count}.parquet)",
+            missing.join(", ")
+        )));
+    }
+    Ok(found)
+}
+
+/// A shard's table says it is `shard`, has its study's columns and holds exactly its runs.
+fn check_shard(
+    t: &ReadTable,
+    path: &Path,
+    shard: Shard,
+    s: &Study,
+    layout: &Layout,
+) -> Result<(), String> {
+    let (i, n) = (shard.index, shard.count);
+    if t.get(meta::SHARD) != Some(&format!("{i}/{n}")) {
+        return Err(format!(
+            "{} says it is shard {:?}",
+            path.display(),
+            t.get(meta::SHARD)
+        ));
+    }
+    let columns: Vec<(String, _)> = layout
+        .columns
+        .iter()
+        .map(|c| (c.name.clone(), c.kind))
+        .collect();
+    if t.columns != columns {
+        return Err(format!(
+            "{} does not have the columns of its study",
+            path.display()
+        ));
+    }
+    let expected: Vec<u64> = (0..s.runs()).filter(|r| shard.contains(*r)).collect();
+    let got: Vec<u64> = t.rows.iter().map(Row::run).collect();
+    if got != expected {
+        return Err(format!(
+            "{} holds {} runs, not the {} runs of shard {i}/{n}",
+            path.display(),
+            got.len(),
+            expected.len()
+        ));
+    }
+    Ok(())
 }
 
 /// The study of a finished table (`runs.parquet` or a shard), rebuilt from its metadata.

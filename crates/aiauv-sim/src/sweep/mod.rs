@@ -24,6 +24,7 @@ mod path;
 mod row;
 mod runner;
 mod slurm;
+mod spec;
 mod study;
 mod table;
 
@@ -35,7 +36,6 @@ pub use path::{FieldPath, Segment};
 pub use row::{Cell, Column, Kind, Layout, OUTCOMES, Row, at};
 pub use runner::{Finished, Options, Shard, read_table, run_sweep};
 pub use slurm::{SlurmJob, batch_script, shell_quote};
-pub use study::{
-    MAX_RUNS, Param, ParamSpec, ReportSpec, Sample, ScenesSpec, Study, StudySpec, load_base,
-};
+pub use spec::{ParamSpec, ReportSpec, ScenesSpec, StudySpec};
+pub use study::{MAX_RUNS, Param, Sample, Study, load_base};
 pub use table::{PARQUET, ReadTable, csv_bytes};

@@ -305,19 +305,7 @@ pub fn run_sweep(study: &Study, dir: &Path, opts: &Options) -> Result<Finished, 
         });
     }
     rows.sort_by_key(Row::run);
-    let (aggregate, files) = match opts.shard {
-        Some(shard) => {
-            let path = shard.file(dir);
-            let m = table_meta(study, opts.shard);
-            let m: Vec<(&str, &str)> = m.iter().map(|(k, v)| (*k, v.as_str())).collect();
-            write_parquet(&path, &layout, &rows, &m)?;
-            (None, vec![path])
-        }
-        None => {
-            let (a, f) = write_complete(study, &layout, &rows, dir)?;
-            (Some(a), f)
-        }
-    };
+    let (aggregate, files) = write_outputs(study, &layout, &rows, dir, opts.shard)?;
     drop(journal);
     std::fs::remove_file(&jpath).map_err(SweepError::io(&jpath))?;
     Ok(Finished {
@@ -327,6 +315,30 @@ pub fn run_sweep(study: &Study, dir: &Path, opts: &Options) -> Result<Finished, 
         files,
         resumed,
         wall_s: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// What a finished sweep writes: a shard's Parquet table, or the whole study's tables and
+/// aggregate.
+fn write_outputs(
+    study: &Study,
+    layout: &Layout,
+    rows: &[Row],
+    dir: &Path,
+    shard: Option<Shard>,
+) -> Result<(Option<Aggregate>, Vec<PathBuf>), SweepError> {
+    Ok(match shard {
+        Some(shard) => {
+            let path = shard.file(dir);
+            let m = table_meta(study, Some(shard));
+            let m: Vec<(&str, &str)> = m.iter().map(|(k, v)| (*k, v.as_str())).collect();
+            write_parquet(&path, layout, rows, &m)?;
+            (None, vec![path])
+        }
+        None => {
+            let (a, f) = write_complete(study, layout, rows, dir)?;
+            (Some(a), f)
+        }
     })
 }
 

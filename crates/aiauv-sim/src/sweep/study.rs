@@ -19,9 +19,10 @@
 //! seed = 7
 //! ```
 
-use super::dist::{Dist, GridSpec, NormalSpec, grid_values};
+use super::dist::Dist;
 use super::error::{StudyProblem, SweepError};
 use super::path::FieldPath;
+use super::spec::{StudySpec, apply_set, check_outcome_and_size, parse_params};
 use crate::scenes::random_scene;
 use crate::{BUILTIN, Scenario, prepare};
 use rand::SeedableRng;
@@ -34,96 +35,6 @@ use toml::Value;
 /// The most runs a study may hold (samples × grid cells): a million runs of the paper's case 2
 /// are ≈ 15 core-hours, and every run's scenario is built and checked before any runs.
 pub const MAX_RUNS: u64 = 1_000_000;
-
-/// A study file as written.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct StudySpec {
-    /// Short name.
-    pub name: String,
-    /// What the study asks.
-    #[serde(default)]
-    pub description: String,
-    /// A built-in scenario name or a scenario file (relative to the study file).
-    pub base: String,
-    /// Samples per grid cell (every run when there is no grid).
-    #[serde(default = "one")]
-    pub samples: u64,
-    /// Seed of every random stream.
-    pub seed: u64,
-    /// Fixed changes to the base scenario, by path.
-    #[serde(default)]
-    pub set: BTreeMap<String, Value>,
-    /// The swept fields.
-    #[serde(default, rename = "param")]
-    pub params: Vec<ParamSpec>,
-    /// Random obstacle scenes.
-    #[serde(default)]
-    pub scenes: Option<ScenesSpec>,
-    /// What the report plots.
-    #[serde(default)]
-    pub report: ReportSpec,
-}
-
-fn one() -> u64 {
-    1
-}
-
-/// `[[param]]`: a field and one distribution.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "kebab-case")]
-pub struct ParamSpec {
-    /// Path of the field in the scenario.
-    pub path: String,
-    /// `[low, high]`.
-    #[serde(default)]
-    pub uniform: Option<[f64; 2]>,
-    /// `{ mean, std, low, high }`.
-    #[serde(default)]
-    pub normal: Option<NormalSpec>,
-    /// `[low, high]`, `0 < low`.
-    #[serde(default)]
-    pub log_uniform: Option<[f64; 2]>,
-    /// Values drawn with equal probability.
-    #[serde(default)]
-    pub choice: Option<Vec<Value>>,
-    /// Values of a full-factorial grid.
-    #[serde(default)]
-    pub grid: Option<GridSpec>,
-}
-
-/// `[scenes]`: every run gets random obstacles ([`random_scene`]) in place of the base's. The
-/// scene index is the run's replicate: every grid cell draws from the same scene stream, and
-/// sees the same scenes where the swept fields do not change which draws are clear of the start
-/// and the goal (the barrier weights, the estimates; not the link shape or the goal).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ScenesSpec {
-    /// Seed of the scenes (default: the study's seed).
-    #[serde(default)]
-    pub seed: Option<u64>,
-}
-
-/// `[report]`: the outcome plotted against every swept parameter.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ReportSpec {
-    /// A numeric outcome column (default `settle_time_1e-2`).
-    #[serde(default = "default_outcome")]
-    pub outcome: String,
-}
-
-fn default_outcome() -> String {
-    "settle_time_1e-2".into()
-}
-
-impl Default for ReportSpec {
-    fn default() -> Self {
-        Self {
-            outcome: default_outcome(),
-        }
-    }
-}
 
 /// A swept field, checked.
 #[derive(Debug, Clone, PartialEq)]
@@ -184,7 +95,7 @@ fn fnv1a(parts: &[&str]) -> String {
     format!("{h:016x}")
 }
 
-fn problem(field: impl Into<String>, message: impl Into<String>) -> StudyProblem {
+pub(super) fn problem(field: impl Into<String>, message: impl Into<String>) -> StudyProblem {
     StudyProblem {
         field: field.into(),
         message: message.into(),
@@ -192,7 +103,7 @@ fn problem(field: impl Into<String>, message: impl Into<String>) -> StudyProblem
 }
 
 /// The scenario of a TOML tree, or why the scenario reader refuses it.
-fn read_scenario(tree: &Value) -> Result<Scenario, String> {
+pub(super) fn read_scenario(tree: &Value) -> Result<Scenario, String> {
     Scenario::deserialize(tree.clone()).map_err(|e| e.to_string().trim().replace('\n', " "))
 }
 
@@ -215,40 +126,6 @@ pub fn load_base(name: &str, dir: &Path) -> Result<Scenario, StudyProblem> {
     Scenario::from_toml(&text).map_err(|e| problem("base", format!("{}: {e}", path.display())))
 }
 
-impl ParamSpec {
-    fn dist(&self) -> Result<Dist, String> {
-        let mut found = Vec::new();
-        if let Some([low, high]) = self.uniform {
-            found.push(Dist::Uniform { low, high });
-        }
-        if let Some(n) = &self.normal {
-            found.push(Dist::Normal(n.clone()));
-        }
-        if let Some([low, high]) = self.log_uniform {
-            found.push(Dist::LogUniform { low, high });
-        }
-        if let Some(v) = &self.choice {
-            found.push(Dist::Choice(v.clone()));
-        }
-        if let Some(g) = &self.grid {
-            if let GridSpec::Range(r) = g
-                && !(1..=MAX_RUNS).contains(&(r.count as u64))
-            {
-                return Err(format!(
-                    "grid count = {} must be between 1 and {MAX_RUNS}",
-                    r.count
-                ));
-            }
-            found.push(Dist::Grid(grid_values(g)));
-        }
-        match found.len() {
-            1 => Ok(found.pop().expect("one")),
-            0 => Err("needs one distribution: uniform, normal, log-uniform, choice or grid".into()),
-            _ => Err("has more than one distribution; give exactly one".into()),
-        }
-    }
-}
-
 /// Joints of a scenario tree (`goal.q_initial`'s length) and links (`vehicle.link_lengths`').
 fn sizes(tree: &Value) -> (usize, usize) {
     let len = |a: &str, b: &str| {
@@ -262,7 +139,7 @@ fn sizes(tree: &Value) -> (usize, usize) {
 
 /// Sets `path` to `value` in `tree`, spreading a scalar over the joints (or the links, under
 /// `vehicle`).
-fn set_in(tree: &mut Value, path: &FieldPath, value: Value) -> Result<(), String> {
+pub(super) fn set_in(tree: &mut Value, path: &FieldPath, value: Value) -> Result<(), String> {
     let (joints, links) = sizes(tree);
     let n = if path.root() == "vehicle" {
         links
@@ -313,86 +190,9 @@ impl Study {
             problems.push(problem("samples", "must be at least 1"));
         }
         let base_toml = base.to_toml();
-        let mut tree = Value::try_from(&base).expect("a scenario always serialises");
-        for (path, value) in &spec.set {
-            let field = format!("set.{path:?}");
-            match FieldPath::parse(path) {
-                Err(m) => problems.push(problem(field, m)),
-                Ok(p) => {
-                    if let Err(m) = set_in(&mut tree, &p, value.clone()) {
-                        problems.push(problem(field, m));
-                    }
-                }
-            }
-        }
-        if spec.scenes.is_some()
-            && let Some(t) = tree.as_table_mut()
-        {
-            // The scenes replace the base's obstacles.
-            t.remove("obstacles");
-        }
-        let base_scenario = match read_scenario(&tree) {
-            Ok(s) => Some(s),
-            Err(m) => {
-                problems.push(problem("set", format!("the base scenario refuses it: {m}")));
-                None
-            }
-        };
-        let mut params = Vec::new();
-        for (k, ps) in spec.params.iter().enumerate() {
-            let field = format!("param[{k}] ({})", ps.path);
-            let path = FieldPath::parse(&ps.path).map_err(|m| problem(&field, m));
-            let dist = ps.dist().map_err(|m| problem(&field, m));
-            match (path, dist) {
-                (Ok(path), Ok(dist)) => {
-                    for m in dist.problems() {
-                        problems.push(problem(&field, m));
-                    }
-                    if params.iter().any(|p: &Param| p.path == path) {
-                        problems.push(problem(&field, "this path is swept twice"));
-                    }
-                    params.push(Param { path, dist });
-                }
-                (a, b) => problems.extend(a.err().into_iter().chain(b.err())),
-            }
-        }
-        if spec.scenes.is_some() {
-            for p in &params {
-                if p.path.root() == "obstacles" {
-                    problems.push(problem(
-                        format!("param {}", p.path),
-                        "[scenes] draws the obstacles, so obstacle fields cannot be swept with it",
-                    ));
-                }
-            }
-        }
-        if !super::row::OUTCOMES.contains(&spec.report.outcome.as_str()) {
-            problems.push(problem(
-                "report.outcome",
-                format!(
-                    "{:?} is not a numeric outcome; choose one of {}",
-                    spec.report.outcome,
-                    super::row::OUTCOMES.join(", ")
-                ),
-            ));
-        }
-        let runs = params
-            .iter()
-            .filter_map(|p| match &p.dist {
-                Dist::Grid(v) => Some(v.len() as u64),
-                _ => None,
-            })
-            .try_fold(spec.samples, u64::checked_mul);
-        if runs.is_none_or(|r| r > MAX_RUNS) {
-            problems.push(problem(
-                "samples",
-                format!(
-                    "{} samples × the grid cells make {} runs, more than the {MAX_RUNS} a study may hold; split the study",
-                    spec.samples,
-                    runs.map_or("more than 2^64".to_string(), |r| r.to_string())
-                ),
-            ));
-        }
+        let (tree, base_scenario) = apply_set(&spec, &base, &mut problems);
+        let params = parse_params(&spec, &mut problems);
+        check_outcome_and_size(&spec, &params, &mut problems);
         let (Some(base_scenario), true) = (base_scenario, problems.is_empty()) else {
             return Err(SweepError::Invalid(problems));
         };
