@@ -8,11 +8,15 @@
 use serde::{Deserialize, Serialize};
 
 mod diagnose;
+mod filter;
+mod goal;
 mod reference;
 mod vehicle;
 mod world;
 
 pub use diagnose::{Diagnostic, diagnose};
+pub use filter::FilterSpec;
+pub use goal::{GoalSpec, TrajectorySpec};
 pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
 pub use vehicle::{PlantModel, PlantSpec, ThrusterSpec, VehicleSpec};
 pub use world::{MotionSpec, ObstacleSpec, ShapeSpec};
@@ -69,100 +73,6 @@ pub struct Scenario {
     pub filter: Option<FilterSpec>,
     /// Integration and output settings.
     pub simulation: SimulationSpec,
-}
-
-/// `[filter]`: the safety filter (second-order control barrier functions for the joint limits
-/// and the self-collision pairs, the torque limits of `plant.torque_limit`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FilterSpec {
-    /// `α₁, α₂` (1/s) of `ḧ + (α₁ + α₂) ḣ + α₁α₂ h ≥ |a_h|ᵀ w̄`.
-    #[serde(default = "default_alpha")]
-    pub alpha: [f64; 2],
-    /// Clearance (m) every collision pair keeps.
-    #[serde(default = "default_filter_clearance")]
-    pub clearance: f64,
-    /// Bound `w̄` (rad/s²) on the model mismatch the rows are robust to: one or per joint.
-    #[serde(default = "zero")]
-    pub w_bar: PerJoint,
-    /// Exact-penalty weights of the slacks: contacts, joint limits, torques.
-    #[serde(default = "default_slack_weights")]
-    pub slack_weights: [f64; 3],
-    /// The thrusters as inputs of the filter too: their forces may leave `plant.thrust`, within
-    /// each thruster's `max_force`, where the joints alone cannot keep a row (AIAUV).
-    #[serde(default)]
-    pub thrusters: bool,
-    /// Weight of `‖δ‖²` (the thrust change, N) beside `‖u − u*‖²` ((rad/s²)²/N²).
-    #[serde(default = "default_thrust_weight")]
-    pub thrust_weight: f64,
-}
-
-fn default_alpha() -> [f64; 2] {
-    [5.0, 5.0]
-}
-
-fn default_filter_clearance() -> f64 {
-    0.02
-}
-
-fn default_slack_weights() -> [f64; 3] {
-    [1e6, 1e4, 1e2]
-}
-
-fn default_thrust_weight() -> f64 {
-    0.01
-}
-
-impl Default for FilterSpec {
-    fn default() -> Self {
-        Self {
-            alpha: default_alpha(),
-            clearance: default_filter_clearance(),
-            w_bar: zero(),
-            slack_weights: default_slack_weights(),
-            thrusters: false,
-            thrust_weight: default_thrust_weight(),
-        }
-    }
-}
-
-/// Initial state and setpoint or trajectory (absolute joint angles, rad).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct GoalSpec {
-    /// `q(0)`.
-    pub q_initial: Vec<f64>,
-    /// `q̇(0)`.
-    pub qdot_initial: PerJoint,
-    /// `q_d`: the setpoint, or the centre of a `sinusoid` trajectory.
-    pub q_desired: Vec<f64>,
-    /// A joint trajectory `q_d(t)` to track instead of the setpoint (none: the paper's setpoint).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub trajectory: Option<TrajectorySpec>,
-}
-
-/// A joint trajectory `q_d(t)` (tracking; the paper's future work).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum TrajectorySpec {
-    /// Rest-to-rest minimum-jerk segments through `points` (rad) reached at `times` (s); held at
-    /// the first point before the first time and at the last after the last.
-    Waypoints {
-        /// Strictly increasing times (s).
-        times: Vec<f64>,
-        /// One configuration per time (rad).
-        points: Vec<Vec<f64>>,
-    },
-    /// `q_d(t) = q_desired + amplitude ∘ sin(2π t / period + phase)`.
-    Sinusoid {
-        /// Amplitude (rad): one for every joint, or per joint.
-        amplitude: PerJoint,
-        /// Period (s).
-        period: f64,
-        /// Phase (rad): one for every joint, or per joint.
-        #[serde(default = "zero")]
-        phase: PerJoint,
-    },
 }
 
 /// Barrier functions.

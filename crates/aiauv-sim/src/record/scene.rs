@@ -1,0 +1,68 @@
+//! The scene columns of a trajectory: where every link frame and obstacle is in the world.
+
+use super::Trajectory;
+use aiauv_model::Chain;
+use aiauv_model::dynamics::quat_to_matrix;
+use aiauv_model::geometry::Shape;
+use nalgebra::{Matrix3, Vector3};
+
+impl Trajectory {
+    /// This trajectory with the scene columns ([`Columns::scene`]) appended: where every link
+    /// frame and obstacle is in the world at each sample, for tools that draw the scene. The base
+    /// pose is that of the run (`base_*` columns) or, on the double integrator, the origin (as the
+    /// obstacle clearances assume). Already present: returned unchanged.
+    pub fn with_scene(&self, chain: &Chain, world: &crate::World) -> Trajectory {
+        if self.layout.scene.is_some() {
+            return self.clone();
+        }
+        let mut layout = self.layout.clone();
+        let at = layout.names.len();
+        let axes = ["x", "y", "z"];
+        for i in 1..=chain.links() {
+            layout
+                .names
+                .extend(axes.iter().map(|a| format!("frame{i}_{a}")));
+        }
+        layout.names.extend(axes.iter().map(|a| format!("tip_{a}")));
+        for o in world.obstacles() {
+            layout
+                .names
+                .extend(axes.iter().map(|a| format!("pos_obstacle_{}_{a}", o.name)));
+        }
+        layout.scene = Some(at);
+        let (old, new) = (self.layout.len(), layout.len());
+        let mut values = Vec::with_capacity(self.len() * new);
+        let mut pose = chain.new_pose();
+        let n = chain.joints();
+        for k in 0..self.len() {
+            let row = self.row(k);
+            values.extend_from_slice(row);
+            chain.pose_into(&row[self.layout.q..self.layout.q + n], &mut pose);
+            let (p, r) = match self.layout.base {
+                Some(j) => (
+                    Vector3::new(row[j], row[j + 1], row[j + 2]),
+                    quat_to_matrix(&row[j + 3..j + 7]),
+                ),
+                None => (Vector3::zeros(), Matrix3::identity()),
+            };
+            let w = |v: Vector3<f64>| p + r * v;
+            for o in &pose.origins {
+                values.extend_from_slice(w(*o).as_slice());
+            }
+            let last = chain.links() - 1;
+            let tip = pose.origins[last] + pose.rotations[last].column(0) * chain.lengths()[last];
+            values.extend_from_slice(w(tip).as_slice());
+            for o in world.obstacles() {
+                let v = match o.at(row[0]) {
+                    Shape::Sphere { centre, .. } => centre,
+                    Shape::Capsule { a, .. } => a,
+                    Shape::HalfSpace { point, .. } => point,
+                };
+                values.extend_from_slice(v.as_slice());
+            }
+            debug_assert_eq!(values.len(), (k + 1) * new);
+        }
+        debug_assert!(new >= old);
+        Trajectory { layout, values }
+    }
+}
