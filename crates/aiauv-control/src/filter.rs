@@ -519,7 +519,6 @@ fn cross(x: &Vector3<f64>, y: &Vector3<f64>) -> Vector3<f64> {
 
 /// The row of obstacle `o` against link `link` into `a` (over q̈) and `t` (over the thrusters'
 /// `δ`, when they are inputs); returns `(c_h, ḣ, h)`.
-#[allow(clippy::too_many_arguments)]
 fn obstacle_row(
     w: &BarrierWeights,
     st: &FilterState<'_>,
