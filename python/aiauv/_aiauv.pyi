@@ -200,10 +200,15 @@ class Plant:
     def __init__(self, scenario: Union[Scenario, str], rigid: bool = False) -> None:
         """`rigid=True`: no added mass, drag, gravity or buoyancy (Pinocchio's rigid limit)."""
     def initial_state(self, q: Optional[ArrayLike] = None, qdot: Optional[ArrayLike] = None) -> FloatArray: ...
-    def derivative(self, state: ArrayLike, command: ArrayLike) -> FloatArray:
-        """ẏ under the held command (torques saturated at plant.torque_limit)."""
+    def derivative(
+        self, state: ArrayLike, command: ArrayLike, thrust: Optional[ArrayLike] = None
+    ) -> FloatArray:
+        """ẏ under the held command (torques saturated at plant.torque_limit); thrust sets the
+        thruster forces (saturated at max_force) from then on."""
     @property
     def applied_torques(self) -> Optional[FloatArray]: ...
+    @property
+    def applied_thrust(self) -> Optional[FloatArray]: ...
     def mass_matrix(self, q: ArrayLike) -> FloatArray:
         """M(q), (6+n) × (6+n), base twist first."""
     def forward_dynamics(

@@ -138,18 +138,30 @@ impl PyPlant {
 
     /// `ẏ` of the plant in state `state` under the command `command` (joint torques in N·m on
     /// the AIAUV, saturated at `plant.torque_limit`; joint accelerations on the double
-    /// integrator). Raises `ModelError` for a wrong length or a mass matrix that is not
-    /// positive definite.
+    /// integrator). `thrust` (N, one per thruster; AIAUV) sets the thruster forces, saturated at
+    /// each `max_force`, for this call and the following ones (a controller's `thrust` when its
+    /// filter steers the thrusters); without it the last ones set, or `plant.thrust`, apply.
+    /// Raises `ModelError` for a wrong length or a mass matrix that is not positive definite.
+    #[pyo3(signature = (state, command, thrust = None))]
     fn derivative<'py>(
         &mut self,
         py: Python<'py>,
         state: &Bound<'py, PyAny>,
         command: &Bound<'py, PyAny>,
+        thrust: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (dim, n) = (self.sim.dim(), self.sim.n());
         let u = to_vec(command)?;
         if u.len() != n {
             return Err(wrong("command", n, u.len()));
+        }
+        if let Some(f) = thrust {
+            let f = to_vec(f)?;
+            let m = self.sim.applied_thrust().map_or(0, <[f64]>::len);
+            if f.len() != m {
+                return Err(wrong("thrust", m, f.len()));
+            }
+            self.sim.set_thrust(&f);
         }
         let Self { sim, dy, .. } = self;
         with_slice(state, |y| {
@@ -165,6 +177,12 @@ impl PyPlant {
     #[getter]
     fn applied_torques<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
         self.sim.applied_torques().map(|t| vec1(py, t))
+    }
+
+    /// The thruster forces the plant applies (N, saturated at `max_force`), AIAUV only.
+    #[getter]
+    fn applied_thrust<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.sim.applied_thrust().map(|t| vec1(py, t))
     }
 
     /// The mass matrix `M(q)` (rigid and added mass), `(6 + n) × (6 + n)`, base twist first.

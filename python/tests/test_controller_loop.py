@@ -8,6 +8,7 @@ in another order); the tolerance 1e-12 is ~15x above, the project's promise.
 """
 
 import numpy as np
+import pytest
 
 import aiauv
 
@@ -98,6 +99,16 @@ def test_controller_telemetry():
     np.testing.assert_array_equal(tau, ctrl.command)
     # No thrust in case 2, and no filter to steer it: one zero per thruster.
     np.testing.assert_array_equal(ctrl.thrust, np.zeros(7))
+    # A plant takes the thrust a filter chose: saturated at max_force (50 N), kept, and felt.
+    plant = aiauv.Plant(s)
+    np.testing.assert_array_equal(plant.applied_thrust, np.zeros(7))
+    bare = plant.derivative(y, tau)
+    pushed = plant.derivative(y, tau, thrust=[80.0, 0, 0, 0, 0, 0, -10.0])
+    np.testing.assert_array_equal(plant.applied_thrust, [50.0, 0, 0, 0, 0, 0, -10.0])
+    assert np.abs(pushed - bare).max() > 1e-3
+    np.testing.assert_array_equal(plant.derivative(y, tau), pushed)
+    with pytest.raises(aiauv.ModelError):
+        plant.derivative(y, tau, thrust=[1.0])
     # ξ advanced over dt from where it was evaluated.
     np.testing.assert_array_equal(ctrl.xi_evaluated, xi0)
     assert np.abs(ctrl.xi - xi0).max() > 0

@@ -49,8 +49,14 @@
 //! limits before torques:
 //!
 //! ```text
-//! minimise ½‖u − u*‖² + Σ_c (ρ_c s_c + ½ s_c²)   subject to   a_h u + s_{c(h)} ≥ b_h,  s ≥ 0,
+//! minimise ½‖u − u*‖² + ½ w_δ ‖δ‖² + Σ_c (ρ_c s_c + ½ s_c²)
+//! subject to   a_h u + t_h δ + s_{c(h)} ≥ b_h,   s ≥ 0,   |τ_thr,0 + δ| ≤ F,
 //! ```
+//!
+//! `δ` the thrusters' forces beyond the nominal `τ_thr,0` when they are inputs too
+//! ([`ThrusterInputs`]; absent otherwise): an obstacle row sees them through the base's response
+//! `ν̇_b = A q̈ + a + E δ`, `E = M̂_bb⁻¹ B_b`, a torque row through `T` of (41); their bounds `F`
+//! (`max_force`) have no slack.
 //!
 //! always feasible, solved by [`crate::qp::DenseQp`]. The penalty is exact (linear in `s`): while
 //! a class's rows can hold with multipliers below `ρ_c`, its slack is zero and they hold exactly
@@ -629,8 +635,8 @@ fn link_axis(
 /// (`free[k] = (G_k, Ġ_k)`), `Π = I − nnᵀ`, the distance's Hessian in σ is
 /// `H_kl = (Π G_k)·(Π G_l) / d` and its rate `g_k = (Π ṙ)·G_k / d + n·Ġ_k`; the minimiser moves
 /// at `σ̇ = −H⁻¹ g`, so `ḧ = ḧ_held − gᵀ H⁻¹ g` (returned: `gᵀ H⁻¹ g ≥ 0`). Two parallel axes
-/// (the Schur complement below 1e-6 of its diagonal) leave the minimiser a line: only the first
-/// parameter slides.
+/// leave the minimiser a line and `H` singular: the second parameter's Schur complement is
+/// regularised by 1e-12 of its diagonal.
 fn sliding(
     nrm: &Vector3<f64>,
     d: f64,
@@ -657,13 +663,11 @@ fn sliding(
                 return if h11 > 0.0 { g1 * g1 / h11 } else { 0.0 };
             }
             let h01 = p0.dot(&p1) / d;
-            let schur = h11 - h01 * h01 / h00;
-            let mut q = g0 * g0 / h00;
-            if schur > 1e-6 * h11 {
-                let e = g1 - h01 * g0 / h00;
-                q += e * e / schur;
-            }
-            q
+            let schur = (h11 - h01 * h01 / h00).max(0.0);
+            let e = g1 - h01 * g0 / h00;
+            // Regularised by 1e-12 of the diagonal: exact (to rounding) for axes more than
+            // about 1e-5 rad from parallel, bounded and continuous as they become parallel.
+            g0 * g0 / h00 + e * e / (schur + 1e-12 * h11)
         }
     }
 }

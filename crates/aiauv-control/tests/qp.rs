@@ -101,7 +101,7 @@ fn solutions_meet_the_kkt_conditions() {
         iters = iters.max(qp.iterations());
     }
     // Measured 6.1e-10 (relative): rounding amplified by the slack weights' spread of 1e6 (with
-    // weights near 1 it is 1e-16, see `agrees_with_clarabel`); the tolerance keeps a factor 16.
+    // weights near 1 at most 1.8e-14, see `agrees_with_clarabel`); the tolerance keeps a factor 16.
     assert!(
         worst < 1e-8,
         "worst KKT residual {worst:e} (max iterations {iters})"

@@ -211,4 +211,11 @@ fn thruster_inputs_need_thrusters() {
         e.contains("filter.thrusters") && e.contains("filter.thrust_weight"),
         "{e}"
     );
+    // The weight is not read (nor checked) while the thrusters are not inputs.
+    let mut s = Scenario::paper_case2();
+    s.filter = Some(FilterSpec {
+        thrust_weight: 0.0,
+        ..FilterSpec::default()
+    });
+    assert!(prepare(&s).is_ok());
 }

@@ -251,7 +251,9 @@ pub(super) fn filter(
         super::PlantChoice::Aiauv { torque_limit, .. } => torque_limit.clone(),
         super::PlantChoice::DoubleIntegrator => None,
     };
-    p.positive("filter.thrust_weight", f.thrust_weight);
+    if f.thrusters {
+        p.positive("filter.thrust_weight", f.thrust_weight);
+    }
     let thrusters = f.thrusters.then(|| aiauv_control::filter::ThrusterInputs {
         max_force: s.vehicle.thrusters.iter().map(|t| t.max_force).collect(),
         weight: f.thrust_weight,
