@@ -165,34 +165,16 @@ fn update_n8_with_filter_4_obstacles_and_thrusters(b: divan::Bencher) {
 }
 
 fn filtered_update(b: divan::Bencher, thrusters: bool) {
-    use aiauv_control::{FilterConfig, ObstacleState};
+    use aiauv_control::ObstacleState;
     use aiauv_model::geometry::Shape;
     use nalgebra::Vector3;
-    let mut cfg = fixtures::paper_case2(1e-3);
     let shapes: Vec<Shape> = (0..4)
         .map(|k| Shape::Sphere {
             centre: Vector3::new(0.3 * k as f64, 0.8, -0.5 + 0.2 * k as f64),
             radius: 0.08,
         })
         .collect();
-    cfg.weights.obstacles = aiauv_model::ObstacleBarrier {
-        weights: vec![0.0; 4],
-        beta_o: vec![0.0; 8],
-        links: (0..9).collect(),
-        shape: aiauv_model::LinkShape::Capsule,
-        radii: vec![0.085; 9],
-    };
-    cfg.weights.context.obstacles = shapes.clone();
-    let mut filter = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
-    filter.torque_limit = Some(vec![150.0; 8]);
-    if thrusters {
-        let m = cfg.vehicle.as_ref().unwrap().vehicle.thrusters.len();
-        filter.thrusters = Some(aiauv_control::filter::ThrusterInputs {
-            max_force: vec![50.0; m],
-            weight: 0.01,
-        });
-    }
-    cfg.filter = Some(filter);
+    let cfg = fixtures::paper_case2_filtered(1e-3, &shapes, thrusters.then_some(50.0));
     let mut c = Controller::new(cfg, &[]).unwrap();
     let obstacles: Vec<ObstacleState> = shapes
         .iter()

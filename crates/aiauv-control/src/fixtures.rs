@@ -119,3 +119,34 @@ pub fn paper_case2(dt: f64) -> ControllerConfig {
         ..paper_double_integrator(dt)
     }
 }
+
+/// Case 2 among `obstacles` (capsule links of radius 0.085 m; the obstacles monitored, without
+/// barrier weights) with the safety filter: physical limits, torques within 150 N·m and, given
+/// `max_force` (N), every thruster an input of the filter too, within that force.
+pub fn paper_case2_filtered(
+    dt: f64,
+    obstacles: &[aiauv_model::geometry::Shape],
+    max_force: Option<f64>,
+) -> ControllerConfig {
+    let mut cfg = paper_case2(dt);
+    let m = cfg
+        .vehicle
+        .as_ref()
+        .map_or(0, |v| v.vehicle.thrusters.len());
+    cfg.weights.obstacles = ObstacleBarrier {
+        weights: vec![0.0; obstacles.len()],
+        beta_o: vec![0.0; 8],
+        links: (0..9).collect(),
+        shape: aiauv_model::LinkShape::Capsule,
+        radii: vec![0.085; 9],
+    };
+    cfg.weights.context.obstacles = obstacles.to_vec();
+    let mut filter = crate::FilterConfig::new(vec![PHYSICAL_LIMIT; 8]);
+    filter.torque_limit = Some(vec![150.0; 8]);
+    filter.thrusters = max_force.map(|f| crate::filter::ThrusterInputs {
+        max_force: vec![f; m],
+        weight: 0.01,
+    });
+    cfg.filter = Some(filter);
+    cfg
+}

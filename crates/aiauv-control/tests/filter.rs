@@ -601,33 +601,16 @@ fn thruster_maps_match_the_forward_dynamics() {
 #[test]
 fn thruster_inputs_stay_within_their_limits_and_allocate_nothing() {
     use aiauv_control::ObstacleState;
-    use aiauv_control::filter::ThrusterInputs;
     use aiauv_model::geometry::Shape;
     use nalgebra::Vector3;
     let build = |centre: f64| {
-        let mut cfg = fixtures::paper_case2(1e-3);
-        let m = cfg.vehicle.as_ref().unwrap().vehicle.thrusters.len();
         let shapes: Vec<Shape> = (0..4)
             .map(|k| Shape::Sphere {
                 centre: Vector3::new(0.3 * k as f64, centre, -0.2),
                 radius: 0.08,
             })
             .collect();
-        cfg.weights.obstacles = aiauv_model::ObstacleBarrier {
-            weights: vec![0.0; 4],
-            beta_o: vec![0.0; 8],
-            links: (0..9).collect(),
-            shape: aiauv_model::LinkShape::Capsule,
-            radii: vec![0.085; 9],
-        };
-        cfg.weights.context.obstacles = shapes.clone();
-        let mut f = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
-        f.torque_limit = Some(vec![150.0; 8]);
-        f.thrusters = Some(ThrusterInputs {
-            max_force: vec![20.0; m],
-            weight: 0.01,
-        });
-        cfg.filter = Some(f);
+        let cfg = fixtures::paper_case2_filtered(1e-3, &shapes, Some(20.0));
         let obstacles: Vec<ObstacleState> = shapes
             .iter()
             .map(|s| ObstacleState {
