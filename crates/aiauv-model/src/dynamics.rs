@@ -243,6 +243,10 @@ pub struct Dynamics {
     jac: Vec<Vector6<f64>>,
     jac_dot: Vec<Vector6<f64>>,
     n_cols: Vec<Vector6<f64>>,
+    /// `B(q)` of the current transforms, once computed (`thruster_matrix` is asked for it by
+    /// several users of one evaluation); cleared whenever the transforms change.
+    thrusters_b: Vec<f64>,
+    thrusters_b_current: bool,
 }
 
 /// Index of the rotation axis (3 + axis) in a twist.
@@ -319,6 +323,8 @@ impl Dynamics {
             jac: vec![z6; dof],
             jac_dot: vec![z6; dof],
             n_cols: vec![z6; dof],
+            thrusters_b: vec![0.0; dof * vehicle.thrusters.len()],
+            thrusters_b_current: false,
             vehicle,
         })
     }
@@ -358,6 +364,7 @@ impl Dynamics {
     }
 
     fn kinematics(&mut self, q: &[f64]) {
+        self.thrusters_b_current = false;
         for i in 1..self.vehicle.links.len() {
             self.x[i] = JointTransform::new(
                 self.vehicle.axes[i - 1],
@@ -682,8 +689,19 @@ impl Dynamics {
     }
 
     /// `B(q)`: column `k` is the generalised force of a unit thrust of thruster `k`
-    /// (row-major `dof × m` into `out`). Uses the transforms of the last evaluation.
+    /// (row-major `dof × m` into `out`). Uses the transforms of the last evaluation, and is
+    /// computed once for them. Allocates nothing.
     pub fn thruster_matrix(&mut self, out: &mut [f64]) {
+        if !self.thrusters_b_current {
+            let mut b = std::mem::take(&mut self.thrusters_b);
+            self.compute_thruster_matrix(&mut b);
+            self.thrusters_b = b;
+            self.thrusters_b_current = true;
+        }
+        out[..self.thrusters_b.len()].copy_from_slice(&self.thrusters_b);
+    }
+
+    fn compute_thruster_matrix(&self, out: &mut [f64]) {
         let m = self.vehicle.thrusters.len();
         let d = self.dof;
         for (k, t) in self.vehicle.thrusters.iter().enumerate() {

@@ -820,3 +820,25 @@ proptest! {
         prop_assert!(err <= 1e-13 * norm, "relative {:e} at L = {len}, ν = {:?}", err / norm, nu.as_slice());
     }
 }
+
+/// `B(q)` is computed once per evaluation and kept: after an evaluation at another state it is
+/// that state's, bit for bit what a fresh model gives there.
+#[test]
+fn thruster_matrix_follows_the_last_evaluation() {
+    let (q1, q2) = ([0.3; 8], [-0.4, 0.2, 0.9, -0.1, 0.5, -0.6, 0.2, 0.7]);
+    let (quat, zeta) = ([1.0, 0.0, 0.0, 0.0], [0.0; 14]);
+    let mut d = dynamics(Effects::ALL);
+    let (mut b1, mut b2, mut fresh) = (vec![0.0; 98], vec![0.0; 98], vec![0.0; 98]);
+    d.evaluate(&quat, &q1, &zeta);
+    d.thruster_matrix(&mut b1);
+    d.evaluate(&quat, &q2, &zeta);
+    d.thruster_matrix(&mut b2);
+    let mut other = dynamics(Effects::ALL);
+    other.evaluate(&quat, &q2, &zeta);
+    other.thruster_matrix(&mut fresh);
+    assert_eq!(b2, fresh);
+    assert_ne!(b1, b2);
+    // Asked again, the same.
+    d.thruster_matrix(&mut b1);
+    assert_eq!(b1, b2);
+}
