@@ -1,6 +1,6 @@
 //! The controller sections of a scenario: weights, design constants, ξ(0) and the reference.
 
-use super::problems::{Problems, design_field, matrix};
+use super::problems::{Bound, Problems, design_field, matrix};
 use super::{PredictSettings, XiMode};
 use crate::spec::{ScalarOrMatrix, Scenario, TrajectorySpec};
 use aiauv_control::Reference;
@@ -20,21 +20,16 @@ pub(super) struct WeightParts {
 
 /// The `[weights]` section.
 pub(super) fn weights(s: &Scenario, n: usize, p: &mut Problems) -> WeightParts {
-    let alpha = p.per_joint("weights.alpha", &s.weights.alpha, n);
-    let beta_l = p.per_joint("weights.beta_l", &s.weights.beta_l, n);
-    let beta_c = p.per_joint("weights.beta_c", &s.weights.beta_c, n);
-    let beta_o = p.per_joint("weights.beta_o", &s.weights.beta_o, n);
-    let q212 = p.per_joint("weights.q212", &s.weights.q212, n);
-    let q222 = p.per_joint("weights.q222", &s.weights.q222, n);
-    for (f, v) in [
-        ("weights.alpha", &alpha),
-        ("weights.beta_l", &beta_l),
-        ("weights.beta_c", &beta_c),
-        ("weights.beta_o", &beta_o),
-        ("weights.q222", &q222),
-    ] {
-        p.nonneg(f, v);
-    }
+    let w = &s.weights;
+    let nonneg = |p: &mut Problems, f: &str, v| {
+        p.per_joint_in(f, v, n, Bound::NonNegativeUpTo(MAX_DESIGN), "")
+    };
+    let alpha = nonneg(p, "weights.alpha", &w.alpha);
+    let beta_l = nonneg(p, "weights.beta_l", &w.beta_l);
+    let beta_c = nonneg(p, "weights.beta_c", &w.beta_c);
+    let beta_o = nonneg(p, "weights.beta_o", &w.beta_o);
+    let q212 = p.per_joint_in("weights.q212", &w.q212, n, Bound::AbsUpTo(MAX_DESIGN), "");
+    let q222 = nonneg(p, "weights.q222", &w.q222);
     let q1 = match &s.weights.q1 {
         ScalarOrMatrix::Scalar(v) => {
             p.nonneg("weights.q1", &[*v]);
@@ -72,13 +67,50 @@ pub(super) fn weights(s: &Scenario, n: usize, p: &mut Problems) -> WeightParts {
     }
 }
 
+/// The largest magnitude (and the inverse of the smallest) of a design constant or a weight.
+pub(crate) const MAX_DESIGN: f64 = 1e6;
+
 /// The `[controller]` section, and Assumption 2 against the weights.
 pub(super) fn design(s: &Scenario, n: usize, w: &WeightParts, p: &mut Problems) -> Option<Design> {
+    let c = &s.controller;
+    let gamma_min = 2.0 / 3f64.sqrt();
+    // Beyond these the design's arithmetic overflows (P̄ and Q2 come out NaN); the lower
+    // bounds of Lemma 1 and Assumption 1 are the design's own checks.
+    let mut finite = true;
+    for (field, v, valid) in [
+        (
+            "controller.gamma",
+            c.gamma,
+            format!("> 2/√3 = {gamma_min:.6} (eq. 24)"),
+        ),
+        ("controller.b1", c.b1, "> 0".to_string()),
+        ("controller.b2", c.b2, "> 0".to_string()),
+        ("controller.kappa", c.kappa, "> 0".to_string()),
+    ] {
+        if !v.is_finite() {
+            p.push(
+                field,
+                format!("= {v} is not a finite number; it must be {valid}"),
+            );
+            finite = false;
+        } else if !(v.abs() <= MAX_DESIGN && (v == 0.0 || v.abs() >= 1.0 / MAX_DESIGN)) {
+            p.push(
+                field,
+                format!(
+                    "= {} is outside the range the design computes in (magnitudes {} to {}); it must be {valid}",
+                    super::problems::num(v),
+                    super::problems::num(1.0 / MAX_DESIGN),
+                    super::problems::num(MAX_DESIGN)
+                ),
+            );
+            finite = false;
+        }
+    }
     let design = match (
         matrix("controller.r1", &s.controller.r1, n, p),
         matrix("controller.r2", &s.controller.r2, n, p),
     ) {
-        (Some(r1), Some(r2)) => {
+        (Some(r1), Some(r2)) if finite => {
             match Design::new(
                 n,
                 s.controller.gamma,
@@ -99,14 +131,24 @@ pub(super) fn design(s: &Scenario, n: usize, w: &WeightParts, p: &mut Problems) 
     };
     if let (Some(d), Some(q1)) = (&design, &w.q1) {
         let bound = d.b1() * d.b2();
-        for (name, v) in [
-            ("weights.q1 (block Q112)", &q1.q12),
-            ("weights.q212", &w.q212),
+        let scalar_q212 = matches!(s.weights.q212, crate::spec::PerJoint::Scalar(_));
+        for (name, v, scalar) in [
+            ("weights.q1 (block Q112)", &q1.q12, false),
+            ("weights.q212", &w.q212, scalar_q212),
         ] {
             for (i, x) in v.iter().enumerate() {
+                if (scalar && i > 0) || !x.is_finite() {
+                    // A non-finite value is refused already.
+                    continue;
+                }
+                let name = if scalar {
+                    name.to_string()
+                } else {
+                    format!("{name}[{i}]")
+                };
                 if !(x * x < bound) {
                     p.push(
-                        format!("{name}[{i}]"),
+                        name,
                         format!(
                             "= {x}: Assumption 2 (eq. 15) needs its square below b1·b2 = {bound}"
                         ),
@@ -242,8 +284,7 @@ pub(super) fn filter(
             format!("= {} m must be a finite number ≥ 0", f.clearance),
         );
     }
-    let w_bar = p.per_joint("filter.w_bar", &f.w_bar, n);
-    p.nonneg("filter.w_bar", &w_bar);
+    let w_bar = p.per_joint_in("filter.w_bar", &f.w_bar, n, Bound::NonNegative, "rad/s²");
     for (k, w) in f.slack_weights.iter().enumerate() {
         p.positive(&format!("filter.slack_weights[{k}]"), *w);
     }

@@ -12,7 +12,7 @@ pub use vehicle::PlantChoice;
 pub(crate) use world::configuration_problem;
 
 use crate::record::Columns;
-use crate::spec::{DisturbanceMode, Scenario};
+use crate::spec::{DisturbanceMode, PerJoint, Scenario};
 use crate::{ScenarioError, World};
 use aiauv_control::{
     BarrierWeights, ControlError, Controller, ControllerConfig, Reference, VehicleModel,
@@ -20,7 +20,7 @@ use aiauv_control::{
 use aiauv_model::geometry::Obstacle;
 use aiauv_model::{Chain, LinkShape, SelfCollision, Vehicle, WorldContext};
 use h2hinf::GameController;
-use problems::Problems;
+use problems::{Bound, Problems};
 
 /// Constraints of the trajectory-constrained ξ(0) search on the predicted run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -165,9 +165,12 @@ fn chain_and_collision(
         .iter()
         .map(|&[i, j]| (i, j))
         .collect();
-    let radii: Vec<f64> = vehicle
-        .map(|v| v.links.iter().map(|l| l.radius).collect())
-        .unwrap_or_default();
+    // Without a vehicle (its problems already recorded) the pairs are still checked, against
+    // stand-in radii, so a bad radius is not reported again as a problem of the pairs.
+    let radii: Vec<f64> = vehicle.map_or_else(
+        || vec![1.0; s.vehicle.link_lengths.len()],
+        |v| v.links.iter().map(|l| l.radius).collect(),
+    );
     let shape = LinkShape::from(s.barriers.link_shape);
     let collision = SelfCollision::with_shape(&chain, &pairs, shape, &radii)
         .map_err(|e| p.push("barriers.collision_pairs", e.to_string()))
@@ -177,23 +180,43 @@ fn chain_and_collision(
 
 /// The joint-limit barriers: poles and physical limits, each checked.
 fn limits(s: &Scenario, n: usize, p: &mut Problems) -> (Vec<f64>, Vec<f64>) {
-    let q_lim = p.per_joint("barriers.q_lim", &s.barriers.q_lim, n);
-    let phys = p.per_joint("barriers.physical_limit", &s.barriers.physical_limit, n);
-    for i in 0..n {
-        if !(q_lim[i] > 0.0) && q_lim[i].is_finite() {
-            p.push(
-                format!("barriers.q_lim[{i}]"),
-                format!("= {} must be > 0", q_lim[i]),
-            );
-        }
-        if q_lim[i].is_finite() && phys[i].is_finite() && !(phys[i] > 0.0 && phys[i] < q_lim[i]) {
-            p.push(
+    let b = &s.barriers;
+    let before = p.0.len();
+    let q_lim = p.per_joint_in("barriers.q_lim", &b.q_lim, n, Bound::Positive, "rad");
+    let phys = p.per_joint_in(
+        "barriers.physical_limit",
+        &b.physical_limit,
+        n,
+        Bound::Positive,
+        "rad",
+    );
+    if p.0.len() > before {
+        // Each value refused on its own: comparing them would only repeat it.
+        return (q_lim, phys);
+    }
+    let scalars = matches!(
+        (&b.q_lim, &b.physical_limit),
+        (PerJoint::Scalar(_), PerJoint::Scalar(_))
+    );
+    for i in (0..n).filter(|&i| !(phys[i] < q_lim[i])) {
+        let (field, which) = if scalars {
+            ("barriers.physical_limit".to_string(), String::new())
+        } else {
+            (
                 format!("barriers.physical_limit[{i}]"),
-                format!(
-                    "= {} must be > 0 and below the barrier pole barriers.q_lim = {}",
-                    phys[i], q_lim[i]
-                ),
-            );
+                format!(" (joint {})", i + 1),
+            )
+        };
+        p.push(
+            field,
+            format!(
+                "= {} rad must be below the barrier pole barriers.q_lim = {} rad{which}",
+                problems::num(phys[i]),
+                problems::num(q_lim[i])
+            ),
+        );
+        if scalars {
+            break;
         }
     }
     (q_lim, phys)

@@ -1,6 +1,6 @@
 //! The `[simulation]` section of a scenario.
 
-use super::problems::Problems;
+use super::problems::{Bound, Problems, num};
 use crate::ode::Method;
 use crate::spec::{IntegratorKind, Scenario, SimulationSpec, XiIntegratorKind};
 use aiauv_control::XiIntegrator;
@@ -37,19 +37,26 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
     let sim = &s.simulation;
     p.positive("simulation.t_end", sim.t_end);
     p.positive("simulation.dt_out", sim.dt_out);
-    p.positive("simulation.rtol", sim.rtol);
+    if let Some(why) = Bound::PositiveUpTo(1.0).refuses(sim.rtol, "") {
+        p.push(
+            "simulation.rtol",
+            format!("= {} {why} (a relative tolerance)", num(sim.rtol)),
+        );
+    }
     p.positive("simulation.atol", sim.atol);
     p.positive("simulation.rk4_step", sim.rk4_step);
     p.positive("simulation.divergence_limit", sim.divergence_limit);
     if sim.max_steps == 0 {
         p.push("simulation.max_steps", "= 0 must be at least 1");
     }
-    if sim.dt_out > sim.t_end {
+    let valid = |v: f64| v > 0.0 && v.is_finite();
+    if valid(sim.dt_out) && valid(sim.t_end) && sim.dt_out > sim.t_end {
         p.push(
             "simulation.dt_out",
             format!(
-                "= {} is longer than simulation.t_end = {}",
-                sim.dt_out, sim.t_end
+                "= {} s is longer than simulation.t_end = {} s",
+                num(sim.dt_out),
+                num(sim.t_end)
             ),
         );
     }
@@ -149,7 +156,9 @@ pub(super) fn resources(sim: &SimulationSpec, columns: usize, p: &mut Problems) 
     p.positive("simulation.max_memory_mb", sim.max_memory_mb);
     let what = format!(
         "= {} s at simulation.dt_out = {} s is {:.3e} samples of {columns} columns",
-        sim.t_end, sim.dt_out, e.samples
+        num(sim.t_end),
+        num(sim.dt_out),
+        e.samples
     );
     if e.output_mb > sim.max_output_mb {
         p.push(

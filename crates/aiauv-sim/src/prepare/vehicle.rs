@@ -1,6 +1,6 @@
 //! The vehicle section and the plant section of a scenario.
 
-use super::problems::Problems;
+use super::problems::{Bound, Problems};
 use crate::spec::{PlantModel, Scenario};
 use aiauv_model::{JointAxis, Link, Thruster, Vehicle};
 use nalgebra::Vector3;
@@ -68,13 +68,7 @@ pub(super) fn plant(s: &Scenario, vehicle: Option<&Vehicle>, p: &mut Problems) -
     }
     let n = vehicle.map_or(0, |v| v.joints());
     let torque_limit = pl.torque_limit.as_ref().map(|l| {
-        let v = p.per_joint("plant.torque_limit", l, n);
-        if let Some(i) = v.iter().position(|x| !(*x > 0.0)) {
-            p.push(
-                format!("plant.torque_limit[{i}]"),
-                format!("= {} N·m must be > 0 (or inf for no limit)", v[i]),
-            );
-        }
+        let v = p.per_joint_in("plant.torque_limit", l, n, Bound::PositiveOrNone, "N·m");
         if pl.model != PlantModel::Aiauv {
             p.push(
                 "plant.torque_limit",
@@ -106,6 +100,46 @@ fn thruster(t: &crate::spec::ThrusterSpec) -> Thruster {
     }
 }
 
+/// The largest link length, radius and centre-of-gravity offset (m) a vehicle may have: far
+/// beyond any vehicle, and small enough that the squares and products of the dynamics stay finite.
+pub const MAX_SIZE: f64 = 1000.0;
+
+/// The largest link mass (kg); as [`MAX_SIZE`], far beyond any vehicle.
+pub const MAX_MASS: f64 = 1e6;
+
+/// The `[vehicle.hydro]` coefficients: ρ in (0, 1e5] kg/m³ and g in (0, 1e3] m/s², every other one
+/// in [0, 1e3], each named with its unit.
+fn hydro(h: &aiauv_model::Hydro, p: &mut Problems) {
+    // Beyond any water or coefficient, and far from where the forces overflow.
+    let coefficient = Bound::NonNegativeUpTo(1e3);
+    for (name, v, bound, unit) in [
+        ("rho", h.rho, Bound::PositiveUpTo(1e5), "kg/m³"),
+        ("gravity", h.gravity, Bound::PositiveUpTo(1e3), "m/s²"),
+        ("ca", h.ca, coefficient, ""),
+        ("alpha", h.alpha, coefficient, ""),
+        ("cd1", h.cd1, coefficient, ""),
+        ("cd4", h.cd4, coefficient, ""),
+        ("cdc", h.cdc, coefficient, ""),
+        ("cdl", h.cdl, coefficient, ""),
+        ("beta", h.beta, coefficient, ""),
+        ("gamma", h.gamma, coefficient, ""),
+        ("v_ref", h.v_ref, Bound::NonNegativeUpTo(1e3), "m/s"),
+    ] {
+        let unit = if unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {unit}")
+        };
+        if let Some(why) = bound.refuses(v, &unit) {
+            let v = super::problems::num(v);
+            p.push(
+                format!("vehicle.hydro.{name}"),
+                format!("= {v}{unit} {why}"),
+            );
+        }
+    }
+}
+
 /// The vehicle of a scenario, or `None` with the problems recorded.
 pub(super) fn build_vehicle(
     v: &crate::spec::VehicleSpec,
@@ -114,13 +148,31 @@ pub(super) fn build_vehicle(
 ) -> Option<Vehicle> {
     let links = v.link_lengths.len();
     let before = p.0.len();
-    p.all_positive("vehicle.link_lengths", &v.link_lengths, "m");
-    p.all_positive("vehicle.link_masses", &v.link_masses, "kg");
+    let size = Bound::PositiveUpTo(MAX_SIZE);
+    p.all_in("vehicle.link_lengths", &v.link_lengths, size, "m");
+    p.all_in(
+        "vehicle.link_masses",
+        &v.link_masses,
+        Bound::PositiveUpTo(MAX_MASS),
+        "kg",
+    );
     if let Some(vol) = &v.link_volumes {
-        p.all_positive("vehicle.link_volumes", vol, "m³");
+        p.all_in(
+            "vehicle.link_volumes",
+            vol,
+            Bound::PositiveUpTo(MAX_SIZE),
+            "m³",
+        );
     }
-    let radius = p.per_joint("vehicle.link_radius", &v.link_radius, links);
-    let cg_z = p.per_joint("vehicle.cg_z", &v.cg_z, links);
+    let radius = p.per_joint_in("vehicle.link_radius", &v.link_radius, links, size, "m");
+    let cg_z = p.per_joint_in(
+        "vehicle.cg_z",
+        &v.cg_z,
+        links,
+        Bound::AbsUpTo(MAX_SIZE),
+        "m",
+    );
+    hydro(&v.hydro, p);
     if v.link_masses.len() != links {
         p.push(
             "vehicle.link_masses",
@@ -141,10 +193,6 @@ pub(super) fn build_vehicle(
         other => other.clone(),
     };
     if p.0.len() > before || axes.len() + 1 != links {
-        return None;
-    }
-    p.all_positive("vehicle.link_radius", &radius, "m");
-    if p.0.len() > before {
         return None;
     }
     let hydro = v.hydro;

@@ -1,6 +1,6 @@
 //! The obstacles of a scenario, and the admissibility of a configuration.
 
-use super::problems::Problems;
+use super::problems::{Bound, Problems, num};
 use crate::spec::{MotionSpec, Scenario, ShapeSpec};
 use aiauv_control::BarrierWeights;
 use aiauv_model::geometry::{Motion, Obstacle, Shape};
@@ -12,27 +12,47 @@ fn v3(a: &[f64; 3]) -> Vector3<f64> {
     Vector3::new(a[0], a[1], a[2])
 }
 
+/// The largest obstacle size or distance from the origin (m) a scene may have.
+const MAX_WORLD: f64 = 1e6;
+
+/// Each coordinate of a point or vector finite and within ±[`MAX_WORLD`].
+fn point(field: String, v: &[f64; 3], unit: &str, p: &mut Problems) {
+    p.all_in(&field, v, Bound::AbsUpTo(MAX_WORLD), unit);
+}
+
 /// The shape of obstacle `f` (a field prefix for messages), checked.
 fn shape(spec: &ShapeSpec, f: &str, p: &mut Problems) -> Shape {
+    let radius = |r: f64, p: &mut Problems| {
+        if let Some(why) = Bound::PositiveUpTo(MAX_WORLD).refuses(r, " m") {
+            p.push(format!("{f}.shape.radius"), format!("= {} m {why}", num(r)));
+        }
+    };
     match spec {
-        ShapeSpec::Sphere { centre, radius } => {
-            p.positive(&format!("{f}.shape.radius"), *radius);
+        ShapeSpec::Sphere { centre, radius: r } => {
+            radius(*r, p);
+            point(format!("{f}.shape.centre"), centre, "m", p);
+            let radius = r;
             Shape::Sphere {
                 centre: v3(centre),
                 radius: *radius,
             }
         }
-        ShapeSpec::Capsule { a, b, radius } => {
-            p.positive(&format!("{f}.shape.radius"), *radius);
+        ShapeSpec::Capsule { a, b, radius: r } => {
+            radius(*r, p);
+            point(format!("{f}.shape.a"), a, "m", p);
+            point(format!("{f}.shape.b"), b, "m", p);
+            let radius = r;
             Shape::Capsule {
                 a: v3(a),
                 b: v3(b),
                 radius: *radius,
             }
         }
-        ShapeSpec::HalfSpace { point, normal } => {
+        ShapeSpec::HalfSpace { point: at, normal } => {
+            point(format!("{f}.shape.point"), at, "m", p);
+            let point = at;
             let n = v3(normal);
-            if !(n.norm() > 0.0) {
+            if !(n.norm() > 0.0 && n.norm().is_finite()) {
                 p.push(format!("{f}.shape.normal"), "must be a non-zero vector");
             }
             Shape::HalfSpace {
@@ -47,7 +67,10 @@ fn shape(spec: &ShapeSpec, f: &str, p: &mut Problems) -> Shape {
 fn motion(spec: &MotionSpec, f: &str, p: &mut Problems) -> Motion {
     match spec {
         MotionSpec::Static => Motion::Static,
-        MotionSpec::ConstantVelocity { velocity } => Motion::ConstantVelocity(v3(velocity)),
+        MotionSpec::ConstantVelocity { velocity } => {
+            point(format!("{f}.motion.velocity"), velocity, "m/s", p);
+            Motion::ConstantVelocity(v3(velocity))
+        }
         MotionSpec::Waypoints { times, offsets } => {
             if times.len() != offsets.len() || times.is_empty() {
                 p.push(
