@@ -3,9 +3,10 @@
 
 use aiauv_model::{Dynamics, Effects, Vehicle};
 use anyhow::Result;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// The scenario's joint limits, torque limits and barrier shape, for the URDF and MJCF exports.
+/// The scenario's joint limits, torque limits, barrier shape and obstacles, for the URDF and MJCF
+/// exports.
 pub fn options(p: &aiauv_sim::Prepared) -> aiauv_model::urdf::ExportOptions {
     aiauv_model::urdf::ExportOptions {
         joint_limits: p.physical_limit.clone(),
@@ -14,6 +15,7 @@ pub fn options(p: &aiauv_sim::Prepared) -> aiauv_model::urdf::ExportOptions {
             aiauv_sim::PlantChoice::DoubleIntegrator => None,
         },
         shape: p.weights().collision.shape(),
+        obstacles: p.world.obstacles().to_vec(),
     }
 }
 
@@ -81,4 +83,55 @@ pub fn dynamics_samples(
         });
     }
     Ok(out)
+}
+
+/// A state given on the command line (`--at`): every field optional (the origin, upright, the
+/// joints at zero, at rest, no force).
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct State {
+    p: Option<[f64; 3]>,
+    quat: Option<[f64; 4]>,
+    q: Option<Vec<f64>>,
+    zeta: Option<Vec<f64>>,
+    tau: Option<Vec<f64>>,
+}
+
+/// Our dynamics of `vehicle` at the state `json` (a [`State`]).
+///
+/// # Errors
+/// A state that is not valid JSON, or whose vectors have the wrong length.
+pub fn dynamics_at(mut vehicle: Vehicle, json: &str, rigid: bool) -> Result<Sample> {
+    let st: State = serde_json::from_str(json)
+        .map_err(|e| anyhow::anyhow!("--at: {e}; give e.g. {{\"q\": [...], \"zeta\": [...]}}"))?;
+    if rigid {
+        vehicle.effects = Effects::RIGID;
+    }
+    let mut d = Dynamics::new(vehicle)?;
+    let (n, dof) = (d.n(), d.dof());
+    let sized = |name: &str, v: Option<Vec<f64>>, len: usize| -> Result<Vec<f64>> {
+        let v = v.unwrap_or_else(|| vec![0.0; len]);
+        anyhow::ensure!(
+            v.len() == len,
+            "--at: {name} has {} entries; this vehicle needs {len}",
+            v.len()
+        );
+        Ok(v)
+    };
+    let q = sized("q", st.q, n)?;
+    let zeta = sized("zeta", st.zeta, dof)?;
+    let tau = sized("tau", st.tau, dof)?;
+    let quat = st.quat.unwrap_or([1.0, 0.0, 0.0, 0.0]);
+    d.evaluate(&quat, &q, &zeta);
+    let mut zeta_dot = vec![0.0; dof];
+    d.forward(&tau, &mut zeta_dot)?;
+    Ok(Sample {
+        p: st.p.unwrap_or_default(),
+        quat,
+        q,
+        zeta,
+        tau,
+        mass_matrix: d.m().to_vec(),
+        zeta_dot,
+    })
 }

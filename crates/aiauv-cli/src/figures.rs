@@ -78,6 +78,10 @@ pub struct Panel {
     pub window: Option<(f64, f64)>,
     /// A line under the title (what is dashed, what coincides).
     pub note: Option<String>,
+    /// A fixed y range (a zoomed band: curves are cut at its edges).
+    pub ylim: Option<(f64, f64)>,
+    /// A point to mark, with its label (the closest approach).
+    pub marker: Option<(f64, f64, String)>,
 }
 
 impl Panel {
@@ -90,6 +94,8 @@ impl Panel {
             refs: Vec::new(),
             window: None,
             note: None,
+            ylim: None,
+            marker: None,
         }
     }
 }
@@ -244,7 +250,7 @@ where
         (lo, hi) = (lo - 0.5, hi + 0.5);
     }
     let pad = 0.06 * (hi - lo);
-    let (ylo, yhi) = (lo - pad, hi + pad);
+    let (ylo, yhi) = p.ylim.unwrap_or((lo - pad, hi + pad));
     let symlog_axis = p.symlog;
     let yspan = yhi - ylo;
     let xspan = t1 - t0;
@@ -279,6 +285,41 @@ where
         .bold_line_style(RGBColor(205, 205, 205))
         .draw()
         .map_err(err)?;
+    let mut lines: Vec<(RGBColor, bool, Vec<(f64, f64)>)> = Vec::new();
+    for c in &p.series {
+        let colour = PALETTE[c.colour % PALETTE.len()];
+        let pts: Vec<(f64, f64)> = t
+            .iter()
+            .zip(&c.values)
+            .enumerate()
+            .filter(|(k, (_, v))| v.is_finite() && inside(*k))
+            .map(|(_, (a, b))| (*a, tr(*b)))
+            .collect();
+        match p.ylim {
+            Some((lo, hi)) => lines.extend(
+                crate::layout::clip_to_band(&pts, lo, hi)
+                    .into_iter()
+                    .map(|piece| (colour, c.dashed, piece)),
+            ),
+            None => lines.push((colour, c.dashed, pts)),
+        }
+    }
+    // Every curve's pixels (a sample of them), for the labels to keep clear of.
+    let base = plot.get_base_pixel();
+    let coord = chart.as_coord_spec().clone();
+    let px = |x: f64, y: f64| {
+        let (a, b) = coord.translate(&(x, y));
+        ((a - base.0) as f64, (b - base.1) as f64)
+    };
+    let mut ink: Vec<(f64, f64)> = Vec::new();
+    for (_, _, pts) in &lines {
+        let step = pts.len().div_ceil(3000).max(1);
+        ink.extend(pts.iter().step_by(step).map(|(x, y)| px(*x, *y)));
+    }
+    let (left, _) = px(t0, 0.0);
+    let (right, _) = px(t1, 0.0);
+    let mut placed: Vec<crate::layout::Rect> = Vec::new();
+    let label_font = TextStyle::from(("sans-serif", 13).into_font());
     for r in &p.refs {
         let v = tr(r.value);
         if !(v >= ylo && v <= yhi) {
@@ -304,32 +345,26 @@ where
                 ))
                 .map_err(err)?;
         }
-        chart
-            .draw_series(std::iter::once(Text::new(
-                r.label.clone(),
-                // Zero's label on the left, the others' on the right (they may be close).
-                (
-                    if zero {
-                        t0 + 0.01 * (t1 - t0)
-                    } else {
-                        t0 + 0.72 * (t1 - t0)
-                    },
-                    v + 0.012 * yspan,
-                ),
-                ("sans-serif", 13).into_font().color(&colour),
-            )))
+        let (w, h) = plot
+            .estimate_text_size(&r.label, &label_font)
             .map_err(err)?;
+        let spot = crate::layout::label_spot(
+            &ink,
+            px(t0, v).1,
+            (w as f64 + 4.0, h as f64 + 2.0),
+            (left, right - left),
+            &placed,
+        );
+        placed.push(spot);
+        plot.draw(&Text::new(
+            r.label.clone(),
+            (spot.0 as i32 + 2, spot.1 as i32 + 1),
+            label_font.clone().color(&colour),
+        ))
+        .map_err(err)?;
     }
-    for c in &p.series {
-        let colour = PALETTE[c.colour % PALETTE.len()];
-        let pts: Vec<(f64, f64)> = t
-            .iter()
-            .zip(&c.values)
-            .enumerate()
-            .filter(|(k, (_, v))| v.is_finite() && inside(*k))
-            .map(|(_, (a, b))| (*a, tr(*b)))
-            .collect();
-        if c.dashed {
+    for (colour, dashed, pts) in lines {
+        if dashed {
             chart
                 .draw_series(DashedLineSeries::new(pts, 9, 6, colour.stroke_width(2)))
                 .map_err(err)?;
@@ -337,6 +372,35 @@ where
             chart
                 .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
                 .map_err(err)?;
+        }
+    }
+    if let Some((mt, mv, label)) = &p.marker {
+        let v = tr(*mv);
+        if v >= ylo && v <= yhi && *mt >= t0 && *mt <= t1 {
+            chart
+                .draw_series(std::iter::once(Circle::new(
+                    (*mt, v),
+                    5,
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(err)?;
+            let font = TextStyle::from(("sans-serif", 14).into_font());
+            let (w, h) = plot.estimate_text_size(label, &font).map_err(err)?;
+            let (mx, my) = px(*mt, v);
+            // Beside the mark, on the side with room, clear of the curves and the other labels.
+            let spot = crate::layout::label_spot(
+                &ink,
+                my,
+                (w as f64 + 4.0, h as f64 + 2.0),
+                ((mx - w as f64 - 40.0).max(left), 2.0 * w as f64 + 80.0),
+                &placed,
+            );
+            plot.draw(&Text::new(
+                label.clone(),
+                (spot.0 as i32 + 2, spot.1 as i32 + 1),
+                font.color(&BLACK),
+            ))
+            .map_err(err)?;
         }
     }
     // A run that stopped on a contact ends at its last sample, at or just before it.
@@ -565,6 +629,49 @@ pub fn title(s: &aiauv_sim::Scenario, summary: &aiauv_sim::Summary) -> String {
     format!("{} — {}\n{xi}; {}", s.name, s.description, summary.status)
 }
 
+/// The clearance panel zoomed on the band where the closest approach and the configured clearance
+/// lie ([`crate::layout::clearance_band`]), the closest approach marked; `None` when the full
+/// panel shows them already.
+fn clearance_zoom(t: &[f64], full: &Panel, clearance: Option<f64>) -> Option<Panel> {
+    let values: Vec<&[f64]> = full.series.iter().map(|c| c.values.as_slice()).collect();
+    let (lo, hi) = crate::layout::clearance_band(&values, clearance)?;
+    let (mut at, mut closest, mut which) = (0.0, f64::INFINITY, "");
+    for c in &full.series {
+        for (k, v) in c.values.iter().enumerate() {
+            if *v < closest {
+                (at, closest, which) = (t[k], *v, c.label.as_str());
+            }
+        }
+    }
+    let mut p = Panel::new(
+        format!("{} near contact (zoomed: {lo:.3} to {hi:.3} m)", full.title),
+        full.ylabel.clone(),
+        full.series
+            .iter()
+            .map(|c| Curve {
+                label: c.label.clone(),
+                values: c.values.clone(),
+                dashed: c.dashed,
+                colour: c.colour,
+            })
+            .collect(),
+    );
+    p.refs = full
+        .refs
+        .iter()
+        .map(|r| RefLine {
+            value: r.value,
+            label: r.label.clone(),
+        })
+        .collect();
+    p.ylim = Some((lo, hi));
+    p.note = Some(format!(
+        "closest approach {closest:.4} m ({which}, t = {at:.2} s); curves leave the band at its top"
+    ));
+    p.marker = Some((at, closest, format!("{closest:.4} m")));
+    Some(p)
+}
+
 /// The case figure: joint errors (against `q_d(t)` when tracking), joint angles with their
 /// limits, virtual inputs and torques (with a panel after the initial transient), base attitude,
 /// clearances with the configured clearance, and the inequalities (10).
@@ -726,7 +833,9 @@ pub fn case_figure(
     if c.n_obstacles > 0 {
         p.note = Some("dashed: obstacle to its nearest link".into());
     }
+    let zoom = clearance_zoom(&t, &p, marks.clearance.as_ref().map(|c| c.0));
     panels.push(p);
+    panels.extend(zoom);
     let (h1, h2, h1p, h2p) = (
         col("hji1"),
         col("hji2"),

@@ -3,6 +3,8 @@
 mod compare;
 mod export;
 mod figures;
+mod import;
+mod layout;
 mod outdir;
 mod output;
 mod progress;
@@ -128,6 +130,30 @@ enum Command {
         #[command(subcommand)]
         what: ExportKind,
     },
+    /// Make a scenario of a vehicle from another tool.
+    Import {
+        #[command(subcommand)]
+        what: ImportKind,
+    },
+}
+
+#[derive(Subcommand)]
+enum ImportKind {
+    /// A scenario whose vehicle is read from a URDF (a chain of cylinders along x, revolute
+    /// joints about y or z, thruster frames), the rest from a template scenario; prints its TOML.
+    Urdf {
+        /// The URDF file.
+        file: PathBuf,
+        /// The template for every section but the vehicle (built-in name or TOML file).
+        #[arg(long, default_value = "paper-case2")]
+        like: String,
+        /// The thrust limit (N) of thruster frames that carry none.
+        #[arg(long)]
+        max_thrust: Option<f64>,
+        /// Write to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Subcommand)]
@@ -162,6 +188,10 @@ enum ExportKind {
         /// Rigid limit: no added mass, drag or restoring forces.
         #[arg(long)]
         rigid: bool,
+        /// One given state instead, as JSON: `{"quat": [w, x, y, z], "q": [...], "zeta": [...],
+        /// "tau": [...]}` (each optional: upright, joints at zero, at rest, no force).
+        #[arg(long)]
+        at: Option<String>,
     },
 }
 
@@ -190,10 +220,14 @@ fn export(what: ExportKind) -> Result<ExitCode> {
             count,
             seed,
             rigid,
+            at,
         } => {
             let s = load(&scenario)?;
             let p = aiauv_sim::prepare(&s)?;
-            let samples = export::dynamics_samples(p.vehicle, count, seed, rigid)?;
+            let samples = match at {
+                Some(state) => vec![export::dynamics_at(p.vehicle, &state, rigid)?],
+                None => export::dynamics_samples(p.vehicle, count, seed, rigid)?,
+            };
             emit(&format!("{}\n", serde_json::to_string(&samples)?))?;
         }
     }
@@ -257,12 +291,10 @@ fn validate(name: &str) -> Result<ExitCode> {
         Some(s) => (s.to_toml(), name.to_string()),
         None => {
             let path = Path::new(name);
-            if !path.is_file() {
-                return Err(load(name).map(|_| ()).unwrap_err().into());
+            if !path.exists() {
+                return Err(load(name).map(|_| ()).unwrap_err());
             }
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?;
-            (text, path.display().to_string())
+            (read_scenario_file(path)?, path.display().to_string())
         }
     };
     match aiauv_sim::diagnose(&text) {
@@ -280,24 +312,65 @@ fn validate(name: &str) -> Result<ExitCode> {
     }
 }
 
+/// `aiauv import urdf`: the scenario's TOML on standard output or in `out`, the notes on stderr.
+fn import_urdf(
+    file: &Path,
+    like: &str,
+    max_thrust: Option<f64>,
+    out: Option<&Path>,
+) -> Result<ExitCode> {
+    let text = read_scenario_file(file)?;
+    let template = load(like)?;
+    let shown = file.display().to_string();
+    let (s, notes) = import::scenario_from_urdf(&text, &shown, &template, max_thrust)?;
+    for n in &notes {
+        eprintln!("{shown}: note: {n}");
+    }
+    let toml = aiauv_sim::commented(&s.to_toml());
+    match out {
+        Some(path) => output::write_atomic(path, toml.as_bytes())?,
+        None => emit(&toml)?,
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Loads a built-in scenario or a TOML file.
-fn load(name: &str) -> Result<Scenario, ScenarioError> {
+fn load(name: &str) -> Result<Scenario> {
     if let Some(s) = Scenario::builtin(name) {
         return Ok(s);
     }
     let path = Path::new(name);
-    if path.is_file() {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| ScenarioError::Parse(format!("cannot read {}: {e}", path.display())))?;
-        return Scenario::from_toml(&text).map_err(|e| match e {
-            ScenarioError::Parse(m) => ScenarioError::Parse(format!("{}: {m}", path.display())),
-            other => other,
-        });
+    if path.exists() {
+        let text = read_scenario_file(path)?;
+        return Scenario::from_toml(&text)
+            .map_err(|e| match e {
+                ScenarioError::Parse(m) => ScenarioError::Parse(format!("{}: {m}", path.display())),
+                other => other,
+            })
+            .map_err(Into::into);
     }
     Err(ScenarioError::Unknown {
         name: name.into(),
         builtins: BUILTIN.join(", "),
-    })
+    }
+    .into())
+}
+
+/// The text of a scenario file; a directory or an unreadable file is an input error (exit 4).
+fn read_scenario_file(path: &Path) -> Result<String> {
+    if path.is_dir() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            format!(
+                "{} is a directory, not a scenario file: give a .toml file (`aiauv show paper-case1 > my.toml` \
+                 writes one) or a built-in name ({})",
+                path.display(),
+                BUILTIN.join(", ")
+            ),
+        )
+        .into());
+    }
+    std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
 /// Writes the outputs of one run into `out`.
@@ -538,7 +611,6 @@ fn main() -> ExitCode {
             emit(&text).map(|()| ExitCode::SUCCESS)
         }
         Command::Show { scenario, plain } => load(&scenario)
-            .map_err(anyhow::Error::from)
             .and_then(|s| {
                 let text = s.to_toml();
                 emit(&if plain {
@@ -557,6 +629,15 @@ fn main() -> ExitCode {
             force,
         } => run(&scenario, &out, no_figures, baseline, force),
         Command::Export { what } => export(what),
+        Command::Import {
+            what:
+                ImportKind::Urdf {
+                    file,
+                    like,
+                    max_thrust,
+                    out,
+                },
+        } => import_urdf(&file, &like, max_thrust, out.as_deref()),
         Command::Validate { scenario } => validate(&scenario),
         Command::Sweep(args) => sweep::run(args),
         Command::Scene {

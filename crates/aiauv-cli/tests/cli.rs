@@ -145,6 +145,17 @@ fn unknown_scenario_lists_the_builtins() {
     let o = aiauv(&["run", "no-such-case"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("paper-case1"));
+    // A directory is there but cannot be read as a scenario: an input error (4), said so.
+    let d = scratch("a-directory");
+    for cmd in ["validate", "show"] {
+        let o = aiauv(&[cmd, d.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(4), "{cmd}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("is a directory, not a scenario file") && e.contains("paper-case1"),
+            "{e}"
+        );
+    }
 }
 
 #[test]

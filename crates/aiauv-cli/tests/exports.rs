@@ -89,7 +89,78 @@ fn mjcf_has_the_scenarios_limits() {
     }
     let ctrl = attrs(&xml, "<motor name=\"tau", "ctrlrange");
     assert_eq!(ctrl, vec!["-150 150".to_string(); 8]);
-    assert_eq!(xml.matches("type=\"capsule\"").count(), 9);
+    // The nine barrier capsules and the pipe.
+    assert_eq!(xml.matches("type=\"capsule\"").count(), 10);
+    assert!(xml.contains("<geom name=\"obstacle_pipe\" type=\"capsule\" size=\"0.04\" fromto=\"0.24 -0.06 -0.3 0.24 0.54 -0.3\""));
     assert_eq!(xml.matches("<site ").count(), 7);
     assert_eq!(xml.matches("<freejoint").count(), 1);
+    // In its water: density, a fitted viscosity, a buoyancy point per link.
+    assert!(xml.contains("density=\"1000\""));
+    assert_eq!(xml.matches("gravcomp=").count(), 9);
+}
+
+/// `aiauv export urdf`, then `aiauv import urdf` of that file: the scenario's vehicle is the
+/// same vehicle, and its mass matrix is the same at random states.
+#[test]
+fn a_urdf_round_trip_gives_the_same_vehicle() {
+    let dir = std::env::temp_dir().join(format!("aiauv-import-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for name in ["obstacle-pipe-filter", "paper-case2"] {
+        let urdf = dir.join(format!("{name}.urdf"));
+        std::fs::write(&urdf, export("urdf", name)).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_aiauv"))
+            .args(["import", "urdf", urdf.to_str().unwrap(), "--like", name])
+            .output()
+            .expect("runs");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let toml = String::from_utf8(out.stdout).unwrap();
+        let back = aiauv_sim::prepare(&aiauv_sim::Scenario::from_toml(&toml).unwrap()).unwrap();
+        let original = aiauv_sim::prepare(&aiauv_sim::Scenario::builtin(name).unwrap()).unwrap();
+        assert_eq!(back.vehicle, original.vehicle, "{name}");
+        assert_eq!(back.physical_limit, original.physical_limit);
+        let (mut a, mut b) = (
+            aiauv_model::Dynamics::new(original.vehicle.clone()).unwrap(),
+            aiauv_model::Dynamics::new(back.vehicle.clone()).unwrap(),
+        );
+        let mut s = 7u64;
+        let mut r = move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..20 {
+            let mut quat = [r(), r(), r(), r()];
+            let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
+            quat.iter_mut().for_each(|v| *v /= norm);
+            let q: Vec<f64> = (0..8).map(|_| 1.5 * r()).collect();
+            let zeta: Vec<f64> = (0..14).map(|_| r()).collect();
+            a.evaluate(&quat, &q, &zeta);
+            b.evaluate(&quat, &q, &zeta);
+            assert_eq!(a.m(), b.m(), "{name}: M(q) at {q:?}");
+        }
+    }
+    // A URDF outside the model: an error with its line, exit 2, nothing printed.
+    let bad = dir.join("bad.urdf");
+    std::fs::write(
+        &bad,
+        export("urdf", "paper-case2").replacen("<axis xyz=\"0 0 1\"/>", "<axis xyz=\"1 0 0\"/>", 1),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_aiauv"))
+        .args(["import", "urdf", bad.to_str().unwrap()])
+        .output()
+        .expect("runs");
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        e.contains("bad.urdf:") && e.contains("turn about y (0 1 0) or z (0 0 1)"),
+        "{e}"
+    );
+    assert!(out.stdout.is_empty());
+    std::fs::remove_dir_all(&dir).ok();
 }

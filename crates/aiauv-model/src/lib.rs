@@ -34,6 +34,7 @@ mod obstacle_barrier;
 mod paper;
 pub mod spatial;
 pub mod urdf;
+pub mod urdf_import;
 mod vehicle;
 
 pub use barrier::{LinkPair, LinkShape, SelfCollision, joint_limit, joint_limit_derivative};

@@ -16,6 +16,8 @@ pub struct ExportOptions {
     pub torque_limits: Option<Vec<f64>>,
     /// The barrier shape of the links (the collision geometry).
     pub shape: LinkShape,
+    /// The scenario's obstacles (the MJCF export writes them; URDF has no world).
+    pub obstacles: Vec<crate::geometry::Obstacle>,
 }
 
 impl ExportOptions {
@@ -25,6 +27,7 @@ impl ExportOptions {
             joint_limits: vec![std::f64::consts::FRAC_PI_2; v.joints()],
             torque_limits: None,
             shape: LinkShape::Sphere,
+            obstacles: Vec::new(),
         }
     }
 }

@@ -69,29 +69,78 @@
 
   // ---- curves ------------------------------------------------------------------------------
   const charts = [];
-  function refLines(refs) {
+  // Reference lines, each labelled where no curve runs (and never over another label), and the
+  // marked point (the closest approach) with its label.
+  function refLines(refs, marker) {
     return {
       hooks: {
         draw: [(u) => {
           const ctx = u.ctx;
+          const b = u.bbox;
           ctx.save();
           ctx.lineWidth = 1;
           ctx.textAlign = "left";
-          ctx.textBaseline = "bottom";
-          ctx.font = Math.round(11 * devicePixelRatio) + "px sans-serif";
+          ctx.textBaseline = "top";
+          const px = Math.round(11 * devicePixelRatio);
+          ctx.font = px + "px sans-serif";
+          // Every curve's pixels (a sample), for the labels to keep clear of.
+          const ink = [];
+          for (let s = 1; s < u.data.length; s++) {
+            const d = u.data[s];
+            const step = Math.max(1, Math.ceil(d.length / 1500));
+            for (let k = 0; k < d.length; k += step) {
+              if (d[k] == null) continue;
+              ink.push([u.valToPos(u.data[0][k], "x", true), u.valToPos(d[k], "y", true)]);
+            }
+          }
+          const placed = [];
+          const spot = (y, w, h, left, width) => {
+            let best = null;
+            const free = Math.max(0, width - w - 8);
+            for (let k = 39; k >= 0; k--) {
+              const x = left + 4 + (free * k) / 39;
+              for (const top of [y - 3 - h, y + 3]) {
+                let cost = 0;
+                for (const [a, c] of ink) if (a >= x && a <= x + w && c >= top && c <= top + h) cost++;
+                for (const p of placed) {
+                  if (x < p[0] + p[2] && p[0] < x + w && top < p[1] + p[3] && p[1] < top + h) cost += 1e6;
+                }
+                if (best === null || cost < best[0]) best = [cost, x, top];
+              }
+            }
+            const r = [best[1], best[2], w, h];
+            placed.push(r);
+            return r;
+          };
           for (const r of refs) {
             const y = u.valToPos(u.tr ? u.tr(r.value) : r.value, "y", true);
-            if (!(y >= u.bbox.top && y <= u.bbox.top + u.bbox.height)) continue;
+            if (!(y >= b.top && y <= b.top + b.height)) continue;
             ctx.strokeStyle = r.value === 0 ? "#555" : "#c62828";
             ctx.setLineDash(r.value === 0 ? [] : [6, 4]);
             ctx.beginPath();
-            ctx.moveTo(u.bbox.left, y);
-            ctx.lineTo(u.bbox.left + u.bbox.width, y);
+            ctx.moveTo(b.left, y);
+            ctx.lineTo(b.left + b.width, y);
             ctx.stroke();
             ctx.fillStyle = ctx.strokeStyle;
-            // Zero's label on the left, the others' on the right (they may lie close).
-            const x = r.value === 0 ? u.bbox.left + 4 : u.bbox.left + 0.7 * u.bbox.width;
-            ctx.fillText(r.label, x, y - 3);
+            const at = spot(y, ctx.measureText(r.label).width + 4, px + 2, b.left, b.width);
+            ctx.fillText(r.label, at[0] + 2, at[1] + 1);
+          }
+          if (marker) {
+            const x = u.valToPos(marker[0], "x", true);
+            const y = u.valToPos(marker[1], "y", true);
+            if (y >= b.top && y <= b.top + b.height) {
+              ctx.setLineDash([]);
+              ctx.strokeStyle = "#000";
+              ctx.lineWidth = 2;
+              ctx.beginPath();
+              ctx.arc(x, y, 4 * devicePixelRatio, 0, 2 * Math.PI);
+              ctx.stroke();
+              ctx.fillStyle = "#000";
+              const w = ctx.measureText(marker[2]).width + 4;
+              const left = Math.max(b.left, x - w - 30);
+              const at = spot(y, w, px + 2, left, 2 * w + 60);
+              ctx.fillText(marker[2], at[0] + 2, at[1] + 1);
+            }
           }
           ctx.restore();
         }],
@@ -123,7 +172,8 @@
       const tr = (v) => (v == null ? v : Math.sign(v) * Math.log10(1 + Math.abs(v) / c));
       const inv = (y) => Math.sign(y) * c * (Math.pow(10, Math.abs(y)) - 1);
       const data = [S.t].concat(p.series.map((s) => (sym ? s.values.map(tr) : s.values)));
-      const y = {};
+      // A zoomed band keeps its range (curves are cut at its edges).
+      const y = p.y_range ? { auto: false, range: () => p.y_range } : {};
       const yAxis = { label: p.ylabel, size: 62 };
       if (sym) {
         yAxis.splits = (u, i, lo, hi) => {
@@ -153,7 +203,7 @@
             spanGaps: false,
             value: (u, v) => (v == null ? "—" : fmt(sym ? inv(v) : v)),
           }))),
-        plugins: [refLines(p.refs)],
+        plugins: [refLines(p.refs, p.marker)],
       };
       const u = new uPlot(opts, data, div);
       u.tr = sym ? tr : null;

@@ -110,6 +110,12 @@ struct PanelData {
     series: Vec<Series>,
     refs: Vec<RefLine>,
     note: Option<String>,
+    /// A fixed y range `[low, high]` (a zoomed band; curves are cut at its edges).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    y_range: Option<[f64; 2]>,
+    /// A point to mark `[t, value]` and its label (the closest approach).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    marker: Option<(f64, f64, String)>,
 }
 
 #[derive(Debug, Serialize)]
@@ -526,6 +532,8 @@ impl ReportData {
                 label: "0".into(),
             }],
             note: None,
+            y_range: None,
+            marker: None,
         });
         let lim = &prep.physical_limit;
         panels.push(PanelData {
@@ -560,6 +568,8 @@ impl ReportData {
                         .join(", ")
                 )
             }),
+            y_range: None,
+            marker: None,
         });
         let mut u: Vec<Series> = (0..n)
             .map(|k| series(format!("u*{}", k + 1), c.u + k))
@@ -581,6 +591,8 @@ impl ReportData {
             note: c
                 .filter
                 .map(|_| "dashed: the input after the safety filter".into()),
+            y_range: None,
+            marker: None,
         });
         if let Some(j) = c.tau {
             let tl = torque_limit(prep);
@@ -607,6 +619,8 @@ impl ReportData {
                     _ => Vec::new(),
                 },
                 note: tl.map(|l| format!("torque limits {l:?} N·m")),
+                y_range: None,
+                marker: None,
             });
         }
         let mut clear: Vec<Series> = (0..c.n_pairs)
@@ -643,7 +657,14 @@ impl ReportData {
             series: clear,
             refs,
             note: (c.n_obstacles > 0).then(|| "dashed: obstacle to its nearest link".into()),
+            y_range: None,
+            marker: None,
         });
+        panels.extend(clearance_zoom(
+            &t,
+            panels.last().expect("just pushed"),
+            configured_clearance(prep).map(|c| c.0),
+        ));
         let at = c.clearance_min;
         use aiauv_sim::record::scalar;
         let hji = vec![
@@ -675,6 +696,8 @@ impl ReportData {
                  derived one the dashed curve runs over the solid one"
                     .into(),
             ),
+            y_range: None,
+            marker: None,
         });
         if let Some(j) = c.filter {
             panels.push(PanelData {
@@ -686,6 +709,8 @@ impl ReportData {
                 series: vec![series("‖u applied − u*‖".into(), j + n)],
                 refs: Vec::new(),
                 note: None,
+                y_range: None,
+                marker: None,
             });
             panels.push(PanelData {
                 id: "filter_rows".into(),
@@ -696,6 +721,8 @@ impl ReportData {
                 series: vec![series("active rows".into(), j + n + 1)],
                 refs: Vec::new(),
                 note: None,
+                y_range: None,
+                marker: None,
             });
         }
         if let Some(j) = c.base {
@@ -712,12 +739,15 @@ impl ReportData {
                     .collect(),
                 refs: Vec::new(),
                 note: None,
+                y_range: None,
+                marker: None,
             });
         }
 
         // What a reader of a collision-avoidance run looks for first.
         let order = [
             "clearance",
+            "clearance_zoom",
             "errors",
             "hji",
             "u",
@@ -777,4 +807,54 @@ impl ReportData {
             toml: s.to_toml(),
         }
     }
+}
+
+/// The clearance panel zoomed on the band of the closest approach and the configured clearance
+/// (as in `figures/case.png`, [`crate::layout::clearance_band`]); `None` when the full panel shows
+/// them already.
+fn clearance_zoom(t: &[f64], full: &PanelData, clearance: Option<f64>) -> Option<PanelData> {
+    let values: Vec<Vec<f64>> = full
+        .series
+        .iter()
+        .map(|s| s.values.iter().map(|v| v.unwrap_or(f64::NAN)).collect())
+        .collect();
+    let slices: Vec<&[f64]> = values.iter().map(Vec::as_slice).collect();
+    let (lo, hi) = crate::layout::clearance_band(&slices, clearance)?;
+    let (mut at, mut closest, mut which) = (0.0, f64::INFINITY, "");
+    for (s, v) in full.series.iter().zip(&values) {
+        for (k, x) in v.iter().enumerate() {
+            if *x < closest {
+                (at, closest, which) = (t[k], *x, s.label.as_str());
+            }
+        }
+    }
+    Some(PanelData {
+        id: "clearance_zoom".into(),
+        title: format!("Clearances near contact (zoomed: {lo:.3} to {hi:.3} m)"),
+        ylabel: full.ylabel.clone(),
+        scale: "linear",
+        symlog_scale: 0.0,
+        series: full
+            .series
+            .iter()
+            .map(|s| Series {
+                label: s.label.clone(),
+                values: s.values.clone(),
+                dash: s.dash,
+            })
+            .collect(),
+        refs: full
+            .refs
+            .iter()
+            .map(|r| RefLine {
+                value: r.value,
+                label: r.label.clone(),
+            })
+            .collect(),
+        note: Some(format!(
+            "closest approach {closest:.4} m ({which}, t = {at:.2} s); curves leave the band at its top"
+        )),
+        y_range: Some([lo, hi]),
+        marker: Some((at, closest, format!("{closest:.4} m"))),
+    })
 }

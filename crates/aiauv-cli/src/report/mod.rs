@@ -67,7 +67,20 @@ pub struct IndexEntry {
     pub status: String,
 }
 
-/// Writes `dir/index.html`: links to `CASE/report.html` and to the claims.
+/// Markdown (CommonMark with tables) as HTML; raw HTML in the text is shown as text, never
+/// interpreted.
+pub fn markdown_html(md: &str) -> String {
+    use pulldown_cmark::{Event, Options, Parser, html};
+    let events = Parser::new_ext(md, Options::ENABLE_TABLES).map(|e| match e {
+        Event::Html(t) | Event::InlineHtml(t) => Event::Text(t),
+        other => other,
+    });
+    let mut out = String::new();
+    html::push_html(&mut out, events);
+    out
+}
+
+/// Writes `dir/index.html`: links to `CASE/report.html` and the claims (rendered).
 pub fn write_index(dir: &Path, entries: &[IndexEntry], claims_md: &str) -> Result<()> {
     let mut rows = String::new();
     for e in entries {
@@ -83,9 +96,33 @@ pub fn write_index(dir: &Path, entries: &[IndexEntry], claims_md: &str) -> Resul
          <title>aiauv reproduce</title><style>{STYLE_CSS}</style></head>\n<body class=\"index\">\
          <h1>The paper's cases</h1>\n<table class=\"summary\"><thead><tr><th>case</th>\
          <th>description</th><th>status</th></tr></thead><tbody>\n{rows}</tbody></table>\n\
-         <h2>Claims of Sec. IV (<a href=\"claims.md\">claims.md</a>)</h2>\n<pre>{}</pre>\n\
-         </body></html>\n",
-        html_escape(claims_md)
+         <h2>Claims of Sec. IV (<a href=\"claims.md\">claims.md</a>)</h2>\n\
+         <div class=\"claims\">{}</div>\n</body></html>\n",
+        markdown_html(claims_md)
     );
     write_atomic(&dir.join("index.html"), page.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::markdown_html;
+
+    #[test]
+    fn the_claims_table_renders_as_html() {
+        let md = "# Claims\n\nPaper *P*.\n\n| id | claim | holds |\n|---|---|---|\n\
+                  | C1 | `q` stays in \\|q\\| < π/2 | **no** |\n\n<script>x</script>\n";
+        let html = markdown_html(md);
+        assert!(html.contains("<h1>Claims</h1>"), "{html}");
+        assert!(
+            html.contains("<table>") && html.contains("<th>claim</th>"),
+            "{html}"
+        );
+        assert!(
+            html.contains("<td><code>q</code> stays in |q| &lt; π/2</td>"),
+            "{html}"
+        );
+        assert!(html.contains("<strong>no</strong>"), "{html}");
+        assert!(!html.contains("<script>"), "{html}");
+        assert!(!html.contains("|---"), "{html}");
+    }
 }

@@ -360,8 +360,20 @@ pub const FIELDS: &[FieldDoc] = &[
         "required",
         "> 2/√3 ≈ 1.1547 (Lemma 1), at most 1e6",
     ),
-    f("controller.b1", "b1 of Lemma 1", "1", "required", "in [1e-6, 1e6]"),
-    f("controller.b2", "b2 of Lemma 1", "1", "required", "in [1e-6, 1e6]"),
+    f(
+        "controller.b1",
+        "b1 of Lemma 1",
+        "1",
+        "required",
+        "in [1e-6, 1e6]",
+    ),
+    f(
+        "controller.b2",
+        "b2 of Lemma 1",
+        "1",
+        "required",
+        "in [1e-6, 1e6]",
+    ),
     f(
         "controller.kappa",
         "Gain κ of the ξ dynamics (11)",
