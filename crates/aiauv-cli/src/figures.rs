@@ -285,7 +285,9 @@ where
         .bold_line_style(RGBColor(205, 205, 205))
         .draw()
         .map_err(err)?;
-    let mut lines: Vec<(RGBColor, bool, Vec<(f64, f64)>)> = Vec::new();
+    // Each piece of each curve: its colour, whether dashed, its points.
+    type Piece = (RGBColor, bool, Vec<(f64, f64)>);
+    let mut lines: Vec<Piece> = Vec::new();
     for c in &p.series {
         let colour = PALETTE[c.colour % PALETTE.len()];
         let pts: Vec<(f64, f64)> = t
