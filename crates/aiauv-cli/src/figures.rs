@@ -394,7 +394,10 @@ where
                 &ink,
                 my,
                 (w as f64 + 4.0, h as f64 + 2.0),
-                ((mx - w as f64 - 40.0).max(left), 2.0 * w as f64 + 80.0),
+                {
+                    let from = (mx - w as f64 - 40.0).max(left);
+                    (from, (mx + w as f64 + 40.0).min(right) - from)
+                },
                 &placed,
             );
             plot.draw(&Text::new(

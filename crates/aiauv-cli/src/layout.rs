@@ -3,13 +3,14 @@
 //! curve runs.
 
 /// The zoomed band of the clearance panels: `[low, top]` (m) with `top` three times the larger of
-/// the configured clearance and the closest approach (at least 1 mm), `low` the closest approach
+/// the configured clearance and the closest approach (at least 1 cm, so that a run ending in
+/// contact still shows how it came near), `low` the closest approach
 /// if negative (a contact), else 0 minus a margin; `None` when the full panel already shows them
 /// (its largest value within five times `top`, or no finite sample).
 ///
-/// On obstacle-pipe (closest approach 0.012 m, clearance 0.02 m, curves up to ~3 m) the band is
-/// [−0.006, 0.06] m: the closest approach sits at a fifth of the band's height, the clearance at a
-/// third, where the full panel put both within 1 % of its height.
+/// On obstacle-pipe-filter (closest approach 0.0195 m, filter clearance 0.02 m, curves up to 0.7 m)
+/// the band is [−0.006, 0.06] m: both sit at two fifths of the band's height, where the full panel
+/// put them within 3 % of its height from its floor.
 pub fn clearance_band(series: &[&[f64]], clearance: Option<f64>) -> Option<(f64, f64)> {
     let values = || {
         series
@@ -22,7 +23,7 @@ pub fn clearance_band(series: &[&[f64]], clearance: Option<f64>) -> Option<(f64,
     if !closest.is_finite() {
         return None;
     }
-    let top = 3.0 * clearance.unwrap_or(0.0).max(closest).max(1e-3);
+    let top = 3.0 * clearance.unwrap_or(0.0).max(closest).max(1e-2);
     if largest <= 5.0 * top {
         return None;
     }
@@ -137,6 +138,9 @@ mod tests {
         let hit = [3.0, -0.004];
         let (lo, _) = clearance_band(&[&hit], Some(0.02)).unwrap();
         assert!(lo < -0.004);
+        // No configured clearance and a contact: still 3 cm of approach in view.
+        let (_, hi) = clearance_band(&[&[3.0, 0.0001]], None).unwrap();
+        assert!((hi - 0.03).abs() < 1e-12);
         // Nothing to zoom on when the full panel shows it.
         assert!(clearance_band(&[&[0.05, 0.02]], Some(0.02)).is_none());
         assert!(clearance_band(&[&[f64::NAN]], None).is_none());

@@ -138,7 +138,8 @@
               ctx.fillStyle = "#000";
               const w = ctx.measureText(marker[2]).width + 4;
               const left = Math.max(b.left, x - w - 30);
-              const at = spot(y, w, px + 2, left, 2 * w + 60);
+              const right = Math.min(b.left + b.width, x + w + 30);
+              const at = spot(y, w, px + 2, left, right - left);
               ctx.fillText(marker[2], at[0] + 2, at[1] + 1);
             }
           }
