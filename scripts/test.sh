@@ -4,6 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m pip install --quiet --disable-pip-version-check pin numpy
+command -v g++ >/dev/null || { apt-get update -q && apt-get install -y -q g++; }  # the C ABI tests from C++ (aiauv-capi/tests/cpp.rs)
 cargo test --workspace
 cargo build -q -p aiauv-cli
 python3 scripts/check_pinocchio.py target/debug/aiauv
