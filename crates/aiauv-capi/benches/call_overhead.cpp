@@ -1,9 +1,11 @@
 // The cost of calling the controller through the C ABI from C++, over the same calls made from
 // Rust (`aiauv_controller_time_updates`: the loop of `Controller::update` inside the library).
-// Rounds alternate the two so that both see the same machine load; the figure is the median of
-// the per-round differences. Run with `bash scripts/bench-capi.sh` (release build).
+// Rounds alternate the two so that both see the same machine load, and both halves of a round
+// start from copies of one controller (the same work); the figure is the median of the per-round
+// differences. Run with `bash scripts/bench-capi.sh` (release build).
 //
-// Usage: call_overhead [built-in] [rate_hz] [calls_per_round] [rounds]
+// Usage: call_overhead [built-in] [rate_hz] [calls_per_round] [rounds]  (defaults: paper-case2,
+// 1000, 20, 5001: short rounds, so that few are cut by the scheduler on a busy machine)
 #include "aiauv.hpp"
 
 #include <algorithm>
@@ -24,8 +26,8 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   const std::string name = argc > 1 ? argv[1] : "paper-case2";
   const double rate = argc > 2 ? std::atof(argv[2]) : 1000.0;
-  const std::size_t calls = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 2000;
-  const std::size_t rounds = argc > 4 ? std::strtoul(argv[4], nullptr, 10) : 31;
+  const std::size_t calls = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 20;
+  const std::size_t rounds = argc > 4 ? std::strtoul(argv[4], nullptr, 10) : 5001;
   try {
     aiauv::Options o;
     o.controller_rate = rate;
@@ -49,24 +51,25 @@ int main(int argc, char** argv) {
     mm.qdot = qdot.data();
     mm.obstacles = obs.data();
     std::vector<double> cpp, rust, diff;
-    double t = static_cast<double>(k) * dt;
+    // Both halves of a round start from copies of the same controller at the same times: the
+    // same work (ξ, its adaptive step, the filter's state).
+    const double t = static_cast<double>(k) * dt;
     for (std::size_t r = 0; r < rounds; ++r) {
+      auto a = ctrl.clone(), b = ctrl.clone();
       auto start = std::chrono::steady_clock::now();
       for (std::size_t i = 0; i < calls; ++i) {
-        if (ctrl.try_update(t + static_cast<double>(i) * dt, mm) != AIAUV_STATUS_OK) {
-          std::fprintf(stderr, "update: %s\n", ctrl.message());
+        if (a.try_update(t + static_cast<double>(i) * dt, mm) != AIAUV_STATUS_OK) {
+          std::fprintf(stderr, "update: %s\n", a.message());
           return 1;
         }
       }
       const double c = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
                        static_cast<double>(calls);
-      t += static_cast<double>(calls) * dt;
       double s = 0.0;
-      if (aiauv_controller_time_updates(ctrl.handle(), t, &mm, calls, &s) != AIAUV_STATUS_OK) {
-        std::fprintf(stderr, "time_updates: %s\n", ctrl.message());
+      if (aiauv_controller_time_updates(b.handle(), t, &mm, calls, &s) != AIAUV_STATUS_OK) {
+        std::fprintf(stderr, "time_updates: %s\n", b.message());
         return 1;
       }
-      t += static_cast<double>(calls) * dt;
       cpp.push_back(c);
       rust.push_back(s);
       diff.push_back(c - s);

@@ -229,6 +229,14 @@ enum AiauvStatus aiauv_controller_from_builtin(const char *name,
                                                const struct AiauvOptions *options,
                                                struct AiauvController **out);
 
+// An independent copy of a controller (its own ξ, telemetry and buffers): for a second loop, or
+// to restart from a saved state. Allocates (call it outside the control loop).
+//
+// # Safety
+// `h` must be a live handle (NULL: `NullArgument`); `out` writable.
+enum AiauvStatus aiauv_controller_clone(const struct AiauvController *h,
+                                        struct AiauvController **out);
+
 // Frees a controller (NULL is ignored).
 //
 // # Safety
@@ -254,6 +262,52 @@ enum AiauvStatus aiauv_controller_update(struct AiauvController *h,
 // # Safety
 // `h` must be NULL or a live handle.
 const char *aiauv_controller_message(const struct AiauvController *h);
+
+// The HJI certificate (10) at the state and ξ of the last update. Allocates nothing.
+//
+// # Safety
+// `h` live (or NULL: `NullArgument`); `out` NULL or writable.
+enum AiauvStatus aiauv_controller_certificate(struct AiauvController *h,
+                                              struct AiauvCertificate *out);
+
+// The barrier margins at the configuration of the last update (views into the handle, valid
+// until its next mutating call). Allocates nothing.
+//
+// # Safety
+// `h` live (or NULL: `NullArgument`); `out` NULL or writable.
+enum AiauvStatus aiauv_controller_margins(struct AiauvController *h, struct AiauvMargins *out);
+
+// What the safety filter did at the last update (`present` false, all zero, without a filter).
+//
+// # Safety
+// `h` live (or NULL: `NullArgument`); `out` NULL or writable.
+enum AiauvStatus aiauv_controller_filter_report(struct AiauvController *h,
+                                                struct AiauvFilterReport *out);
+
+// Replaces ξ (a reset; e.g. to `aiauv_controller_xi0` on re-activation). `WrongLength` unless
+// `len` = 2n, `NonFinite` for a NaN or infinite entry.
+//
+// # Safety
+// `h` live (or NULL: `NullArgument`); `xi` pointing to `len` values.
+enum AiauvStatus aiauv_controller_set_xi(struct AiauvController *h, const double *xi, size_t len);
+
+// Benchmark helper: `count` updates at `t0 + k dt` with the measurement `m`, called from Rust
+// (no C in the loop); writes the mean seconds per call to `seconds`. The baseline the C call
+// overhead is measured against. Changes ξ as `count` updates do.
+//
+// # Safety
+// As [`aiauv_controller_update`]; `seconds` NULL or writable.
+enum AiauvStatus aiauv_controller_time_updates(struct AiauvController *h,
+                                               double t0,
+                                               const struct AiauvMeasurement *m,
+                                               size_t count,
+                                               double *seconds);
+
+// The message of the last failed creation (`aiauv_controller_from_*`, `aiauv_sim_from_*`,
+// `aiauv_sim_run_sampled`) on the calling thread, NUL-terminated; empty after a successful one.
+// The pointer stays valid for the thread's life; the text changes at the next creation on this
+// thread.
+const char *aiauv_last_error_message(void);
 
 // The command of the last update: joint torques (N·m) through (41) on the AIAUV, joint
 // accelerations (rad/s²) on the double integrator (`aiauv_controller_drives_torques`).
@@ -356,46 +410,6 @@ const double *aiauv_controller_q_desired(const struct AiauvController *h, size_t
 // `h` must be NULL or a live handle; `len` NULL or writable.
 const double *aiauv_controller_q_initial(const struct AiauvController *h, size_t *len);
 
-// The HJI certificate (10) at the state and ξ of the last update. Allocates nothing.
-//
-// # Safety
-// `h` live (or NULL: `NullArgument`); `out` NULL or writable.
-enum AiauvStatus aiauv_controller_certificate(struct AiauvController *h,
-                                              struct AiauvCertificate *out);
-
-// The barrier margins at the configuration of the last update (views into the handle, valid
-// until its next mutating call). Allocates nothing.
-//
-// # Safety
-// `h` live (or NULL: `NullArgument`); `out` NULL or writable.
-enum AiauvStatus aiauv_controller_margins(struct AiauvController *h, struct AiauvMargins *out);
-
-// What the safety filter did at the last update (`present` false, all zero, without a filter).
-//
-// # Safety
-// `h` live (or NULL: `NullArgument`); `out` NULL or writable.
-enum AiauvStatus aiauv_controller_filter_report(struct AiauvController *h,
-                                                struct AiauvFilterReport *out);
-
-// Replaces ξ (a reset; e.g. to `aiauv_controller_xi0` on re-activation). `WrongLength` unless
-// `len` = 2n, `NonFinite` for a NaN or infinite entry.
-//
-// # Safety
-// `h` live (or NULL: `NullArgument`); `xi` pointing to `len` values.
-enum AiauvStatus aiauv_controller_set_xi(struct AiauvController *h, const double *xi, size_t len);
-
-// Benchmark helper: `count` updates at `t0 + k dt` with the measurement `m`, called from Rust
-// (no C in the loop); writes the mean seconds per call to `seconds`. The baseline the C call
-// overhead is measured against. Changes ξ as `count` updates do.
-//
-// # Safety
-// As [`aiauv_controller_update`]; `seconds` NULL or writable.
-enum AiauvStatus aiauv_controller_time_updates(struct AiauvController *h,
-                                               double t0,
-                                               const struct AiauvMeasurement *m,
-                                               size_t count,
-                                               double *seconds);
-
 // Number of joints n (0 for a NULL handle).
 //
 // # Safety
@@ -439,10 +453,43 @@ bool aiauv_controller_drives_torques(const struct AiauvController *h);
 // `h` must be NULL or a live handle.
 const char *aiauv_controller_obstacle_name(const struct AiauvController *h, size_t k);
 
-// The message of the last failed creation (`aiauv_controller_from_*`, `aiauv_sim_from_*`,
-// `aiauv_sim_run_sampled`) on the calling thread, NUL-terminated; empty after a successful one.
-// Valid until the next creation on this thread.
-const char *aiauv_last_error_message(void);
+// The plant state now (`[p(3), quaternion(4), q(n), base twist(6), q̇(n)]` on the AIAUV,
+// `[q − q_d(0), q̇]` on the double integrator), valid until the next call on `h`.
+//
+// # Safety
+// `h` NULL or live; `len` NULL or writable.
+const double *aiauv_sim_state(const struct AiauvSim *h, size_t *len);
+
+// `[∫‖u‖² dt, ∫‖w_injected‖² dt]` now.
+//
+// # Safety
+// `h` NULL or live; `len` NULL or writable.
+const double *aiauv_sim_quadratures(const struct AiauvSim *h, size_t *len);
+
+// The joint torques the plant applied at its last evaluation (the held command, saturated at
+// the scenario's torque limits; empty on the double integrator).
+//
+// # Safety
+// `h` NULL or live; `len` NULL or writable.
+const double *aiauv_sim_applied_torques(const struct AiauvSim *h, size_t *len);
+
+// The plant's time (s); NaN for a NULL handle.
+//
+// # Safety
+// `h` NULL or live.
+double aiauv_sim_time(const struct AiauvSim *h);
+
+// The scenario's `simulation.t_end` (s); NaN for a NULL handle.
+//
+// # Safety
+// `h` NULL or live.
+double aiauv_sim_t_end(const struct AiauvSim *h);
+
+// The scenario's controller rate (Hz, after the options), 0 when it has none; NaN for NULL.
+//
+// # Safety
+// `h` NULL or live.
+double aiauv_sim_controller_rate(const struct AiauvSim *h);
 
 // A simulated plant from TOML text (`len` bytes), the options as for the controller (its ξ(0)
 // is the one [`aiauv_sim_run_sampled`] starts the Rust loop from).
@@ -503,44 +550,6 @@ enum AiauvStatus aiauv_sim_hold(struct AiauvSim *h, const struct AiauvHold *hold
 // `h` live (NULL: `NullArgument`).
 enum AiauvStatus aiauv_sim_advance(struct AiauvSim *h, double t_to);
 
-// The plant state now (`[p(3), quaternion(4), q(n), base twist(6), q̇(n)]` on the AIAUV,
-// `[q − q_d(0), q̇]` on the double integrator), valid until the next call on `h`.
-//
-// # Safety
-// `h` NULL or live; `len` NULL or writable.
-const double *aiauv_sim_state(const struct AiauvSim *h, size_t *len);
-
-// `[∫‖u‖² dt, ∫‖w_injected‖² dt]` now.
-//
-// # Safety
-// `h` NULL or live; `len` NULL or writable.
-const double *aiauv_sim_quadratures(const struct AiauvSim *h, size_t *len);
-
-// The joint torques the plant applied at its last evaluation (the held command, saturated at
-// the scenario's torque limits; empty on the double integrator).
-//
-// # Safety
-// `h` NULL or live; `len` NULL or writable.
-const double *aiauv_sim_applied_torques(const struct AiauvSim *h, size_t *len);
-
-// The plant's time (s); NaN for a NULL handle.
-//
-// # Safety
-// `h` NULL or live.
-double aiauv_sim_time(const struct AiauvSim *h);
-
-// The scenario's `simulation.t_end` (s); NaN for a NULL handle.
-//
-// # Safety
-// `h` NULL or live.
-double aiauv_sim_t_end(const struct AiauvSim *h);
-
-// The scenario's controller rate (Hz, after the options), 0 when it has none; NaN for NULL.
-//
-// # Safety
-// `h` NULL or live.
-double aiauv_sim_controller_rate(const struct AiauvSim *h);
-
 // Runs the scenario's sampled-data loop in Rust (`aiauv run` with `simulation.controller_rate`:
 // the controller called every `1 / rate` s from ξ(0) of the handle, the plant integrated in
 // between with the command held), from t = 0 to `simulation.t_end`. The handle's own state is
@@ -577,7 +586,8 @@ const char *aiauv_trajectory_failure(const struct AiauvTrajectory *t);
 
 // The message of the last failed creation (`aiauv_controller_from_*`, `aiauv_sim_from_*`,
 // `aiauv_sim_run_sampled`) on the calling thread, NUL-terminated; empty after a successful one.
-// Valid until the next creation on this thread.
+// The pointer stays valid for the thread's life; the text changes at the next creation on this
+// thread.
 const char *aiauv_last_error_message(void);
 
 // A controller from TOML text (`len` bytes, UTF-8, not necessarily NUL-terminated).
@@ -607,6 +617,14 @@ enum AiauvStatus aiauv_controller_from_builtin(const char *name,
                                                const struct AiauvOptions *options,
                                                struct AiauvController **out);
 
+// An independent copy of a controller (its own ξ, telemetry and buffers): for a second loop, or
+// to restart from a saved state. Allocates (call it outside the control loop).
+//
+// # Safety
+// `h` must be a live handle (NULL: `NullArgument`); `out` writable.
+enum AiauvStatus aiauv_controller_clone(const struct AiauvController *h,
+                                        struct AiauvController **out);
+
 // Frees a controller (NULL is ignored).
 //
 // # Safety
@@ -632,107 +650,6 @@ enum AiauvStatus aiauv_controller_update(struct AiauvController *h,
 // # Safety
 // `h` must be NULL or a live handle.
 const char *aiauv_controller_message(const struct AiauvController *h);
-
-// The command of the last update: joint torques (N·m) through (41) on the AIAUV, joint
-// accelerations (rad/s²) on the double integrator (`aiauv_controller_drives_torques`).
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_command(const struct AiauvController *h, size_t *len);
-
-// The thruster forces of the last update (N): the nominal ones, or those the safety filter
-// chose when the thrusters are its inputs (empty on the double integrator).
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_thrust(const struct AiauvController *h, size_t *len);
-
-// `u*` (12) of the last update (rad/s²).
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_u_star(const struct AiauvController *h, size_t *len);
-
-// `w*` (12), the worst-case disturbance, of the last update (rad/s²).
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_w_star(const struct AiauvController *h, size_t *len);
-
-// The input applied: `u*` after the safety filter (`u*` without one).
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_u_applied(const struct AiauvController *h, size_t *len);
-
-// ξ now (advanced by `dt` at each update), 2n entries.
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_xi(const struct AiauvController *h, size_t *len);
-
-// ξ(0) the controller started from (given, or found by the search).
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_xi0(const struct AiauvController *h, size_t *len);
-
-// `ξ̇` (11) of the last update.
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_xi_dot(const struct AiauvController *h, size_t *len);
-
-// The error state `x = [q − q_d; q̇ − q̇_d]` of the last update.
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_error_state(const struct AiauvController *h, size_t *len);
-
-// The reference `q_d` of the last update (rad).
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_q_desired(const struct AiauvController *h, size_t *len);
-
-// `q(0)` of the scenario (rad).
-//
-// Returns a pointer to `*len` values owned by the handle, valid until the next mutating call on
-// it (NULL and 0 for an empty array or a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle; `len` NULL or writable.
-const double *aiauv_controller_q_initial(const struct AiauvController *h, size_t *len);
 
 // The HJI certificate (10) at the state and ξ of the last update. Allocates nothing.
 //
@@ -773,49 +690,6 @@ enum AiauvStatus aiauv_controller_time_updates(struct AiauvController *h,
                                                const struct AiauvMeasurement *m,
                                                size_t count,
                                                double *seconds);
-
-// Number of joints n (0 for a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle.
-size_t aiauv_controller_n(const struct AiauvController *h);
-
-// The call period `dt` (s) (NaN for a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle.
-double aiauv_controller_dt(const struct AiauvController *h);
-
-// Time of the last update (s) (NaN for a NULL handle).
-//
-// # Safety
-// `h` must be NULL or a live handle.
-double aiauv_controller_time(const struct AiauvController *h);
-
-// Number of obstacles a measurement must carry.
-//
-// # Safety
-// `h` must be NULL or a live handle.
-size_t aiauv_controller_obstacle_count(const struct AiauvController *h);
-
-// Number of thrusters (entries of `aiauv_controller_thrust`).
-//
-// # Safety
-// `h` must be NULL or a live handle.
-size_t aiauv_controller_thruster_count(const struct AiauvController *h);
-
-// Whether the command is a joint torque through (41) (else a joint acceleration).
-//
-// # Safety
-// `h` must be NULL or a live handle.
-bool aiauv_controller_drives_torques(const struct AiauvController *h);
-
-// The name of obstacle `k` (the order of `AiauvMeasurement::obstacles`), NUL-terminated and
-// owned by the handle; NULL when `k` is out of range.
-//
-// # Safety
-// `h` must be NULL or a live handle.
-const char *aiauv_controller_obstacle_name(const struct AiauvController *h, size_t k);
 
 // A simulated plant from TOML text (`len` bytes), the options as for the controller (its ξ(0)
 // is the one [`aiauv_sim_run_sampled`] starts the Rust loop from).
@@ -875,78 +749,6 @@ enum AiauvStatus aiauv_sim_hold(struct AiauvSim *h, const struct AiauvHold *hold
 // # Safety
 // `h` live (NULL: `NullArgument`).
 enum AiauvStatus aiauv_sim_advance(struct AiauvSim *h, double t_to);
-
-// The plant state now (`[p(3), quaternion(4), q(n), base twist(6), q̇(n)]` on the AIAUV,
-// `[q − q_d(0), q̇]` on the double integrator), valid until the next call on `h`.
-//
-// # Safety
-// `h` NULL or live; `len` NULL or writable.
-const double *aiauv_sim_state(const struct AiauvSim *h, size_t *len);
-
-// `[∫‖u‖² dt, ∫‖w_injected‖² dt]` now.
-//
-// # Safety
-// `h` NULL or live; `len` NULL or writable.
-const double *aiauv_sim_quadratures(const struct AiauvSim *h, size_t *len);
-
-// The joint torques the plant applied at its last evaluation (the held command, saturated at
-// the scenario's torque limits; empty on the double integrator).
-//
-// # Safety
-// `h` NULL or live; `len` NULL or writable.
-const double *aiauv_sim_applied_torques(const struct AiauvSim *h, size_t *len);
-
-// The plant's time (s); NaN for a NULL handle.
-//
-// # Safety
-// `h` NULL or live.
-double aiauv_sim_time(const struct AiauvSim *h);
-
-// The scenario's `simulation.t_end` (s); NaN for a NULL handle.
-//
-// # Safety
-// `h` NULL or live.
-double aiauv_sim_t_end(const struct AiauvSim *h);
-
-// The scenario's controller rate (Hz, after the options), 0 when it has none; NaN for NULL.
-//
-// # Safety
-// `h` NULL or live.
-double aiauv_sim_controller_rate(const struct AiauvSim *h);
-
-// Runs the scenario's sampled-data loop in Rust (`aiauv run` with `simulation.controller_rate`:
-// the controller called every `1 / rate` s from ξ(0) of the handle, the plant integrated in
-// between with the command held), from t = 0 to `simulation.t_end`. The handle's own state is
-// not touched. `InvalidArgument` when the scenario has no controller rate. A run that stopped
-// early still returns its samples, with the reason in [`aiauv_trajectory_failure`].
-//
-// # Safety
-// `h` live (NULL: `NullArgument`); `out` writable.
-enum AiauvStatus aiauv_sim_run_sampled(const struct AiauvSim *h, struct AiauvTrajectory **out);
-
-// Frees a trajectory (NULL is ignored).
-//
-// # Safety
-// `t` must be NULL or a live trajectory; it is invalid after.
-void aiauv_trajectory_free(struct AiauvTrajectory *t);
-
-// The samples, row-major: `*rows` rows of `*columns` values (NULL for a NULL handle).
-//
-// # Safety
-// `t` NULL or live; `rows`, `columns` NULL or writable.
-const double *aiauv_trajectory_data(const struct AiauvTrajectory *t, size_t *rows, size_t *columns);
-
-// The index of the column `name` (`"q1"`, `"tau3"`, `"base_x"`, …), or −1.
-//
-// # Safety
-// `t` NULL or live; `name` NULL or a NUL-terminated string.
-ptrdiff_t aiauv_trajectory_column(const struct AiauvTrajectory *t, const char *name);
-
-// Why the run stopped before `t_end` (NUL-terminated), or NULL when it completed.
-//
-// # Safety
-// `t` NULL or live.
-const char *aiauv_trajectory_failure(const struct AiauvTrajectory *t);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -109,6 +109,14 @@ public:
   Controller& operator=(const Controller&) = delete;
   ~Controller() { aiauv_controller_free(h_); }
 
+  /// An independent copy (its own ξ and telemetry); allocates.
+  Controller clone() const {
+    AiauvController* h = nullptr;
+    detail::check([&] { return aiauv_controller_clone(h_, &h); },
+                  [&] { return aiauv_last_error_message(); });
+    return Controller(h);
+  }
+
   /// One period at `t` (s); throws aiauv::Error on a refused measurement (ξ unchanged then).
   void update(double t, const AiauvMeasurement& m) {
     detail::check([&] { return aiauv_controller_update(h_, t, &m); }, [&] { return message(); });

@@ -28,14 +28,18 @@
 
 mod controller;
 mod message;
+mod readout;
 mod scenario;
 mod sim;
+mod trajectory;
 mod types;
 
 pub use controller::*;
 pub use message::{AIAUV_MESSAGE_CAPACITY, aiauv_last_error_message};
+pub use readout::*;
 pub use scenario::AiauvOptions;
 pub use sim::*;
+pub use trajectory::*;
 pub use types::*;
 
 /// Version of this ABI: the major part (`/ 10000`) changes with any incompatible change of a

@@ -126,6 +126,7 @@ impl fmt::Display for Failure {
 }
 
 /// A NUL-terminated message in a fixed buffer: written without allocating.
+#[derive(Clone)]
 pub(crate) struct Message {
     buf: [u8; AIAUV_MESSAGE_CAPACITY],
     len: usize,

@@ -296,3 +296,32 @@ fn null_arguments_are_refused_with_their_status() {
         );
     }
 }
+
+#[test]
+fn a_clone_is_independent_and_continues_identically() {
+    let (_, x0, q, qdot) = setting("paper-case2", 500.0);
+    let a = controller(c"paper-case2", 500.0, &x0);
+    let m = c_measurement(&q, &qdot, &[]);
+    let mut b = ptr::null_mut();
+    // SAFETY: live handles, valid measurement and outputs throughout.
+    unsafe {
+        assert_eq!(aiauv_controller_update(a, 0.0, &m), AiauvStatus::Ok);
+        assert_eq!(aiauv_controller_clone(a, &mut b), AiauvStatus::Ok);
+        let mut len = 0;
+        let xi_b = read(aiauv_controller_xi(b, &mut len), len).to_vec();
+        // Advancing the original leaves the copy where it was.
+        assert_eq!(aiauv_controller_update(a, 2e-3, &m), AiauvStatus::Ok);
+        assert_eq!(read(aiauv_controller_xi(b, &mut len), len), &xi_b[..]);
+        assert_ne!(read(aiauv_controller_xi(a, &mut len), len), &xi_b[..]);
+        // The copy's next call is the original's.
+        assert_eq!(aiauv_controller_update(b, 2e-3, &m), AiauvStatus::Ok);
+        let ca = read(aiauv_controller_command(a, &mut len), len).to_vec();
+        assert_eq!(read(aiauv_controller_command(b, &mut len), len), &ca[..]);
+        aiauv_controller_free(b);
+        assert_eq!(
+            aiauv_controller_clone(ptr::null(), &mut b),
+            AiauvStatus::NullArgument
+        );
+        aiauv_controller_free(a);
+    }
+}

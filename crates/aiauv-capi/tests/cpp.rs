@@ -29,13 +29,22 @@ fn crate_dir() -> &'static Path {
 /// library (or the static one), and returns the program's path.
 fn build(compiler: &str, std: &str, src: &str, name: &str, link_static: bool) -> PathBuf {
     let lib = lib_dir();
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("capi").join(name);
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("capi")
+        .join(name);
     std::fs::create_dir_all(out.parent().unwrap()).unwrap();
     let mut cmd = Command::new(compiler);
-    cmd.args([std, "-O2", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off"])
-        .arg("-I")
-        .arg(crate_dir().join("include"))
-        .arg(crate_dir().join(src));
+    cmd.args([
+        std,
+        "-O2",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-ffp-contract=off",
+    ])
+    .arg("-I")
+    .arg(crate_dir().join("include"))
+    .arg(crate_dir().join(src));
     if std == "-std=c99" {
         cmd.arg("-pedantic");
     }
@@ -61,13 +70,23 @@ fn build(compiler: &str, std: &str, src: &str, name: &str, link_static: bool) ->
 
 /// Runs a program, asserts it succeeded, and returns its standard output.
 fn run(program: &Path, args: &[&str]) -> String {
-    let r = Command::new(program).args(args).output().expect("run");
+    // Cargo's LD_LIBRARY_PATH (searched before the program's runpath) may hold another build's
+    // copy of the library; the program must load the one it was linked with.
+    let r = Command::new(program)
+        .args(args)
+        .env_remove("LD_LIBRARY_PATH")
+        .output()
+        .expect("run");
     let (out, err) = (
         String::from_utf8_lossy(&r.stdout).into_owned(),
         String::from_utf8_lossy(&r.stderr).into_owned(),
     );
     println!("{out}{err}");
-    assert!(r.status.success(), "{} failed:\n{out}\n{err}", program.display());
+    assert!(
+        r.status.success(),
+        "{} failed:\n{out}\n{err}",
+        program.display()
+    );
     out
 }
 
@@ -115,5 +134,8 @@ fn overhead_benchmark_builds_and_runs() {
 fn c99_program_over_the_header_links_the_static_library() {
     let p = build("gcc", "-std=c99", "tests/cpp/c_header.c", "c_header", true);
     let out = run(&p, &[]);
-    assert!(out.contains("C: scenario: there is no built-in scenario"), "{out}");
+    assert!(
+        out.contains("C: scenario: there is no built-in scenario"),
+        "{out}"
+    );
 }
