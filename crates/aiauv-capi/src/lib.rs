@@ -14,10 +14,11 @@
 //! - **Errors.** Every fallible call returns an [`AiauvStatus`]; the message of the last call on
 //!   a handle is [`aiauv_controller_message`] (NUL-terminated, empty after a success). A failed
 //!   creation has no handle: its message is [`aiauv_last_error_message`] (per thread).
-//! - **No panic crosses the boundary.** Every call runs under `catch_unwind`; a panic becomes
-//!   [`AiauvStatus::Panic`] with its message, and the handle is poisoned (every later call on it
-//!   returns `Panic` until it is freed), since its state may be half-updated. (A host built with
-//!   `panic = "abort"` aborts instead; this crate's profiles unwind.)
+//! - **No panic crosses the boundary.** Every call that returns a status runs under
+//!   `catch_unwind` (the read-outs only borrow); a panic becomes [`AiauvStatus::Panic`] with its
+//!   message, and the handle is poisoned (every later call on it returns `Panic` until it is
+//!   freed), since its state may be half-updated. (A library built with `panic = "abort"` would
+//!   abort instead; this workspace's profiles unwind.)
 //! - **No allocation in `update`**, in its success and in its error path (the message is written
 //!   into a fixed buffer of [`AIAUV_MESSAGE_CAPACITY`] bytes, truncated at a character boundary).
 //! - **Threads.** A handle has no internal lock: calls on one handle must not overlap (one
