@@ -11,6 +11,7 @@
 // Run: ./ros2_style_controller [scenario.toml | built-in name] [seconds]
 #include "aiauv.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -74,7 +75,7 @@ public:
     const std::size_t n = ctrl_->n();
     q_.assign(n, 0.0);
     qdot_.assign(n, 0.0);
-    // Obstacles would come from perception; this scenario's count is fixed at configure time.
+    // Obstacles come from perception (set_obstacles); their number is the scenario's.
     obstacles_.assign(ctrl_->obstacle_count(), AiauvObstacleState{});
     std::printf("[aiauv] configured: n = %zu, dt = %g s, %zu thrusters, %zu obstacles\n", n,
                 ctrl_->dt(), ctrl_->thruster_count(), ctrl_->obstacle_count());
@@ -127,6 +128,12 @@ public:
     for (std::size_t i = 0; i < n; ++i) commands_[i].set_value(tau[i]);
     for (std::size_t k = 0; k < f.size(); ++k) commands_[n + k].set_value(f[k]);
     return ros2::return_type::OK;
+  }
+
+  /// The obstacles as perception last gave them (a subscriber's callback, in ROS), in the
+  /// scenario's order; copied into the preallocated buffer.
+  void set_obstacles(std::span<const AiauvObstacleState> o) {
+    std::copy_n(o.begin(), std::min(o.size(), obstacles_.size()), obstacles_.begin());
   }
 
   aiauv::Controller& controller() { return *ctrl_; }
@@ -183,6 +190,7 @@ int main(int argc, char** argv) {
     for (int j = 0; j < 3; ++j) state_values[2 * n + j] = meas.base_position[j];
     for (int j = 0; j < 4; ++j) state_values[2 * n + 3 + j] = meas.base_orientation[j];
     for (int j = 0; j < 6; ++j) state_values[2 * n + 7 + j] = meas.base_twist[j];
+    c.set_obstacles({meas.obstacles, meas.obstacles_len});  // perception, here the simulator's
     if (c.update({static_cast<double>(k) * period}, {period}) != ros2::return_type::OK) return 1;
     // write(): the command interfaces to the hardware, held over the period.
     // (u_applied and w* only feed the plant's bookkeeping of the control effort.)
@@ -199,6 +207,10 @@ int main(int argc, char** argv) {
   for (double v : c.controller().error_state().first(n)) e += v * v;
   std::printf("[aiauv] %zu updates, t = %g s: |q - q_d| = %.3e rad, tau_1 = %.3f N m\n", steps,
               hw.time(), std::sqrt(e), command_values[0]);
+  const AiauvFilterReport f = c.controller().filter_report();
+  if (f.present)
+    std::printf("[aiauv] safety filter at the last update: %zu active rows, |u_applied - u*| = %.3e\n",
+                f.active_rows, f.change);
   c.on_deactivate();
   return 0;
 }
