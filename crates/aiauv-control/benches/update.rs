@@ -1,5 +1,6 @@
 //! One `Controller::update` for n = 8 with the paper's barriers: the game alone (joint
-//! accelerations) and with the feedback linearisation (41) on the AIAUV.
+//! accelerations), with the feedback linearisation (41) on the AIAUV, and with station-keeping
+//! through the thrust allocation (and a tip task).
 //! divan reports the fastest, slowest (worst case), median and mean call.
 //!
 //! `cargo bench -p aiauv-control --bench update`
@@ -200,4 +201,72 @@ fn filtered_update(b: divan::Bencher, thrusters: bool) {
         };
         divan::black_box(c.update(k as f64 * 1e-3, &m).unwrap()[0])
     });
+}
+
+/// A measured base off its hold pose and moving, as station-keeping sees it.
+fn drifting_base<'a>(q: &'a [f64], qdot: &'a [f64], k: usize) -> Measurement<'a> {
+    let s = (k % 1000) as f64 * 1e-3;
+    let half = 0.5 * (0.02 * (1.0 - s));
+    Measurement {
+        base_position: [0.01 * s, -0.005, 0.002],
+        base_orientation: [half.cos(), half.sin(), 0.0, 0.0],
+        base_twist: [0.01, 0.0, -0.02, 0.05, 0.0, 0.02],
+        ..Measurement::joints(q, qdot)
+    }
+}
+
+fn station_update(b: divan::Bencher, mut c: Controller) {
+    let (mut q, mut qdot) = ([0.0; 8], [0.0; 8]);
+    let xi0 = xi_on_state();
+    c.set_xi(&xi0).unwrap();
+    let mut k = 0usize;
+    b.bench_local(|| {
+        measurement(k, &mut q, &mut qdot);
+        k += 1;
+        if k % 1000 == 0 {
+            c.set_xi(&xi0).unwrap();
+        }
+        let m = drifting_base(&q, &qdot, k);
+        divan::black_box(c.update(k as f64 * 1e-3, &m).unwrap()[0])
+    });
+}
+
+/// The game, (41), and station-keeping: the PD law on the base pose, the base wrench with the
+/// arm's reaction fed forward, the thrust allocation QP (7 thrusters, 26 rows) and (41) under
+/// the allocated thrust.
+#[divan::bench]
+fn update_n8_with_station_keeping_qp(b: divan::Bencher) {
+    let c = Controller::new(fixtures::paper_case2_station(1e-3, 50.0), &[]).unwrap();
+    station_update(b, c);
+}
+
+/// The same with the pseudo-inverse allocation (the baseline).
+#[divan::bench]
+fn update_n8_with_station_keeping_pseudo_inverse(b: divan::Bencher) {
+    let mut cfg = fixtures::paper_case2_station(1e-3, 50.0);
+    if let Some(st) = cfg.station.as_mut() {
+        st.allocation = aiauv_control::allocation::AllocationMethod::PseudoInverse;
+    }
+    station_update(b, Controller::new(cfg, &[]).unwrap());
+}
+
+/// Station-keeping and a tip task: the inverse kinematics (warm-started) at every call.
+#[divan::bench]
+fn update_n8_with_station_keeping_and_tip_task(b: divan::Bencher) {
+    let c = Controller::new(fixtures::paper_case2_tip(1e-3, 50.0), &[]).unwrap();
+    station_update(b, c);
+}
+
+/// The thrust allocation alone on a wrench the thrusters cannot produce (program (A)
+/// infeasible, then (B)).
+#[divan::bench]
+fn allocation_qp_infeasible_wrench(b: divan::Bencher) {
+    use aiauv_control::allocation::{AllocationMethod, ThrustAllocator};
+    let mut model = aiauv_model::Dynamics::new(aiauv_model::Vehicle::paper(-0.0425)).unwrap();
+    model.evaluate(&[1.0, 0.0, 0.0, 0.0], &fixtures::Q_INITIAL, &[0.0; 14]);
+    let mut bm = vec![0.0; 14 * 7];
+    model.thruster_matrix(&mut bm);
+    let mut a = ThrustAllocator::new(AllocationMethod::Qp, vec![50.0; 7], vec![1.0; 7]).unwrap();
+    let tau = [400.0, -300.0, 250.0, 80.0, -60.0, 120.0];
+    b.bench_local(|| divan::black_box(a.allocate(&bm[..42], &tau).unwrap()[0]));
 }

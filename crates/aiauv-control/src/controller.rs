@@ -2,6 +2,8 @@
 
 use crate::filter::{BaseMotion, FilterConfig, FilterState, SafetyFilter, TorqueMap};
 use crate::margins::{MarginLayout, MarginValues};
+use crate::station::{StationConfig, StationKeeping};
+use crate::tip::{TipTask, TipTaskConfig};
 use crate::{BarrierWeights, ControlError, Reference};
 use aiauv_model::dynamics::quat_to_matrix;
 use aiauv_model::geometry::Shape;
@@ -98,6 +100,13 @@ pub struct ControllerConfig {
     pub xi_integrator: XiIntegrator,
     /// The safety filter between `u*` and (41), if any.
     pub filter: Option<FilterConfig>,
+    /// Station-keeping of the base: its allocated thrust replaces the constant
+    /// [`VehicleModel::thrust`] as the nominal thrust of every call (AIAUV with thrusters;
+    /// `None`: the constant thrust).
+    pub station: Option<StationConfig>,
+    /// A tip task: the joint reference from the inverse kinematics of a tip path instead of
+    /// `reference` (`None`: `reference`).
+    pub tip: Option<TipTaskConfig>,
 }
 
 /// An obstacle as a sensor gives it at one instant.
@@ -210,6 +219,9 @@ pub struct Controller {
     layout: MarginLayout,
     margins: MarginValues,
     t: f64,
+    /// Station-keeping and the tip task (see [`ControllerConfig::station`], [`ControllerConfig::tip`]).
+    station: Option<StationKeeping>,
+    tip: Option<TipTask>,
 }
 
 impl Controller {
@@ -291,6 +303,25 @@ impl Controller {
                 });
             }
         }
+        let station = match (c.station, &stage) {
+            (None, _) => None,
+            (Some(sc), Stage::Torque { model, .. }) => Some(StationKeeping::new(
+                sc,
+                model.vehicle().thrusters.len(),
+                model.dof(),
+            )?),
+            (Some(_), Stage::Acceleration) => {
+                return Err(ControlError::WrongLength {
+                    what: "station-keeping thrusters (a vehicle model with thrusters is needed)",
+                    expected: 1,
+                    found: 0,
+                });
+            }
+        };
+        let tip = c
+            .tip
+            .map(|t| TipTask::new(t, &c.weights.chain))
+            .transpose()?;
         let filter = c.filter.map(|f| SafetyFilter::new(f, &c.weights));
         let filter_pose = c.weights.chain.new_pose();
         let layout = MarginLayout::new(&c.weights, obstacle_names);
@@ -353,6 +384,8 @@ impl Controller {
             margins,
             filter,
             t: 0.0,
+            station,
+            tip,
         })
     }
 
@@ -515,8 +548,19 @@ impl Controller {
         self.check(m)?;
         self.t = t;
         let n = self.n;
-        self.reference
-            .eval(t, &mut self.q_d, &mut self.qd_d, &mut self.qdd_d);
+        match &mut self.tip {
+            Some(tip) => tip.reference(
+                &self.game.weights().chain,
+                t,
+                (&m.base_position, &m.base_orientation),
+                &mut self.q_d,
+                &mut self.qd_d,
+                &mut self.qdd_d,
+            ),
+            None => self
+                .reference
+                .eval(t, &mut self.q_d, &mut self.qd_d, &mut self.qdd_d),
+        }
         let w = self.game.weights_mut();
         w.q_d.copy_from_slice(&self.q_d);
         let ctx = &mut w.context;
@@ -555,8 +599,15 @@ impl Controller {
             self.offset[i] = if self.inject { self.w_star[i] } else { 0.0 } + self.qdd_d[i];
         }
         self.u_applied.copy_from_slice(&self.u_star);
+        self.station_thrust(m)?;
         if self.filter.is_some() {
             self.filter_input(m)?;
+            if self.station.is_some() && self.u_applied != self.u_star {
+                // The filter changed the joint acceleration the arm's reaction comes from:
+                // station-keeping again for it, and the filter's rows with that nominal thrust.
+                self.station_thrust(m)?;
+                self.filter_input(m)?;
+            }
         }
         let (u, w) = (&self.u_applied, &self.w_star);
         for i in 0..n {
@@ -569,6 +620,27 @@ impl Controller {
                 fl.torques(model, &self.v, &self.thrust_cmd, &mut self.command)
             }
         }
+        Ok(())
+    }
+
+    /// Station-keeping (if configured): the nominal thrust for the joint acceleration
+    /// `u_applied + q̈_d (+ w*)` that (41) imposes, replacing the stage's nominal thrust.
+    fn station_thrust(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
+        let (Some(sk), Stage::Torque { model, thrust, .. }) = (&mut self.station, &mut self.stage)
+        else {
+            return Ok(());
+        };
+        for i in 0..self.n {
+            self.v[i] = self.u_applied[i] + self.offset[i];
+        }
+        sk.thrust(
+            model,
+            (&m.base_position, &self.quat),
+            &m.base_twist,
+            &self.v,
+            thrust,
+        )?;
+        self.thrust_cmd.copy_from_slice(thrust);
         Ok(())
     }
 
@@ -767,6 +839,31 @@ impl Controller {
     /// The reference `q_d` of the last call.
     pub fn q_desired(&self) -> &[f64] {
         &self.q_d
+    }
+
+    /// The reference `q̇_d` of the last call.
+    pub fn qd_desired(&self) -> &[f64] {
+        &self.qd_d
+    }
+
+    /// The reference `q̈_d` of the last call.
+    pub fn qdd_desired(&self) -> &[f64] {
+        &self.qdd_d
+    }
+
+    /// Station-keeping, if configured (its wrench, pose error and allocation of the last call).
+    pub fn station(&self) -> Option<&StationKeeping> {
+        self.station.as_ref()
+    }
+
+    /// The tip task, if configured (its target and inverse-kinematics residual of the last call).
+    pub fn tip_task(&self) -> Option<&TipTask> {
+        self.tip.as_ref()
+    }
+
+    /// The tip task, mutably (its warm start).
+    pub fn tip_task_mut(&mut self) -> Option<&mut TipTask> {
+        self.tip.as_mut()
     }
 
     /// Time of the last call.

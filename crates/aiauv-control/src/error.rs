@@ -69,6 +69,21 @@ pub enum ControlError {
     /// The safety filter's program could not be solved (sizes; never infeasible with slacks).
     #[error("the safety filter failed: {0}")]
     Filter(crate::qp::QpError),
+    /// The thrust allocation's program could not be solved (sizes; never infeasible).
+    #[error("the thrust allocation failed: {0}")]
+    Allocation(crate::qp::QpError),
+    /// A tip target the chain cannot reach.
+    #[error(
+        "the tip target {target:?} (world, m) is out of reach by {short:.4} m: the nearest tip the joints (within their limits) reach is {nearest:?}"
+    )]
+    TipOutOfReach {
+        /// The target.
+        target: [f64; 3],
+        /// The nearest reachable tip position.
+        nearest: [f64; 3],
+        /// The distance between them (m).
+        short: f64,
+    },
     /// ξ became non-finite.
     #[error("the extension state ξ[{index}] became non-finite at t = {time} s")]
     XiNonFinite {

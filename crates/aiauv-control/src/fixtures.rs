@@ -103,6 +103,8 @@ pub fn paper_double_integrator(dt: f64) -> ControllerConfig {
         inject_worst_case: true,
         xi_integrator: crate::XiIntegrator::default(),
         filter: None,
+        station: None,
+        tip: None,
     }
 }
 
@@ -149,4 +151,50 @@ pub fn paper_case2_filtered(
     });
     cfg.filter = Some(filter);
     cfg
+}
+
+/// Case 2 with station-keeping: the base held at the origin, level, by the paper's seven
+/// thrusters (each within `max_force`, N) through the QP allocation, with the gains of
+/// [`crate::station::StationConfig::hold`].
+pub fn paper_case2_station(dt: f64, max_force: f64) -> ControllerConfig {
+    let cfg = paper_case2(dt);
+    let m = cfg
+        .vehicle
+        .as_ref()
+        .map_or(0, |v| v.vehicle.thrusters.len());
+    ControllerConfig {
+        station: Some(crate::station::StationConfig::hold(
+            [0.0; 3],
+            [1.0, 0.0, 0.0, 0.0],
+            vec![max_force; m],
+        )),
+        ..cfg
+    }
+}
+
+/// An open configuration: the paper's `q(0)` with joints 3 and 5 at 1.2 rad, off their limits
+/// (the centre of the tracking built-in).
+pub const Q_OPEN: [f64; 8] = [
+    FRAC_PI_4, FRAC_PI_6, 1.2, FRAC_PI_6, 1.2, FRAC_PI_6, FRAC_PI_4, FRAC_PI_6,
+];
+
+/// [`paper_case2_station`] with a tip task from [`Q_OPEN`]: the tip moved 0.3 m along the world
+/// x axis and 0.2 m down from where it starts (the base at the origin), in one 10 s segment,
+/// the redundancy resolved towards `Q_OPEN`, the joints within 0.98 of the physical limit.
+pub fn paper_case2_tip(dt: f64, max_force: f64) -> ControllerConfig {
+    let cfg = paper_case2_station(dt, max_force);
+    let chain = &cfg.weights.chain;
+    let start = crate::tip::tip_in_world(chain, &Q_OPEN, &[0.0; 3], &[1.0, 0.0, 0.0, 0.0]);
+    let goal = [start[0] + 0.3, start[1], start[2] - 0.2];
+    ControllerConfig {
+        tip: Some(crate::tip::TipTaskConfig {
+            path: vec![start, goal],
+            segment_time: 10.0,
+            q_rest: Q_OPEN.to_vec(),
+            limits: vec![0.98 * PHYSICAL_LIMIT; 8],
+            damping: 0.05,
+        }),
+        reference: Reference::Setpoint(Q_OPEN.to_vec()),
+        ..cfg
+    }
 }

@@ -32,6 +32,7 @@
 //! }
 //! ```
 
+pub mod allocation;
 mod controller;
 mod error;
 pub mod filter;
@@ -39,6 +40,8 @@ pub mod fixtures;
 mod margins;
 pub mod qp;
 mod reference;
+pub mod station;
+pub mod tip;
 mod weights;
 
 pub use controller::{
