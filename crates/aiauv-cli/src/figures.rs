@@ -107,6 +107,8 @@ pub struct Marks {
     pub max_force: Vec<f64>,
     /// When and what the run hit.
     pub contact: Option<(f64, String)>,
+    /// The tip task's tolerance (m), with a tip task.
+    pub tip_tolerance: Option<f64>,
 }
 
 /// Linear scale of the symmetric log axis.
@@ -764,13 +766,19 @@ pub fn case_figure(
         let forces = (0..c.n_thrust)
             .map(|k| curve(format!("thruster {}", k + 1), tr.series(j + k), k))
             .collect();
-        let mut p = Panel::new("Thruster forces (the filter's)", "force [N]", forces);
+        let whose = if c.station.is_some() {
+            "Thruster forces (station-keeping's allocation)"
+        } else {
+            "Thruster forces (the filter's)"
+        };
+        let mut p = Panel::new(whose, "force [N]", forces);
         p.refs.push(zero());
         if let Some(l) = same_value(&marks.max_force) {
             p.refs.extend(plus_minus(l, "max_force"));
         }
         panels.push(p);
     }
+    panels.extend(intervention_panels(tr, marks));
     let letters: Vec<Panel> = panels
         .into_iter()
         .enumerate()
@@ -780,6 +788,55 @@ pub fn case_figure(
         })
         .collect();
     render(dir, "case", title, &t, &letters, marks.contact.as_ref())
+}
+
+/// Station-keeping's base drift and the tip task's error, when the run has them.
+fn intervention_panels(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
+    let c = &tr.layout;
+    let mut out = Vec::new();
+    let curve = |label: &str, values: Vec<f64>, colour: usize, dashed: bool| Curve {
+        label: label.into(),
+        values,
+        dashed,
+        colour,
+    };
+    if let Some(j) = c.station {
+        let mut p = Panel::new(
+            "Base drift from the hold pose",
+            "‖p − p_h‖ [m]",
+            vec![curve("position", tr.series(j), 0, false)],
+        );
+        p.refs.push(zero());
+        out.push(p);
+        let deg: Vec<f64> = tr.series(j + 1).iter().map(|v| v.to_degrees()).collect();
+        let mut p = Panel::new(
+            "Base attitude error from the hold pose",
+            "angle of Q_h⁻¹Q [°]",
+            vec![curve("attitude", deg, 1, false)],
+        );
+        p.refs.push(zero());
+        out.push(p);
+    }
+    if let Some(j) = c.tip {
+        let mut p = Panel::new(
+            "Tip error",
+            "distance [m]",
+            vec![
+                curve("to the target", tr.series(j + 3), 0, false),
+                curve("to the goal", tr.series(j + 4), 3, true),
+            ],
+        );
+        p.refs.push(zero());
+        if let Some(tol) = marks.tip_tolerance {
+            p.refs.push(RefLine {
+                value: tol,
+                label: format!("tolerance {tol} m"),
+            });
+        }
+        p.note = Some("dashed: distance to the goal (the last waypoint)".into());
+        out.push(p);
+    }
+    out
 }
 
 #[cfg(test)]

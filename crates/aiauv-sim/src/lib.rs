@@ -49,10 +49,12 @@ pub use prepare::{
     CSV_BYTES_PER_VALUE, Estimate, PlantChoice, PredictSettings, Prepared, SimSettings, XiMode,
     prepare,
 };
-pub use presets::{BUILTIN, BUILTINS};
+pub use prepare::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
+pub use presets::{BESIDE_PIPE, BUILTIN, BUILTINS, CASE2_PACE, TIP_DISTANCE};
 pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use simulate::{Simulated, controller_for, simulate, simulate_sampled};
+pub use spec::{AllocationSpec, StationSpec, TipSpec};
 pub use spec::{
     BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FIELDS, FieldDoc, FilterSpec,
     GoalSpec, IntegratorKind, LinkShapeSpec, MotionSpec, ObstacleSpec, PerJoint, PlantModel,

@@ -4,11 +4,14 @@
 use crate::spec::*;
 use aiauv_control::fixtures as P;
 
+mod intervention;
+pub use intervention::{BESIDE_PIPE, CASE2_PACE, TIP_DISTANCE};
+
 /// A built-in: its name and its constructor.
 pub type Builtin = (&'static str, fn() -> Scenario);
 
 /// The built-in scenarios: the one table the CLI, the tests and the benches use.
-pub const BUILTINS: [Builtin; 9] = [
+pub const BUILTINS: [Builtin; 11] = [
     ("paper-case1", Scenario::paper_case1),
     ("paper-case1-plant", Scenario::paper_case1_plant),
     ("paper-case2", Scenario::paper_case2),
@@ -21,13 +24,15 @@ pub const BUILTINS: [Builtin; 9] = [
         Scenario::obstacle_moving_ball_filter,
     ),
     ("tracking-sinusoid", Scenario::tracking_sinusoid),
+    ("paper-case2-station", Scenario::paper_case2_station),
+    ("tip-beside-pipe", Scenario::tip_beside_pipe),
 ];
 
 /// Names of the built-in scenarios.
-pub const BUILTIN: [&str; 9] = {
-    let mut names = [""; 9];
+pub const BUILTIN: [&str; BUILTINS.len()] = {
+    let mut names = [""; BUILTINS.len()];
     let mut k = 0;
-    while k < 9 {
+    while k < BUILTINS.len() {
         names[k] = BUILTINS[k].0;
         k += 1;
     }
@@ -92,6 +97,8 @@ impl Scenario {
             plant: PlantSpec::default(),
             obstacles: Vec::new(),
             filter: None,
+            station: None,
+            tip: None,
             simulation: SimulationSpec::default(),
         }
     }

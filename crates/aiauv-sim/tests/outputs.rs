@@ -70,10 +70,29 @@ fn expected_header(obstacles: &[&str], aiauv: bool, tracking: bool, filter: bool
     h
 }
 
+/// A header with station-keeping's thrust and drift columns, and the tip task's.
+fn intervention_header(mut h: Vec<String>, tip: bool) -> Vec<String> {
+    h.extend(block("thrust", 7));
+    h.extend(["base_drift", "base_attitude_error"].map(String::from));
+    if tip {
+        h.extend(
+            [
+                "tip_target_x",
+                "tip_target_y",
+                "tip_target_z",
+                "tip_error",
+                "tip_goal_error",
+            ]
+            .map(String::from),
+        );
+    }
+    h
+}
+
 /// The trajectory header of every built-in scenario, column for column.
 #[test]
 fn every_builtin_has_its_exact_header() {
-    let want: [(&str, Vec<String>); 9] = [
+    let want: [(&str, Vec<String>); 11] = [
         ("paper-case1", expected_header(&[], false, false, false)),
         (
             "paper-case1-plant",
@@ -98,6 +117,14 @@ fn every_builtin_has_its_exact_header() {
             expected_header(&["ball"], true, false, true),
         ),
         ("tracking-sinusoid", expected_header(&[], true, true, false)),
+        (
+            "paper-case2-station",
+            intervention_header(expected_header(&[], true, true, true), false),
+        ),
+        (
+            "tip-beside-pipe",
+            intervention_header(expected_header(&["pipe"], true, true, true), true),
+        ),
     ];
     assert_eq!(BUILTINS.len(), want.len());
     for ((name, make), (want_name, header)) in BUILTINS.iter().zip(&want) {

@@ -355,6 +355,37 @@
         new THREE.LineBasicMaterial({ color: 0x546e7a })));
     }
 
+    // Station-keeping's hold position and the tip task's path, goal and moving target.
+    let targetMarker = null;
+    const I = D.intervention;
+    if (I) {
+      if (I.hold) {
+        const hold = new THREE.Mesh(new THREE.OctahedronGeometry(0.03),
+          new THREE.MeshBasicMaterial({ color: 0x00897b, wireframe: true }));
+        hold.position.fromArray(I.hold);
+        sc.add(hold);
+      }
+      if (I.path) {
+        const pts = I.path.map((p) => new THREE.Vector3(...p));
+        sc.add(new THREE.Line(new THREE.BufferGeometry().setFromPoints(pts),
+          new THREE.LineDashedMaterial({ color: 0x2e7d32, dashSize: 0.03, gapSize: 0.02 }))
+          .computeLineDistances());
+        const goal = new THREE.Mesh(new THREE.SphereGeometry(0.02, 20, 14),
+          new THREE.MeshBasicMaterial({ color: 0x2e7d32 }));
+        goal.position.copy(pts[pts.length - 1]);
+        goal.add(new THREE.Mesh(new THREE.SphereGeometry(0.04, 20, 14),
+          new THREE.MeshBasicMaterial({ color: 0x2e7d32, transparent: true, opacity: 0.2, depthWrite: false })));
+        sc.add(goal);
+      }
+      if (I.target && I.target.length) {
+        targetMarker = new THREE.Mesh(new THREE.SphereGeometry(0.012, 16, 10),
+          new THREE.MeshBasicMaterial({ color: 0x66bb6a }));
+        targetMarker.position.fromArray(I.target[0]);
+        sc.add(targetMarker);
+      }
+    }
+    api.tipTarget = () => (targetMarker ? targetMarker.position.toArray() : null);
+
     // Camera: fit every frame position of the run (and the obstacles of finite size).
     const box = new THREE.Box3();
     const v = new THREE.Vector3();
@@ -409,6 +440,10 @@
         b.material = hit && D.contact.links.includes(i) ? red : normalMats[i];
       });
       if (marker) marker.visible = !!hit;
+      if (targetMarker) {
+        const ps = I.target;
+        targetMarker.position.set(...ps[lo].map((x, k) => x + a * (ps[hi][k] - x)));
+      }
     }
 
     // What the scene shows of the contact now: the marker and the links drawn red.
@@ -430,6 +465,8 @@
     const items = [["#2f5d8a", "links"], ["#4caf50", "barrier shapes (" + D.vehicle.shape + "s)"],
       ["#e65100", "thrusters"], ["#7b1fa2", "goal (ghost)"], ["#a0522d", "obstacles"],
       ["#c2b280", "half-spaces"], ["#d50000", "contact"]];
+    if (D.intervention && D.intervention.hold) items.push(["#00897b", "hold position"]);
+    if (D.intervention && D.intervention.path) items.push(["#2e7d32", "tip path and goal (target: light green)"]);
     const el = document.getElementById("legend3d");
     for (const [c, label] of items) {
       const s = document.createElement("span");

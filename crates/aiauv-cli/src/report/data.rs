@@ -2,6 +2,8 @@
 //! joint angles and base poses), the curves, the contact, the summary with units.
 
 use super::decimate;
+
+mod intervention;
 use aiauv_model::LinkShape;
 use aiauv_model::geometry::{Motion, Shape, link_contact};
 use aiauv_sim::{PlantChoice, Prepared, Scenario, SimError, Trajectory, XiMode};
@@ -24,6 +26,8 @@ pub struct ReportData {
     samples: Samples,
     panels: Vec<PanelData>,
     contact: Option<ContactData>,
+    /// The hold position and the tip's path and target, with station-keeping or a tip task.
+    intervention: Option<intervention::InterventionData>,
     /// `(key, value as in summary.json, unit)`.
     pub summary: Vec<SummaryRow>,
     toml: String,
@@ -395,6 +399,7 @@ pub fn figure_marks(
         torque_limit: torque_limit(prep),
         max_force: prep.vehicle.thrusters.iter().map(|t| t.max_force).collect(),
         contact: contact(prep, tr, &t, failure).map(|c| (c.t, c.label)),
+        tip_tolerance: prep.tip.as_ref().map(|_| prep.tip_tolerance),
     }
 }
 
@@ -715,6 +720,7 @@ impl ReportData {
             });
         }
 
+        panels.extend(intervention::panels(prep, tr, &idx));
         // What a reader of a collision-avoidance run looks for first.
         let order = [
             "clearance",
@@ -726,6 +732,8 @@ impl ReportData {
             "filter_rows",
             "angles",
             "attitude",
+            "base_drift",
+            "tip_error",
         ];
         panels.sort_by_key(|p| order.iter().position(|o| *o == p.id).unwrap_or(order.len()));
         let v = &prep.vehicle;
@@ -773,6 +781,7 @@ impl ReportData {
             samples,
             panels,
             contact,
+            intervention: intervention::InterventionData::new(prep, tr, &idx),
             summary: summary_rows(summary),
             toml: s.to_toml(),
         }

@@ -2,11 +2,13 @@
 //! and reporting every problem at once. Nothing of the raw scenario is kept.
 
 mod controller;
+mod intervention;
 mod problems;
 mod simulation;
 mod vehicle;
 mod world;
 
+pub use intervention::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
 pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, SimSettings};
 pub use vehicle::PlantChoice;
 pub(crate) use world::configuration_problem;
@@ -86,6 +88,13 @@ pub struct Prepared {
     pub disturbance: DisturbanceMode,
     /// The safety filter's settings, if any.
     pub filter: Option<aiauv_control::FilterConfig>,
+    /// Station-keeping of the base, if any.
+    pub station: Option<aiauv_control::station::StationConfig>,
+    /// The tip task, if any (the reference is then `q_d(0)` of its inverse kinematics, held:
+    /// the controller computes `q_d(t)` from the task).
+    pub tip: Option<aiauv_control::tip::TipTaskConfig>,
+    /// The tip task's distance to the goal counted as reached (m), for the summary.
+    pub tip_tolerance: f64,
     /// The trajectory's columns.
     pub columns: Columns,
     /// What the run will write and hold, estimated.
@@ -140,6 +149,8 @@ impl Prepared {
             inject_worst_case: self.disturbance == DisturbanceMode::WorstCase,
             xi_integrator: self.sim.xi_integrator,
             filter: self.filter.clone(),
+            station: self.station.clone(),
+            tip: self.tip.clone(),
         };
         Controller::new(config, &self.world.names())
     }
@@ -349,6 +360,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let plant = vehicle::plant(s, vehicle.as_ref(), &mut p);
     let sim = simulation::settings(s, &mut p);
     let filter = controller::filter(s, &phys, &plant, &mut p);
+    let station = intervention::station(s, vehicle.as_ref(), &mut p);
     let (Some(vehicle), Some((chain, collision)), Some(design), Some(q1), true) =
         (vehicle, cc, design, parts.q1.clone(), p.0.is_empty())
     else {
@@ -358,6 +370,17 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         world::build_obstacles(s, &vehicle, parts.beta_o.clone(), &mut p)
     else {
         return Err(ScenarioError::Invalid(p.0));
+    };
+    let base0 = station.as_ref().map_or(intervention::INITIAL_BASE, |c| {
+        (c.hold_position, c.hold_orientation)
+    });
+    let tip = intervention::tip(s, &chain, &q0, &q_d, &phys, base0, &mut p);
+    if !p.0.is_empty() {
+        return Err(ScenarioError::Invalid(p.0));
+    }
+    let (tip, reference) = match tip {
+        Some((task, q_d0)) => (Some(task), Reference::Setpoint(q_d0)),
+        None => (None, reference),
     };
     let (mut q_d0, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     reference.eval(0.0, &mut q_d0, &mut v, &mut a);
@@ -388,10 +411,12 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         &plant,
         &reference,
         filter.is_some(),
-        filter
-            .as_ref()
-            .and_then(|f| f.thrusters.as_ref())
-            .map_or(0, |t| t.max_force.len()),
+        match (&station, filter.as_ref().and_then(|f| f.thrusters.as_ref())) {
+            (Some(st), _) => st.max_force.len(),
+            (None, Some(t)) => t.max_force.len(),
+            (None, None) => 0,
+        },
+        (station.is_some(), tip.is_some()),
     );
     let estimate = output_size(s, &columns, vehicle.links.len(), &world, &mut p)?;
     Ok(Prepared {
@@ -412,6 +437,9 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         disturbance: s.simulation.disturbance,
         columns,
         filter,
+        station,
+        tip,
+        tip_tolerance: s.tip.as_ref().map_or(0.0, |t| t.tolerance),
         estimate,
     })
 }

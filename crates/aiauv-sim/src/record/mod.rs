@@ -50,6 +50,13 @@ pub struct Columns {
     pub thrust: Option<usize>,
     /// Number of thrust columns.
     pub n_thrust: usize,
+    /// With station-keeping: `base_drift` (‖p − p_h‖, m) and `base_attitude_error` (the angle of
+    /// `Q_h⁻¹ Q`, rad).
+    pub station: Option<usize>,
+    /// With a tip task: `tip_target_x, tip_target_y, tip_target_z` (the target now, world, m) and
+    /// `tip_error` (‖tip − target‖, m, the tip at the measured joints and base pose),
+    /// `tip_goal_error` (‖tip − goal‖, m, the goal the last waypoint).
+    pub tip: Option<usize>,
     /// Scene columns, added by [`Trajectory::with_scene`]: `frame<i>_x, frame<i>_y, frame<i>_z`
     /// (world position of the frame of link `i`, its back end, m) for every link, `tip_x, tip_y,
     /// tip_z` (the front end of the last link), then `pos_obstacle_<name>_x, _y, _z` per obstacle
@@ -98,6 +105,14 @@ const FILTER: [&str; 5] = [
     "filter_slack_torque",
 ];
 
+const TIP: [&str; 5] = [
+    "tip_target_x",
+    "tip_target_y",
+    "tip_target_z",
+    "tip_error",
+    "tip_goal_error",
+];
+
 const BASE: [&str; 10] = [
     "base_x", "base_y", "base_z", "quat_w", "quat_x", "quat_y", "quat_z", "roll", "pitch", "yaw",
 ];
@@ -111,6 +126,7 @@ impl Columns {
         reference: &Reference,
         filtered: bool,
         thrusters: usize,
+        (station, tip): (bool, bool),
     ) -> Self {
         let n = w.q_d.len();
         let mut names = vec!["t".to_string()];
@@ -146,13 +162,24 @@ impl Columns {
                 (Some(tau), Some(base))
             }
         };
-        let q_desired = (!reference.is_setpoint()).then(|| block(&mut names, "q_desired", n));
+        let q_desired =
+            (!reference.is_setpoint() || tip).then(|| block(&mut names, "q_desired", n));
         let filter = filtered.then(|| {
             let at = block(&mut names, "u_applied", n);
             names.extend(FILTER.iter().map(|s| s.to_string()));
             at
         });
         let thrust = (thrusters > 0).then(|| block(&mut names, "thrust", thrusters));
+        let at = names.len();
+        let station = station.then(|| {
+            names.extend(["base_drift", "base_attitude_error"].map(String::from));
+            at
+        });
+        let at = names.len();
+        let tip = tip.then(|| {
+            names.extend(TIP.map(String::from));
+            at
+        });
         Self {
             names,
             n,
@@ -172,6 +199,8 @@ impl Columns {
             filter,
             thrust,
             n_thrust: thrusters,
+            station,
+            tip,
             scene: None,
         }
     }
@@ -274,6 +303,8 @@ pub struct Recorder {
     xi_clearance: Vec<f64>,
     qdd_d: Vec<f64>,
     scratch: Vec<f64>,
+    /// The pose of the measured joints, for the tip.
+    tip_pose: ChainPose,
 }
 
 impl Recorder {
@@ -286,6 +317,7 @@ impl Recorder {
             xi_clearance: vec![0.0; w.collision.pairs().len()],
             qdd_d: vec![0.0; layout.n],
             scratch: vec![0.0; 2 * layout.n],
+            tip_pose: w.chain.new_pose(),
         }
     }
 
@@ -299,7 +331,13 @@ impl Recorder {
         row[c.q..c.q + n].copy_from_slice(s.q);
         row[c.qdot..c.qdot + n].copy_from_slice(s.qdot);
         let (q_d, qd_d) = self.scratch.split_at_mut(n);
-        ctrl.reference().eval(s.t, q_d, qd_d, &mut self.qdd_d);
+        if ctrl.tip_task().is_some() {
+            // The tip task's reference is the controller's at its last evaluation (at this
+            // sample's measurement in the continuous loop, at the last call when held).
+            self.qdd_d.copy_from_slice(ctrl.qdd_desired());
+        } else {
+            ctrl.reference().eval(s.t, q_d, qd_d, &mut self.qdd_d);
+        }
         match s.qdd {
             Some(qdd) => {
                 let u = s.u.unwrap_or(ctrl.u_star());
@@ -368,7 +406,57 @@ impl Recorder {
         {
             row[j..j + c.n_thrust].copy_from_slice(f);
         }
+        intervention_columns(ctrl, s, c, &mut self.tip_pose, row);
         out.values.extend_from_slice(row);
+    }
+}
+
+/// The angle (rad) of `Q_h⁻¹ Q` for unit quaternions `[w, x, y, z]`: `2 atan2(‖ε‖, |η|)`, exact
+/// for small angles (where `2 acos η` loses half the digits).
+pub fn attitude_error(hold: &[f64; 4], q: &[f64; 4]) -> f64 {
+    let h = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        hold[0], hold[1], hold[2], hold[3],
+    ));
+    let q = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+        q[0], q[1], q[2], q[3],
+    ));
+    let e = h.inverse() * q;
+    2.0 * e.imag().norm().atan2(e.w.abs())
+}
+
+/// The station-keeping and tip-task columns.
+fn intervention_columns(
+    ctrl: &Controller,
+    s: &Sample<'_>,
+    c: &Columns,
+    pose: &mut ChainPose,
+    row: &mut [f64],
+) {
+    let base = s.base.map(|(p, qt)| {
+        let norm = qt.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let q = [qt[0] / norm, qt[1] / norm, qt[2] / norm, qt[3] / norm];
+        ([p[0], p[1], p[2]], q)
+    });
+    let (p, qt) = base.unwrap_or(([0.0; 3], [1.0, 0.0, 0.0, 0.0]));
+    if let (Some(j), Some(st)) = (c.station, ctrl.station()) {
+        let h = st.config();
+        let d: f64 = (0..3)
+            .map(|k| (p[k] - h.hold_position[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        row[j] = d;
+        row[j + 1] = attitude_error(&h.hold_orientation, &qt);
+    }
+    if let (Some(j), Some(task)) = (c.tip, ctrl.tip_task()) {
+        let (target, _, _) = task.target_at(s.t);
+        let chain = &ctrl.weights().chain;
+        chain.pose_into(s.q, pose);
+        let tip = nalgebra::Vector3::from(p)
+            + quat_to_matrix(&qt) * aiauv_control::tip::tip_in_base(chain, pose);
+        row[j..j + 3].copy_from_slice(&target);
+        row[j + 3] = (tip - nalgebra::Vector3::from(target)).norm();
+        let goal = task.config().path.last().copied().unwrap_or(target);
+        row[j + 4] = (tip - nalgebra::Vector3::from(goal)).norm();
     }
 }
 

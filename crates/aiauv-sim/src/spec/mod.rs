@@ -11,6 +11,8 @@ mod diagnose;
 mod filter;
 mod goal;
 mod reference;
+mod station;
+mod task;
 mod vehicle;
 mod world;
 
@@ -18,6 +20,8 @@ pub use diagnose::{Diagnostic, diagnose};
 pub use filter::FilterSpec;
 pub use goal::{GoalSpec, TrajectorySpec};
 pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
+pub use station::{AllocationSpec, StationSpec};
+pub use task::TipSpec;
 pub use vehicle::{PlantModel, PlantSpec, ThrusterSpec, VehicleSpec};
 pub use world::{MotionSpec, ObstacleSpec, ShapeSpec};
 
@@ -71,6 +75,13 @@ pub struct Scenario {
     /// The safety filter between u* and the feedback linearisation (none: the paper's loop).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub filter: Option<FilterSpec>,
+    /// Station-keeping of the base through the thrusters (none: the base floats, the thrust is
+    /// `plant.thrust`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub station: Option<StationSpec>,
+    /// A tip task generating the joint reference (none: `goal`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tip: Option<TipSpec>,
     /// Integration and output settings.
     pub simulation: SimulationSpec,
 }

@@ -625,6 +625,92 @@ pub const FIELDS: &[FieldDoc] = &[
         "0.01",
         "> 0",
     ),
+    // [station]
+    f(
+        "station.hold_position",
+        "Hold position of the base in the world",
+        "m",
+        "the initial one, [0, 0, 0]",
+        "finite",
+    ),
+    f(
+        "station.hold_orientation",
+        "Hold attitude of the base, quaternion [w, x, y, z] (normalised)",
+        "1",
+        "the initial one, [1, 0, 0, 0]",
+        "finite, norm > 0",
+    ),
+    f(
+        "station.kp_position",
+        "Proportional gain k_p of the base position",
+        "1/s²",
+        "4",
+        "≥ 0",
+    ),
+    f(
+        "station.kd_position",
+        "Derivative gain k_d of the base position",
+        "1/s",
+        "4",
+        "≥ 0",
+    ),
+    f(
+        "station.kp_attitude",
+        "Proportional gain k_R of the base attitude",
+        "1/s²",
+        "4",
+        "≥ 0",
+    ),
+    f(
+        "station.kd_attitude",
+        "Derivative gain k_ω of the base attitude",
+        "1/s",
+        "4",
+        "≥ 0",
+    ),
+    f(
+        "station.feed_forward",
+        "Whether the arm's reaction and the base's bias terms are fed forward through the model",
+        "–",
+        "true",
+        "true or false",
+    ),
+    f(
+        "station.allocation",
+        "Thrust allocation: bounded QP, or the weighted pseudo-inverse clipped at the limits",
+        "",
+        "\"qp\"",
+        "\"qp\" or \"pseudo-inverse\" (AIAUV with thrusters)",
+    ),
+    // [tip]
+    f(
+        "tip.waypoints",
+        "Points the tip of the last link passes in the world, the last its goal",
+        "m",
+        "required",
+        "at least one point, each reachable at the hold pose",
+    ),
+    f(
+        "tip.segment_time",
+        "Duration of each quintic segment of the tip path",
+        "s",
+        "10",
+        "> 0",
+    ),
+    f(
+        "tip.tolerance",
+        "Distance to the goal of the summary's time to within",
+        "m",
+        "0.005",
+        "> 0",
+    ),
+    f(
+        "tip.damping",
+        "Damping λ of the inverse kinematics' least squares",
+        "m",
+        "0.05",
+        "> 0",
+    ),
     // [simulation]
     f(
         "simulation.t_end",
@@ -909,6 +995,17 @@ mod tests {
             ),
         ];
         s.filter = Some(crate::FilterSpec::default());
+        s.station = Some(crate::StationSpec {
+            hold_position: Some([0.0; 3]),
+            hold_orientation: Some([1.0, 0.0, 0.0, 0.0]),
+            ..crate::StationSpec::default()
+        });
+        s.tip = Some(crate::TipSpec {
+            waypoints: vec![[1.0; 3]],
+            segment_time: 10.0,
+            tolerance: 0.005,
+            damping: 0.05,
+        });
         texts.push(s.to_toml());
         s.xi.initial = Some(vec![0.0; 16]);
         s.xi.search_from = None;

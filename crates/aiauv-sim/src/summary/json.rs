@@ -39,6 +39,19 @@ pub const UNITS: &[(&str, &str)] = &[
     ("filter.max_change_time", "s"),
     ("filter.max_slack", "[m/s², rad/s², N·m]"),
     ("filter.max_abs_thrust", "N"),
+    ("station.position_max", "m"),
+    ("station.position_rms", "m"),
+    ("station.attitude_max", "rad"),
+    ("station.attitude_rms", "rad"),
+    ("station.attitude_max_deg", "°"),
+    ("station.max_abs_thrust", "N"),
+    ("station.thrust_impulse", "N·s (∫ Σ|f_k| dt)"),
+    ("tip.goal", "m (world)"),
+    ("tip.final_error", "m"),
+    ("tip.rms_error", "m"),
+    ("tip.max_error", "m"),
+    ("tip.tolerance", "m"),
+    ("tip.time_to_tolerance", "s"),
     ("final_rpy", "rad"),
     ("xi_initial", "[rad ×n, rad/s ×n]"),
     ("xi_search_distance", "1 (‖ξ(0) − ξ_0‖ over rad and rad/s)"),
@@ -92,6 +105,18 @@ pub const NOTES: &[(&str, &str)] = &[
     (
         "tracking_error_late",
         "largest ‖q − q_d(t)‖ over the last quarter of the run",
+    ),
+    (
+        "station.attitude_max",
+        "largest angle of Q_h⁻¹ Q, the base's rotation away from the hold attitude",
+    ),
+    (
+        "tip.rms_error",
+        "RMS over time of the distance from the tip (measured joints and base) to the moving target of the path",
+    ),
+    (
+        "tip.time_to_tolerance",
+        "first time after which the tip stays within tip.tolerance of the goal (the last waypoint); null: never",
     ),
 ];
 

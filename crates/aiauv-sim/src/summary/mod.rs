@@ -11,7 +11,9 @@ mod json;
 mod types;
 
 pub use json::{COUNTS, NOTES, UNITS, summary_json};
-pub use types::{FilterSummary, ObstacleClearance, SolverSummary, Summary};
+pub use types::{
+    FilterSummary, ObstacleClearance, SolverSummary, StationSummary, Summary, TipSummary,
+};
 
 /// The filter's activity from its columns.
 fn filter_summary(tr: &Trajectory) -> Option<FilterSummary> {
@@ -38,6 +40,74 @@ fn filter_summary(tr: &Trajectory) -> Option<FilterSummary> {
         max_change_time: t.get(r).copied().unwrap_or(0.0),
         max_slack,
         max_abs_thrust,
+    })
+}
+
+/// `√(∫ f² dt / T)` over the samples (trapezoid; the single value for one sample).
+fn rms(t: &[f64], f: &[f64]) -> f64 {
+    let span = t.last().copied().unwrap_or(0.0) - t.first().copied().unwrap_or(0.0);
+    if span > 0.0 {
+        let sq: Vec<f64> = f.iter().map(|v| v * v).collect();
+        (trapezoid(t, &sq) / span).sqrt()
+    } else {
+        f.first().map_or(f64::NAN, |v| v.abs())
+    }
+}
+
+fn max_of(f: &[f64]) -> f64 {
+    f.iter()
+        .fold(0.0_f64, |a, b| if *b > a || b.is_nan() { *b } else { a })
+}
+
+/// The base's drift and the thrust, from the station columns.
+fn station_summary(tr: &Trajectory, prep: &Prepared) -> Option<StationSummary> {
+    let j = tr.layout.station?;
+    let st = prep.station.as_ref()?;
+    let t = tr.series(0);
+    let (pos, att) = (tr.series(j), tr.series(j + 1));
+    let (mut peak, mut within, mut sums) = (0.0_f64, true, Vec::with_capacity(tr.len()));
+    if let Some(k) = tr.layout.thrust {
+        for r in 0..tr.len() {
+            let f = &tr.row(r)[k..k + tr.layout.n_thrust];
+            for (i, v) in f.iter().enumerate() {
+                peak = peak.max(v.abs());
+                within &= v.abs() <= st.max_force[i] * (1.0 + 1e-12);
+            }
+            sums.push(f.iter().map(|v| v.abs()).sum::<f64>());
+        }
+    }
+    let attitude_max = max_of(&att);
+    Some(StationSummary {
+        allocation: match st.allocation {
+            aiauv_control::allocation::AllocationMethod::Qp => "qp",
+            aiauv_control::allocation::AllocationMethod::PseudoInverse => "pseudo-inverse",
+        }
+        .into(),
+        position_max: max_of(&pos),
+        position_rms: rms(&t, &pos),
+        attitude_max,
+        attitude_rms: rms(&t, &att),
+        attitude_max_deg: attitude_max.to_degrees(),
+        max_abs_thrust: peak,
+        thrust_within_limits: within,
+        thrust_impulse: trapezoid(&t, &sums),
+    })
+}
+
+/// The tip task's error, from the tip columns.
+fn tip_summary(tr: &Trajectory, prep: &Prepared) -> Option<TipSummary> {
+    let j = tr.layout.tip?;
+    let task = prep.tip.as_ref()?;
+    let t = tr.series(0);
+    let (err, goal_err) = (tr.series(j + 3), tr.series(j + 4));
+    let tolerance = prep.tip_tolerance;
+    Some(TipSummary {
+        goal: task.path.last().copied().unwrap_or([f64::NAN; 3]),
+        final_error: goal_err.last().copied().unwrap_or(f64::NAN),
+        rms_error: rms(&t, &err),
+        max_error: max_of(&err),
+        tolerance,
+        time_to_tolerance: settle_time(&t, &goal_err, tolerance),
     })
 }
 
@@ -352,6 +422,8 @@ pub(crate) fn summarize(
         max_abs_tau_per_joint,
         torque_saturated_time,
         filter: filter_summary(tr),
+        station: station_summary(tr, prep),
+        tip: tip_summary(tr, prep),
         final_rpy: final_rpy(tr),
         plant: plant_name(prep),
         xi_search_distance: search.as_ref().map_or(0.0, |s| s.distance),

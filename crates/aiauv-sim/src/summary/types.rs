@@ -80,6 +80,12 @@ pub struct Summary {
     pub torque_saturated_time: Option<Vec<f64>>,
     /// What the safety filter did, if there is one.
     pub filter: Option<FilterSummary>,
+    /// Station-keeping: the base's drift from the hold pose and the thrust used, if configured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub station: Option<StationSummary>,
+    /// The tip task: its error, if configured.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip: Option<TipSummary>,
     /// Final base roll, pitch, yaw (rad), on the AIAUV.
     pub final_rpy: Option<[f64; 3]>,
     /// The plant model.
@@ -145,4 +151,44 @@ pub struct SolverSummary {
     /// Counters.
     #[serde(flatten)]
     pub stats: Stats,
+}
+
+/// The base's drift from a hold pose over a run, and the thrust used.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct StationSummary {
+    /// `qp` or `pseudo-inverse`.
+    pub allocation: String,
+    /// Largest `‖p − p_h‖` (m).
+    pub position_max: f64,
+    /// RMS over time of `‖p − p_h‖` (m).
+    pub position_rms: f64,
+    /// Largest attitude error, the angle of `Q_h⁻¹ Q` (rad).
+    pub attitude_max: f64,
+    /// RMS over time of the attitude error (rad).
+    pub attitude_rms: f64,
+    /// `attitude_max` in degrees.
+    pub attitude_max_deg: f64,
+    /// Largest thruster force applied (N).
+    pub max_abs_thrust: f64,
+    /// Whether every force stayed within its thruster's `max_force`.
+    pub thrust_within_limits: bool,
+    /// `∫ Σ_k |f_k| dt` (N·s): the thrust used.
+    pub thrust_impulse: f64,
+}
+
+/// The tip task's error over a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct TipSummary {
+    /// The goal (the last waypoint, world, m).
+    pub goal: [f64; 3],
+    /// `‖tip − goal‖` at the last sample (m).
+    pub final_error: f64,
+    /// RMS over time of `‖tip − target(t)‖` (m): the tracking error along the path.
+    pub rms_error: f64,
+    /// Largest `‖tip − target(t)‖` (m).
+    pub max_error: f64,
+    /// The tolerance of `time_to_tolerance` (m).
+    pub tolerance: f64,
+    /// First time after which `‖tip − goal‖` stays within the tolerance (s); null: never.
+    pub time_to_tolerance: Option<f64>,
 }
