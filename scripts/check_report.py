@@ -201,6 +201,20 @@ def main():
         if worst > 1e-4:
             fail(f"the scene's link frames are {worst} m from trajectory.csv's")
 
+        # A tip task: the scene's target marker where trajectory.csv's target is, at samples.
+        if "tip_target_x" in header:
+            if page.evaluate("window.aiauvReport.tipTarget()") is None:
+                fail("a tip task, but no target in the scene")
+            tip_worst = 0.0
+            for i in sorted({0, len(body) // 3, len(body) // 2, len(body) - 1}):
+                page.evaluate("window.aiauvReport.setTime(%r)" % csv_t[i])
+                got = page.evaluate("window.aiauvReport.tipTarget()")
+                want = [float(body[i][col[f"tip_target_{a}"]]) for a in "xyz"]
+                tip_worst = max(tip_worst, max(abs(g - w) for g, w in zip(got, want)))
+            # The page holds the target to 6 significant digits, interpolated between kept samples.
+            if tip_worst > 1e-4:
+                fail(f"the scene's tip target is {tip_worst} m from trajectory.csv's")
+
         # A run that stopped early: the reason on top, the contact marked.
         banner = page.evaluate("(() => { const s = document.getElementById('stop');"
                                " return s.hidden ? null : s.textContent; })()")

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The HTML report in a real browser and the MJCF export in MuJoCo: installs Debian's chromium and
-# the PyPI packages (playwright, mujoco, numpy), builds the CLI, runs `paper-case2` and
-# `obstacle-pipe`, opens both report.html in headless Chromium (scripts/check_report.py), and
-# compares MuJoCo's mass matrix of the exported MJCF with ours (scripts/check_mujoco.py). Every
+# the PyPI packages (playwright, mujoco, numpy), builds the CLI, runs `paper-case2`,
+# `obstacle-pipe` and `tip-beside-pipe`, opens each report.html in headless Chromium
+# (scripts/check_report.py), and compares MuJoCo's mass matrix of the exported MJCF with ours (scripts/check_mujoco.py). Every
 # check fails, never skips, when a tool is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,7 +21,7 @@ cargo build -q -p aiauv-cli --profile test
 bin=target/debug/aiauv
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-for case in paper-case2 obstacle-pipe; do
+for case in paper-case2 obstacle-pipe tip-beside-pipe; do
     "$bin" run "$case" --out "$out/$case" >/dev/null
     python3 scripts/check_report.py "$out/$case"
 done

@@ -455,6 +455,27 @@ fn run(
             o.min_clearance, o.link, o.time
         )?;
     }
+    if let Some(st) = &sm.station {
+        writeln!(
+            so,
+            "base drift      max {:.4} m, {:.3}° (RMS {:.4} m, {:.3}°); thrust max {:.1} N",
+            st.position_max,
+            st.attitude_max_deg,
+            st.position_rms,
+            st.attitude_rms.to_degrees(),
+            st.max_abs_thrust
+        )?;
+    }
+    if let Some(tip) = &sm.tip {
+        let within = tip
+            .time_to_tolerance
+            .map_or("never".to_string(), |t| format!("from {t:.2} s"));
+        writeln!(
+            so,
+            "tip error       final {:.2e} m, RMS {:.4} m; within {} m {within}",
+            tip.final_error, tip.rms_error, tip.tolerance
+        )?;
+    }
     writeln!(so, "xi(0) distance  {:.4}", sm.xi_search_distance)?;
     if let Some(se) = sm.xi_search.as_ref().filter(|se| !se.predicted.is_empty()) {
         let tightest = se
