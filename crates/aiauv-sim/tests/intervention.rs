@@ -171,6 +171,42 @@ fn the_tip_reaches_a_point_beside_the_pipe() {
     assert_eq!(names[j + 4], "tip_goal_error");
 }
 
+/// With the thrusters as inputs of the safety filter too, station-keeping's thrust is the
+/// nominal the filter departs from (only where a barrier row needs it): the same task is reached,
+/// the base held, every force within its limit, and the thrust unchanged where no row needs it.
+#[test]
+fn the_filter_steering_the_thrusters_departs_from_station_keepings_thrust() {
+    let mut s = Scenario::tip_beside_pipe();
+    s.filter.as_mut().unwrap().thrusters = true;
+    let out = run(&s).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let (tip, st) = (
+        out.summary.tip.as_ref().unwrap(),
+        out.summary.station.as_ref().unwrap(),
+    );
+    eprintln!(
+        "filter with thrusters: tip final {:.2e} m, within 5 mm from {:?} s; base max {:.5} m, {:.3}°; thrust max {:.2} N; pipe {:.4} m",
+        tip.final_error,
+        tip.time_to_tolerance,
+        st.position_max,
+        st.attitude_max_deg,
+        st.max_abs_thrust,
+        out.summary.obstacles["pipe"].min_clearance
+    );
+    assert!(tip.final_error <= 0.005 && tip.time_to_tolerance.is_some_and(|t| t <= 20.0));
+    assert!(st.position_max <= 0.05 && st.attitude_max_deg <= 2.0 && st.thrust_within_limits);
+    assert!(out.summary.obstacles["pipe"].min_clearance > 0.0);
+    // No row needed the thrusters here (the joints keep the links off the pipe): the filter left
+    // station-keeping's thrust as it was, sample for sample.
+    let plain = run(&Scenario::tip_beside_pipe()).unwrap();
+    let (a, b) = (&out.trajectory, &plain.trajectory);
+    let (ja, jb) = (a.layout.thrust.unwrap(), b.layout.thrust.unwrap());
+    let worst = (0..a.len().min(b.len()))
+        .flat_map(|r| (0..7).map(move |k| (a.row(r)[ja + k] - b.row(r)[jb + k]).abs()))
+        .fold(0.0_f64, f64::max);
+    assert!(worst < 1e-9, "{worst:e}");
+}
+
 /// Unreachable tips, station-keeping without thrusters or on the double integrator: refused,
 /// naming the field and saying by how much.
 #[test]
