@@ -210,6 +210,8 @@ pub struct Controller {
     layout: MarginLayout,
     margins: MarginValues,
     t: f64,
+    /// Time of the last [`Controller::update`] (−∞ before the first and after a reset).
+    t_update: f64,
 }
 
 impl Controller {
@@ -353,6 +355,7 @@ impl Controller {
             margins,
             filter,
             t: 0.0,
+            t_update: f64::NEG_INFINITY,
         })
     }
 
@@ -361,13 +364,23 @@ impl Controller {
     /// `dt` ([`XiIntegrator`]). Allocates nothing.
     ///
     /// # Errors
-    /// [`ControlError`] on a measurement of the wrong size or with a non-finite value, when the
-    /// game refuses (ξ, or a stage of its step, on a pole of the weights), when the model's mass
-    /// matrix is not positive definite, or when ξ becomes non-finite. ξ is left unchanged then.
+    /// [`ControlError`] on a measurement of the wrong size or with a non-finite value, a time
+    /// that is not finite or before the last update's ([`ControlError::BadTime`]; [`Controller::set_xi`]
+    /// resets it), when the game refuses (ξ, or a stage of its step, on a pole of the weights),
+    /// when the model's mass matrix is not positive definite, or when ξ becomes non-finite. ξ is
+    /// left unchanged then.
     pub fn update(&mut self, t: f64, m: &Measurement<'_>) -> Result<&[f64], ControlError> {
+        // A control period starts where the last one did or later (ξ is advanced in time).
+        if !(t >= self.t_update) {
+            return Err(ControlError::BadTime {
+                time: t,
+                previous: self.t_update,
+            });
+        }
         self.xi_eval.copy_from_slice(&self.xi);
         self.law(t, m)?;
         self.advance_xi(t)?;
+        self.t_update = t;
         Ok(&self.command)
     }
 
@@ -512,6 +525,12 @@ impl Controller {
     /// # Errors
     /// [`ControlError`] on a measurement of the wrong size or with a non-finite value.
     pub fn observe(&mut self, t: f64, m: &Measurement<'_>) -> Result<(), ControlError> {
+        if !t.is_finite() {
+            return Err(ControlError::BadTime {
+                time: t,
+                previous: self.t_update,
+            });
+        }
         self.check(m)?;
         self.t = t;
         let n = self.n;
@@ -751,6 +770,7 @@ impl Controller {
     pub fn set_xi(&mut self, xi: &[f64]) -> Result<(), ControlError> {
         self.check_xi_len(xi)?;
         self.xi.copy_from_slice(xi);
+        self.t_update = f64::NEG_INFINITY;
         Ok(())
     }
 

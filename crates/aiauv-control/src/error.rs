@@ -69,6 +69,14 @@ pub enum ControlError {
     /// The safety filter's program could not be solved (sizes; never infeasible with slacks).
     #[error("the safety filter failed: {0}")]
     Filter(crate::qp::QpError),
+    /// The time of a call is not finite, or before the last update's (time runs forward).
+    #[error("{}", bad_time(*time, *previous))]
+    BadTime {
+        /// The time given (s).
+        time: f64,
+        /// The last update's (s; −inf before the first).
+        previous: f64,
+    },
     /// ξ became non-finite.
     #[error("the extension state ξ[{index}] became non-finite at t = {time} s")]
     XiNonFinite {
@@ -77,4 +85,14 @@ pub enum ControlError {
         /// Time of the call.
         time: f64,
     },
+}
+
+fn bad_time(time: f64, previous: f64) -> String {
+    if previous.is_finite() {
+        format!(
+            "t = {time} s is invalid: a finite time at or after the last update's ({previous} s) is needed (time runs forward; set_xi resets the controller)"
+        )
+    } else {
+        format!("t = {time} s is invalid: a finite time is needed")
+    }
 }
