@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
-# The Python package: builds and installs it with pip (as a user would: `pip install ./python`),
+# The Python package: builds and installs it with pip (as a user would: `pip install ./python`,
+# here into the virtual environment of scripts/python-env.sh),
 # then runs its tests with pytest: agreement with the CLI, with Pinocchio, errors, the controller
 # in a Python loop, benchmarks. Installs what it needs; fails, never skips, if something is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-python3 -m pip install --quiet --disable-pip-version-check "maturin>=1.16,<2" pytest numpy pandas matplotlib pin
+. scripts/python-env.sh
+pip_install "maturin>=1.16,<2" pytest numpy pandas matplotlib pin
 cargo fmt --manifest-path python/Cargo.toml -- --check
 # Share the workspace's target directory, so that the crates' dependencies build once.
-CARGO_TARGET_DIR="$PWD/target" python3 -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./python
+CARGO_TARGET_DIR="$PWD/target" PATH="$AIAUV_VENV/bin:$PATH" pip_install --force-reinstall --no-deps ./python
 # The CLI the tests compare against.
 cargo build -q -p aiauv-cli
-AIAUV_CLI="${AIAUV_CLI:-$PWD/target/debug/aiauv}" python3 -m pytest -q -s -p no:cacheprovider python/tests
+AIAUV_CLI="${AIAUV_CLI:-$PWD/target/debug/aiauv}" "$PY" -m pytest -q -s -p no:cacheprovider python/tests
 # The examples run (without a display).
 for ex in python/examples/*.py; do
-  MPLBACKEND=Agg python3 "$ex" --quick
+  MPLBACKEND=Agg "$PY" "$ex" --quick
 done

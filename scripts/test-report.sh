@@ -3,9 +3,11 @@
 # the PyPI packages (playwright, mujoco, numpy), builds the CLI, runs `paper-case2` and
 # `obstacle-pipe`, opens both report.html in headless Chromium (scripts/check_report.py), and
 # compares MuJoCo's mass matrix of the exported MJCF with ours (scripts/check_mujoco.py). Every
-# check fails, never skips, when a tool is missing.
+# check fails, never skips, when a tool is missing. The Python packages go into the virtual
+# environment of scripts/python-env.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/python-env.sh
 start=$SECONDS
 if ! command -v chromium >/dev/null; then
     if [ "$(id -u)" = 0 ]; then
@@ -14,7 +16,7 @@ if ! command -v chromium >/dev/null; then
         sudo apt-get update -qq && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
     fi
 fi
-python3 -m pip install --quiet --disable-pip-version-check playwright mujoco numpy
+pip_install playwright mujoco numpy
 # The optimised test profile shares its build with `cargo test` (the ξ(0) search of
 # obstacle-pipe takes minutes unoptimised).
 cargo build -q -p aiauv-cli --profile test
@@ -23,13 +25,13 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 for case in paper-case2 obstacle-pipe; do
     "$bin" run "$case" --out "$out/$case" >/dev/null
-    python3 scripts/check_report.py "$out/$case"
+    "$PY" scripts/check_report.py "$out/$case"
 done
 # A run that stops on a contact still gets its report (exit code 1 expected).
 rc=0; "$bin" run scenarios/obstacle-pipe-unsearched.toml --out "$out/stopped" >/dev/null 2>&1 || rc=$?
 [ "$rc" = 1 ] || { echo "obstacle-pipe-unsearched: exit code $rc, expected 1"; exit 1; }
-python3 scripts/check_report.py --stopped "$out/stopped"
-python3 scripts/check_mujoco.py "$bin"
-python3 scripts/check_mujoco.py "$bin" scenarios/four-link.toml
-python3 scripts/check_mujoco.py "$bin" obstacle-pipe-filter
+"$PY" scripts/check_report.py --stopped "$out/stopped"
+"$PY" scripts/check_mujoco.py "$bin"
+"$PY" scripts/check_mujoco.py "$bin" scenarios/four-link.toml
+"$PY" scripts/check_mujoco.py "$bin" obstacle-pipe-filter
 echo "test-report.sh: $((SECONDS - start)) s"

@@ -6,10 +6,26 @@
 # the same study. The daemons are stopped by their PIDs on every exit. It fails, never skips,
 # if anything of this cannot be done.
 #
+# What it does to the machine (run it as root, on a machine or container you may change):
+#   - installs the apt packages slurm-wlm and munge when they are missing (they stay);
+#   - creates /etc/munge/munge.key when the machine has none (it stays; an existing key is used
+#     as it is), and runs its own munged on a socket in a temporary directory;
+#   - runs slurmctld and slurmd on TCP ports 6817 and 6818 (it stops first if either is taken);
+#   - everything else (configuration, state, spool, logs) lives in a temporary directory that is
+#     removed on exit, with the daemons.
+#
 # Usage: scripts/test-slurm.sh [path/to/aiauv]   (default: target/debug/aiauv, built if missing)
 set -euo pipefail
 cd "$(dirname "$0")/.."
+. scripts/python-env.sh
 started=$(date +%s)
+echo "test-slurm: installs slurm-wlm and munge if missing, creates /etc/munge/munge.key if missing, binds ports 6817 and 6818 while it runs"
+for port in 6817 6818; do
+  if (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; then
+    echo "test-slurm: port $port is taken (a Slurm already running here?); stop it or run this test elsewhere" >&2
+    exit 1
+  fi
+done
 BIN=${1:-target/debug/aiauv}
 if [ ! -x "$BIN" ]; then
   cargo build -q -p aiauv-cli
@@ -144,7 +160,7 @@ for i in 0 1 2; do [ -s "$WORK/cluster/shard-$i-of-3.parquet" ]; done
 
 # The merged table equals the unsharded one in every column but the wall time; the
 # aggregate and the figures are byte-identical.
-python3 - "$WORK/single" "$WORK/cluster" <<'PY'
+"$PY" - "$WORK/single" "$WORK/cluster" <<'PY'
 import csv, sys
 a, b = sys.argv[1], sys.argv[2]
 def rows(d):

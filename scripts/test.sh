@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # Every test: the Rust workspace, then the conformance of our rigid-body dynamics with Pinocchio
-# (installed from PyPI here; the check fails, never skips, if it cannot run).
+# (installed from PyPI here; the check fails, never skips, if it cannot run). Every Python check
+# runs in the virtual environment scripts/python-env.sh makes (target/venv), never in the
+# system's Python.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-python3 -m pip install --quiet --disable-pip-version-check pin numpy
+. scripts/python-env.sh
+pip_install pin numpy
 cargo test --workspace
 cargo build -q -p aiauv-cli
-python3 scripts/check_pinocchio.py target/debug/aiauv
-python3 scripts/check_pinocchio.py target/debug/aiauv scenarios/four-link.toml
+"$PY" scripts/check_pinocchio.py target/debug/aiauv
+"$PY" scripts/check_pinocchio.py target/debug/aiauv scenarios/four-link.toml
 bash scripts/test-slurm.sh target/debug/aiauv
 bash scripts/test-python.sh
 # The HTML report in headless Chromium and the MJCF export in MuJoCo.
