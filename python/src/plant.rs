@@ -141,7 +141,8 @@ impl PyPlant {
     /// integrator). `thrust` (N, one per thruster; AIAUV) sets the thruster forces, saturated at
     /// each `max_force`, for this call and the following ones (a controller's `thrust` when its
     /// filter steers the thrusters); without it the last ones set, or `plant.thrust`, apply.
-    /// Raises `ModelError` for a wrong length or a mass matrix that is not positive definite.
+    /// Raises `ModelError` for a wrong length, a state or command that is not finite, a state so
+    /// large that `ẏ` overflows, or a mass matrix that is not positive definite.
     #[pyo3(signature = (state, command, thrust = None))]
     fn derivative<'py>(
         &mut self,
@@ -168,7 +169,7 @@ impl PyPlant {
             if y.len() != dim {
                 return Err(wrong("state", dim, y.len()));
             }
-            sim.derivative(y, &u, dy).map_err(errors::model)
+            sim.derivative_checked(y, &u, dy).map_err(errors::model)
         })??;
         Ok(vec1(py, &self.dy))
     }

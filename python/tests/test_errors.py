@@ -150,6 +150,29 @@ def test_model_errors():
         plant.feedback_torques(np.zeros(8), np.zeros(8), np.zeros(14), thrust=[1.0, 2.0])
 
 
+def test_time_and_overflow_are_errors_not_numbers():
+    """A controller refuses t = NaN and time running backwards (a reset with set_xi allows it
+    again); the plant refuses a state so large that its derivative overflows."""
+    s = aiauv.Scenario.builtin("paper-case2")
+    ctrl, plant = aiauv.Controller(s), aiauv.Plant(s)
+    y = ctrl.initial_state()
+    with pytest.raises(aiauv.ControlError, match=r"t = NaN s is invalid: a finite time"):
+        ctrl.update(math.nan, y)
+    ctrl.update(0.01, y)
+    with pytest.raises(aiauv.ControlError, match=r"t = 0.005 s is invalid.*last update's \(0.01 s\)"):
+        ctrl.update(0.005, y)
+    ctrl.set_xi(ctrl.xi0)
+    ctrl.update(0.0, y)
+    big = plant.initial_state()
+    big[7 + 8] = 1e300
+    with pytest.raises(aiauv.ModelError, match=r"the derivative .* is not finite: .*v_x = 1e300"):
+        plant.derivative(big, np.zeros(8))
+    with pytest.raises(aiauv.ModelError, match=r"state\[3\] \(quaternion\[0\]\) = NaN is not finite"):
+        bad = plant.initial_state()
+        bad[3] = math.nan
+        plant.derivative(bad, np.zeros(8))
+
+
 def test_simulation_error_from_an_early_stop():
     """Case 1 with a controller called at 20 Hz cannot follow ξ's stiff start: the run stops
     early with a typed reason (not an exception), and raise_for_status() raises it."""

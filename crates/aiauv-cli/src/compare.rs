@@ -1,239 +1,449 @@
 //! `aiauv compare`: every avoidance method on the same random scenes — table and figure.
+//!
+//! The size is estimated and bounded before anything runs; every finished run goes to a journal
+//! in the output directory, so that Ctrl-C leaves the runs done (exit 130, no table) and
+//! `--resume` continues to the result an uninterrupted comparison gives.
 
 use crate::figures::register_font;
 use crate::outdir::{Origin, OutputDir};
 use crate::output::{temp_path, write_atomic};
-use aiauv_sim::FilterSpec;
 use aiauv_sim::compare::{
-    AvoidMethod, CompareRun, MethodRow, aggregate, compare, compare_template,
+    AvoidMethod, CompareError, CompareRun, CompareSpec, Journal, MARGIN_TOLERANCE, MethodRow,
+    aggregate, compare_runs, compare_template, read_journal, runs_csv,
 };
+use aiauv_sim::{FilterSpec, PerJoint};
 use anyhow::{Context, Result, anyhow};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
+use std::process::ExitCode;
+
+/// The journal of a comparison in its output directory.
+pub const JOURNAL: &str = ".compare-journal.csv";
+
+/// What `aiauv compare` was asked.
+pub struct Request<'a> {
+    /// The filter of the filtered methods (its clearance is `d_safe`).
+    pub filter: FilterSpec,
+    /// Scenes.
+    pub scenes: u64,
+    /// Seed.
+    pub seed: u64,
+    /// Scenes of the predicted search.
+    pub predicted: u64,
+    /// Output directory.
+    pub target: &'a Path,
+    /// Replace whatever is there.
+    pub force: bool,
+    /// Continue the interrupted comparison in the directory.
+    pub resume: bool,
+    /// Bounds.
+    pub max_scenes: u64,
+    /// Memory bound (MB).
+    pub max_memory_mb: f64,
+}
+
+/// The journal's first line: what the comparison is (a resume must be the same one).
+fn identity(spec: &CompareSpec) -> String {
+    serde_json::json!({
+        "aiauv": env!("CARGO_PKG_VERSION"), "scenes": spec.scenes, "seed": spec.seed,
+        "predicted": spec.predicted, "filter": spec.filter,
+    })
+    .to_string()
+}
 
 /// Runs the comparison and writes `DIR/table.md`, `table.json`, `runs.csv`, `clearances.png`.
-pub fn run(
-    filter: &FilterSpec,
-    scenes: u64,
-    seed: u64,
-    predicted: u64,
-    target: &Path,
-    force: bool,
-) -> Result<()> {
-    let subject = format!("seed {seed}");
-    let dir = OutputDir::prepare(target, Origin::new("compare", &subject), force)?;
-    let out = dir.path();
-    let runs = compare(&compare_template(), filter, scenes, seed, predicted)?;
-    let rows = aggregate(&runs);
-    let mut md = markdown(&rows, &runs, scenes, seed, predicted);
-    md.insert_str(
-        md.find("\n\n").map_or(0, |i| i + 2),
-        &format!(
-            "Filter: α = {:?} 1/s, clearance {} m, w̄ = {:?} rad/s².\n\n",
-            filter.alpha, filter.clearance, filter.w_bar
-        ),
+pub fn run(q: &Request) -> Result<ExitCode> {
+    let spec = CompareSpec {
+        template: compare_template(),
+        filter: q.filter.clone(),
+        scenes: q.scenes,
+        seed: q.seed,
+        predicted: q.predicted.min(q.scenes),
+    };
+    let threads = rayon::current_num_threads();
+    let e = spec.check_size(threads, q.max_scenes, q.max_memory_mb)?;
+    eprintln!(
+        "compare: {} runs on {} scenes, about {:.0} MB in memory and {:.1} MB of outputs",
+        e.runs, spec.scenes, e.memory_mb, e.output_mb
     );
+    let name = identity(&spec);
+    let earlier = q.target.join(JOURNAL);
+    let done = if earlier.is_file() {
+        if q.resume {
+            read_journal(&earlier, &name)?
+        } else if q.force {
+            Vec::new()
+        } else {
+            let n = read_journal(&earlier, &name).map_or(0, |r| r.len());
+            anyhow::bail!(
+                "{} holds an interrupted comparison ({n} runs done); continue it with --resume, or start over with --force",
+                q.target.display()
+            );
+        }
+    } else if q.resume {
+        anyhow::bail!(
+            "--resume: {} holds no interrupted comparison (no {JOURNAL})",
+            q.target.display()
+        );
+    } else {
+        Vec::new()
+    };
+    let subject = format!("seed {}", spec.seed);
+    let dir = OutputDir::prepare(q.target, Origin::new("compare", &subject), q.force)?;
+    let out = dir.path();
+    let journal = Journal::create(&out.join(JOURNAL), &name, &done)?;
+    let batch = compare_runs(&spec, &done, &|r| journal.append(r))?;
+    if !batch.complete() {
+        // Nothing is reported as a result: the finished runs wait in the journal.
+        drop(journal);
+        dir.commit()?;
+        let e = CompareError::Interrupted {
+            done: batch.runs.len(),
+            total: batch.total,
+        };
+        eprintln!("error: {e}");
+        eprintln!(
+            "       the finished runs are kept in {}; no table was written",
+            q.target.join(JOURNAL).display()
+        );
+        return Ok(ExitCode::from(crate::progress::INTERRUPTED));
+    }
+    let runs = batch.runs;
+    let rows = aggregate(&runs);
+    let md = markdown(&spec, &rows, &runs);
     write_atomic(&out.join("table.md"), md.as_bytes())?;
     let json = serde_json::to_string_pretty(&serde_json::json!({
-        "scenes": scenes, "seed": seed, "predicted_scenes": predicted, "filter": filter,
+        "scenes": spec.scenes, "seed": spec.seed, "predicted_scenes": spec.predicted,
+        "filter": spec.filter, "d_safe": spec.filter.clearance,
+        "margin_tolerance": MARGIN_TOLERANCE, "interval": "Wilson score, 95 %",
         "methods": rows, "runs": runs,
     }))?;
     write_atomic(&out.join("table.json"), json.as_bytes())?;
-    write_atomic(&out.join("runs.csv"), csv(&runs).as_bytes())?;
-    figure(&runs, &out.join("clearances.png"))?;
+    write_atomic(&out.join("runs.csv"), runs_csv(&runs).as_bytes())?;
+    figure(&runs, spec.filter.clearance, &out.join("clearances.png"))?;
+    drop(journal);
+    std::fs::remove_file(out.join(JOURNAL)).context("cannot remove the journal")?;
     dir.commit()?;
     crate::emit(&md)?;
-    Ok(())
+    Ok(ExitCode::SUCCESS)
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map_or("–".into(), |x| format!("{x:.2}"))
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("–".into(), |x| format!("{x:.digits$}"))
 }
 
-fn markdown(rows: &[MethodRow], runs: &[CompareRun], scenes: u64, seed: u64, pred: u64) -> String {
+/// `0` or `[0.1, 0.2, …]`.
+fn per_joint(v: &PerJoint) -> String {
+    match v {
+        PerJoint::Scalar(x) => format!("{x}"),
+        PerJoint::Vector(v) => format!(
+            "[{}]",
+            v.iter().map(f64::to_string).collect::<Vec<_>>().join(", ")
+        ),
+    }
+}
+
+/// Why a run is not safe or did not converge, in words.
+fn why(r: &CompareRun) -> String {
+    let mut parts = Vec::new();
+    if let Some(f) = &r.failure {
+        parts.push(match (f.as_str(), r.min_clearance) {
+            ("margin lost", Some(c)) => format!("margin lost (closest approach {c:.4} m)"),
+            ("saturated", _) => format!(
+                "saturated (a command clipped for {:.2} s)",
+                r.clipped_time.unwrap_or(0.0)
+            ),
+            _ => f.clone(),
+        });
+    }
+    if !r.converged {
+        parts.push(match (r.status.as_str(), r.final_error) {
+            ("completed", Some(e)) => format!("not converged (‖q̃(t_end)‖ = {e:.3} rad)"),
+            _ => "not converged (the run did not reach t_end)".into(),
+        });
+    }
+    let mut s = parts.join("; ");
+    if let Some(reason) = &r.reason {
+        let _ = write!(s, ": {reason}");
+    }
+    s
+}
+
+fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> String {
+    let f = &spec.filter;
+    let d = f.clearance;
+    let predicted = if spec.predicted == 0 {
+        "the predicted search was not run (`--predicted 0`)".to_string()
+    } else if spec.predicted >= spec.scenes {
+        "the predicted search on every scene".to_string()
+    } else {
+        format!(
+            "the predicted search on the first {} scenes only",
+            spec.predicted
+        )
+    };
     let mut s = format!(
-        "# Avoidance methods on {scenes} random scenes (seed {seed})\n\n\
+        "# Avoidance methods on {} random scenes (seed {})\n\n\
          Case 2 on the AIAUV (M̂ = 0.5 M, D̂ = 0.5 D), capsule links, joint torques limited to 150 N·m, 20 s; \
-         the predicted search on the first {pred} scenes only. *Safe*: the run reached the end (nothing \
-         stopped it), with no contact, no joint past its barrier and no torque saturated.\n\n\
-         | method | scenes | safe | collision-free | joints within barriers | within torque | collision-free and within torque | converged | all three | median / worst clearance (m) | median settle (s) | median ∫‖u‖² | median peak τ (N·m) | median time (s) |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n"
+         {predicted}.\n\n\
+         Filter: α₁ = {} 1/s, α₂ = {} 1/s, clearance d_safe = {d} m, w̄ = {} rad/s².\n\n\
+         *Safe*: the run reached the end (nothing stopped it), with no contact, no joint past its barrier, \
+         its closest approach at least d_safe − {:.0} mm = {:.4} m (*margin kept*), and no command clipped by the \
+         plant (*saturated*: a torque or thrust asked beyond its limit; a command on its bound is not). \
+         Shares with their Wilson 95 % intervals in brackets.\n\n\
+         | method | scenes | safe | collision-free | margin kept | joints within barriers | never saturated | converged | collision-free, unsaturated, converged |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+        spec.scenes,
+        spec.seed,
+        f.alpha[0],
+        f.alpha[1],
+        per_joint(&f.w_bar),
+        1e3 * MARGIN_TOLERANCE,
+        d - MARGIN_TOLERANCE,
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.1} % | {:.4} / {:.4} | {} | {:.1} | {:.1} | {:.3} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             r.method.name(),
             r.scenes,
-            100.0 * r.safe,
-            100.0 * r.collision_free,
-            100.0 * r.joints_within,
-            100.0 * r.within_torque,
-            100.0 * r.collision_free_within_torque,
-            100.0 * r.converged,
-            100.0 * r.all_three,
-            r.median_clearance,
-            r.worst_clearance,
-            opt(r.median_settle),
-            r.median_effort,
-            r.median_peak_torque,
+            r.safe.percent(),
+            r.collision_free.percent(),
+            r.kept_margin.percent(),
+            r.joints_within.percent(),
+            r.unsaturated.percent(),
+            r.converged.percent(),
+            r.all_three.percent(),
+        );
+    }
+    s.push_str(
+        "\n| method | median / worst clearance (m) | base drift median / max (m) | attitude drift median / max (rad) | median settle (s) | median ∫‖u‖² | median peak τ (N·m) | median time (s) |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            s,
+            "| {} | {} / {} | {} / {} | {} / {} | {} | {} | {} | {:.3} |",
+            r.method.name(),
+            opt(r.median_clearance, 4),
+            opt(r.worst_clearance, 4),
+            opt(r.median_base_drift, 3),
+            opt(r.max_base_drift, 3),
+            opt(r.median_attitude_drift, 3),
+            opt(r.max_attitude_drift, 3),
+            opt(r.median_settle, 2),
+            opt(r.median_effort, 1),
+            opt(r.median_peak_torque, 1),
             r.median_wall_time_s,
         );
     }
-    s.push_str("\n## Why runs are not safe\n\n| method | ");
-    let causes = [
+    let causes: Vec<&str> = [
         "contact",
         "contact after relaxing",
         "joint limit",
         "controller stopped",
+        "margin lost",
         "saturated",
         "search failed",
         "invalid",
-    ];
-    s.push_str(&causes.join(" | "));
-    s.push_str(" |\n|---|");
-    s.push_str(&"---|".repeat(causes.len()));
-    s.push('\n');
-    for r in rows {
-        let _ = write!(s, "| {} |", r.method.name());
-        for c in causes {
-            let k = runs
-                .iter()
-                .filter(|x| x.method == r.method && x.failure.as_deref() == Some(c))
-                .count();
-            let _ = write!(s, " {k} |");
+    ]
+    .into_iter()
+    .filter(|c| runs.iter().any(|r| r.failure.as_deref() == Some(*c)))
+    .collect();
+    s.push_str("\n## Why runs are not safe\n\n");
+    if causes.is_empty() {
+        s.push_str("Every run is safe.\n");
+    } else {
+        let _ = writeln!(
+            s,
+            "| method | {} |\n|---|{}",
+            causes.join(" | "),
+            "---|".repeat(causes.len())
+        );
+        for r in rows {
+            let _ = write!(s, "| {} |", r.method.name());
+            for c in &causes {
+                let k = runs
+                    .iter()
+                    .filter(|x| x.method == r.method && x.failure.as_deref() == Some(*c))
+                    .count();
+                let _ = write!(s, " {k} |");
+            }
+            s.push('\n');
         }
-        s.push('\n');
     }
+    let mut clean = Vec::new();
     for m in [
         AvoidMethod::Filter,
         AvoidMethod::FilterBaseline,
         AvoidMethod::FilterThrusters,
     ] {
+        let bad: Vec<&CompareRun> = runs
+            .iter()
+            .filter(|r| r.method == m && !(r.safe && r.converged))
+            .collect();
+        if bad.is_empty() {
+            if runs.iter().any(|r| r.method == m) {
+                clean.push(format!("`{}`", m.name()));
+            }
+            continue;
+        }
         let _ = write!(
             s,
             "\n## Runs of `{}` that are not safe or did not converge\n\n",
             m.name()
         );
-        for r in runs
-            .iter()
-            .filter(|r| r.method == m && !(r.safe && r.converged))
-        {
-            let _ = writeln!(
-                s,
-                "- scene {}: {}{} {}",
-                r.scene,
-                r.failure
-                    .as_deref()
-                    .map_or(String::new(), |f| format!("{f}; ")),
-                if r.converged { "" } else { "not converged;" },
-                r.reason.as_deref().unwrap_or("")
-            );
+        for r in bad {
+            let _ = writeln!(s, "- scene {}: {}", r.scene, why(r));
         }
     }
-    s
-}
-
-fn csv(runs: &[CompareRun]) -> String {
-    let mut s = String::from(
-        "scene,method,status,stop,safe,failure,collision_free,joints_within,converged,within_torque,min_clearance,settle_time,effort,peak_torque,wall_time_s\n",
-    );
-    for r in runs {
+    if !clean.is_empty() {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.scene,
-            r.method.name(),
-            r.status,
-            r.stop.as_deref().unwrap_or(""),
-            r.safe,
-            r.failure.as_deref().unwrap_or(""),
-            r.collision_free,
-            r.joints_within,
-            r.converged,
-            r.within_torque,
-            r.min_clearance,
-            r.settle_time.map_or(String::new(), |v| v.to_string()),
-            r.effort,
-            r.peak_torque,
-            r.wall_time_s
+            "\nEvery run of {} is safe and converged.",
+            clean.join(", ")
         );
     }
     s
 }
 
-/// The smallest clearance of every run, one column of points per method (red: without the
-/// filter), with lines at 0 and at the filter's clearance.
-fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
+/// Where a run's point goes, and its colour class: safe, margin lost or saturated (no contact),
+/// contact, or another failure.
+fn class(r: &CompareRun) -> usize {
+    match r.failure.as_deref() {
+        None => 0,
+        Some("margin lost" | "saturated") => 1,
+        Some("contact" | "contact after relaxing") => 2,
+        Some(_) => 3,
+    }
+}
+
+const CLASSES: [(&str, RGBColor); 4] = [
+    ("safe", RGBColor(30, 90, 200)),
+    (
+        "no contact, margin lost or saturated",
+        RGBColor(230, 140, 20),
+    ),
+    ("contact", RGBColor(200, 40, 40)),
+    (
+        "other failure (joint limit, stopped)",
+        RGBColor(120, 120, 120),
+    ),
+];
+
+/// The closest approach of every run, one column of points per method that ran, coloured by
+/// outcome, with lines at contact (0) and at the clearance `d_safe` used; points above the top
+/// of the plot are drawn on it as triangles.
+fn figure(runs: &[CompareRun], d_safe: f64, path: &Path) -> Result<()> {
     register_font();
+    let methods: Vec<AvoidMethod> = AvoidMethod::ALL
+        .into_iter()
+        .filter(|m| runs.iter().any(|r| r.method == *m))
+        .collect();
+    let err = |e: &dyn std::fmt::Display| anyhow!("{e}");
     let tmp = temp_path(path);
     {
-        let root = BitMapBackend::new(&tmp, (1200, 700)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
-        let hi = runs
+        let root = BitMapBackend::new(&tmp, (1200, 720)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let low = runs
             .iter()
-            .map(|r| r.min_clearance)
-            .filter(|v| v.is_finite())
-            .fold(0.05_f64, f64::max);
+            .filter_map(|r| r.min_clearance)
+            .fold(-0.005_f64, f64::min)
+            .max(-0.05);
+        let top = (6.0 * d_safe).max(0.06);
+        let x_hi = methods.len() as f64 - 0.5;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                "Smallest clearance per run (m), by method",
+                format!("Closest approach per run (m), by method; d_safe = {d_safe} m"),
                 ("sans-serif", 26),
             )
             .margin(20)
             .x_label_area_size(50)
-            .y_label_area_size(70)
-            .build_cartesian_2d(-0.5f64..5.5f64, -0.01f64..hi * 1.05)
-            .map_err(|e| anyhow!("{e}"))?;
+            .y_label_area_size(80)
+            .build_cartesian_2d(-0.5f64..x_hi, low * 1.1..top)
+            .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
-            .x_labels(6)
+            .disable_x_mesh()
+            .x_labels(methods.len() + 1)
             .x_label_formatter(&|x| {
-                let k = x.round() as usize;
-                AvoidMethod::ALL
-                    .get(k)
+                let k = x.round();
+                if (x - k).abs() > 1e-6 || k < 0.0 {
+                    return String::new();
+                }
+                methods
+                    .get(k as usize)
                     .map_or(String::new(), |m| m.name().to_string())
             })
-            .y_desc("clearance [m]")
+            .y_desc("closest approach [m]")
             .label_style(("sans-serif", 18))
             .draw()
-            .map_err(|e| anyhow!("{e}"))?;
+            .map_err(|e| err(&e))?;
         chart
             .draw_series(LineSeries::new(
-                [(-0.5, 0.0), (5.5, 0.0)],
+                [(-0.5, 0.0), (x_hi, 0.0)],
                 BLACK.stroke_width(2),
             ))
-            .map_err(|e| anyhow!("{e}"))?;
+            .map_err(|e| err(&e))?
+            .label("contact (0 m)")
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
+        let grey = RGBColor(90, 90, 90);
         chart
-            .draw_series(LineSeries::new(
-                [(-0.5, 0.02), (5.5, 0.02)],
-                RGBColor(120, 120, 120),
+            .draw_series(DashedLineSeries::new(
+                [(-0.5, d_safe), (x_hi, d_safe)],
+                8,
+                5,
+                grey.stroke_width(2),
             ))
-            .map_err(|e| anyhow!("{e}"))?;
-        for (k, m) in AvoidMethod::ALL.iter().enumerate() {
-            let pts = runs
+            .map_err(|e| err(&e))?
+            .label(format!("d_safe = {d_safe} m"))
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(2)));
+        for (c, (label, color)) in CLASSES.iter().enumerate() {
+            let pts: Vec<(f64, f64, bool)> = methods
                 .iter()
-                .filter(|r| r.method == *m && r.min_clearance.is_finite())
-                .map(|r| {
-                    let jitter = ((r.scene * 2654435761) % 1000) as f64 / 1000.0 - 0.5;
-                    (k as f64 + 0.6 * jitter, r.min_clearance.max(-0.01))
-                });
-            let color = if r_contact_color(*m) {
-                RGBColor(200, 40, 40)
-            } else {
-                RGBColor(30, 90, 200)
-            };
+                .enumerate()
+                .flat_map(|(k, m)| {
+                    runs.iter()
+                        .filter(move |r| r.method == *m && class(r) == c)
+                        .filter_map(move |r| {
+                            let v = r.min_clearance?;
+                            let jitter = ((r.scene * 2_654_435_761) % 1000) as f64 / 1000.0 - 0.5;
+                            Some((k as f64 + 0.6 * jitter, v.min(top), v > top))
+                        })
+                })
+                .collect();
+            let color = *color;
             chart
-                .draw_series(pts.map(|p| Circle::new(p, 3, color.filled())))
-                .map_err(|e| anyhow!("{e}"))?;
+                .draw_series(
+                    pts.iter()
+                        .filter(|p| !p.2)
+                        .map(|&(x, y, _)| Circle::new((x, y), 3, color.filled())),
+                )
+                .map_err(|e| err(&e))?
+                .label(format!(
+                    "{label} ({})",
+                    runs.iter().filter(|r| class(r) == c).count()
+                ))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+            chart
+                .draw_series(
+                    pts.iter()
+                        .filter(|p| p.2)
+                        .map(|&(x, y, _)| TriangleMarker::new((x, y), 5, color.filled())),
+                )
+                .map_err(|e| err(&e))?;
         }
-        root.present().map_err(|e| anyhow!("{e}"))?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 16))
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
     }
     std::fs::rename(&tmp, path)
         .with_context(|| format!("cannot move {} into place", path.display()))
-}
-
-fn r_contact_color(m: AvoidMethod) -> bool {
-    matches!(m, AvoidMethod::Baseline | AvoidMethod::Paper)
 }

@@ -103,9 +103,19 @@ enum Command {
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
-        /// Replace DIR whole even when it holds something else.
+        /// Replace DIR whole even when it holds something else (or an interrupted comparison).
         #[arg(long)]
         force: bool,
+        /// Continue the comparison interrupted in DIR (the same options) to the result an
+        /// uninterrupted one gives.
+        #[arg(long, conflicts_with = "force")]
+        resume: bool,
+        /// The most scenes to run (a bound against typing one zero too many).
+        #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_SCENES)]
+        max_scenes: u64,
+        /// The most memory (MB) the comparison may take, estimated before it starts.
+        #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_MEMORY_MB)]
+        max_memory_mb: f64,
     },
     /// Print the TOML of random scene K of `aiauv compare` (the method's settings applied), to
     /// run it on its own.
@@ -427,32 +437,59 @@ fn run(
     let sm = &result.summary;
     writeln!(so, "scenario        {}", sm.scenario)?;
     writeln!(so, "status          {}", sm.status)?;
-    writeln!(
-        so,
-        "final |q~|      {:.3e} rad at t = {} s",
-        sm.final_error_norm, sm.t_final
-    )?;
+    // A run stopped before its first step has only its start: nothing to hold or settle.
+    let no_step = sm.solver.stats.accepted == 0;
+    if no_step {
+        writeln!(
+            so,
+            "final |q~|      {:.3e} rad at t = {} s (the start: no step was taken)",
+            sm.final_error_norm, sm.t_final
+        )?;
+    } else {
+        writeln!(
+            so,
+            "final |q~|      {:.3e} rad at t = {} s",
+            sm.final_error_norm, sm.t_final
+        )?;
+    }
     writeln!(
         so,
         "settle 1e-2     {}",
         sm.settle_time_1e_2
             .map_or("never".into(), |t| format!("{t:.2} s"))
     )?;
+    let at_contact = |c: f64| {
+        if sm.clearance_at_contact == Some(c) {
+            " at the contact"
+        } else {
+            ""
+        }
+    };
     writeln!(
         so,
-        "min clearance   {:.4} m (links {}, t = {:.2} s)",
-        sm.min_clearance, sm.min_clearance_pair, sm.min_clearance_time
+        "min clearance   {:.4} m (links {}, t = {:.2} s{})",
+        sm.min_clearance,
+        sm.min_clearance_pair,
+        sm.min_clearance_time,
+        at_contact(sm.min_clearance)
     )?;
-    writeln!(
-        so,
-        "HJI held        derived: {}, printed: {}",
-        sm.hji_held, sm.hji_printed_held
-    )?;
+    if no_step {
+        writeln!(so, "HJI held        not assessed (no step was taken)")?;
+    } else {
+        writeln!(
+            so,
+            "HJI held        derived: {}, printed: {}",
+            sm.hji_held, sm.hji_printed_held
+        )?;
+    }
     for (name, o) in &sm.obstacles {
         writeln!(
             so,
-            "obstacle {name:<7}min clearance {:.4} m (link {}, t = {:.2} s)",
-            o.min_clearance, o.link, o.time
+            "obstacle {name:<7}min clearance {:.4} m (link {}, t = {:.2} s{})",
+            o.min_clearance,
+            o.link,
+            o.time,
+            at_contact(o.min_clearance)
         )?;
     }
     writeln!(so, "xi(0) distance  {:.4}", sm.xi_search_distance)?;
@@ -574,15 +611,25 @@ fn main() -> ExitCode {
             w_bar,
             out,
             force,
-        } => {
-            let filter = aiauv_sim::FilterSpec {
+            resume,
+            max_scenes,
+            max_memory_mb,
+        } => compare::run(&compare::Request {
+            filter: aiauv_sim::FilterSpec {
                 alpha: [alpha, alpha],
                 clearance,
                 w_bar: aiauv_sim::PerJoint::Scalar(w_bar),
                 ..aiauv_sim::FilterSpec::default()
-            };
-            compare::run(&filter, scenes, seed, predicted, &out, force).map(|()| ExitCode::SUCCESS)
-        }
+            },
+            scenes,
+            seed,
+            predicted,
+            target: &out,
+            force,
+            resume,
+            max_scenes,
+            max_memory_mb,
+        }),
     };
     match result {
         Ok(code) => code,

@@ -72,7 +72,23 @@ enum SweepAction {
         /// Time limit per task (Slurm format, e.g. 01:00:00).
         #[arg(long)]
         time: Option<String>,
-        /// The aiauv binary as the nodes see it (default: this one).
+        /// Time limit of the merge job (default: the cluster's).
+        #[arg(long)]
+        merge_time: Option<String>,
+        /// Slurm account to charge (every job).
+        #[arg(long)]
+        account: Option<String>,
+        /// Slurm quality of service (every job).
+        #[arg(long)]
+        qos: Option<String>,
+        /// Memory per job (Slurm format, e.g. 4G).
+        #[arg(long)]
+        mem: Option<String>,
+        /// A shell line run before aiauv in every job, e.g. 'module load rust' (repeatable).
+        #[arg(long)]
+        setup: Vec<String>,
+        /// The aiauv binary as the nodes see it (default: this one, relative to the current
+        /// directory when it lies below it; `AIAUV=… sbatch` overrides it at submission).
         #[arg(long)]
         aiauv: Option<PathBuf>,
     },
@@ -93,17 +109,30 @@ pub fn run(a: SweepArgs) -> Result<ExitCode> {
             cpus_per_task,
             partition,
             time,
+            merge_time,
+            account,
+            qos,
+            mem,
+            setup,
             aiauv,
-        }) => slurm(
-            &study,
-            shards,
-            &out,
-            script,
-            cpus_per_task,
-            partition,
-            time,
-            aiauv,
-        ),
+        }) => {
+            let job = SlurmJob {
+                aiauv: aiauv.unwrap_or_default(),
+                study: study.clone(),
+                out: out.clone(),
+                shards,
+                name: String::new(),
+                cpus_per_task,
+                partition,
+                time,
+                merge_time,
+                account,
+                qos,
+                mem,
+                setup,
+            };
+            slurm(job, script)
+        }
         None => {
             let path = a.study.expect("clap requires the study");
             let shard: Option<Shard> = a.shard.as_deref().map(str::parse).transpose()?;
@@ -125,7 +154,18 @@ pub fn run(a: SweepArgs) -> Result<ExitCode> {
             };
             let f = pool.install(|| run_sweep(&study, &a.out, &opts));
             bar.finish_and_clear();
-            let f = f?;
+            let f = match f {
+                Err(e @ SweepError::Interrupted { .. }) => {
+                    // Nothing is reported as a result: the finished runs wait in the journal.
+                    eprintln!("error: {e}");
+                    eprintln!(
+                        "       the finished runs are kept in {}; no table or aggregate was written",
+                        a.out.display()
+                    );
+                    return Ok(ExitCode::from(crate::progress::INTERRUPTED));
+                }
+                f => f?,
+            };
             let what = match shard {
                 Some(s) => format!("shard {}/{}", s.index, s.count),
                 None => "complete".into(),
@@ -181,17 +221,9 @@ fn report(dir: &Path, f: &Finished, no_figures: bool, what: &str) -> Result<Exit
     Ok(ExitCode::SUCCESS)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn slurm(
-    study: &Path,
-    shards: u64,
-    out: &Path,
-    script: Option<PathBuf>,
-    cpus_per_task: u32,
-    partition: Option<String>,
-    time: Option<String>,
-    aiauv: Option<PathBuf>,
-) -> Result<ExitCode> {
+/// Writes the batch script of `job` (its name from the study, its binary this one unless given).
+fn slurm(mut job: SlurmJob, script: Option<PathBuf>) -> Result<ExitCode> {
+    let shards = job.shards;
     if shards == 0 {
         return Err(SweepError::Shard {
             given: "0 shards".into(),
@@ -199,28 +231,22 @@ fn slurm(
         .into());
     }
     // The study is checked here, so that the cluster never queues an invalid one.
-    let s = Study::from_file(study)?;
+    let s = Study::from_file(&job.study)?;
     s.samples(|_| false)?;
-    std::fs::create_dir_all(out.join("slurm"))
-        .with_context(|| format!("cannot create {}", out.join("slurm").display()))?;
-    let abs = |p: &Path| {
-        std::path::absolute(p).with_context(|| format!("cannot resolve {}", p.display()))
-    };
-    let exe = match aiauv {
-        Some(p) => p,
-        None => std::env::current_exe().context("cannot find the aiauv binary")?,
-    };
-    let job = SlurmJob {
-        aiauv: abs(&exe)?,
-        study: abs(study)?,
-        out: abs(out)?,
-        shards,
-        name: s.spec.name.clone(),
-        cpus_per_task,
-        partition,
-        time,
-    };
-    let path = script.unwrap_or_else(|| out.join("sweep.sbatch"));
+    let logs = job.out.join("slurm");
+    std::fs::create_dir_all(&logs).with_context(|| format!("cannot create {}", logs.display()))?;
+    if job.aiauv.as_os_str().is_empty() {
+        // This binary: relative to the current directory when it lies below it (the script is
+        // submitted from here), absolute otherwise.
+        let exe = std::env::current_exe().context("cannot find the aiauv binary")?;
+        let here = std::env::current_dir().context("cannot read the current directory")?;
+        job.aiauv = match exe.strip_prefix(&here) {
+            Ok(rel) => Path::new(".").join(rel),
+            Err(_) => exe,
+        };
+    }
+    job.name = s.spec.name.clone();
+    let path = script.unwrap_or_else(|| job.out.join("sweep.sbatch"));
     write_atomic(&path, batch_script(&job).as_bytes())?;
     #[cfg(unix)]
     {
@@ -228,7 +254,7 @@ fn slurm(
         std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755))?;
     }
     crate::emit(&format!(
-        "wrote {} ({shards} array tasks of {} runs in all, then the merge)\nsubmit with: sbatch {}\n",
+        "wrote {} ({shards} array tasks of {} runs in all, then the merge)\nsubmit with: sbatch {} (from this directory: the paths in it are relative to it)\n",
         path.display(),
         s.runs(),
         path.display()

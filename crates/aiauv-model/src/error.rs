@@ -64,4 +64,15 @@ pub enum ModelError {
         /// Number of links.
         links: usize,
     },
+    /// A number that must be finite is not: an input, or a result the model could not evaluate
+    /// in floating point.
+    #[error("{field} = {value} is not finite: {why}")]
+    NonFinite {
+        /// What, with its index.
+        field: String,
+        /// The value.
+        value: f64,
+        /// Why, and what would be valid.
+        why: String,
+    },
 }

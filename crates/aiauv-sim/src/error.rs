@@ -185,6 +185,11 @@ impl SimError {
     /// A short tag of the kind of stop, for tables (`barrier-crossed`, `diverged`, ...).
     pub fn kind(&self) -> &'static str {
         match self {
+            SimError::BarrierCrossed {
+                robot: true,
+                margin: MarginId::Joint(_),
+                ..
+            } => "joint-limit",
             SimError::BarrierCrossed { robot: true, .. } => "contact",
             SimError::BarrierCrossed { robot: false, .. } => "xi-pole",
             SimError::NonFinite { .. } => "non-finite",

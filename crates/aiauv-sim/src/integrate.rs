@@ -185,6 +185,12 @@ fn crossing<S: Observed>(
             a = m;
         }
     }
+    // The clearance at the located crossing (just past it: not positive), for the summary.
+    stepper.interpolate(b, buf);
+    if v.robot && monitor.violated(sys, b, buf).is_some() {
+        let layout = sys.controller().margin_layout();
+        monitor.contact = monitor.clearance(layout, v.k).map(|c| (b, c));
+    }
     let ctrl = sys.controller();
     let (layout, w) = (ctrl.margin_layout(), ctrl.weights());
     let e = SimError::BarrierCrossed {

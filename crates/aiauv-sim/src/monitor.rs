@@ -25,6 +25,9 @@ pub(crate) struct Monitor {
     robot_contacts: bool,
     /// A state-sized buffer of the integration loop (dense output), kept across its segments.
     pub(crate) buf: Vec<f64>,
+    /// The time and surface clearance (m, not positive) of a located contact of the robot (a
+    /// pair or an obstacle; not a joint past its barrier).
+    pub(crate) contact: Option<(f64, f64)>,
 }
 
 impl Monitor {
@@ -37,6 +40,16 @@ impl Monitor {
             qe: vec![0.0; n],
             robot_contacts,
             buf: Vec::new(),
+            contact: None,
+        }
+    }
+
+    /// The surface clearance (m) of robot margin `k` at the last check, when it is a pair or an
+    /// (obstacle, link) pair.
+    pub(crate) fn clearance(&self, layout: &MarginLayout, k: usize) -> Option<f64> {
+        match layout.ids()[k] {
+            MarginId::Joint(_) => None,
+            _ => Some(self.robot.physical(layout, &[], k)),
         }
     }
 

@@ -7,23 +7,23 @@ use crate::spec::{MotionSpec, ObstacleSpec, Scenario, ShapeSpec};
 use crate::{ScenarioError, prepare};
 use aiauv_model::ChainPose;
 use nalgebra::Vector3;
+use rand::{Rng as _, SeedableRng as _};
+use rand_chacha::ChaCha8Rng;
 
-/// SplitMix64: a small, well-mixed stream; one per (seed, scene index, attempt).
-struct Stream(u64);
+/// The random numbers of one scene: ChaCha8 seeded with the scene seed, on the stream of the
+/// scene index. Streams of one seed are independent (not shifted copies of one sequence), so no
+/// two scenes of a seed share an obstacle; a draw `prepare` refuses is followed by the next draw
+/// of the same stream.
+struct Stream(ChaCha8Rng);
 
 impl Stream {
-    fn new(seed: u64, index: u64, attempt: u64) -> Self {
-        Self(
-            seed ^ index.wrapping_mul(0x9e37_79b9_7f4a_7c15)
-                ^ attempt.wrapping_mul(0xd1b5_4a32_d192_ed03),
-        )
+    fn new(seed: u64, index: u64) -> Self {
+        let mut r = ChaCha8Rng::seed_from_u64(seed);
+        r.set_stream(index);
+        Self(r)
     }
     fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
+        self.0.next_u64()
     }
     /// Uniform on [lo, hi).
     fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
@@ -129,8 +129,8 @@ pub fn random_scene(template: &Scenario, seed: u64, index: u64) -> Result<Scenar
     let prep = prepare(template)?;
     let points = swept_points(&prep, 8);
     let mut last = None;
-    for attempt in 0..100 {
-        let mut r = Stream::new(seed, index, attempt);
+    let mut r = Stream::new(seed, index);
+    for _ in 0..100 {
         let mut s = draw(template, &points, &mut r);
         s.name = format!("{}-scene{index}", template.name);
         match prepare(&s) {

@@ -24,6 +24,10 @@ pub struct Simulated {
     pub quadratures: [f64; 2],
     /// Controller calls (sampled-data runs; 0 for the continuous loop).
     pub controller_calls: usize,
+    /// The commands the plant clipped (beyond their limits), at the output samples.
+    pub clipping: crate::closed_loop::Clipping,
+    /// A contact that stopped the run: its time and the surface clearance there (m, ≤ 0).
+    pub contact: Option<(f64, f64)>,
 }
 
 /// The controller (ξ(0) = `xi0`, called every `period`) and the plant of a prepared run.
@@ -51,6 +55,8 @@ fn failed_to_start(prep: &Prepared, e: impl Into<crate::LoopError>) -> Simulated
         }),
         quadratures: [0.0; 2],
         controller_calls: 0,
+        clipping: Default::default(),
+        contact: None,
     }
 }
 
@@ -157,6 +163,8 @@ fn run_loop<S: Observed>(
         failure,
         quadratures,
         controller_calls: 0,
+        clipping: sys.clipping(),
+        contact: monitor.contact,
     }
 }
 

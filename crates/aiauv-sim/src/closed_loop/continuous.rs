@@ -95,9 +95,13 @@ impl Observed for ContinuousLoop {
         let k = self.guarded();
         [y[k], y[k + 1]]
     }
+    fn clipping(&self) -> super::Clipping {
+        self.plant.clipping()
+    }
     fn record(&mut self, rec: &mut Recorder, t: f64, y: &[f64], out: &mut Trajectory) {
         let mut dy = std::mem::take(&mut self.dy);
         let ok = self.rhs(t, y, &mut dy).is_ok();
+        self.plant.note_sample(t);
         // The torques the plant applied: the command, saturated at the torque limits.
         let tau = self.plant.applied_torques();
         let row = RowInputs {

@@ -8,7 +8,7 @@ mod plant;
 mod sampled;
 
 pub use continuous::ContinuousLoop;
-pub use plant::SimPlant;
+pub use plant::{Clipping, SimPlant};
 pub use sampled::HeldLoop;
 
 use crate::ode::OdeSystem;
@@ -47,6 +47,8 @@ pub trait Observed: OdeSystem<Error = LoopError> {
     fn quadratures(&self, y: &[f64]) -> [f64; 2];
     /// One output row at `(t, y)`.
     fn record(&mut self, rec: &mut Recorder, t: f64, y: &[f64], out: &mut Trajectory);
+    /// The commands the plant clipped over the rows recorded so far.
+    fn clipping(&self) -> Clipping;
 }
 
 /// `[Σ u², Σ w_injected²]` of the controller's last evaluation (u the applied input).

@@ -36,6 +36,33 @@ pub struct AiauvState {
     b: Vec<f64>,
     tau: Vec<f64>,
     quat: [f64; 4],
+    /// How far the last evaluation's torque command went past its limit (N·m, 0 within).
+    torque_excess: f64,
+    /// How far the last thrust command went past its limit (N, 0 within).
+    thrust_excess: f64,
+    clipping: Clipping,
+}
+
+/// The commands the plant clipped (a joint torque or a thruster force asked beyond its limit),
+/// seen at the output samples: a command *on* its bound is not clipped.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Clipping {
+    /// Output samples at which a command was clipped.
+    pub samples: usize,
+    /// The time of those samples, each counting the interval that ends there (s).
+    pub time: f64,
+    /// Largest excess of a torque command over its limit (N·m).
+    pub max_torque_excess: f64,
+    /// Largest excess of a thrust command over its limit (N).
+    pub max_thrust_excess: f64,
+    /// Time of the last sample seen.
+    last_t: Option<f64>,
+}
+
+/// A command beyond its limit by more than rounding (relative 1e-9).
+fn excess(command: f64, limit: f64) -> f64 {
+    let e = command.abs() - limit;
+    if e > 1e-9 * limit.max(1.0) { e } else { 0.0 }
 }
 
 impl SimPlant {
@@ -69,6 +96,9 @@ impl SimPlant {
                     },
                     max_force: vehicle.thrusters.iter().map(|t| t.max_force).collect(),
                     dynamics,
+                    torque_excess: 0.0,
+                    thrust_excess: 0.0,
+                    clipping: Clipping::default(),
                 }))
             }
         })
@@ -180,9 +210,34 @@ impl SimPlant {
         if let Self::Aiauv(a) = self
             && f.len() == a.thrust.len()
         {
+            a.thrust_excess = 0.0;
             for (k, v) in f.iter().enumerate() {
                 a.thrust[k] = v.clamp(-a.max_force[k], a.max_force[k]);
+                a.thrust_excess = a.thrust_excess.max(excess(*v, a.max_force[k]));
             }
+        }
+    }
+
+    /// Notes an output sample at `t` after an evaluation there: whether the plant clipped a
+    /// command of it (AIAUV; nothing is clipped on the double integrator).
+    pub fn note_sample(&mut self, t: f64) {
+        if let Self::Aiauv(a) = self {
+            let c = &mut a.clipping;
+            if a.torque_excess > 0.0 || a.thrust_excess > 0.0 {
+                c.samples += 1;
+                c.time += c.last_t.map_or(0.0, |t0| t - t0);
+                c.max_torque_excess = c.max_torque_excess.max(a.torque_excess);
+                c.max_thrust_excess = c.max_thrust_excess.max(a.thrust_excess);
+            }
+            c.last_t = Some(t);
+        }
+    }
+
+    /// What the plant clipped over the samples noted so far.
+    pub fn clipping(&self) -> Clipping {
+        match self {
+            Self::DoubleIntegrator { .. } => Clipping::default(),
+            Self::Aiauv(a) => a.clipping,
         }
     }
 
@@ -221,6 +276,50 @@ impl SimPlant {
         }
     }
 
+    /// [`SimPlant::derivative`] for callers outside a simulation (the Python `Plant`): a state
+    /// or command that is not finite, or a state so large that `ẏ` overflows (1e300, say), is an
+    /// error naming the component, never an `ẏ` of inf or NaN.
+    ///
+    /// # Errors
+    /// [`ModelError::NonFinite`]; what [`SimPlant::derivative`] refuses.
+    pub fn derivative_checked(
+        &mut self,
+        y: &[f64],
+        command: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let finite = "the plant takes finite numbers";
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::NonFinite {
+                field: format!("state[{i}] ({})", self.component_name(i)),
+                value: y[i],
+                why: finite.into(),
+            });
+        }
+        if let Some(i) = command.iter().position(|v| !v.is_finite()) {
+            return Err(ModelError::NonFinite {
+                field: format!("command[{i}]"),
+                value: command[i],
+                why: finite.into(),
+            });
+        }
+        self.derivative(y, command, dy)?;
+        if let Some(i) = dy.iter().position(|v| !v.is_finite()) {
+            let (j, big) = y.iter().enumerate().fold((0, 0.0_f64), |a, (k, v)| {
+                if v.abs() > a.1.abs() { (k, *v) } else { a }
+            });
+            return Err(ModelError::NonFinite {
+                field: format!("the derivative ẏ[{i}] ({})", self.component_name(i)),
+                value: dy[i],
+                why: format!(
+                    "the state is beyond what the model can evaluate in floating point (its largest component is {} = {big:e})",
+                    self.component_name(j)
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// Name of component `i` of the plant state.
     pub fn component_name(&self, i: usize) -> String {
         let n = self.n();
@@ -256,8 +355,10 @@ impl AiauvState {
         if thrusting {
             self.dynamics.thruster_matrix(&mut self.b);
         }
+        self.torque_excess = 0.0;
         for i in 0..n {
             self.applied[i] = tau_q[i].clamp(-self.limit[i], self.limit[i]);
+            self.torque_excess = self.torque_excess.max(excess(tau_q[i], self.limit[i]));
         }
         for i in 0..dof {
             let mut s = if i >= 6 { self.applied[i - 6] } else { 0.0 };

@@ -117,10 +117,14 @@ impl Observed for HeldLoop {
     }
     /// The row shows the state at `t`, the u* and torques held since the last call, and the
     /// certificate and margins at the state and the controller's ξ now.
+    fn clipping(&self) -> super::Clipping {
+        self.plant.clipping()
+    }
     fn record(&mut self, rec: &mut Recorder, t: f64, y: &[f64], out: &mut Trajectory) {
         let p = self.plant.dim();
         let mut dy = std::mem::take(&mut self.dy);
         let ok = self.rhs(t, y, &mut dy).is_ok();
+        self.plant.note_sample(t);
         self.world.states(t, &mut self.obstacles);
         self.xi.copy_from_slice(self.ctrl.xi());
         let m = self.plant.measure(&y[..p], &self.obstacles);

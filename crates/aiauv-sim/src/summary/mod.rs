@@ -5,6 +5,7 @@ use crate::ode::{Method, Stats};
 use crate::record::{Trajectory, scalar};
 use crate::xi::XiSearch;
 use crate::{PlantChoice, Prepared, Simulated};
+use aiauv_control::MarginId;
 use std::collections::BTreeMap;
 
 mod json;
@@ -133,6 +134,44 @@ fn obstacle_clearances(tr: &Trajectory, prep: &Prepared) -> BTreeMap<String, Obs
         );
     }
     out
+}
+
+/// The contact that stopped the run, if one did: its time, its clearance (≤ 0) and, for a
+/// pair of links, the pair's name; an obstacle's closest approach is set to it.
+fn contact_clearance(
+    prep: &Prepared,
+    out: &Simulated,
+    obstacles: &mut BTreeMap<String, ObstacleClearance>,
+) -> Option<(f64, f64, Option<String>)> {
+    let (tc, c) = out.contact?;
+    let Some(crate::SimError::BarrierCrossed {
+        robot: true,
+        margin,
+        ..
+    }) = &out.failure
+    else {
+        return None;
+    };
+    match *margin {
+        MarginId::Pair(k) => {
+            let p = prep.weights().collision.pairs().get(k)?;
+            Some((tc, c, Some(format!("{}-{}", p.i + 1, p.j + 1))))
+        }
+        MarginId::Obstacle { obstacle, link } => {
+            let name = &prep.world.obstacles().get(obstacle)?.name;
+            if let Some(o) = obstacles.get_mut(name)
+                && c < o.min_clearance
+            {
+                *o = ObstacleClearance {
+                    min_clearance: c,
+                    time: tc,
+                    link: link + 1,
+                };
+            }
+            Some((tc, c, None))
+        }
+        MarginId::Joint(_) => None,
+    }
 }
 
 /// Largest `|q_i|`, its joint, and whether every joint stayed within its physical limit.
@@ -308,6 +347,15 @@ pub(crate) fn summarize(
     // Over the samples written: up to the stop when the run stopped early (a run that reached
     // 1e-10 rad and then ran out of steps has settled).
     let settle = |thr| settle_time(&t, &err, thr);
+    let mut obstacles = obstacle_clearances(tr, prep);
+    let (mut min_c, mut min_pair, mut min_t) = (min_c, min_pair, min_t);
+    let contact = contact_clearance(prep, out, &mut obstacles);
+    if let Some((tc, c, Some(pair))) = &contact {
+        if *c < min_c {
+            (min_c, min_pair, min_t) = (*c, pair.clone(), *tc);
+        }
+    }
+    let aiauv = matches!(prep.plant, PlantChoice::Aiauv { .. });
     Summary {
         scenario: prep.name.clone(),
         status: if failure.is_some() {
@@ -326,7 +374,7 @@ pub(crate) fn summarize(
         min_clearance_pair: min_pair,
         min_clearance_time: min_t,
         min_clearance_per_pair: per_pair,
-        obstacles: obstacle_clearances(tr, prep),
+        obstacles,
         xi_min_clearance: extreme(
             tr,
             tr.layout.clearance_min + scalar::XI_CLEARANCE_MIN,
@@ -351,6 +399,12 @@ pub(crate) fn summarize(
         max_abs_tau: max_abs_tau(tr),
         max_abs_tau_per_joint,
         torque_saturated_time,
+        command_clipped_time: aiauv.then_some(out.clipping.time),
+        max_command_excess: aiauv.then_some([
+            out.clipping.max_torque_excess,
+            out.clipping.max_thrust_excess,
+        ]),
+        clearance_at_contact: contact.map(|c| c.1),
         filter: filter_summary(tr),
         final_rpy: final_rpy(tr),
         plant: plant_name(prep),

@@ -78,6 +78,16 @@ pub struct Summary {
     pub max_abs_tau_per_joint: Option<Vec<f64>>,
     /// Time (s) each joint's torque spent at its limit (`plant.torque_limit`), over the samples.
     pub torque_saturated_time: Option<Vec<f64>>,
+    /// Time (s) over the samples at which the plant clipped a command beyond its limit (a joint
+    /// torque or a thruster force), on the AIAUV. A command *on* its bound is not clipped.
+    pub command_clipped_time: Option<f64>,
+    /// Largest excess of a torque command over its limit (N·m), and of a thrust command (N), on
+    /// the AIAUV (0: never clipped).
+    pub max_command_excess: Option<[f64; 2]>,
+    /// The surface clearance (m, ≤ 0) at the contact that stopped the run, located where the
+    /// barrier's margin crossed zero; `min_clearance` and the obstacles' `min_clearance` include
+    /// it. `None` when no contact stopped the run.
+    pub clearance_at_contact: Option<f64>,
     /// What the safety filter did, if there is one.
     pub filter: Option<FilterSummary>,
     /// Final base roll, pitch, yaw (rad), on the AIAUV.

@@ -198,7 +198,8 @@ fn param_report(study: &Study, layout: &Layout, rows: &[Row], k: usize) -> Param
     let j = layout.params + k;
     let p = &study.params[k];
     let flag = |r: &Row, off: usize| r.0[layout.outcome(off)].flag() == Some(true);
-    let numeric = layout.columns[j].kind == Kind::F64;
+    // Stretches along a drawn numeric parameter; a grid's values have their own table.
+    let numeric = layout.columns[j].kind == Kind::F64 && !matches!(p.dist, Dist::Grid(_));
     let along = |off: usize| {
         if !numeric {
             return Vec::new();
@@ -292,13 +293,13 @@ fn g(x: f64) -> String {
 fn stretch_text(s: &[Stretch]) -> String {
     s.iter()
         .map(|s| {
-            format!(
-                "{} on [{}, {}] ({} runs)",
-                if s.held { "held" } else { "lost" },
-                g(s.from),
-                g(s.to),
-                s.runs
-            )
+            let runs = if s.runs == 1 { "run" } else { "runs" };
+            let verb = if s.held { "held" } else { "lost" };
+            if s.from == s.to {
+                format!("{verb} at {} ({} {runs})", g(s.from), s.runs)
+            } else {
+                format!("{verb} on [{}, {}] ({} {runs})", g(s.from), g(s.to), s.runs)
+            }
         })
         .collect::<Vec<_>>()
         .join("; ")
@@ -386,6 +387,15 @@ mod tests {
         assert_eq!((q.n, q.min, q.p50, q.max), (4, 1.0, 2.5, 4.0));
         assert!((q.p25 - 1.75).abs() < 1e-12);
         assert!(quantiles(std::iter::empty()).is_none());
+    }
+
+    #[test]
+    fn a_stretch_of_one_value_reads_as_a_point() {
+        let s = stretches(vec![(0.1, true), (0.2, true), (0.3, false)]);
+        assert_eq!(
+            stretch_text(&s),
+            "held on [0.1000, 0.2000] (2 runs); lost at 0.3000 (1 run)"
+        );
     }
 
     #[test]

@@ -64,7 +64,8 @@ pub struct Options<'a> {
     pub shard: Option<Shard>,
     /// Continue the unfinished sweep in the directory (its journal) instead of refusing it.
     pub resume: bool,
-    /// Set to stop: runs not started are left for `resume`.
+    /// Set to stop: runs not started are left for `resume` (as they are when
+    /// [`crate::interrupt::request`] is called, by Ctrl-C say: a run it interrupts is not written).
     pub cancel: Option<&'a AtomicBool>,
     /// Called after every run with (runs done, runs of the shard).
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
@@ -170,11 +171,13 @@ fn open_journal(
 }
 
 /// One run, never panicking out: a panic in the simulator is a row with status `panicked`.
-fn run_one(layout: &Layout, s: &Sample) -> Row {
+/// `None` when the run was interrupted (it is left for `resume`, never written as a row).
+fn run_one(layout: &Layout, s: &Sample) -> Option<Row> {
     let start = Instant::now();
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| crate::run(&s.scenario)));
     let wall = start.elapsed().as_secs_f64();
-    match result {
+    Some(match result {
+        Ok(r) if crate::interrupt::cut_short(&r) => return None,
         Ok(r) => row(layout, s, &r, wall),
         Err(p) => {
             let msg = p
@@ -184,7 +187,7 @@ fn run_one(layout: &Layout, s: &Sample) -> Row {
                 .unwrap_or_else(|| "the simulator panicked".into());
             failed_row(layout, s, "panicked", &msg, wall)
         }
-    }
+    })
 }
 
 /// The metadata of a table of `study`.
@@ -274,10 +277,16 @@ pub fn run_sweep(study: &Study, dir: &Path, opts: &Options) -> Result<Finished, 
         use rayon::prelude::*;
         todo.par_iter()
             .map(|s| {
-                if opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+                let stop = || {
+                    crate::interrupt::requested()
+                        || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+                };
+                if stop() {
                     return Ok(None);
                 }
-                let r = run_one(&layout, s);
+                let Some(r) = run_one(&layout, s) else {
+                    return Ok(None);
+                };
                 let mut line = serde_json::to_vec(&r).expect("a row serialises");
                 line.push(b'\n');
                 journal

@@ -5,13 +5,14 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// What the batch script runs and asks Slurm for.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct SlurmJob {
-    /// The `aiauv` binary as the cluster's nodes see it.
+    /// The `aiauv` binary as the cluster's nodes see it (a path, or a name on the nodes' `PATH`
+    /// once `setup` has run); the script lets `AIAUV=… sbatch` override it.
     pub aiauv: PathBuf,
-    /// The study file (absolute).
+    /// The study file: relative paths are relative to the directory `sbatch` is run from.
     pub study: PathBuf,
-    /// The output directory (absolute, on a file system every node shares).
+    /// The output directory (on a file system every node shares), relative like `study`.
     pub out: PathBuf,
     /// Shards = array tasks.
     pub shards: u64,
@@ -19,10 +20,20 @@ pub struct SlurmJob {
     pub name: String,
     /// CPUs per task (the rayon threads of a shard).
     pub cpus_per_task: u32,
-    /// `--partition`, if any.
+    /// `--partition` of every job (the array and the merge), if any.
     pub partition: Option<String>,
-    /// `--time` per task, if any.
+    /// `--time` per array task, if any.
     pub time: Option<String>,
+    /// `--time` of the merge job, if any.
+    pub merge_time: Option<String>,
+    /// `--account` of every job, if any.
+    pub account: Option<String>,
+    /// `--qos` of every job, if any.
+    pub qos: Option<String>,
+    /// `--mem` per array task (and the merge), if any.
+    pub mem: Option<String>,
+    /// Shell lines run before `aiauv` in every job (`module load …`, `source env.sh`).
+    pub setup: Vec<String>,
 }
 
 /// `s` quoted for a POSIX shell.
@@ -30,45 +41,84 @@ pub fn shell_quote(s: &str) -> String {
     format!("'{}'", s.replace('\'', r"'\''"))
 }
 
-/// The batch script. Submitted with `sbatch`, it runs shard `$SLURM_ARRAY_TASK_ID` of `shards`
-/// in every array task (resuming a task that was requeued), and array task 0 submits the merge
-/// with `--dependency=afterok:$SLURM_ARRAY_JOB_ID` (it runs once every task has succeeded and
-/// is cancelled if one fails). Logs go to `OUT/slurm/`.
+/// The `--key=value` options of every job of the sweep.
+fn common(job: &SlurmJob) -> Vec<String> {
+    [
+        ("partition", &job.partition),
+        ("account", &job.account),
+        ("qos", &job.qos),
+        ("mem", &job.mem),
+    ]
+    .into_iter()
+    .filter_map(|(k, v)| v.as_ref().map(|v| format!("--{k}={v}")))
+    .collect()
+}
+
+/// The batch script. Submitted with `sbatch` (from the directory the relative paths are relative
+/// to), it runs shard `$SLURM_ARRAY_TASK_ID` of `shards` in every array task (resuming a task
+/// that was requeued), and array task 0 submits the merge with
+/// `--dependency=afterok:$SLURM_ARRAY_JOB_ID` (it runs once every task has succeeded and is
+/// cancelled if one fails), with the same partition, account, QOS, memory and set-up. Logs go
+/// to `OUT/slurm/`.
 pub fn batch_script(job: &SlurmJob) -> String {
     let q = |p: &PathBuf| shell_quote(&p.display().to_string());
-    let logs = job.out.join("slurm");
     let mut s = String::new();
     let _ = writeln!(s, "#!/bin/bash");
     let _ = writeln!(
         s,
-        "# Sweep {:?}: {} shards as a Slurm job array, then their merge. Submit with: sbatch <this file>",
+        "# Sweep {:?}: {} shards as a Slurm job array, then their merge.\n# Submit with: sbatch <this file>, from the directory the relative paths below are relative to.",
         job.name, job.shards
     );
     let _ = writeln!(s, "#SBATCH --job-name=aiauv-{}", job.name);
     let _ = writeln!(s, "#SBATCH --array=0-{}", job.shards.saturating_sub(1));
     let _ = writeln!(s, "#SBATCH --ntasks=1");
     let _ = writeln!(s, "#SBATCH --cpus-per-task={}", job.cpus_per_task);
-    let _ = writeln!(s, "#SBATCH --output={}/shard-%a.out", logs.display());
-    if let Some(p) = &job.partition {
-        let _ = writeln!(s, "#SBATCH --partition={p}");
+    let _ = writeln!(
+        s,
+        "#SBATCH --output={}",
+        job.out.join("slurm").join("shard-%a.out").display()
+    );
+    for o in common(job) {
+        let _ = writeln!(s, "#SBATCH {o}");
     }
     if let Some(t) = &job.time {
         let _ = writeln!(s, "#SBATCH --time={t}");
     }
     let _ = writeln!(s, "set -euo pipefail");
-    let _ = writeln!(s, "AIAUV={}", q(&job.aiauv));
+    let _ = writeln!(s, "cd \"${{SLURM_SUBMIT_DIR:-.}}\"");
+    for line in &job.setup {
+        let _ = writeln!(s, "{line}");
+    }
+    // `AIAUV=… sbatch` overrides the binary.
+    let _ = writeln!(
+        s,
+        "if [ -z \"${{AIAUV:-}}\" ]; then AIAUV={}; fi",
+        q(&job.aiauv)
+    );
     let _ = writeln!(s, "STUDY={}", q(&job.study));
     let _ = writeln!(s, "OUT={}", q(&job.out));
-    let merge = format!(
-        "{} sweep merge {}",
-        shell_quote(&job.aiauv.display().to_string()),
-        shell_quote(&job.out.display().to_string())
+    let _ = writeln!(
+        s,
+        "[ -f \"$STUDY\" ] || {{ echo \"aiauv: no study $STUDY in $(pwd): submit from the directory it is relative to\" >&2; exit 2; }}"
     );
+    let mut merge = String::from("set -euo pipefail; ");
+    for line in &job.setup {
+        merge.push_str(line);
+        merge.push_str("; ");
+    }
+    merge.push_str("\"$AIAUV\" sweep merge \"$OUT\"");
+    let mut opts = common(job);
+    if let Some(t) = &job.merge_time {
+        opts.push(format!("--time={t}"));
+    }
     let _ = writeln!(s, "if [ \"$SLURM_ARRAY_TASK_ID\" = 0 ]; then");
     let _ = writeln!(
         s,
-        "  sbatch --dependency=afterok:\"$SLURM_ARRAY_JOB_ID\" --kill-on-invalid-dep=yes \\\n    --job-name=aiauv-{}-merge --ntasks=1 --output=\"$OUT/slurm/merge.out\" \\\n    --wrap={}",
+        "  AIAUV=\"$AIAUV\" OUT=\"$OUT\" sbatch --dependency=afterok:\"$SLURM_ARRAY_JOB_ID\" --kill-on-invalid-dep=yes \\\n    --job-name=aiauv-{}-merge --ntasks=1 --output=\"$OUT/slurm/merge.out\" --export=ALL{} \\\n    --wrap={}",
         job.name,
+        opts.iter()
+            .map(|o| format!(" {}", shell_quote(o)))
+            .collect::<String>(),
         shell_quote(&merge)
     );
     let _ = writeln!(s, "fi");
@@ -91,20 +141,72 @@ mod tests {
     #[test]
     fn the_script_is_an_array_with_a_dependent_merge() {
         let s = batch_script(&SlurmJob {
-            aiauv: "/opt/bin/aiauv".into(),
-            study: "/data/it's.toml".into(),
-            out: "/data/out".into(),
+            aiauv: "aiauv".into(),
+            study: "studies/it's.toml".into(),
+            out: "out/x".into(),
             shards: 7,
             name: "x".into(),
             cpus_per_task: 2,
             partition: Some("debug".into()),
-            time: None,
+            ..SlurmJob::default()
         });
         assert!(s.contains("#SBATCH --array=0-6\n"));
         assert!(s.contains("--dependency=afterok:\"$SLURM_ARRAY_JOB_ID\""));
         assert!(s.contains("--shard \"$SLURM_ARRAY_TASK_ID/7\""));
-        assert!(s.contains("STUDY='/data/it'\\''s.toml'"));
+        assert!(s.contains("STUDY='studies/it'\\''s.toml'"));
         assert!(s.contains("#SBATCH --partition=debug\n"));
+        assert!(s.contains("#SBATCH --output=out/x/slurm/shard-%a.out\n"));
+        assert!(s.contains("if [ -z \"${AIAUV:-}\" ]; then AIAUV='aiauv'; fi\n"));
         assert!(!s.contains("--time"));
+        // The merge asks for the same partition.
+        let merge = s
+            .lines()
+            .skip_while(|l| !l.contains("sbatch --dependency"))
+            .collect::<String>();
+        assert!(merge.contains("'--partition=debug'"), "{merge}");
+    }
+
+    #[test]
+    fn account_qos_memory_time_and_setup_reach_every_job() {
+        let s = batch_script(&SlurmJob {
+            aiauv: "aiauv".into(),
+            study: "s.toml".into(),
+            out: "out".into(),
+            shards: 2,
+            name: "y".into(),
+            cpus_per_task: 4,
+            account: Some("proj42".into()),
+            qos: Some("short".into()),
+            mem: Some("4G".into()),
+            time: Some("02:00:00".into()),
+            merge_time: Some("00:10:00".into()),
+            setup: vec!["module load rust/1.85".into()],
+            ..SlurmJob::default()
+        });
+        for o in [
+            "--account=proj42",
+            "--qos=short",
+            "--mem=4G",
+            "--time=02:00:00",
+        ] {
+            assert!(s.contains(&format!("#SBATCH {o}\n")), "{o}: {s}");
+        }
+        let merge = s
+            .lines()
+            .skip_while(|l| !l.contains("sbatch --dependency"))
+            .collect::<String>();
+        for o in [
+            "'--account=proj42'",
+            "'--qos=short'",
+            "'--mem=4G'",
+            "'--time=00:10:00'",
+        ] {
+            assert!(merge.contains(o), "{o}: {merge}");
+        }
+        assert!(merge.contains("module load rust/1.85;"), "{merge}");
+        // The set-up runs before the binary is looked for.
+        let setup = s.find("\nmodule load rust/1.85\n").unwrap();
+        assert!(setup < s.find("AIAUV='aiauv'").unwrap());
+        assert!(!s.contains("/tmp") && !s.contains("/home"));
     }
 }

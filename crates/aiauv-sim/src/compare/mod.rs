@@ -1,0 +1,370 @@
+//! Every method on the same random scenes: what each buys, on scenes nobody tuned for.
+//!
+//! Each run is scored against the comparison's clearance `d_safe` (the filter's): *safe* means
+//! it ran to the end with no contact, no joint past its barrier, its closest approach at least
+//! `d_safe − 1 mm` (the margin kept) and no command the plant had to clip. Scenes are drawn one
+//! at a time ([`crate::scenes::random_scene`], independent streams), the runs go in parallel,
+//! and each finished run can be journaled ([`Journal`]) so that an interrupted comparison
+//! resumes to the same result.
+
+mod journal;
+mod score;
+mod table;
+
+pub use journal::{CompareError, Journal, parse_runs, read_journal, runs_csv};
+pub use score::{MARGIN_TOLERANCE, run_base_drift};
+pub use table::{MethodRow, Share, aggregate};
+
+use crate::scenes::random_scene;
+use crate::spec::{FilterSpec, PerJoint, Scenario};
+use serde::{Deserialize, Serialize};
+
+/// A way to avoid obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AvoidMethod {
+    /// No barrier weights (β = 0), no filter.
+    Baseline,
+    /// The paper: barrier weights, ξ(0) from the t = 0 search.
+    Paper,
+    /// The barrier weights with ξ(0) searched on the predicted run (slow).
+    Predicted,
+    /// The paper's loop with the safety filter.
+    Filter,
+    /// No barrier weights, with the safety filter.
+    FilterBaseline,
+    /// No barrier weights, with the safety filter steering the thrusters too.
+    FilterThrusters,
+}
+
+impl AvoidMethod {
+    /// Every method, in table order.
+    pub const ALL: [AvoidMethod; 6] = [
+        AvoidMethod::Baseline,
+        AvoidMethod::Paper,
+        AvoidMethod::Predicted,
+        AvoidMethod::Filter,
+        AvoidMethod::FilterBaseline,
+        AvoidMethod::FilterThrusters,
+    ];
+
+    /// The method of a name in tables.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|m| m.name() == name)
+    }
+
+    /// Its name in tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            AvoidMethod::Baseline => "baseline",
+            AvoidMethod::Paper => "paper",
+            AvoidMethod::Predicted => "predicted",
+            AvoidMethod::Filter => "filter",
+            AvoidMethod::FilterBaseline => "filter-baseline",
+            AvoidMethod::FilterThrusters => "filter-thrusters",
+        }
+    }
+
+    /// The scene as this method runs it, with `filter` for the filtered methods.
+    pub fn apply(self, scene: &Scenario, filter: &FilterSpec) -> Scenario {
+        let mut s = match self {
+            AvoidMethod::Baseline | AvoidMethod::FilterBaseline | AvoidMethod::FilterThrusters => {
+                scene.baseline()
+            }
+            _ => scene.clone(),
+        };
+        s.xi.predict_horizon = None;
+        match self {
+            AvoidMethod::Predicted => {
+                s.xi.predict_horizon = Some(s.simulation.t_end);
+                s.xi.predict_clearance = filter.clearance;
+                s.xi.search_max_evaluations = 200;
+            }
+            AvoidMethod::Filter | AvoidMethod::FilterBaseline => {
+                s.filter = Some(FilterSpec {
+                    thrusters: false,
+                    ..filter.clone()
+                });
+            }
+            AvoidMethod::FilterThrusters => {
+                s.filter = Some(FilterSpec {
+                    thrusters: true,
+                    ..filter.clone()
+                });
+            }
+            _ => {}
+        }
+        s
+    }
+}
+
+/// One run of one method on one scene (a record of `runs.csv`: flat, in column order).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CompareRun {
+    /// Scene index.
+    pub scene: u64,
+    /// Method.
+    pub method: AvoidMethod,
+    /// `completed`, `stopped` (the run stopped early), `search-failed` or `invalid`.
+    pub status: String,
+    /// Why it stopped (`contact`, `joint-limit`, `xi-pole`, …), if it did.
+    pub stop: Option<String>,
+    /// Ran to `t_end` (no stop of the loop: contact, a joint past its barrier, a ξ configuration
+    /// through a pole, divergence), collision-free, the margin kept, never saturated.
+    pub safe: bool,
+    /// Why the run is not safe, in a word: `contact`, `contact after relaxing`, `joint limit`,
+    /// `controller stopped`, `margin lost`, `saturated`, `search failed`, `invalid` (none when
+    /// it is safe).
+    pub failure: Option<String>,
+    /// No contact with a link or an obstacle (while the run lasted).
+    pub collision_free: bool,
+    /// The closest approach stayed at least `d_safe − 1 mm` ([`MARGIN_TOLERANCE`]).
+    pub kept_margin: bool,
+    /// No joint past its barrier limit (the physical limit plus the barrier's margin).
+    pub joints_within: bool,
+    /// ‖q̃‖ < 1e-2 rad at the end of the run, which reached t_end without stopping.
+    pub converged: bool,
+    /// The plant clipped a command (a joint torque or a thrust asked beyond its limit) at some
+    /// output sample; a command on its bound is not saturated.
+    pub saturated: bool,
+    /// Closest approach over pairs and obstacles (m); at a contact, the clearance there (≤ 0).
+    pub min_clearance: Option<f64>,
+    /// The clearance at the contact that stopped the run (m, ≤ 0).
+    pub clearance_at_contact: Option<f64>,
+    /// `‖q̃‖` at the last sample (rad).
+    pub final_error: Option<f64>,
+    /// Settle time to 1e-2 rad (s).
+    pub settle_time: Option<f64>,
+    /// `∫‖u‖² dt`.
+    pub effort: Option<f64>,
+    /// Largest joint torque applied (N·m).
+    pub peak_torque: Option<f64>,
+    /// Time with a command clipped (s).
+    pub clipped_time: Option<f64>,
+    /// Largest distance of the base from its start (m).
+    pub base_drift: Option<f64>,
+    /// Largest rotation of the base from its initial attitude (rad).
+    pub base_attitude_drift: Option<f64>,
+    /// The stop reason or search failure, in words.
+    pub reason: Option<String>,
+    /// Wall-clock time (s).
+    pub wall_time_s: f64,
+}
+
+impl CompareRun {
+    /// The record without its wall time (what does not depend on the machine).
+    pub fn without_time(&self) -> Self {
+        Self {
+            wall_time_s: 0.0,
+            ..self.clone()
+        }
+    }
+}
+
+/// The comparison's template: case 2 on the AIAUV with capsule links, joint torques limited to
+/// 150 N·m, 20 s.
+pub fn compare_template() -> Scenario {
+    let mut s = Scenario::paper_case2();
+    s.name = "compare".into();
+    s.barriers.link_shape = crate::LinkShapeSpec::Capsule;
+    s.plant.torque_limit = Some(PerJoint::Scalar(150.0));
+    s.simulation.t_end = 20.0;
+    s.simulation.rtol = 1e-7;
+    s.simulation.atol = 1e-7;
+    s
+}
+
+/// What a comparison runs: every method on scenes `0..scenes` of `seed` (the predicted search
+/// only on the first `predicted`), scored against the filter's clearance.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompareSpec {
+    /// The template the scenes are drawn for ([`compare_template`]).
+    pub template: Scenario,
+    /// The safety filter of the filtered methods; its clearance is `d_safe` for every method.
+    pub filter: FilterSpec,
+    /// Scenes.
+    pub scenes: u64,
+    /// Seed of the scenes.
+    pub seed: u64,
+    /// Scenes the predicted search runs on (the first ones).
+    pub predicted: u64,
+}
+
+/// Bytes one run takes until the outputs are written: its record, its line of `runs.csv` and its
+/// part of `table.json` (measured ≈ 0.3, 0.3 and 0.8 kB; rounded up).
+pub const BYTES_PER_RUN: f64 = 2048.0;
+
+/// The most scenes a comparison runs unless told otherwise (`--max-scenes`): 10 000 scenes are
+/// 50 000 runs, ≈ 8 core-hours at 0.6 s a run.
+pub const DEFAULT_MAX_SCENES: u64 = 10_000;
+
+/// The most memory (MB) a comparison may take unless told otherwise (`--max-memory-mb`).
+pub const DEFAULT_MAX_MEMORY_MB: f64 = 4096.0;
+
+/// What a comparison will take, estimated before it starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CompareEstimate {
+    /// Runs.
+    pub runs: u64,
+    /// Memory (MB): the records of every run, and one run's samples per worker thread.
+    pub memory_mb: f64,
+    /// Size of the outputs (MB).
+    pub output_mb: f64,
+}
+
+impl CompareSpec {
+    /// The methods run on scene `k`.
+    pub fn methods(&self, k: u64) -> impl Iterator<Item = AvoidMethod> + '_ {
+        AvoidMethod::ALL
+            .into_iter()
+            .filter(move |m| *m != AvoidMethod::Predicted || k < self.predicted)
+    }
+
+    /// Runs in all.
+    pub fn runs(&self) -> u64 {
+        let per = AvoidMethod::ALL.len() as u64 - 1;
+        self.scenes
+            .saturating_mul(per)
+            .saturating_add(self.predicted.min(self.scenes))
+    }
+
+    /// The estimate with `threads` workers.
+    ///
+    /// # Errors
+    /// [`CompareError::Scenario`] when the template is invalid.
+    pub fn estimate(&self, threads: usize) -> Result<CompareEstimate, CompareError> {
+        let per_run = crate::prepare(&self.template)?.estimate.memory_mb;
+        let runs = self.runs();
+        Ok(CompareEstimate {
+            runs,
+            memory_mb: runs as f64 * BYTES_PER_RUN / 1e6 + threads as f64 * per_run,
+            output_mb: runs as f64 * 0.5 * BYTES_PER_RUN / 1e6,
+        })
+    }
+
+    /// Refuses a comparison of more than `max_scenes` scenes, or whose estimate exceeds
+    /// `max_memory_mb`, naming the option that raises the bound.
+    ///
+    /// # Errors
+    /// [`CompareError::TooLarge`]; [`CompareError::Scenario`] for an invalid template.
+    pub fn check_size(
+        &self,
+        threads: usize,
+        max_scenes: u64,
+        max_memory_mb: f64,
+    ) -> Result<CompareEstimate, CompareError> {
+        let e = self.estimate(threads)?;
+        // The filter's settings are checked once here, not refused by every run.
+        crate::prepare(&AvoidMethod::FilterThrusters.apply(&self.template, &self.filter))?;
+        if self.scenes > max_scenes {
+            return Err(CompareError::TooLarge(format!(
+                "--scenes {}: {} runs (about {:.0} MB in memory), more than the {max_scenes} scenes allowed; raise the bound with --max-scenes {} if that is meant",
+                self.scenes, e.runs, e.memory_mb, self.scenes
+            )));
+        }
+        if e.memory_mb > max_memory_mb {
+            return Err(CompareError::TooLarge(format!(
+                "--scenes {}: {} runs would take about {:.0} MB in memory, more than --max-memory-mb {max_memory_mb}; raise it with --max-memory-mb {:.0} if the machine has it",
+                self.scenes,
+                e.runs,
+                e.memory_mb,
+                e.memory_mb.ceil()
+            )));
+        }
+        Ok(e)
+    }
+}
+
+/// The runs of a comparison: every one, or those done before it was interrupted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CompareBatch {
+    /// The runs done (those given plus the new ones), in (scene, method) order.
+    pub runs: Vec<CompareRun>,
+    /// Runs in all.
+    pub total: usize,
+}
+
+impl CompareBatch {
+    /// Whether every run is done.
+    pub fn complete(&self) -> bool {
+        self.runs.len() == self.total
+    }
+}
+
+/// Runs the comparison, skipping the runs in `done` (from a journal) and calling `finished` with
+/// every new run as it finishes (to journal it). Scenes are drawn one at a time and the runs go in
+/// parallel on the current rayon pool; the result does not depend on the threads or the order.
+/// A stop requested with [`crate::interrupt::request`] (Ctrl-C) ends the batch: no run starts
+/// after it, and a run it interrupts is left out (it is no result), so the batch comes back
+/// incomplete.
+///
+/// # Errors
+/// [`CompareError::Scenario`] when a scene cannot be drawn; what `finished` returns.
+pub fn compare_runs(
+    spec: &CompareSpec,
+    done: &[CompareRun],
+    finished: &(dyn Fn(&CompareRun) -> Result<(), CompareError> + Sync),
+) -> Result<CompareBatch, CompareError> {
+    use rayon::prelude::*;
+    use std::collections::HashSet;
+    let have: HashSet<(u64, AvoidMethod)> = done.iter().map(|r| (r.scene, r.method)).collect();
+    let stop = crate::interrupt::requested;
+    let new: Vec<Vec<CompareRun>> = (0..spec.scenes)
+        .into_par_iter()
+        .map(|k| -> Result<Vec<CompareRun>, CompareError> {
+            let todo: Vec<AvoidMethod> = spec
+                .methods(k)
+                .filter(|m| !have.contains(&(k, *m)))
+                .collect();
+            if todo.is_empty() || stop() {
+                return Ok(Vec::new());
+            }
+            let scene = random_scene(&spec.template, spec.seed, k)?;
+            todo.par_iter()
+                .filter_map(|&m| {
+                    if stop() {
+                        return None;
+                    }
+                    let r =
+                        score::record(k, m, &m.apply(&scene, &spec.filter), spec.filter.clearance)?;
+                    Some(finished(&r).map(|()| r))
+                })
+                .collect()
+        })
+        .collect::<Result<_, _>>()?;
+    let mut runs: Vec<CompareRun> = done
+        .iter()
+        .filter(|r| r.scene < spec.scenes && spec.methods(r.scene).any(|m| m == r.method))
+        .cloned()
+        .chain(new.into_iter().flatten())
+        .collect();
+    runs.sort_by_key(|r| (r.scene, r.method));
+    runs.dedup_by_key(|r| (r.scene, r.method));
+    Ok(CompareBatch {
+        runs,
+        total: usize::try_from(spec.runs()).unwrap_or(usize::MAX),
+    })
+}
+
+/// Runs `methods` on scenes `0..scenes` of `seed` (the predicted search only on the first
+/// `predicted` scenes), in parallel; the result is in (scene, method) order whatever the threads
+/// (only the runs done when a stop was requested, if one was).
+///
+/// # Errors
+/// [`CompareError::Scenario`] when the template is invalid or a scene cannot be drawn.
+pub fn compare(
+    template: &Scenario,
+    filter: &FilterSpec,
+    scenes: u64,
+    seed: u64,
+    predicted: u64,
+) -> Result<Vec<CompareRun>, CompareError> {
+    let spec = CompareSpec {
+        template: template.clone(),
+        filter: filter.clone(),
+        scenes,
+        seed,
+        predicted,
+    };
+    Ok(compare_runs(&spec, &[], &|_| Ok(()))?.runs)
+}
