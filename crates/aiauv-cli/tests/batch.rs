@@ -32,8 +32,8 @@ fn sigint(child: &Child) {
     assert!(ok, "kill -INT failed");
 }
 
-/// The moments (fractions of `span`) to interrupt at: a fixed pseudo-random draw (xorshift), so
-/// that a failure can be replayed, spread over the batch.
+/// The moments to interrupt at: 0.2 s plus up to half of `span` (the time of an uninterrupted
+/// batch), a fixed pseudo-random draw (xorshift), so that a failure can be replayed.
 fn moments(seed: u64, count: usize, span: f64) -> Vec<Duration> {
     let mut x = seed;
     (0..count)
@@ -42,7 +42,7 @@ fn moments(seed: u64, count: usize, span: f64) -> Vec<Duration> {
             x ^= x >> 7;
             x ^= x << 17;
             let u = (x >> 11) as f64 / (1u64 << 53) as f64;
-            Duration::from_secs_f64(0.25 + u * 0.9 * span)
+            Duration::from_secs_f64(0.2 + u * 0.5 * span)
         })
         .collect()
 }
@@ -148,13 +148,13 @@ fn an_interrupted_comparison_exits_130_and_resumes_to_the_uninterrupted_table() 
     let d = scratch("compare");
     let whole = d.join("whole");
     let w = whole.to_str().unwrap();
-    let base = ["compare", "--scenes", "3", "--seed", "5", "--out"];
+    let base = ["compare", "--scenes", "4", "--seed", "5", "--out"];
     let start = Instant::now();
     let o = aiauv(&[&base[..], &[w]].concat());
     let span = start.elapsed().as_secs_f64();
     assert!(o.status.success(), "{}", stderr(&o));
     let reference = without_wall(&whole.join("runs.csv"));
-    assert_eq!(reference.len(), 1 + 3 * 5);
+    assert_eq!(reference.len(), 1 + 4 * 5);
     let out = d.join("cut");
     let c = out.to_str().unwrap();
     let args = [&base[..], &[c]].concat();
@@ -178,7 +178,7 @@ fn an_interrupted_comparison_exits_130_and_resumes_to_the_uninterrupted_table() 
 const STUDY: &str = r#"
 name = "batch"
 base = "paper-case2"
-samples = 16
+samples = 24
 seed = 3
 [set]
 "simulation.t_end" = 4.0
@@ -199,7 +199,7 @@ fn an_interrupted_sweep_exits_130_and_resumes_to_the_uninterrupted_table() {
     let span = start.elapsed().as_secs_f64();
     assert!(o.status.success(), "{}", stderr(&o));
     let reference = without_wall(&whole.join("runs.csv"));
-    assert_eq!(reference.len(), 17);
+    assert_eq!(reference.len(), 25);
     let out = d.join("cut");
     let c = out.to_str().unwrap();
     let args = ["sweep", s, "--out", c, "--no-figures"];
@@ -257,8 +257,7 @@ fn a_huge_comparison_is_refused_before_it_starts_naming_the_bound() {
     // A filter setting no run could use is refused once, naming the field.
     let o = aiauv(&[
         "compare",
-        "--clearance",
-        "-1",
+        "--clearance=-1",
         "--out",
         out.to_str().unwrap(),
     ]);
