@@ -31,6 +31,8 @@ struct Cli {
     command: Command,
 }
 
+// Parsed once from the command line: the size of a variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum Command {
     /// List the built-in scenarios.

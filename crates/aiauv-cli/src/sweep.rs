@@ -40,6 +40,8 @@ pub struct SweepArgs {
     no_figures: bool,
 }
 
+// Parsed once from the command line: the size of a variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Subcommand)]
 enum SweepAction {
     /// Merge DIR/shard-i-of-N.parquet into the table and aggregate of an unsharded sweep.
