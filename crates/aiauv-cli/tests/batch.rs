@@ -255,12 +255,7 @@ fn a_huge_comparison_is_refused_before_it_starts_naming_the_bound() {
     );
     assert!(!out.exists());
     // A filter setting no run could use is refused once, naming the field.
-    let o = aiauv(&[
-        "compare",
-        "--clearance=-1",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = aiauv(&["compare", "--clearance=-1", "--out", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("clearance"), "{}", stderr(&o));
     assert!(!out.exists());

@@ -235,14 +235,15 @@ fn compare_writes_its_table_and_figure() {
         serde_json::from_str(&std::fs::read_to_string(d.join("table.json")).unwrap()).unwrap();
     assert_eq!(json["runs"].as_array().unwrap().len(), 10);
     assert!(md.contains("| method | scenes | safe |"), "{md}");
-    // Safe means it ran to the end, with no contact, no joint past its barrier, no saturation;
-    // every other run names why.
+    // Safe means it ran to the end, with no contact, no joint past its barrier, the margin
+    // kept, no command clipped; every other run names why.
     for r in json["runs"].as_array().unwrap() {
         let flag = |k: &str| r[k].as_bool().unwrap();
         let all = r["status"] == "completed"
             && flag("collision_free")
             && flag("joints_within")
-            && flag("within_torque");
+            && flag("kept_margin")
+            && !flag("saturated");
         assert_eq!(flag("safe"), all, "{r}");
         assert_eq!(r["failure"].is_null(), all, "{r}");
     }

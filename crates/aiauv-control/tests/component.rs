@@ -249,3 +249,33 @@ fn tracking_error_state_and_feed_forward() {
         assert!(ad[i] != 0.0);
     }
 }
+
+/// Time runs forward: a time that is not finite, or before the last update's, is a typed error
+/// naming both times, and leaves ξ as it was; `set_xi` (a reset) starts time again.
+#[test]
+fn time_that_is_not_finite_or_runs_backwards_is_refused() {
+    let mut c = Controller::new(fixtures::paper_case2(1e-3), &[]).unwrap();
+    let (q, qdot, xi) = near_goal();
+    c.set_xi(&xi).unwrap();
+    let m = Measurement::joints(&q, &qdot);
+    let e = c.update(f64::NAN, &m).unwrap_err();
+    assert!(matches!(e, ControlError::BadTime { .. }), "{e}");
+    assert_eq!(
+        e.to_string(),
+        "t = NaN s is invalid: a finite time is needed"
+    );
+    assert!(c.observe(f64::INFINITY, &m).is_err());
+    c.update(0.5, &m).unwrap();
+    c.update(0.5, &m).unwrap();
+    let before = c.xi().to_vec();
+    let e = c.update(0.25, &m).unwrap_err();
+    assert!(
+        e.to_string().starts_with(
+            "t = 0.25 s is invalid: a finite time at or after the last update's (0.5 s)"
+        ),
+        "{e}"
+    );
+    assert_eq!(c.xi(), &before[..]);
+    c.set_xi(&xi).unwrap();
+    c.update(0.0, &m).unwrap();
+}

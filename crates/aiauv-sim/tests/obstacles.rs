@@ -147,11 +147,13 @@ fn obstacle_collision_is_detected_and_named() {
         };
         assert!(what.contains("link 7 hit obstacle \"ball\""), "{what}");
         assert!(*time > 0.8 && *time < 1.2, "{time}");
+        // The closest approach is the clearance at the located contact (not positive).
         let o = &out.summary.obstacles["ball"];
         assert!(
-            o.min_clearance > 0.0 && o.min_clearance < 0.01 && o.link == 7,
+            o.min_clearance <= 0.0 && o.min_clearance > -1e-9 && o.link == 7 && o.time == *time,
             "{o:?}"
         );
+        assert_eq!(out.summary.clearance_at_contact, Some(o.min_clearance));
     }
     assert_eq!(s.baseline().weights.beta_o, PerJoint::Scalar(0.0));
 }
