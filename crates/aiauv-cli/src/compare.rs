@@ -133,6 +133,15 @@ fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or("–".into(), |x| format!("{x:.digits$}"))
 }
 
+/// A clearance (m): `contact` where it is not positive (the clearance at a contact is 0 to the
+/// precision the contact is located with, and would print as `-0.0000`).
+fn clearance(v: Option<f64>) -> String {
+    match v {
+        Some(c) if c <= 0.0 => "contact".into(),
+        v => opt(v, 4),
+    }
+}
+
 /// `0` or `[0.1, 0.2, …]`.
 fn per_joint(v: &PerJoint) -> String {
     match v {
@@ -226,8 +235,8 @@ fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> Stri
             s,
             "| {} | {} / {} | {} / {} | {} / {} | {} | {} | {} | {:.3} |",
             r.method.name(),
-            opt(r.median_clearance, 4),
-            opt(r.worst_clearance, 4),
+            clearance(r.median_clearance),
+            clearance(r.worst_clearance),
             opt(r.median_base_drift, 3),
             opt(r.max_base_drift, 3),
             opt(r.median_attitude_drift, 3),

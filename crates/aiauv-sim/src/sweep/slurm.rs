@@ -84,11 +84,13 @@ pub fn batch_script(job: &SlurmJob) -> String {
     if let Some(t) = &job.time {
         let _ = writeln!(s, "#SBATCH --time={t}");
     }
-    let _ = writeln!(s, "set -euo pipefail");
+    // The set-up runs before `set -u`: environment modules often read unset variables.
+    let _ = writeln!(s, "set -eo pipefail");
     let _ = writeln!(s, "cd \"${{SLURM_SUBMIT_DIR:-.}}\"");
     for line in &job.setup {
         let _ = writeln!(s, "{line}");
     }
+    let _ = writeln!(s, "set -u");
     // `AIAUV=… sbatch` overrides the binary.
     let _ = writeln!(
         s,
@@ -101,11 +103,12 @@ pub fn batch_script(job: &SlurmJob) -> String {
         s,
         "[ -f \"$STUDY\" ] || {{ echo \"aiauv: no study $STUDY in $(pwd): submit from the directory it is relative to\" >&2; exit 2; }}"
     );
-    let mut merge = String::from("set -euo pipefail; ");
+    let mut merge = String::from("set -eo pipefail; ");
     for line in &job.setup {
         merge.push_str(line);
         merge.push_str("; ");
     }
+    merge.push_str("set -u; ");
     merge.push_str("\"$AIAUV\" sweep merge \"$OUT\"");
     let mut opts = common(job);
     if let Some(t) = &job.merge_time {
