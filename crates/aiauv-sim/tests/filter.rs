@@ -152,15 +152,15 @@ fn the_paper_cases_reproduce_with_the_filter_on() {
     }
 }
 
-/// A scene where the joints alone cannot keep the filter's rows (seed 1, scene 6: a pipe by
-/// link 7, near the middle of the floating body, which joint torques barely move in the world):
+/// A scene where the joints alone cannot keep the filter's rows (seed 2, scene 17 of the scene
+/// streams of `scenes::random_scene`; it was seed 1, scene 6 of the earlier generator):
 /// filtering u only, joint 3 is driven past its barrier; with the thrusters as inputs of the
 /// filter too the run completes, clear of the pipe and the ball, the joints within their limits
 /// and the torques within 150 N·m, and converges.
 #[test]
 fn the_thrusters_take_the_body_where_the_joints_cannot() {
     use aiauv_sim::compare::{AvoidMethod, compare_template};
-    let scene = aiauv_sim::scenes::random_scene(&compare_template(), 1, 6).unwrap();
+    let scene = aiauv_sim::scenes::random_scene(&compare_template(), 2, 17).unwrap();
     let joints_only =
         run(&AvoidMethod::FilterBaseline.apply(&scene, &FilterSpec::default())).unwrap();
     let Some(SimError::BarrierCrossed { what, .. }) = &joints_only.failure else {

@@ -687,10 +687,18 @@ fn settle_times_at_the_edges() {
     assert_eq!(sum.t_final, *t.last().unwrap());
     assert_eq!(sum.samples, t.len());
     let c = out.trajectory.column("clearance_1_9").unwrap();
-    let (r, v) = argmin(&c);
+    let (_, v) = argmin(&c);
     assert_eq!(sum.min_clearance_per_pair["1-9"], v);
+    // The closest approach of a run stopped by a contact is the clearance at the contact (≤ 0,
+    // located by bisection), at its time; the samples before it were clear.
+    let contact = sum.clearance_at_contact.unwrap();
+    assert!(v > 0.0 && contact <= 0.0 && contact > -1e-9, "{v} {contact}");
     assert_eq!(
-        (sum.min_clearance_pair.as_str(), sum.min_clearance_time),
-        ("1-9", t[r])
+        (
+            sum.min_clearance_pair.as_str(),
+            sum.min_clearance,
+            sum.min_clearance_time
+        ),
+        ("1-9", contact, out.failure.as_ref().unwrap().time())
     );
 }
