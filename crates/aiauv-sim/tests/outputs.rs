@@ -692,7 +692,10 @@ fn settle_times_at_the_edges() {
     // The closest approach of a run stopped by a contact is the clearance at the contact (≤ 0,
     // located by bisection), at its time; the samples before it were clear.
     let contact = sum.clearance_at_contact.unwrap();
-    assert!(v > 0.0 && contact <= 0.0 && contact > -1e-9, "{v} {contact}");
+    assert!(
+        v > 0.0 && contact <= 0.0 && contact > -1e-9,
+        "{v} {contact}"
+    );
     assert_eq!(
         (
             sum.min_clearance_pair.as_str(),
