@@ -95,6 +95,22 @@ fn rows_do_not_depend_on_threads_order_or_shards() {
     assert_eq!(csv_without_wall(&one), csv_without_wall(&two));
     let agg = std::fs::read(one.join("aggregate.json")).unwrap();
     assert_eq!(agg, std::fs::read(two.join("aggregate.json")).unwrap());
+    // A grid parameter is reported per value, not as stretches of one value each; a drawn one
+    // as stretches.
+    let report = a.aggregate.as_ref().unwrap();
+    let grid = report
+        .params
+        .iter()
+        .find(|p| p.path == "weights.beta_c")
+        .unwrap();
+    assert!(grid.converged.is_empty() && grid.hji_held.is_empty());
+    assert_eq!(grid.values.len(), 2);
+    let drawn = &report.params[0];
+    assert_eq!(drawn.path, "plant.inertia_estimate");
+    assert!(!drawn.converged.is_empty());
+    let md = report.markdown();
+    assert!(!md.contains("[0.0100, 0.0100]"), "{md}");
+    assert!(!md.contains(" (1 runs)"), "{md}");
     // The runs differ: the sampled values do, and so do their outcomes.
     let j = a.layout.index("plant.inertia_estimate").unwrap();
     let f = a.layout.index("final_error").unwrap();
