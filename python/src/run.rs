@@ -68,7 +68,7 @@ impl PyRunResult {
         self.summary.clone_ref(py)
     }
 
-    /// `"completed"`, or the kind of the early stop: `"contact"`, `"xi-pole"`, `"non-finite"`,
+    /// `"completed"`, or the kind of the early stop: `"contact"`, `"joint-limit"`, `"xi-pole"`, `"non-finite"`,
     /// `"diverged"`, `"unstable-rate"`, `"step-size"`, `"loop-error"`, `"max-steps"`.
     #[getter]
     fn stop_reason(&self) -> &str {

@@ -182,7 +182,7 @@ impl SimError {
         }
     }
 
-    /// A short tag of the kind of stop, for tables (`barrier-crossed`, `diverged`, ...).
+    /// A short tag of the kind of stop, for tables (`contact`, `joint-limit`, `xi-pole`, `diverged`, ...).
     pub fn kind(&self) -> &'static str {
         match self {
             SimError::BarrierCrossed {
