@@ -4,16 +4,17 @@
 //! in the output directory, so that Ctrl-C leaves the runs done (exit 130, no table) and
 //! `--resume` continues to the result an uninterrupted comparison gives.
 
-use crate::figures::register_font;
+mod figure;
+
 use crate::outdir::{Origin, OutputDir};
-use crate::output::{temp_path, write_atomic};
+use crate::output::write_atomic;
 use aiauv_sim::compare::{
     AvoidMethod, CompareError, CompareRun, CompareSpec, Journal, MARGIN_TOLERANCE, MethodRow,
     aggregate, compare_runs, compare_template, read_journal, runs_csv,
 };
 use aiauv_sim::{FilterSpec, PerJoint};
-use anyhow::{Context, Result, anyhow};
-use plotters::prelude::*;
+use anyhow::{Context, Result};
+use figure::figure;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::ExitCode;
@@ -315,144 +316,4 @@ fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> Stri
         );
     }
     s
-}
-
-/// Where a run's point goes, and its colour class: safe, margin lost or saturated (no contact),
-/// contact, or another failure.
-fn class(r: &CompareRun) -> usize {
-    match r.failure.as_deref() {
-        None => 0,
-        Some("margin lost" | "saturated") => 1,
-        Some("contact" | "contact after relaxing") => 2,
-        Some(_) => 3,
-    }
-}
-
-const CLASSES: [(&str, RGBColor); 4] = [
-    ("safe", RGBColor(30, 90, 200)),
-    (
-        "no contact, margin lost or saturated",
-        RGBColor(230, 140, 20),
-    ),
-    ("contact", RGBColor(200, 40, 40)),
-    (
-        "other failure (joint limit, stopped)",
-        RGBColor(120, 120, 120),
-    ),
-];
-
-/// The closest approach of every run, one column of points per method that ran, coloured by
-/// outcome, with lines at contact (0) and at the clearance `d_safe` used; points above the top
-/// of the plot are drawn on it as triangles.
-fn figure(runs: &[CompareRun], d_safe: f64, path: &Path) -> Result<()> {
-    register_font();
-    let methods: Vec<AvoidMethod> = AvoidMethod::ALL
-        .into_iter()
-        .filter(|m| runs.iter().any(|r| r.method == *m))
-        .collect();
-    let err = |e: &dyn std::fmt::Display| anyhow!("{e}");
-    let tmp = temp_path(path);
-    {
-        let root = BitMapBackend::new(&tmp, (1200, 720)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let low = runs
-            .iter()
-            .filter_map(|r| r.min_clearance)
-            .fold(-0.005_f64, f64::min)
-            .max(-0.05);
-        let top = (6.0 * d_safe).max(0.06);
-        let x_hi = methods.len() as f64 - 0.5;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("Closest approach per run (m), by method; d_safe = {d_safe} m"),
-                ("sans-serif", 26),
-            )
-            .margin(20)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(-0.5f64..x_hi, low * 1.1..top)
-            .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .disable_x_mesh()
-            .x_labels(methods.len() + 1)
-            .x_label_formatter(&|x| {
-                let k = x.round();
-                if (x - k).abs() > 1e-6 || k < 0.0 {
-                    return String::new();
-                }
-                methods
-                    .get(k as usize)
-                    .map_or(String::new(), |m| m.name().to_string())
-            })
-            .y_desc("closest approach [m]")
-            .label_style(("sans-serif", 18))
-            .draw()
-            .map_err(|e| err(&e))?;
-        chart
-            .draw_series(LineSeries::new(
-                [(-0.5, 0.0), (x_hi, 0.0)],
-                BLACK.stroke_width(2),
-            ))
-            .map_err(|e| err(&e))?
-            .label("contact (0 m)")
-            .legend(|(x, y)| PathElement::new([(x, y), (x + 20, y)], BLACK.stroke_width(2)));
-        let grey = RGBColor(90, 90, 90);
-        chart
-            .draw_series(DashedLineSeries::new(
-                [(-0.5, d_safe), (x_hi, d_safe)],
-                8,
-                5,
-                grey.stroke_width(2),
-            ))
-            .map_err(|e| err(&e))?
-            .label(format!("d_safe = {d_safe} m"))
-            .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(2)));
-        for (c, (label, color)) in CLASSES.iter().enumerate() {
-            let pts: Vec<(f64, f64, bool)> = methods
-                .iter()
-                .enumerate()
-                .flat_map(|(k, m)| {
-                    runs.iter()
-                        .filter(move |r| r.method == *m && class(r) == c)
-                        .filter_map(move |r| {
-                            let v = r.min_clearance?;
-                            let jitter = ((r.scene * 2_654_435_761) % 1000) as f64 / 1000.0 - 0.5;
-                            Some((k as f64 + 0.6 * jitter, v.min(top), v > top))
-                        })
-                })
-                .collect();
-            let color = *color;
-            chart
-                .draw_series(
-                    pts.iter()
-                        .filter(|p| !p.2)
-                        .map(|&(x, y, _)| Circle::new((x, y), 3, color.filled())),
-                )
-                .map_err(|e| err(&e))?
-                .label(format!(
-                    "{label} ({})",
-                    runs.iter().filter(|r| class(r) == c).count()
-                ))
-                .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
-            chart
-                .draw_series(
-                    pts.iter()
-                        .filter(|p| p.2)
-                        .map(|&(x, y, _)| TriangleMarker::new((x, y), 5, color.filled())),
-                )
-                .map_err(|e| err(&e))?;
-        }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(|e| err(&e))?;
-        root.present().map_err(|e| err(&e))?;
-    }
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("cannot move {} into place", path.display()))
 }
