@@ -222,6 +222,8 @@ pub struct Controller {
     /// Station-keeping and the tip task (see [`ControllerConfig::station`], [`ControllerConfig::tip`]).
     station: Option<StationKeeping>,
     tip: Option<TipTask>,
+    /// Time of the last [`Controller::update`] (−∞ before the first and after a reset).
+    t_update: f64,
 }
 
 impl Controller {
@@ -386,6 +388,7 @@ impl Controller {
             t: 0.0,
             station,
             tip,
+            t_update: f64::NEG_INFINITY,
         })
     }
 
@@ -394,13 +397,23 @@ impl Controller {
     /// `dt` ([`XiIntegrator`]). Allocates nothing.
     ///
     /// # Errors
-    /// [`ControlError`] on a measurement of the wrong size or with a non-finite value, when the
-    /// game refuses (ξ, or a stage of its step, on a pole of the weights), when the model's mass
-    /// matrix is not positive definite, or when ξ becomes non-finite. ξ is left unchanged then.
+    /// [`ControlError`] on a measurement of the wrong size or with a non-finite value, a time
+    /// that is not finite or before the last update's ([`ControlError::BadTime`]; [`Controller::set_xi`]
+    /// resets it), when the game refuses (ξ, or a stage of its step, on a pole of the weights),
+    /// when the model's mass matrix is not positive definite, or when ξ becomes non-finite. ξ is
+    /// left unchanged then.
     pub fn update(&mut self, t: f64, m: &Measurement<'_>) -> Result<&[f64], ControlError> {
+        // A control period starts where the last one did or later (ξ is advanced in time).
+        if !(t >= self.t_update) {
+            return Err(ControlError::BadTime {
+                time: t,
+                previous: self.t_update,
+            });
+        }
         self.xi_eval.copy_from_slice(&self.xi);
         self.law(t, m)?;
         self.advance_xi(t)?;
+        self.t_update = t;
         Ok(&self.command)
     }
 
@@ -545,6 +558,12 @@ impl Controller {
     /// # Errors
     /// [`ControlError`] on a measurement of the wrong size or with a non-finite value.
     pub fn observe(&mut self, t: f64, m: &Measurement<'_>) -> Result<(), ControlError> {
+        if !t.is_finite() {
+            return Err(ControlError::BadTime {
+                time: t,
+                previous: self.t_update,
+            });
+        }
         self.check(m)?;
         self.t = t;
         let n = self.n;
@@ -823,6 +842,7 @@ impl Controller {
     pub fn set_xi(&mut self, xi: &[f64]) -> Result<(), ControlError> {
         self.check_xi_len(xi)?;
         self.xi.copy_from_slice(xi);
+        self.t_update = f64::NEG_INFINITY;
         Ok(())
     }
 

@@ -84,6 +84,14 @@ pub enum ControlError {
         /// The distance between them (m).
         short: f64,
     },
+    /// The time of a call is not finite, or before the last update's (time runs forward).
+    #[error("{}", bad_time(*time, *previous))]
+    BadTime {
+        /// The time given (s).
+        time: f64,
+        /// The last update's (s; −inf before the first).
+        previous: f64,
+    },
     /// ξ became non-finite.
     #[error("the extension state ξ[{index}] became non-finite at t = {time} s")]
     XiNonFinite {
@@ -92,4 +100,14 @@ pub enum ControlError {
         /// Time of the call.
         time: f64,
     },
+}
+
+fn bad_time(time: f64, previous: f64) -> String {
+    if previous.is_finite() {
+        format!(
+            "t = {time} s is invalid: a finite time at or after the last update's ({previous} s) is needed (time runs forward; set_xi resets the controller)"
+        )
+    } else {
+        format!("t = {time} s is invalid: a finite time is needed")
+    }
 }
