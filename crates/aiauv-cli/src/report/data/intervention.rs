@@ -51,6 +51,8 @@ pub(super) fn panels(prep: &Prepared, tr: &Trajectory, idx: &[usize]) -> Vec<Pan
             ylabel: "m, °".into(),
             scale: "linear",
             symlog_scale: 0.0,
+            y_range: None,
+            marker: None,
             series: vec![
                 Series {
                     label: "‖p − p_h‖ [m]".into(),
@@ -78,6 +80,8 @@ pub(super) fn panels(prep: &Prepared, tr: &Trajectory, idx: &[usize]) -> Vec<Pan
             ylabel: "m".into(),
             scale: "linear",
             symlog_scale: 0.0,
+            y_range: None,
+            marker: None,
             series: vec![
                 Series {
                     label: "‖tip − target(t)‖".into(),
