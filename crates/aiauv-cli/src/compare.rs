@@ -30,8 +30,13 @@ pub fn run(
     md.insert_str(
         md.find("\n\n").map_or(0, |i| i + 2),
         &format!(
-            "Filter: α = {:?} 1/s, clearance {} m, w̄ = {:?} rad/s².\n\n",
-            filter.alpha, filter.clearance, filter.w_bar
+            "Filter: α = {:?} 1/s, clearance {} m, w̄ = {:?} rad/s²; the robust methods' rows \
+             hold for every true inertia μ ∈ {:?} and drag δ ∈ {:?} times the estimates.\n\n",
+            filter.alpha,
+            filter.clearance,
+            filter.w_bar,
+            filter.uncertainty.inertia,
+            filter.uncertainty.drag
         ),
     );
     write_atomic(&out.join("table.md"), md.as_bytes())?;
@@ -41,7 +46,7 @@ pub fn run(
     }))?;
     write_atomic(&out.join("table.json"), json.as_bytes())?;
     write_atomic(&out.join("runs.csv"), csv(&runs).as_bytes())?;
-    figure(&runs, &out.join("clearances.png"))?;
+    figure(&runs, filter.clearance, &out.join("clearances.png"))?;
     dir.commit()?;
     crate::emit(&md)?;
     Ok(())
@@ -110,6 +115,8 @@ fn markdown(rows: &[MethodRow], runs: &[CompareRun], scenes: u64, seed: u64, pre
         AvoidMethod::Filter,
         AvoidMethod::FilterBaseline,
         AvoidMethod::FilterThrusters,
+        AvoidMethod::Robust,
+        AvoidMethod::RobustThrusters,
     ] {
         let _ = write!(
             s,
@@ -165,8 +172,9 @@ fn csv(runs: &[CompareRun]) -> String {
 
 /// The smallest clearance of every run, one column of points per method (red: without the
 /// filter), with lines at 0 and at the filter's clearance.
-fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
+fn figure(runs: &[CompareRun], clearance: f64, path: &Path) -> Result<()> {
     register_font();
+    let right = AvoidMethod::ALL.len() as f64 - 0.5;
     let tmp = temp_path(path);
     {
         let root = BitMapBackend::new(&tmp, (1200, 700)).into_drawing_area();
@@ -184,11 +192,11 @@ fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
             .margin(20)
             .x_label_area_size(50)
             .y_label_area_size(70)
-            .build_cartesian_2d(-0.5f64..5.5f64, -0.01f64..hi * 1.05)
+            .build_cartesian_2d(-0.5f64..right, -0.01f64..hi * 1.05)
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .configure_mesh()
-            .x_labels(6)
+            .x_labels(AvoidMethod::ALL.len())
             .x_label_formatter(&|x| {
                 let k = x.round() as usize;
                 AvoidMethod::ALL
@@ -201,13 +209,13 @@ fn figure(runs: &[CompareRun], path: &Path) -> Result<()> {
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .draw_series(LineSeries::new(
-                [(-0.5, 0.0), (5.5, 0.0)],
+                [(-0.5, 0.0), (right, 0.0)],
                 BLACK.stroke_width(2),
             ))
             .map_err(|e| anyhow!("{e}"))?;
         chart
             .draw_series(LineSeries::new(
-                [(-0.5, 0.02), (5.5, 0.02)],
+                [(-0.5, clearance), (right, clearance)],
                 RGBColor(120, 120, 120),
             ))
             .map_err(|e| anyhow!("{e}"))?;

@@ -100,6 +100,13 @@ enum Command {
         /// The filter's bound w̄ on the model mismatch (rad/s², every joint).
         #[arg(long, default_value_t = 0.0)]
         w_bar: f64,
+        /// The robust methods' range μ₋,μ₊ of the true inertia over the controller's estimate
+        /// (the scenes' estimate M̂ = 0.5 M is μ = 2).
+        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
+        inertia_range: Vec<f64>,
+        /// The robust methods' range δ₋,δ₊ of the true drag over the estimate (D̂ = 0.5 D: δ = 2).
+        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
+        drag_range: Vec<f64>,
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
@@ -572,6 +579,8 @@ fn main() -> ExitCode {
             alpha,
             clearance,
             w_bar,
+            inertia_range,
+            drag_range,
             out,
             force,
         } => {
@@ -579,6 +588,11 @@ fn main() -> ExitCode {
                 alpha: [alpha, alpha],
                 clearance,
                 w_bar: aiauv_sim::PerJoint::Scalar(w_bar),
+                uncertainty: aiauv_sim::UncertaintySpec {
+                    inertia: [inertia_range[0], inertia_range[1]],
+                    drag: [drag_range[0], drag_range[1]],
+                    thrust: 0.0,
+                },
                 ..aiauv_sim::FilterSpec::default()
             };
             compare::run(&filter, scenes, seed, predicted, &out, force).map(|()| ExitCode::SUCCESS)

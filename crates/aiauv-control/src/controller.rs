@@ -1,6 +1,6 @@
 //! The controller component: measurements in, joint torques out, at a fixed rate.
 
-use crate::filter::{BaseMotion, FilterConfig, FilterState, SafetyFilter, TorqueMap};
+use crate::filter::{BaseMotion, ErrorTerms, FilterConfig, FilterState, SafetyFilter, TorqueMap};
 use crate::margins::{MarginLayout, MarginValues};
 use crate::{BarrierWeights, ControlError, Reference};
 use aiauv_model::dynamics::quat_to_matrix;
@@ -207,6 +207,13 @@ pub struct Controller {
     thrust_e: Vec<f64>,
     thrust_t: Vec<f64>,
     obstacle_velocity: Vec<Vector3<f64>>,
+    /// The model-error terms of the filter's rows: `M̂⁻¹Ĉζ`, `M̂⁻¹D̂ζ`, `M̂⁻¹B` (empty where the
+    /// model is exact or there is no model), a dof column, and each thruster's force bound.
+    error_c: Vec<f64>,
+    error_d: Vec<f64>,
+    error_gain: Vec<f64>,
+    error_column: Vec<f64>,
+    thrust_bound: Vec<f64>,
     layout: MarginLayout,
     margins: MarginValues,
     t: f64,
@@ -313,6 +320,8 @@ impl Controller {
             (Vec::new(), Vec::new())
         };
         let obstacle_velocity = vec![Vector3::zeros(); c.weights.obstacles.count()];
+        let (error_c, error_d, error_gain, error_column, thrust_bound) =
+            error_buffers(&stage, filter.as_ref());
         let game = GameController::new(c.design, c.weights)?;
         Ok(Self {
             game,
@@ -349,6 +358,11 @@ impl Controller {
             thrust_e,
             thrust_t,
             obstacle_velocity,
+            error_c,
+            error_d,
+            error_gain,
+            error_column,
+            thrust_bound,
             layout,
             margins,
             filter,
@@ -630,6 +644,29 @@ impl Controller {
         } else {
             None
         };
+        if !self.error_c.is_empty()
+            && let Stage::Torque { model, thrust, .. } = &mut self.stage
+        {
+            crate::filter::model_error_terms(
+                model,
+                &mut self.thrust_matrix,
+                &mut self.error_c,
+                &mut self.error_d,
+                &mut self.error_gain,
+                &mut self.error_column,
+            );
+            if !steer {
+                for (b, f) in self.thrust_bound.iter_mut().zip(thrust.iter()) {
+                    *b = f.abs();
+                }
+            }
+        }
+        let error = (!self.error_c.is_empty()).then_some(ErrorTerms {
+            c: &self.error_c,
+            d: &self.error_d,
+            thrust_gain: &self.error_gain,
+            thrust_force: &self.thrust_bound,
+        });
         let nominal = match &self.stage {
             Stage::Torque { thrust, .. } => &thrust[..],
             Stage::Acceleration => &[],
@@ -641,6 +678,7 @@ impl Controller {
             pose: &self.filter_pose,
             base,
             thrust: nominal,
+            error,
         };
         let u = filter
             .apply(self.game.weights(), &self.u_star, &st, torques)
@@ -836,4 +874,30 @@ impl Controller {
     pub fn drives_torques(&self) -> bool {
         matches!(self.stage, Stage::Torque { .. })
     }
+}
+
+/// Buffers of the model-error terms: empty without a filter, a model, or any model error.
+#[allow(clippy::type_complexity)]
+fn error_buffers(
+    stage: &Stage,
+    filter: Option<&SafetyFilter>,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let (Some(f), Stage::Torque { model, thrust, .. }) = (filter, stage) else {
+        return Default::default();
+    };
+    let unc = &f.config().uncertainty;
+    if unc.is_exact() && unc.thrust == 0.0 {
+        return Default::default();
+    }
+    let (dof, m) = (model.dof(), thrust.len());
+    let gain = if unc.thrust > 0.0 {
+        vec![0.0; dof * m]
+    } else {
+        Vec::new()
+    };
+    let bound = match &f.config().thrusters {
+        Some(t) => t.max_force.clone(),
+        None => thrust.iter().map(|v| v.abs()).collect(),
+    };
+    (vec![0.0; dof], vec![0.0; dof], gain, vec![0.0; dof], bound)
 }

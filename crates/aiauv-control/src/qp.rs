@@ -94,6 +94,13 @@ impl DenseQp {
         &self.multipliers
     }
 
+    /// The rows active at the end of the last solve, in the order they entered: at the optimum,
+    /// or, after [`QpError::Infeasible`], those that held when the failing row could not be added
+    /// (the rows it conflicts with).
+    pub fn active_rows(&self) -> &[usize] {
+        &self.active
+    }
+
     /// Iterations (constraints added or dropped) of the last solve.
     pub fn iterations(&self) -> usize {
         self.iterations

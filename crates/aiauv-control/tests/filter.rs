@@ -36,10 +36,13 @@ fn row_terms(
         pose: &pose,
         base: None,
         thrust: &[],
+        error: None,
     };
     let mut filters = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]].map(|alpha| {
         let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
         cfg.alpha = alpha;
+        cfg.limit_alpha = alpha;
+        cfg.max_alpha = 0.0;
         cfg.clearance = 0.0;
         SafetyFilter::new(cfg, w)
     });
@@ -190,6 +193,7 @@ fn the_filter_changes_u_only_where_a_row_binds() {
         pose: &pose,
         base: None,
         thrust: &[],
+        error: None,
     };
     let u_star: Vec<f64> = (0..8).map(|i| 0.1 * (i as f64 - 3.0)).collect();
     let u = f.apply(&w, &u_star, &st, None).unwrap().to_vec();
@@ -208,6 +212,7 @@ fn the_filter_changes_u_only_where_a_row_binds() {
         pose: &pose,
         base: None,
         thrust: &[],
+        error: None,
     };
     let u_star = vec![5.0; 8];
     let u = f.apply(&w, &u_star, &st, None).unwrap().to_vec();
@@ -356,10 +361,13 @@ fn obstacle_row_errors(
             pose: &pose,
             base: Some(base),
             thrust: &[0.0; 3],
+            error: None,
         };
         let mut filters = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]].map(|alpha| {
             let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
             cfg.alpha = alpha;
+            cfg.limit_alpha = alpha;
+            cfg.max_alpha = 0.0;
             cfg.clearance = 0.0;
             cfg.thrusters = Some(aiauv_control::filter::ThrusterInputs {
                 max_force: vec![50.0; 3],

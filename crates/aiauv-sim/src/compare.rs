@@ -23,17 +23,23 @@ pub enum AvoidMethod {
     FilterBaseline,
     /// No barrier weights, with the safety filter steering the thrusters too.
     FilterThrusters,
+    /// `filter-baseline` with rows robust to the model error it is told (`[filter.uncertainty]`).
+    Robust,
+    /// `filter-thrusters` with rows robust to the model error it is told.
+    RobustThrusters,
 }
 
 impl AvoidMethod {
     /// Every method, in table order.
-    pub const ALL: [AvoidMethod; 6] = [
+    pub const ALL: [AvoidMethod; 8] = [
         AvoidMethod::Baseline,
         AvoidMethod::Paper,
         AvoidMethod::Predicted,
         AvoidMethod::Filter,
         AvoidMethod::FilterBaseline,
         AvoidMethod::FilterThrusters,
+        AvoidMethod::Robust,
+        AvoidMethod::RobustThrusters,
     ];
 
     /// Its name in tables.
@@ -45,15 +51,19 @@ impl AvoidMethod {
             AvoidMethod::Filter => "filter",
             AvoidMethod::FilterBaseline => "filter-baseline",
             AvoidMethod::FilterThrusters => "filter-thrusters",
+            AvoidMethod::Robust => "robust",
+            AvoidMethod::RobustThrusters => "robust-thrusters",
         }
     }
 
     /// The scene as this method runs it, with `filter` for the filtered methods.
     pub fn apply(self, scene: &Scenario, filter: &FilterSpec) -> Scenario {
         let mut s = match self {
-            AvoidMethod::Baseline | AvoidMethod::FilterBaseline | AvoidMethod::FilterThrusters => {
-                scene.baseline()
-            }
+            AvoidMethod::Baseline
+            | AvoidMethod::FilterBaseline
+            | AvoidMethod::FilterThrusters
+            | AvoidMethod::Robust
+            | AvoidMethod::RobustThrusters => scene.baseline(),
             _ => scene.clone(),
         };
         s.xi.predict_horizon = None;
@@ -63,15 +73,16 @@ impl AvoidMethod {
                 s.xi.predict_clearance = 0.02;
                 s.xi.search_max_evaluations = 200;
             }
-            AvoidMethod::Filter | AvoidMethod::FilterBaseline => {
+            AvoidMethod::Filter | AvoidMethod::FilterBaseline | AvoidMethod::FilterThrusters => {
                 s.filter = Some(FilterSpec {
-                    thrusters: false,
+                    thrusters: self == AvoidMethod::FilterThrusters,
+                    uncertainty: crate::UncertaintySpec::default(),
                     ..filter.clone()
                 });
             }
-            AvoidMethod::FilterThrusters => {
+            AvoidMethod::Robust | AvoidMethod::RobustThrusters => {
                 s.filter = Some(FilterSpec {
-                    thrusters: true,
+                    thrusters: self == AvoidMethod::RobustThrusters,
                     ..filter.clone()
                 });
             }

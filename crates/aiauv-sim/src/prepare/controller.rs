@@ -271,12 +271,50 @@ pub(super) fn filter(
             );
         }
     }
+    let limit_alpha = f.limit_alpha.unwrap_or(f.alpha);
+    for (k, a) in limit_alpha.iter().enumerate() {
+        p.positive(&format!("filter.limit_alpha[{k}]"), *a);
+    }
+    let lowest = f.alpha[0].max(limit_alpha[0]);
+    if !(f.max_alpha >= lowest && f.max_alpha.is_finite()) {
+        p.push(
+            "filter.max_alpha",
+            format!(
+                "= {} 1/s must be a finite number ≥ the rows' α₁ ({lowest} 1/s)",
+                f.max_alpha
+            ),
+        );
+    }
+    let uncertainty = aiauv_control::filter::Uncertainty {
+        inertia: f.uncertainty.inertia,
+        drag: f.uncertainty.drag,
+        thrust: f.uncertainty.thrust,
+    };
+    if let Some((field, value, valid)) = uncertainty.invalid() {
+        p.push(
+            &format!("filter.{field}"),
+            format!("has {value}: it must be {valid}"),
+        );
+    }
+    if !uncertainty.is_exact() && matches!(plant, super::PlantChoice::DoubleIntegrator) {
+        // The double integrator has no model: only the input gain is uncertain (inertia).
+        if f.uncertainty.drag != [1.0, 1.0] {
+            p.push(
+                "filter.uncertainty.drag",
+                "≠ [1, 1] needs a vehicle model: set plant.model = \"aiauv\"".to_string(),
+            );
+        }
+    }
     Some(aiauv_control::FilterConfig {
         alpha: f.alpha,
+        limit_alpha,
+        max_alpha: f.max_alpha,
         clearance: f.clearance,
         w_bar,
+        uncertainty,
         physical_limit: phys.to_vec(),
         torque_limit,
+        hard_torque: f.hard_torque,
         slack_weights: f.slack_weights,
         thrusters,
     })

@@ -11,13 +11,26 @@ pub struct FilterSpec {
     /// `α₁, α₂` (1/s) of `ḧ + (α₁ + α₂) ḣ + α₁α₂ h ≥ |a_h|ᵀ w̄`.
     #[serde(default = "default_alpha")]
     pub alpha: [f64; 2],
+    /// `α₁, α₂` (1/s) of the joint-limit rows (default: `alpha`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limit_alpha: Option<[f64; 2]>,
+    /// The largest `α₁` (1/s) a row may be given at the start so that `ψ₁(0) = ḣ + α₁h ≥ 0`.
+    #[serde(default = "default_max_alpha")]
+    pub max_alpha: f64,
     /// Clearance (m) every collision pair keeps.
     #[serde(default = "default_filter_clearance")]
     pub clearance: f64,
     /// Bound `w̄` (rad/s²) on the model mismatch the rows are robust to: one or per joint.
     #[serde(default = "zero")]
     pub w_bar: PerJoint,
-    /// Exact-penalty weights of the slacks: contacts, joint limits, torques.
+    /// The model error the rows hold for: `[filter.uncertainty]`.
+    #[serde(default)]
+    pub uncertainty: UncertaintySpec,
+    /// Torque limits as hard rows (what the plant can apply); `false`: relaxed last.
+    #[serde(default = "yes")]
+    pub hard_torque: bool,
+    /// Exact-penalty weights of a row's slack by class: contacts, joint limits, torques (the
+    /// last only with `hard_torque = false`).
     #[serde(default = "default_slack_weights")]
     pub slack_weights: [f64; 3],
     /// The thrusters as inputs of the filter too: their forces may leave `plant.thrust`, within
@@ -27,6 +40,45 @@ pub struct FilterSpec {
     /// Weight of `‖δ‖²` (the thrust change, N) beside `‖u − u*‖²` ((rad/s²)²/N²).
     #[serde(default = "default_thrust_weight")]
     pub thrust_weight: f64,
+}
+
+/// `[filter.uncertainty]`: the plants the rows must hold for, relative to the controller's
+/// estimates (`plant.inertia_estimate`, `plant.drag_estimate`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UncertaintySpec {
+    /// `[μ₋, μ₊]`: the true inertia over the estimated one (`M = μ M̂`). Case 2's
+    /// `inertia_estimate = 0.5` is `μ = 2`.
+    #[serde(default = "unit_range")]
+    pub inertia: [f64; 2],
+    /// `[δ₋, δ₊]`: the true drag over the estimated one (`D = δ D̂`).
+    #[serde(default = "unit_range")]
+    pub drag: [f64; 2],
+    /// Each thruster's force may be off its command by this fraction.
+    #[serde(default)]
+    pub thrust: f64,
+}
+
+impl Default for UncertaintySpec {
+    fn default() -> Self {
+        Self {
+            inertia: unit_range(),
+            drag: unit_range(),
+            thrust: 0.0,
+        }
+    }
+}
+
+fn unit_range() -> [f64; 2] {
+    [1.0, 1.0]
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_max_alpha() -> f64 {
+    50.0
 }
 
 fn default_alpha() -> [f64; 2] {
@@ -49,8 +101,12 @@ impl Default for FilterSpec {
     fn default() -> Self {
         Self {
             alpha: default_alpha(),
+            limit_alpha: None,
+            max_alpha: default_max_alpha(),
             clearance: default_filter_clearance(),
             w_bar: zero(),
+            uncertainty: UncertaintySpec::default(),
+            hard_torque: true,
             slack_weights: default_slack_weights(),
             thrusters: false,
             thrust_weight: default_thrust_weight(),

@@ -15,7 +15,7 @@ mod vehicle;
 mod world;
 
 pub use diagnose::{Diagnostic, diagnose};
-pub use filter::FilterSpec;
+pub use filter::{FilterSpec, UncertaintySpec};
 pub use goal::{GoalSpec, TrajectorySpec};
 pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
 pub use vehicle::{PlantModel, PlantSpec, ThrusterSpec, VehicleSpec};

@@ -1,0 +1,445 @@
+//! Building the rows of one call and solving the program.
+
+use super::program::HARD;
+use super::rows::{self, RowGeometry};
+use super::{
+    CONTACT, FilterConfig, FilterReport, FilterState, LIMIT, RowKind, SafetyFilter, TORQUE,
+    TorqueMap,
+};
+use crate::BarrierWeights;
+use crate::margins::MarginId;
+use crate::qp::QpError;
+
+impl SafetyFilter {
+    /// A filter for the weights' barriers (pairs, joints, obstacles) and, if limited, torques.
+    pub fn new(cfg: FilterConfig, w: &BarrierWeights) -> Self {
+        let n = w.q_d.len();
+        let mut kinds: Vec<RowKind> = (0..w.collision.pairs().len())
+            .map(|k| RowKind::Barrier {
+                id: MarginId::Pair(k),
+                upper: false,
+            })
+            .collect();
+        for i in 0..n {
+            for upper in [true, false] {
+                kinds.push(RowKind::Barrier {
+                    id: MarginId::Joint(i),
+                    upper,
+                });
+            }
+        }
+        for obstacle in 0..w.obstacles.count() {
+            for &link in &w.obstacles.links {
+                kinds.push(RowKind::Barrier {
+                    id: MarginId::Obstacle { obstacle, link },
+                    upper: false,
+                });
+            }
+        }
+        if cfg.torque_limit.is_some() {
+            for joint in 0..n {
+                for upper in [true, false] {
+                    kinds.push(RowKind::Torque { joint, upper });
+                }
+            }
+        }
+        let mt = cfg.thrusters.as_ref().map_or(0, |t| t.max_force.len());
+        for thruster in 0..mt {
+            for upper in [true, false] {
+                kinds.push(RowKind::Thrust { thruster, upper });
+            }
+        }
+        let class = kinds
+            .iter()
+            .map(|k| match k {
+                RowKind::Barrier {
+                    id: MarginId::Joint(_),
+                    ..
+                } => LIMIT,
+                RowKind::Barrier { .. } => CONTACT,
+                RowKind::Torque { .. } if !cfg.hard_torque => TORQUE,
+                _ => HARD,
+            })
+            .collect();
+        let alpha1 = kinds
+            .iter()
+            .map(|k| match k {
+                RowKind::Barrier {
+                    id: MarginId::Joint(_),
+                    ..
+                } => cfg.limit_alpha[0],
+                _ => cfg.alpha[0],
+            })
+            .collect();
+        let (nin, m) = (n + mt, kinds.len());
+        let mut h = vec![1.0; nin];
+        if let Some(t) = &cfg.thrusters {
+            h[n..].fill(t.weight);
+        }
+        Self {
+            program: super::program::Program::new(nin, m),
+            g: vec![0.0; m * nin],
+            b: vec![0.0; m],
+            f: vec![0.0; nin],
+            jq: vec![0.0; n],
+            geometry: vec![
+                RowGeometry {
+                    base: [0.0; 6],
+                    kinematic: 0.0,
+                    hdot: 0.0,
+                    h: 0.0,
+                };
+                m
+            ],
+            gains: vec![[0.0; 2]; m],
+            joints: vec![0.0; m * n],
+            u: vec![0.0; n],
+            thrust: vec![0.0; mt],
+            m: mt,
+            rows: m,
+            report: FilterReport::default(),
+            kinds,
+            class,
+            alpha1,
+            started: false,
+            h,
+            n,
+            cfg,
+        }
+    }
+
+    /// The rows, in order.
+    pub fn rows(&self) -> &[RowKind] {
+        &self.kinds
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &FilterConfig {
+        &self.cfg
+    }
+
+    /// The outcome of the last call.
+    pub fn report(&self) -> FilterReport {
+        self.report
+    }
+
+    /// The filtered input of the last call.
+    pub fn input(&self) -> &[f64] {
+        &self.u
+    }
+
+    /// `δ` of the last call: the thruster forces less their nominal ones (N; empty without
+    /// thruster inputs).
+    pub fn thrust_change(&self) -> &[f64] {
+        &self.thrust
+    }
+
+    /// The multiplier of every row at the last solution (positive: the row bound).
+    pub fn multipliers(&self) -> &[f64] {
+        self.program.multipliers()
+    }
+
+    /// Each row's slack at the last solution (0: it held exactly).
+    pub fn slacks(&self) -> &[f64] {
+        self.program.slack()
+    }
+
+    /// What barrier row `k` was built from at the last call (`None` for torque and thrust rows,
+    /// and for an obstacle row without the base's motion).
+    pub fn row_terms(&self, k: usize) -> Option<super::RowTerms<'_>> {
+        let RowKind::Barrier { id, .. } = self.kinds[k] else {
+            return None;
+        };
+        if matches!(id, MarginId::Obstacle { .. }) && self.gains[k] == [0.0; 2] {
+            return None;
+        }
+        let g = &self.geometry[k];
+        Some(super::RowTerms {
+            base: g.base,
+            joints: &self.joints[k * self.n..(k + 1) * self.n],
+            kinematic: g.kinematic,
+            hdot: g.hdot,
+            h: g.h,
+            gains: self.gains[k],
+        })
+    }
+
+    /// `α₁` of each row (1/s): the class's, or what the first call raised it to.
+    pub fn row_alpha(&self) -> &[f64] {
+        &self.alpha1
+    }
+
+    /// Forgets the first call: the next one checks `ψ₁(0) ≥ 0` again, from the configured α.
+    pub fn reset(&mut self) {
+        self.started = false;
+        for (k, a) in self.kinds.iter().zip(&mut self.alpha1) {
+            *a = match k {
+                RowKind::Barrier {
+                    id: MarginId::Joint(_),
+                    ..
+                } => self.cfg.limit_alpha[0],
+                _ => self.cfg.alpha[0],
+            };
+        }
+    }
+
+    /// The row coefficients `a_h` (over `u`, n entries) and right-hand side of row `k` of the
+    /// last call: `a_h u + t_h δ (+ s_k) ≥ b`.
+    pub fn row(&self, k: usize) -> (&[f64], f64) {
+        let nin = self.n + self.m;
+        (&self.g[k * nin..k * nin + self.n], self.b[k])
+    }
+
+    /// The coefficients `t_h` of row `k` over the thrusters' `δ` (empty without thruster inputs).
+    pub fn thrust_row(&self, k: usize) -> &[f64] {
+        let nin = self.n + self.m;
+        &self.g[k * nin + self.n..(k + 1) * nin]
+    }
+
+    /// The input nearest `u_star` meeting every row at state `st` (and the torque limits through
+    /// `torques`, when given). Allocates nothing.
+    ///
+    /// # Errors
+    /// [`QpError`] only for sizes that do not match (hard rows are torque and thrust bounds,
+    /// which can always hold together; every barrier row may relax).
+    pub fn apply(
+        &mut self,
+        w: &BarrierWeights,
+        u_star: &[f64],
+        st: &FilterState<'_>,
+        torques: Option<TorqueMap<'_>>,
+    ) -> Result<&[f64], QpError> {
+        let (n, mt) = (self.n, self.m);
+        let nin = n + mt;
+        self.f[..n].copy_from_slice(u_star);
+        self.f[n..].fill(0.0);
+        self.g.fill(0.0);
+        let first = !self.started;
+        self.started = true;
+        let (mut raised, mut outside) = (0, 0);
+        for k in 0..self.rows {
+            let kind = self.kinds[k];
+            let geometry = match kind {
+                RowKind::Barrier {
+                    id: MarginId::Pair(p),
+                    ..
+                } => rows::pair_row(w, st, p, self.cfg.clearance, &mut self.jq),
+                RowKind::Barrier {
+                    id: MarginId::Joint(i),
+                    upper,
+                } => {
+                    let sign = if upper { -1.0 } else { 1.0 };
+                    self.jq.fill(0.0);
+                    self.jq[i] = sign;
+                    RowGeometry {
+                        base: [0.0; 6],
+                        kinematic: 0.0,
+                        hdot: sign * st.qdot[i],
+                        h: self.cfg.physical_limit[i] + sign * st.q[i],
+                    }
+                }
+                RowKind::Barrier {
+                    id: MarginId::Obstacle { obstacle, link },
+                    ..
+                } => match &st.base {
+                    Some(base) => rows::obstacle_row(
+                        w,
+                        st,
+                        base,
+                        obstacle,
+                        link,
+                        self.cfg.clearance,
+                        &mut self.jq,
+                    ),
+                    // Without the base's motion the row is void: 0 ≥ −1.
+                    None => {
+                        self.b[k] = -1.0;
+                        self.gains[k] = [0.0; 2];
+                        continue;
+                    }
+                },
+                RowKind::Torque { joint, upper } => {
+                    self.torque_row(k, joint, upper, st, torques);
+                    continue;
+                }
+                RowKind::Thrust { thruster, upper } => {
+                    // ∓δ ≥ −(F ∓ τ_thr,0): the force within ±F.
+                    let max = self
+                        .cfg
+                        .thrusters
+                        .as_ref()
+                        .map_or(0.0, |c| c.max_force[thruster]);
+                    let nominal = st.thrust.get(thruster).copied().unwrap_or(0.0);
+                    let sign = if upper { -1.0 } else { 1.0 };
+                    self.g[k * nin + n + thruster] = sign;
+                    self.b[k] = -max - sign * nominal;
+                    continue;
+                }
+            };
+            let limit = matches!(
+                kind,
+                RowKind::Barrier {
+                    id: MarginId::Joint(_),
+                    ..
+                }
+            );
+            let alpha2 = if limit {
+                self.cfg.limit_alpha[1]
+            } else {
+                self.cfg.alpha[1]
+            };
+            if first {
+                let psi1 = geometry.hdot + self.alpha1[k] * geometry.h;
+                let needed = (-geometry.hdot / geometry.h).min(self.cfg.max_alpha);
+                if psi1 < 0.0 && geometry.h > 0.0 && needed > self.alpha1[k] {
+                    self.alpha1[k] = needed;
+                    raised += 1;
+                }
+            }
+            if geometry.h < -1e-9 {
+                outside += 1;
+            }
+            let (k1, k0) = (self.alpha1[k] + alpha2, self.alpha1[k] * alpha2);
+            self.geometry[k] = geometry;
+            self.gains[k] = [k1, k0];
+            self.joints[k * n..(k + 1) * n].copy_from_slice(&self.jq);
+            self.b[k] = self.barrier_rhs(k, &geometry, st, k1, k0);
+        }
+        let rho = self.cfg.slack_weights;
+        let z = self
+            .program
+            .solve(&self.h, &self.f, &self.g, &self.b, &self.class, &rho)?;
+        self.u.copy_from_slice(&z[..n]);
+        self.thrust.copy_from_slice(&z[n..nin]);
+        self.summarise(u_star, raised, outside);
+        Ok(&self.u)
+    }
+
+    /// Row `k`'s coefficients (from `jq` and the geometry, through the base's response) and its
+    /// robust right-hand side.
+    fn barrier_rhs(
+        &mut self,
+        k: usize,
+        geo: &RowGeometry,
+        st: &FilterState<'_>,
+        k1: f64,
+        k0: f64,
+    ) -> f64 {
+        let (n, mt) = (self.n, self.m);
+        let nin = n + mt;
+        let row = &mut self.g[k * nin..(k + 1) * nin];
+        let (a, t) = row.split_at_mut(n);
+        a.copy_from_slice(&self.jq);
+        // P: the model's part of j·ζ̇̂ besides the inputs (the offset, the base's bias).
+        let mut p = 0.0;
+        if let Some(base) = &st.base {
+            let am = base.acc_map;
+            for (c, ac) in a.iter_mut().enumerate() {
+                *ac += (0..6).map(|r| geo.base[r] * am[r * n + c]).sum::<f64>();
+            }
+            p += (0..6).map(|r| geo.base[r] * base.acc_bias[r]).sum::<f64>();
+            let e = base.thrust_map;
+            if mt > 0 && e.len() == 6 * mt {
+                for (c, tc) in t.iter_mut().enumerate() {
+                    *tc = (0..6).map(|r| geo.base[r] * e[r * mt + c]).sum();
+                }
+            }
+        }
+        let mut w_margin = 0.0;
+        for c in 0..n {
+            p += a[c] * st.offset[c];
+            w_margin += a[c].abs() * self.cfg.w_bar[c];
+        }
+        let unc = &self.cfg.uncertainty;
+        let (mut jc, mut jd) = (0.0, 0.0);
+        if let Some(e) = &st.error {
+            let full = |v: &[f64]| -> f64 {
+                (0..6).map(|r| geo.base[r] * v[r]).sum::<f64>()
+                    + (0..n).map(|c| self.jq[c] * v[6 + c]).sum::<f64>()
+            };
+            if !unc.is_exact() {
+                jc = full(e.c);
+                jd = full(e.d);
+            }
+            let m = e.thrust_force.len();
+            if unc.thrust > 0.0 && m > 0 && e.thrust_gain.len() == (6 + n) * m {
+                let theta_max = 1.0 / unc.inertia[0];
+                for (kk, force) in e.thrust_force.iter().enumerate() {
+                    let gain = (0..6)
+                        .map(|r| geo.base[r] * e.thrust_gain[r * m + kk])
+                        .sum::<f64>()
+                        + (0..n)
+                            .map(|c| self.jq[c] * e.thrust_gain[(6 + c) * m + kk])
+                            .sum::<f64>();
+                    w_margin += theta_max * gain.abs() * unc.thrust * force.abs();
+                }
+            }
+        }
+        let kk = geo.kinematic + k1 * geo.hdot + k0 * geo.h - w_margin;
+        unc.rhs(p, kk, jc, jd)
+    }
+
+    /// Torque row `k`: `±τ_i ≤ τ_max ⇔ ∓(S_i u + T_i δ) ≥ −τ_max ± (S_i offset + τ₀_i)`; void
+    /// (`0 ≥ −1`) without a torque map.
+    fn torque_row(
+        &mut self,
+        k: usize,
+        joint: usize,
+        upper: bool,
+        st: &FilterState<'_>,
+        torques: Option<TorqueMap<'_>>,
+    ) {
+        let (n, mt) = (self.n, self.m);
+        let nin = n + mt;
+        let (Some(tm), Some(lim)) = (torques, &self.cfg.torque_limit) else {
+            self.b[k] = -1.0;
+            return;
+        };
+        let sign = if upper { -1.0 } else { 1.0 };
+        let si = &tm.s[joint * n..(joint + 1) * n];
+        let row = &mut self.g[k * nin..(k + 1) * nin];
+        let mut t_off = tm.tau0[joint];
+        for c in 0..n {
+            row[c] = sign * si[c];
+            t_off += si[c] * st.offset[c];
+        }
+        if mt > 0 && !tm.thrust.is_empty() {
+            for c in 0..mt {
+                row[n + c] = sign * tm.thrust[joint * mt + c];
+            }
+        }
+        self.b[k] = -lim[joint] - sign * t_off;
+    }
+
+    /// The report of the call just solved.
+    fn summarise(&mut self, u_star: &[f64], raised: usize, outside: usize) {
+        let n = self.n;
+        let change = (0..n)
+            .map(|i| (self.u[i] - u_star[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let lam = self.program.multipliers();
+        let slack_rows = self.program.slack();
+        let mut slack = [0.0_f64; 3];
+        let mut relaxed = 0;
+        for (k, s) in slack_rows.iter().enumerate() {
+            if *s > 0.0 {
+                relaxed += 1;
+                let c = self.class[k] as usize;
+                if c < 3 {
+                    slack[c] = slack[c].max(*s);
+                }
+            }
+        }
+        self.report = FilterReport {
+            active_rows: lam.iter().filter(|l| **l > 0.0).count(),
+            change,
+            slack,
+            thrust_change: self.thrust.iter().map(|v| v * v).sum::<f64>().sqrt(),
+            relaxed_rows: relaxed,
+            shared_slack: self.program.shared(),
+            raised_alpha: raised,
+            outside,
+        };
+    }
+}

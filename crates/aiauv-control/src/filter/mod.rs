@@ -1,0 +1,312 @@
+//! The safety filter: the input nearest the game's `u*` for which every barrier satisfies a
+//! second-order control barrier function condition, within the joint torque limits, for every
+//! plant in the model error it is told.
+//!
+//! After (41) the joints obey `q̈ = v + w`, `v = u + w_inj + q̈_d` (w_inj: an injected
+//! disturbance the controller knows, q̈_d the reference's feed-forward), `w` the model mismatch,
+//! bounded by `w̄` per joint. For a margin `h` (≥ 0 admissible) with `ḧ = a_h q̈ + c_h`, the
+//! exponential CBF condition of relative degree two,
+//!
+//! ```text
+//! ḧ + (α₁ + α₂) ḣ + α₁ α₂ h ≥ |a_h|ᵀ w̄,
+//! ```
+//!
+//! is affine in `u`: `a_h u ≥ |a_h|ᵀ w̄ − c_h − a_h (w_inj + q̈_d) − (α₁ + α₂) ḣ − α₁ α₂ h`.
+//! The barriers (this stage): each joint's physical limits, `h = L_i ∓ q_i`; each self-collision
+//! pair of (50), `h = clearance − d_safe`, a function of `q` only (both links move with the base,
+//! a distance is invariant under it): with `p_a`, `p_b` the closest points held on their links,
+//! `n = (p_b − p_a)/d`, `ḣ = n·(v_b − v_a)`, `ḧ = n·(a_b − a_a) + ‖(I − nnᵀ)(v_b − v_a)‖²/d`. The
+//! torque limits enter through the affine map of (41), `τ = S v + τ₀`: `|τ_i| ≤ τ_max,i`.
+//!
+//! Each (obstacle, link) pair, `h = clearance − d_safe`, in the world: the link's point `p`
+//! (sphere centre, or the closest point of the capsule's axis, held on the link) at
+//! `p_w = P + R p_b`, the obstacle's closest point `c` moving with the obstacle's measured velocity
+//! `v_o` (its acceleration taken as zero: only the present is known). With the base twist
+//! `(v, ω)` and its acceleration `ν̇_b = A q̈ + a` (the base rows of (37) with the controller's
+//! estimates, `ν̇_b = −M̂_bb⁻¹ (M̂_bq q̈ + n̂_b)`),
+//!
+//! ```text
+//! p̈_w = R (v̇ + ω×v + ω̇×p_b + ω×(ω×p_b) + 2 ω×ṗ_b + p̈_b),   ṗ_b = J_p q̇,  p̈_b = J_p q̈ + J̇_p q̇,
+//! ḣ = n·(ṗ_w − v_o),   ḧ = n·p̈_w + ‖(I − nnᵀ)(ṗ_w − v_o)‖² / d,
+//! ```
+//!
+//! `n` the unit normal from `c` to `p`, `d = |p − c|` (a half-space: `n` its normal, no turning
+//! term).
+//!
+//! Capsules: a closest point inside its segment is not a material point; it slides along the
+//! axis as the bodies move, and ḧ of the distance is smaller than that of the two points held
+//! (by `gᵀH⁻¹g`, see `sliding`): with `r = r₀ + Σ_k σ_k G_k` over the parameters free inside
+//! their segments (`G_k` the signed axis), `Π = I − nnᵀ`, `H_kl = (ΠG_k)·(ΠG_l)/d` and
+//! `g_k = (Πṙ)·G_k/d + n·Ġ_k`,
+//!
+//! ```text
+//! ḧ = n·r̈ + ‖Π ṙ‖²/d − gᵀ H⁻¹ g.
+//! ```
+//!
+//! Held points alone overstate ḧ by up to metres per second squared, and the filter then lets a
+//! capsule link drift into a pipe or ball it believes it is turning away from.
+//!
+//! The model error ([`Uncertainty`], the module `robust`): the true inertia a factor `μ` of the
+//! controller's and the drag a factor `δ`, each within a range, a thrust error and a remaining
+//! bound `w̄`. The realised acceleration is then `θ` times the model's plus a bias (`θ = 1/μ`),
+//! and each row is built to hold at every corner of the box — one row a barrier, exact over it.
+//!
+//! ψ₁ = ḣ + α₁h must start ≥ 0 (forward invariance of the second-order condition): a row that
+//! starts with `h > 0` but approaching too fast for `α₁` gets its own `α₁ = −ḣ/h` (at most
+//! [`FilterConfig::max_alpha`]), counted in [`FilterReport::raised_alpha`]; a row that starts with
+//! `h < 0` is outside its safe set ([`FilterReport::outside`]). α is set per class: contacts
+//! ([`FilterConfig::alpha`]) and joint limits ([`FilterConfig::limit_alpha`]).
+//!
+//! The program (the module `program`):
+//!
+//! ```text
+//! minimise ½‖u − u*‖² + ½ w_δ ‖δ‖² + Σ_{k relaxed} (ρ_c(k) s_k + ½ s_k²)
+//! subject to   a_h u + t_h δ + s_k ≥ b_h,   |τ(u, δ)| ≤ τ_max,   |τ_thr,0 + δ| ≤ F,   s ≥ 0,
+//! ```
+//!
+//! `δ` the thrusters' forces beyond the nominal `τ_thr,0` when they are inputs too
+//! ([`ThrusterInputs`]; absent otherwise): an obstacle row sees them through the base's response
+//! `ν̇_b = A q̈ + a + E δ`, `E = M̂_bb⁻¹ B_b`, a torque row through `T` of (41). Torque and thrust
+//! bounds are hard (what the plant can apply); a barrier row that cannot hold gets a slack of its
+//! own, with priorities (contacts `ρ` = 1e6 before joint limits 1e4), so one row that cannot hold
+//! never weakens another. When no row is active, `u = u*` exactly.
+
+mod apply;
+mod base;
+mod program;
+mod robust;
+mod rows;
+
+pub use base::{base_acceleration, model_error_terms};
+pub use program::POOL;
+pub use robust::Uncertainty;
+
+use crate::margins::MarginId;
+use aiauv_model::ChainPose;
+use program::Program;
+
+/// Settings of the safety filter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FilterConfig {
+    /// `α₁`, `α₂` (1/s) of the exponential CBF condition of the contact rows (pairs, obstacles).
+    pub alpha: [f64; 2],
+    /// `α₁`, `α₂` (1/s) of the joint-limit rows.
+    pub limit_alpha: [f64; 2],
+    /// The largest `α₁` (1/s) a row may be given to start with `ψ₁ ≥ 0`.
+    pub max_alpha: f64,
+    /// `d_safe` (m): the clearance every pair keeps.
+    pub clearance: f64,
+    /// `w̄` per joint (rad/s²): the bound on the model mismatch beyond [`Self::uncertainty`].
+    pub w_bar: Vec<f64>,
+    /// The model error the rows hold for (exact by default).
+    pub uncertainty: Uncertainty,
+    /// Physical joint limits `L_i` (rad): `|q_i| ≤ L_i`.
+    pub physical_limit: Vec<f64>,
+    /// Joint torque limits (N·m), for a controller that drives torques.
+    pub torque_limit: Option<Vec<f64>>,
+    /// Torque limits as hard rows (the plant cannot exceed them); `false`: relaxed last, at the
+    /// weight `slack_weights[2]`.
+    pub hard_torque: bool,
+    /// Exact-penalty weights `ρ` of a row's slack, by class: contacts, joint limits, torques
+    /// (each larger than the multipliers its rows need, and ordered by priority).
+    pub slack_weights: [f64; 3],
+    /// The thrusters as inputs of the filter too, if given: their forces may depart from the
+    /// nominal ones, within their limits, where the joints alone cannot keep a row.
+    pub thrusters: Option<ThrusterInputs>,
+}
+
+/// The thrusters as inputs of the filter: `τ_thr = τ_thr,0 + δ`, `|τ_thr| ≤ max_force`, at the
+/// cost `½ weight ‖δ‖²` beside `½‖u − u*‖²`. A floating base with no thrust cannot move its centre
+/// of mass: a link near it barely moves when the joints do, and only the thrusters can take it
+/// away from an obstacle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ThrusterInputs {
+    /// Each thruster's largest force (N).
+    pub max_force: Vec<f64>,
+    /// Weight of `‖δ‖²` ((rad/s²)²/N²): 0.01 makes 50 N cost what 5 rad/s² of joint
+    /// acceleration costs.
+    pub weight: f64,
+}
+
+impl FilterConfig {
+    /// The defaults for `n` joints within `limit`: `α = (5, 5)` 1/s for every class, at most
+    /// 50 1/s to start within a row's set, `d_safe` = 0.02 m, the exact model, `w̄ = 0`, hard
+    /// torque limits, `ρ = (1e6, 1e4, 1e2)`.
+    pub fn new(limit: Vec<f64>) -> Self {
+        Self {
+            alpha: [5.0, 5.0],
+            limit_alpha: [5.0, 5.0],
+            max_alpha: 50.0,
+            clearance: 0.02,
+            w_bar: vec![0.0; limit.len()],
+            uncertainty: Uncertainty::default(),
+            physical_limit: limit,
+            torque_limit: None,
+            hard_torque: true,
+            slack_weights: [1e6, 1e4, 1e2],
+            thrusters: None,
+        }
+    }
+}
+
+/// What a row of the program stands for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowKind {
+    /// A barrier margin: a pair, or a joint's upper (`upper = true`) or lower limit.
+    Barrier {
+        /// The margin.
+        id: MarginId,
+        /// For a joint: its upper limit.
+        upper: bool,
+    },
+    /// A joint's torque limit, upper or lower.
+    Torque {
+        /// Joint (0-based).
+        joint: usize,
+        /// The upper limit.
+        upper: bool,
+    },
+    /// A thruster's force limit, upper or lower (always kept: no slack).
+    Thrust {
+        /// Thruster (0-based).
+        thruster: usize,
+        /// The upper limit.
+        upper: bool,
+    },
+}
+
+/// The outcome of the last [`SafetyFilter::apply`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FilterReport {
+    /// Rows active at the optimum.
+    pub active_rows: usize,
+    /// `‖u − u*‖`.
+    pub change: f64,
+    /// The largest slack of each class (contacts, limits, torques): how far its rows were
+    /// relaxed.
+    pub slack: [f64; 3],
+    /// `‖δ‖` (N): how far the thrusters depart from their nominal forces.
+    pub thrust_change: f64,
+    /// Rows relaxed (a slack > 0).
+    pub relaxed_rows: usize,
+    /// Whether a slack shared by a whole class was needed (more rows could not hold than have
+    /// slacks of their own, [`POOL`]).
+    pub shared_slack: bool,
+    /// Rows given a larger `α₁` at the first call so that `ψ₁(0) ≥ 0`.
+    pub raised_alpha: usize,
+    /// Barrier rows with `h < 0` now: outside their safe set (by more than 1e-9).
+    pub outside: usize,
+}
+
+/// Slack classes.
+const CONTACT: u8 = 0;
+const LIMIT: u8 = 1;
+const TORQUE: u8 = 2;
+
+/// The safety filter's workspace. Allocates only in [`SafetyFilter::new`].
+#[derive(Debug, Clone)]
+pub struct SafetyFilter {
+    cfg: FilterConfig,
+    n: usize,
+    /// Thrusters among the inputs (0 without [`FilterConfig::thrusters`]).
+    m: usize,
+    program: Program,
+    kinds: Vec<RowKind>,
+    class: Vec<u8>,
+    /// `α₁` of each row (raised at the first call where `ψ₁(0) < 0`).
+    alpha1: Vec<f64>,
+    started: bool,
+    h: Vec<f64>,
+    f: Vec<f64>,
+    g: Vec<f64>,
+    b: Vec<f64>,
+    jq: Vec<f64>,
+    /// Each barrier row's geometry and its condition's gains at the last call, `j_q` apart
+    /// (rows × n).
+    geometry: Vec<rows::RowGeometry>,
+    gains: Vec<[f64; 2]>,
+    joints: Vec<f64>,
+    rows: usize,
+    u: Vec<f64>,
+    thrust: Vec<f64>,
+    report: FilterReport,
+}
+
+/// The state a row is built at: the measured configuration and rates, and the known part of
+/// the joint acceleration besides `u`.
+#[derive(Debug, Clone, Copy)]
+pub struct FilterState<'a> {
+    /// Absolute joint angles (rad).
+    pub q: &'a [f64],
+    /// Absolute joint rates (rad/s).
+    pub qdot: &'a [f64],
+    /// `w_inj + q̈_d`: the joint acceleration added to `u` (rad/s²).
+    pub offset: &'a [f64],
+    /// The pose of the chain at `q` (base frame).
+    pub pose: &'a ChainPose,
+    /// The base's motion and the obstacles' velocities (needed by obstacle rows).
+    pub base: Option<BaseMotion<'a>>,
+    /// The nominal thruster forces `τ_thr,0` (N), when the thrusters are inputs.
+    pub thrust: &'a [f64],
+    /// The terms the model error acts through ([`model_error_terms`]); `None`: no model (a
+    /// double integrator, whose input gain alone is uncertain).
+    pub error: Option<ErrorTerms<'a>>,
+}
+
+/// What barrier row `k` was built from at the last call ([`SafetyFilter::row_terms`]): its
+/// `ḧ = j_b·ν̇_b + j_q·q̈ + κ` and the condition `ḧ + k₁ḣ + k₀h ≥ W`.
+#[derive(Debug, Clone, Copy)]
+pub struct RowTerms<'a> {
+    /// `j_b` over the base's acceleration `(v̇, ω̇)` (base coordinates).
+    pub base: [f64; 6],
+    /// `j_q` over `q̈`.
+    pub joints: &'a [f64],
+    /// `κ`.
+    pub kinematic: f64,
+    /// `ḣ`.
+    pub hdot: f64,
+    /// `h`.
+    pub h: f64,
+    /// `k₁ = α₁ + α₂`, `k₀ = α₁α₂` of the row.
+    pub gains: [f64; 2],
+}
+
+/// The floating base as the filter needs it: twist, the affine map of its acceleration, and the
+/// obstacles' measured velocities.
+#[derive(Debug, Clone, Copy)]
+pub struct BaseMotion<'a> {
+    /// `(v, ω)` in base coordinates.
+    pub twist: [f64; 6],
+    /// `A` of `ν̇_b = A q̈ + a`, 6 × n row-major.
+    pub acc_map: &'a [f64],
+    /// `a`.
+    pub acc_bias: [f64; 6],
+    /// `E` of `ν̇_b = A q̈ + a + E δ` (6 × thrusters, row-major; empty without thruster inputs).
+    pub thrust_map: &'a [f64],
+    /// Each obstacle's velocity (m/s), world frame.
+    pub obstacle_velocity: &'a [nalgebra::Vector3<f64>],
+}
+
+/// The model's terms through which its error acts (see [`Uncertainty`]).
+#[derive(Debug, Clone, Copy)]
+pub struct ErrorTerms<'a> {
+    /// `c = M̂⁻¹Ĉζ` (dof = 6 + n).
+    pub c: &'a [f64],
+    /// `d = M̂⁻¹D̂ζ` (dof).
+    pub d: &'a [f64],
+    /// `M̂⁻¹B` (dof × thrusters, row-major; empty when the thrust is exact).
+    pub thrust_gain: &'a [f64],
+    /// The largest force each thruster may give now (N): the bound of the thrust error.
+    pub thrust_force: &'a [f64],
+}
+
+/// `τ = S v + τ₀`: the affine map of (41) from the virtual input to the joint torques.
+#[derive(Debug, Clone, Copy)]
+pub struct TorqueMap<'a> {
+    /// `S`, n × n row-major.
+    pub s: &'a [f64],
+    /// `τ₀`.
+    pub tau0: &'a [f64],
+    /// `T` of `τ = S v + τ₀ + T δ` (n × thrusters; empty without thruster inputs).
+    pub thrust: &'a [f64],
+}

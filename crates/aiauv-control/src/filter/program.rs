@@ -1,0 +1,266 @@
+//! The filter's quadratic program with a slack per row, added only where a row cannot hold.
+//!
+//! ```text
+//! minimise ½ zᵀ H z − fᵀ z + Σ_{k relaxed} (ρ_k s_k + ½ s_k²)
+//! subject to   g_k z + s_k ≥ b_k  (relaxed rows),   g_k z ≥ b_k  (every other row),   s ≥ 0,
+//! ```
+//!
+//! `z` the inputs (joint accelerations `u`, thrust changes `δ`). It is first solved with every
+//! row hard: the usual case, and then exactly the program without slacks. When the rows cannot
+//! all hold, the solver names the row it could not add and the rows that held against it
+//! ([`DenseQp::active_rows`]); those that may relax (contacts, joint limits — never a torque or a
+//! thrust bound) get a slack of their own, with the exact-penalty weight `ρ` of their class, and
+//! the program is solved again. The penalty is exact (linear in `s`): a row whose multiplier can
+//! stay below its `ρ` keeps `s = 0`, so a row that cannot hold relaxes itself alone, and a contact
+//! (`ρ` = 1e6) yields only after every joint limit (`ρ` = 1e4) that stands against it. Only when
+//! the per-row slots ([`POOL`]) run out does a slack shared by a whole class relax the rest.
+
+use crate::qp::{DenseQp, QpError};
+
+/// Rows that may get a slack of their own in one call.
+pub const POOL: usize = 16;
+/// Re-solves with more per-row slacks before the shared class slacks come in.
+const ATTEMPTS: usize = 4;
+/// Slack classes with a shared fall-back slack (contacts, limits, soft torques).
+pub(super) const CLASSES: usize = 3;
+/// A row that never relaxes.
+pub(super) const HARD: u8 = u8::MAX;
+const NONE: usize = usize::MAX;
+
+/// Workspace of the program; allocates only in [`Program::new`].
+#[derive(Debug, Clone)]
+pub(super) struct Program {
+    nin: usize,
+    rows: usize,
+    small: DenseQp,
+    big: DenseQp,
+    g_big: Vec<f64>,
+    b_big: Vec<f64>,
+    h_big: Vec<f64>,
+    f_big: Vec<f64>,
+    /// Slot of each row (`NONE`: no slack of its own).
+    slot: Vec<usize>,
+    /// Rows holding the slots, in order.
+    slot_rows: Vec<usize>,
+    /// Slack of each row at the solution (its own slot, or its class's shared slack).
+    slack: Vec<f64>,
+    z: Vec<f64>,
+    multipliers: Vec<f64>,
+    /// Whether the last solve needed slacks, and whether the class slacks came in.
+    relaxed: bool,
+    shared: bool,
+}
+
+impl Program {
+    /// For `nin` inputs and `rows` rows.
+    pub fn new(nin: usize, rows: usize) -> Self {
+        let nz = nin + POOL + CLASSES;
+        let mb = rows + POOL + CLASSES;
+        Self {
+            nin,
+            rows,
+            small: DenseQp::new(nin, rows),
+            big: DenseQp::new(nz, mb),
+            g_big: vec![0.0; mb * nz],
+            b_big: vec![0.0; mb],
+            h_big: vec![1.0; nz],
+            f_big: vec![0.0; nz],
+            slot: vec![NONE; rows],
+            slot_rows: Vec::with_capacity(POOL),
+            slack: vec![0.0; rows],
+            z: vec![0.0; nin],
+            multipliers: vec![0.0; rows],
+            relaxed: false,
+            shared: false,
+        }
+    }
+
+    /// Each row's slack at the last solution (0 where it held exactly).
+    pub fn slack(&self) -> &[f64] {
+        &self.slack
+    }
+
+    /// Each row's multiplier at the last solution.
+    pub fn multipliers(&self) -> &[f64] {
+        &self.multipliers
+    }
+
+    /// Whether the class-wide slacks were needed (the per-row slots ran out).
+    pub fn shared(&self) -> bool {
+        self.shared
+    }
+
+    /// Solves with diagonal `h`, linear term `f` (both `nin`), rows `g` (`rows × nin`,
+    /// row-major) `≥ b`, each row's class (index into `rho`, or [`HARD`]). Allocates nothing.
+    ///
+    /// # Errors
+    /// [`QpError`] when even the hard rows cannot hold (torque and thrust bounds alone are
+    /// always feasible) or for sizes that do not match.
+    pub fn solve(
+        &mut self,
+        h: &[f64],
+        f: &[f64],
+        g: &[f64],
+        b: &[f64],
+        class: &[u8],
+        rho: &[f64; CLASSES],
+    ) -> Result<&[f64], QpError> {
+        self.slot.fill(NONE);
+        self.slot_rows.clear();
+        self.slack.fill(0.0);
+        self.relaxed = false;
+        self.shared = false;
+        match self.small.solve(h, f, g, b) {
+            Ok(z) if feasible(g, b, z, self.nin) => {
+                self.z.copy_from_slice(z);
+                self.multipliers.copy_from_slice(self.small.multipliers());
+                return Ok(&self.z);
+            }
+            Ok(_) => {
+                // Held to the solver but not to the check: the rows violated get slots below.
+            }
+            Err(QpError::Infeasible { row }) => self.assign(row, class),
+            Err(e) => return Err(e),
+        }
+        self.relaxed = true;
+        self.assign_violated(g, b, class);
+        for _ in 0..ATTEMPTS {
+            match self.solve_big(h, f, g, b, class, rho) {
+                Ok(()) => return Ok(&self.z),
+                Err(QpError::Infeasible { row }) if row < self.rows => {
+                    let before = self.slot_rows.len();
+                    self.assign_big(row, class);
+                    if self.slot_rows.len() == before {
+                        break;
+                    }
+                }
+                Err(QpError::Infeasible { .. }) => break,
+                Err(e) => return Err(e),
+            }
+        }
+        self.shared = true;
+        self.solve_big(h, f, g, b, class, rho)?;
+        Ok(&self.z)
+    }
+
+    /// Gives row `k` a slot when it may relax and one is free.
+    fn give(&mut self, k: usize, class: &[u8]) {
+        if class[k] != HARD && self.slot[k] == NONE && self.slot_rows.len() < POOL {
+            self.slot[k] = self.slot_rows.len();
+            self.slot_rows.push(k);
+        }
+    }
+
+    /// Slots for the row the hard program could not add and the rows that held against it.
+    fn assign(&mut self, row: usize, class: &[u8]) {
+        self.give(row, class);
+        for i in 0..self.small.active_rows().len() {
+            let k = self.small.active_rows()[i];
+            self.give(k, class);
+        }
+    }
+
+    /// The same after a failed solve of the program with slots (its active rows past `rows`
+    /// are slack bounds).
+    fn assign_big(&mut self, row: usize, class: &[u8]) {
+        self.give(row, class);
+        for i in 0..self.big.active_rows().len() {
+            let k = self.big.active_rows()[i];
+            if k < self.rows {
+                self.give(k, class);
+            }
+        }
+    }
+
+    /// Slots for rows the hard program's last iterate violates.
+    fn assign_violated(&mut self, g: &[f64], b: &[f64], class: &[u8]) {
+        let nin = self.nin;
+        let zs = self.small.solution();
+        for k in 0..self.rows {
+            let gk = &g[k * nin..(k + 1) * nin];
+            if !row_holds(gk, b[k], zs)
+                && class[k] != HARD
+                && self.slot[k] == NONE
+                && self.slot_rows.len() < POOL
+            {
+                self.slot[k] = self.slot_rows.len();
+                self.slot_rows.push(k);
+            }
+        }
+    }
+
+    /// The program with the slots given (and, once `shared`, a class slack for every other row
+    /// that may relax).
+    fn solve_big(
+        &mut self,
+        h: &[f64],
+        f: &[f64],
+        g: &[f64],
+        b: &[f64],
+        class: &[u8],
+        rho: &[f64; CLASSES],
+    ) -> Result<(), QpError> {
+        let (nin, rows) = (self.nin, self.rows);
+        let nz = nin + POOL + CLASSES;
+        self.g_big.fill(0.0);
+        self.h_big[..nin].copy_from_slice(h);
+        self.h_big[nin..].fill(1.0);
+        self.f_big[..nin].copy_from_slice(f);
+        self.f_big[nin..].fill(0.0);
+        for k in 0..rows {
+            let row = &mut self.g_big[k * nz..(k + 1) * nz];
+            row[..nin].copy_from_slice(&g[k * nin..(k + 1) * nin]);
+            if self.slot[k] != NONE {
+                row[nin + self.slot[k]] = 1.0;
+            } else if self.shared && class[k] != HARD {
+                row[nin + POOL + class[k] as usize] = 1.0;
+            }
+            self.b_big[k] = b[k];
+        }
+        for (s, &k) in self.slot_rows.iter().enumerate() {
+            self.f_big[nin + s] = -rho[class[k] as usize];
+        }
+        if self.shared {
+            for c in 0..CLASSES {
+                self.f_big[nin + POOL + c] = -rho[c];
+            }
+        }
+        // s ≥ 0 for every slack column (unused ones sit at 0: their bound never binds).
+        for s in 0..POOL + CLASSES {
+            let r = rows + s;
+            self.g_big[r * nz + nin + s] = 1.0;
+            self.b_big[r] = 0.0;
+        }
+        let z = self
+            .big
+            .solve(&self.h_big, &self.f_big, &self.g_big, &self.b_big)?;
+        self.z.copy_from_slice(&z[..nin]);
+        for k in 0..rows {
+            self.slack[k] = if self.slot[k] != NONE {
+                z[nin + self.slot[k]].max(0.0)
+            } else if self.shared && class[k] != HARD {
+                z[nin + POOL + class[k] as usize].max(0.0)
+            } else {
+                0.0
+            };
+        }
+        self.multipliers
+            .copy_from_slice(&self.big.multipliers()[..rows]);
+        Ok(())
+    }
+}
+
+/// Whether `g z ≥ b` holds to rounding.
+fn row_holds(g: &[f64], b: f64, z: &[f64]) -> bool {
+    let (mut s, mut scale) = (0.0, b.abs());
+    for (gi, zi) in g.iter().zip(z) {
+        s += gi * zi;
+        scale += (gi * zi).abs();
+    }
+    s >= b - 1e-9 * (1.0 + scale)
+}
+
+/// Whether every row holds at `z`.
+fn feasible(g: &[f64], b: &[f64], z: &[f64], nin: usize) -> bool {
+    (0..b.len()).all(|k| row_holds(&g[k * nin..(k + 1) * nin], b[k], z))
+}

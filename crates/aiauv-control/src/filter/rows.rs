@@ -1,0 +1,231 @@
+//! The geometry of each barrier row: `h`, `ḣ`, and `ḧ` split into the part linear in the
+//! acceleration `ζ̇ = (ν̇_b, q̈)` and the kinematic rest,
+//!
+//! ```text
+//! ḧ = j_b·ν̇_b + j_q·q̈ + κ,
+//! ```
+//!
+//! `j_b` (6) the coefficients of the base's acceleration (zero for a pair or a joint: both links
+//! move with the base, and a distance is invariant under it), `j_q` (n) those of the joints, `κ`
+//! the terms of the velocities alone (the turning normal, `J̇ζ`, the sliding of capsule points).
+//! The program ([`super::SafetyFilter`]) then composes them with the base's response
+//! `ν̇_b = A q̈ + a + E δ` and with the model error ([`super::Uncertainty`]).
+
+use super::{BaseMotion, FilterState};
+use crate::BarrierWeights;
+use aiauv_model::geometry::{Shape, link_contact};
+use nalgebra::Vector3;
+
+/// A row's geometry at the present state; `j_q` is written into the caller's slice.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct RowGeometry {
+    /// `j_b`: coefficients of `ν̇_b = (v̇, ω̇)` (base coordinates) in `ḧ`.
+    pub base: [f64; 6],
+    /// `κ`: the part of `ḧ` that needs no acceleration.
+    pub kinematic: f64,
+    /// `ḣ`.
+    pub hdot: f64,
+    /// `h`.
+    pub h: f64,
+}
+
+/// The row of collision pair `p`: `j_q` into `jq`.
+pub(super) fn pair_row(
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    p: usize,
+    clearance: f64,
+    jq: &mut [f64],
+) -> RowGeometry {
+    let pair = w.collision.pairs()[p];
+    let (pa, pb) = w.collision.closest_points(st.pose, p);
+    let r = pb - pa;
+    let d = r.norm().max(1e-12);
+    let nrm = r / d;
+    let h = d - w.collision.radius_sq()[p].sqrt() - clearance;
+    let (va, vb) = (
+        st.pose.point_velocity(pair.i, &pa, st.qdot),
+        st.pose.point_velocity(pair.j, &pb, st.qdot),
+    );
+    let dv = vb - va;
+    let hdot = nrm.dot(&dv);
+    let (ba, bb) = (
+        st.pose.point_bias(pair.i, &pa, st.qdot),
+        st.pose.point_bias(pair.j, &pb, st.qdot),
+    );
+    let tangential = dv - nrm * hdot;
+    // Capsules: a closest point inside its segment slides along it (r = p_j(t) − p_i(s)).
+    let slide = match w.collision.shape() {
+        aiauv_model::LinkShape::Sphere => 0.0,
+        aiauv_model::LinkShape::Capsule => {
+            let (s, t) = w.collision.closest_parameters(st.pose, p);
+            let axis = |link: usize, sign: f64| {
+                let (a0, b0) = w.collision.core(st.pose, link);
+                let rate = st.pose.point_velocity(link, &b0, st.qdot)
+                    - st.pose.point_velocity(link, &a0, st.qdot);
+                ((b0 - a0) * sign, rate * sign)
+            };
+            let free = [
+                interior(s).then(|| axis(pair.i, -1.0)),
+                interior(t).then(|| axis(pair.j, 1.0)),
+            ];
+            sliding(&nrm, d, &dv, &free)
+        }
+    };
+    let kinematic = nrm.dot(&(bb - ba)) + tangential.norm_squared() / d - slide;
+    for (k, jk) in jq.iter_mut().enumerate() {
+        let col = st.pose.point_jacobian_column(pair.j, &pb, k)
+            - st.pose.point_jacobian_column(pair.i, &pa, k);
+        *jk = nrm.dot(&col);
+    }
+    RowGeometry {
+        base: [0.0; 6],
+        kinematic,
+        hdot,
+        h,
+    }
+}
+
+/// `[x]×` applied: `x × y`.
+fn cross(x: &Vector3<f64>, y: &Vector3<f64>) -> Vector3<f64> {
+    x.cross(y)
+}
+
+/// The row of obstacle `o` against link `link`: `j_q` into `jq`. With `p_b` the link's closest
+/// point in base coordinates, `n` the world normal and `R` the base attitude,
+/// `p̈_w = R (v̇ + ω̇×p_b + …)`, so `j_b = (Rᵀn, p_b × Rᵀn)`.
+pub(super) fn obstacle_row(
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    base: &BaseMotion<'_>,
+    o: usize,
+    link: usize,
+    clearance: f64,
+    jq: &mut [f64],
+) -> RowGeometry {
+    let ctx = &w.context;
+    let shape = &ctx.obstacles[o];
+    let (ca, cb, r) = w.obstacles.link_core(&w.chain, st.pose, ctx, link);
+    let contact = link_contact(&ca, &cb, r, shape);
+    let (r_w, nrm) = (ctx.base_r, contact.normal);
+    let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
+    let (v, om) = (
+        Vector3::new(base.twist[0], base.twist[1], base.twist[2]),
+        Vector3::new(base.twist[3], base.twist[4], base.twist[5]),
+    );
+    let pd_b = st.pose.point_velocity(link, &p_b, st.qdot);
+    let pdot_w = r_w * (v + cross(&om, &p_b) + pd_b);
+    let rel = pdot_w - base.obstacle_velocity[o];
+    let h = contact.clearance - clearance;
+    let hdot = nrm.dot(&rel);
+    // The turning normal of a sphere or capsule (d the distance between the two cores), less
+    // what the closest points' sliding along a capsule's axis takes back.
+    let turning = match *shape {
+        Shape::HalfSpace { .. } => 0.0,
+        Shape::Sphere { radius, centre } => {
+            let d = (contact.clearance + r + radius).max(1e-12);
+            let s = aiauv_model::geometry::closest_on_segment(&centre, &ca, &cb);
+            let free = [link_axis(w, st, base, link, s), None];
+            (rel - nrm * hdot).norm_squared() / d - sliding(&nrm, d, &rel, &free)
+        }
+        Shape::Capsule {
+            radius,
+            a: c0,
+            b: c1,
+        } => {
+            let d = (contact.clearance + r + radius).max(1e-12);
+            let (s, t) = aiauv_model::geometry::closest_between_segments(&ca, &cb, &c0, &c1);
+            // The obstacle translates: its axis keeps its direction.
+            let free = [
+                link_axis(w, st, base, link, s),
+                interior(t).then(|| (c0 - c1, Vector3::zeros())),
+            ];
+            (rel - nrm * hdot).norm_squared() / d - sliding(&nrm, d, &rel, &free)
+        }
+    };
+    let bias_b = cross(&om, &v)
+        + cross(&om, &cross(&om, &p_b))
+        + 2.0 * cross(&om, &pd_b)
+        + st.pose.point_bias(link, &p_b, st.qdot);
+    let kinematic = nrm.dot(&(r_w * bias_b)) + turning;
+    for (k, jk) in jq.iter_mut().enumerate() {
+        *jk = nrm.dot(&(r_w * st.pose.point_jacobian_column(link, &p_b, k)));
+    }
+    let nb = r_w.tr_mul(&nrm);
+    let nw = cross(&p_b, &nb);
+    RowGeometry {
+        base: [nb.x, nb.y, nb.z, nw.x, nw.y, nw.z],
+        kinematic,
+        hdot,
+        h,
+    }
+}
+
+/// Whether a closest-point parameter lies strictly inside its segment (free to slide).
+fn interior(s: f64) -> bool {
+    s > 0.0 && s < 1.0
+}
+
+/// The axis of link `link`'s capsule core in the world and its rate, when the obstacle's closest
+/// point lies at parameter `s` strictly inside it (`None` for sphere links and at an end).
+fn link_axis(
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    base: &BaseMotion<'_>,
+    link: usize,
+    s: f64,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    if !interior(s) || w.obstacles.shape != aiauv_model::LinkShape::Capsule {
+        return None;
+    }
+    let a0 = st.pose.origins[link];
+    let b0 = a0 + st.pose.rotations[link].column(0) * w.chain.lengths()[link];
+    let om = Vector3::new(base.twist[3], base.twist[4], base.twist[5]);
+    let e = b0 - a0;
+    let rate = cross(&om, &e) + st.pose.point_velocity(link, &b0, st.qdot)
+        - st.pose.point_velocity(link, &a0, st.qdot);
+    let r_w = w.context.base_r;
+    Some((r_w * e, r_w * rate))
+}
+
+/// How much the sliding of closest points lowers ḧ below its value for the points held on their
+/// bodies. With `r = r₀ + Σ_k σ_k G_k` over the parameters `σ_k` free inside their segments
+/// (`free[k] = (G_k, Ġ_k)`), `Π = I − nnᵀ`, the distance's Hessian in σ is
+/// `H_kl = (Π G_k)·(Π G_l) / d` and its rate `g_k = (Π ṙ)·G_k / d + n·Ġ_k`; the minimiser moves
+/// at `σ̇ = −H⁻¹ g`, so `ḧ = ḧ_held − gᵀ H⁻¹ g` (returned: `gᵀ H⁻¹ g ≥ 0`). Two parallel axes
+/// leave the minimiser a line and `H` singular: the second parameter's Schur complement is
+/// regularised by 1e-12 of its diagonal.
+fn sliding(
+    nrm: &Vector3<f64>,
+    d: f64,
+    rdot: &Vector3<f64>,
+    free: &[Option<(Vector3<f64>, Vector3<f64>)>; 2],
+) -> f64 {
+    let proj = |x: &Vector3<f64>| x - nrm * nrm.dot(x);
+    let prd = proj(rdot);
+    let term = |(g, gd): &(Vector3<f64>, Vector3<f64>)| {
+        let pg = proj(g);
+        (pg, prd.dot(g) / d + nrm.dot(gd), pg.norm_squared() / d)
+    };
+    match (free[0].as_ref().map(term), free[1].as_ref().map(term)) {
+        (None, None) => 0.0,
+        (Some((_, g, h)), None) | (None, Some((_, g, h))) => {
+            if h > 0.0 {
+                g * g / h
+            } else {
+                0.0
+            }
+        }
+        (Some((p0, g0, h00)), Some((p1, g1, h11))) => {
+            if h00 <= 0.0 {
+                return if h11 > 0.0 { g1 * g1 / h11 } else { 0.0 };
+            }
+            let h01 = p0.dot(&p1) / d;
+            let schur = (h11 - h01 * h01 / h00).max(0.0);
+            let e = g1 - h01 * g0 / h00;
+            // Regularised by 1e-12 of the diagonal: exact (to rounding) for axes more than
+            // about 1e-5 rad from parallel, bounded and continuous as they become parallel.
+            g0 * g0 / h00 + e * e / (schur + 1e-12 * h11)
+        }
+    }
+}
