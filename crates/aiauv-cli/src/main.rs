@@ -107,6 +107,10 @@ enum Command {
         /// The robust methods' range δ₋,δ₊ of the true drag over the estimate (D̂ = 0.5 D: δ = 2).
         #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
         drag_range: Vec<f64>,
+        /// The robust methods' braking rows: the fraction of each row's braking capacity whose
+        /// braking distance it keeps (0: none).
+        #[arg(long, default_value_t = 0.5)]
+        braking: f64,
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
@@ -581,6 +585,7 @@ fn main() -> ExitCode {
             w_bar,
             inertia_range,
             drag_range,
+            braking,
             out,
             force,
         } => {
@@ -593,6 +598,7 @@ fn main() -> ExitCode {
                     drag: [drag_range[0], drag_range[1]],
                     thrust: 0.0,
                 },
+                braking: (braking > 0.0).then_some(braking),
                 ..aiauv_sim::FilterSpec::default()
             };
             compare::run(&filter, scenes, seed, predicted, &out, force).map(|()| ExitCode::SUCCESS)

@@ -98,6 +98,46 @@ pub struct ControllerConfig {
     pub xi_integrator: XiIntegrator,
     /// The safety filter between `u*` and (41), if any.
     pub filter: Option<FilterConfig>,
+    /// What [`Controller::update`] does when the game cannot be evaluated (ξ on a pole of the
+    /// weights, a non-finite ξ) or the ξ step runs out of substeps: `None`, return the error
+    /// (no command); `Some`, always return a command ([`UpdateStatus`]).
+    pub fallback: Option<Fallback>,
+}
+
+/// A command in every call: when the game fails, the braking nominal `u = −k q̇` (joint rates
+/// brought to rest at the rate `k`), through the safety filter if there is one and (41); when
+/// the ξ step runs out of substeps, ξ advanced as far as it got.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fallback {
+    /// `k` (1/s) of the braking nominal.
+    pub damping: f64,
+}
+
+impl Default for Fallback {
+    /// `k` = 2 1/s.
+    fn default() -> Self {
+        Self { damping: 2.0 }
+    }
+}
+
+/// How the last [`Controller::update`] went (with [`ControllerConfig::fallback`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum UpdateStatus {
+    /// The game's command; ξ advanced over the whole period.
+    #[default]
+    Nominal,
+    /// The game's command; the ξ step ran out of substeps and ξ advanced over `reached` s of
+    /// the period only.
+    XiTruncated {
+        /// Seconds of the period ξ advanced (< `dt`).
+        reached: f64,
+    },
+    /// The game could not give a command (or ξ could not be advanced): the braking nominal was
+    /// filtered and applied, ξ held where it was.
+    Fallback {
+        /// What failed, the game's evaluation or the ξ step.
+        in_xi_step: bool,
+    },
 }
 
 /// An obstacle as a sensor gives it at one instant.
@@ -207,6 +247,8 @@ pub struct Controller {
     thrust_e: Vec<f64>,
     thrust_t: Vec<f64>,
     obstacle_velocity: Vec<Vector3<f64>>,
+    fallback: Option<Fallback>,
+    status: UpdateStatus,
     /// The model-error terms of the filter's rows: `M̂⁻¹Ĉζ`, `M̂⁻¹D̂ζ`, `M̂⁻¹B` (empty where the
     /// model is exact or there is no model), a dof column, and each thruster's force bound.
     error_c: Vec<f64>,
@@ -358,6 +400,8 @@ impl Controller {
             thrust_e,
             thrust_t,
             obstacle_velocity,
+            fallback: c.fallback,
+            status: UpdateStatus::Nominal,
             error_c,
             error_d,
             error_gain,
@@ -380,9 +424,59 @@ impl Controller {
     /// matrix is not positive definite, or when ξ becomes non-finite. ξ is left unchanged then.
     pub fn update(&mut self, t: f64, m: &Measurement<'_>) -> Result<&[f64], ControlError> {
         self.xi_eval.copy_from_slice(&self.xi);
-        self.law(t, m)?;
-        self.advance_xi(t)?;
+        self.status = UpdateStatus::Nominal;
+        let Some(fallback) = self.fallback else {
+            self.law(t, m)?;
+            self.advance_xi(t)?;
+            return Ok(&self.command);
+        };
+        match self.law(t, m) {
+            Ok(()) => {}
+            Err(e) if recoverable(&e) => {
+                self.braking_law(t, m, fallback)?;
+                self.status = UpdateStatus::Fallback { in_xi_step: false };
+                return Ok(&self.command);
+            }
+            Err(e) => return Err(e),
+        }
+        match self.advance_xi(t) {
+            Ok(()) => {}
+            Err(ControlError::XiStepBudget { reached, .. }) => {
+                // ξ keeps what the budget reached (advance_xi_adaptive left it in xi_new).
+                if self.xi_new.iter().all(|v| v.is_finite()) {
+                    self.xi.copy_from_slice(&self.xi_new);
+                }
+                self.status = UpdateStatus::XiTruncated { reached };
+            }
+            Err(e) if recoverable(&e) => {
+                // The command of the game stands; ξ is held.
+                self.status = UpdateStatus::Fallback { in_xi_step: true };
+            }
+            Err(e) => return Err(e),
+        }
         Ok(&self.command)
+    }
+
+    /// How the last [`Controller::update`] went.
+    pub fn status(&self) -> UpdateStatus {
+        self.status
+    }
+
+    /// The braking nominal `u = −k q̇` in place of `u*` (`w* = 0`, `ξ̇ = 0`), then the filter
+    /// and (41) as in [`Controller::law`].
+    fn braking_law(
+        &mut self,
+        t: f64,
+        m: &Measurement<'_>,
+        fallback: Fallback,
+    ) -> Result<(), ControlError> {
+        self.observe(t, m)?;
+        for i in 0..self.n {
+            self.u_star[i] = -fallback.damping * m.qdot[i];
+        }
+        self.w_star.fill(0.0);
+        self.xi_dot.fill(0.0);
+        self.finish(m)
     }
 
     /// `ξ̇ = f(x, ξ_stage)` into `stages[k]`.
@@ -549,11 +643,16 @@ impl Controller {
 
     fn law(&mut self, t: f64, m: &Measurement<'_>) -> Result<(), ControlError> {
         self.observe(t, m)?;
-        let n = self.n;
         self.game.evaluate(&self.x, &self.xi_eval)?;
         self.u_star.copy_from_slice(self.game.u());
         self.w_star.copy_from_slice(self.game.w());
         self.xi_dot.copy_from_slice(self.game.xi_dot());
+        self.finish(m)
+    }
+
+    /// From `u*`, `w*` of the call: the model at the measurement, the filter, the command (41).
+    fn finish(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
+        let n = self.n;
         if let Stage::Torque { model, zeta, .. } = &mut self.stage {
             let q = &m.base_orientation;
             let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
@@ -900,4 +999,14 @@ fn error_buffers(
         None => thrust.iter().map(|v| v.abs()).collect(),
     };
     (vec![0.0; dof], vec![0.0; dof], gain, vec![0.0; dof], bound)
+}
+
+/// Whether a failure of the game or of the ξ step leaves a braking command possible.
+fn recoverable(e: &ControlError) -> bool {
+    matches!(
+        e,
+        ControlError::Game(_)
+            | ControlError::XiNonFinite { .. }
+            | ControlError::XiStepBudget { .. }
+    )
 }

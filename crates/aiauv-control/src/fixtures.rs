@@ -103,6 +103,7 @@ pub fn paper_double_integrator(dt: f64) -> ControllerConfig {
         inject_worst_case: true,
         xi_integrator: crate::XiIntegrator::default(),
         filter: None,
+        fallback: None,
     }
 }
 

@@ -42,7 +42,8 @@ mod reference;
 mod weights;
 
 pub use controller::{
-    Controller, ControllerConfig, Measurement, ObstacleState, VehicleModel, XiIntegrator,
+    Controller, ControllerConfig, Fallback, Measurement, ObstacleState, UpdateStatus, VehicleModel,
+    XiIntegrator,
 };
 pub use error::ControlError;
 pub use filter::{FilterConfig, FilterReport, SafetyFilter};

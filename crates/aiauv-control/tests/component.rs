@@ -249,3 +249,61 @@ fn tracking_error_state_and_feed_forward() {
         assert!(ad[i] != 0.0);
     }
 }
+
+/// With a fall-back the component commands in every call: ξ past a pole of the weights makes
+/// the game refuse (an error without the fall-back), and the braking nominal `u = −k q̇` goes
+/// out instead, ξ held, the status saying so; a ξ step out of substeps keeps the part it made.
+#[test]
+fn the_fallback_always_commands_and_says_why() {
+    let (q, qdot, mut xi) = near_goal();
+    // Joint 3's ξ configuration on its barrier limit q_lim: the pole of the weight (47).
+    xi[2] = fixtures::Q_LIM - fixtures::Q_DESIRED[2];
+    assert_eq!(xi[2] + fixtures::Q_DESIRED[2], fixtures::Q_LIM);
+    let m = Measurement::joints(&q, &qdot);
+    let mut plain =
+        Controller::new(config(1e-3, XiIntegrator::Euler { substeps: 1 }), &[]).unwrap();
+    plain.set_xi(&xi).unwrap();
+    assert!(matches!(plain.update(0.0, &m), Err(ControlError::Game(_))));
+    let cfg = ControllerConfig {
+        fallback: Some(aiauv_control::Fallback { damping: 3.0 }),
+        inject_worst_case: false,
+        ..config(1e-3, XiIntegrator::Euler { substeps: 1 })
+    };
+    let mut c = Controller::new(cfg, &[]).unwrap();
+    c.set_xi(&xi).unwrap();
+    let a = c.update(0.0, &m).unwrap().to_vec();
+    assert_eq!(
+        c.status(),
+        aiauv_control::UpdateStatus::Fallback { in_xi_step: false }
+    );
+    for i in 0..8 {
+        assert_eq!(a[i], -3.0 * qdot[i]);
+    }
+    assert_eq!(c.xi(), &xi[..]);
+    // Back off the pole: the game's command again.
+    let (_, _, good) = near_goal();
+    c.set_xi(&good).unwrap();
+    c.update(1e-3, &m).unwrap();
+    assert_eq!(c.status(), aiauv_control::UpdateStatus::Nominal);
+    // An adaptive step allowed one substep where it needs more keeps what it reached.
+    let cfg = ControllerConfig {
+        fallback: Some(aiauv_control::Fallback::default()),
+        xi0: fixtures::XI_0.to_vec(),
+        ..config(
+            0.1,
+            XiIntegrator::Adaptive {
+                tol: 1e-9,
+                max_substeps: 1,
+            },
+        )
+    };
+    let mut c = Controller::new(cfg, &[]).unwrap();
+    let (q0, z) = (fixtures::Q_INITIAL, [0.0; 8]);
+    c.update(0.0, &Measurement::joints(&q0, &z)).unwrap();
+    match c.status() {
+        aiauv_control::UpdateStatus::XiTruncated { reached } => {
+            assert!(reached < 0.1, "{reached}")
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -77,6 +77,7 @@ impl AvoidMethod {
                 s.filter = Some(FilterSpec {
                     thrusters: self == AvoidMethod::FilterThrusters,
                     uncertainty: crate::UncertaintySpec::default(),
+                    braking: None,
                     ..filter.clone()
                 });
             }

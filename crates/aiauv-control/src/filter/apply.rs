@@ -92,6 +92,8 @@ impl SafetyFilter {
                 m
             ],
             gains: vec![[0.0; 2]; m],
+            braking: super::braking::Braking::new(n),
+            no_capacity: 0,
             joints: vec![0.0; m * n],
             u: vec![0.0; n],
             thrust: vec![0.0; mt],
@@ -216,7 +218,9 @@ impl SafetyFilter {
         self.g.fill(0.0);
         let first = !self.started;
         self.started = true;
-        let (mut raised, mut outside) = (0, 0);
+        let (mut raised, mut outside, mut beyond_braking) = (0, 0, 0);
+        self.no_capacity = 0;
+        self.braking.invalidate();
         for k in 0..self.rows {
             let kind = self.kinds[k];
             let geometry = match kind {
@@ -303,7 +307,10 @@ impl SafetyFilter {
             self.geometry[k] = geometry;
             self.gains[k] = [k1, k0];
             self.joints[k * n..(k + 1) * n].copy_from_slice(&self.jq);
-            self.b[k] = self.barrier_rhs(k, &geometry, st, k1, k0);
+            let model = self.barrier_rhs(k, &geometry, st, k1, k0);
+            let (b, beyond) = self.braking_rhs(k, &geometry, &model, st, torques);
+            self.b[k] = b;
+            beyond_braking += usize::from(beyond);
         }
         let rho = self.cfg.slack_weights;
         let z = self
@@ -312,6 +319,8 @@ impl SafetyFilter {
         self.u.copy_from_slice(&z[..n]);
         self.thrust.copy_from_slice(&z[n..nin]);
         self.summarise(u_star, raised, outside);
+        self.report.beyond_braking = beyond_braking;
+        self.report.no_capacity = self.no_capacity;
         Ok(&self.u)
     }
 
@@ -324,7 +333,7 @@ impl SafetyFilter {
         st: &FilterState<'_>,
         k1: f64,
         k0: f64,
-    ) -> f64 {
+    ) -> RowModel {
         let (n, mt) = (self.n, self.m);
         let nin = n + mt;
         let row = &mut self.g[k * nin..(k + 1) * nin];
@@ -376,7 +385,71 @@ impl SafetyFilter {
             }
         }
         let kk = geo.kinematic + k1 * geo.hdot + k0 * geo.h - w_margin;
-        unc.rhs(p, kk, jc, jd)
+        RowModel {
+            p,
+            jc,
+            jd,
+            w: w_margin,
+            b: unc.rhs(p, kk, jc, jd),
+        }
+    }
+
+    /// The braking form of row `k` (module `braking`): its right-hand side if stricter than
+    /// `model.b`, and whether the row is beyond its braking distance.
+    fn braking_rhs(
+        &mut self,
+        k: usize,
+        geo: &RowGeometry,
+        model: &RowModel,
+        st: &FilterState<'_>,
+        torques: Option<TorqueMap<'_>>,
+    ) -> (f64, bool) {
+        let (n, nin) = (self.n, self.n + self.m);
+        let (Some(beta), Some(tm), Some(limit)) =
+            (self.cfg.braking, torques, self.cfg.torque_limit.as_ref())
+        else {
+            return (model.b, false);
+        };
+        let alpha1 = self.alpha1[k];
+        let closing = -geo.hdot;
+        if !(closing > 0.5 * alpha1 * geo.h.max(0.0)) {
+            return (model.b, false);
+        }
+        let row = &self.g[k * nin..(k + 1) * nin];
+        let Some(y_max) = self.braking.input_max(
+            &row[..n],
+            &row[n..],
+            &tm,
+            limit,
+            st.offset,
+            self.cfg.thrusters.as_ref(),
+            st.thrust,
+        ) else {
+            return (model.b, false);
+        };
+        let unc = &self.cfg.uncertainty;
+        let mut capacity = f64::INFINITY;
+        for mu in unc.inertia {
+            for delta in unc.drag {
+                let c =
+                    (y_max + model.p + model.jc + model.jd) / mu - model.jc - delta / mu * model.jd
+                        + geo.kinematic
+                        - model.w;
+                capacity = capacity.min(c);
+            }
+        }
+        if !(capacity > 0.0) {
+            self.no_capacity += 1;
+            return (model.b, false);
+        }
+        let a_b = beta * capacity;
+        let h_b = geo.h - closing * closing / (2.0 * a_b);
+        let required = a_b * (1.0 - alpha1 * h_b / closing);
+        let kk = geo.kinematic - required - model.w;
+        (
+            model.b.max(unc.rhs(model.p, kk, model.jc, model.jd)),
+            h_b < 0.0,
+        )
     }
 
     /// Torque row `k`: `±τ_i ≤ τ_max ⇔ ∓(S_i u + T_i δ) ≥ −τ_max ± (S_i offset + τ₀_i)`; void
@@ -440,6 +513,18 @@ impl SafetyFilter {
             shared_slack: self.program.shared(),
             raised_alpha: raised,
             outside,
+            ..FilterReport::default()
         };
     }
+}
+
+/// What a barrier row's right-hand side was made of: `P`, `j·c`, `j·d`, the worst-case margin
+/// `W`, and the exponential condition's `b`.
+#[derive(Debug, Clone, Copy)]
+struct RowModel {
+    p: f64,
+    jc: f64,
+    jd: f64,
+    w: f64,
+    b: f64,
 }

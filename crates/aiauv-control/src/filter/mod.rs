@@ -73,6 +73,7 @@
 
 mod apply;
 mod base;
+mod braking;
 mod program;
 mod robust;
 mod rows;
@@ -107,6 +108,11 @@ pub struct FilterConfig {
     /// Torque limits as hard rows (the plant cannot exceed them); `false`: relaxed last, at the
     /// weight `slack_weights[2]`.
     pub hard_torque: bool,
+    /// Braking rows (module `braking`): each closing row also keeps its braking distance at
+    /// this fraction `β ∈ (0, 1]` of the deceleration its inputs can give within the torque and
+    /// thrust limits, for the worst plant of [`Self::uncertainty`]; `None`: the exponential
+    /// condition alone.
+    pub braking: Option<f64>,
     /// Exact-penalty weights `ρ` of a row's slack, by class: contacts, joint limits, torques
     /// (each larger than the multipliers its rows need, and ordered by priority).
     pub slack_weights: [f64; 3],
@@ -143,6 +149,7 @@ impl FilterConfig {
             physical_limit: limit,
             torque_limit: None,
             hard_torque: true,
+            braking: None,
             slack_weights: [1e6, 1e4, 1e2],
             thrusters: None,
         }
@@ -196,6 +203,11 @@ pub struct FilterReport {
     pub raised_alpha: usize,
     /// Barrier rows with `h < 0` now: outside their safe set (by more than 1e-9).
     pub outside: usize,
+    /// Rows closer than their braking distance (`h_b < 0`, with [`FilterConfig::braking`]):
+    /// outside the set the filter can keep within the limits.
+    pub beyond_braking: usize,
+    /// Closing rows whose inputs cannot decelerate them at all within the limits (capacity ≤ 0).
+    pub no_capacity: usize,
 }
 
 /// Slack classes.
@@ -225,6 +237,8 @@ pub struct SafetyFilter {
     /// (rows × n).
     geometry: Vec<rows::RowGeometry>,
     gains: Vec<[f64; 2]>,
+    braking: braking::Braking,
+    no_capacity: usize,
     joints: Vec<f64>,
     rows: usize,
     u: Vec<f64>,

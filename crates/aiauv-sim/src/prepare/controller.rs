@@ -292,7 +292,7 @@ pub(super) fn filter(
     };
     if let Some((field, value, valid)) = uncertainty.invalid() {
         p.push(
-            &format!("filter.{field}"),
+            format!("filter.{field}"),
             format!("has {value}: it must be {valid}"),
         );
     }
@@ -305,8 +305,23 @@ pub(super) fn filter(
             );
         }
     }
+    if let Some(beta) = f.braking {
+        if !(beta > 0.0 && beta <= 1.0) {
+            p.push(
+                "filter.braking",
+                format!("= {beta} must be a fraction in (0, 1] of the braking capacity"),
+            );
+        } else if torque_limit.is_none() {
+            p.push(
+                "filter.braking",
+                "needs the torque limits the capacity is computed within: set plant.torque_limit"
+                    .to_string(),
+            );
+        }
+    }
     Some(aiauv_control::FilterConfig {
         alpha: f.alpha,
+        braking: f.braking,
         limit_alpha,
         max_alpha: f.max_alpha,
         clearance: f.clearance,

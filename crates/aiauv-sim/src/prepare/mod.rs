@@ -140,6 +140,7 @@ impl Prepared {
             inject_worst_case: self.disturbance == DisturbanceMode::WorstCase,
             xi_integrator: self.sim.xi_integrator,
             filter: self.filter.clone(),
+            fallback: self.sim.fallback,
         };
         Controller::new(config, &self.world.names())
     }

@@ -22,6 +22,8 @@ pub struct SimSettings {
     pub controller_rate: Option<f64>,
     /// How the controller advances ξ between calls.
     pub xi_integrator: XiIntegrator,
+    /// The sampled-data controller's fall-back, if any.
+    pub fallback: Option<aiauv_control::Fallback>,
 }
 
 impl SimSettings {
@@ -82,6 +84,9 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
     if adaptive {
         p.positive("simulation.xi_tolerance", sim.xi_tolerance);
     }
+    if let Some(k) = sim.fallback {
+        p.positive("simulation.fallback", k);
+    }
     let substeps = substeps.max(1);
     SimSettings {
         xi_integrator: match sim.xi_integrator {
@@ -93,6 +98,9 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
                 max_substeps: substeps,
             },
         },
+        fallback: sim
+            .fallback
+            .map(|damping| aiauv_control::Fallback { damping }),
         t_end: sim.t_end,
         dt_out: sim.dt_out,
         method: match sim.integrator {

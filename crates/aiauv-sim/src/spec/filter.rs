@@ -26,6 +26,11 @@ pub struct FilterSpec {
     /// The model error the rows hold for: `[filter.uncertainty]`.
     #[serde(default)]
     pub uncertainty: UncertaintySpec,
+    /// Braking rows: each closing row also keeps its braking distance at this fraction (0, 1] of
+    /// the deceleration its inputs can give within the limits (none: the exponential condition
+    /// alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub braking: Option<f64>,
     /// Torque limits as hard rows (what the plant can apply); `false`: relaxed last.
     #[serde(default = "yes")]
     pub hard_torque: bool,
@@ -106,6 +111,7 @@ impl Default for FilterSpec {
             clearance: default_filter_clearance(),
             w_bar: zero(),
             uncertainty: UncertaintySpec::default(),
+            braking: None,
             hard_torque: true,
             slack_weights: default_slack_weights(),
             thrusters: false,

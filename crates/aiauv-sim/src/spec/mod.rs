@@ -277,6 +277,11 @@ pub struct SimulationSpec {
     /// Relative tolerance of the adaptive ξ integrator.
     #[serde(default = "xi_tol", skip_serializing_if = "is_xi_tol")]
     pub xi_tolerance: f64,
+    /// A sampled-data controller that always commands: when the game fails (ξ on a pole of the
+    /// weights) it applies the braking nominal `u = −k q̇` with this `k` (1/s), filtered, and
+    /// when the ξ step runs out of substeps it keeps the partial step (none: the run stops).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fallback: Option<f64>,
     /// Largest `trajectory.csv` (MB) a run may write: a run whose estimate (samples × columns ×
     /// ≈ 21 bytes) exceeds it is refused before it starts.
     #[serde(
@@ -357,6 +362,7 @@ impl Default for SimulationSpec {
             xi_integrator: XiIntegratorKind::Adaptive,
             xi_substeps: None,
             xi_tolerance: 1e-6,
+            fallback: None,
             max_output_mb: DEFAULT_MAX_OUTPUT_MB,
             max_memory_mb: DEFAULT_MAX_MEMORY_MB,
         }

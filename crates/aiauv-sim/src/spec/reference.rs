@@ -640,6 +640,13 @@ pub const FIELDS: &[FieldDoc] = &[
         "in [0, 1)",
     ),
     f(
+        "filter.braking",
+        "Fraction of a row's braking capacity (within the torque and thrust limits, worst plant) whose braking distance the row keeps",
+        "1",
+        "none",
+        "in (0, 1]; needs plant.torque_limit",
+    ),
+    f(
         "filter.hard_torque",
         "Whether the torque limits are hard rows (false: relaxed last)",
         "–",
@@ -745,6 +752,13 @@ pub const FIELDS: &[FieldDoc] = &[
         "1",
         "1 (fixed), 100000 (adaptive)",
         "1 ..= 1000000",
+    ),
+    f(
+        "simulation.fallback",
+        "Braking gain k of the nominal u = −k q̇ a sampled-data controller applies when the game fails (none: the run stops)",
+        "1/s",
+        "none",
+        "> 0",
     ),
     f(
         "simulation.xi_tolerance",
