@@ -24,6 +24,9 @@ pub struct Simulated {
     pub quadratures: [f64; 2],
     /// Controller calls (sampled-data runs; 0 for the continuous loop).
     pub controller_calls: usize,
+    /// Wall-clock time (s) of each controller call of a sampled-data run, in order (empty for
+    /// the continuous loop): the control step's cost along a real run, its worst case included.
+    pub call_seconds: Vec<f64>,
 }
 
 /// The controller (ξ(0) = `xi0`, called every `period`) and the plant of a prepared run.
@@ -51,6 +54,7 @@ fn failed_to_start(prep: &Prepared, e: impl Into<crate::LoopError>) -> Simulated
         }),
         quadratures: [0.0; 2],
         controller_calls: 0,
+        call_seconds: Vec::new(),
     }
 }
 
@@ -79,13 +83,15 @@ pub fn simulate_sampled(prep: &Prepared, xi0: &[f64], rate: f64) -> Simulated {
     let inject = prep.disturbance == crate::DisturbanceMode::WorstCase;
     let mut sys = HeldLoop::new(ctrl, plant, prep.world.clone(), inject);
     let y0 = sys.initial_state(&prep.q0, &prep.qdot0);
-    let mut calls = 0usize;
+    let mut seconds = Vec::with_capacity((prep.sim.t_end * rate) as usize + 2);
     let mut out = run_loop(prep, &mut sys, &y0, Some(rate), |sys, t, y| {
-        calls += 1;
-        sys.call(t, y)
-            .map_err(|error| SimError::Loop { time: t, error })
+        let start = std::time::Instant::now();
+        let r = sys.call(t, y);
+        seconds.push(start.elapsed().as_secs_f64());
+        r.map_err(|error| SimError::Loop { time: t, error })
     });
-    out.controller_calls = calls;
+    out.controller_calls = seconds.len();
+    out.call_seconds = seconds;
     out
 }
 
@@ -157,6 +163,7 @@ fn run_loop<S: Observed>(
         failure,
         quadratures,
         controller_calls: 0,
+        call_seconds: Vec::new(),
     }
 }
 

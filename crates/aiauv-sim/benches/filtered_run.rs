@@ -1,0 +1,65 @@
+//! The control step along a real run: every call of the robust safety filter with the
+//! thrusters as inputs (case 2's estimates told within μ, δ ∈ [1.5, 2.5], braking rows, hard
+//! torque limits) in sampled-data runs of `compare`'s scenes at 100 Hz, timed one by one:
+//! median, 99th percentile and maximum over all the calls (the maximum is what a real-time loop
+//! must budget for).
+//!
+//! `cargo bench -p aiauv-sim --bench filtered_run`
+
+use aiauv_sim::compare::{AvoidMethod, compare_template};
+use aiauv_sim::scenes::random_scene;
+use aiauv_sim::{FilterSpec, UncertaintySpec, prepare, simulate_sampled};
+
+/// The most ξ substeps a call may take (the fall-back keeps the partial step).
+const SUBSTEPS: usize = 50;
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let k = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[k]
+}
+
+fn main() {
+    let filter = FilterSpec {
+        clearance: 0.005,
+        uncertainty: UncertaintySpec {
+            inertia: [1.5, 2.5],
+            drag: [1.5, 2.5],
+            thrust: 0.0,
+        },
+        braking: Some(0.5),
+        ..FilterSpec::default()
+    };
+    let template = compare_template();
+    for method in [AvoidMethod::FilterThrusters, AvoidMethod::RobustThrusters] {
+        let mut all = Vec::new();
+        let mut first = Vec::new();
+        for index in 0..6 {
+            let scene = random_scene(&template, 2027, index).expect("a scene");
+            let mut s = method.apply(&scene, &filter);
+            s.simulation.controller_rate = Some(100.0);
+            s.simulation.fallback = Some(2.0);
+            s.simulation.xi_substeps = Some(SUBSTEPS);
+            let xi0 =
+                s.xi.search_from
+                    .clone()
+                    .expect("compare's scenes search from ξ_0");
+            s.xi.initial = Some(xi0.clone());
+            s.xi.search_from = None;
+            let prep = prepare(&s).expect("a valid scene");
+            let out = simulate_sampled(&prep, &xi0, 100.0);
+            first.push(out.call_seconds[0]);
+            all.extend_from_slice(&out.call_seconds);
+        }
+        all.sort_by(f64::total_cmp);
+        println!(
+            "{:<18} {} calls: median {:.1} µs, p99 {:.1} µs, max {:.1} µs (first calls: {:.0}–{:.0} µs)",
+            method.name(),
+            all.len(),
+            1e6 * percentile(&all, 0.5),
+            1e6 * percentile(&all, 0.99),
+            1e6 * all[all.len() - 1],
+            1e6 * first.iter().copied().fold(f64::INFINITY, f64::min),
+            1e6 * first.iter().copied().fold(0.0, f64::max),
+        );
+    }
+}
