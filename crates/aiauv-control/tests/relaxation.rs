@@ -1,0 +1,158 @@
+//! How the filter's rows give way: a row that cannot hold relaxes itself alone, and a row that
+//! starts approaching too fast for its α gets its own α₁ so that ψ₁(0) ≥ 0.
+
+use aiauv_control::filter::RowKind;
+use aiauv_control::{Controller, MarginId, Measurement, ObstacleState, fixtures};
+use aiauv_model::geometry::Shape;
+use nalgebra::Vector3;
+
+/// The double integrator (a fixed base) among two obstacles, torques free, the worst-case
+/// disturbance off: the filter's rows on every link.
+fn controller(ball: Shape, rock: Shape) -> Controller {
+    let mut cfg = fixtures::paper_case2_filtered(1e-3, &[ball, rock], None);
+    cfg.vehicle = None;
+    cfg.inject_worst_case = false;
+    cfg.filter.as_mut().unwrap().torque_limit = None;
+    Controller::new(cfg, &["ball".into(), "rock".into()]).unwrap()
+}
+
+fn row_of(c: &Controller, obstacle: usize, link: usize) -> usize {
+    c.filter()
+        .unwrap()
+        .rows()
+        .iter()
+        .position(|k| {
+            *k == RowKind::Barrier {
+                id: MarginId::Obstacle { obstacle, link },
+                upper: false,
+            }
+        })
+        .unwrap()
+}
+
+/// A ball grazing link 1 (on a fixed base: its rows have `a_h ≡ 0`, nothing can move it) at
+/// 1.5 m/s while link 9 brakes against a rock: the ball's row relaxes alone, and the input is
+/// the one the filter gives with the ball far away, the rock's row held exactly. With one slack
+/// shared by every contact row (the filter before) this relaxed the rock's row too.
+#[test]
+fn a_row_that_cannot_hold_relaxes_only_itself() {
+    let ch = aiauv_model::Chain::paper();
+    let mut pose = ch.new_pose();
+    ch.pose_into(&fixtures::Q_INITIAL, &mut pose);
+    let (a, b) = (
+        pose.origins[8],
+        pose.origins[8] + pose.rotations[8].column(0) * ch.lengths()[8],
+    );
+    let rock = Shape::Sphere {
+        radius: 0.05,
+        centre: (a + b) * 0.5 - Vector3::x() * 0.175,
+    };
+    let far = Shape::Sphere {
+        radius: 0.05,
+        centre: Vector3::new(50.0, 0.0, 0.0),
+    };
+    // 0.005 m from link 1's capsule (radius 0.085), inside the 0.02 m clearance, closing.
+    let grazing = Shape::Sphere {
+        radius: 0.05,
+        centre: Vector3::new(0.3, -0.14, 0.0),
+    };
+    let qdot = [0.0; 8];
+    let command = |ball: Shape, v: Vector3<f64>| {
+        let mut c = controller(ball, rock);
+        let obs = [
+            ObstacleState {
+                shape: ball,
+                velocity: v,
+            },
+            ObstacleState {
+                shape: rock,
+                velocity: Vector3::zeros(),
+            },
+        ];
+        let m = Measurement {
+            obstacles: &obs,
+            ..Measurement::joints(&fixtures::Q_INITIAL, &qdot)
+        };
+        let u = c.update(0.0, &m).unwrap().to_vec();
+        (c, u)
+    };
+    let (free, u_free) = command(far, Vector3::zeros());
+    let (c, u) = command(grazing, Vector3::new(0.0, 1.5, 0.0));
+    let f = c.filter().unwrap();
+    let (ball_row, rock_row) = (row_of(&c, 0, 0), row_of(&c, 1, 8));
+    assert!(free.filter().unwrap().multipliers()[rock_row] > 0.0);
+    assert!(f.slacks()[ball_row] > 0.0, "{:?}", f.report());
+    assert_eq!(f.report().relaxed_rows, 1, "{:?}", f.report());
+    let (ar, br) = f.row(rock_row);
+    let held: f64 = ar.iter().zip(c.u_applied()).map(|(x, y)| x * y).sum();
+    assert!(
+        (held - br).abs() <= 1e-9 * br.abs().max(1.0),
+        "{held} vs {br}"
+    );
+    for i in 0..8 {
+        assert!(
+            (u[i] - u_free[i]).abs() < 1e-9,
+            "{i}: {} vs {}",
+            u[i],
+            u_free[i]
+        );
+    }
+}
+
+/// An obstacle 0.03 m from link 9 closing at 0.3 m/s: with α₁ = 5, ψ₁(0) = ḣ + α₁h < 0 and the
+/// row is broken from the first instant whatever the input. The first call gives the row
+/// α₁ = −ḣ/h, which makes ψ₁(0) = 0; later calls keep it; the other rows keep the class's α.
+#[test]
+fn a_fast_close_start_gets_its_own_alpha() {
+    let ch = aiauv_model::Chain::paper();
+    let mut pose = ch.new_pose();
+    ch.pose_into(&fixtures::Q_INITIAL, &mut pose);
+    let (a, b) = (
+        pose.origins[8],
+        pose.origins[8] + pose.rotations[8].column(0) * ch.lengths()[8],
+    );
+    let (mid, e) = ((a + b) * 0.5, (b - a).normalize());
+    // 0.03 m clearance (h = 0.01 m), perpendicular to the capsule's axis (radius 0.085).
+    let out = (-Vector3::x() + e * e.x).normalize();
+    let ball = Shape::Sphere {
+        radius: 0.05,
+        centre: mid + out * (0.085 + 0.05 + 0.03),
+    };
+    let far = Shape::Sphere {
+        radius: 0.05,
+        centre: Vector3::new(50.0, 0.0, 0.0),
+    };
+    let mut c = controller(ball, far);
+    let obs = [
+        ObstacleState {
+            shape: ball,
+            velocity: -out * 0.3,
+        },
+        ObstacleState {
+            shape: far,
+            velocity: Vector3::zeros(),
+        },
+    ];
+    let qdot = [0.0; 8];
+    let m = Measurement {
+        obstacles: &obs,
+        ..Measurement::joints(&fixtures::Q_INITIAL, &qdot)
+    };
+    c.update(0.0, &m).unwrap();
+    let f = c.filter().unwrap();
+    let k = row_of(&c, 0, 8);
+    let t = f.row_terms(k).unwrap();
+    assert!(
+        t.hdot < 0.0 && t.h > 0.0 && t.hdot + 5.0 * t.h < 0.0,
+        "{t:?}"
+    );
+    let alpha1 = f.row_alpha()[k];
+    assert!((alpha1 - (-t.hdot / t.h)).abs() < 1e-9 * alpha1, "{alpha1}");
+    assert!((t.hdot + alpha1 * t.h).abs() < 1e-12);
+    assert!(f.report().raised_alpha >= 1);
+    let unchanged = row_of(&c, 1, 8);
+    assert_eq!(f.row_alpha()[unchanged], 5.0);
+    c.update(1e-3, &m).unwrap();
+    assert_eq!(c.filter().unwrap().row_alpha()[k], alpha1);
+    assert_eq!(c.filter().unwrap().report().raised_alpha, 0);
+}
