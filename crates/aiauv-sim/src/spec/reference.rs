@@ -976,7 +976,12 @@ mod tests {
                 MotionSpec::ConstantVelocity { velocity: [0.1; 3] },
             ),
         ];
-        s.filter = Some(crate::FilterSpec::default());
+        s.filter = Some(crate::FilterSpec {
+            limit_alpha: Some([2.0, 2.0]),
+            braking: Some(0.5),
+            ..crate::FilterSpec::default()
+        });
+        s.simulation.fallback = Some(2.0);
         texts.push(s.to_toml());
         s.xi.initial = Some(vec![0.0; 16]);
         s.xi.search_from = None;
