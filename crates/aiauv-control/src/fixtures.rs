@@ -105,6 +105,7 @@ pub fn paper_double_integrator(dt: f64) -> ControllerConfig {
         filter: None,
         station: None,
         tip: None,
+        fallback: None,
     }
 }
 

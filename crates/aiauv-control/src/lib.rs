@@ -45,7 +45,8 @@ pub mod tip;
 mod weights;
 
 pub use controller::{
-    Controller, ControllerConfig, Measurement, ObstacleState, VehicleModel, XiIntegrator,
+    Controller, ControllerConfig, Fallback, Measurement, ObstacleState, UpdateStatus, VehicleModel,
+    XiIntegrator,
 };
 pub use error::ControlError;
 pub use filter::{FilterConfig, FilterReport, SafetyFilter};

@@ -197,7 +197,8 @@ fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> Stri
         "# Avoidance methods on {} random scenes (seed {})\n\n\
          Case 2 on the AIAUV (M̂ = 0.5 M, D̂ = 0.5 D), capsule links, joint torques limited to 150 N·m, 20 s; \
          {predicted}.\n\n\
-         Filter: α₁ = {} 1/s, α₂ = {} 1/s, clearance d_safe = {d} m, w̄ = {} rad/s².\n\n\
+         Filter: α₁ = {} 1/s, α₂ = {} 1/s, clearance d_safe = {d} m, w̄ = {} rad/s²; the robust methods' rows \
+         hold for every true inertia μ ∈ [{}, {}] and drag δ ∈ [{}, {}] times the estimates{}.\n\n\
          *Safe*: the run reached the end (nothing stopped it), with no contact, no joint past its barrier, \
          its closest approach at least d_safe − {:.0} mm = {:.4} m (*margin kept*), and no command clipped by the \
          plant (*saturated*: a torque or thrust asked beyond its limit; a command on its bound is not). \
@@ -209,6 +210,13 @@ fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> Stri
         f.alpha[0],
         f.alpha[1],
         per_joint(&f.w_bar),
+        f.uncertainty.inertia[0],
+        f.uncertainty.inertia[1],
+        f.uncertainty.drag[0],
+        f.uncertainty.drag[1],
+        f.braking.map_or(String::new(), |b| format!(
+            ", with braking rows at {b} of each row's capacity"
+        )),
         1e3 * MARGIN_TOLERANCE,
         d - MARGIN_TOLERANCE,
     );
@@ -288,6 +296,8 @@ fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> Stri
         AvoidMethod::Filter,
         AvoidMethod::FilterBaseline,
         AvoidMethod::FilterThrusters,
+        AvoidMethod::Robust,
+        AvoidMethod::RobustThrusters,
     ] {
         let bad: Vec<&CompareRun> = runs
             .iter()

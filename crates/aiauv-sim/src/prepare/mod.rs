@@ -151,6 +151,7 @@ impl Prepared {
             filter: self.filter.clone(),
             station: self.station.clone(),
             tip: self.tip.clone(),
+            fallback: self.sim.fallback,
         };
         Controller::new(config, &self.world.names())
     }

@@ -603,6 +603,20 @@ pub const FIELDS: &[FieldDoc] = &[
         "> 0",
     ),
     f(
+        "filter.limit_alpha",
+        "α₁, α₂ of the joint-limit rows",
+        "1/s",
+        "filter.alpha",
+        "> 0",
+    ),
+    f(
+        "filter.max_alpha",
+        "Largest α₁ a row is given at the start so that ψ₁(0) = ḣ + α₁h ≥ 0",
+        "1/s",
+        "50",
+        "≥ filter.alpha[0]",
+    ),
+    f(
         "filter.clearance",
         "Clearance every pair and obstacle keeps",
         "m",
@@ -617,8 +631,43 @@ pub const FIELDS: &[FieldDoc] = &[
         "≥ 0, a number or one per joint",
     ),
     f(
+        "filter.uncertainty.inertia",
+        "Range [μ₋, μ₊] of the true inertia over the estimate (M = μ M̂) the rows hold for",
+        "1",
+        "[1, 1]",
+        "0 < μ₋ ≤ μ₊ (case 2's inertia_estimate = 0.5 is μ = 2)",
+    ),
+    f(
+        "filter.uncertainty.drag",
+        "Range [δ₋, δ₊] of the true drag over the estimate (D = δ D̂) the rows hold for",
+        "1",
+        "[1, 1]",
+        "0 ≤ δ₋ ≤ δ₊",
+    ),
+    f(
+        "filter.uncertainty.thrust",
+        "Fraction by which a thruster's force may be off its command",
+        "1",
+        "0",
+        "in [0, 1)",
+    ),
+    f(
+        "filter.braking",
+        "Fraction of a row's braking capacity (within the torque and thrust limits, worst plant) whose braking distance the row keeps",
+        "1",
+        "none",
+        "in (0, 1]; needs plant.torque_limit",
+    ),
+    f(
+        "filter.hard_torque",
+        "Whether the torque limits are hard rows (false: relaxed last)",
+        "–",
+        "true",
+        "true or false",
+    ),
+    f(
         "filter.slack_weights",
-        "Exact-penalty weights of the slacks: contacts, joint limits, torques",
+        "Exact-penalty weights of a row's slack by class: contacts, joint limits, torques (soft only)",
         "1",
         "[1e6, 1e4, 1e2]",
         "> 0",
@@ -801,6 +850,13 @@ pub const FIELDS: &[FieldDoc] = &[
         "1",
         "1 (fixed), 100000 (adaptive)",
         "1 ..= 1000000",
+    ),
+    f(
+        "simulation.fallback",
+        "Braking gain k of the nominal u = −k q̇ a sampled-data controller applies when the game fails (none: the run stops)",
+        "1/s",
+        "none",
+        "> 0",
     ),
     f(
         "simulation.xi_tolerance",
@@ -1006,7 +1062,12 @@ mod tests {
                 MotionSpec::ConstantVelocity { velocity: [0.1; 3] },
             ),
         ];
-        s.filter = Some(crate::FilterSpec::default());
+        s.filter = Some(crate::FilterSpec {
+            limit_alpha: Some([2.0, 2.0]),
+            braking: Some(0.5),
+            ..crate::FilterSpec::default()
+        });
+        s.simulation.fallback = Some(2.0);
         s.station = Some(crate::StationSpec {
             hold_position: Some([0.0; 3]),
             hold_orientation: Some([1.0, 0.0, 0.0, 0.0]),
