@@ -154,7 +154,8 @@ fn an_interrupted_comparison_exits_130_and_resumes_to_the_uninterrupted_table() 
     let span = start.elapsed().as_secs_f64();
     assert!(o.status.success(), "{}", stderr(&o));
     let reference = without_wall(&whole.join("runs.csv"));
-    assert_eq!(reference.len(), 1 + 4 * 5);
+    // Seven methods a scene (every one but the predicted search).
+    assert_eq!(reference.len(), 1 + 4 * 7);
     let out = d.join("cut");
     let c = out.to_str().unwrap();
     let args = [&base[..], &[c]].concat();
@@ -230,7 +231,7 @@ fn a_huge_comparison_is_refused_before_it_starts_naming_the_bound() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("--scenes 100000000") && e.contains("500000000 runs"),
+        e.contains("--scenes 100000000") && e.contains("700000000 runs"),
         "{e}"
     );
     assert!(e.contains("--max-scenes"), "{e}");
@@ -278,7 +279,7 @@ fn a_first_ctrl_c_stops_a_large_comparison_at_once() {
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     assert!(t.elapsed().as_secs_f64() < 20.0);
-    assert!(stderr(&o).contains("of 25000 runs"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("of 35000 runs"), "{}", stderr(&o));
     assert!(out.join(".compare-journal.csv").is_file());
 }
 

@@ -1,7 +1,8 @@
 //! A seeded generator of random obstacle scenes for a template scenario: static balls and pipes
 //! placed in the volume the links sweep between the start and the goal, balls crossing it at
-//! random speeds and directions, and sometimes a seabed below. Start and goal are always clear
-//! (a scene `prepare` refuses is drawn again).
+//! random speeds and directions, and sometimes a seabed below. Start and goal are always clear,
+//! every obstacle at least [`START_CLEARANCE`] from the arm at t = 0 (a scene that is not is drawn
+//! again).
 
 use crate::spec::{MotionSpec, ObstacleSpec, Scenario, ShapeSpec};
 use crate::{ScenarioError, prepare};
@@ -120,8 +121,17 @@ fn draw(template: &Scenario, points: &[Vector3<f64>], r: &mut Stream) -> Scenari
     s
 }
 
+/// The least clearance (m) between the arm at `q(0)` and every obstacle at t = 0 of a scene: a
+/// scene that starts inside a filter's margin cannot test whether the margin is kept (and one
+/// that starts closer still is the business of a close-start family).
+pub const START_CLEARANCE: f64 = 0.03;
+
+fn start_clearance(p: &crate::Prepared) -> f64 {
+    crate::prepare::world::least_obstacle_clearance(p.weights(), p.world.obstacles(), &p.q0, 0.0)
+}
+
 /// Scene `index` of the stream `seed` for `template`: the template with random obstacles, start
-/// and goal clear of them. The same `(seed, index)` gives the same scene, whatever else is drawn.
+/// and goal clear of them (every obstacle at least [`START_CLEARANCE`] from the arm at t = 0). The same `(seed, index)` gives the same scene, whatever else is drawn.
 ///
 /// # Errors
 /// [`ScenarioError`] if the template is invalid, or no clear scene was found in 100 draws.
@@ -134,7 +144,8 @@ pub fn random_scene(template: &Scenario, seed: u64, index: u64) -> Result<Scenar
         let mut s = draw(template, &points, &mut r);
         s.name = format!("{}-scene{index}", template.name);
         match prepare(&s) {
-            Ok(_) => return Ok(s),
+            Ok(p) if start_clearance(&p) >= START_CLEARANCE => return Ok(s),
+            Ok(_) => {}
             Err(e) => last = Some(e),
         }
     }

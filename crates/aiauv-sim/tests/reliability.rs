@@ -70,7 +70,7 @@ fn the_comparison_does_not_depend_on_the_thread_count() {
     };
     let one = strip(in_pool(1, go));
     let two = strip(in_pool(2, go));
-    assert_eq!(one.len(), 10, "2 scenes × 5 methods (no predicted search)");
+    assert_eq!(one.len(), 14, "2 scenes × 7 methods (no predicted search)");
     assert_eq!(one, two);
 }
 

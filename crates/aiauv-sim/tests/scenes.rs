@@ -99,10 +99,10 @@ fn comparison_is_deterministic_and_counted() {
         .unwrap();
     let b = without_times(pool.install(|| compare(&t, &f, 3, 5, 0).unwrap()));
     assert_eq!(a, b);
-    assert_eq!(a.len(), 3 * 5);
+    assert_eq!(a.len(), 3 * 7);
     assert!(a.iter().all(|r| r.method != AvoidMethod::Predicted));
     let rows = aggregate(&a);
-    assert_eq!(rows.len(), 5);
+    assert_eq!(rows.len(), 7);
     for row in &rows {
         let mine: Vec<&CompareRun> = a.iter().filter(|r| r.method == row.method).collect();
         let free = mine.iter().filter(|r| r.collision_free).count();

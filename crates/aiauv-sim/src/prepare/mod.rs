@@ -6,7 +6,7 @@ mod intervention;
 mod problems;
 mod simulation;
 mod vehicle;
-mod world;
+pub(crate) mod world;
 
 pub use intervention::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
 pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, SimSettings};

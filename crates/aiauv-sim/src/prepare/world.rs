@@ -187,6 +187,29 @@ pub(super) fn build_obstacles(
 }
 
 /// Names the first obstacle a configuration overlaps at time `t` (base at the origin, level).
+/// The smallest link–obstacle clearance (m) at configuration `q` and time `t` (∞ without
+/// obstacles or monitored links).
+pub(crate) fn least_obstacle_clearance(
+    w: &BarrierWeights,
+    obstacles: &[Obstacle],
+    q: &[f64],
+    t: f64,
+) -> f64 {
+    let ob = &w.obstacles;
+    if obstacles.is_empty() || ob.links.is_empty() {
+        return f64::INFINITY;
+    }
+    let mut pose = w.chain.new_pose();
+    w.chain.pose_into(q, &mut pose);
+    let ctx = WorldContext {
+        t,
+        ..WorldContext::new(obstacles.iter().map(|o| o.at(t)).collect())
+    };
+    let mut c = vec![0.0; obstacles.len() * ob.links.len()];
+    ob.clearances(&w.chain, &pose, &ctx, &mut c);
+    c.into_iter().fold(f64::INFINITY, f64::min)
+}
+
 pub(crate) fn obstacle_problem(
     w: &BarrierWeights,
     obstacles: &[Obstacle],
