@@ -98,7 +98,9 @@ fn torque_limits_are_validated() {
     assert_eq!(Scenario::from_toml(&s.to_toml()).unwrap(), s);
     let m = problems(&limited(-1.0));
     assert!(
-        m.contains("plant.torque_limit[0]") && m.contains("-1"),
+        m.contains("plant.torque_limit:")
+            && m.contains("-1 N·m")
+            && m.contains("one value for all 8"),
         "{m}"
     );
     let mut di = Scenario::paper_case1();

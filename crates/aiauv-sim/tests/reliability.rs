@@ -187,13 +187,14 @@ fn a_mass_matrix_that_loses_definiteness_is_a_typed_error_not_a_panic() {
 }
 
 /// A predicted run of the ξ(0) search stops at the search's time budget: a stiff loop (roll
-/// drag γ = 1e9, found by fuzzing) took seconds per predicted run — longer than a whole budget
-/// by itself — because the budget was checked only between runs. With 0.05 s of budget the
+/// drag γ = 1e9, found by fuzzing; refused now above 1000, and the largest accepted γ = 1000 is
+/// used here) took seconds per predicted run — longer than a whole budget by itself — because the
+/// budget was checked only between runs. With 0.05 s of budget the
 /// search now ends within it, its best attempt's prediction marked as cut short.
 #[test]
 fn predicted_runs_stop_at_the_search_time_budget() {
     let mut s = Scenario::builtin("obstacle-moving-ball").unwrap();
-    s.vehicle.hydro.gamma = 1e9;
+    s.vehicle.hydro.gamma = 1e3;
     s.xi.search_max_seconds = 0.05;
     let start = std::time::Instant::now();
     let r = aiauv_sim::run(&s);

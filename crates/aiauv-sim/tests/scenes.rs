@@ -68,7 +68,7 @@ fn no_two_scenes_of_a_seed_share_an_obstacle() {
 fn the_runs_table_reads_back_exactly() {
     let t = compare_template();
     let mut runs = compare(&t, &FilterSpec::default(), 1, 4, 0).unwrap();
-    assert_eq!(runs.len(), 5);
+    assert_eq!(runs.len(), 7);
     // Awkward numbers and texts too: the shortest round-trip forms, quotes and commas.
     let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
     for r in &mut runs {
