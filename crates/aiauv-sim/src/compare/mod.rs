@@ -175,7 +175,7 @@ impl CompareRun {
 }
 
 /// The comparison's template: case 2 on the AIAUV with capsule links, joint torques limited to
-/// 150 N·m, 20 s.
+/// 150 N·m, 20 s, at most 20 000 integration steps a run.
 pub fn compare_template() -> Scenario {
     let mut s = Scenario::paper_case2();
     s.name = "compare".into();
@@ -184,6 +184,9 @@ pub fn compare_template() -> Scenario {
     s.simulation.t_end = 20.0;
     s.simulation.rtol = 1e-7;
     s.simulation.atol = 1e-7;
+    // A run that needs more steps than this is one whose loop chatters (seed 2027, scene 92 of
+    // the robust methods: hours at the default budget); it stops, counted against its method.
+    s.simulation.max_steps = 20_000;
     s
 }
 
