@@ -61,6 +61,8 @@ pub struct DenseQp {
     /// `1 / ‖g_k‖` of each row of the current program.
     inv_norm: Vec<f64>,
     iterations: usize,
+    /// A cap on the iterations of one solve (beside the size-based budget).
+    max_iterations: usize,
 }
 
 impl DenseQp {
@@ -81,6 +83,7 @@ impl DenseQp {
             multipliers: vec![0.0; m],
             inv_norm: vec![0.0; m],
             iterations: 0,
+            max_iterations: usize::MAX,
         }
     }
 
@@ -99,6 +102,12 @@ impl DenseQp {
     /// (the rows it conflicts with).
     pub fn active_rows(&self) -> &[usize] {
         &self.active
+    }
+
+    /// Caps the iterations of every solve at `k` (beside the budget of `10 (rows + n) + 20`):
+    /// past it a solve ends with [`QpError::IterationLimit`], so the work of one call is bounded.
+    pub fn set_max_iterations(&mut self, k: usize) {
+        self.max_iterations = k;
     }
 
     /// Iterations (constraints added or dropped) of the last solve.
@@ -135,7 +144,7 @@ impl DenseQp {
             });
         }
         self.start(h, f, rows);
-        let budget = 10 * (rows + n) + 20;
+        let budget = (10 * (rows + n) + 20).min(self.max_iterations);
         let row = |k: usize| &g[k * n..(k + 1) * n];
         for k in 0..rows {
             self.inv_norm[k] = 1.0 / norm(row(k)).max(1e-300);

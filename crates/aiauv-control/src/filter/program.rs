@@ -19,8 +19,10 @@ use crate::qp::{DenseQp, QpError};
 
 /// Rows that may get a slack of their own in one call.
 pub const POOL: usize = 16;
+/// Iterations one solve of the relaxed program may take.
+pub const MAX_RELAXED_ITERATIONS: usize = 300;
 /// Re-solves with more per-row slacks before the shared class slacks come in.
-const ATTEMPTS: usize = 4;
+const ATTEMPTS: usize = 2;
 /// Slack classes with a shared fall-back slack (contacts, limits, soft torques).
 pub(super) const CLASSES: usize = 3;
 /// A row that never relaxes.
@@ -56,11 +58,15 @@ impl Program {
     pub fn new(nin: usize, rows: usize) -> Self {
         let nz = nin + POOL + CLASSES;
         let mb = rows + POOL + CLASSES;
+        let mut big = DenseQp::new(nz, mb);
+        // The relaxed program's work is bounded: past this a call is refused (a typed error)
+        // instead of cycling through the active sets of a degenerate program.
+        big.set_max_iterations(MAX_RELAXED_ITERATIONS);
         Self {
             nin,
             rows,
             small: DenseQp::new(nin, rows),
-            big: DenseQp::new(nz, mb),
+            big,
             g_big: vec![0.0; mb * nz],
             b_big: vec![0.0; mb],
             h_big: vec![1.0; nz],
