@@ -19,7 +19,7 @@ fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
         .and_then(|c| c.parse().ok())
-        .unwrap_or(1_000);
+        .unwrap_or(5_000);
     ProptestConfig {
         cases,
         max_shrink_iters: 2_000,
