@@ -103,7 +103,8 @@ pub fn batch_script(job: &SlurmJob) -> String {
         s,
         "[ -f \"$STUDY\" ] || {{ echo \"aiauv: no study $STUDY in $(pwd): submit from the directory it is relative to\" >&2; exit 2; }}"
     );
-    let mut merge = String::from("set -eo pipefail; ");
+    // `--wrap` runs under /bin/sh: POSIX options only (no pipefail).
+    let mut merge = String::from("set -e; ");
     for line in &job.setup {
         merge.push_str(line);
         merge.push_str("; ");
