@@ -48,8 +48,7 @@ pub(super) struct Program {
     slack: Vec<f64>,
     z: Vec<f64>,
     multipliers: Vec<f64>,
-    /// Whether the last solve needed slacks, and whether the class slacks came in.
-    relaxed: bool,
+    /// Whether the class slacks came in at the last solve.
     shared: bool,
 }
 
@@ -76,7 +75,6 @@ impl Program {
             slack: vec![0.0; rows],
             z: vec![0.0; nin],
             multipliers: vec![0.0; rows],
-            relaxed: false,
             shared: false,
         }
     }
@@ -114,7 +112,6 @@ impl Program {
         self.slot.fill(NONE);
         self.slot_rows.clear();
         self.slack.fill(0.0);
-        self.relaxed = false;
         self.shared = false;
         match self.small.solve(h, f, g, b) {
             Ok(z) if feasible(g, b, z, self.nin) => {
@@ -128,7 +125,6 @@ impl Program {
             Err(QpError::Infeasible { row }) => self.assign(row, class),
             Err(e) => return Err(e),
         }
-        self.relaxed = true;
         self.assign_violated(g, b, class);
         for _ in 0..ATTEMPTS {
             match self.solve_big(h, f, g, b, class, rho) {
