@@ -92,29 +92,15 @@ enum Command {
         /// Seed of the scenes.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// The family the scenes are drawn from: default, fast, close, squeeze, seabed,
+        /// accelerating or clutter (see docs/SCENES.md).
+        #[arg(long, default_value_t = aiauv_sim::scenes::SceneFamily::Default)]
+        family: aiauv_sim::scenes::SceneFamily,
         /// Run the (slow) predicted-run search on the first K scenes only.
         #[arg(long, default_value_t = 0)]
         predicted: u64,
-        /// The filter's α₁ = α₂ (1/s).
-        #[arg(long, default_value_t = 5.0)]
-        alpha: f64,
-        /// The clearance (m) the filter keeps.
-        #[arg(long, default_value_t = 0.02)]
-        clearance: f64,
-        /// The filter's bound w̄ on the model mismatch (rad/s², every joint).
-        #[arg(long, default_value_t = 0.0)]
-        w_bar: f64,
-        /// The robust methods' range μ₋,μ₊ of the true inertia over the controller's estimate
-        /// (the scenes' estimate M̂ = 0.5 M is μ = 2).
-        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
-        inertia_range: Vec<f64>,
-        /// The robust methods' range δ₋,δ₊ of the true drag over the estimate (D̂ = 0.5 D: δ = 2).
-        #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
-        drag_range: Vec<f64>,
-        /// The robust methods' braking rows: the fraction of each row's braking capacity whose
-        /// braking distance it keeps (0: none).
-        #[arg(long, default_value_t = 0.5)]
-        braking: f64,
+        #[command(flatten)]
+        filter: FilterArgs,
         /// Output directory (created if missing).
         #[arg(long, default_value = "out/compare")]
         out: PathBuf,
@@ -141,9 +127,15 @@ enum Command {
         /// Scene index.
         #[arg(long, default_value_t = 0)]
         index: u64,
-        /// Method: baseline, paper, predicted, filter, filter-baseline or filter-thrusters.
+        /// The family of the scene (as `compare --family`).
+        #[arg(long, default_value_t = aiauv_sim::scenes::SceneFamily::Default)]
+        family: aiauv_sim::scenes::SceneFamily,
+        /// Method: baseline, paper, predicted, filter, filter-baseline, filter-thrusters,
+        /// robust or robust-thrusters.
         #[arg(long, default_value = "filter")]
         method: String,
+        #[command(flatten)]
+        filter: FilterArgs,
     },
     /// Monte Carlo sweeps of a study file: `sweep STUDY --out DIR` (optionally one
     /// `--shard i/N`), `sweep merge DIR`, `sweep slurm STUDY --shards N`.
@@ -257,18 +249,63 @@ fn export(what: ExportKind) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-fn scene(seed: u64, index: u64, method: &str) -> Result<ExitCode> {
+/// The safety filter of `compare`'s filtered methods (and of the scene `aiauv scene` prints).
+#[derive(clap::Args, Debug, Clone)]
+struct FilterArgs {
+    /// The filter's α₁ = α₂ (1/s).
+    #[arg(long, default_value_t = 5.0)]
+    pub alpha: f64,
+    /// The clearance (m) the filter keeps.
+    #[arg(long, default_value_t = 0.02)]
+    pub clearance: f64,
+    /// The filter's bound w̄ on the model mismatch (rad/s², every joint).
+    #[arg(long, default_value_t = 0.0)]
+    pub w_bar: f64,
+    /// The robust methods' range μ₋,μ₊ of the true inertia over the controller's estimate
+    /// (the scenes' estimate M̂ = 0.5 M is μ = 2).
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
+    pub inertia_range: Vec<f64>,
+    /// The robust methods' range δ₋,δ₊ of the true drag over the estimate (D̂ = 0.5 D: δ = 2).
+    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
+    pub drag_range: Vec<f64>,
+    /// The robust methods' braking rows: the fraction of each row's braking capacity whose
+    /// braking distance it keeps (0: none).
+    #[arg(long, default_value_t = 0.5)]
+    pub braking: f64,
+}
+
+impl FilterArgs {
+    /// The filter these flags describe.
+    fn spec(&self) -> aiauv_sim::FilterSpec {
+        aiauv_sim::FilterSpec {
+            alpha: [self.alpha, self.alpha],
+            clearance: self.clearance,
+            w_bar: aiauv_sim::PerJoint::Scalar(self.w_bar),
+            uncertainty: aiauv_sim::UncertaintySpec {
+                inertia: [self.inertia_range[0], self.inertia_range[1]],
+                drag: [self.drag_range[0], self.drag_range[1]],
+                thrust: 0.0,
+            },
+            braking: (self.braking > 0.0).then_some(self.braking),
+            ..aiauv_sim::FilterSpec::default()
+        }
+    }
+}
+
+fn scene(
+    seed: u64,
+    index: u64,
+    family: aiauv_sim::scenes::SceneFamily,
+    method: &str,
+    filter: &FilterArgs,
+) -> Result<ExitCode> {
     use aiauv_sim::compare::{AvoidMethod, compare_template};
-    let m = AvoidMethod::ALL
-        .into_iter()
-        .find(|m| m.name() == method)
-        .with_context(|| {
-            format!(
-                "no method {method:?}; methods: baseline, paper, predicted, filter, filter-baseline, filter-thrusters"
-            )
-        })?;
-    let s = aiauv_sim::scenes::random_scene(&compare_template(), seed, index)?;
-    emit(&m.apply(&s, &aiauv_sim::FilterSpec::default()).to_toml())?;
+    let m = AvoidMethod::from_name(method).with_context(|| {
+        let names: Vec<_> = AvoidMethod::ALL.iter().map(|m| m.name()).collect();
+        format!("no method {method:?}; methods: {}", names.join(", "))
+    })?;
+    let s = aiauv_sim::scenes::family_scene(&compare_template(), family, seed, index)?;
+    emit(&m.apply(&s, &filter.spec()).to_toml())?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -714,39 +751,27 @@ fn main() -> ExitCode {
         Command::Scene {
             seed,
             index,
+            family,
             method,
-        } => scene(seed, index, &method),
+            filter,
+        } => scene(seed, index, family, &method, &filter),
         Command::Reproduce { out, force } => reproduce(&out, force),
         Command::Compare {
             scenes,
             seed,
+            family,
             predicted,
-            alpha,
-            clearance,
-            w_bar,
-            inertia_range,
-            drag_range,
-            braking,
+            filter,
             out,
             force,
             resume,
             max_scenes,
             max_memory_mb,
         } => compare::run(&compare::Request {
-            filter: aiauv_sim::FilterSpec {
-                alpha: [alpha, alpha],
-                clearance,
-                w_bar: aiauv_sim::PerJoint::Scalar(w_bar),
-                uncertainty: aiauv_sim::UncertaintySpec {
-                    inertia: [inertia_range[0], inertia_range[1]],
-                    drag: [drag_range[0], drag_range[1]],
-                    thrust: 0.0,
-                },
-                braking: (braking > 0.0).then_some(braking),
-                ..aiauv_sim::FilterSpec::default()
-            },
+            filter: filter.spec(),
             scenes,
             seed,
+            family,
             predicted,
             target: &out,
             force,

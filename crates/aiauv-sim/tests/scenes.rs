@@ -125,3 +125,146 @@ fn comparison_is_deterministic_and_counted() {
         assert!(row.kept_margin.low <= row.kept_margin.value);
     }
 }
+
+mod families {
+    use aiauv_sim::compare::compare_template;
+    use aiauv_sim::scenes::{
+        START_CLEARANCE, SceneFamily, family_scene, least_clearance, random_scene,
+    };
+    use aiauv_sim::{MotionSpec, ShapeSpec, prepare};
+
+    const SCENES: u64 = 12;
+
+    /// Every family: seeded, valid, the start at least `START_CLEARANCE` clear, its name in the
+    /// scene's name, and no scene shared with another family of the same seed.
+    #[test]
+    fn every_family_is_seeded_valid_and_clear_at_the_start() {
+        let t = compare_template();
+        let q0 = prepare(&t).unwrap().q0;
+        let mut seen: Vec<(SceneFamily, Vec<aiauv_sim::ObstacleSpec>)> = Vec::new();
+        for f in SceneFamily::ALL {
+            assert_eq!(f.name().parse::<SceneFamily>().unwrap(), f);
+            for k in 0..SCENES {
+                let a = family_scene(&t, f, 11, k).unwrap();
+                assert_eq!(a, family_scene(&t, f, 11, k).unwrap(), "{f} scene {k}");
+                prepare(&a).unwrap();
+                let c = least_clearance(&a, &q0, 0.0).unwrap();
+                assert!(c >= START_CLEARANCE, "{f} scene {k} starts {c} m clear");
+                if f != SceneFamily::Default {
+                    assert!(a.name.contains(f.name()), "{}", a.name);
+                }
+                assert!(
+                    !seen.iter().any(|(g, o)| *g != f && *o == a.obstacles),
+                    "{f} scene {k} is a scene of another family"
+                );
+                seen.push((f, a.obstacles));
+            }
+        }
+        let e = "warm".parse::<SceneFamily>().unwrap_err();
+        assert!(e.contains("warm") && e.contains("squeeze"), "{e}");
+    }
+
+    /// The default family is the generator of earlier versions: `random_scene` draws it.
+    #[test]
+    fn the_default_family_is_random_scene() {
+        let t = compare_template();
+        for k in 0..SCENES {
+            assert_eq!(
+                family_scene(&t, SceneFamily::Default, 2027, k).unwrap(),
+                random_scene(&t, 2027, k).unwrap()
+            );
+        }
+    }
+
+    fn speed(m: &MotionSpec) -> f64 {
+        match m {
+            MotionSpec::ConstantVelocity { velocity: v } => {
+                (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+            }
+            _ => panic!("{m:?} is not a constant velocity"),
+        }
+    }
+
+    fn centre(s: &ShapeSpec) -> [f64; 3] {
+        match s {
+            ShapeSpec::Sphere { centre, .. } => *centre,
+            _ => panic!("{s:?} is not a ball"),
+        }
+    }
+
+    /// Each family draws what its documentation says, measured on the scenes it returns.
+    #[test]
+    fn each_family_draws_its_distribution() {
+        let t = compare_template();
+        let p = prepare(&t).unwrap();
+        let (q0, qd) = (p.q0.clone(), p.q_d0());
+        for k in 0..SCENES {
+            let fast = family_scene(&t, SceneFamily::Fast, 5, k).unwrap();
+            assert_eq!(fast.obstacles.len(), 1);
+            let v = speed(&fast.obstacles[0].motion);
+            assert!((0.5..=2.0).contains(&v), "fast scene {k}: {v} m/s");
+
+            // A close start: 0.03–0.05 m at t = 0 (bisected to well below a micrometre),
+            // approaching: the clearance a moment later is smaller.
+            let close = family_scene(&t, SceneFamily::Close, 5, k).unwrap();
+            let c0 = least_clearance(&close, &q0, 0.0).unwrap();
+            assert!(
+                (START_CLEARANCE - 1e-9..=0.05 + 1e-9).contains(&c0),
+                "close scene {k}: {c0} m"
+            );
+            let c1 = least_clearance(&close, &q0, 0.05).unwrap();
+            assert!(c1 < c0, "close scene {k} does not approach: {c0} → {c1}");
+
+            // Two jaws moving towards each other along one axis.
+            let sq = family_scene(&t, SceneFamily::Squeeze, 5, k).unwrap();
+            assert_eq!(sq.obstacles.len(), 2);
+            let vel = |o: &aiauv_sim::ObstacleSpec| match o.motion {
+                MotionSpec::ConstantVelocity { velocity } => velocity,
+                _ => panic!(),
+            };
+            let (a, b) = (
+                centre(&sq.obstacles[0].shape),
+                centre(&sq.obstacles[1].shape),
+            );
+            let (va, vb) = (vel(&sq.obstacles[0]), vel(&sq.obstacles[1]));
+            let dot = |x: [f64; 3], y: [f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+            let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+            assert!(dot(va, ab) > 0.0 && dot(vb, ab) < 0.0, "squeeze scene {k}");
+            let cos =
+                dot(va, vb) / (speed(&sq.obstacles[0].motion) * speed(&sq.obstacles[1].motion));
+            assert!((cos + 1.0).abs() < 1e-12, "squeeze scene {k}: cos {cos}");
+
+            // The seabed within 0.05 m of the straight sweep (0.03 m or more at the start).
+            let sb = family_scene(&t, SceneFamily::Seabed, 5, k).unwrap();
+            let mut bed = sb.clone();
+            bed.obstacles.retain(|o| o.name == "seabed");
+            assert_eq!(bed.obstacles.len(), 1);
+            let least = (0..=8)
+                .map(|s| {
+                    let l = f64::from(s) / 8.0;
+                    let q: Vec<f64> = q0.iter().zip(&qd).map(|(a, b)| a + l * (b - a)).collect();
+                    least_clearance(&bed, &q, 0.0).unwrap()
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                (-1e-12..=0.05 + 1e-12).contains(&least),
+                "seabed scene {k}: {least} m"
+            );
+
+            let acc = family_scene(&t, SceneFamily::Accelerating, 5, k).unwrap();
+            assert!(matches!(
+                acc.obstacles[0].motion,
+                MotionSpec::Periodic { .. } | MotionSpec::Waypoints { .. }
+            ));
+
+            let clutter = family_scene(&t, SceneFamily::Clutter, 5, k).unwrap();
+            assert!((5..=10).contains(&clutter.obstacles.len()));
+            assert!(
+                clutter
+                    .obstacles
+                    .iter()
+                    .all(|o| o.motion == MotionSpec::Static)
+            );
+        }
+    }
+}

@@ -32,6 +32,8 @@ pub struct Request<'a> {
     pub seed: u64,
     /// Scenes of the predicted search.
     pub predicted: u64,
+    /// The family of the scenes.
+    pub family: aiauv_sim::scenes::SceneFamily,
     /// Output directory.
     pub target: &'a Path,
     /// Replace whatever is there.
@@ -48,7 +50,7 @@ pub struct Request<'a> {
 fn identity(spec: &CompareSpec) -> String {
     serde_json::json!({
         "aiauv": env!("CARGO_PKG_VERSION"), "scenes": spec.scenes, "seed": spec.seed,
-        "predicted": spec.predicted, "filter": spec.filter,
+        "predicted": spec.predicted, "filter": spec.filter, "family": spec.family,
     })
     .to_string()
 }
@@ -61,6 +63,7 @@ pub fn run(q: &Request) -> Result<ExitCode> {
         scenes: q.scenes,
         seed: q.seed,
         predicted: q.predicted.min(q.scenes),
+        family: q.family,
     };
     let threads = rayon::current_num_threads();
     let e = spec.check_size(threads, q.max_scenes, q.max_memory_mb)?;
@@ -90,7 +93,7 @@ pub fn run(q: &Request) -> Result<ExitCode> {
     } else {
         Vec::new()
     };
-    let subject = format!("seed {}", spec.seed);
+    let subject = format!("seed {}, family {}", spec.seed, spec.family);
     let dir = OutputDir::prepare(q.target, Origin::new("compare", &subject), q.force)?;
     let out = dir.path();
     let journal = Journal::create(&out.join(JOURNAL), &name, &done)?;
@@ -115,8 +118,8 @@ pub fn run(q: &Request) -> Result<ExitCode> {
     let md = markdown(&spec, &rows, &runs);
     write_atomic(&out.join("table.md"), md.as_bytes())?;
     let json = serde_json::to_string_pretty(&serde_json::json!({
-        "scenes": spec.scenes, "seed": spec.seed, "predicted_scenes": spec.predicted,
-        "filter": spec.filter, "d_safe": spec.filter.clearance,
+        "scenes": spec.scenes, "seed": spec.seed, "family": spec.family,
+        "predicted_scenes": spec.predicted, "filter": spec.filter, "d_safe": spec.filter.clearance,
         "margin_tolerance": MARGIN_TOLERANCE, "interval": "Wilson score, 95 %",
         "methods": rows, "runs": runs,
     }))?;
@@ -194,7 +197,7 @@ fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> Stri
         )
     };
     let mut s = format!(
-        "# Avoidance methods on {} random scenes (seed {})\n\n\
+        "# Avoidance methods on {} random scenes of the `{}` family (seed {})\n\n\
          Case 2 on the AIAUV (M̂ = 0.5 M, D̂ = 0.5 D), capsule links, joint torques limited to 150 N·m, 20 s; \
          {predicted}.\n\n\
          Filter: α₁ = {} 1/s, α₂ = {} 1/s, clearance d_safe = {d} m, w̄ = {} rad/s²; the robust methods' rows \
@@ -206,6 +209,7 @@ fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> Stri
          | method | scenes | safe | collision-free | margin kept | joints within barriers | never saturated | converged | collision-free, unsaturated, converged |\n\
          |---|---|---|---|---|---|---|---|---|\n",
         spec.scenes,
+        spec.family,
         spec.seed,
         f.alpha[0],
         f.alpha[1],

@@ -3,7 +3,7 @@
 //! Each run is scored against the comparison's clearance `d_safe` (the filter's): *safe* means
 //! it ran to the end with no contact, no joint past its barrier, its closest approach at least
 //! `d_safe − 1 mm` (the margin kept) and no command the plant had to clip. Scenes are drawn one
-//! at a time ([`crate::scenes::random_scene`], independent streams), the runs go in parallel,
+//! at a time ([`crate::scenes::family_scene`], independent streams, in a family), the runs go in parallel,
 //! and each finished run can be journaled ([`Journal`]) so that an interrupted comparison
 //! resumes to the same result.
 
@@ -15,7 +15,7 @@ pub use journal::{CompareError, Journal, parse_runs, read_journal, runs_csv};
 pub use score::{MARGIN_TOLERANCE, run_base_drift};
 pub use table::{MethodRow, Share, aggregate};
 
-use crate::scenes::random_scene;
+use crate::scenes::{SceneFamily, family_scene};
 use crate::spec::{FilterSpec, PerJoint, Scenario};
 use serde::{Deserialize, Serialize};
 
@@ -204,6 +204,8 @@ pub struct CompareSpec {
     pub seed: u64,
     /// Scenes the predicted search runs on (the first ones).
     pub predicted: u64,
+    /// The family the scenes are drawn from.
+    pub family: SceneFamily,
 }
 
 /// Bytes one run takes until the outputs are written: its record, its line of `runs.csv` and its
@@ -335,7 +337,7 @@ pub fn compare_runs(
             if todo.is_empty() || stop() {
                 return Ok(Vec::new());
             }
-            let scene = random_scene(&spec.template, spec.seed, k)?;
+            let scene = family_scene(&spec.template, spec.family, spec.seed, k)?;
             todo.par_iter()
                 .filter_map(|&m| {
                     if stop() {
@@ -381,6 +383,7 @@ pub fn compare(
         scenes,
         seed,
         predicted,
+        family: SceneFamily::Default,
     };
     Ok(compare_runs(&spec, &[], &|_| Ok(()))?.runs)
 }

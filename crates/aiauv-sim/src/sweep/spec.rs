@@ -66,7 +66,7 @@ pub struct ParamSpec {
     pub grid: Option<GridSpec>,
 }
 
-/// `[scenes]`: every run gets random obstacles ([`random_scene`]) in place of the base's. The
+/// `[scenes]`: every run gets random obstacles ([`crate::scenes::family_scene`]) in place of the base's. The
 /// scene index is the run's replicate: every grid cell draws from the same scene stream, and
 /// sees the same scenes where the swept fields do not change which draws are clear of the start
 /// and the goal (the barrier weights, the estimates; not the link shape or the goal).
@@ -76,6 +76,13 @@ pub struct ScenesSpec {
     /// Seed of the scenes (default: the study's seed).
     #[serde(default)]
     pub seed: Option<u64>,
+    /// The family the scenes are drawn from (default `default`).
+    #[serde(default = "default_family")]
+    pub family: crate::scenes::SceneFamily,
+}
+
+fn default_family() -> crate::scenes::SceneFamily {
+    crate::scenes::SceneFamily::Default
 }
 
 /// `[report]`: the outcome plotted against every swept parameter.

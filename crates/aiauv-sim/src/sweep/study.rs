@@ -15,15 +15,16 @@
 //! uniform = [0.3, 1.7]          # or normal = { mean, std, low, high }, log-uniform = [a, b],
 //!                               # choice = [..], grid = [..] or grid = { low, high, count }
 //!
-//! [scenes]                      # random obstacle scenes (scenes::random_scene), optional
+//! [scenes]                      # random obstacle scenes (scenes::family_scene), optional
 //! seed = 7
+//! family = "squeeze"            # default, fast, close, squeeze, seabed, accelerating, clutter
 //! ```
 
 use super::dist::Dist;
 use super::error::{StudyProblem, SweepError};
 use super::path::FieldPath;
 use super::spec::{StudySpec, apply_set, check_outcome_and_size, parse_params};
-use crate::scenes::random_scene;
+use crate::scenes::family_scene;
 use crate::{BUILTIN, Scenario, prepare};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -304,8 +305,13 @@ impl Study {
             .map_err(|m| problem(field(), format!("({}) {m}", describe(&values))))?;
         scenario.name = format!("{}-run{run}", self.spec.name);
         if let Some(sc) = &self.spec.scenes {
-            scenario = random_scene(&scenario, sc.seed.unwrap_or(self.spec.seed), replicate)
-                .map_err(|e| problem(field(), format!("({}) {e}", describe(&values))))?;
+            scenario = family_scene(
+                &scenario,
+                sc.family,
+                sc.seed.unwrap_or(self.spec.seed),
+                replicate,
+            )
+            .map_err(|e| problem(field(), format!("({}) {e}", describe(&values))))?;
             scenario.name = format!("{}-run{run}", self.spec.name);
         } else if let Err(e) = prepare(&scenario) {
             return Err(problem(field(), format!("({}) {e}", describe(&values))));
