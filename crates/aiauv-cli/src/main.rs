@@ -263,10 +263,10 @@ struct FilterArgs {
     pub w_bar: f64,
     /// The robust methods' range μ₋,μ₊ of the true inertia over the controller's estimate
     /// (the scenes' estimate M̂ = 0.5 M is μ = 2).
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
+    #[arg(long, value_delimiter = ',', default_values_t = [1.5, 2.5])]
     pub inertia_range: Vec<f64>,
     /// The robust methods' range δ₋,δ₊ of the true drag over the estimate (D̂ = 0.5 D: δ = 2).
-    #[arg(long, value_delimiter = ',', num_args = 2, default_values_t = [1.5, 2.5])]
+    #[arg(long, value_delimiter = ',', default_values_t = [1.5, 2.5])]
     pub drag_range: Vec<f64>,
     /// The robust methods' braking rows: the fraction of each row's braking capacity whose
     /// braking distance it keeps (0: none).
@@ -276,8 +276,21 @@ struct FilterArgs {
 
 impl FilterArgs {
     /// The filter these flags describe.
-    fn spec(&self) -> aiauv_sim::FilterSpec {
-        aiauv_sim::FilterSpec {
+    ///
+    /// # Errors
+    /// A range that is not two numbers, naming the flag.
+    fn spec(&self) -> Result<aiauv_sim::FilterSpec> {
+        for (flag, v) in [
+            ("--inertia-range", &self.inertia_range),
+            ("--drag-range", &self.drag_range),
+        ] {
+            anyhow::ensure!(
+                v.len() == 2,
+                "{flag} takes two numbers, low and high, as in {flag} 1.5,2.5 (got {})",
+                v.len()
+            );
+        }
+        Ok(aiauv_sim::FilterSpec {
             alpha: [self.alpha, self.alpha],
             clearance: self.clearance,
             w_bar: aiauv_sim::PerJoint::Scalar(self.w_bar),
@@ -288,7 +301,7 @@ impl FilterArgs {
             },
             braking: (self.braking > 0.0).then_some(self.braking),
             ..aiauv_sim::FilterSpec::default()
-        }
+        })
     }
 }
 
@@ -305,7 +318,7 @@ fn scene(
         format!("no method {method:?}; methods: {}", names.join(", "))
     })?;
     let s = aiauv_sim::scenes::family_scene(&compare_template(), family, seed, index)?;
-    emit(&m.apply(&s, &filter.spec()).to_toml())?;
+    emit(&m.apply(&s, &filter.spec()?).to_toml())?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -767,17 +780,19 @@ fn main() -> ExitCode {
             resume,
             max_scenes,
             max_memory_mb,
-        } => compare::run(&compare::Request {
-            filter: filter.spec(),
-            scenes,
-            seed,
-            family,
-            predicted,
-            target: &out,
-            force,
-            resume,
-            max_scenes,
-            max_memory_mb,
+        } => filter.spec().and_then(|filter| {
+            compare::run(&compare::Request {
+                filter,
+                scenes,
+                seed,
+                family,
+                predicted,
+                target: &out,
+                force,
+                resume,
+                max_scenes,
+                max_memory_mb,
+            })
         }),
     };
     match result {

@@ -275,7 +275,41 @@ fn scene_prints_a_runnable_scene_of_the_comparison() {
     assert!(s.filter.is_some() && !s.obstacles.is_empty());
     let bad = aiauv(&["scene", "--method", "magic"]);
     assert_eq!(bad.status.code(), Some(2));
-    assert!(stderr(&bad).contains("filter-baseline"), "{}", stderr(&bad));
+    assert!(
+        stderr(&bad).contains("robust-thrusters"),
+        "{}",
+        stderr(&bad)
+    );
+}
+
+/// A scene of a family, with the robust method's filter as `compare` runs it (the same flags and
+/// defaults); an unknown family is refused naming the families.
+#[test]
+fn scene_prints_a_scene_of_a_family_with_compares_filter() {
+    let args = [
+        "scene", "--family", "clutter", "--seed", "3", "--index", "2",
+    ];
+    let o = aiauv(&[&args[..], &["--method", "robust-thrusters"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = aiauv_sim::Scenario::from_toml(&String::from_utf8_lossy(&o.stdout)).unwrap();
+    assert!(
+        s.name.contains("clutter") && s.obstacles.len() >= 5,
+        "{}",
+        s.name
+    );
+    let f = s.filter.unwrap();
+    assert!(f.thrusters && f.braking == Some(0.5));
+    assert_eq!(f.uncertainty.inertia, [1.5, 2.5]);
+    let o = aiauv(&[&args[..], &["--method", "robust", "--inertia-range", "1,3"]].concat());
+    let s = aiauv_sim::Scenario::from_toml(&String::from_utf8_lossy(&o.stdout)).unwrap();
+    assert_eq!(s.filter.unwrap().uncertainty.inertia, [1.0, 3.0]);
+    let bad = aiauv(&["compare", "--family", "warm"]);
+    assert_eq!(bad.status.code(), Some(2));
+    let e = stderr(&bad);
+    assert!(
+        e.contains("warm") && e.contains("squeeze") && e.contains("accelerating"),
+        "{e}"
+    );
 }
 
 /// A reader that closes the pipe early ends the program quietly.

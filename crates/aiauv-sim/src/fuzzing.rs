@@ -22,6 +22,9 @@ use std::time::Instant;
 /// Simulated time of a checked run (s).
 pub const RUN_SECONDS: f64 = 0.1;
 
+/// Wall-clock budget of a checked run's simulation (s): [`SimulationSpec::max_wall_seconds`](crate::SimulationSpec::max_wall_seconds).
+pub const RUN_WALL_SECONDS: f64 = 15.0;
+
 /// Wall-clock bound of one check (s).
 pub const TIME_BOUND_S: f64 = 60.0;
 
@@ -65,6 +68,12 @@ fn shorten(s: &mut Scenario) {
         sim.dt_out = sim.t_end;
     }
     sim.max_steps = sim.max_steps.min(20_000);
+    // The run's own budget, well inside the check's bound: a mutation that makes every step
+    // slow (a relaxed program at every evaluation, say) ends in a typed stop, not in a check
+    // that outlasts its bound on a loaded machine.
+    sim.max_wall_seconds = Some(sim.max_wall_seconds.map_or(RUN_WALL_SECONDS, |w| {
+        if w > 0.0 { w.min(RUN_WALL_SECONDS) } else { w }
+    }));
     if let Some(r) = sim.controller_rate.as_mut() {
         *r = r.min(2_000.0);
     }

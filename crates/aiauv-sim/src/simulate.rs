@@ -124,7 +124,9 @@ fn run_loop<S: Observed>(
         divergence_limit: sim.divergence_limit,
         rate,
         report: crate::progress::observed().then_some(sim.t_end),
-        deadline: None,
+        deadline: sim.max_wall_seconds.and_then(|s| {
+            std::time::Instant::now().checked_add(std::time::Duration::try_from_secs_f64(s).ok()?)
+        }),
     };
     let period = limits.rate.map_or(sim.t_end, |r| 1.0 / r);
     let mut failure = None;

@@ -111,6 +111,32 @@ fn a_mass_matrix_estimate_near_zero_ends_in_a_typed_stop_with_the_output_kept() 
     assert!(last.iter().all(|v| v.is_finite() || v.is_nan()));
 }
 
+/// `simulation.max_wall_seconds`: a run past its wall-clock budget stops with the typed
+/// `time-budget` stop and keeps the samples it computed; without the budget the same run
+/// completes; a budget that is not positive is refused naming the field.
+#[test]
+fn a_run_past_its_wall_clock_budget_stops_typed_with_its_samples() {
+    let mut s = Scenario::paper_case2();
+    s.simulation.t_end = 3.0;
+    let whole = run(&s).unwrap();
+    assert!(whole.failure.is_none());
+    // A budget far below what the run takes (tens of milliseconds here at the least).
+    s.simulation.max_wall_seconds = Some(1e-4);
+    let out = run(&s).unwrap();
+    let f = out.failure.expect("it stops at its budget");
+    assert!(matches!(f, SimError::OverBudget { .. }), "{f}");
+    assert_eq!(f.kind(), "time-budget");
+    assert!(f.time() < 3.0);
+    assert_eq!(out.summary.samples, out.trajectory.len());
+    assert!(out.trajectory.len() >= 1 && out.trajectory.len() < whole.trajectory.len());
+    // The samples it kept are those of the whole run.
+    let k = out.trajectory.len() - 1;
+    assert_eq!(out.trajectory.row(k), whole.trajectory.row(k));
+    s.simulation.max_wall_seconds = Some(-1.0);
+    let e = run(&s).unwrap_err().to_string();
+    assert!(e.contains("simulation.max_wall_seconds"), "{e}");
+}
+
 #[test]
 fn a_long_run_past_the_output_limit_is_refused_before_it_starts_with_the_estimate() {
     let mut s = Scenario::paper_case1();

@@ -24,6 +24,8 @@ pub struct SimSettings {
     pub xi_integrator: XiIntegrator,
     /// The sampled-data controller's fall-back, if any.
     pub fallback: Option<aiauv_control::Fallback>,
+    /// Wall-clock budget (s) of the simulation, if any.
+    pub max_wall_seconds: Option<f64>,
 }
 
 impl SimSettings {
@@ -91,6 +93,9 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
     if adaptive {
         p.positive("simulation.xi_tolerance", sim.xi_tolerance);
     }
+    if let Some(w) = sim.max_wall_seconds {
+        p.positive("simulation.max_wall_seconds", w);
+    }
     if let Some(k) = sim.fallback {
         p.positive("simulation.fallback", k);
     }
@@ -120,6 +125,7 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
         max_steps: sim.max_steps,
         divergence_limit: sim.divergence_limit,
         controller_rate: sim.controller_rate,
+        max_wall_seconds: sim.max_wall_seconds,
     }
 }
 

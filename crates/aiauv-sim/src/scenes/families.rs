@@ -26,9 +26,9 @@ pub enum SceneFamily {
     /// One ball (radius 0.04–0.08 m) whose surface starts 0.03–0.05 m from a link at t = 0,
     /// moving at 0.05–0.2 m/s towards that link's centre.
     Close,
-    /// Two balls (radius 0.05–0.08 m) on opposite sides of a swept link centre, 0.1–0.2 m from
-    /// it along a horizontal-ish axis, both moving towards it at 0.05–0.2 m/s (arrival 1–5 s
-    /// apart by at most 0.5 s).
+    /// Two balls (radius 0.05–0.08 m) on opposite sides of a swept link centre along an axis of
+    /// uniform heading and flattened pitch, both moving towards it at 0.05–0.2 m/s and reaching
+    /// it 1–5 s in (the two arrivals at most 0.5 s apart).
     Squeeze,
     /// A seabed whose clearance to the straight joint-space sweep from start to goal is
     /// 0–0.05 m (0.03 m or more at the start), and a crossing ball as in `default`.
@@ -336,7 +336,7 @@ fn squeeze(sweep: &Sweep<'_>, r: &mut Stream) -> Vec<ObstacleSpec> {
         .map(|(k, side)| {
             let (speed, radius) = (r.uniform(0.05, 0.2), r.uniform(0.05, 0.08));
             let arrive = t + r.uniform(-0.5, 0.5);
-            let start = target + axis * side * (r.uniform(0.1, 0.2) + speed * arrive);
+            let start = target + axis * side * (speed * arrive);
             obstacle(
                 format!("jaw{}", k + 1),
                 ball(start, radius),

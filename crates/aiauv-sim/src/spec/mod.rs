@@ -307,6 +307,12 @@ pub struct SimulationSpec {
         skip_serializing_if = "is_default_max_memory_mb"
     )]
     pub max_memory_mb: f64,
+    /// Wall-clock budget (s) of the simulation of one run: past it the run stops with the
+    /// typed stop `time-budget` and keeps what it computed (none: no budget). A study's guard
+    /// against a parameter combination that makes every step slow; the result then depends on
+    /// the machine.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_wall_seconds: Option<f64>,
 }
 
 /// Default of [`SimulationSpec::max_output_mb`].
@@ -376,6 +382,7 @@ impl Default for SimulationSpec {
             fallback: None,
             max_output_mb: DEFAULT_MAX_OUTPUT_MB,
             max_memory_mb: DEFAULT_MAX_MEMORY_MB,
+            max_wall_seconds: None,
         }
     }
 }

@@ -859,6 +859,13 @@ pub const FIELDS: &[FieldDoc] = &[
         "> 0",
     ),
     f(
+        "simulation.max_wall_seconds",
+        "Wall-clock budget of one run's simulation: past it the run stops (`time-budget`) and keeps what it computed",
+        "s",
+        "none",
+        "> 0",
+    ),
+    f(
         "simulation.xi_tolerance",
         "Relative tolerance of the adaptive ξ integrator",
         "1",
@@ -1068,6 +1075,7 @@ mod tests {
             ..crate::FilterSpec::default()
         });
         s.simulation.fallback = Some(2.0);
+        s.simulation.max_wall_seconds = Some(600.0);
         s.station = Some(crate::StationSpec {
             hold_position: Some([0.0; 3]),
             hold_orientation: Some([1.0, 0.0, 0.0, 0.0]),
