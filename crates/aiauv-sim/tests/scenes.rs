@@ -268,3 +268,62 @@ mod families {
         }
     }
 }
+
+/// McNemar's exact p-value against the binomial sum in integers, and the paired counts of
+/// constructed runs.
+#[test]
+fn paired_comparisons_count_discordant_scenes_and_test_them_exactly() {
+    use aiauv_sim::compare::{Paired, paired};
+    let exact = |n: u64, k: u64| -> f64 {
+        let c =
+            |n: u64, i: u64| (0..i).fold(1u128, |a, j| a * u128::from(n - j) / u128::from(j + 1));
+        let tail: u128 = (0..=k).map(|i| c(n, i)).sum();
+        (2.0 * tail as f64 / 2f64.powi(n as i32)).min(1.0)
+    };
+    for n in 0..60u64 {
+        for k in 0..=n {
+            let p = Paired {
+                a: AvoidMethod::Robust,
+                b: AvoidMethod::Filter,
+                scenes: n as usize,
+                only_a: k as usize,
+                only_b: (n - k) as usize,
+                both: 0,
+            };
+            let want = if n == 0 { 1.0 } else { exact(n, k.min(n - k)) };
+            assert!(
+                (p.p_value() - want).abs() <= 1e-14 * want.max(1e-300),
+                "n {n} k {k}: {} vs {want}",
+                p.p_value()
+            );
+        }
+    }
+    // 1 of 10 discordant scenes one way: 2 (1 + 10) / 2¹⁰.
+    let ten = Paired {
+        a: AvoidMethod::Robust,
+        b: AvoidMethod::Filter,
+        scenes: 10,
+        only_a: 9,
+        only_b: 1,
+        both: 0,
+    };
+    assert_eq!(ten.p_value(), 22.0 / 1024.0);
+    // Runs of three scenes: safe with A only, with B only, with both; a fourth scene only A ran.
+    let t = compare_template();
+    let one = compare(&t, &FilterSpec::default(), 1, 4, 0).unwrap();
+    let pick = |m: AvoidMethod| one.iter().find(|r| r.method == m).unwrap().clone();
+    let mut runs = Vec::new();
+    for (scene, (sa, sb)) in [(true, false), (false, true), (true, true)]
+        .into_iter()
+        .enumerate()
+    {
+        let (mut a, mut b) = (pick(AvoidMethod::Robust), pick(AvoidMethod::Filter));
+        (a.scene, a.safe, b.scene, b.safe) = (scene as u64, sa, scene as u64, sb);
+        runs.extend([a, b]);
+    }
+    let mut lone = pick(AvoidMethod::Robust);
+    lone.scene = 3;
+    runs.push(lone);
+    let p = paired(&runs, AvoidMethod::Robust, AvoidMethod::Filter);
+    assert_eq!((p.scenes, p.only_a, p.only_b, p.both), (3, 1, 1, 1));
+}

@@ -121,7 +121,9 @@ pub fn run(q: &Request) -> Result<ExitCode> {
         "scenes": spec.scenes, "seed": spec.seed, "family": spec.family,
         "predicted_scenes": spec.predicted, "filter": spec.filter, "d_safe": spec.filter.clearance,
         "margin_tolerance": MARGIN_TOLERANCE, "interval": "Wilson score, 95 %",
-        "methods": rows, "runs": runs,
+        "methods": rows,
+        "paired": aiauv_sim::compare::PAIRS.map(|(a, b)| aiauv_sim::compare::paired(&runs, a, b)),
+        "runs": runs,
     }))?;
     write_atomic(&out.join("table.json"), json.as_bytes())?;
     write_atomic(&out.join("runs.csv"), runs_csv(&runs).as_bytes())?;
@@ -259,6 +261,29 @@ fn markdown(spec: &CompareSpec, rows: &[MethodRow], runs: &[CompareRun]) -> Stri
             opt(r.median_peak_torque, 1),
             r.median_wall_time_s,
         );
+    }
+    s.push_str(
+        "\n## Paired, scene by scene\n\n\
+         Scenes safe with one method and not the other (the same scenes; McNemar's exact test on \
+         the discordant scenes):\n\n\
+         | A | B | scenes | safe with A only | safe with B only | safe with both | p |\n\
+         |---|---|---|---|---|---|---|\n",
+    );
+    for (a, b) in aiauv_sim::compare::PAIRS {
+        let p = aiauv_sim::compare::paired(runs, a, b);
+        if p.scenes > 0 {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {:.2e} |",
+                a.name(),
+                b.name(),
+                p.scenes,
+                p.only_a,
+                p.only_b,
+                p.both,
+                p.p_value()
+            );
+        }
     }
     let causes: Vec<&str> = [
         "contact",

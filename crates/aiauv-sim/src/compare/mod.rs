@@ -13,7 +13,7 @@ mod table;
 
 pub use journal::{CompareError, Journal, parse_runs, read_journal, runs_csv};
 pub use score::{MARGIN_TOLERANCE, run_base_drift};
-pub use table::{MethodRow, Share, aggregate};
+pub use table::{MethodRow, PAIRS, Paired, Share, aggregate, paired};
 
 use crate::scenes::{SceneFamily, family_scene};
 use crate::spec::{FilterSpec, PerJoint, Scenario};

@@ -193,3 +193,94 @@ mod tests {
         assert_eq!(Share::wilson(1, 2).percent(), "50.0 % [9.5, 90.5]");
     }
 }
+
+/// Two methods on the same scenes: how many scenes each keeps safe that the other does not
+/// (the discordant pairs of McNemar's test), and the scenes both ran.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct Paired {
+    /// The first method.
+    pub a: AvoidMethod,
+    /// The second method.
+    pub b: AvoidMethod,
+    /// Scenes both methods ran.
+    pub scenes: usize,
+    /// Safe with `a`, not with `b`.
+    pub only_a: usize,
+    /// Safe with `b`, not with `a`.
+    pub only_b: usize,
+    /// Safe with both.
+    pub both: usize,
+}
+
+impl Paired {
+    /// The exact two-sided p-value of McNemar's test on the discordant scenes: under the null
+    /// hypothesis each of the `only_a + only_b` scenes goes either way with probability 1/2, and
+    /// the p-value is twice the binomial tail of the smaller count (at most 1).
+    pub fn p_value(&self) -> f64 {
+        let n = self.only_a + self.only_b;
+        if n == 0 {
+            return 1.0;
+        }
+        let k = self.only_a.min(self.only_b);
+        // Σ_{i ≤ k} C(n, i) / 2ⁿ, by the ratio of consecutive terms (no factorials).
+        let mut term = 0.5f64.powi(n as i32);
+        let mut tail = term;
+        for i in 0..k {
+            term *= (n - i) as f64 / (i + 1) as f64;
+            tail += term;
+        }
+        (2.0 * tail).min(1.0)
+    }
+}
+
+/// The paired comparison of `a` and `b` on the scenes both ran.
+///
+/// ```
+/// use aiauv_sim::compare::{AvoidMethod, paired};
+/// let p = paired(&[], AvoidMethod::Robust, AvoidMethod::Filter);
+/// assert_eq!((p.scenes, p.only_a, p.only_b), (0, 0, 0));
+/// assert_eq!(p.p_value(), 1.0);
+/// ```
+pub fn paired(runs: &[CompareRun], a: AvoidMethod, b: AvoidMethod) -> Paired {
+    use std::collections::BTreeMap;
+    let mut by_scene: BTreeMap<u64, [Option<bool>; 2]> = BTreeMap::new();
+    for r in runs {
+        let slot = if r.method == a {
+            0
+        } else if r.method == b {
+            1
+        } else {
+            continue;
+        };
+        by_scene.entry(r.scene).or_default()[slot] = Some(r.safe);
+    }
+    let mut p = Paired {
+        a,
+        b,
+        scenes: 0,
+        only_a: 0,
+        only_b: 0,
+        both: 0,
+    };
+    for v in by_scene.values() {
+        if let [Some(x), Some(y)] = *v {
+            p.scenes += 1;
+            match (x, y) {
+                (true, true) => p.both += 1,
+                (true, false) => p.only_a += 1,
+                (false, true) => p.only_b += 1,
+                (false, false) => {}
+            }
+        }
+    }
+    p
+}
+
+/// The pairs a comparison reports: each robust method against the filter it makes robust, the
+/// filter against the paper's weights, the thrusters against the joints alone.
+pub const PAIRS: [(AvoidMethod, AvoidMethod); 4] = [
+    (AvoidMethod::RobustThrusters, AvoidMethod::FilterThrusters),
+    (AvoidMethod::Robust, AvoidMethod::FilterBaseline),
+    (AvoidMethod::RobustThrusters, AvoidMethod::Robust),
+    (AvoidMethod::Filter, AvoidMethod::Paper),
+];
