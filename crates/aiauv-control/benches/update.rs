@@ -165,7 +165,32 @@ fn update_n8_with_filter_4_obstacles_and_thrusters(b: divan::Bencher) {
     filtered_update(b, true);
 }
 
+/// The robust filter with the thrusters (case 2's estimates told within μ, δ ∈ [1.5, 2.5],
+/// braking rows at β = 0.5, d_safe = 0.005 m): the rows of `compare`'s robust-thrusters.
+#[divan::bench]
+fn update_n8_with_robust_filter_4_obstacles_and_thrusters(b: divan::Bencher) {
+    filtered_update_with(b, true, true, true);
+}
+
+/// [`update_n8_with_filter_4_obstacles_and_thrusters`] with every row built and every QP solved
+/// cold (the path before the distance screen and warm starts), for comparison in one run.
+#[divan::bench]
+fn update_n8_with_filter_4_obstacles_and_thrusters_every_row_cold(b: divan::Bencher) {
+    filtered_update_with(b, true, false, false);
+}
+
+/// [`update_n8_with_robust_filter_4_obstacles_and_thrusters`] with every row built and every QP
+/// solved cold.
+#[divan::bench]
+fn update_n8_with_robust_filter_4_obstacles_and_thrusters_every_row_cold(b: divan::Bencher) {
+    filtered_update_with(b, true, true, false);
+}
+
 fn filtered_update(b: divan::Bencher, thrusters: bool) {
+    filtered_update_with(b, thrusters, false, true);
+}
+
+fn filtered_update_with(b: divan::Bencher, thrusters: bool, robust: bool, fast: bool) {
     use aiauv_control::ObstacleState;
     use aiauv_model::geometry::Shape;
     use nalgebra::Vector3;
@@ -175,8 +200,17 @@ fn filtered_update(b: divan::Bencher, thrusters: bool) {
             radius: 0.08,
         })
         .collect();
-    let cfg = fixtures::paper_case2_filtered(1e-3, &shapes, thrusters.then_some(50.0));
+    let mut cfg = fixtures::paper_case2_filtered(1e-3, &shapes, thrusters.then_some(50.0));
+    if robust && let Some(f) = cfg.filter.as_mut() {
+        f.uncertainty = aiauv_control::filter::Uncertainty::ratios([1.5, 2.5], [1.5, 2.5]);
+        f.braking = Some(0.5);
+        f.clearance = 0.005;
+    }
     let mut c = Controller::new(cfg, &[]).unwrap();
+    if !fast && let Some(f) = c.filter_mut() {
+        f.set_screening(false);
+        f.set_warm_start(false);
+    }
     let obstacles: Vec<ObstacleState> = shapes
         .iter()
         .map(|s| ObstacleState {

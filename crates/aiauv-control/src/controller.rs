@@ -795,23 +795,6 @@ impl Controller {
             .weights()
             .chain
             .pose_into(m.q, &mut self.filter_pose);
-        let steer = !self.thrust_e.is_empty();
-        let torques = match &mut self.stage {
-            Stage::Torque {
-                model, fl, thrust, ..
-            } if filter.config().torque_limit.is_some() => {
-                fl.affine_map(model, thrust, &mut self.s_map, &mut self.tau0)?;
-                if steer {
-                    fl.thrust_map(model, &mut self.thrust_t);
-                }
-                Some(TorqueMap {
-                    s: &self.s_map,
-                    tau0: &self.tau0,
-                    thrust: &self.thrust_t,
-                })
-            }
-            _ => None,
-        };
         let base = if self.game.weights().obstacles.count() > 0 {
             for (v, o) in self.obstacle_velocity.iter_mut().zip(m.obstacles) {
                 *v = o.velocity;
@@ -835,6 +818,31 @@ impl Controller {
             })
         } else {
             None
+        };
+        let steer = !self.thrust_e.is_empty();
+        let torques = match &mut self.stage {
+            Stage::Torque {
+                model, fl, thrust, ..
+            } if filter.config().torque_limit.is_some() => {
+                fl.affine_map(model, thrust, &mut self.s_map, &mut self.tau0)?;
+                if steer && base.is_some() {
+                    // T from the base's response A and the thruster matrix, both at hand.
+                    crate::filter::thrust_torque_map(
+                        &self.thrust_matrix,
+                        &self.acc_map,
+                        self.n,
+                        &mut self.thrust_t,
+                    );
+                } else if steer {
+                    fl.thrust_map(model, &mut self.thrust_t);
+                }
+                Some(TorqueMap {
+                    s: &self.s_map,
+                    tau0: &self.tau0,
+                    thrust: &self.thrust_t,
+                })
+            }
+            _ => None,
         };
         if !self.error_c.is_empty()
             && let Stage::Torque { model, thrust, .. } = &mut self.stage
@@ -957,6 +965,12 @@ impl Controller {
     /// The safety filter, if any (its report, rows and multipliers of the last call).
     pub fn filter(&self) -> Option<&SafetyFilter> {
         self.filter.as_ref()
+    }
+
+    /// The safety filter, to set how it solves ([`SafetyFilter::set_screening`],
+    /// [`SafetyFilter::set_warm_start`]).
+    pub fn filter_mut(&mut self) -> Option<&mut SafetyFilter> {
+        self.filter.as_mut()
     }
 
     /// The virtual input `v = u (+ w*) + q̈_d` of the last call (`u` the applied input).

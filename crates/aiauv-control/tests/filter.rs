@@ -568,6 +568,13 @@ fn thruster_maps_match_the_forward_dynamics() {
     let (mut s, mut tau0, mut t) = (vec![0.0; 64], vec![0.0; 8], vec![0.0; 8 * m]);
     fl.affine_map(&mut d, &[], &mut s, &mut tau0).unwrap();
     fl.thrust_map(&mut d, &mut t);
+    // T from the base's response (no solve) against T from M̂⁻¹B: measured 2e-14 (relative).
+    let mut t2 = vec![0.0; 8 * m];
+    aiauv_control::filter::thrust_torque_map(&b, &map, 8, &mut t2);
+    let scale = t.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+    for (x, y) in t.iter().zip(&t2) {
+        assert!((x - y).abs() <= 1e-12 * scale, "{x} vs {y}");
+    }
     let delta: Vec<f64> = (0..m)
         .map(|k| 30.0 * ((k as f64) * 2.1 + 0.4).sin())
         .collect();
@@ -654,4 +661,162 @@ fn thruster_inputs_stay_within_their_limits_and_allocate_nothing() {
         }
     });
     assert_eq!(n, 0);
+}
+
+/// Obstacles around the arm of case 2 at `q`: balls beside four link centres (some within
+/// reach, some a metre off), a seabed below the vehicle and a pipe (a capsule, always built).
+fn scene_around(q: &[f64], near: f64) -> Vec<aiauv_model::geometry::Shape> {
+    use aiauv_model::geometry::Shape;
+    use nalgebra::Vector3;
+    let chain = Chain::paper();
+    let mut pose = chain.new_pose();
+    chain.pose_into(q, &mut pose);
+    let mut shapes: Vec<Shape> = [2usize, 4, 6, 8]
+        .iter()
+        .enumerate()
+        .map(|(k, &link)| Shape::Sphere {
+            centre: pose.centres[link] + Vector3::new(0.0, 0.0, near + 0.4 * (k % 2) as f64),
+            radius: 0.06,
+        })
+        .collect();
+    shapes.push(Shape::HalfSpace {
+        point: Vector3::new(0.0, 0.0, -0.45),
+        normal: Vector3::new(0.0, 0.0, 1.0),
+    });
+    shapes.push(Shape::Capsule {
+        a: Vector3::new(-1.0, 0.9, 0.3),
+        b: Vector3::new(2.0, 0.9, 0.3),
+        radius: 0.05,
+    });
+    shapes
+}
+
+/// The filtered updates of two controllers run side by side, one as built (the distance screen
+/// and warm starts), the other with every row built and every QP solved cold (the path before
+/// either): the same commands, thrust and filtered input to the QP's tolerance at every call,
+/// on exact and robust rows (with braking), joints alone and with the thrusters, across states
+/// where rows bind and where they do not. At every call each row of the full program holds at
+/// the screened program's solution: no row that could bind was left out.
+#[test]
+fn the_screen_and_warm_starts_leave_the_commands_unchanged() {
+    use aiauv_control::ObstacleState;
+    use aiauv_control::filter::Uncertainty;
+    use nalgebra::Vector3;
+    let (mut deferred, mut binding, mut warm, mut calls, mut resolves) = (0, 0, 0, 0, 0);
+    let (mut worst, mut tightest): (f64, f64) = (0.0, 0.0);
+    for (case, (thrusters, robust, near)) in [
+        (false, false, 0.16),
+        (true, false, 0.16),
+        (false, true, 0.2),
+        (true, true, 0.2),
+        (true, true, 0.12),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let shapes = scene_around(&fixtures::Q_DESIRED, near);
+        let mut cfg = fixtures::paper_case2_filtered(1e-3, &shapes, thrusters.then_some(50.0));
+        if robust && let Some(f) = cfg.filter.as_mut() {
+            f.uncertainty = Uncertainty::ratios([1.5, 2.5], [1.5, 2.5]);
+            f.braking = Some(0.5);
+            f.clearance = 0.005;
+        }
+        let theta = if robust { 1.0 / 1.5 } else { 1.0 };
+        let mut fast = Controller::new(cfg.clone(), &[]).unwrap();
+        let mut slow = Controller::new(cfg, &[]).unwrap();
+        if let Some(f) = slow.filter_mut() {
+            f.set_screening(false);
+            f.set_warm_start(false);
+        }
+        let obstacles: Vec<ObstacleState> = shapes
+            .iter()
+            .enumerate()
+            .map(|(k, s)| ObstacleState {
+                shape: *s,
+                velocity: Vector3::new(0.1 * (k as f64 - 2.0), -0.2, 0.05 * k as f64),
+            })
+            .collect();
+        for step in 0..300 {
+            let t = step as f64 * 1e-3;
+            let s = step as f64 * 0.02 + case as f64;
+            let q: Vec<f64> = (0..8)
+                .map(|i| fixtures::Q_DESIRED[i] + 0.25 * (s + i as f64).sin())
+                .collect();
+            let qdot: Vec<f64> = (0..8)
+                .map(|i| 0.6 * (1.3 * s + 2.0 * i as f64).cos())
+                .collect();
+            let m = Measurement {
+                obstacles: &obstacles,
+                base_twist: [0.05 * s.sin(), 0.02, -0.03, 0.04, -0.02 * s.cos(), 0.03],
+                ..Measurement::joints(&q, &qdot)
+            };
+            let cf = fast.update(t, &m).unwrap().to_vec();
+            let cs = slow.update(t, &m).unwrap().to_vec();
+            let (ff, fs) = (fast.filter().unwrap(), slow.filter().unwrap());
+            for (a, b) in cf
+                .iter()
+                .chain(fast.thrust())
+                .chain(ff.input())
+                .zip(cs.iter().chain(slow.thrust()).chain(fs.input()))
+            {
+                worst = worst.max((a - b).abs() / (1.0 + b.abs()));
+            }
+            // Every row of the full program at the screened solution.
+            let (u, d) = (ff.input(), ff.thrust_change());
+            for k in 0..fs.rows().len() {
+                let (a, b) = fs.row(k);
+                let t_row = fs.thrust_row(k);
+                let y: f64 = a.iter().zip(u).map(|(x, y)| x * y).sum::<f64>()
+                    + t_row.iter().zip(d).map(|(x, y)| x * y).sum::<f64>();
+                let slack = fs.slacks()[k];
+                // The screen's bound σ̲ ≤ θ₊ (y − b) (θ₊ = 1/μ₋), the rows it left out included.
+                if let Some(sigma) = ff.screen_margin(k) {
+                    assert!(
+                        sigma <= theta * (y - b) + 1e-9 * (1.0 + b.abs()),
+                        "case {case}, step {step}, row {k}: σ̲ = {sigma} > θ₊ (y − b) = {}",
+                        theta * (y - b)
+                    );
+                    tightest = tightest.max(sigma / (theta * (y - b)));
+                }
+                assert!(
+                    y + slack >= b - 1e-7 * (1.0 + b.abs()),
+                    "case {case}, step {step}, row {k} ({:?}): {y} + {slack} < {b}",
+                    fs.rows()[k]
+                );
+            }
+            deferred += ff.rows().len() - ff.rows_built();
+            binding += usize::from(fs.report().active_rows > 0);
+            warm += usize::from(ff.warm_kept());
+            resolves += ff.solves() - 1;
+            calls += 1;
+        }
+    }
+    eprintln!(
+        "worst {worst:e}, σ̲/θ₊(y − b) ≤ {tightest}, {binding} of {calls} binding, \
+         {deferred} deferred, {warm} warm kept, {resolves} re-solves"
+    );
+    // Measured 6.6e-14 at worst (relative); 1341 of 1500 calls with a row binding, 3.2 rows a call
+    // left out (these states jump, so the bound at the last input is loose), 849 re-solves.
+    assert!(
+        worst < 1e-9,
+        "screened and warm vs full and cold: {worst:e}"
+    );
+    // The bound is attained (to rounding) where the base's response alone moves the point.
+    assert!(
+        tightest > 0.0 && tightest <= 1.0 + 1e-12,
+        "σ̲ / θ₊(y − b) at most {tightest}"
+    );
+    // The comparison means something: rows bind, rows are left out, warm starts are kept.
+    assert!(
+        binding * 2 > calls,
+        "{binding} of {calls} calls with a row binding"
+    );
+    assert!(
+        deferred > 2 * calls,
+        "{deferred} rows deferred over {calls} calls"
+    );
+    assert!(
+        warm * 5 > calls,
+        "{warm} of {calls} warm starts kept ({resolves} re-solves)"
+    );
 }

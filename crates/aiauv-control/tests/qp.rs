@@ -218,3 +218,116 @@ fn agrees_with_clarabel() {
     // worst over these 3000 programs.
     assert!(kkt_worst < 5e-14, "{kkt_worst:e}");
 }
+
+/// A program moved a little: `f` and `b` perturbed by `eps` of their scale (a filter's program
+/// from one call to the next).
+fn perturbed(p: &Program, seed: u64, eps: f64) -> Program {
+    let mut r = lcg(seed);
+    let mut q = Program {
+        h: p.h.clone(),
+        f: p.f.clone(),
+        g: p.g.clone(),
+        b: p.b.clone(),
+    };
+    for i in 0..8 {
+        q.f[i] += 20.0 * eps * r();
+    }
+    let rows = q.b.len() - 3;
+    for k in 0..rows {
+        q.b[k] += 30.0 * eps * r();
+        for i in 0..8 {
+            if q.g[k * 11 + i] != 0.0 {
+                q.g[k * 11 + i] += 3.0 * eps * r();
+            }
+        }
+    }
+    q
+}
+
+/// Started from the last program's active set (or from a wrong guess), the solver finds the cold
+/// solve's optimum to rounding, meets the KKT conditions, and keeps most warm starts along a
+/// slowly moving sequence.
+#[test]
+fn warm_starts_find_the_cold_optimum() {
+    let (mut cold, mut warm) = (DenseQp::new(11, 80), DenseQp::new(11, 80));
+    let (mut worst, mut worst_kkt): (f64, f64) = (0.0, 0.0);
+    let (mut kept, mut total, mut cold_iters, mut warm_iters) = (0, 0, 0, 0);
+    for seq in 0..300u64 {
+        let rows = 10 + (seq as usize % 61);
+        let mut p = program(50_000 + seq, rows, [1e6, 1e4, 1e2]);
+        let mut guess: Vec<usize> = Vec::new();
+        for step in 0..20u64 {
+            let zc = cold.solve(&p.h, &p.f, &p.g, &p.b).unwrap().to_vec();
+            cold_iters += cold.iterations();
+            // Every fifth step a wrong guess: rows that are not active (or out of range).
+            if step % 5 == 4 {
+                guess = (0..8)
+                    .map(|k| (k * 7 + step as usize) % (rows + 10))
+                    .collect();
+            }
+            let was_kept = warm.solve_warm(&p.h, &p.f, &p.g, &p.b, &guess).unwrap();
+            warm_iters += warm.iterations();
+            let zw = warm.solution().to_vec();
+            let lam = warm.multipliers()[..p.b.len()].to_vec();
+            let scale = zc.iter().fold(1.0_f64, |a, v| a.max(v.abs()));
+            for i in 0..11 {
+                worst = worst.max((zc[i] - zw[i]).abs() / scale);
+            }
+            worst_kkt = worst_kkt.max(kkt(&p, &zw, &lam));
+            kept += usize::from(was_kept);
+            total += 1;
+            guess = warm.active_rows().to_vec();
+            p = perturbed(&p, seq * 100 + step, 1e-3);
+        }
+    }
+    eprintln!(
+        "warm vs cold {worst:e}, KKT {worst_kkt:e}, {kept} of {total} kept, \
+         {warm_iters} iterations warm against {cold_iters} cold"
+    );
+    // Measured: the same point to 8.6e-11 of its size, KKT 1.4e-10 (rounding amplified by the
+    // weights' spread of 1e6, as in `solutions_meet_the_kkt_conditions`: 6.1e-10 cold); 85 % of
+    // the warm starts kept, 54 % of the cold solves' iterations.
+    assert!(worst < 1e-9, "warm vs cold {worst:e}");
+    assert!(worst_kkt < 1e-8, "KKT {worst_kkt:e}");
+    assert!(
+        kept * 10 > total * 7,
+        "{kept} of {total} warm starts kept ({warm_iters} iterations against {cold_iters} cold)"
+    );
+    assert!(warm_iters < cold_iters, "{warm_iters} vs {cold_iters}");
+}
+
+/// A guess the program cannot take (rows whose multipliers come out negative as equalities)
+/// is dropped: the same optimum; an infeasible program is still
+/// reported as the cold solve reports it.
+#[test]
+fn wrong_guesses_fall_back_to_the_cold_solve() {
+    let mut qp = DenseQp::new(2, 4);
+    // z ≥ (0, 0) from the unconstrained minimum (1, 1): nothing active, but a guess of both rows
+    // forces z to (0, 0) with negative multipliers.
+    let (h, f) = ([1.0, 1.0], [1.0, 1.0]);
+    let g = [1.0, 0.0, 0.0, 1.0];
+    let b = [0.0, 0.0];
+    qp.solve_warm(&h, &f, &g, &b, &[0, 1]).unwrap();
+    assert_eq!(qp.solution(), &[1.0, 1.0]);
+    assert_eq!(qp.multipliers()[..2], [0.0, 0.0]);
+    assert!(qp.active_rows().is_empty());
+    // z1 ≥ 1 and −z1 ≥ 0: infeasible whatever the guess.
+    let g = [1.0, 0.0, -1.0, 0.0];
+    let r = qp.solve_warm(&h, &[0.0, 0.0], &g, &[1.0, 0.0], &[1]);
+    assert!(matches!(r, Err(QpError::Infeasible { .. })), "{r:?}");
+}
+
+#[test]
+fn warm_solving_allocates_nothing() {
+    let p = program(3, 60, [1e6, 1e4, 1e2]);
+    let mut qp = DenseQp::new(11, 80);
+    qp.solve(&p.h, &p.f, &p.g, &p.b).unwrap();
+    let guess = qp.active_rows().to_vec();
+    qp.solve_warm(&p.h, &p.f, &p.g, &p.b, &guess).unwrap();
+    let n = alloc_counter::count(|| {
+        for _ in 0..20 {
+            qp.solve_warm(&p.h, &p.f, &p.g, &p.b, &guess).unwrap();
+        }
+    });
+    assert_eq!(n, 0);
+}

@@ -100,6 +100,22 @@ impl SafetyFilter {
             m: mt,
             rows: m,
             report: FilterReport::default(),
+            screening: true,
+            screens: vec![
+                rows::Screen {
+                    h: 0.0,
+                    hdot: 0.0,
+                    held: 0.0,
+                    slide: 0.0,
+                    base: [0.0; 6],
+                };
+                m
+            ],
+            levers: vec![0.0; m * n],
+            deferred: Vec::with_capacity(m),
+            abar: vec![0.0; 6 + n],
+            built: 0,
+            solves: 0,
             kinds,
             class,
             alpha1,
@@ -108,6 +124,41 @@ impl SafetyFilter {
             n,
             cfg,
         }
+    }
+
+    /// Whether rows that cannot bind are left out (the distance screen, on by default; module
+    /// docs): `false` builds every row at every call, as before the screen. The commands are the
+    /// same to the QP's tolerance either way.
+    pub fn set_screening(&mut self, on: bool) {
+        self.screening = on;
+    }
+
+    /// Whether the QP starts from the last call's active set (on by default): `false` solves
+    /// every call from the unconstrained minimum, as before warm starts. The commands are the
+    /// same to the QP's tolerance either way.
+    pub fn set_warm_start(&mut self, on: bool) {
+        self.program.set_warm_start(on);
+    }
+
+    /// Rows built at the last call (the rest were left out by the screen, and held).
+    pub fn rows_built(&self) -> usize {
+        self.built
+    }
+
+    /// Solves of the program at the last call (more than one when deferred rows had to be built
+    /// after all).
+    pub fn solves(&self) -> usize {
+        self.solves
+    }
+
+    /// Iterations of the last call's last solve of the QP (rows forced, added or dropped).
+    pub fn qp_iterations(&self) -> usize {
+        self.program.iterations()
+    }
+
+    /// Whether the last call's last solve kept its warm start.
+    pub fn warm_kept(&self) -> bool {
+        self.program.warm_kept()
     }
 
     /// The rows, in order.
@@ -174,6 +225,7 @@ impl SafetyFilter {
     /// Forgets the first call: the next one checks `ψ₁(0) ≥ 0` again, from the configured α.
     pub fn reset(&mut self) {
         self.started = false;
+        self.program.forget();
         for (k, a) in self.kinds.iter().zip(&mut self.alpha1) {
             *a = match k {
                 RowKind::Barrier {
@@ -218,54 +270,25 @@ impl SafetyFilter {
         self.g.fill(0.0);
         let first = !self.started;
         self.started = true;
-        let (mut raised, mut outside, mut beyond_braking) = (0, 0, 0);
+        let mut counts = Counts::default();
         self.no_capacity = 0;
         self.braking.invalidate();
+        self.deferred.clear();
+        // The screen needs the base's motion and a previous solution (the first call checks
+        // ψ₁(0) on every row).
+        let screening = self.screening && !first && st.base.is_some();
+        if screening {
+            let (u, d) = (
+                std::mem::take(&mut self.u),
+                std::mem::take(&mut self.thrust),
+            );
+            self.bound_acceleration(st, &u, &d);
+            (self.u, self.thrust) = (u, d);
+        }
         for k in 0..self.rows {
             let kind = self.kinds[k];
-            let geometry = match kind {
-                RowKind::Barrier {
-                    id: MarginId::Pair(p),
-                    ..
-                } => rows::pair_row(w, st, p, self.cfg.clearance, &mut self.jq),
-                RowKind::Barrier {
-                    id: MarginId::Joint(i),
-                    upper,
-                } => {
-                    let sign = if upper { -1.0 } else { 1.0 };
-                    self.jq.fill(0.0);
-                    self.jq[i] = sign;
-                    RowGeometry {
-                        base: [0.0; 6],
-                        kinematic: 0.0,
-                        hdot: sign * st.qdot[i],
-                        h: self.cfg.physical_limit[i] + sign * st.q[i],
-                    }
-                }
-                RowKind::Barrier {
-                    id: MarginId::Obstacle { obstacle, link },
-                    ..
-                } => match &st.base {
-                    Some(base) => rows::obstacle_row(
-                        w,
-                        st,
-                        base,
-                        obstacle,
-                        link,
-                        self.cfg.clearance,
-                        &mut self.jq,
-                    ),
-                    // Without the base's motion the row is void: 0 ≥ −1.
-                    None => {
-                        self.b[k] = -1.0;
-                        self.gains[k] = [0.0; 2];
-                        continue;
-                    }
-                },
-                RowKind::Torque { joint, upper } => {
-                    self.torque_row(k, joint, upper, st, torques);
-                    continue;
-                }
+            match kind {
+                RowKind::Torque { joint, upper } => self.torque_row(k, joint, upper, st, torques),
                 RowKind::Thrust { thruster, upper } => {
                     // ∓δ ≥ −(F ∓ τ_thr,0): the force within ±F.
                     let max = self
@@ -277,51 +300,163 @@ impl SafetyFilter {
                     let sign = if upper { -1.0 } else { 1.0 };
                     self.g[k * nin + n + thruster] = sign;
                     self.b[k] = -max - sign * nominal;
-                    continue;
                 }
-            };
-            let limit = matches!(
-                kind,
                 RowKind::Barrier {
-                    id: MarginId::Joint(_),
+                    id: MarginId::Obstacle { obstacle, link },
                     ..
+                } if screening && self.defer(k, w, st, torques, obstacle, link) => {
+                    self.b[k] = -1.0;
+                    self.gains[k] = [0.0; 2];
                 }
-            );
-            let alpha2 = if limit {
-                self.cfg.limit_alpha[1]
-            } else {
-                self.cfg.alpha[1]
-            };
-            if first {
-                let psi1 = geometry.hdot + self.alpha1[k] * geometry.h;
-                let needed = (-geometry.hdot / geometry.h).min(self.cfg.max_alpha);
-                if psi1 < 0.0 && geometry.h > 0.0 && needed > self.alpha1[k] {
-                    self.alpha1[k] = needed;
-                    raised += 1;
-                }
+                RowKind::Barrier { .. } => self.barrier_row(k, w, st, torques, first, &mut counts),
             }
-            if geometry.h < -1e-9 {
-                outside += 1;
-            }
-            let (k1, k0) = (self.alpha1[k] + alpha2, self.alpha1[k] * alpha2);
-            self.geometry[k] = geometry;
-            self.gains[k] = [k1, k0];
-            self.joints[k * n..(k + 1) * n].copy_from_slice(&self.jq);
-            let model = self.barrier_rhs(k, &geometry, st, k1, k0);
-            let (b, beyond) = self.braking_rhs(k, &geometry, &model, st, torques);
-            self.b[k] = b;
-            beyond_braking += usize::from(beyond);
         }
+        self.built = self.rows - self.deferred.len();
         let rho = self.cfg.slack_weights;
-        let z = self
-            .program
-            .solve(&self.h, &self.f, &self.g, &self.b, &self.class, &rho)?;
+        self.solves = 0;
+        loop {
+            self.solves += 1;
+            self.program
+                .solve(&self.h, &self.f, &self.g, &self.b, &self.class, &rho)?;
+            if self.deferred.is_empty() {
+                break;
+            }
+            if self.program.relaxed() {
+                // Which rows get slack slots depends on every row: the full program, as without
+                // the screen.
+                for i in 0..self.deferred.len() {
+                    let k = self.deferred[i];
+                    self.barrier_row(k, w, st, torques, first, &mut counts);
+                }
+                self.deferred.clear();
+                self.built = self.rows;
+                continue;
+            }
+            // Every deferred row must hold at this solution, for every plant: those the bound
+            // cannot show to hold are built, and the program solved again with them.
+            let z = self.program.solution();
+            self.u.copy_from_slice(&z[..n]);
+            self.thrust.copy_from_slice(&z[n..nin]);
+            let (u, d) = (
+                std::mem::take(&mut self.u),
+                std::mem::take(&mut self.thrust),
+            );
+            self.bound_acceleration(st, &u, &d);
+            (self.u, self.thrust) = (u, d);
+            let mut kept = 0;
+            let mut added = false;
+            for i in 0..self.deferred.len() {
+                let k = self.deferred[i];
+                if self.screen_holds(k) {
+                    self.deferred[kept] = k;
+                    kept += 1;
+                } else {
+                    self.barrier_row(k, w, st, torques, first, &mut counts);
+                    added = true;
+                }
+            }
+            self.deferred.truncate(kept);
+            self.built = self.rows - kept;
+            if !added {
+                break;
+            }
+        }
+        let z = self.program.solution();
         self.u.copy_from_slice(&z[..n]);
         self.thrust.copy_from_slice(&z[n..nin]);
-        self.summarise(u_star, raised, outside);
-        self.report.beyond_braking = beyond_braking;
+        self.summarise(u_star, counts.raised, counts.outside);
+        self.report.beyond_braking = counts.beyond_braking;
         self.report.no_capacity = self.no_capacity;
         Ok(&self.u)
+    }
+
+    /// Barrier row `k` built: its geometry, gains (with `ψ₁(0)` checked at the first call),
+    /// coefficients and robust, braking right-hand side.
+    fn barrier_row(
+        &mut self,
+        k: usize,
+        w: &BarrierWeights,
+        st: &FilterState<'_>,
+        torques: Option<TorqueMap<'_>>,
+        first: bool,
+        counts: &mut Counts,
+    ) {
+        let n = self.n;
+        let nin = n + self.m;
+        let kind = self.kinds[k];
+        let geometry = match kind {
+            RowKind::Barrier {
+                id: MarginId::Pair(p),
+                ..
+            } => rows::pair_row(w, st, p, self.cfg.clearance, &mut self.jq),
+            RowKind::Barrier {
+                id: MarginId::Joint(i),
+                upper,
+            } => {
+                let sign = if upper { -1.0 } else { 1.0 };
+                self.jq.fill(0.0);
+                self.jq[i] = sign;
+                RowGeometry {
+                    base: [0.0; 6],
+                    kinematic: 0.0,
+                    hdot: sign * st.qdot[i],
+                    h: self.cfg.physical_limit[i] + sign * st.q[i],
+                }
+            }
+            RowKind::Barrier {
+                id: MarginId::Obstacle { obstacle, link },
+                ..
+            } => match &st.base {
+                Some(base) => rows::obstacle_row(
+                    w,
+                    st,
+                    base,
+                    obstacle,
+                    link,
+                    self.cfg.clearance,
+                    &mut self.jq,
+                ),
+                // Without the base's motion the row is void: 0 ≥ −1.
+                None => {
+                    self.g[k * nin..(k + 1) * nin].fill(0.0);
+                    self.b[k] = -1.0;
+                    self.gains[k] = [0.0; 2];
+                    return;
+                }
+            },
+            RowKind::Torque { .. } | RowKind::Thrust { .. } => return,
+        };
+        let limit = matches!(
+            kind,
+            RowKind::Barrier {
+                id: MarginId::Joint(_),
+                ..
+            }
+        );
+        let alpha2 = if limit {
+            self.cfg.limit_alpha[1]
+        } else {
+            self.cfg.alpha[1]
+        };
+        if first {
+            let psi1 = geometry.hdot + self.alpha1[k] * geometry.h;
+            let needed = (-geometry.hdot / geometry.h).min(self.cfg.max_alpha);
+            if psi1 < 0.0 && geometry.h > 0.0 && needed > self.alpha1[k] {
+                self.alpha1[k] = needed;
+                counts.raised += 1;
+            }
+        }
+        if geometry.h < -1e-9 {
+            counts.outside += 1;
+        }
+        let (k1, k0) = (self.alpha1[k] + alpha2, self.alpha1[k] * alpha2);
+        self.geometry[k] = geometry;
+        self.gains[k] = [k1, k0];
+        self.joints[k * n..(k + 1) * n].copy_from_slice(&self.jq);
+        let model = self.barrier_rhs(k, &geometry, st, k1, k0);
+        let (b, beyond) = self.braking_rhs(k, &geometry, &model, st, torques);
+        self.b[k] = b;
+        counts.beyond_braking += usize::from(beyond);
     }
 
     /// Row `k`'s coefficients (from `jq` and the geometry, through the base's response) and its
@@ -516,6 +651,14 @@ impl SafetyFilter {
             ..FilterReport::default()
         };
     }
+}
+
+/// What the rows of one call counted for the report.
+#[derive(Debug, Clone, Copy, Default)]
+struct Counts {
+    raised: usize,
+    outside: usize,
+    beyond_braking: usize,
 }
 
 /// What a barrier row's right-hand side was made of: `P`, `j·c`, `j·d`, the worst-case margin

@@ -95,3 +95,23 @@ pub fn model_error_terms(
         }
     }
 }
+
+/// `T = ∂τ_q/∂τ_thr` of (41) from the base's response, with no solve: holding `q̈ = v`, the base
+/// rows give `ν̇_b = M̂_bb⁻¹ (B_b τ_thr − M̂_bq v − n̂_b)` and the joint rows
+/// `τ_q = M̂_qb ν̇_b + M̂_qq v + n̂_q − B_q τ_thr`, so `T = M̂_qb M̂_bb⁻¹ B_b − B_q = −(B_q + Aᵀ B_b)`
+/// (`M̂_qb M̂_bb⁻¹ = −Aᵀ`), the same map as
+/// [`aiauv_model::FeedbackLinearisation::thrust_map`] (`−S [0 I] M̂⁻¹ B`, a solve a thruster).
+/// `b` is the thruster matrix (dof × m, row-major), `acc_map` the `A` of
+/// [`base_acceleration`] (6 × n), `t` n × m. Allocates nothing.
+pub fn thrust_torque_map(b: &[f64], acc_map: &[f64], n: usize, t: &mut [f64]) {
+    let m = t.len() / n.max(1);
+    for i in 0..n {
+        for k in 0..m {
+            let mut s = b[(6 + i) * m + k];
+            for r in 0..6 {
+                s += acc_map[r * n + i] * b[r * m + k];
+            }
+            t[i * m + k] = -s;
+        }
+    }
+}

@@ -77,8 +77,9 @@ mod braking;
 mod program;
 mod robust;
 mod rows;
+mod screen;
 
-pub use base::{base_acceleration, model_error_terms};
+pub use base::{base_acceleration, model_error_terms, thrust_torque_map};
 pub use program::POOL;
 pub use robust::Uncertainty;
 
@@ -244,6 +245,20 @@ pub struct SafetyFilter {
     u: Vec<f64>,
     thrust: Vec<f64>,
     report: FilterReport,
+    /// The distance screen (module `screen`), on by default.
+    screening: bool,
+    /// Each (obstacle, link) row's screen at this call.
+    screens: Vec<rows::Screen>,
+    /// `‖p_b − o_{i+1}‖` of each screened row (rows × n).
+    levers: Vec<f64>,
+    /// Rows the screen left out of the program at this call (void rows).
+    deferred: Vec<usize>,
+    /// `ā`: a bound of the realised acceleration over the model error (dof).
+    abar: Vec<f64>,
+    /// Rows built at the last call.
+    built: usize,
+    /// Solves of the program at the last call.
+    solves: usize,
 }
 
 /// The state a row is built at: the measured configuration and rates, and the known part of

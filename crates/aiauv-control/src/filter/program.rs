@@ -50,6 +50,12 @@ pub(super) struct Program {
     multipliers: Vec<f64>,
     /// Whether the class slacks came in at the last solve.
     shared: bool,
+    /// Whether the hard program starts from the last call's active set.
+    warm: bool,
+    /// The active rows of the last solve of the hard program that held (the next warm start).
+    guess: Vec<usize>,
+    /// Whether the last solve of the hard program kept its warm start.
+    warm_kept: bool,
 }
 
 impl Program {
@@ -76,7 +82,42 @@ impl Program {
             z: vec![0.0; nin],
             multipliers: vec![0.0; rows],
             shared: false,
+            warm: true,
+            guess: Vec::with_capacity(nin),
+            warm_kept: false,
         }
+    }
+
+    /// Whether the hard program starts from the last call's active set (`true` by default);
+    /// `false`: every solve from the unconstrained minimum, as before warm starts.
+    pub fn set_warm_start(&mut self, warm: bool) {
+        self.warm = warm;
+        self.guess.clear();
+    }
+
+    /// Forgets the last active set (the next solve starts cold).
+    pub fn forget(&mut self) {
+        self.guess.clear();
+    }
+
+    /// Whether the last solve relaxed any row (per-row slots or the class slacks).
+    pub fn relaxed(&self) -> bool {
+        !self.slot_rows.is_empty() || self.shared
+    }
+
+    /// Whether the last solve's hard program kept its warm start.
+    pub fn warm_kept(&self) -> bool {
+        self.warm_kept
+    }
+
+    /// Iterations of the last solve of the hard program (rows added, forced or dropped).
+    pub fn iterations(&self) -> usize {
+        self.small.iterations()
+    }
+
+    /// The inputs at the last solution.
+    pub fn solution(&self) -> &[f64] {
+        &self.z
     }
 
     /// Each row's slack at the last solution (0 where it held exactly).
@@ -113,10 +154,31 @@ impl Program {
         self.slot_rows.clear();
         self.slack.fill(0.0);
         self.shared = false;
-        match self.small.solve(h, f, g, b) {
+        self.warm_kept = false;
+        let mut result = if self.warm && !self.guess.is_empty() {
+            match self.small.solve_warm(h, f, g, b, &self.guess) {
+                Ok(kept) => {
+                    self.warm_kept = kept;
+                    Ok(())
+                }
+                Err(e) => Err(e),
+            }
+        } else {
+            self.small.solve(h, f, g, b).map(|_| ())
+        };
+        if self.warm_kept && !feasible(g, b, self.small.solution(), self.nin) {
+            // What follows is the cold solve's (which rows get slots depends on its path).
+            self.warm_kept = false;
+            result = self.small.solve(h, f, g, b).map(|_| ());
+        }
+        self.guess.clear();
+        match result.map(|()| self.small.solution()) {
             Ok(z) if feasible(g, b, z, self.nin) => {
                 self.z.copy_from_slice(z);
                 self.multipliers.copy_from_slice(self.small.multipliers());
+                if self.warm {
+                    self.guess.extend_from_slice(self.small.active_rows());
+                }
                 return Ok(&self.z);
             }
             Ok(_) => {

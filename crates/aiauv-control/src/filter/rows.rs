@@ -229,3 +229,99 @@ fn sliding(
         }
     }
 }
+
+/// What the distance screen keeps of an (obstacle, link) row: its exact `h`, `ḣ` and the
+/// held point's kinematic part of `ḧ`, and what bounds the rest (module `screen`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Screen {
+    /// `h`.
+    pub h: f64,
+    /// `ḣ`.
+    pub hdot: f64,
+    /// `n·R (ω×v + ω×(ω×p_b) + 2ω×ṗ_b + J̇_p q̇)`: the velocity terms of the held point.
+    pub held: f64,
+    /// An upper bound of what the sliding of the closest point takes from `ḧ` (≥ 0; 0 where
+    /// the point cannot slide).
+    pub slide: f64,
+    /// `j_b = (Rᵀn, p_b × Rᵀn)`.
+    pub base: [f64; 6],
+}
+
+/// The distance screen of obstacle `o` against link `link` (a sphere or a half-space; `None`
+/// for other shapes, whose rows are always built): the geometry and velocities of
+/// [`obstacle_row`] without the Jacobian, its composition with the base's response, or the
+/// model-error terms.
+///
+/// The turning normal `κ_t = ‖Π ṙ‖²/d − gᵀH⁻¹g` (Π = I − nnᵀ, `ṙ` the relative velocity) is
+/// bounded below: `‖Πṙ‖²/d ≥ 0`, and for a closest point free on the link's axis `G` (one
+/// parameter) `g = (Πṙ)·G/d + n·Ġ`, `|Ġ| ≤ Ω|G|` with `Ω = |ω| + Σ_{k<link} |q̇_k|` (the link's
+/// angular speed), so `gᵀH⁻¹g = g² d / ‖ΠG‖² ≤ (‖ṙ‖‖G‖/d + Ω‖G‖)² d / ‖ΠG‖²`. A half-space has
+/// no turning term. `levers` (n) receives `‖p_b − o_{i+1}‖` for the joints `i` before the link
+/// (a bound of `‖J_p,i‖`), 0 beyond.
+pub(super) fn obstacle_screen(
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    base: &BaseMotion<'_>,
+    o: usize,
+    link: usize,
+    clearance: f64,
+    levers: &mut [f64],
+) -> Option<Screen> {
+    let ctx = &w.context;
+    let shape = &ctx.obstacles[o];
+    let centre = match *shape {
+        Shape::Sphere { centre, .. } => Some(centre),
+        Shape::HalfSpace { .. } => None,
+        Shape::Capsule { .. } => return None,
+    };
+    let (ca, cb, r) = w.obstacles.link_core(&w.chain, st.pose, ctx, link);
+    let contact = link_contact(&ca, &cb, r, shape);
+    let (r_w, nrm) = (ctx.base_r, contact.normal);
+    let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
+    let (v, om) = (
+        Vector3::new(base.twist[0], base.twist[1], base.twist[2]),
+        Vector3::new(base.twist[3], base.twist[4], base.twist[5]),
+    );
+    let pd_b = st.pose.point_velocity(link, &p_b, st.qdot);
+    let pdot_w = r_w * (v + cross(&om, &p_b) + pd_b);
+    let rel = pdot_w - base.obstacle_velocity[o];
+    let h = contact.clearance - clearance;
+    let hdot = nrm.dot(&rel);
+    let slide = match (centre, shape) {
+        (Some(centre), Shape::Sphere { radius, .. }) => {
+            let d = (contact.clearance + r + *radius).max(1e-12);
+            let s = aiauv_model::geometry::closest_on_segment(&centre, &ca, &cb);
+            if interior(s) && w.obstacles.shape == aiauv_model::LinkShape::Capsule {
+                let e = r_w * (st.pose.rotations[link].column(0) * w.chain.lengths()[link]);
+                let pg = e - nrm * nrm.dot(&e);
+                let spin = om.norm() + st.qdot[..link].iter().map(|x| x.abs()).sum::<f64>();
+                let g = rel.norm() * e.norm() / d + spin * e.norm();
+                let hh = pg.norm_squared() / d;
+                if hh > 0.0 { g * g / hh } else { f64::INFINITY }
+            } else {
+                0.0
+            }
+        }
+        _ => 0.0,
+    };
+    let bias_b = cross(&om, &v)
+        + cross(&om, &cross(&om, &p_b))
+        + 2.0 * cross(&om, &pd_b)
+        + st.pose.point_bias(link, &p_b, st.qdot);
+    let nb = r_w.tr_mul(&nrm);
+    let nw = cross(&p_b, &nb);
+    for (i, l) in levers.iter_mut().enumerate() {
+        *l = if i < link {
+            (p_b - st.pose.origins[i + 1]).norm()
+        } else {
+            0.0
+        };
+    }
+    Some(Screen {
+        h,
+        hdot,
+        held: nrm.dot(&(r_w * bias_b)),
+        slide,
+        base: [nb.x, nb.y, nb.z, nw.x, nw.y, nw.z],
+    })
+}
