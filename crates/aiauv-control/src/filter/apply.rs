@@ -113,6 +113,15 @@ impl SafetyFilter {
             ],
             levers: vec![0.0; m * n],
             deferred: Vec::with_capacity(m),
+            is_deferred: vec![false; m],
+            live: Vec::with_capacity(m),
+            place: vec![usize::MAX; m],
+            g_live: vec![0.0; m * nin],
+            b_live: vec![0.0; m],
+            class_live: vec![0; m],
+            guess: Vec::with_capacity(nin),
+            lambda: vec![0.0; m],
+            slack: vec![0.0; m],
             abar: vec![0.0; 6 + n],
             built: 0,
             solves: 0,
@@ -138,6 +147,7 @@ impl SafetyFilter {
     /// same to the QP's tolerance either way.
     pub fn set_warm_start(&mut self, on: bool) {
         self.program.set_warm_start(on);
+        self.guess.clear();
     }
 
     /// Rows built at the last call (the rest were left out by the screen, and held).
@@ -189,12 +199,12 @@ impl SafetyFilter {
 
     /// The multiplier of every row at the last solution (positive: the row bound).
     pub fn multipliers(&self) -> &[f64] {
-        self.program.multipliers()
+        &self.lambda
     }
 
     /// Each row's slack at the last solution (0: it held exactly).
     pub fn slacks(&self) -> &[f64] {
-        self.program.slack()
+        &self.slack
     }
 
     /// What barrier row `k` was built from at the last call (`None` for torque and thrust rows,
@@ -226,6 +236,7 @@ impl SafetyFilter {
     pub fn reset(&mut self) {
         self.started = false;
         self.program.forget();
+        self.guess.clear();
         for (k, a) in self.kinds.iter().zip(&mut self.alpha1) {
             *a = match k {
                 RowKind::Barrier {
@@ -274,6 +285,7 @@ impl SafetyFilter {
         self.no_capacity = 0;
         self.braking.invalidate();
         self.deferred.clear();
+        self.is_deferred.fill(false);
         // The screen needs the base's motion and a previous solution (the first call checks
         // ψ₁(0) on every row).
         let screening = self.screening && !first && st.base.is_some();
@@ -316,8 +328,7 @@ impl SafetyFilter {
         self.solves = 0;
         loop {
             self.solves += 1;
-            self.program
-                .solve(&self.h, &self.f, &self.g, &self.b, &self.class, &rho)?;
+            self.solve_live(&rho)?;
             if self.deferred.is_empty() {
                 break;
             }
@@ -326,6 +337,7 @@ impl SafetyFilter {
                 // the screen.
                 for i in 0..self.deferred.len() {
                     let k = self.deferred[i];
+                    self.is_deferred[k] = false;
                     self.barrier_row(k, w, st, torques, first, &mut counts);
                 }
                 self.deferred.clear();
@@ -351,6 +363,7 @@ impl SafetyFilter {
                     self.deferred[kept] = k;
                     kept += 1;
                 } else {
+                    self.is_deferred[k] = false;
                     self.barrier_row(k, w, st, torques, first, &mut counts);
                     added = true;
                 }
@@ -368,6 +381,53 @@ impl SafetyFilter {
         self.report.beyond_braking = counts.beyond_braking;
         self.report.no_capacity = self.no_capacity;
         Ok(&self.u)
+    }
+
+    /// The program over the rows not deferred (the rows left out hold, and need no place in
+    /// it), from the last active set mapped onto them; multipliers and slacks back to every row.
+    fn solve_live(&mut self, rho: &[f64; 3]) -> Result<(), QpError> {
+        let nin = self.n + self.m;
+        self.live.clear();
+        for k in 0..self.rows {
+            if self.is_deferred[k] {
+                self.place[k] = usize::MAX;
+            } else {
+                let c = self.live.len();
+                self.place[k] = c;
+                self.live.push(k);
+                self.g_live[c * nin..(c + 1) * nin]
+                    .copy_from_slice(&self.g[k * nin..(k + 1) * nin]);
+                self.b_live[c] = self.b[k];
+                self.class_live[c] = self.class[k];
+            }
+        }
+        let guess = self.program.guess_mut();
+        guess.clear();
+        for &k in &self.guess {
+            if self.place[k] != usize::MAX {
+                guess.push(self.place[k]);
+            }
+        }
+        let l = self.live.len();
+        self.program.solve(
+            &self.h,
+            &self.f,
+            &self.g_live[..l * nin],
+            &self.b_live[..l],
+            &self.class_live[..l],
+            rho,
+        )?;
+        self.guess.clear();
+        for &c in self.program.guess_mut().iter() {
+            self.guess.push(self.live[c]);
+        }
+        self.lambda.fill(0.0);
+        self.slack.fill(0.0);
+        for (c, &k) in self.live.iter().enumerate() {
+            self.lambda[k] = self.program.multipliers()[c];
+            self.slack[k] = self.program.slack()[c];
+        }
+        Ok(())
     }
 
     /// Barrier row `k` built: its geometry, gains (with `ψ₁(0)` checked at the first call),
@@ -626,8 +686,8 @@ impl SafetyFilter {
             .map(|i| (self.u[i] - u_star[i]).powi(2))
             .sum::<f64>()
             .sqrt();
-        let lam = self.program.multipliers();
-        let slack_rows = self.program.slack();
+        let lam = &self.lambda;
+        let slack_rows = &self.slack;
         let mut slack = [0.0_f64; 3];
         let mut relaxed = 0;
         for (k, s) in slack_rows.iter().enumerate() {

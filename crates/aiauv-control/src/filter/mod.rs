@@ -255,6 +255,20 @@ pub struct SafetyFilter {
     deferred: Vec<usize>,
     /// `ā`: a bound of the realised acceleration over the model error (dof).
     abar: Vec<f64>,
+    /// Whether each row is deferred at this call.
+    is_deferred: Vec<bool>,
+    /// The rows given to the program (those not deferred), and each row's place among them.
+    live: Vec<usize>,
+    place: Vec<usize>,
+    /// The program over the live rows: `g`, `b`, classes.
+    g_live: Vec<f64>,
+    b_live: Vec<f64>,
+    class_live: Vec<u8>,
+    /// The warm start (rows, in the numbering of [`SafetyFilter::rows`]).
+    guess: Vec<usize>,
+    /// Each row's multiplier and slack at the last solution (0 for rows left out).
+    lambda: Vec<f64>,
+    slack: Vec<f64>,
     /// Rows built at the last call.
     built: usize,
     /// Solves of the program at the last call.

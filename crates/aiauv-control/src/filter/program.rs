@@ -33,6 +33,7 @@ const NONE: usize = usize::MAX;
 #[derive(Debug, Clone)]
 pub(super) struct Program {
     nin: usize,
+    /// Rows of the present solve (at most the capacity given to [`Program::new`]).
     rows: usize,
     small: DenseQp,
     big: DenseQp,
@@ -59,7 +60,7 @@ pub(super) struct Program {
 }
 
 impl Program {
-    /// For `nin` inputs and `rows` rows.
+    /// For `nin` inputs and at most `rows` rows.
     pub fn new(nin: usize, rows: usize) -> Self {
         let nz = nin + POOL + CLASSES;
         let mb = rows + POOL + CLASSES;
@@ -105,6 +106,12 @@ impl Program {
         !self.slot_rows.is_empty() || self.shared
     }
 
+    /// The warm start of the next solve: row indices of its program (cleared and refilled by
+    /// every solve that holds, with its active rows).
+    pub fn guess_mut(&mut self) -> &mut Vec<usize> {
+        &mut self.guess
+    }
+
     /// Whether the last solve's hard program kept its warm start.
     pub fn warm_kept(&self) -> bool {
         self.warm_kept
@@ -122,12 +129,12 @@ impl Program {
 
     /// Each row's slack at the last solution (0 where it held exactly).
     pub fn slack(&self) -> &[f64] {
-        &self.slack
+        &self.slack[..self.rows]
     }
 
     /// Each row's multiplier at the last solution.
     pub fn multipliers(&self) -> &[f64] {
-        &self.multipliers
+        &self.multipliers[..self.rows]
     }
 
     /// Whether the class-wide slacks were needed (the per-row slots ran out).
@@ -150,6 +157,15 @@ impl Program {
         class: &[u8],
         rho: &[f64; CLASSES],
     ) -> Result<&[f64], QpError> {
+        let rows = b.len();
+        if rows > self.slot.len() || class.len() < rows {
+            return Err(QpError::Size {
+                what: "rows",
+                expected: self.slot.len(),
+                found: rows,
+            });
+        }
+        self.rows = rows;
         self.slot.fill(NONE);
         self.slot_rows.clear();
         self.slack.fill(0.0);
@@ -175,7 +191,7 @@ impl Program {
         match result.map(|()| self.small.solution()) {
             Ok(z) if feasible(g, b, z, self.nin) => {
                 self.z.copy_from_slice(z);
-                self.multipliers.copy_from_slice(self.small.multipliers());
+                self.multipliers[..rows].copy_from_slice(&self.small.multipliers()[..rows]);
                 if self.warm {
                     self.guess.extend_from_slice(self.small.active_rows());
                 }
@@ -266,7 +282,8 @@ impl Program {
     ) -> Result<(), QpError> {
         let (nin, rows) = (self.nin, self.rows);
         let nz = nin + POOL + CLASSES;
-        self.g_big.fill(0.0);
+        let mb = rows + POOL + CLASSES;
+        self.g_big[..mb * nz].fill(0.0);
         self.h_big[..nin].copy_from_slice(h);
         self.h_big[nin..].fill(1.0);
         self.f_big[..nin].copy_from_slice(f);
@@ -295,9 +312,12 @@ impl Program {
             self.g_big[r * nz + nin + s] = 1.0;
             self.b_big[r] = 0.0;
         }
-        let z = self
-            .big
-            .solve(&self.h_big, &self.f_big, &self.g_big, &self.b_big)?;
+        let z = self.big.solve(
+            &self.h_big,
+            &self.f_big,
+            &self.g_big[..mb * nz],
+            &self.b_big[..mb],
+        )?;
         self.z.copy_from_slice(&z[..nin]);
         for k in 0..rows {
             self.slack[k] = if self.slot[k] != NONE {
@@ -308,8 +328,7 @@ impl Program {
                 0.0
             };
         }
-        self.multipliers
-            .copy_from_slice(&self.big.multipliers()[..rows]);
+        self.multipliers[..rows].copy_from_slice(&self.big.multipliers()[..rows]);
         Ok(())
     }
 }

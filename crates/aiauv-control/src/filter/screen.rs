@@ -74,6 +74,7 @@ impl SafetyFilter {
             return false;
         }
         self.deferred.push(k);
+        self.is_deferred[k] = true;
         true
     }
 
@@ -107,7 +108,7 @@ impl SafetyFilter {
     /// a lower bound of its CBF condition `ḧ + k₁ḣ + k₀h − W` over every plant of the model
     /// error, so at most `θ₊ (y − b)` of its row `y ≥ b` (module docs).
     pub fn screen_margin(&self, k: usize) -> Option<f64> {
-        self.deferred.contains(&k).then(|| self.sigma(k).0)
+        self.is_deferred[k].then(|| self.sigma(k).0)
     }
 
     /// `ā` (module docs) for the input `u` (n), `d` (thrusters).
