@@ -112,6 +112,7 @@ impl SafetyFilter {
                 m
             ],
             levers: vec![0.0; m * n],
+            rates: rows::LinkRates::new(w.chain.links(), n),
             deferred: Vec::with_capacity(m),
             is_deferred: vec![false; m],
             live: Vec::with_capacity(m),
@@ -290,6 +291,7 @@ impl SafetyFilter {
         // ψ₁(0) on every row).
         let screening = self.screening && !first && st.base.is_some();
         if screening {
+            self.rates.update(st);
             let (u, d) = (
                 std::mem::take(&mut self.u),
                 std::mem::take(&mut self.thrust),
@@ -536,7 +538,10 @@ impl SafetyFilter {
         a.copy_from_slice(&self.jq);
         // P: the model's part of j·ζ̇̂ besides the inputs (the offset, the base's bias).
         let mut p = 0.0;
-        if let Some(base) = &st.base {
+        // Pairs and joints have no base part (j_b = 0): nothing to compose.
+        if let Some(base) = &st.base
+            && geo.base != [0.0; 6]
+        {
             let am = base.acc_map;
             for (c, ac) in a.iter_mut().enumerate() {
                 *ac += (0..6).map(|r| geo.base[r] * am[r * n + c]).sum::<f64>();

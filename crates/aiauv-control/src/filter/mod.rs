@@ -249,7 +249,9 @@ pub struct SafetyFilter {
     screening: bool,
     /// Each (obstacle, link) row's screen at this call.
     screens: Vec<rows::Screen>,
-    /// `‖p_b − o_{i+1}‖` of each screened row (rows × n).
+    /// What bounds the chain's velocities at this call, per link.
+    rates: rows::LinkRates,
+    /// `‖p_b − o_{i+1}‖` (bounded) of each screened row (rows × n).
     levers: Vec<f64>,
     /// Rows the screen left out of the program at this call (void rows).
     deferred: Vec<usize>,

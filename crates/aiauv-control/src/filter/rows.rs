@@ -230,15 +230,16 @@ fn sliding(
     }
 }
 
-/// What the distance screen keeps of an (obstacle, link) row: its exact `h`, `ḣ` and the
-/// held point's kinematic part of `ḧ`, and what bounds the rest (module `screen`).
+/// What the distance screen keeps of an (obstacle, link) row: its exact `h`, lower bounds of `ḣ`
+/// and of the held point's velocity terms of `ḧ`, and what bounds the rest (module `screen`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Screen {
     /// `h`.
     pub h: f64,
-    /// `ḣ`.
+    /// `ḣ`, or a lower bound of it.
     pub hdot: f64,
-    /// `n·R (ω×v + ω×(ω×p_b) + 2ω×ṗ_b + J̇_p q̇)`: the velocity terms of the held point.
+    /// `n·R (ω×v + ω×(ω×p_b) + 2ω×ṗ_b + J̇_p q̇)` (the velocity terms of the held point), or a
+    /// lower bound of it.
     pub held: f64,
     /// An upper bound of what the sliding of the closest point takes from `ḧ` (≥ 0; 0 where
     /// the point cannot slide).
@@ -247,24 +248,85 @@ pub(super) struct Screen {
     pub base: [f64; 6],
 }
 
+/// Per call, per link `ℓ`, what bounds the velocities of any point of the link without
+/// evaluating them: with `D_ℓi = ‖o_ℓ − o_{i+1}‖` (`o` the frames' origins) and a point at
+/// `d_p = ‖p − o_ℓ‖` from its link's origin, each lever `‖p − o_{i+1}‖ ≤ D_ℓi + d_p`; so
+/// `‖J_p q̇‖ ≤ Σ_{i<ℓ} |q̇_i| (D_ℓi + d_p)` and (from the terms of
+/// [`aiauv_model::ChainPose::point_bias`], `‖ω_k‖ ≤ Ω_k = Σ_{i<k} |q̇_i|`)
+/// `‖J̇_p q̇‖ ≤ Σ_{k<ℓ} |q̇_k| (2Ω_k (D_ℓk + d_p) + Σ_{k≤i<ℓ} |q̇_i| (D_ℓi + d_p))`.
+#[derive(Debug, Clone)]
+pub(super) struct LinkRates {
+    n: usize,
+    /// `D_ℓi` (links × n).
+    pub reach: Vec<f64>,
+    /// Per link: `Σ_{i<ℓ}|q̇_i|`, `Σ|q̇_i| D_ℓi`, and the bias bound's parts without and with `d_p`.
+    sums: Vec<[f64; 4]>,
+}
+
+impl LinkRates {
+    pub fn new(links: usize, n: usize) -> Self {
+        Self {
+            n,
+            reach: vec![0.0; links * n],
+            sums: vec![[0.0; 4]; links],
+        }
+    }
+
+    /// The bounds at the pose and rates of `st`.
+    pub fn update(&mut self, st: &FilterState<'_>) {
+        let n = self.n;
+        for (l, sum) in self.sums.iter_mut().enumerate() {
+            let top = l.min(n);
+            let reach = &mut self.reach[l * n..(l + 1) * n];
+            let (mut q, mut v1, mut b1, mut b2, mut omega) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            for i in 0..n {
+                reach[i] = if i < top {
+                    (st.pose.origins[l] - st.pose.origins[i + 1]).norm()
+                } else {
+                    0.0
+                };
+            }
+            for k in 0..top {
+                let r = st.qdot[k].abs();
+                q += r;
+                v1 += r * reach[k];
+                let (mut tail, mut tail_d) = (0.0, 0.0);
+                for i in k..top {
+                    tail += st.qdot[i].abs();
+                    tail_d += st.qdot[i].abs() * reach[i];
+                }
+                b1 += r * (2.0 * omega * reach[k] + tail_d);
+                b2 += r * (2.0 * omega + tail);
+                omega += r;
+            }
+            *sum = [q, v1, b1, b2];
+        }
+    }
+}
+
 /// The distance screen of obstacle `o` against link `link` (a sphere or a half-space; `None`
-/// for other shapes, whose rows are always built): the geometry and velocities of
-/// [`obstacle_row`] without the Jacobian, its composition with the base's response, or the
-/// model-error terms.
+/// for other shapes, whose rows are always built): the geometry of [`obstacle_row`] without
+/// the Jacobian, its composition with the base's response, or the model-error terms. `exact`:
+/// `ḣ` and the held point's velocity terms evaluated; otherwise bounded below through
+/// [`LinkRates`] (`‖ṙ‖ ≤ ‖v‖ + ‖ω‖‖p_b‖ + ‖J_p q̇‖ + ‖v_o‖`, `|κ_held| ≤ ‖ω‖‖v‖ + ‖ω‖²‖p_b‖ +
+/// 2‖ω‖‖J_p q̇‖ + ‖J̇_p q̇‖`), which needs no velocity of the chain.
 ///
 /// The turning normal `κ_t = ‖Π ṙ‖²/d − gᵀH⁻¹g` (Π = I − nnᵀ, `ṙ` the relative velocity) is
 /// bounded below: `‖Πṙ‖²/d ≥ 0`, and for a closest point free on the link's axis `G` (one
 /// parameter) `g = (Πṙ)·G/d + n·Ġ`, `|Ġ| ≤ Ω|G|` with `Ω = |ω| + Σ_{k<link} |q̇_k|` (the link's
 /// angular speed), so `gᵀH⁻¹g = g² d / ‖ΠG‖² ≤ (‖ṙ‖‖G‖/d + Ω‖G‖)² d / ‖ΠG‖²`. A half-space has
-/// no turning term. `levers` (n) receives `‖p_b − o_{i+1}‖` for the joints `i` before the link
-/// (a bound of `‖J_p,i‖`), 0 beyond.
+/// no turning term. `levers` (n) receives `D_ℓi + d_p ≥ ‖p_b − o_{i+1}‖` for the joints `i`
+/// before the link (a bound of `‖J_p,i‖`), 0 beyond.
+#[allow(clippy::too_many_arguments)]
 pub(super) fn obstacle_screen(
     w: &BarrierWeights,
     st: &FilterState<'_>,
     base: &BaseMotion<'_>,
+    rates: &LinkRates,
     o: usize,
     link: usize,
     clearance: f64,
+    exact: bool,
     levers: &mut [f64],
 ) -> Option<Screen> {
     let ctx = &w.context;
@@ -282,11 +344,33 @@ pub(super) fn obstacle_screen(
         Vector3::new(base.twist[0], base.twist[1], base.twist[2]),
         Vector3::new(base.twist[3], base.twist[4], base.twist[5]),
     );
-    let pd_b = st.pose.point_velocity(link, &p_b, st.qdot);
-    let pdot_w = r_w * (v + cross(&om, &p_b) + pd_b);
-    let rel = pdot_w - base.obstacle_velocity[o];
     let h = contact.clearance - clearance;
-    let hdot = nrm.dot(&rel);
+    let n = levers.len();
+    let dp = (p_b - st.pose.origins[link]).norm();
+    let [ql, v1, b1, b2] = rates.sums[link];
+    for (i, l) in levers.iter_mut().enumerate() {
+        *l = if i < link.min(n) {
+            rates.reach[link * n + i] + dp
+        } else {
+            0.0
+        };
+    }
+    let (hdot, held, speed) = if exact {
+        let pd_b = st.pose.point_velocity(link, &p_b, st.qdot);
+        let pdot_w = r_w * (v + cross(&om, &p_b) + pd_b);
+        let rel = pdot_w - base.obstacle_velocity[o];
+        let bias_b = cross(&om, &v)
+            + cross(&om, &cross(&om, &p_b))
+            + 2.0 * cross(&om, &pd_b)
+            + st.pose.point_bias(link, &p_b, st.qdot);
+        (nrm.dot(&rel), nrm.dot(&(r_w * bias_b)), rel.norm())
+    } else {
+        let (wn, pn) = (om.norm(), p_b.norm());
+        let vq = v1 + dp * ql;
+        let speed = v.norm() + wn * pn + vq + base.obstacle_velocity[o].norm();
+        let held = wn * v.norm() + wn * wn * pn + 2.0 * wn * vq + b1 + dp * b2;
+        (-speed, -held, speed)
+    };
     let slide = match (centre, shape) {
         (Some(centre), Shape::Sphere { radius, .. }) => {
             let d = (contact.clearance + r + *radius).max(1e-12);
@@ -294,8 +378,8 @@ pub(super) fn obstacle_screen(
             if interior(s) && w.obstacles.shape == aiauv_model::LinkShape::Capsule {
                 let e = r_w * (st.pose.rotations[link].column(0) * w.chain.lengths()[link]);
                 let pg = e - nrm * nrm.dot(&e);
-                let spin = om.norm() + st.qdot[..link].iter().map(|x| x.abs()).sum::<f64>();
-                let g = rel.norm() * e.norm() / d + spin * e.norm();
+                let spin = om.norm() + ql;
+                let g = speed * e.norm() / d + spin * e.norm();
                 let hh = pg.norm_squared() / d;
                 if hh > 0.0 { g * g / hh } else { f64::INFINITY }
             } else {
@@ -304,23 +388,12 @@ pub(super) fn obstacle_screen(
         }
         _ => 0.0,
     };
-    let bias_b = cross(&om, &v)
-        + cross(&om, &cross(&om, &p_b))
-        + 2.0 * cross(&om, &pd_b)
-        + st.pose.point_bias(link, &p_b, st.qdot);
     let nb = r_w.tr_mul(&nrm);
     let nw = cross(&p_b, &nb);
-    for (i, l) in levers.iter_mut().enumerate() {
-        *l = if i < link {
-            (p_b - st.pose.origins[i + 1]).norm()
-        } else {
-            0.0
-        };
-    }
     Some(Screen {
         h,
         hdot,
-        held: nrm.dot(&(r_w * bias_b)),
+        held,
         slide,
         base: [nb.x, nb.y, nb.z, nw.x, nw.y, nw.z],
     })

@@ -56,22 +56,39 @@ impl SafetyFilter {
             return false;
         };
         let n = self.n;
-        let levers = &mut self.levers[k * n..(k + 1) * n];
-        let Some(sc) = rows::obstacle_screen(w, st, base, o, link, self.cfg.clearance, levers)
-        else {
-            return false;
-        };
-        if !(sc.h > 0.0) {
-            return false;
-        }
         let braking =
             self.cfg.braking.is_some() && torques.is_some() && self.cfg.torque_limit.is_some();
-        if braking && -sc.hdot > 0.5 * self.alpha1[k] * sc.h {
-            return false;
-        }
-        self.screens[k] = sc;
-        if !self.screen_holds(k) {
-            return false;
+        // The bound without the chain's velocities first, then with them.
+        for exact in [false, true] {
+            let levers = &mut self.levers[k * n..(k + 1) * n];
+            let Some(sc) = rows::obstacle_screen(
+                w,
+                st,
+                base,
+                &self.rates,
+                o,
+                link,
+                self.cfg.clearance,
+                exact,
+                levers,
+            ) else {
+                return false;
+            };
+            if !(sc.h > 0.0) {
+                return false;
+            }
+            if braking && exact && -sc.hdot > 0.5 * self.alpha1[k] * sc.h {
+                return false;
+            }
+            self.screens[k] = sc;
+            // A lower bound of ḣ above −α₁h/2 rules the braking form out as well.
+            let no_braking = !braking || -sc.hdot <= 0.5 * self.alpha1[k] * sc.h;
+            if no_braking && self.screen_holds(k) {
+                break;
+            }
+            if exact {
+                return false;
+            }
         }
         self.deferred.push(k);
         self.is_deferred[k] = true;
