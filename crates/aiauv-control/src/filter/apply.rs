@@ -112,6 +112,7 @@ impl SafetyFilter {
                 m
             ],
             levers: vec![0.0; m * n],
+            fixed: vec![(0.0, 0.0); m],
             rates: rows::LinkRates::new(w.chain.links(), n),
             deferred: Vec::with_capacity(m),
             is_deferred: vec![false; m],

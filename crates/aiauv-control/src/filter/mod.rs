@@ -247,8 +247,10 @@ pub struct SafetyFilter {
     report: FilterReport,
     /// The distance screen (module `screen`), on by default.
     screening: bool,
-    /// Each (obstacle, link) row's screen at this call.
+    /// Each (obstacle, link) row's screen at this call (with `|j_b|` for `j_b`).
     screens: Vec<rows::Screen>,
+    /// Each screened row's `k₀h + k₁ḣ + κ_held − s̄` (its bounds) and the size of those terms.
+    fixed: Vec<(f64, f64)>,
     /// What bounds the chain's velocities at this call, per link.
     rates: rows::LinkRates,
     /// `‖p_b − o_{i+1}‖` (bounded) of each screened row (rows × n).

@@ -80,7 +80,18 @@ impl SafetyFilter {
             if braking && exact && -sc.hdot > 0.5 * self.alpha1[k] * sc.h {
                 return false;
             }
-            self.screens[k] = sc;
+            let (k1, k0) = (
+                self.alpha1[k] + self.cfg.alpha[1],
+                self.alpha1[k] * self.cfg.alpha[1],
+            );
+            self.fixed[k] = (
+                k0 * sc.h + k1 * sc.hdot + sc.held - sc.slide,
+                k0 * sc.h + (k1 * sc.hdot).abs() + sc.held.abs() + sc.slide,
+            );
+            self.screens[k] = Screen {
+                base: sc.base.map(f64::abs),
+                ..sc
+            };
             // A lower bound of ḣ above −α₁h/2 rules the braking form out as well.
             let no_braking = !braking || -sc.hdot <= 0.5 * self.alpha1[k] * sc.h;
             if no_braking && self.screen_holds(k) {
@@ -104,21 +115,17 @@ impl SafetyFilter {
 
     /// `σ̲` of row `k` (module docs) and the size of its terms.
     fn sigma(&self, k: usize) -> (f64, f64) {
-        let sc: &Screen = &self.screens[k];
         let n = self.n;
-        let a1 = self.alpha1[k];
-        let a2 = self.cfg.alpha[1];
-        let (k1, k0) = (a1 + a2, a1 * a2);
+        let (fixed, size) = self.fixed[k];
+        let base = &self.screens[k].base;
         let mut bound = 0.0;
         for r in 0..6 {
-            bound += sc.base[r].abs() * self.abar[r];
+            bound += base[r] * self.abar[r];
         }
-        for i in 0..n {
-            bound += self.levers[k * n + i] * self.abar[6 + i];
+        for (l, a) in self.levers[k * n..(k + 1) * n].iter().zip(&self.abar[6..]) {
+            bound += l * a;
         }
-        let sigma = k0 * sc.h + k1 * sc.hdot + sc.held - sc.slide - bound;
-        let size = k0 * sc.h + (k1 * sc.hdot).abs() + sc.held.abs() + sc.slide + bound;
-        (sigma, size)
+        (fixed - bound, size + bound)
     }
 
     /// `σ̲` of row `k` at the last call's solution when the screen left it out (`None`: built):
