@@ -331,11 +331,11 @@ impl SafetyFilter {
         self.solves = 0;
         loop {
             self.solves += 1;
-            self.solve_live(&rho)?;
+            let held = self.solve_live(&rho)?;
             if self.deferred.is_empty() {
                 break;
             }
-            if self.program.relaxed() {
+            if !held {
                 // Which rows get slack slots depends on every row: the full program, as without
                 // the screen.
                 for i in 0..self.deferred.len() {
@@ -388,7 +388,10 @@ impl SafetyFilter {
 
     /// The program over the rows not deferred (the rows left out hold, and need no place in
     /// it), from the last active set mapped onto them; multipliers and slacks back to every row.
-    fn solve_live(&mut self, rho: &[f64; 3]) -> Result<(), QpError> {
+    ///
+    /// With rows deferred only the hard program is solved: `false` when it would relax rows
+    /// (the caller builds every row and solves again; which rows get slacks depends on all).
+    fn solve_live(&mut self, rho: &[f64; 3]) -> Result<bool, QpError> {
         let nin = self.n + self.m;
         self.live.clear();
         for k in 0..self.rows {
@@ -412,14 +415,13 @@ impl SafetyFilter {
             }
         }
         let l = self.live.len();
-        self.program.solve(
-            &self.h,
-            &self.f,
-            &self.g_live[..l * nin],
-            &self.b_live[..l],
-            &self.class_live[..l],
-            rho,
-        )?;
+        let (g, b) = (&self.g_live[..l * nin], &self.b_live[..l]);
+        if self.deferred.is_empty() {
+            self.program
+                .solve(&self.h, &self.f, g, b, &self.class_live[..l], rho)?;
+        } else if !self.program.solve_hard(&self.h, &self.f, g, b)? {
+            return Ok(false);
+        }
         self.guess.clear();
         for &c in self.program.guess_mut().iter() {
             self.guess.push(self.live[c]);
@@ -430,7 +432,7 @@ impl SafetyFilter {
             self.lambda[k] = self.program.multipliers()[c];
             self.slack[k] = self.program.slack()[c];
         }
-        Ok(())
+        Ok(true)
     }
 
     /// Barrier row `k` built: its geometry, gains (with `ψ₁(0)` checked at the first call),

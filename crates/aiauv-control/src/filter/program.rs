@@ -57,6 +57,8 @@ pub(super) struct Program {
     guess: Vec<usize>,
     /// Whether the last solve of the hard program kept its warm start.
     warm_kept: bool,
+    /// The warm start of the relaxed program (its rows active at the last relaxed solution).
+    big_guess: Vec<usize>,
 }
 
 impl Program {
@@ -86,6 +88,7 @@ impl Program {
             warm: true,
             guess: Vec::with_capacity(nin),
             warm_kept: false,
+            big_guess: Vec::with_capacity(nz),
         }
     }
 
@@ -94,16 +97,61 @@ impl Program {
     pub fn set_warm_start(&mut self, warm: bool) {
         self.warm = warm;
         self.guess.clear();
+        self.big_guess.clear();
     }
 
-    /// Forgets the last active set (the next solve starts cold).
+    /// Forgets the last active sets (the next solve starts cold).
     pub fn forget(&mut self) {
         self.guess.clear();
+        self.big_guess.clear();
     }
 
-    /// Whether the last solve relaxed any row (per-row slots or the class slacks).
-    pub fn relaxed(&self) -> bool {
-        !self.slot_rows.is_empty() || self.shared
+    /// The hard program alone (every row without slack): `true` when it holds (then as
+    /// [`Program::solve`] would return), `false` when it would relax rows (not attempted).
+    ///
+    /// # Errors
+    /// [`QpError`] other than infeasibility.
+    pub fn solve_hard(
+        &mut self,
+        h: &[f64],
+        f: &[f64],
+        g: &[f64],
+        b: &[f64],
+    ) -> Result<bool, QpError> {
+        let rows = b.len();
+        if rows > self.slot.len() {
+            return Err(QpError::Size {
+                what: "rows",
+                expected: self.slot.len(),
+                found: rows,
+            });
+        }
+        self.rows = rows;
+        self.slot.fill(NONE);
+        self.slot_rows.clear();
+        self.slack.fill(0.0);
+        self.shared = false;
+        self.warm_kept = false;
+        let result = if self.warm && !self.guess.is_empty() {
+            self.small.solve_warm(h, f, g, b, &self.guess).map(|kept| {
+                self.warm_kept = kept;
+            })
+        } else {
+            self.small.solve(h, f, g, b).map(|_| ())
+        };
+        match result {
+            Ok(()) if feasible(g, b, self.small.solution(), self.nin) => {
+                self.z.copy_from_slice(self.small.solution());
+                self.multipliers[..rows].copy_from_slice(&self.small.multipliers()[..rows]);
+                self.guess.clear();
+                if self.warm {
+                    self.guess.extend_from_slice(self.small.active_rows());
+                }
+                Ok(true)
+            }
+            Ok(()) | Err(QpError::Infeasible { .. }) => Ok(false),
+            Err(e) => Err(e),
+        }
     }
 
     /// The warm start of the next solve: row indices of its program (cleared and refilled by
@@ -312,12 +360,24 @@ impl Program {
             self.g_big[r * nz + nin + s] = 1.0;
             self.b_big[r] = 0.0;
         }
-        let z = self.big.solve(
-            &self.h_big,
-            &self.f_big,
-            &self.g_big[..mb * nz],
-            &self.b_big[..mb],
-        )?;
+        // From the last relaxed solve's active rows (the program's own rows, not the slack
+        // bounds, whose slots change): the same optimum, verified, cold on failure.
+        let (gb, bb) = (&self.g_big[..mb * nz], &self.b_big[..mb]);
+        if self.warm && !self.big_guess.is_empty() {
+            self.big
+                .solve_warm(&self.h_big, &self.f_big, gb, bb, &self.big_guess)?;
+        } else {
+            self.big.solve(&self.h_big, &self.f_big, gb, bb)?;
+        }
+        self.big_guess.clear();
+        if self.warm {
+            for &k in self.big.active_rows() {
+                if k < rows {
+                    self.big_guess.push(k);
+                }
+            }
+        }
+        let z = self.big.solution();
         self.z.copy_from_slice(&z[..nin]);
         for k in 0..rows {
             self.slack[k] = if self.slot[k] != NONE {
