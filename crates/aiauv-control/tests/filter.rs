@@ -795,13 +795,12 @@ fn the_screen_and_warm_starts_leave_the_commands_unchanged() {
         "worst {worst:e}, σ̲/θ₊(y − b) ≤ {tightest}, {binding} of {calls} binding, \
          {deferred} deferred, {warm} warm kept, {resolves} re-solves"
     );
-    // Where rows relax, both solve the relaxed program (slack weights up to 1e6, its KKT
-    // conditions met to about 1e-9 relative), the screened one from the last relaxed active set:
-    // measured 2.0e-9 there, 6.6e-14 on the calls that relax nothing. 1341 of 1500 calls with a
+    // Measured 6.6e-14 (relative; where rows relax, both solve the same relaxed program cold,
+    // with every row). 1341 of 1500 calls with a
     // row binding, 3.1 rows a call left out (these states jump, so the bound at the last input
     // is loose), 856 re-solves.
     assert!(
-        worst < 1e-8,
+        worst < 1e-10,
         "screened and warm vs full and cold: {worst:e}"
     );
     // The bound is attained (to rounding) where the base's response alone moves the point.

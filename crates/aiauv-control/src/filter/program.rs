@@ -57,8 +57,6 @@ pub(super) struct Program {
     guess: Vec<usize>,
     /// Whether the last solve of the hard program kept its warm start.
     warm_kept: bool,
-    /// The warm start of the relaxed program (its rows active at the last relaxed solution).
-    big_guess: Vec<usize>,
 }
 
 impl Program {
@@ -88,7 +86,6 @@ impl Program {
             warm: true,
             guess: Vec::with_capacity(nin),
             warm_kept: false,
-            big_guess: Vec::with_capacity(nz),
         }
     }
 
@@ -97,13 +94,11 @@ impl Program {
     pub fn set_warm_start(&mut self, warm: bool) {
         self.warm = warm;
         self.guess.clear();
-        self.big_guess.clear();
     }
 
-    /// Forgets the last active sets (the next solve starts cold).
+    /// Forgets the last active set (the next solve starts cold).
     pub fn forget(&mut self) {
         self.guess.clear();
-        self.big_guess.clear();
     }
 
     /// The hard program alone (every row without slack): `true` when it holds (then as
@@ -360,23 +355,14 @@ impl Program {
             self.g_big[r * nz + nin + s] = 1.0;
             self.b_big[r] = 0.0;
         }
-        // From the last relaxed solve's active rows (the program's own rows, not the slack
-        // bounds, whose slots change): the same optimum, verified, cold on failure.
-        let (gb, bb) = (&self.g_big[..mb * nz], &self.b_big[..mb]);
-        if self.warm && !self.big_guess.is_empty() {
-            self.big
-                .solve_warm(&self.h_big, &self.f_big, gb, bb, &self.big_guess)?;
-        } else {
-            self.big.solve(&self.h_big, &self.f_big, gb, bb)?;
-        }
-        self.big_guess.clear();
-        if self.warm {
-            for &k in self.big.active_rows() {
-                if k < rows {
-                    self.big_guess.push(k);
-                }
-            }
-        }
+        // Cold: a warm start from the last relaxed active set was tried and cost more (its
+        // degenerate programs ran to the iteration cap before the cold solve).
+        self.big.solve(
+            &self.h_big,
+            &self.f_big,
+            &self.g_big[..mb * nz],
+            &self.b_big[..mb],
+        )?;
         let z = self.big.solution();
         self.z.copy_from_slice(&z[..nin]);
         for k in 0..rows {
