@@ -790,6 +790,18 @@ fn the_screen_and_warm_starts_leave_the_commands_unchanged() {
             resolves += ff.solves() - 1;
             calls += 1;
         }
+        // The screened, warm path allocates nothing (robust rows and braking included).
+        let (q, qdot) = (fixtures::Q_DESIRED, [0.3; 8]);
+        let m = Measurement {
+            obstacles: &obstacles,
+            ..Measurement::joints(&q, &qdot)
+        };
+        let allocations = alloc_counter::count(|| {
+            for k in 0..20 {
+                fast.update(0.3 + k as f64 * 1e-3, &m).unwrap();
+            }
+        });
+        assert_eq!(allocations, 0, "case {case}");
     }
     eprintln!(
         "worst {worst:e}, σ̲/θ₊(y − b) ≤ {tightest}, {binding} of {calls} binding, \
