@@ -210,7 +210,8 @@ impl SafetyFilter {
     }
 
     /// What barrier row `k` was built from at the last call (`None` for torque and thrust rows,
-    /// and for an obstacle row without the base's motion).
+    /// for an obstacle row without the base's motion, and for a row the distance screen left out
+    /// at that call, [`SafetyFilter::screen_margin`]).
     pub fn row_terms(&self, k: usize) -> Option<super::RowTerms<'_>> {
         let RowKind::Barrier { id, .. } = self.kinds[k] else {
             return None;
@@ -251,7 +252,8 @@ impl SafetyFilter {
     }
 
     /// The row coefficients `a_h` (over `u`, n entries) and right-hand side of row `k` of the
-    /// last call: `a_h u + t_h δ (+ s_k) ≥ b`.
+    /// last call: `a_h u + t_h δ (+ s_k) ≥ b` (`0 ≥ −1` for a row the distance screen left out;
+    /// [`SafetyFilter::set_screening`] builds every row).
     pub fn row(&self, k: usize) -> (&[f64], f64) {
         let nin = self.n + self.m;
         (&self.g[k * nin..k * nin + self.n], self.b[k])
