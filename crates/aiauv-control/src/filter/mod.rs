@@ -77,8 +77,9 @@ mod braking;
 mod program;
 mod robust;
 mod rows;
+mod screen;
 
-pub use base::{base_acceleration, model_error_terms};
+pub use base::{base_acceleration, model_error_terms, thrust_torque_map};
 pub use program::POOL;
 pub use robust::Uncertainty;
 
@@ -244,6 +245,38 @@ pub struct SafetyFilter {
     u: Vec<f64>,
     thrust: Vec<f64>,
     report: FilterReport,
+    /// The distance screen (module `screen`), on by default.
+    screening: bool,
+    /// Each (obstacle, link) row's screen at this call (with `|j_b|` for `j_b`).
+    screens: Vec<rows::Screen>,
+    /// Each screened row's `k₀h + k₁ḣ + κ_held − s̄` (its bounds) and the size of those terms.
+    fixed: Vec<(f64, f64)>,
+    /// What bounds the chain's velocities at this call, per link.
+    rates: rows::LinkRates,
+    /// `‖p_b − o_{i+1}‖` (bounded) of each screened row (rows × n).
+    levers: Vec<f64>,
+    /// Rows the screen left out of the program at this call (void rows).
+    deferred: Vec<usize>,
+    /// `ā`: a bound of the realised acceleration over the model error (dof).
+    abar: Vec<f64>,
+    /// Whether each row is deferred at this call.
+    is_deferred: Vec<bool>,
+    /// The rows given to the program (those not deferred), and each row's place among them.
+    live: Vec<usize>,
+    place: Vec<usize>,
+    /// The program over the live rows: `g`, `b`, classes.
+    g_live: Vec<f64>,
+    b_live: Vec<f64>,
+    class_live: Vec<u8>,
+    /// The warm start (rows, in the numbering of [`SafetyFilter::rows`]).
+    guess: Vec<usize>,
+    /// Each row's multiplier and slack at the last solution (0 for rows left out).
+    lambda: Vec<f64>,
+    slack: Vec<f64>,
+    /// Rows built at the last call.
+    built: usize,
+    /// Solves of the program at the last call.
+    solves: usize,
 }
 
 /// The state a row is built at: the measured configuration and rates, and the known part of

@@ -33,6 +33,7 @@ const NONE: usize = usize::MAX;
 #[derive(Debug, Clone)]
 pub(super) struct Program {
     nin: usize,
+    /// Rows of the present solve (at most the capacity given to [`Program::new`]).
     rows: usize,
     small: DenseQp,
     big: DenseQp,
@@ -50,10 +51,16 @@ pub(super) struct Program {
     multipliers: Vec<f64>,
     /// Whether the class slacks came in at the last solve.
     shared: bool,
+    /// Whether the hard program starts from the last call's active set.
+    warm: bool,
+    /// The active rows of the last solve of the hard program that held (the next warm start).
+    guess: Vec<usize>,
+    /// Whether the last solve of the hard program kept its warm start.
+    warm_kept: bool,
 }
 
 impl Program {
-    /// For `nin` inputs and `rows` rows.
+    /// For `nin` inputs and at most `rows` rows.
     pub fn new(nin: usize, rows: usize) -> Self {
         let nz = nin + POOL + CLASSES;
         let mb = rows + POOL + CLASSES;
@@ -76,17 +83,101 @@ impl Program {
             z: vec![0.0; nin],
             multipliers: vec![0.0; rows],
             shared: false,
+            warm: true,
+            guess: Vec::with_capacity(nin),
+            warm_kept: false,
         }
+    }
+
+    /// Whether the hard program starts from the last call's active set (`true` by default);
+    /// `false`: every solve from the unconstrained minimum, as before warm starts.
+    pub fn set_warm_start(&mut self, warm: bool) {
+        self.warm = warm;
+        self.guess.clear();
+    }
+
+    /// Forgets the last active set (the next solve starts cold).
+    pub fn forget(&mut self) {
+        self.guess.clear();
+    }
+
+    /// The hard program alone (every row without slack): `true` when it holds (then as
+    /// [`Program::solve`] would return), `false` when it would relax rows (not attempted).
+    ///
+    /// # Errors
+    /// [`QpError`] other than infeasibility.
+    pub fn solve_hard(
+        &mut self,
+        h: &[f64],
+        f: &[f64],
+        g: &[f64],
+        b: &[f64],
+    ) -> Result<bool, QpError> {
+        let rows = b.len();
+        if rows > self.slot.len() {
+            return Err(QpError::Size {
+                what: "rows",
+                expected: self.slot.len(),
+                found: rows,
+            });
+        }
+        self.rows = rows;
+        self.slot.fill(NONE);
+        self.slot_rows.clear();
+        self.slack.fill(0.0);
+        self.shared = false;
+        self.warm_kept = false;
+        let result = if self.warm && !self.guess.is_empty() {
+            self.small.solve_warm(h, f, g, b, &self.guess).map(|kept| {
+                self.warm_kept = kept;
+            })
+        } else {
+            self.small.solve(h, f, g, b).map(|_| ())
+        };
+        match result {
+            Ok(()) if feasible(g, b, self.small.solution(), self.nin) => {
+                self.z.copy_from_slice(self.small.solution());
+                self.multipliers[..rows].copy_from_slice(&self.small.multipliers()[..rows]);
+                self.guess.clear();
+                if self.warm {
+                    self.guess.extend_from_slice(self.small.active_rows());
+                }
+                Ok(true)
+            }
+            Ok(()) | Err(QpError::Infeasible { .. }) => Ok(false),
+            Err(e) => Err(e),
+        }
+    }
+
+    /// The warm start of the next solve: row indices of its program (cleared and refilled by
+    /// every solve that holds, with its active rows).
+    pub fn guess_mut(&mut self) -> &mut Vec<usize> {
+        &mut self.guess
+    }
+
+    /// Whether the last solve's hard program kept its warm start.
+    pub fn warm_kept(&self) -> bool {
+        self.warm_kept
+    }
+
+    /// Iterations of the last solve of the hard program (rows added, forced or dropped).
+    pub fn iterations(&self) -> usize {
+        self.small.iterations()
+    }
+
+    /// The inputs at the last solution.
+    pub fn solution(&self) -> &[f64] {
+        &self.z
     }
 
     /// Each row's slack at the last solution (0 where it held exactly).
     pub fn slack(&self) -> &[f64] {
-        &self.slack
+        &self.slack[..self.rows]
     }
 
     /// Each row's multiplier at the last solution.
     pub fn multipliers(&self) -> &[f64] {
-        &self.multipliers
+        &self.multipliers[..self.rows]
     }
 
     /// Whether the class-wide slacks were needed (the per-row slots ran out).
@@ -109,14 +200,44 @@ impl Program {
         class: &[u8],
         rho: &[f64; CLASSES],
     ) -> Result<&[f64], QpError> {
+        let rows = b.len();
+        if rows > self.slot.len() || class.len() < rows {
+            return Err(QpError::Size {
+                what: "rows",
+                expected: self.slot.len(),
+                found: rows,
+            });
+        }
+        self.rows = rows;
         self.slot.fill(NONE);
         self.slot_rows.clear();
         self.slack.fill(0.0);
         self.shared = false;
-        match self.small.solve(h, f, g, b) {
+        self.warm_kept = false;
+        let mut result = if self.warm && !self.guess.is_empty() {
+            match self.small.solve_warm(h, f, g, b, &self.guess) {
+                Ok(kept) => {
+                    self.warm_kept = kept;
+                    Ok(())
+                }
+                Err(e) => Err(e),
+            }
+        } else {
+            self.small.solve(h, f, g, b).map(|_| ())
+        };
+        if self.warm_kept && !feasible(g, b, self.small.solution(), self.nin) {
+            // What follows is the cold solve's (which rows get slots depends on its path).
+            self.warm_kept = false;
+            result = self.small.solve(h, f, g, b).map(|_| ());
+        }
+        self.guess.clear();
+        match result.map(|()| self.small.solution()) {
             Ok(z) if feasible(g, b, z, self.nin) => {
                 self.z.copy_from_slice(z);
-                self.multipliers.copy_from_slice(self.small.multipliers());
+                self.multipliers[..rows].copy_from_slice(&self.small.multipliers()[..rows]);
+                if self.warm {
+                    self.guess.extend_from_slice(self.small.active_rows());
+                }
                 return Ok(&self.z);
             }
             Ok(_) => {
@@ -204,7 +325,8 @@ impl Program {
     ) -> Result<(), QpError> {
         let (nin, rows) = (self.nin, self.rows);
         let nz = nin + POOL + CLASSES;
-        self.g_big.fill(0.0);
+        let mb = rows + POOL + CLASSES;
+        self.g_big[..mb * nz].fill(0.0);
         self.h_big[..nin].copy_from_slice(h);
         self.h_big[nin..].fill(1.0);
         self.f_big[..nin].copy_from_slice(f);
@@ -233,9 +355,15 @@ impl Program {
             self.g_big[r * nz + nin + s] = 1.0;
             self.b_big[r] = 0.0;
         }
-        let z = self
-            .big
-            .solve(&self.h_big, &self.f_big, &self.g_big, &self.b_big)?;
+        // Cold: a warm start from the last relaxed active set was tried and cost more (its
+        // degenerate programs ran to the iteration cap before the cold solve).
+        self.big.solve(
+            &self.h_big,
+            &self.f_big,
+            &self.g_big[..mb * nz],
+            &self.b_big[..mb],
+        )?;
+        let z = self.big.solution();
         self.z.copy_from_slice(&z[..nin]);
         for k in 0..rows {
             self.slack[k] = if self.slot[k] != NONE {
@@ -246,8 +374,7 @@ impl Program {
                 0.0
             };
         }
-        self.multipliers
-            .copy_from_slice(&self.big.multipliers()[..rows]);
+        self.multipliers[..rows].copy_from_slice(&self.big.multipliers()[..rows]);
         Ok(())
     }
 }
