@@ -8,9 +8,15 @@
 //! `M = Σ J_iᵀ M_i J_i`, `Cζ = Σ J_iᵀ (M_i J̇_i ζ - ad_{ν_i}ᵀ M_i ν_i)` (Kirchhoff form, with Munk
 //! moments), `Dζ = Σ J_iᵀ d_i(ν_i)`, `g = Σ J_iᵀ g_i`. The matrix `C(q, ζ)` itself, with
 //! `Ṁ − 2C` skew-symmetric, is [`Dynamics::coriolis_matrix`].
+//!
+//! In an ocean current ([`Dynamics::evaluate_in_current`], derived in `docs/current.md` after
+//! Fossen 2021, Sec. 10.3) the rigid-body terms keep `ν_i` and the hydrodynamic ones (added mass,
+//! its Kirchhoff term, drag) take the twist relative to the water `ν_r,i = ν_i − (R_iᵀ v_c, 0)`;
+//! the accelerating water adds the generalised force `f_c` (the added mass on the current's
+//! rate and the Froude–Krylov force). `M` is unchanged.
 
 use crate::spatial::{JointTransform, Transform, ad, ad_matrix, coadjoint_neg, rigid_inertia};
-use crate::{Link, ModelError, Vehicle};
+use crate::{CurrentAt, Link, ModelError, Vehicle};
 use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 
 /// 12-point Gauss–Legendre nodes (positive half) and weights on [-1, 1].
@@ -223,7 +229,15 @@ pub struct Dynamics {
     n: usize,
     dof: usize,
     inertia: Vec<Matrix6<f64>>,
+    /// The rigid and added-mass parts of `inertia` (each scaled), for the relative-velocity
+    /// terms in a current.
+    rigid: Vec<Matrix6<f64>>,
+    added: Vec<Matrix6<f64>>,
     drag_scale: f64,
+    /// Whether the last evaluation was in a current (`az` holds its force).
+    current_on: bool,
+    fa: Vec<Vector6<f64>>,
+    az: Vec<f64>,
     // Workspace.
     x: Vec<JointTransform>,
     world: Vec<Matrix3<f64>>,
@@ -297,6 +311,22 @@ impl Dynamics {
                 m * inertia
             })
             .collect();
+        let rigid = vehicle
+            .links
+            .iter()
+            .map(|l| link_rigid_inertia(l) * inertia)
+            .collect();
+        let added = vehicle
+            .links
+            .iter()
+            .map(|l| {
+                if vehicle.effects.added_mass {
+                    link_added_mass(l, h.rho, h.ca, h.alpha) * inertia
+                } else {
+                    Matrix6::zeros()
+                }
+            })
+            .collect();
         let nl = vehicle.links.len();
         let n = nl - 1;
         let dof = 6 + n;
@@ -305,7 +335,12 @@ impl Dynamics {
             n,
             dof,
             inertia: inertia_m,
+            rigid,
+            added,
             drag_scale: drag,
+            current_on: false,
+            fa: vec![z6; nl],
+            az: vec![0.0; dof],
             x: vec![JointTransform::new(crate::JointAxis::Z, 0.0, 0.0); nl],
             world: vec![Matrix3::identity(); nl],
             nu: vec![z6; nl],
@@ -421,21 +456,9 @@ impl Dynamics {
     pub fn evaluate(&mut self, quat: &[f64], q: &[f64], zeta: &[f64]) {
         debug_assert_eq!(q.len(), self.n);
         debug_assert_eq!(zeta.len(), self.dof);
+        self.current_on = false;
+        self.link_kinematics(quat, q, zeta);
         let nl = self.vehicle.links.len();
-        self.kinematics(q);
-        self.world[0] = quat_to_matrix(quat);
-        self.nu[0] = Vector6::from_column_slice(&zeta[..6]);
-        self.bias[0] = Vector6::zeros();
-        for i in 1..nl {
-            let ax = axis_index(self.vehicle.axes[i - 1]);
-            let qd = zeta[6 + i - 1];
-            let mut s = Vector6::zeros();
-            s[ax] = qd;
-            let nu = self.x[i].twist_to_child(&self.nu[i - 1]) + s;
-            self.bias[i] = self.x[i].twist_to_child(&self.bias[i - 1]) + ad(&nu, &s);
-            self.nu[i] = nu;
-            self.world[i] = self.world[i - 1] * self.x[i].to_transform().r;
-        }
         let h = self.vehicle.hydro;
         let fx = self.vehicle.effects;
         let down = Vector3::new(0.0, 0.0, -1.0);
@@ -462,6 +485,116 @@ impl Dynamics {
         Self::backward(&self.vehicle, &self.x, &mut self.fd, &mut self.dz);
         Self::backward(&self.vehicle, &self.x, &mut self.fg, &mut self.gz);
         self.crba();
+    }
+
+    /// Transforms, link twists `ν_i`, bias accelerations `J̇_i ζ` and link orientations.
+    fn link_kinematics(&mut self, quat: &[f64], q: &[f64], zeta: &[f64]) {
+        let nl = self.vehicle.links.len();
+        self.kinematics(q);
+        self.world[0] = quat_to_matrix(quat);
+        self.nu[0] = Vector6::from_column_slice(&zeta[..6]);
+        self.bias[0] = Vector6::zeros();
+        for i in 1..nl {
+            let ax = axis_index(self.vehicle.axes[i - 1]);
+            let qd = zeta[6 + i - 1];
+            let mut s = Vector6::zeros();
+            s[ax] = qd;
+            let nu = self.x[i].twist_to_child(&self.nu[i - 1]) + s;
+            self.bias[i] = self.x[i].twist_to_child(&self.bias[i - 1]) + ad(&nu, &s);
+            self.nu[i] = nu;
+            self.world[i] = self.world[i - 1] * self.x[i].to_transform().r;
+        }
+    }
+
+    /// Evaluates every term of the equations of motion in an ocean current `c` (world frame, at
+    /// this instant): the rigid-body terms on the link twists `ν_i`, the hydrodynamic ones on
+    /// the twists relative to the water `ν_r,i = ν_i − (R_iᵀ v_c, 0)`, and the force of the
+    /// accelerating water (docs/current.md, after Fossen 2021, Sec. 10.3):
+    ///
+    /// `M ζ̇ + C_r ζ + D_r ζ + g = τ + f_c`, with `M` as in still water and, per link,
+    ///
+    /// - `C_r`: `Σ J_iᵀ ( M_i J̇_i ζ − ad_{ν_i}ᵀ M_RB,i ν_i − ad_{ν_r,i}ᵀ M_A,i ν_r,i )`
+    ///   ([`Dynamics::c_zeta`]),
+    /// - `D_r`: `Σ J_iᵀ d_i(ν_r,i)` ([`Dynamics::d_zeta`]),
+    /// - `f_c = Σ J_iᵀ ( M_A,i ċ_i + ρ V_i (a_i, r_b,i × a_i) )` ([`Dynamics::current_force`]):
+    ///   `ċ_i = (R_iᵀ v̇_c − ω_i × R_iᵀ v_c, 0)` the rate of the current twist in the link frame
+    ///   (so that `M_A,i ν̇_r,i = M_A,i (J_i ζ̇ + J̇_i ζ − ċ_i)`), and the Froude–Krylov force of
+    ///   the pressure gradient `−∇p = ρ Dv_c/Dt` that accelerates the displaced water,
+    ///   `a_i = R_iᵀ Dv_c/Dt`, acting at the centre of buoyancy.
+    ///
+    /// Still water ([`CurrentAt::is_still`]) is [`Dynamics::evaluate`] itself: the same
+    /// numbers, bit for bit. [`Dynamics::forward`] then solves with `f_c`. Allocates nothing.
+    ///
+    /// ```
+    /// use aiauv_model::{CurrentAt, Dynamics, Vehicle};
+    /// use nalgebra::Vector3;
+    /// let mut d = Dynamics::new(Vehicle::paper(0.0)).unwrap();
+    /// let quat = [1.0, 0.0, 0.0, 0.0];
+    /// // The vehicle straight and drifting with a 0.2 m/s current along x: no relative motion,
+    /// // so no hydrodynamic force at all (and, neutrally buoyant with z_g = 0, no restoring).
+    /// let mut zeta = [0.0; 14];
+    /// zeta[0] = 0.2;
+    /// let c = CurrentAt::uniform(Vector3::new(0.2, 0.0, 0.0), Vector3::zeros());
+    /// d.evaluate_in_current(&quat, &[0.0; 8], &zeta, &c);
+    /// let mut acc = [1.0; 14];
+    /// d.forward(&[0.0; 14], &mut acc).unwrap();
+    /// assert!(acc.iter().all(|a| a.abs() < 1e-12));
+    /// ```
+    pub fn evaluate_in_current(&mut self, quat: &[f64], q: &[f64], zeta: &[f64], c: &CurrentAt) {
+        if c.is_still() {
+            self.evaluate(quat, q, zeta);
+            return;
+        }
+        debug_assert_eq!(q.len(), self.n);
+        debug_assert_eq!(zeta.len(), self.dof);
+        self.current_on = true;
+        self.link_kinematics(quat, q, zeta);
+        let nl = self.vehicle.links.len();
+        let h = self.vehicle.hydro;
+        let fx = self.vehicle.effects;
+        let down = Vector3::new(0.0, 0.0, -1.0);
+        for i in 0..nl {
+            let rt = self.world[i].transpose();
+            let (vc, rate, acc) = (rt * c.velocity, rt * c.rate, rt * c.acceleration);
+            let nu = self.nu[i];
+            let omega = Vector3::new(nu[3], nu[4], nu[5]);
+            let nu_r = nu - Vector6::new(vc.x, vc.y, vc.z, 0.0, 0.0, 0.0);
+            let cdot = rate - omega.cross(&vc);
+            let cdot = Vector6::new(cdot.x, cdot.y, cdot.z, 0.0, 0.0, 0.0);
+            let (mi, mrb, ma) = (&self.inertia[i], &self.rigid[i], &self.added[i]);
+            self.fc[i] = mi * self.bias[i]
+                + coadjoint_neg(&nu, &(mrb * nu))
+                + coadjoint_neg(&nu_r, &(ma * nu_r));
+            let l = &self.vehicle.links[i];
+            let fk = acc * (h.rho * l.volume);
+            let mk = l.cb.cross(&fk);
+            self.fa[i] = ma * cdot + Vector6::new(fk.x, fk.y, fk.z, mk.x, mk.y, mk.z);
+            self.fd[i] = if fx.drag {
+                link_drag(l, &h, &nu_r) * self.drag_scale
+            } else {
+                Vector6::zeros()
+            };
+            self.fg[i] = if fx.restoring {
+                let e = self.world[i].tr_mul(&down);
+                let (w, b) = (l.mass * h.gravity, h.rho * l.volume * h.gravity);
+                let f = e * (b - w);
+                let t = (l.cb * b - l.cg * w).cross(&e);
+                Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+            } else {
+                Vector6::zeros()
+            };
+        }
+        Self::backward(&self.vehicle, &self.x, &mut self.fc, &mut self.cz);
+        Self::backward(&self.vehicle, &self.x, &mut self.fd, &mut self.dz);
+        Self::backward(&self.vehicle, &self.x, &mut self.fg, &mut self.gz);
+        Self::backward(&self.vehicle, &self.x, &mut self.fa, &mut self.az);
+        self.crba();
+    }
+
+    /// The generalised force `f_c` of the accelerating current at the last evaluation (zero
+    /// after [`Dynamics::evaluate`], in still water).
+    pub fn current_force(&self) -> Option<&[f64]> {
+        self.current_on.then_some(&self.az[..])
     }
 
     /// `Σ J_iᵀ f_i` by accumulating the wrenches towards the base (overwrites `f`).
@@ -604,7 +737,8 @@ impl Dynamics {
     }
 
     /// Forward dynamics at the last evaluation: `ζ̇ = M⁻¹ (τ - Cζ - Dζ - g)` with the generalised
-    /// force `τ` (length `6 + n`). Allocates nothing.
+    /// force `τ` (length `6 + n`), plus `f_c` after [`Dynamics::evaluate_in_current`] in a
+    /// current. Allocates nothing.
     ///
     /// # Errors
     /// [`ModelError::NotPositive`] if `M` is not numerically positive definite.
@@ -612,6 +746,11 @@ impl Dynamics {
         self.factor()?;
         for i in 0..self.dof {
             zeta_dot[i] = tau[i] - self.cz[i] - self.dz[i] - self.gz[i];
+        }
+        if self.current_on {
+            for i in 0..self.dof {
+                zeta_dot[i] += self.az[i];
+            }
         }
         self.solve_in_place(zeta_dot);
         Ok(())
@@ -756,7 +895,8 @@ impl Dynamics {
     }
 
     /// Joint torques that give the joint accelerations `qdd` at the state of the last evaluation
-    /// with no thrust, and the resulting base acceleration (floating-base inverse dynamics:
+    /// with no thrust (in the current of the last evaluation, if any), and the resulting base
+    /// acceleration (floating-base inverse dynamics:
     /// `M_bb v̇_b = -(M_bq q̈ + h_b)`, `τ_q = M_qb v̇_b + M_qq q̈ + h_q`). Allocates nothing.
     ///
     /// # Errors
@@ -772,6 +912,9 @@ impl Dynamics {
         let mut rhs = Vector6::zeros();
         for a in 0..6 {
             let mut s = self.cz[a] + self.dz[a] + self.gz[a];
+            if self.current_on {
+                s -= self.az[a];
+            }
             for j in 0..n {
                 s += self.m[a * d + 6 + j] * qdd[j];
             }
@@ -786,6 +929,9 @@ impl Dynamics {
         for i in 0..n {
             let r = 6 + i;
             let mut s = self.cz[r] + self.dz[r] + self.gz[r];
+            if self.current_on {
+                s -= self.az[r];
+            }
             for a in 0..6 {
                 s += self.m[r * d + a] * ab[a];
             }

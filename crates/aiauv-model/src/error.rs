@@ -75,4 +75,12 @@ pub enum ModelError {
         /// Why, and what would be valid.
         why: String,
     },
+    /// A plant in a time-varying ocean current evaluated without its time.
+    #[error(
+        "{field} varies in time, so the plant must be evaluated at a time (its derivative at t, not without one)"
+    )]
+    NeedsTime {
+        /// What varies (the scenario field).
+        field: String,
+    },
 }

@@ -24,6 +24,7 @@
 
 mod barrier;
 mod chain;
+pub mod current;
 pub mod dynamics;
 mod error;
 mod feedback;
@@ -39,6 +40,7 @@ mod vehicle;
 
 pub use barrier::{LinkPair, LinkShape, SelfCollision, joint_limit, joint_limit_derivative};
 pub use chain::{Chain, ChainPose, JointAxis};
+pub use current::{Current, CurrentAt};
 pub use dynamics::Dynamics;
 pub use error::ModelError;
 pub use feedback::FeedbackLinearisation;

@@ -54,7 +54,7 @@ pub use presets::{BESIDE_PIPE, BUILTIN, BUILTINS, CASE2_PACE, TIP_DISTANCE};
 pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use simulate::{Simulated, controller_for, simulate, simulate_sampled};
-pub use spec::{AllocationSpec, StationSpec, TipSpec};
+pub use spec::{AllocationSpec, CurrentSpec, GaussMarkovSpec, StationSpec, TipSpec};
 pub use spec::{
     BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FIELDS, FieldDoc, FilterSpec,
     GoalSpec, IntegratorKind, LinkShapeSpec, MotionSpec, ObstacleSpec, PerJoint, PlantModel,

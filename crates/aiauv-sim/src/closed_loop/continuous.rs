@@ -59,7 +59,7 @@ impl OdeSystem for ContinuousLoop {
         self.ctrl.evaluate(t, &m, &y[p..p + 2 * n])?;
         self.plant.set_thrust(self.ctrl.thrust());
         self.plant
-            .derivative(&y[..p], self.ctrl.command(), &mut dy[..p])?;
+            .derivative_at(t, &y[..p], self.ctrl.command(), &mut dy[..p])?;
         dy[p..p + 2 * n].copy_from_slice(self.ctrl.xi_dot());
         let [uu, ww] = squares(&self.ctrl, self.inject);
         dy[p + 2 * n] = uu;

@@ -4,7 +4,7 @@
 use crate::PlantChoice;
 use crate::plant::base_kinematics;
 use aiauv_control::{Measurement, ObstacleState};
-use aiauv_model::{Dynamics, ModelError, Vehicle};
+use aiauv_model::{Current, CurrentAt, Dynamics, ModelError, Vehicle};
 
 /// The true plant and its state layout.
 #[derive(Debug, Clone)]
@@ -41,6 +41,11 @@ pub struct AiauvState {
     /// How far the last thrust command went past its limit (N, 0 within).
     thrust_excess: f64,
     clipping: Clipping,
+    /// The ocean current (none: still water), the time the plant is evaluated at, and the
+    /// current the last evaluation met.
+    current: Option<Current>,
+    time: f64,
+    current_at: CurrentAt,
 }
 
 /// The commands the plant clipped (a joint torque or a thruster force asked beyond its limit),
@@ -79,6 +84,7 @@ impl SimPlant {
             PlantChoice::Aiauv {
                 thrust,
                 torque_limit,
+                current,
             } => {
                 let dynamics = Dynamics::new(vehicle.clone())?;
                 // The constant thrust is within each thruster's limit (checked by `prepare`).
@@ -99,6 +105,9 @@ impl SimPlant {
                     torque_excess: 0.0,
                     thrust_excess: 0.0,
                     clipping: Clipping::default(),
+                    current: current.clone(),
+                    time: 0.0,
+                    current_at: CurrentAt::default(),
                 }))
             }
         })
@@ -254,12 +263,49 @@ impl SimPlant {
         self.offsets().1
     }
 
-    /// `ẏ` of the plant under the command (joint accelerations, or joint torques on the AIAUV).
+    /// `ẏ` of the plant under the command (joint accelerations, or joint torques on the AIAUV),
+    /// for a plant that does not depend on time (still water or a constant current).
+    /// Allocates nothing.
+    ///
+    /// # Errors
+    /// [`ModelError::NotPositive`] when the mass matrix is not positive definite;
+    /// [`ModelError::NeedsTime`] in a current that varies in time (use
+    /// [`SimPlant::derivative_at`]).
+    pub fn derivative(
+        &mut self,
+        y: &[f64],
+        command: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), ModelError> {
+        if let Self::Aiauv(a) = self
+            && a.current.as_ref().is_some_and(Current::varies_in_time)
+        {
+            return Err(ModelError::NeedsTime {
+                field: "current.gauss_markov".into(),
+            });
+        }
+        self.derivative_inner(y, command, dy)
+    }
+
+    /// `ẏ` of the plant at time `t` (the time enters through the ocean current only).
     /// Allocates nothing.
     ///
     /// # Errors
     /// [`ModelError::NotPositive`] when the mass matrix is not positive definite.
-    pub fn derivative(
+    pub fn derivative_at(
+        &mut self,
+        t: f64,
+        y: &[f64],
+        command: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), ModelError> {
+        if let Self::Aiauv(a) = self {
+            a.time = t;
+        }
+        self.derivative_inner(y, command, dy)
+    }
+
+    fn derivative_inner(
         &mut self,
         y: &[f64],
         command: &[f64],
@@ -273,6 +319,14 @@ impl SimPlant {
                 Ok(())
             }
             Self::Aiauv(a) => a.derivative(y, command, dy),
+        }
+    }
+
+    /// The current the last evaluation met (world frame; none in still water).
+    pub fn current(&self) -> Option<&CurrentAt> {
+        match self {
+            Self::Aiauv(a) if a.current.is_some() => Some(&a.current_at),
+            _ => None,
         }
     }
 
@@ -349,7 +403,17 @@ impl AiauvState {
             self.quat[k] = qt[k] / norm;
         }
         let zeta = &y[zi..zi + dof];
-        self.dynamics.evaluate(&self.quat, &y[7..7 + n], zeta);
+        base_kinematics(qt, zeta, &mut dy[..7]);
+        match &self.current {
+            None => self.dynamics.evaluate(&self.quat, &y[7..7 + n], zeta),
+            Some(c) => {
+                // At the base origin's height, rising at ż = (R v)_z.
+                self.current_at = c.at(self.time, y[2], dy[2]);
+                let at = self.current_at;
+                self.dynamics
+                    .evaluate_in_current(&self.quat, &y[7..7 + n], zeta, &at);
+            }
+        }
         let m = self.thrust.len();
         let thrusting = self.thrust.iter().any(|f| *f != 0.0);
         if thrusting {
@@ -369,7 +433,6 @@ impl AiauvState {
             }
             self.tau[i] = s;
         }
-        base_kinematics(qt, zeta, &mut dy[..7]);
         dy[7..7 + n].copy_from_slice(&zeta[6..]);
         self.dynamics.forward(&self.tau, &mut dy[zi..zi + dof])
     }

@@ -2,6 +2,7 @@
 //! and reporting every problem at once. Nothing of the raw scenario is kept.
 
 mod controller;
+mod current;
 mod intervention;
 mod problems;
 mod simulation;
@@ -381,7 +382,8 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let parts = controller::weights(s, n, &mut p);
     let design = controller::design(s, n, &parts, &mut p);
     let xi = controller::xi(s, n, &mut p);
-    let plant = vehicle::plant(s, vehicle.as_ref(), &mut p);
+    let current = current::current(s, &mut p);
+    let plant = vehicle::plant(s, vehicle.as_ref(), current, &mut p);
     let sim = simulation::settings(s, &mut p);
     let filter = controller::filter(s, &phys, &plant, &mut p);
     let station = intervention::station(s, vehicle.as_ref(), &mut p);

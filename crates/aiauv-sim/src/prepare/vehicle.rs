@@ -16,6 +16,9 @@ pub enum PlantChoice {
         thrust: Vec<f64>,
         /// Joint torque limits (N·m) at which the plant saturates the command, if any.
         torque_limit: Option<Vec<f64>>,
+        /// The ocean current the vehicle moves in (none: still water). The controller's model
+        /// does not know it: to the H∞ design it is a disturbance.
+        current: Option<aiauv_model::Current>,
     },
 }
 
@@ -35,7 +38,12 @@ pub(super) fn joint_axes(s: &Scenario, p: &mut Problems) -> Vec<JointAxis> {
 }
 
 /// The plant and the controller's estimates of it.
-pub(super) fn plant(s: &Scenario, vehicle: Option<&Vehicle>, p: &mut Problems) -> PlantChoice {
+pub(super) fn plant(
+    s: &Scenario,
+    vehicle: Option<&Vehicle>,
+    current: Option<aiauv_model::Current>,
+    p: &mut Problems,
+) -> PlantChoice {
     let pl = &s.plant;
     p.positive("plant.inertia_estimate", pl.inertia_estimate);
     if !(pl.drag_estimate >= 0.0 && pl.drag_estimate.is_finite()) {
@@ -86,6 +94,7 @@ pub(super) fn plant(s: &Scenario, vehicle: Option<&Vehicle>, p: &mut Problems) -
                 vec![0.0; m]
             },
             torque_limit,
+            current,
         },
     }
 }

@@ -7,6 +7,7 @@
 
 use serde::{Deserialize, Serialize};
 
+mod current;
 mod diagnose;
 mod filter;
 mod goal;
@@ -16,6 +17,7 @@ mod task;
 mod vehicle;
 mod world;
 
+pub use current::{CurrentSpec, GaussMarkovSpec};
 pub use diagnose::{Diagnostic, diagnose};
 pub use filter::{FilterSpec, UncertaintySpec};
 pub use goal::{GoalSpec, TrajectorySpec};
@@ -82,6 +84,9 @@ pub struct Scenario {
     /// A tip task generating the joint reference (none: `goal`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tip: Option<TipSpec>,
+    /// An ocean current (none: still water).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub current: Option<CurrentSpec>,
     /// Integration and output settings.
     pub simulation: SimulationSpec,
 }

@@ -772,6 +772,56 @@ pub const FIELDS: &[FieldDoc] = &[
         "0.05",
         "> 0",
     ),
+    // [current]
+    f(
+        "current.velocity",
+        "Ocean current: water velocity in the world frame (z up) at current.reference_z; the plant's hydrodynamics see the velocity relative to it, the controller's model does not know it",
+        "m/s",
+        "required in [current] (no [current]: still water)",
+        "finite, each |v| ≤ 100 (AIAUV plant)",
+    ),
+    f(
+        "current.reference_z",
+        "Height at which the current is current.velocity",
+        "m",
+        "0",
+        "finite, |z| ≤ 1e4",
+    ),
+    f(
+        "current.gradient",
+        "Depth profile: ∂(v_x, v_y)/∂z, the change of the horizontal current per metre of height (at the base's height, uniform over the vehicle)",
+        "1/s",
+        "[0, 0]",
+        "finite, each |g| ≤ 10",
+    ),
+    f(
+        "current.gauss_markov.sigma",
+        "Slowly varying current: stationary standard deviation of the first-order Gauss–Markov process of each world axis",
+        "m/s",
+        "required in [current.gauss_markov]",
+        "3 numbers in [0, 100] (0: that axis constant)",
+    ),
+    f(
+        "current.gauss_markov.time_constant",
+        "Time constant T = 1/μ of v̇ = −v/T + w",
+        "s",
+        "required in [current.gauss_markov]",
+        "in (0, 1e6]",
+    ),
+    f(
+        "current.gauss_markov.seed",
+        "Seed of the process (ChaCha8, one stream per axis): a seed gives the same current, bit for bit",
+        "",
+        "required in [current.gauss_markov]",
+        "an integer in [0, 2^63)",
+    ),
+    f(
+        "current.gauss_markov.step",
+        "Grid step of the exact draw, cubic Hermite between nodes",
+        "s",
+        "time_constant / 20",
+        "in (0, time_constant / 4], at most 1e6 nodes over t_end; continuous loop only (no controller_rate)",
+    ),
     // [simulation]
     f(
         "simulation.t_end",
@@ -1078,6 +1128,17 @@ mod tests {
             segment_time: 10.0,
             tolerance: 0.005,
             damping: 0.05,
+        });
+        s.current = Some(crate::CurrentSpec {
+            velocity: [0.2, 0.0, 0.0],
+            reference_z: -5.0,
+            gradient: [0.01, 0.0],
+            gauss_markov: Some(crate::GaussMarkovSpec {
+                sigma: [0.05, 0.05, 0.0],
+                time_constant: 60.0,
+                seed: 1,
+                step: Some(3.0),
+            }),
         });
         texts.push(s.to_toml());
         s.xi.initial = Some(vec![0.0; 16]);
