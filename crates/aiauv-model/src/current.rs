@@ -17,11 +17,12 @@
 //! the process's law for any `h`. Between nodes it is the cubic Hermite interpolant with
 //! Catmull–Rom slopes `(x_{k+1} − x_{k−1}) / 2h` (one-sided at the ends): `v_c` is C¹ and `v̇_c`
 //! is continuous (piecewise quadratic), so the right-hand side of the equations of motion has
-//! no jump at the nodes (a piecewise-linear `v_c` would give `v̇_c` a jump at every node, each a
-//! rejected step and a local drop of order for the error-controlled Dormand–Prince). The
-//! interpolant is not the process between nodes (its variance there is below `σ²`, by at most
-//! 25 % at mid-node for `h ≪ T`); with the default `h = T/20` the nodes are 20 per time
-//! constant.
+//! no jump at the nodes (a piecewise-linear `v_c` would give `v̇_c`, and so `ζ̇`, a jump at every
+//! node, where the error-controlled Dormand–Prince must cut its step and loses its order). The
+//! interpolant is not the process between nodes: at mid-node it is `(9(x_k + x_{k+1}) − x_{k−1} −
+//! x_{k+2})/16`, of variance `0.988 σ²` at the default `h = T/20` (`0.942 σ²` at the largest
+//! step accepted, `h = T/4`), and it is smoother than the process (whose paths have no
+//! derivative).
 //!
 //! The vehicle is taken to meet one current, evaluated at its base origin's height: the shear
 //! across the vehicle is neglected (the irrotational model of MODEL.md treats the current as

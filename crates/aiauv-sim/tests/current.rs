@@ -133,7 +133,8 @@ fn the_sampled_loop_takes_a_constant_current_and_refuses_a_varying_one() {
 
 #[test]
 fn bad_currents_name_the_field_the_value_and_what_is_valid() {
-    let cases: Vec<(fn(&mut Scenario), &str, &str)> = vec![
+    type Edit = fn(&mut Scenario);
+    let cases: Vec<(Edit, &str, &str)> = vec![
         (
             |s| s.current = Some(constant([0.2, 1e3, 0.0])),
             "current.velocity[1]",

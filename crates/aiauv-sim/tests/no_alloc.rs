@@ -59,7 +59,20 @@ fn controller_evaluation_and_integration_steps_allocate_nothing() {
 #[test]
 fn continuous_loop_on_the_aiauv_allocates_nothing() {
     // The closed loop on the AIAUV with inexact estimates and an obstacle (the pipe).
-    for s in [Scenario::paper_case2(), Scenario::obstacle_pipe()] {
+    // Case 2 also in a current with a depth profile and gusts (the plant at its time).
+    let mut ocean = Scenario::paper_case2();
+    ocean.current = Some(aiauv_sim::CurrentSpec {
+        velocity: [0.2, 0.0, 0.0],
+        reference_z: 0.0,
+        gradient: [0.01, 0.0],
+        gauss_markov: Some(aiauv_sim::GaussMarkovSpec {
+            sigma: [0.05, 0.05, 0.01],
+            time_constant: 10.0,
+            seed: 1,
+            step: None,
+        }),
+    });
+    for s in [Scenario::paper_case2(), Scenario::obstacle_pipe(), ocean] {
         let p = prepare(&s).unwrap();
         let xi = xi_0(&p);
         let ctrl = p.controller(&xi, 1e-3).unwrap();
@@ -69,8 +82,8 @@ fn continuous_loop_on_the_aiauv_allocates_nothing() {
         let mut dy = vec![0.0; y.len()];
         sys.rhs(0.0, &y, &mut dy).unwrap();
         let n = alloc_counter::count(|| {
-            for _ in 0..50 {
-                sys.rhs(0.1, &y, &mut dy).unwrap();
+            for k in 0..50 {
+                sys.rhs(0.1 + 0.3 * k as f64, &y, &mut dy).unwrap();
             }
         });
         assert_eq!(n, 0, "{}: plant loop allocated", s.name);
