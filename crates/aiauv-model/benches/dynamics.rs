@@ -55,6 +55,26 @@ fn forward_dynamics_hydrodynamic(b: divan::Bencher) {
     });
 }
 
+/// The same in an ocean current (relative-velocity hydrodynamics, the accelerating water's force),
+/// the current evaluated at this instant from its depth profile and Gauss–Markov part.
+#[divan::bench]
+fn forward_dynamics_in_a_current(b: divan::Bencher) {
+    use aiauv_model::current::{Current, GaussMarkov};
+    let mut d = dynamics(Effects::ALL);
+    let current = Current {
+        gradient: [0.01, 0.0],
+        gauss_markov: Some(GaussMarkov::generate([0.05, 0.05, 0.01], 10.0, 0.5, 100.0, 1).unwrap()),
+        ..Current::constant(nalgebra::Vector3::new(0.2, 0.0, 0.0))
+    };
+    let mut acc = [0.0; 14];
+    b.bench_local(|| {
+        let at = current.at(divan::black_box(12.3), -3.0, 0.05);
+        d.evaluate_in_current(&QUAT, divan::black_box(&Q), divan::black_box(&ZETA), &at);
+        d.forward(&TAU, &mut acc).unwrap();
+        divan::black_box(acc[0])
+    });
+}
+
 /// Twists of one link for the drag bench: generic states, a kink inside the link, a near-kink
 /// (minimum strip speed 0.02 m/s at s* = 0.45), pure translation, pure rotation.
 const DRAG_TWISTS: [[f64; 6]; 6] = [
