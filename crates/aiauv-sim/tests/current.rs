@@ -211,3 +211,24 @@ fn bad_currents_name_the_field_the_value_and_what_is_valid() {
     let e = Scenario::from_toml(&text).unwrap_err();
     assert!(e.to_string().contains("speed"), "{e}");
 }
+
+/// `scenarios/paper-case2-current.toml` is the paper's case 2 with a `[current]` (and nothing
+/// else changed), and it prepares.
+#[test]
+fn the_example_scenario_is_case2_in_a_current() {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/paper-case2-current.toml"
+    );
+    let s = Scenario::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let paper = Scenario::paper_case2();
+    let mut same = s.clone();
+    same.name = paper.name.clone();
+    same.description = paper.description.clone();
+    same.current = None;
+    assert_eq!(same, paper);
+    let c = s.current.as_ref().unwrap();
+    assert_eq!(c.velocity, [0.0, 0.2, 0.0]);
+    assert!(c.gauss_markov.is_some());
+    prepare(&s).unwrap();
+}
