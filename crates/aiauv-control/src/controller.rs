@@ -45,7 +45,8 @@ pub enum XiIntegrator {
         substeps: usize,
     },
     /// Heun with an embedded Euler error estimate and adaptive substeps within the period:
-    /// accepted while `max_i |h/2 (k2 - k1)_i| / (tol (1 + |ξ_i|)) ≤ 1`. Near a pole of the
+    /// accepted while `max_i |h/2 (k2 - k1)_i| / (tol (1 + |ξ_i|)) ≤ 1`, the next trial
+    /// `h · clamp(0.9 / √err, 0.2, 5)` (within the period and from call to call). Near a pole of the
     /// weights ξ̇ is stiff (hundreds of rad/s at t = 0 in the paper's cases) and a fixed step
     /// carries ξ across the pole; this one shortens its steps there and takes one step a period
     /// elsewhere. `max_substeps` bounds the work of one call.
@@ -547,6 +548,8 @@ impl Controller {
         self.xi_new.copy_from_slice(&self.xi);
         self.stages[0].copy_from_slice(&self.xi_dot);
         let (mut done, mut tried) = (0.0, 0usize);
+        // The trial step: carried from the last call, grown after every accepted substep (the
+        // step controller of the embedded pair), clipped to what is left of the period.
         let mut h = self.h_xi.min(self.dt);
         while done < self.dt * (1.0 - 1e-12) {
             if tried == max {
@@ -557,12 +560,14 @@ impl Controller {
                 });
             }
             tried += 1;
-            h = h.min(self.dt - done);
-            self.stage_point(0, h);
+            let rest = self.dt - done;
+            let clipped = h >= rest;
+            let hs = if clipped { rest } else { h };
+            self.stage_point(0, hs);
             self.stage(1)?;
             let mut err: f64 = 0.0;
             for i in 0..d {
-                let e = 0.5 * h * (self.stages[1][i] - self.stages[0][i]);
+                let e = 0.5 * hs * (self.stages[1][i] - self.stages[0][i]);
                 err = err.max(e.abs() / (tol * (1.0 + self.xi_new[i].abs())));
             }
             let grow = if err > 0.0 {
@@ -571,14 +576,18 @@ impl Controller {
                 5.0
             };
             if !(err <= 1.0) {
-                h *= grow.min(0.9);
+                h = hs * grow.min(0.9);
                 continue;
             }
             for i in 0..d {
-                self.xi_new[i] += 0.5 * h * (self.stages[0][i] + self.stages[1][i]);
+                self.xi_new[i] += 0.5 * hs * (self.stages[0][i] + self.stages[1][i]);
             }
-            done += h;
-            self.h_xi = (h * grow).max(self.dt * 1e-9);
+            done += hs;
+            // A substep clipped to the period's end says nothing of the step ξ̇ allows: the
+            // trial it replaced is kept (a sliver left by rounding would otherwise become the
+            // next trial, and the step would never grow back within a period).
+            h = if clipped { h.max(hs * grow) } else { hs * grow };
+            self.h_xi = h.min(self.dt).max(self.dt * 1e-9);
             if done < self.dt * (1.0 - 1e-12) {
                 self.xi_stage.copy_from_slice(&self.xi_new);
                 self.stage(0)?;
@@ -1128,4 +1137,48 @@ fn recoverable(e: &ControlError) -> bool {
             | ControlError::XiNonFinite { .. }
             | ControlError::XiStepBudget { .. }
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fixtures;
+
+    /// The adaptive ξ step grows its substep again within a period: a trial carried in from a
+    /// sliver (what rounding leaves at the end of a period, once rejections made the substeps
+    /// uneven: noisy measurements do) costs a few substeps, not the whole budget. Before, the
+    /// substep only ever shrank within a period, and a carried 2e-12 s would have needed 1e9
+    /// of them (the "ξ too stiff" of a noisy case 2 at 500 Hz, 100 000 substeps spent, far
+    /// from any pole). The result is that of a fresh controller within the tolerance.
+    #[test]
+    fn a_sliver_carried_into_a_period_does_not_exhaust_the_budget() {
+        let mut q = fixtures::Q_DESIRED;
+        let mut qdot = [0.0; 8];
+        for i in 0..8 {
+            q[i] += 0.05 * ((i as f64) * 0.9).sin();
+            qdot[i] = 0.02 * ((i as f64) * 1.3).cos();
+        }
+        let mut xi: Vec<f64> = (0..8)
+            .map(|i| q[i] - fixtures::Q_DESIRED[i] + 0.01)
+            .collect();
+        xi.extend(qdot.iter().map(|v| v - 0.01));
+        let m = Measurement::joints(&q, &qdot);
+        let mut fresh = Controller::new(fixtures::paper_case2(2e-3), &[]).unwrap();
+        fresh.set_xi(&xi).unwrap();
+        fresh.update(0.0, &m).unwrap();
+        let mut c = Controller::new(fixtures::paper_case2(2e-3), &[]).unwrap();
+        c.set_xi(&xi).unwrap();
+        c.h_xi = 2e-12;
+        c.update(0.0, &m).unwrap();
+        assert_eq!(c.status(), UpdateStatus::Nominal);
+        let d = c
+            .xi()
+            .iter()
+            .zip(fresh.xi())
+            .map(|(a, b)| (a - b).abs() / (1.0 + b.abs()))
+            .fold(0.0, f64::max);
+        // Each of ~40 substeps meets 1e-6 relative; the fresh one takes one.
+        assert!(d < 1e-6, "{d:e}");
+        assert!(c.h_xi > 1e-4, "the trial grew back to {:e}", c.h_xi);
+    }
 }

@@ -46,15 +46,17 @@ pub use closed_loop::LoopError;
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use pipeline::{RunOutput, initial_xi, run, run_best_attempt};
 pub use prepare::{
-    CSV_BYTES_PER_VALUE, Estimate, PlantChoice, PredictSettings, Prepared, SimSettings, XiMode,
-    prepare,
+    CSV_BYTES_PER_VALUE, Estimate, HeldMethod, MAX_HELD_STEPS, PlantChoice, PredictSettings,
+    Prepared, SimSettings, XiMode, prepare,
 };
 pub use prepare::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
 pub use presets::{BESIDE_PIPE, BUILTIN, BUILTINS, CASE2_PACE, TIP_DISTANCE};
 pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
-pub use simulate::{Simulated, controller_for, simulate, simulate_sampled};
-pub use spec::{AllocationSpec, StationSpec, TipSpec};
+pub use simulate::{Simulated, controller_for, held_steps, simulate, simulate_sampled};
+pub use spec::{
+    AllocationSpec, HardwareSpec, HeldIntegratorKind, StationSpec, TipSpec, VelocitySource,
+};
 pub use spec::{
     BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FIELDS, FieldDoc, FilterSpec,
     GoalSpec, IntegratorKind, LinkShapeSpec, MotionSpec, ObstacleSpec, PerJoint, PlantModel,

@@ -99,6 +99,7 @@ impl Scenario {
             filter: None,
             station: None,
             tip: None,
+            hardware: None,
             simulation: SimulationSpec::default(),
         }
     }

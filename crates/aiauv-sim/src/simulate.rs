@@ -5,9 +5,9 @@
 use crate::closed_loop::{ContinuousLoop, HeldLoop, Observed, SimPlant};
 use crate::integrate::{Clock, Limits, advance};
 use crate::monitor::Monitor;
-use crate::ode::{Stats, Stepper};
+use crate::ode::{Method, Stats, StepError, Stepper};
 use crate::record::{Recorder, Trajectory};
-use crate::{Prepared, SimError};
+use crate::{HeldMethod, LoopError, Prepared, SimError};
 use aiauv_control::Controller;
 use aiauv_model::ModelError;
 
@@ -75,22 +75,60 @@ pub fn simulate(prep: &Prepared, xi0: &[f64]) -> Simulated {
     let inject = prep.disturbance == crate::DisturbanceMode::WorstCase;
     let mut sys = ContinuousLoop::new(ctrl, plant, prep.world.clone(), inject);
     let y0 = sys.initial_state(&prep.q0, &prep.qdot0, xi0);
-    run_loop(prep, &mut sys, &y0, None, |_, _, _| Ok(()))
+    let schedule = Schedule::continuous(prep.sim.t_end);
+    run_loop(
+        prep,
+        &mut sys,
+        &y0,
+        prep.sim.method,
+        schedule,
+        |_, _, _, _| Ok(()),
+    )
 }
 
 /// The sampled-data loop: the controller called every `1 / controller_rate` s (its ξ advanced by
 /// its own discretisation), the plant integrated in between with the command held. A rate too
 /// slow for stability stops with [`SimError::UnstableRate`].
+///
+/// With `[hardware]` the controller reads the sensors and its commands pass the computation
+/// delay and the actuator dynamics ([`crate::closed_loop::Hardware`]). With
+/// `held_integrator = "rk4"` each period takes a fixed number of RK4 steps ([`held_steps`]),
+/// without an evaluation at its end.
 pub fn simulate_sampled(prep: &Prepared, xi0: &[f64], rate: f64) -> Simulated {
-    let (ctrl, plant) = match parts(prep, xi0, 1.0 / rate) {
+    let period = 1.0 / rate;
+    let (ctrl, plant) = match parts(prep, xi0, period) {
         Ok(p) => p,
         Err(e) => return failed_to_start(prep, e),
     };
     let inject = prep.disturbance == crate::DisturbanceMode::WorstCase;
     let mut sys = HeldLoop::new(ctrl, plant, prep.world.clone(), inject);
+    if let Some(hw) = &prep.hardware {
+        sys = sys.with_hardware(hw, period, prep.sim.t_end);
+    }
     let y0 = sys.initial_state(&prep.q0, &prep.qdot0);
+    let method = match prep.sim.held {
+        HeldMethod::Adaptive => prep.sim.method,
+        HeldMethod::Rk4 { steps, tolerance } => {
+            let m = match steps {
+                Some(m) => m,
+                None => match held_steps(&sys, &y0, period, tolerance) {
+                    Ok(m) => m,
+                    Err(e) => return failed_to_start(prep, e),
+                },
+            };
+            Method::Rk4 {
+                h: period / m as f64,
+            }
+        }
+    };
+    let delay = prep.hardware.as_ref().map_or(0.0, |h| h.actuators.delay);
+    let schedule = Schedule::sampled(period, delay);
     let mut seconds = Vec::with_capacity((prep.sim.t_end * rate) as usize + 2);
-    let mut out = run_loop(prep, &mut sys, &y0, Some(rate), |sys, t, y| {
+    let mut out = run_loop(prep, &mut sys, &y0, method, schedule, |sys, t, y, call| {
+        if !call {
+            sys.deliver(t);
+            return Ok(());
+        }
         let start = std::time::Instant::now();
         let r = sys.call(t, y);
         seconds.push(start.elapsed().as_secs_f64());
@@ -101,14 +139,112 @@ pub fn simulate_sampled(prep: &Prepared, xi0: &[f64], rate: f64) -> Simulated {
     out
 }
 
+/// RK4 steps per period of `held_integrator = "rk4"` without `held_steps`: the fewest `m` whose
+/// error over one period, estimated over the first (the first command held, from `y0`) by step
+/// doubling, meets `|e_i| ≤ tol (1 + |y_i|)`. One step's error is `e₁ ≈ (16/15) |y₁ − y₂|`
+/// (`y₁` one step of `T`, `y₂` two of `T/2`; RK4's local error is O(h⁵)), and `m` steps make
+/// it `≈ m C (T/m)⁵ = e₁ / m⁴`: `m = ⌈(e₁ / tol)^¼⌉`, at most [`crate::MAX_HELD_STEPS`].
+///
+/// # Errors
+/// What the loop refuses in the first call or period.
+pub fn held_steps(sys: &HeldLoop, y0: &[f64], period: f64, tol: f64) -> Result<usize, LoopError> {
+    let mut s = sys.clone();
+    s.call(0.0, y0)?;
+    let mut over = |k: usize| -> Result<Vec<f64>, LoopError> {
+        let mut st = Stepper::new(
+            Method::Rk4 {
+                h: period / k as f64,
+            },
+            0.0,
+            y0,
+            0.0,
+        );
+        st.set_lazy_stop(true);
+        while st.t() < period {
+            st.step(&mut s, period).map_err(|e| match e {
+                StepError::System { error, .. } => error,
+                StepError::StepSizeTooSmall { cause, .. } => {
+                    cause.unwrap_or(LoopError::Model(ModelError::NonFinite {
+                        field: "the held step".into(),
+                        value: f64::NAN,
+                        why: "a fixed step does not shrink".into(),
+                    }))
+                }
+            })?;
+        }
+        Ok(st.y().to_vec())
+    };
+    let (one, two) = (over(1)?, over(2)?);
+    let e1 = one
+        .iter()
+        .zip(&two)
+        .map(|(a, b)| 16.0 / 15.0 * (a - b).abs() / (tol * (1.0 + b.abs())))
+        .fold(0.0, f64::max);
+    let m = if e1.is_finite() {
+        e1.powf(0.25).ceil().max(1.0) as usize
+    } else {
+        crate::MAX_HELD_STEPS
+    };
+    Ok(m.clamp(1, crate::MAX_HELD_STEPS))
+}
+
+/// Where a loop's segments start and end and which of them start with a controller call:
+/// one a period, or (a computation delay that is not a whole number of periods) two, the
+/// second starting when the command in flight comes due.
+#[derive(Debug, Clone, Copy)]
+struct Schedule {
+    period: f64,
+    /// The time into a period at which a delayed command comes due.
+    due: Option<f64>,
+    sampled: bool,
+}
+
+impl Schedule {
+    fn continuous(t_end: f64) -> Self {
+        Self {
+            period: t_end,
+            due: None,
+            sampled: false,
+        }
+    }
+
+    fn sampled(period: f64, delay: f64) -> Self {
+        let frac = delay - (delay / period).floor() * period;
+        let whole = frac < 1e-9 * period || frac > period * (1.0 - 1e-9);
+        Self {
+            period,
+            due: (!whole).then_some(frac),
+            sampled: true,
+        }
+    }
+
+    /// Segment `j`: `(start, end, starts with a call)`, the end clipped to `t_end`.
+    fn segment(&self, j: usize, t_end: f64) -> (f64, f64, bool) {
+        let p = self.period;
+        match self.due {
+            None => (j as f64 * p, ((j + 1) as f64 * p).min(t_end), true),
+            Some(d) => {
+                let k = (j / 2) as f64;
+                if j % 2 == 0 {
+                    (k * p, (k * p + d).min(t_end), true)
+                } else {
+                    (k * p + d, ((k + 1.0) * p).min(t_end), false)
+                }
+            }
+        }
+    }
+}
+
 /// A loop from `y0`: one segment per controller period (sampled-data, `before_segment` calls the
-/// controller) or one segment over the whole run (continuous).
+/// controller when the segment starts with a call) or one segment over the whole run
+/// (continuous).
 fn run_loop<S: Observed>(
     prep: &Prepared,
     sys: &mut S,
     y0: &[f64],
-    rate: Option<f64>,
-    mut before_segment: impl FnMut(&mut S, f64, &[f64]) -> Result<(), SimError>,
+    method: Method,
+    schedule: Schedule,
+    mut before_segment: impl FnMut(&mut S, f64, &[f64], bool) -> Result<(), SimError>,
 ) -> Simulated {
     let sim = &prep.sim;
     let mut traj = Trajectory {
@@ -117,26 +253,27 @@ fn run_loop<S: Observed>(
     };
     let mut rec = Recorder::new(prep.weights(), &prep.columns);
     let mut monitor = Monitor::new(prep.weights(), true);
-    let mut stepper = Stepper::new(sim.method, 0.0, y0, 1e-3);
+    let mut stepper = Stepper::new(method, 0.0, y0, 1e-3);
+    // A fixed step does not evaluate the held command's right-hand side at a period's end.
+    stepper.set_lazy_stop(schedule.sampled && matches!(sim.held, HeldMethod::Rk4 { .. }));
     let mut clock = Clock::new(sim.dt_out, sim.t_end);
     let limits = Limits {
         max_steps: sim.max_steps,
         divergence_limit: sim.divergence_limit,
-        rate,
+        rate: schedule.sampled.then(|| 1.0 / schedule.period),
         report: crate::progress::observed().then_some(sim.t_end),
         deadline: None,
     };
-    let period = limits.rate.map_or(sim.t_end, |r| 1.0 / r);
     let mut failure = None;
-    let mut k = 0usize;
+    let mut y = y0.to_vec();
+    let mut j = 0usize;
     loop {
-        let t0 = k as f64 * period;
+        let (t0, t1, call) = schedule.segment(j, sim.t_end);
         if t0 >= sim.t_end - 1e-12 * sim.t_end.max(1.0) {
             break;
         }
-        let t1 = ((k + 1) as f64 * period).min(sim.t_end);
-        let y = stepper.y().to_vec();
-        if let Err(e) = before_segment(sys, t0, &y) {
+        y.copy_from_slice(stepper.y());
+        if let Err(e) = before_segment(sys, t0, &y, call) {
             if traj.is_empty() {
                 // Keep the start, so that a run refused at its first call still shows it.
                 sys.record(&mut rec, t0, &y, &mut traj);
@@ -144,7 +281,7 @@ fn run_loop<S: Observed>(
             failure = Some(e);
             break;
         }
-        if k > 0 {
+        if j > 0 {
             stepper.reset(t0, &y, stepper.next_step().min(t1 - t0));
         }
         let r = advance(
@@ -160,7 +297,7 @@ fn run_loop<S: Observed>(
             failure = Some(e);
             break;
         }
-        k += 1;
+        j += 1;
     }
     let quadratures = sys.quadratures(stepper.y());
     Simulated {

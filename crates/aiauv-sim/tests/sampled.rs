@@ -64,13 +64,15 @@ fn sampled_data_at_1khz_follows_the_continuous_run() {
     }
 }
 
-/// A controller called far too slowly cannot follow ξ's stiff start next to the joint-limit
-/// poles: the run stops with a typed reason that says to call it faster, and keeps its first row.
+/// A controller called far too slowly for its ξ step's budget cannot follow ξ's stiff start next
+/// to the joint-limit poles: the run stops with a typed reason that says to call it faster, and
+/// keeps its first row. (With the substeps grown back within a period, 2 000 of them now carry
+/// ξ through a 50 ms period; 50 do not.)
 #[test]
 fn a_rate_too_slow_is_reported_as_such() {
     let mut s = Scenario::paper_case1();
     s.simulation.controller_rate = Some(20.0);
-    s.simulation.xi_substeps = Some(2000);
+    s.simulation.xi_substeps = Some(50);
     let out = run(&s).unwrap();
     let f = out.failure.expect("20 Hz is too slow");
     match &f {

@@ -110,6 +110,7 @@ impl Observed for ContinuousLoop {
             dy: ok.then_some(&dy[..]),
             tau,
             held: None,
+            measured: None,
         };
         record_row(&mut self.ctrl, &self.plant, rec, &row, out);
         self.dy = dy;

@@ -3,13 +3,17 @@
 //! - [`HeldLoop`]: the plant alone with the controller's command held between calls (zero-order
 //!   hold), the controller called at its rate ([`crate::simulate_sampled`]) — the way a vehicle runs.
 
+mod actuators;
 mod continuous;
 mod plant;
 mod sampled;
+mod sensors;
 
+pub use actuators::ActuatorConfig;
 pub use continuous::ContinuousLoop;
 pub use plant::{Clipping, SimPlant};
-pub use sampled::HeldLoop;
+pub use sampled::{Hardware, HeldLoop};
+pub use sensors::{SensorConfig, Sensors};
 
 use crate::ode::OdeSystem;
 use crate::record::{Recorder, Sample, Trajectory};
@@ -73,6 +77,8 @@ struct RowInputs<'a> {
     tau: Option<&'a [f64]>,
     /// The u* of a held command, its filtered input and the filter's report.
     held: Option<(&'a [f64], &'a [f64], Option<aiauv_control::FilterReport>)>,
+    /// What the sensors gave the controller, when not the truth.
+    measured: Option<(&'a [f64], &'a [f64])>,
 }
 
 /// A row from the controller's evaluation at `(t, y)`.
@@ -97,6 +103,7 @@ fn record_row(
         base: plant.base(r.y),
         tau: r.tau,
         thrust: plant.applied_thrust(),
+        measured: r.measured,
     };
     rec.record(ctrl, &sample, out);
 }

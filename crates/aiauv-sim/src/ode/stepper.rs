@@ -57,6 +57,10 @@ pub struct Stepper {
     rcont: [Vec<f64>; 5],
     f_prev: Vec<f64>,
     fsal_valid: bool,
+    /// RK4: a step that ends at its `t_max` skips the evaluation there ([`Stepper::set_lazy_stop`]).
+    lazy_stop: bool,
+    /// The last RK4 step skipped it: its dense output is the free third-order interpolant.
+    free_dense: bool,
     stats: Stats,
 }
 
@@ -83,8 +87,20 @@ impl Stepper {
             rcont: [z(), z(), z(), z(), z()],
             f_prev: z(),
             fsal_valid: false,
+            lazy_stop: false,
+            free_dense: false,
             stats: Stats::default(),
         }
+    }
+
+    /// RK4 only: a step that ends at the `t_max` it was given does not evaluate the right-hand
+    /// side there (for a system whose right-hand side jumps at `t_max`, a held command about to
+    /// change: that evaluation would be thrown away). The step's dense output is then RK4's
+    /// free third-order continuous extension (Hairer, Nørsett & Wanner, *Solving ODEs I*,
+    /// II.6): `y(t₀ + θh) = y₀ + h Σ bᵢ(θ) kᵢ`, `b₁ = θ − 3θ²/2 + 2θ³/3`,
+    /// `b₂ = b₃ = θ² − 2θ³/3`, `b₄ = −θ²/2 + 2θ³/3`.
+    pub fn set_lazy_stop(&mut self, on: bool) {
+        self.lazy_stop = on;
     }
 
     /// Restarts at `(t0, y0)` (same dimension) with first trial step `h0`, keeping the counters:
@@ -175,7 +191,14 @@ impl Stepper {
         h_fixed: f64,
     ) -> Result<(), StepError<S::Error>> {
         let t = self.t;
-        let h = h_fixed.min(t_max - t);
+        // A lazy stop lands on t_max when rounding leaves less than 1e-9 of a step after it
+        // (no sliver step with its own evaluations).
+        let last = if self.lazy_stop {
+            h_fixed >= (t_max - t) * (1.0 - 1e-9)
+        } else {
+            h_fixed >= t_max - t
+        };
+        let h = if last { t_max - t } else { h_fixed };
         let wrap = |error| StepError::System { t, error };
         self.ensure_k1(sys).map_err(wrap)?;
         self.stage(sys, t + 0.5 * h, h, &[(0, 0.5)], 1)
@@ -187,6 +210,19 @@ impl Stepper {
             self.y_new[i] = self.y[i]
                 + h / 6.0 * (self.k[0][i] + 2.0 * self.k[1][i] + 2.0 * self.k[2][i] + self.k[3][i]);
         }
+        if self.lazy_stop && last {
+            // k[0..4] stay for the free interpolant; the next step evaluates its own k1.
+            self.f_prev.copy_from_slice(&self.k[0]);
+            std::mem::swap(&mut self.y_prev, &mut self.y);
+            std::mem::swap(&mut self.y, &mut self.y_new);
+            self.t_prev = t;
+            self.t = t_max;
+            self.stats.accepted += 1;
+            self.fsal_valid = false;
+            self.free_dense = true;
+            return Ok(());
+        }
+        self.free_dense = false;
         self.stats.rhs_evals += 1;
         sys.rhs(t + h, &self.y_new, &mut self.k[6])
             .map_err(|error| StepError::System { t: t + h, error })?;
@@ -345,6 +381,18 @@ impl Stepper {
                             + th1
                                 * (self.rcont[2][i]
                                     + th * (self.rcont[3][i] + th1 * self.rcont[4][i])));
+                }
+            }
+            Method::Rk4 { .. } if self.free_dense => {
+                let (t2, t3) = (th * th, th * th * th);
+                let b1 = th - 1.5 * t2 + 2.0 / 3.0 * t3;
+                let b2 = t2 - 2.0 / 3.0 * t3;
+                let b4 = -0.5 * t2 + 2.0 / 3.0 * t3;
+                for i in 0..out.len() {
+                    out[i] = self.y_prev[i]
+                        + h * (b1 * self.f_prev[i]
+                            + b2 * (self.k[1][i] + self.k[2][i])
+                            + b4 * self.k[3][i]);
                 }
             }
             Method::Rk4 { .. } => {

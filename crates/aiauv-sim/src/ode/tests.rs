@@ -91,3 +91,37 @@ fn rk4_hermite_interpolation_is_accurate() {
     s.interpolate(0.075, &mut out);
     assert!((out[0] - 0.075f64.cos()).abs() < 1e-6);
 }
+
+/// A lazy stop lands on `t_max` with the same state as an ordinary step and one evaluation
+/// fewer, and its free interpolant is third order (local error O(h⁴): halving h divides the
+/// midpoint error by about 16).
+#[test]
+fn rk4_lazy_stop_skips_the_end_evaluation_and_interpolates_to_third_order() {
+    let run = |lazy: bool, h: f64| {
+        let mut s = Stepper::new(Method::Rk4 { h }, 0.0, &[1.0, 0.0], 0.0);
+        s.set_lazy_stop(lazy);
+        s.step(&mut Oscillator, h).unwrap();
+        s
+    };
+    let (a, b) = (run(false, 0.1), run(true, 0.1));
+    assert_eq!(a.y(), b.y());
+    assert_eq!(b.t(), 0.1);
+    assert_eq!(a.stats().rhs_evals, b.stats().rhs_evals + 1);
+    let mid_error = |h: f64| {
+        let s = run(true, h);
+        let mut out = [0.0; 2];
+        s.interpolate(0.5 * h, &mut out);
+        (out[0] - (0.5 * h).cos()).abs() + (out[1] + (0.5 * h).sin()).abs()
+    };
+    let (e1, e2) = (mid_error(0.2), mid_error(0.1));
+    let ratio = e1 / e2;
+    assert!(
+        (12.0..20.0).contains(&ratio),
+        "ratio {ratio} ({e1:e}, {e2:e})"
+    );
+    // Ends: exact at θ = 0 and θ = 1.
+    let s = run(true, 0.1);
+    let mut out = [0.0; 2];
+    s.interpolate(0.1, &mut out);
+    assert!((out[0] - s.y()[0]).abs() < 1e-15 && (out[1] - s.y()[1]).abs() < 1e-15);
+}

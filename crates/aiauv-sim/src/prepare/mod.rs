@@ -2,6 +2,7 @@
 //! and reporting every problem at once. Nothing of the raw scenario is kept.
 
 mod controller;
+mod hardware;
 mod intervention;
 mod problems;
 mod simulation;
@@ -9,7 +10,7 @@ mod vehicle;
 pub(crate) mod world;
 
 pub use intervention::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
-pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, SimSettings};
+pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, HeldMethod, MAX_HELD_STEPS, SimSettings};
 pub use vehicle::PlantChoice;
 pub(crate) use world::configuration_problem;
 
@@ -99,6 +100,8 @@ pub struct Prepared {
     pub columns: Columns,
     /// What the run will write and hold, estimated.
     pub estimate: simulation::Estimate,
+    /// The sensors and actuators of a sampled-data run (`[hardware]`; none: ideal).
+    pub hardware: Option<crate::closed_loop::Hardware>,
 }
 
 impl Prepared {
@@ -385,6 +388,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let sim = simulation::settings(s, &mut p);
     let filter = controller::filter(s, &phys, &plant, &mut p);
     let station = intervention::station(s, vehicle.as_ref(), &mut p);
+    let hardware = hardware::hardware(s, &plant, &mut p);
     let (Some(vehicle), Some((chain, collision)), Some(design), Some(q1), true) =
         (vehicle, cc, design, parts.q1.clone(), p.0.is_empty())
     else {
@@ -442,6 +446,12 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         },
         (station.is_some(), tip.is_some()),
     );
+    let measured = hardware.as_ref().is_some_and(|h| !h.sensors.is_ideal());
+    let columns = if measured {
+        columns.with_measured()
+    } else {
+        columns
+    };
     let estimate = output_size(s, &columns, vehicle.links.len(), &world, &mut p)?;
     Ok(Prepared {
         name: s.name.clone(),
@@ -465,5 +475,6 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         tip,
         tip_tolerance: s.tip.as_ref().map_or(0.0, |t| t.tolerance),
         estimate,
+        hardware,
     })
 }

@@ -2,7 +2,7 @@
 
 use super::problems::{Bound, Problems, num};
 use crate::ode::Method;
-use crate::spec::{IntegratorKind, Scenario, SimulationSpec, XiIntegratorKind};
+use crate::spec::{HeldIntegratorKind, IntegratorKind, Scenario, SimulationSpec, XiIntegratorKind};
 use aiauv_control::XiIntegrator;
 
 /// Integration and output settings, validated.
@@ -24,6 +24,23 @@ pub struct SimSettings {
     pub xi_integrator: XiIntegrator,
     /// The sampled-data controller's fall-back, if any.
     pub fallback: Option<aiauv_control::Fallback>,
+    /// How a sampled-data run integrates the plant over a period.
+    pub held: HeldMethod,
+}
+
+/// How a sampled-data run integrates the plant over one controller period, the command held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum HeldMethod {
+    /// [`SimSettings::method`], restarted at every call.
+    Adaptive,
+    /// Fixed RK4 steps: `steps` a period, or (none) the fewest whose estimated error over the
+    /// first period meets `tolerance` ([`crate::simulate_sampled`]).
+    Rk4 {
+        /// Steps per period.
+        steps: Option<usize>,
+        /// Error target per period: `|e_i| ≤ tolerance (1 + |y_i|)`.
+        tolerance: f64,
+    },
 }
 
 impl SimSettings {
@@ -95,7 +112,46 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
         p.positive("simulation.fallback", k);
     }
     let substeps = substeps.max(1);
+    let held = match sim.held_integrator {
+        HeldIntegratorKind::Adaptive => HeldMethod::Adaptive,
+        HeldIntegratorKind::Rk4 => {
+            if let Some(k) = sim.held_steps
+                && !(1..=MAX_HELD_STEPS).contains(&k)
+            {
+                p.push(
+                    "simulation.held_steps",
+                    format!("= {k} must be between 1 and {MAX_HELD_STEPS}"),
+                );
+            }
+            if let Some(why) = Bound::PositiveUpTo(1.0).refuses(sim.held_tolerance, "") {
+                p.push(
+                    "simulation.held_tolerance",
+                    format!(
+                        "= {} {why} (an error target per period)",
+                        num(sim.held_tolerance)
+                    ),
+                );
+            }
+            HeldMethod::Rk4 {
+                steps: sim.held_steps,
+                tolerance: sim.held_tolerance,
+            }
+        }
+    };
+    if sim.held_integrator != HeldIntegratorKind::Adaptive && sim.controller_rate.is_none() {
+        p.push(
+            "simulation.held_integrator",
+            "integrates the plant between controller calls: set simulation.controller_rate",
+        );
+    }
+    if sim.held_steps.is_some() && sim.held_integrator != HeldIntegratorKind::Rk4 {
+        p.push(
+            "simulation.held_steps",
+            "counts the steps of simulation.held_integrator = \"rk4\": set it",
+        );
+    }
     SimSettings {
+        held,
         xi_integrator: match sim.xi_integrator {
             XiIntegratorKind::Euler => XiIntegrator::Euler { substeps },
             XiIntegratorKind::Heun => XiIntegrator::Heun { substeps },
@@ -122,6 +178,9 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
         controller_rate: sim.controller_rate,
     }
 }
+
+/// Most RK4 steps a period of `held_integrator = "rk4"`.
+pub const MAX_HELD_STEPS: usize = 64;
 
 /// Bytes per value of `trajectory.csv` (19–22 measured on the built-ins: shortest round-trip
 /// decimals and a comma).

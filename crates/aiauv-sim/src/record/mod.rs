@@ -57,6 +57,9 @@ pub struct Columns {
     /// `tip_error` (‖tip − target‖, m, the tip at the measured joints and base pose),
     /// `tip_goal_error` (‖tip − goal‖, m, the goal the last waypoint).
     pub tip: Option<usize>,
+    /// With `[hardware]` sensors: `q_meas1..`, `qdot_meas1..` (what the controller read at its
+    /// last call), added by [`Columns::with_measured`].
+    pub measured: Option<usize>,
     /// Scene columns, added by [`Trajectory::with_scene`]: `frame<i>_x, frame<i>_y, frame<i>_z`
     /// (world position of the frame of link `i`, its back end, m) for every link, `tip_x, tip_y,
     /// tip_z` (the front end of the last link), then `pos_obstacle_<name>_x, _y, _z` per obstacle
@@ -201,8 +204,22 @@ impl Columns {
             n_thrust: thrusters,
             station,
             tip,
+            measured: None,
             scene: None,
         }
+    }
+
+    /// This layout with the measured joints appended ([`Columns::measured`]; unchanged if
+    /// present).
+    pub fn with_measured(mut self) -> Self {
+        if self.measured.is_none() {
+            let at = self.names.len();
+            let n = self.n;
+            self.names.extend((1..=n).map(|i| format!("q_meas{i}")));
+            self.names.extend((1..=n).map(|i| format!("qdot_meas{i}")));
+            self.measured = Some(at);
+        }
+        self
     }
 
     /// The column names.
@@ -291,6 +308,8 @@ pub struct Sample<'a> {
     pub tau: Option<&'a [f64]>,
     /// Thruster forces applied, on the AIAUV.
     pub thrust: Option<&'a [f64]>,
+    /// What the sensors gave the controller at its last call (`q`, `q̇`), when not the truth.
+    pub measured: Option<(&'a [f64], &'a [f64])>,
 }
 
 /// Fills rows. Allocates only in [`Recorder::new`] and when the trajectory grows.
@@ -405,6 +424,10 @@ impl Recorder {
             && f.len() == c.n_thrust
         {
             row[j..j + c.n_thrust].copy_from_slice(f);
+        }
+        if let (Some(j), Some((q, qd))) = (c.measured, s.measured) {
+            row[j..j + n].copy_from_slice(q);
+            row[j + n..j + 2 * n].copy_from_slice(qd);
         }
         intervention_columns(ctrl, s, c, &mut self.tip_pose, row);
         out.values.extend_from_slice(row);

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 mod diagnose;
 mod filter;
 mod goal;
+mod hardware;
 mod reference;
 mod station;
 mod task;
@@ -19,6 +20,8 @@ mod world;
 pub use diagnose::{Diagnostic, diagnose};
 pub use filter::{FilterSpec, UncertaintySpec};
 pub use goal::{GoalSpec, TrajectorySpec};
+pub use hardware::{HardwareSpec, VelocitySource};
+
 pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
 pub use station::{AllocationSpec, StationSpec};
 pub use task::TipSpec;
@@ -82,6 +85,10 @@ pub struct Scenario {
     /// A tip task generating the joint reference (none: `goal`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tip: Option<TipSpec>,
+    /// Sensors and actuators of a sampled-data run (none: exact, instantaneous measurements
+    /// and commands).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<HardwareSpec>,
     /// Integration and output settings.
     pub simulation: SimulationSpec,
 }
@@ -293,6 +300,19 @@ pub struct SimulationSpec {
     /// when the ξ step runs out of substeps it keeps the partial step (none: the run stops).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fallback: Option<f64>,
+    /// How a sampled-data run integrates the plant over one period, the command held:
+    /// `adaptive` (the default: `integrator`, restarted at every call) or `rk4` (a few fixed
+    /// RK4 steps a period, `held_steps` of them or as many as `held_tolerance` asks).
+    #[serde(default, skip_serializing_if = "is_default_held")]
+    pub held_integrator: HeldIntegratorKind,
+    /// RK4 steps per period of `held_integrator = "rk4"` (none: chosen from `held_tolerance`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub held_steps: Option<usize>,
+    /// Error target of `held_integrator = "rk4"` over one period: the steps per period are
+    /// the fewest whose estimated error is `|e_i| ≤ held_tolerance (1 + |y_i|)` in every state
+    /// component.
+    #[serde(default = "held_tol", skip_serializing_if = "is_held_tol")]
+    pub held_tolerance: f64,
     /// Largest `trajectory.csv` (MB) a run may write: a run whose estimate (samples × columns ×
     /// ≈ 21 bytes) exceeds it is refused before it starts.
     #[serde(
@@ -328,6 +348,32 @@ fn default_max_memory_mb() -> f64 {
 
 fn is_default_max_memory_mb(v: &f64) -> bool {
     *v == DEFAULT_MAX_MEMORY_MB
+}
+
+/// The method of [`SimulationSpec::held_integrator`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HeldIntegratorKind {
+    /// `simulation.integrator` restarted at every controller call.
+    #[default]
+    Adaptive,
+    /// Fixed RK4 steps per period, the first evaluation of the next period skipped at its end.
+    Rk4,
+}
+
+fn is_default_held(k: &HeldIntegratorKind) -> bool {
+    *k == HeldIntegratorKind::default()
+}
+
+/// Default of [`SimulationSpec::held_tolerance`].
+pub const DEFAULT_HELD_TOLERANCE: f64 = 1e-9;
+
+fn held_tol() -> f64 {
+    DEFAULT_HELD_TOLERANCE
+}
+
+fn is_held_tol(v: &f64) -> bool {
+    *v == DEFAULT_HELD_TOLERANCE
 }
 
 /// The method of [`SimulationSpec::xi_integrator`].
@@ -374,6 +420,9 @@ impl Default for SimulationSpec {
             xi_substeps: None,
             xi_tolerance: 1e-6,
             fallback: None,
+            held_integrator: HeldIntegratorKind::Adaptive,
+            held_steps: None,
+            held_tolerance: DEFAULT_HELD_TOLERANCE,
             max_output_mb: DEFAULT_MAX_OUTPUT_MB,
             max_memory_mb: DEFAULT_MAX_MEMORY_MB,
         }

@@ -772,6 +772,112 @@ pub const FIELDS: &[FieldDoc] = &[
         "0.05",
         "> 0",
     ),
+    // [hardware]
+    f(
+        "hardware.seed",
+        "Seed of the sensors' noise streams (one ChaCha8 stream per sensor)",
+        "",
+        "0",
+        "any integer ≥ 0",
+    ),
+    f(
+        "hardware.encoder_resolution",
+        "Encoder resolution: readings rounded to a multiple of it",
+        "rad",
+        "0 (none)",
+        "≥ 0",
+    ),
+    f(
+        "hardware.encoder_noise",
+        "Standard deviation of the encoder noise (added before the rounding)",
+        "rad",
+        "0",
+        "≥ 0",
+    ),
+    f(
+        "hardware.joint_velocity",
+        "Source of the measured joint rates",
+        "",
+        "\"measured\"",
+        "\"measured\" (a rate sensor) or \"differentiated\" (encoder differences over a period)",
+    ),
+    f(
+        "hardware.joint_velocity_noise",
+        "Standard deviation of the joint-rate noise",
+        "rad/s",
+        "0",
+        "≥ 0",
+    ),
+    f(
+        "hardware.base_position_noise",
+        "Standard deviation of the base position noise, per axis",
+        "m",
+        "0",
+        "≥ 0",
+    ),
+    f(
+        "hardware.base_attitude_noise",
+        "Standard deviation of the base attitude noise, per axis of a small rotation",
+        "rad",
+        "0",
+        "≥ 0",
+    ),
+    f(
+        "hardware.base_velocity_noise",
+        "Standard deviation of the base linear velocity noise, per axis",
+        "m/s",
+        "0",
+        "≥ 0",
+    ),
+    f(
+        "hardware.base_rate_noise",
+        "Standard deviation of the base angular velocity noise, per axis",
+        "rad/s",
+        "0",
+        "≥ 0",
+    ),
+    f(
+        "hardware.base_rate",
+        "Rate at which the base source (INS/DVL/USBL) samples",
+        "Hz",
+        "none (every controller call)",
+        "> 0",
+    ),
+    f(
+        "hardware.base_latency",
+        "Latency from a base sample to the controller",
+        "s",
+        "0",
+        "[0, simulation.t_end]",
+    ),
+    f(
+        "hardware.computation_delay",
+        "Time from a measurement to the application of the command computed from it (1 / controller_rate: one period late)",
+        "s",
+        "0",
+        "[0, simulation.t_end]",
+    ),
+    f(
+        "hardware.torque_time_constant",
+        "Time constant of the joint-torque bandwidth (a first-order lag on the command)",
+        "s",
+        "0 (none)",
+        "0 or ≥ 1e-6",
+    ),
+    f(
+        "hardware.thruster_time_constant",
+        "Time constant of the thrusters (a first-order lag on the thrust)",
+        "s",
+        "0 (none)",
+        "0 or ≥ 1e-6 (AIAUV with thrusters)",
+    ),
+    f(
+        "hardware.thruster_rate_limit",
+        "Largest rate of change of a thruster's force",
+        "N/s",
+        "none",
+        "> 0, with thruster_time_constant > 0",
+    ),
     // [simulation]
     f(
         "simulation.t_end",
@@ -864,6 +970,27 @@ pub const FIELDS: &[FieldDoc] = &[
         "1",
         "1e-6",
         "> 0",
+    ),
+    f(
+        "simulation.held_integrator",
+        "How a sampled-data run integrates the plant over a period, the command held",
+        "",
+        "\"adaptive\"",
+        "\"adaptive\" (simulation.integrator restarted at every call) or \"rk4\" (fixed steps a period)",
+    ),
+    f(
+        "simulation.held_steps",
+        "RK4 steps per period of held_integrator = \"rk4\"",
+        "",
+        "none (chosen from held_tolerance)",
+        "1 ..= 64",
+    ),
+    f(
+        "simulation.held_tolerance",
+        "Error target per period of held_integrator = \"rk4\": |e_i| ≤ tol (1 + |y_i|)",
+        "1",
+        "1e-9",
+        "(0, 1]",
     ),
     f(
         "simulation.max_output_mb",
@@ -1068,6 +1195,14 @@ mod tests {
             ..crate::FilterSpec::default()
         });
         s.simulation.fallback = Some(2.0);
+        s.simulation.held_integrator = crate::spec::HeldIntegratorKind::Rk4;
+        s.simulation.held_steps = Some(2);
+        s.simulation.held_tolerance = 1e-8;
+        s.hardware = Some(crate::spec::HardwareSpec {
+            base_rate: Some(10.0),
+            thruster_rate_limit: Some(100.0),
+            ..crate::spec::HardwareSpec::default()
+        });
         s.station = Some(crate::StationSpec {
             hold_position: Some([0.0; 3]),
             hold_orientation: Some([1.0, 0.0, 0.0, 0.0]),
