@@ -104,11 +104,11 @@ fn noisy_reruns_are_bit_identical_and_the_measurement_is_recorded() {
     assert_ne!(bits(&run(&other).unwrap().trajectory), reference);
 }
 
-/// The fixed step (`held_integrator = "rk4"`, steps chosen from the default 1e-9 target) follows
-/// the adaptive integrator restarted at every call: case 2 over 30 s at 1 kHz (one step a
-/// period) and 200 Hz (two), the joints within 1e-8 rad of each other at every output sample
-/// (measured 1.6e-11 and 6.4e-10: the 1e-9 target of a period, accumulated over the run and
-/// damped by the closed loop), with fewer evaluations.
+/// The fixed step (`held_integrator = "rk4"`, steps chosen from the default 1e-8 target: one a
+/// period at 1 kHz and at 200 Hz) follows the adaptive integrator restarted at every call: case 2
+/// over 30 s, the joints within 1e-7 rad of each other at every output sample (measured 1.6e-11
+/// and 1.05e-8: the target of a period, accumulated over the run and damped by the closed loop;
+/// the zero-order hold itself moves them 1e-3 from the continuous run), with fewer evaluations.
 #[test]
 fn the_fixed_step_follows_the_adaptive_loop() {
     for rate in [1000.0, 200.0] {
@@ -139,7 +139,12 @@ fn the_fixed_step_follows_the_adaptive_loop() {
             "{rate} Hz: max |Δq| = {d:e}; rhs evaluations {} (adaptive) against {} (rk4)",
             a.stats.rhs_evals, b.stats.rhs_evals
         );
-        assert!(d < 1e-8, "{rate} Hz: {d:e}");
+        assert!(d < 1e-7, "{rate} Hz: {d:e}");
+        assert_eq!(
+            b.stats.rhs_evals,
+            4 * (30.0 * rate) as usize,
+            "one step a period"
+        );
         assert!(b.stats.rhs_evals < a.stats.rhs_evals);
     }
 }

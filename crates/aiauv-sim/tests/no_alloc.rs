@@ -76,3 +76,62 @@ fn continuous_loop_on_the_aiauv_allocates_nothing() {
         assert_eq!(n, 0, "{}: plant loop allocated", s.name);
     }
 }
+
+/// The held loop with `[hardware]` (sensors with a latency queue, a delayed command, torque and
+/// thruster lags) allocates nothing in its calls, its right-hand side and its fixed steps with
+/// a lazy stop.
+#[test]
+fn held_loop_with_hardware_allocates_nothing() {
+    use aiauv_sim::closed_loop::{ActuatorConfig, Hardware, HeldLoop, SensorConfig};
+    let p = prepare(&Scenario::paper_case2_station()).unwrap();
+    let xi = xi_0(&p);
+    let period = 2e-3;
+    let ctrl = p.controller(&xi, period).unwrap();
+    let plant = SimPlant::new(&p.plant, &p.vehicle, &p.q_d0()).unwrap();
+    let hw = Hardware {
+        sensors: SensorConfig {
+            seed: 3,
+            encoder_noise: 1e-3,
+            encoder_resolution: 1e-4,
+            differentiated: true,
+            joint_velocity_noise: 1e-3,
+            base_position_noise: 0.01,
+            base_attitude_noise: 1e-3,
+            base_velocity_noise: 1e-3,
+            base_rate_noise: 1e-3,
+            base_period: Some(0.01),
+            base_latency: 0.05,
+        },
+        actuators: ActuatorConfig {
+            delay: 0.005,
+            torque_time_constant: 0.02,
+            thruster_time_constant: 0.1,
+            thruster_rate_limit: 50.0,
+        },
+    };
+    let mut sys =
+        HeldLoop::new(ctrl, plant, p.world.clone(), false).with_hardware(&hw, period, 1.0);
+    let y0 = sys.initial_state(&p.q0, &p.qdot0);
+    let mut stepper = Stepper::new(Method::Rk4 { h: period }, 0.0, &y0, 0.0);
+    stepper.set_lazy_stop(true);
+    let mut y = y0.clone();
+    // Past the first calls (ξ's stiff start) and the latencies, so the queues are in use.
+    for k in 0..40 {
+        let t = k as f64 * period;
+        y.copy_from_slice(stepper.y());
+        sys.call(t, &y).unwrap();
+        stepper.reset(t, &y, period);
+        stepper.step(&mut sys, t + period).unwrap();
+    }
+    let n = alloc_counter::count(|| {
+        for k in 40..80 {
+            let t = k as f64 * period;
+            y.copy_from_slice(stepper.y());
+            sys.call(t, &y).unwrap();
+            sys.deliver(t + 0.5 * period);
+            stepper.reset(t, &y, period);
+            stepper.step(&mut sys, t + period).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "the held loop with hardware allocated");
+}

@@ -366,7 +366,7 @@ fn is_default_held(k: &HeldIntegratorKind) -> bool {
 }
 
 /// Default of [`SimulationSpec::held_tolerance`].
-pub const DEFAULT_HELD_TOLERANCE: f64 = 1e-9;
+pub const DEFAULT_HELD_TOLERANCE: f64 = 1e-8;
 
 fn held_tol() -> f64 {
     DEFAULT_HELD_TOLERANCE

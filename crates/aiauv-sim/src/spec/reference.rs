@@ -989,7 +989,7 @@ pub const FIELDS: &[FieldDoc] = &[
         "simulation.held_tolerance",
         "Error target per period of held_integrator = \"rk4\": |e_i| ≤ tol (1 + |y_i|)",
         "1",
-        "1e-9",
+        "1e-8",
         "(0, 1]",
     ),
     f(
@@ -1197,7 +1197,7 @@ mod tests {
         s.simulation.fallback = Some(2.0);
         s.simulation.held_integrator = crate::spec::HeldIntegratorKind::Rk4;
         s.simulation.held_steps = Some(2);
-        s.simulation.held_tolerance = 1e-8;
+        s.simulation.held_tolerance = 1e-7;
         s.hardware = Some(crate::spec::HardwareSpec {
             base_rate: Some(10.0),
             thruster_rate_limit: Some(100.0),
