@@ -174,11 +174,12 @@ def test_time_and_overflow_are_errors_not_numbers():
 
 
 def test_simulation_error_from_an_early_stop():
-    """Case 1 with a controller called at 20 Hz cannot follow ξ's stiff start: the run stops
-    early with a typed reason (not an exception), and raise_for_status() raises it."""
+    """Case 1 with a controller called at 20 Hz and 50 ξ substeps a period cannot follow ξ's
+    stiff start: the run stops early with a typed reason (not an exception), and
+    raise_for_status() raises it."""
     s = aiauv.Scenario.builtin("paper-case1")
     s.set("simulation.controller_rate", 20.0)
-    s.set("simulation.xi_substeps", 2000)
+    s.set("simulation.xi_substeps", 50)
     r = aiauv.run(s)
     assert not r.completed and r.stop_reason == "loop-error" and r.stop_time == 0.0
     assert "call the controller faster" in r.error
