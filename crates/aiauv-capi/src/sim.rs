@@ -27,10 +27,10 @@ impl OdeSystem for Held {
     fn dim(&self) -> usize {
         self.plant.dim() + 2
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), ModelError> {
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), ModelError> {
         let p = self.plant.dim();
         self.plant
-            .derivative(&y[..p], &self.command, &mut dy[..p])?;
+            .derivative_at(t, &y[..p], &self.command, &mut dy[..p])?;
         dy[p] = self.squares[0];
         dy[p + 1] = self.squares[1];
         Ok(())

@@ -100,6 +100,7 @@ impl Scenario {
             station: None,
             tip: None,
             current: None,
+            hardware: None,
             simulation: SimulationSpec::default(),
         }
     }

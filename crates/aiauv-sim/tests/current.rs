@@ -97,11 +97,12 @@ fn a_seeded_current_reruns_bit_for_bit() {
     assert!(last(&a.trajectory) - last(&still.trajectory) > 0.05);
 }
 
-/// The sampled-data loop runs in a constant current (the plant needs no time there); a
-/// time-varying current is refused for it, and the plant evaluated without a time in one is an
-/// error, not a frozen current.
+/// The sampled-data loop runs in a constant current and in a time-varying one (the plant
+/// evaluated at each stage's time: a gusty run differs from the constant one and reruns bit for
+/// bit), and the plant evaluated without a time in a varying current is an error, not a frozen
+/// current.
 #[test]
-fn the_sampled_loop_takes_a_constant_current_and_refuses_a_varying_one() {
+fn the_sampled_loop_runs_in_constant_and_varying_currents() {
     let mut s = case2(1.0);
     s.simulation.controller_rate = Some(500.0);
     s.current = Some(CurrentSpec {
@@ -113,12 +114,14 @@ fn the_sampled_loop_takes_a_constant_current_and_refuses_a_varying_one() {
     let out = simulate_sampled(&prep, &xi0, 500.0);
     assert!(out.failure.is_none(), "{:?}", out.failure);
     s.current = Some(gusts(1));
-    let Err(ScenarioError::Invalid(p)) = prepare(&s) else {
-        panic!("accepted")
-    };
-    assert!(p.iter().any(
-        |p| p.field == "current.gauss_markov" && p.message.contains("controller_rate = 500 Hz")
-    ));
+    let mut gusty = prepare(&s).unwrap();
+    let (xi0, _) = initial_xi(&mut gusty).unwrap();
+    let a = simulate_sampled(&gusty, &xi0, 500.0);
+    assert!(a.failure.is_none(), "{:?}", a.failure);
+    let b = simulate_sampled(&gusty, &xi0, 500.0);
+    let bits = |t: &aiauv_sim::Trajectory| t.values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a.trajectory), bits(&b.trajectory));
+    assert_ne!(bits(&a.trajectory), bits(&out.trajectory));
     s.simulation.controller_rate = None;
     let prep = prepare(&s).unwrap();
     let mut plant = SimPlant::new(&prep.plant, &prep.vehicle, &prep.q_d0()).unwrap();

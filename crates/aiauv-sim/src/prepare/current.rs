@@ -78,15 +78,6 @@ pub(super) fn current(s: &Scenario, p: &mut Problems) -> Option<Current> {
                 );
             }
         }
-        if let Some(r) = s.simulation.controller_rate {
-            p.push(
-                "current.gauss_markov",
-                format!(
-                    "a time-varying current needs the plant evaluated at its time, which the sampled-data loop (simulation.controller_rate = {} Hz) does not do yet: remove simulation.controller_rate (the continuous loop), or keep the constant current and its depth profile only",
-                    num(r)
-                ),
-            );
-        }
         if p.0.len() == before {
             match GaussMarkov::generate(g.sigma, g.time_constant, step, t_end, g.seed) {
                 Ok(x) => gm = Some(x),

@@ -3,6 +3,7 @@
 
 mod controller;
 mod current;
+mod hardware;
 mod intervention;
 mod problems;
 mod simulation;
@@ -10,7 +11,7 @@ mod vehicle;
 pub(crate) mod world;
 
 pub use intervention::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
-pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, SimSettings};
+pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, HeldMethod, MAX_HELD_STEPS, SimSettings};
 pub use vehicle::PlantChoice;
 pub(crate) use world::configuration_problem;
 
@@ -100,6 +101,8 @@ pub struct Prepared {
     pub columns: Columns,
     /// What the run will write and hold, estimated.
     pub estimate: simulation::Estimate,
+    /// The sensors and actuators of a sampled-data run (`[hardware]`; none: ideal).
+    pub hardware: Option<crate::closed_loop::Hardware>,
 }
 
 impl Prepared {
@@ -387,6 +390,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let sim = simulation::settings(s, &mut p);
     let filter = controller::filter(s, &phys, &plant, &mut p);
     let station = intervention::station(s, vehicle.as_ref(), &mut p);
+    let hardware = hardware::hardware(s, &plant, &mut p);
     let (Some(vehicle), Some((chain, collision)), Some(design), Some(q1), true) =
         (vehicle, cc, design, parts.q1.clone(), p.0.is_empty())
     else {
@@ -444,6 +448,12 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         },
         (station.is_some(), tip.is_some()),
     );
+    let measured = hardware.as_ref().is_some_and(|h| !h.sensors.is_ideal());
+    let columns = if measured {
+        columns.with_measured()
+    } else {
+        columns
+    };
     let estimate = output_size(s, &columns, vehicle.links.len(), &world, &mut p)?;
     Ok(Prepared {
         name: s.name.clone(),
@@ -467,5 +477,6 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         tip,
         tip_tolerance: s.tip.as_ref().map_or(0.0, |t| t.tolerance),
         estimate,
+        hardware,
     })
 }
