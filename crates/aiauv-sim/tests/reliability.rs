@@ -128,7 +128,7 @@ fn a_run_past_its_wall_clock_budget_stops_typed_with_its_samples() {
     assert_eq!(f.kind(), "time-budget");
     assert!(f.time() < 3.0);
     assert_eq!(out.summary.samples, out.trajectory.len());
-    assert!(out.trajectory.len() >= 1 && out.trajectory.len() < whole.trajectory.len());
+    assert!(!out.trajectory.is_empty() && out.trajectory.len() < whole.trajectory.len());
     // The samples it kept are those of the whole run.
     let k = out.trajectory.len() - 1;
     assert_eq!(out.trajectory.row(k), whole.trajectory.row(k));
