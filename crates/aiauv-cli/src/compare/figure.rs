@@ -34,7 +34,7 @@ const CLASSES: [(&str, RGBColor); 4] = [
 /// The closest approach of every run, one column of points per method that ran, coloured by
 /// outcome, with lines at contact (0) and at the clearance `d_safe` used; points above the top
 /// of the plot are drawn on it as triangles.
-pub(super) fn figure(runs: &[CompareRun], d_safe: f64, path: &Path) -> Result<()> {
+pub(super) fn figure(runs: &[CompareRun], d_safe: f64, scenes: &str, path: &Path) -> Result<()> {
     register_font();
     let methods: Vec<AvoidMethod> = AvoidMethod::ALL
         .into_iter()
@@ -54,7 +54,7 @@ pub(super) fn figure(runs: &[CompareRun], d_safe: f64, path: &Path) -> Result<()
         let x_hi = methods.len() as f64 - 0.5;
         let mut chart = ChartBuilder::on(&root)
             .caption(
-                format!("Closest approach per run (m), by method; d_safe = {d_safe} m"),
+                format!("Closest approach per run (m), by method; {scenes}; d_safe = {d_safe} m"),
                 ("sans-serif", 26),
             )
             .margin(20)

@@ -127,7 +127,12 @@ pub fn run(q: &Request) -> Result<ExitCode> {
     }))?;
     write_atomic(&out.join("table.json"), json.as_bytes())?;
     write_atomic(&out.join("runs.csv"), runs_csv(&runs).as_bytes())?;
-    figure(&runs, spec.filter.clearance, &out.join("clearances.png"))?;
+    figure(
+        &runs,
+        spec.filter.clearance,
+        &format!("{} scenes, seed {}", spec.family, spec.seed),
+        &out.join("clearances.png"),
+    )?;
     drop(journal);
     std::fs::remove_file(out.join(JOURNAL)).context("cannot remove the journal")?;
     dir.commit()?;
