@@ -42,6 +42,7 @@ pub mod qp;
 mod reference;
 pub mod station;
 pub mod tip;
+pub mod tracker;
 mod weights;
 
 pub use controller::{
@@ -52,4 +53,5 @@ pub use error::ControlError;
 pub use filter::{FilterConfig, FilterReport, SafetyFilter};
 pub use margins::{MarginId, MarginLayout, MarginName, MarginValues};
 pub use reference::Reference;
+pub use tracker::{Estimate, TrackRefusal, Tracker, TrackerConfig, UpdateOutcome};
 pub use weights::{BarrierCache, BarrierWeights};
