@@ -55,8 +55,8 @@ pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use simulate::{Simulated, controller_for, held_steps, simulate, simulate_sampled};
 pub use spec::{
-    AllocationSpec, CurrentSpec, GaussMarkovSpec, HardwareSpec, HeldIntegratorKind, StationSpec,
-    TipSpec, VelocitySource,
+    AllocationSpec, CurrentSpec, GaussMarkovSpec, HardwareSpec, HeldIntegratorKind, PerceptionSpec,
+    StationSpec, TipSpec, VelocitySource,
 };
 pub use spec::{
     BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FIELDS, FieldDoc, FilterSpec,

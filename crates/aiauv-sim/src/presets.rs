@@ -101,6 +101,7 @@ impl Scenario {
             tip: None,
             current: None,
             hardware: None,
+            perception: None,
             simulation: SimulationSpec::default(),
         }
     }

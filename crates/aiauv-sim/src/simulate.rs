@@ -105,6 +105,12 @@ pub fn simulate_sampled(prep: &Prepared, xi0: &[f64], rate: f64) -> Simulated {
     if let Some(hw) = &prep.hardware {
         sys = sys.with_hardware(hw, period, prep.sim.t_end);
     }
+    if let Some(pc) = &prep.perception {
+        sys = match sys.with_perception(pc, period) {
+            Ok(s) => s,
+            Err(e) => return failed_to_start(prep, e),
+        };
+    }
     let y0 = sys.initial_state(&prep.q0, &prep.qdot0);
     let method = match prep.sim.held {
         HeldMethod::Adaptive => prep.sim.method,

@@ -148,3 +148,52 @@ fn held_loop_with_hardware_allocates_nothing() {
     });
     assert_eq!(n, 0, "the held loop with hardware allocated");
 }
+
+#[test]
+fn held_loop_with_perception_allocates_nothing() {
+    use aiauv_sim::closed_loop::{HeldLoop, PerceptionConfig};
+    let p = prepare(&Scenario::obstacle_moving_ball_filter()).unwrap();
+    let xi = xi_0(&p);
+    let period = 5e-3;
+    let ctrl = p.controller(&xi, period).unwrap();
+    let plant = SimPlant::new(&p.plant, &p.vehicle, &p.q_d0()).unwrap();
+    let cfg = PerceptionConfig {
+        seed: 1,
+        period: 0.05,
+        position_noise: 0.01,
+        latency: 0.03,
+        dropout: 0.2,
+        range: f64::INFINITY,
+        process_noise: 1e-4,
+        initial_speed_sigma: 1.0,
+        k_sigma: 3.0,
+    };
+    let mut sys = HeldLoop::new(ctrl, plant, p.world.clone(), false)
+        .with_perception(&cfg, period)
+        .unwrap();
+    let y0 = sys.initial_state(&p.q0, &p.qdot0);
+    let mut stepper = Stepper::new(Method::Rk4 { h: period }, 0.0, &y0, 0.0);
+    stepper.set_lazy_stop(true);
+    let mut y = y0.clone();
+    // Past the first detections' delivery, so the tracks exist and the queue is in use.
+    for k in 0..40 {
+        let t = k as f64 * period;
+        y.copy_from_slice(stepper.y());
+        sys.call(t, &y).unwrap();
+        stepper.reset(t, &y, period);
+        stepper.step(&mut sys, t + period).unwrap();
+    }
+    let fused = sys.perception().unwrap().detections();
+    assert!(fused > 0);
+    let n = alloc_counter::count(|| {
+        for k in 40..120 {
+            let t = k as f64 * period;
+            y.copy_from_slice(stepper.y());
+            sys.call(t, &y).unwrap();
+            stepper.reset(t, &y, period);
+            stepper.step(&mut sys, t + period).unwrap();
+        }
+    });
+    assert!(sys.perception().unwrap().detections() > fused);
+    assert_eq!(n, 0, "the held loop with perception allocated");
+}

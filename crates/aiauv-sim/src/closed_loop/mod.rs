@@ -5,12 +5,14 @@
 
 mod actuators;
 mod continuous;
+mod perception;
 mod plant;
 mod sampled;
 mod sensors;
 
 pub use actuators::ActuatorConfig;
 pub use continuous::ContinuousLoop;
+pub use perception::{Perception, PerceptionConfig};
 pub use plant::{Clipping, SimPlant};
 pub use sampled::{Hardware, HeldLoop};
 pub use sensors::{SensorConfig, Sensors};

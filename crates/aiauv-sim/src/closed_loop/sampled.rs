@@ -5,12 +5,13 @@
 //! the computation delay and the actuators ([`super::actuators`]).
 
 use super::actuators::{ActuatorConfig, Command, CommandQueue, thrust_rate};
+use super::perception::{Perception, PerceptionConfig};
 use super::sensors::{SensorConfig, Sensors};
 use super::{LoopError, Observed, RowInputs, SimPlant, record_row, squares};
 use crate::World;
 use crate::ode::OdeSystem;
 use crate::record::{Recorder, Trajectory};
-use aiauv_control::{Controller, ObstacleState};
+use aiauv_control::{ControlError, Controller, Measurement, ObstacleState};
 
 /// The sensors and actuators of a sampled-data run.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +35,9 @@ pub struct HeldLoop {
     /// The command the plant gets now (or the target of the actuator lags).
     now: Command,
     sensors: Option<Sensors>,
+    perception: Option<Perception>,
+    /// What the perception hands the controller (empty without it).
+    seen: Vec<ObstacleState>,
     queue: Option<CommandQueue>,
     actuators: ActuatorConfig,
     /// Torque-lag states (n or 0) and thruster states (m or 0).
@@ -54,6 +58,8 @@ impl HeldLoop {
             dy: vec![0.0; plant.dim() + 2],
             now: Command::zero(n, &thrust0),
             sensors: None,
+            perception: None,
+            seen: Vec::new(),
             queue: None,
             actuators: ActuatorConfig::default(),
             n_tau: 0,
@@ -89,6 +95,27 @@ impl HeldLoop {
         self
     }
 
+    /// The loop with the obstacles detected and tracked ([`Perception`]) rather than handed
+    /// over, for a controller called every `period` s.
+    ///
+    /// # Errors
+    /// The tracker's settings.
+    pub fn with_perception(
+        mut self,
+        cfg: &PerceptionConfig,
+        period: f64,
+    ) -> Result<Self, ControlError> {
+        let n = self.obstacles.len();
+        self.perception = Some(Perception::new(cfg.clone(), n, period)?);
+        self.seen = self.obstacles.clone();
+        Ok(self)
+    }
+
+    /// The perception, if the controller does not get the true obstacles.
+    pub fn perception(&self) -> Option<&Perception> {
+        self.perception.as_ref()
+    }
+
     /// Where the actuator states start in the state.
     fn lag_offset(&self) -> usize {
         self.plant.dim()
@@ -117,9 +144,20 @@ impl HeldLoop {
         let p = self.plant.dim();
         self.world.states(t, &mut self.obstacles);
         let truth = self.plant.measure(&y[..p], &self.obstacles);
+        let base = truth.base_position;
         let m = match &mut self.sensors {
             Some(s) => s.read(t, &truth),
             None => truth,
+        };
+        let m = match &mut self.perception {
+            Some(per) => {
+                per.see(t, &self.obstacles, base, &mut self.seen);
+                Measurement {
+                    obstacles: &self.seen,
+                    ..m
+                }
+            }
+            None => m,
         };
         self.ctrl.update(t, &m)?;
         let at = t + self.actuators.delay;

@@ -107,7 +107,7 @@ fn stream(seed: u64, k: u64) -> ChaCha8Rng {
 }
 
 /// A uniform draw in [0, 1) with 53 random bits.
-fn unit<R: Rng>(r: &mut R) -> f64 {
+pub(crate) fn unit<R: Rng>(r: &mut R) -> f64 {
     (r.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 

@@ -5,6 +5,7 @@ mod controller;
 mod current;
 mod hardware;
 mod intervention;
+mod perception;
 mod problems;
 mod simulation;
 mod vehicle;
@@ -103,6 +104,9 @@ pub struct Prepared {
     pub estimate: simulation::Estimate,
     /// The sensors and actuators of a sampled-data run (`[hardware]`; none: ideal).
     pub hardware: Option<crate::closed_loop::Hardware>,
+    /// The obstacle detections and tracker of a sampled-data run (`[perception]`; none: the
+    /// controller is handed the true obstacles).
+    pub perception: Option<crate::closed_loop::PerceptionConfig>,
 }
 
 impl Prepared {
@@ -391,6 +395,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let filter = controller::filter(s, &phys, &plant, &mut p);
     let station = intervention::station(s, vehicle.as_ref(), &mut p);
     let hardware = hardware::hardware(s, &plant, &mut p);
+    let perception = perception::perception(s, &mut p);
     let (Some(vehicle), Some((chain, collision)), Some(design), Some(q1), true) =
         (vehicle, cc, design, parts.q1.clone(), p.0.is_empty())
     else {
@@ -478,5 +483,6 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         tip_tolerance: s.tip.as_ref().map_or(0.0, |t| t.tolerance),
         estimate,
         hardware,
+        perception,
     })
 }

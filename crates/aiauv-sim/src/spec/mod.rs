@@ -12,6 +12,7 @@ mod diagnose;
 mod filter;
 mod goal;
 mod hardware;
+mod perception;
 mod reference;
 mod station;
 mod task;
@@ -23,6 +24,7 @@ pub use diagnose::{Diagnostic, diagnose};
 pub use filter::{FilterSpec, UncertaintySpec};
 pub use goal::{GoalSpec, TrajectorySpec};
 pub use hardware::{HardwareSpec, VelocitySource};
+pub use perception::PerceptionSpec;
 
 pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
 pub use station::{AllocationSpec, StationSpec};
@@ -94,6 +96,10 @@ pub struct Scenario {
     /// and commands).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hardware: Option<HardwareSpec>,
+    /// Obstacles detected and tracked in a sampled-data run (none: their true states are
+    /// handed to the controller).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perception: Option<PerceptionSpec>,
     /// Integration and output settings.
     pub simulation: SimulationSpec,
 }

@@ -928,6 +928,70 @@ pub const FIELDS: &[FieldDoc] = &[
         "none",
         "> 0, with thruster_time_constant > 0",
     ),
+    // [perception]
+    f(
+        "perception.seed",
+        "Seed of the detections' noise and dropout stream (ChaCha8)",
+        "",
+        "0",
+        "any integer ≥ 0",
+    ),
+    f(
+        "perception.rate",
+        "Rate of the obstacle detections (a sonar)",
+        "Hz",
+        "10",
+        "> 0 (needs simulation.controller_rate)",
+    ),
+    f(
+        "perception.position_noise",
+        "Standard deviation of a detected centre, per axis",
+        "m",
+        "0.01",
+        "> 0",
+    ),
+    f(
+        "perception.latency",
+        "Delay from a detection to the controller (fused at its stamp)",
+        "s",
+        "0",
+        "in [0, simulation.t_end]",
+    ),
+    f(
+        "perception.dropout",
+        "Probability that a detection is lost",
+        "",
+        "0",
+        "in [0, 1)",
+    ),
+    f(
+        "perception.range",
+        "Largest base-to-centre distance at which an obstacle is detected",
+        "m",
+        "none",
+        "> 0",
+    ),
+    f(
+        "perception.process_noise",
+        "Tracker: spectral density q of the white acceleration (constant-velocity model)",
+        "m²/s³",
+        "1e-4",
+        "> 0",
+    ),
+    f(
+        "perception.initial_speed_sigma",
+        "Tracker: prior velocity standard deviation at a first detection",
+        "m/s",
+        "1",
+        "> 0",
+    ),
+    f(
+        "perception.k_sigma",
+        "Radius inflation in standard deviations of the position estimate (k√λ_max(P_pp))",
+        "",
+        "3",
+        "≥ 0",
+    ),
     // [simulation]
     f(
         "simulation.t_end",
@@ -1271,6 +1335,10 @@ mod tests {
             segment_time: 10.0,
             tolerance: 0.005,
             damping: 0.05,
+        });
+        s.perception = Some(crate::spec::PerceptionSpec {
+            range: Some(5.0),
+            ..crate::spec::PerceptionSpec::default()
         });
         s.current = Some(crate::CurrentSpec {
             velocity: [0.2, 0.0, 0.0],

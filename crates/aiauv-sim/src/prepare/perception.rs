@@ -1,0 +1,59 @@
+//! The `[perception]` section, validated.
+
+use super::problems::{Bound, Problems, num};
+use crate::closed_loop::PerceptionConfig;
+use crate::spec::Scenario;
+
+/// Reads and checks `[perception]` (none: the controller is handed the true obstacles).
+pub(super) fn perception(s: &Scenario, p: &mut Problems) -> Option<PerceptionConfig> {
+    let c = s.perception.as_ref()?;
+    let sim = &s.simulation;
+    if sim.controller_rate.is_none() {
+        p.push(
+            "perception",
+            "obstacle detections belong to a sampled-data run: set simulation.controller_rate",
+        );
+        return None;
+    }
+    let mut check = |field: &str, v: f64, bound: Bound, unit: &str| {
+        if let Some(why) = bound.refuses(v, unit) {
+            p.push(format!("perception.{field}"), format!("= {} {why}", num(v)));
+        }
+    };
+    check("rate", c.rate, Bound::Positive, "");
+    check("position_noise", c.position_noise, Bound::Positive, "");
+    check(
+        "latency",
+        c.latency,
+        Bound::NonNegativeUpTo(sim.t_end),
+        " s (simulation.t_end)",
+    );
+    check("process_noise", c.process_noise, Bound::Positive, "");
+    check(
+        "initial_speed_sigma",
+        c.initial_speed_sigma,
+        Bound::Positive,
+        "",
+    );
+    check("k_sigma", c.k_sigma, Bound::NonNegative, "");
+    if let Some(r) = c.range {
+        check("range", r, Bound::Positive, "");
+    }
+    if !(c.dropout >= 0.0 && c.dropout < 1.0) {
+        p.push(
+            "perception.dropout",
+            format!("= {} must be a probability in [0, 1)", num(c.dropout)),
+        );
+    }
+    Some(PerceptionConfig {
+        seed: c.seed,
+        period: 1.0 / c.rate,
+        position_noise: c.position_noise,
+        latency: c.latency,
+        dropout: c.dropout,
+        range: c.range.unwrap_or(f64::INFINITY),
+        process_noise: c.process_noise,
+        initial_speed_sigma: c.initial_speed_sigma,
+        k_sigma: c.k_sigma,
+    })
+}
