@@ -117,6 +117,9 @@ enum Command {
         /// The most memory (MB) the comparison may take, estimated before it starts.
         #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_MEMORY_MB)]
         max_memory_mb: f64,
+        /// Run only these methods (comma-separated names; default: every one).
+        #[arg(long, value_delimiter = ',')]
+        methods: Vec<String>,
     },
     /// Print the TOML of random scene K of `aiauv compare` (the method's settings applied), to
     /// run it on its own.
@@ -131,7 +134,7 @@ enum Command {
         #[arg(long, default_value_t = aiauv_sim::scenes::SceneFamily::Default)]
         family: aiauv_sim::scenes::SceneFamily,
         /// Method: baseline, paper, predicted, filter, filter-baseline, filter-thrusters,
-        /// robust or robust-thrusters.
+        /// robust, robust-thrusters or potential-field.
         #[arg(long, default_value = "filter")]
         method: String,
         #[command(flatten)]
@@ -272,9 +275,24 @@ struct FilterArgs {
     /// braking distance it keeps (0: none).
     #[arg(long, default_value_t = 0.5)]
     pub braking: f64,
+    /// The potential-field method's gain η (rad/s² · m³).
+    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_APF_GAIN)]
+    pub apf_gain: f64,
+    /// The potential-field method's influence distance ρ₀ (m, from the clearance kept).
+    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_APF_RANGE)]
+    pub apf_range: f64,
 }
 
 impl FilterArgs {
+    /// The potential field these flags describe (checked when the scenes are prepared).
+    fn potential(&self) -> aiauv_sim::PotentialSpec {
+        aiauv_sim::PotentialSpec {
+            gain: self.apf_gain,
+            range: self.apf_range,
+            clearance: 0.0,
+        }
+    }
+
     /// The filter these flags describe.
     ///
     /// # Errors
@@ -318,7 +336,10 @@ fn scene(
         format!("no method {method:?}; methods: {}", names.join(", "))
     })?;
     let s = aiauv_sim::scenes::family_scene(&compare_template(), family, seed, index)?;
-    emit(&m.apply(&s, &filter.spec()?).to_toml())?;
+    emit(
+        &m.apply_with(&s, &filter.spec()?, &filter.potential())
+            .to_toml(),
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -780,9 +801,26 @@ fn main() -> ExitCode {
             resume,
             max_scenes,
             max_memory_mb,
-        } => filter.spec().and_then(|filter| {
+            methods,
+        } => filter.spec().and_then(|spec| {
             compare::run(&compare::Request {
-                filter,
+                potential: filter.potential(),
+                only: methods
+                    .iter()
+                    .map(|name| {
+                        aiauv_sim::compare::AvoidMethod::from_name(name).with_context(|| {
+                            let names: Vec<_> = aiauv_sim::compare::AvoidMethod::ALL
+                                .iter()
+                                .map(|m| m.name())
+                                .collect();
+                            format!(
+                                "--methods: no method {name:?}; methods: {}",
+                                names.join(", ")
+                            )
+                        })
+                    })
+                    .collect::<Result<_>>()?,
+                filter: spec,
                 scenes,
                 seed,
                 family,

@@ -112,6 +112,9 @@ pub struct ControllerConfig {
     /// weights, a non-finite ξ) or the ξ step runs out of substeps: `None`, return the error
     /// (no command); `Some`, always return a command ([`UpdateStatus`]).
     pub fallback: Option<Fallback>,
+    /// An artificial potential field ([`crate::potential`]): its repulsive command added to
+    /// `u*` before the filter (`None`: none).
+    pub potential: Option<crate::potential::PotentialConfig>,
 }
 
 /// A command in every call: when the game fails, the braking nominal `u = −k q̇` (joint rates
@@ -274,6 +277,9 @@ pub struct Controller {
     tip: Option<TipTask>,
     /// Time of the last [`Controller::update`] (−∞ before the first and after a reset).
     t_update: f64,
+    /// The potential field, if any, and its command `u_rep`.
+    potential: Option<crate::potential::PotentialField>,
+    repulsion: Vec<f64>,
 }
 
 impl Controller {
@@ -398,8 +404,14 @@ impl Controller {
         let obstacle_velocity = vec![Vector3::zeros(); c.weights.obstacles.count()];
         let (error_c, error_d, error_gain, error_column, thrust_bound) =
             error_buffers(&stage, filter.as_ref());
+        let potential = c
+            .potential
+            .map(|p| crate::potential::PotentialField::new(p, &c.weights))
+            .transpose()?;
         let game = GameController::new(c.design, c.weights)?;
         Ok(Self {
+            potential,
+            repulsion: vec![0.0; n],
             game,
             reference: c.reference,
             stage,
@@ -742,6 +754,12 @@ impl Controller {
             self.offset[i] = if self.inject { self.w_star[i] } else { 0.0 } + self.qdd_d[i];
         }
         self.u_applied.copy_from_slice(&self.u_star);
+        if let Some(p) = &mut self.potential {
+            p.repulsion(self.game.weights(), m.q, &mut self.repulsion);
+            for (u, r) in self.u_applied.iter_mut().zip(&self.repulsion) {
+                *u += r;
+            }
+        }
         self.station_thrust(m)?;
         if self.filter.is_some() {
             self.filter_input(m)?;
@@ -954,6 +972,11 @@ impl Controller {
     /// The command of the last call (N·m, or rad/s² for a double integrator).
     pub fn command(&self) -> &[f64] {
         &self.command
+    }
+
+    /// The potential field's repulsive command `u_rep` of the last call (zeros without one).
+    pub fn repulsion(&self) -> &[f64] {
+        &self.repulsion
     }
 
     /// The game's `u*` of the last call (12).

@@ -106,6 +106,7 @@ pub fn paper_double_integrator(dt: f64) -> ControllerConfig {
         station: None,
         tip: None,
         fallback: None,
+        potential: None,
     }
 }
 

@@ -38,6 +38,7 @@ mod error;
 pub mod filter;
 pub mod fixtures;
 mod margins;
+pub mod potential;
 pub mod qp;
 mod reference;
 pub mod station;
@@ -51,5 +52,6 @@ pub use controller::{
 pub use error::ControlError;
 pub use filter::{FilterConfig, FilterReport, SafetyFilter};
 pub use margins::{MarginId, MarginLayout, MarginName, MarginValues};
+pub use potential::{PotentialConfig, PotentialField};
 pub use reference::Reference;
 pub use weights::{BarrierCache, BarrierWeights};

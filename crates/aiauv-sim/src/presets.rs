@@ -97,6 +97,7 @@ impl Scenario {
             plant: PlantSpec::default(),
             obstacles: Vec::new(),
             filter: None,
+            potential: None,
             station: None,
             tip: None,
             current: None,

@@ -26,6 +26,10 @@ pub const JOURNAL: &str = ".compare-journal.csv";
 pub struct Request<'a> {
     /// The filter of the filtered methods (its clearance is `d_safe`).
     pub filter: FilterSpec,
+    /// The potential field of `potential-field`.
+    pub potential: aiauv_sim::PotentialSpec,
+    /// The methods run (empty: every one).
+    pub only: Vec<aiauv_sim::compare::AvoidMethod>,
     /// Scenes.
     pub scenes: u64,
     /// Seed.
@@ -51,6 +55,7 @@ fn identity(spec: &CompareSpec) -> String {
     serde_json::json!({
         "aiauv": env!("CARGO_PKG_VERSION"), "scenes": spec.scenes, "seed": spec.seed,
         "predicted": spec.predicted, "filter": spec.filter, "family": spec.family,
+        "potential": spec.potential, "only": spec.only,
     })
     .to_string()
 }
@@ -64,6 +69,8 @@ pub fn run(q: &Request) -> Result<ExitCode> {
         seed: q.seed,
         predicted: q.predicted.min(q.scenes),
         family: q.family,
+        potential: q.potential.clone(),
+        only: q.only.clone(),
     };
     let threads = rayon::current_num_threads();
     let e = spec.check_size(threads, q.max_scenes, q.max_memory_mb)?;

@@ -16,7 +16,7 @@ pub use score::{MARGIN_TOLERANCE, run_base_drift};
 pub use table::{MethodRow, PAIRS, Paired, Share, aggregate, paired};
 
 use crate::scenes::{SceneFamily, family_scene};
-use crate::spec::{FilterSpec, PerJoint, Scenario};
+use crate::spec::{FilterSpec, PerJoint, PotentialSpec, Scenario};
 use serde::{Deserialize, Serialize};
 
 /// A way to avoid obstacles.
@@ -40,11 +40,30 @@ pub enum AvoidMethod {
     Robust,
     /// `filter-thrusters` with rows robust to the model error it is told and braking rows.
     RobustThrusters,
+    /// No barrier weights (β = 0), no filter, the artificial potential field of Khatib (1986)
+    /// added to `u*` (`[potential]`), its `ρ` measured from the filter's clearance.
+    PotentialField,
+}
+
+/// The potential field's gain `η` unless told otherwise (`--apf-gain`): the best of the grid
+/// searched on the tuning seed 1 (README).
+pub const DEFAULT_APF_GAIN: f64 = 1e-4;
+
+/// The potential field's influence distance `ρ₀` (m) unless told otherwise (`--apf-range`).
+pub const DEFAULT_APF_RANGE: f64 = 0.2;
+
+/// The potential field of `compare` with the defaults.
+pub fn default_potential() -> PotentialSpec {
+    PotentialSpec {
+        gain: DEFAULT_APF_GAIN,
+        range: DEFAULT_APF_RANGE,
+        clearance: 0.0,
+    }
 }
 
 impl AvoidMethod {
     /// Every method, in table order.
-    pub const ALL: [AvoidMethod; 8] = [
+    pub const ALL: [AvoidMethod; 9] = [
         AvoidMethod::Baseline,
         AvoidMethod::Paper,
         AvoidMethod::Predicted,
@@ -53,6 +72,7 @@ impl AvoidMethod {
         AvoidMethod::FilterThrusters,
         AvoidMethod::Robust,
         AvoidMethod::RobustThrusters,
+        AvoidMethod::PotentialField,
     ];
 
     /// The method of a name in tables.
@@ -71,13 +91,28 @@ impl AvoidMethod {
             AvoidMethod::FilterThrusters => "filter-thrusters",
             AvoidMethod::Robust => "robust",
             AvoidMethod::RobustThrusters => "robust-thrusters",
+            AvoidMethod::PotentialField => "potential-field",
         }
     }
 
-    /// The scene as this method runs it, with `filter` for the filtered methods.
+    /// The scene as this method runs it, with `filter` for the filtered methods and the
+    /// potential field of [`default_potential`].
     pub fn apply(self, scene: &Scenario, filter: &FilterSpec) -> Scenario {
+        self.apply_with(scene, filter, &default_potential())
+    }
+
+    /// The scene as this method runs it, with `filter` for the filtered methods and `potential`
+    /// for the potential field (its clearance replaced by the filter's: `ρ` is measured from
+    /// `d_safe`, the clearance every method is scored against).
+    pub fn apply_with(
+        self,
+        scene: &Scenario,
+        filter: &FilterSpec,
+        potential: &PotentialSpec,
+    ) -> Scenario {
         let mut s = match self {
             AvoidMethod::Baseline
+            | AvoidMethod::PotentialField
             | AvoidMethod::FilterBaseline
             | AvoidMethod::FilterThrusters
             | AvoidMethod::Robust
@@ -103,6 +138,12 @@ impl AvoidMethod {
                 s.filter = Some(FilterSpec {
                     thrusters: self == AvoidMethod::RobustThrusters,
                     ..filter.clone()
+                });
+            }
+            AvoidMethod::PotentialField => {
+                s.potential = Some(PotentialSpec {
+                    clearance: filter.clearance,
+                    ..potential.clone()
                 });
             }
             _ => {}
@@ -206,6 +247,10 @@ pub struct CompareSpec {
     pub predicted: u64,
     /// The family the scenes are drawn from.
     pub family: SceneFamily,
+    /// The potential field of `potential-field`.
+    pub potential: PotentialSpec,
+    /// The methods run (in table order; empty: every one).
+    pub only: Vec<AvoidMethod>,
 }
 
 /// Bytes one run takes until the outputs are written: its record, its line of `runs.csv` and its
@@ -233,17 +278,25 @@ pub struct CompareEstimate {
 impl CompareSpec {
     /// The methods run on scene `k`.
     pub fn methods(&self, k: u64) -> impl Iterator<Item = AvoidMethod> + '_ {
-        AvoidMethod::ALL
-            .into_iter()
-            .filter(move |m| *m != AvoidMethod::Predicted || k < self.predicted)
+        AvoidMethod::ALL.into_iter().filter(move |m| {
+            (self.only.is_empty() || self.only.contains(m))
+                && (*m != AvoidMethod::Predicted || k < self.predicted)
+        })
     }
 
     /// Runs in all.
     pub fn runs(&self) -> u64 {
-        let per = AvoidMethod::ALL.len() as u64 - 1;
-        self.scenes
-            .saturating_mul(per)
-            .saturating_add(self.predicted.min(self.scenes))
+        let chosen = |m: AvoidMethod| self.only.is_empty() || self.only.contains(&m);
+        let per = AvoidMethod::ALL
+            .into_iter()
+            .filter(|m| *m != AvoidMethod::Predicted && chosen(*m))
+            .count() as u64;
+        let predicted = if chosen(AvoidMethod::Predicted) {
+            self.predicted.min(self.scenes)
+        } else {
+            0
+        };
+        self.scenes.saturating_mul(per).saturating_add(predicted)
     }
 
     /// The estimate with `threads` workers.
@@ -343,8 +396,8 @@ pub fn compare_runs(
                     if stop() {
                         return None;
                     }
-                    let r =
-                        score::record(k, m, &m.apply(&scene, &spec.filter), spec.filter.clearance)?;
+                    let run = m.apply_with(&scene, &spec.filter, &spec.potential);
+                    let r = score::record(k, m, &run, spec.filter.clearance)?;
                     Some(finished(&r).map(|()| r))
                 })
                 .collect()
@@ -384,6 +437,8 @@ pub fn compare(
         seed,
         predicted,
         family: SceneFamily::Default,
+        potential: default_potential(),
+        only: Vec::new(),
     };
     Ok(compare_runs(&spec, &[], &|_| Ok(()))?.runs)
 }

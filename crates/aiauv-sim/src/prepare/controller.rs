@@ -265,6 +265,26 @@ pub(super) fn reference(s: &Scenario, q_d: &[f64], p: &mut Problems) -> Referenc
     r
 }
 
+/// The `[potential]` section: the field's settings, each checked.
+pub(super) fn potential(s: &Scenario, p: &mut Problems) -> Option<aiauv_control::PotentialConfig> {
+    let f = s.potential.as_ref()?;
+    let c = aiauv_control::PotentialConfig {
+        gain: f.gain,
+        range: f.range,
+        clearance: f.clearance,
+    };
+    if let Err(aiauv_control::ControlError::BadSetting {
+        field,
+        value,
+        valid,
+    }) = c.validate()
+    {
+        p.push(field, format!("= {value} is invalid: {valid}"));
+        return None;
+    }
+    Some(c)
+}
+
 /// The `[filter]` section: the safety filter's settings, with the physical joint limits and the
 /// plant's torque limits.
 pub(super) fn filter(

@@ -90,6 +90,8 @@ pub struct Prepared {
     pub disturbance: DisturbanceMode,
     /// The safety filter's settings, if any.
     pub filter: Option<aiauv_control::FilterConfig>,
+    /// The potential field's settings, if any.
+    pub potential: Option<aiauv_control::PotentialConfig>,
     /// Station-keeping of the base, if any.
     pub station: Option<aiauv_control::station::StationConfig>,
     /// The tip task, if any (the reference is then `q_d(0)` of its inverse kinematics, held:
@@ -156,6 +158,7 @@ impl Prepared {
             station: self.station.clone(),
             tip: self.tip.clone(),
             fallback: self.sim.fallback,
+            potential: self.potential,
         };
         Controller::new(config, &self.world.names())
     }
@@ -389,6 +392,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let plant = vehicle::plant(s, vehicle.as_ref(), current, &mut p);
     let sim = simulation::settings(s, &mut p);
     let filter = controller::filter(s, &phys, &plant, &mut p);
+    let potential = controller::potential(s, &mut p);
     let station = intervention::station(s, vehicle.as_ref(), &mut p);
     let hardware = hardware::hardware(s, &plant, &mut p);
     let (Some(vehicle), Some((chain, collision)), Some(design), Some(q1), true) =
@@ -473,6 +477,7 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         disturbance: s.simulation.disturbance,
         columns,
         filter,
+        potential,
         station,
         tip,
         tip_tolerance: s.tip.as_ref().map_or(0.0, |t| t.tolerance),

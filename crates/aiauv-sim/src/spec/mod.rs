@@ -12,6 +12,7 @@ mod diagnose;
 mod filter;
 mod goal;
 mod hardware;
+mod potential;
 mod reference;
 mod station;
 mod task;
@@ -23,6 +24,7 @@ pub use diagnose::{Diagnostic, diagnose};
 pub use filter::{FilterSpec, UncertaintySpec};
 pub use goal::{GoalSpec, TrajectorySpec};
 pub use hardware::{HardwareSpec, VelocitySource};
+pub use potential::PotentialSpec;
 
 pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
 pub use station::{AllocationSpec, StationSpec};
@@ -80,6 +82,9 @@ pub struct Scenario {
     /// The safety filter between u* and the feedback linearisation (none: the paper's loop).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub filter: Option<FilterSpec>,
+    /// An artificial potential field added to u* (none: no field).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub potential: Option<PotentialSpec>,
     /// Station-keeping of the base through the thrusters (none: the base floats, the thrust is
     /// `plant.thrust`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
