@@ -72,7 +72,20 @@ fn continuous_loop_on_the_aiauv_allocates_nothing() {
             step: None,
         }),
     });
-    for s in [Scenario::paper_case2(), Scenario::obstacle_pipe(), ocean] {
+    // The pipe with the artificial potential field's command added to u*.
+    let mut field = Scenario::obstacle_pipe();
+    field.name = "obstacle-pipe-potential".into();
+    field.potential = Some(aiauv_sim::PotentialSpec {
+        gain: 1e-4,
+        range: 0.5,
+        clearance: 0.02,
+    });
+    for s in [
+        Scenario::paper_case2(),
+        Scenario::obstacle_pipe(),
+        ocean,
+        field,
+    ] {
         let p = prepare(&s).unwrap();
         let xi = xi_0(&p);
         let ctrl = p.controller(&xi, 1e-3).unwrap();

@@ -659,6 +659,27 @@ pub const FIELDS: &[FieldDoc] = &[
         "in (0, 1]; needs plant.torque_limit",
     ),
     f(
+        "potential.gain",
+        "Gain η of the artificial potential field U = ½ η (1/ρ − 1/ρ₀)² of every (obstacle, link) pair (Khatib 1986), its repulsion added to u*",
+        "rad/s²·m³",
+        "none",
+        "> 0",
+    ),
+    f(
+        "potential.range",
+        "Influence distance ρ₀ of the potential field (no repulsion beyond)",
+        "m",
+        "none",
+        "> 0.001",
+    ),
+    f(
+        "potential.clearance",
+        "Clearance the potential field measures ρ from (ρ = the pair's clearance − this, clamped at 1 mm)",
+        "m",
+        "0",
+        "≥ 0",
+    ),
+    f(
         "filter.hard_torque",
         "Whether the torque limits are hard rows (false: relaxed last)",
         "–",
@@ -1250,6 +1271,11 @@ mod tests {
             limit_alpha: Some([2.0, 2.0]),
             braking: Some(0.5),
             ..crate::FilterSpec::default()
+        });
+        s.potential = Some(crate::PotentialSpec {
+            gain: 1e-4,
+            range: 0.2,
+            clearance: 0.02,
         });
         s.simulation.fallback = Some(2.0);
         s.simulation.max_wall_seconds = Some(600.0);

@@ -1,0 +1,48 @@
+//! The artificial potential field in the closed loop: a static ball in front of link 7.
+
+use aiauv_sim::{MotionSpec, PotentialSpec, Scenario, ShapeSpec, run};
+
+/// The baseline (β = 0) of the pipe scenario with the pipe replaced by a ball of 0.05 m on link
+/// 7's sweep, 4 s (the baseline touches it at 1.9 s).
+fn ball_in_front() -> Scenario {
+    let mut s = Scenario::obstacle_pipe().baseline();
+    s.xi.predict_horizon = None;
+    s.simulation.t_end = 4.0;
+    s.obstacles[0].shape = ShapeSpec::Sphere {
+        centre: [0.24, 0.56, -0.3],
+        radius: 0.05,
+    };
+    s.obstacles[0].motion = MotionSpec::Static;
+    s
+}
+
+#[test]
+fn the_field_keeps_the_link_off_the_ball_the_baseline_touches() {
+    let s = ball_in_front();
+    let bare = run(&s).unwrap();
+    let touched = bare.summary.obstacles["pipe"].min_clearance;
+    assert!(touched <= 1e-9, "baseline clearance {touched}");
+    let mut f = s.clone();
+    f.potential = Some(PotentialSpec {
+        gain: 1e-4,
+        range: 0.2,
+        clearance: 0.02,
+    });
+    let out = run(&f).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let kept = out.summary.obstacles["pipe"].min_clearance;
+    // Measured 0.035 m: the field keeps the link beyond the 0.02 m it measures from.
+    assert!(kept > 0.02, "potential field clearance {kept}");
+}
+
+#[test]
+fn a_bad_potential_section_is_a_field_problem() {
+    let mut s = ball_in_front();
+    s.potential = Some(PotentialSpec {
+        gain: -1.0,
+        range: 0.2,
+        clearance: 0.0,
+    });
+    let e = aiauv_sim::prepare(&s).unwrap_err().to_string();
+    assert!(e.contains("potential.gain") && e.contains("-1"), "{e}");
+}
