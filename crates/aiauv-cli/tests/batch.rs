@@ -231,7 +231,7 @@ fn a_huge_comparison_is_refused_before_it_starts_naming_the_bound() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("--scenes 100000000") && e.contains("700000000 runs"),
+        e.contains("--scenes 100000000") && e.contains("800000000 runs"),
         "{e}"
     );
     assert!(e.contains("--max-scenes"), "{e}");
@@ -279,7 +279,7 @@ fn a_first_ctrl_c_stops_a_large_comparison_at_once() {
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     assert!(t.elapsed().as_secs_f64() < 20.0);
-    assert!(stderr(&o).contains("of 35000 runs"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("of 40000 runs"), "{}", stderr(&o));
     assert!(out.join(".compare-journal.csv").is_file());
 }
 
