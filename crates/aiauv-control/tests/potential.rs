@@ -53,7 +53,7 @@ fn clearances(w: &aiauv_control::BarrierWeights, q: &[f64]) -> Vec<f64> {
 
 /// `u_rep = −∂U/∂q` against central differences of `U` over each joint. With the step h the
 /// truncation is ≈ h² U‴/6 and the rounding ≈ ε U / h; at h = 1e-6 rad both are below 1e-7 of
-/// the gradient's scale here (measured ≤ 2e-9 relative), checked at 1e-6.
+/// the gradient's scale here; checked at 1e-6 of it.
 #[test]
 fn the_command_is_minus_the_gradient_of_the_potential() {
     let q = fixtures::Q_INITIAL;
