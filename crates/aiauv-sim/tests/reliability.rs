@@ -70,7 +70,12 @@ fn the_comparison_does_not_depend_on_the_thread_count() {
     };
     let one = strip(in_pool(1, go));
     let two = strip(in_pool(2, go));
-    assert_eq!(one.len(), 14, "2 scenes × 7 methods (no predicted search)");
+    let per = aiauv_sim::compare::AvoidMethod::ALL.len() - 1;
+    assert_eq!(
+        one.len(),
+        2 * per,
+        "2 scenes × every method but the predicted search"
+    );
     assert_eq!(one, two);
 }
 

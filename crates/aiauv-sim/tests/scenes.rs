@@ -68,7 +68,7 @@ fn no_two_scenes_of_a_seed_share_an_obstacle() {
 fn the_runs_table_reads_back_exactly() {
     let t = compare_template();
     let mut runs = compare(&t, &FilterSpec::default(), 1, 4, 0).unwrap();
-    assert_eq!(runs.len(), 7);
+    assert_eq!(runs.len(), AvoidMethod::ALL.len() - 1);
     // Awkward numbers and texts too: the shortest round-trip forms, quotes and commas.
     let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
     for r in &mut runs {
@@ -99,10 +99,10 @@ fn comparison_is_deterministic_and_counted() {
         .unwrap();
     let b = without_times(pool.install(|| compare(&t, &f, 3, 5, 0).unwrap()));
     assert_eq!(a, b);
-    assert_eq!(a.len(), 3 * 7);
+    assert_eq!(a.len(), 3 * (AvoidMethod::ALL.len() - 1));
     assert!(a.iter().all(|r| r.method != AvoidMethod::Predicted));
     let rows = aggregate(&a);
-    assert_eq!(rows.len(), 7);
+    assert_eq!(rows.len(), AvoidMethod::ALL.len() - 1);
     for row in &rows {
         let mine: Vec<&CompareRun> = a.iter().filter(|r| r.method == row.method).collect();
         let free = mine.iter().filter(|r| r.collision_free).count();
