@@ -87,8 +87,31 @@ fn csv_reader(text: &str) -> Vec<Vec<String>> {
 
 /// Interrupts `args` (writing into `out`) at each moment, checks what an interruption leaves,
 /// resumes with `resume`, and compares the table with `reference`. Returns how many of the
-/// attempts were interrupted (the others had finished first).
+/// attempts were interrupted (the others had finished first). While fewer than two were, the
+/// moments are tried again at a third of their waits (up to three rounds): a batch that ran
+/// slower while the span was measured (a loaded machine) finishes before late signals.
 fn interrupt_and_resume(
+    args: &[&str],
+    resume: &[&str],
+    out: &Path,
+    journal: &str,
+    table: &str,
+    reference: &[String],
+    at: &[Duration],
+) -> usize {
+    let mut interrupted = 0;
+    let mut waits = at.to_vec();
+    for _ in 0..3 {
+        interrupted += interrupt_at(args, resume, out, journal, table, reference, &waits);
+        if interrupted >= 2 {
+            break;
+        }
+        waits = waits.iter().map(|w| *w / 3).collect();
+    }
+    interrupted
+}
+
+fn interrupt_at(
     args: &[&str],
     resume: &[&str],
     out: &Path,
