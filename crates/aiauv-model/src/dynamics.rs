@@ -74,6 +74,16 @@ pub fn link_added_mass(l: &Link, rho: f64, ca: f64, alpha: f64) -> Matrix6<f64> 
     m * k
 }
 
+/// The restoring wrench of link `l` in its own frame (orientation `r` in the world, z up):
+/// gravity `m g` at the centre of gravity and buoyancy `ρ V g` at the centre of buoyancy.
+fn link_restoring(l: &Link, h: &crate::Hydro, r: &Matrix3<f64>) -> Vector6<f64> {
+    let e = r.tr_mul(&Vector3::new(0.0, 0.0, -1.0));
+    let (w, b) = (l.mass * h.gravity, h.rho * l.volume * h.gravity);
+    let f = e * (b - w);
+    let t = (l.cb * b - l.cg * w).cross(&e);
+    Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+}
+
 /// The resistive drag wrench `d(ν)` of one link (MODEL.md), in the link frame at its origin.
 ///
 /// The cross-flow part `ρ r C_dC ∫_0^L (v⊥, s v⊥) |v⊥| ds` is [`cross_flow_integrals`]: exact
@@ -461,7 +471,6 @@ impl Dynamics {
         let nl = self.vehicle.links.len();
         let h = self.vehicle.hydro;
         let fx = self.vehicle.effects;
-        let down = Vector3::new(0.0, 0.0, -1.0);
         for i in 0..nl {
             let mi = &self.inertia[i];
             self.fc[i] = mi * self.bias[i] + coadjoint_neg(&self.nu[i], &(mi * self.nu[i]));
@@ -472,11 +481,7 @@ impl Dynamics {
                 Vector6::zeros()
             };
             self.fg[i] = if fx.restoring {
-                let e = self.world[i].tr_mul(&down);
-                let (w, b) = (l.mass * h.gravity, h.rho * l.volume * h.gravity);
-                let f = e * (b - w);
-                let t = (l.cb * b - l.cg * w).cross(&e);
-                Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+                link_restoring(l, &h, &self.world[i])
             } else {
                 Vector6::zeros()
             };
@@ -552,7 +557,6 @@ impl Dynamics {
         let nl = self.vehicle.links.len();
         let h = self.vehicle.hydro;
         let fx = self.vehicle.effects;
-        let down = Vector3::new(0.0, 0.0, -1.0);
         for i in 0..nl {
             let rt = self.world[i].transpose();
             let (vc, rate, acc) = (rt * c.velocity, rt * c.rate, rt * c.acceleration);
@@ -575,11 +579,7 @@ impl Dynamics {
                 Vector6::zeros()
             };
             self.fg[i] = if fx.restoring {
-                let e = self.world[i].tr_mul(&down);
-                let (w, b) = (l.mass * h.gravity, h.rho * l.volume * h.gravity);
-                let f = e * (b - w);
-                let t = (l.cb * b - l.cg * w).cross(&e);
-                Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
+                link_restoring(l, &h, &self.world[i])
             } else {
                 Vector6::zeros()
             };
