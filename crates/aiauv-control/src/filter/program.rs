@@ -101,6 +101,38 @@ impl Program {
         self.guess.clear();
     }
 
+    /// The start of a solve: the program's size checked (`fits`), the slots, slacks and flags
+    /// reset, and the hard program solved — warm from the last active set when there is one.
+    fn start(
+        &mut self,
+        h: &[f64],
+        f: &[f64],
+        g: &[f64],
+        b: &[f64],
+        fits: bool,
+    ) -> Result<Result<(), QpError>, QpError> {
+        let rows = b.len();
+        if !fits {
+            return Err(QpError::Size {
+                what: "rows",
+                expected: self.slot.len(),
+                found: rows,
+            });
+        }
+        self.rows = rows;
+        self.slot.fill(NONE);
+        self.slot_rows.clear();
+        self.slack.fill(0.0);
+        self.shared = false;
+        self.warm_kept = false;
+        Ok(if self.warm && !self.guess.is_empty() {
+            self.small
+                .solve_warm(h, f, g, b, &self.guess)
+                .map(|kept| self.warm_kept = kept)
+        } else {
+            self.small.solve(h, f, g, b).map(|_| ())
+        })
+    }
     /// The hard program alone (every row without slack): `true` when it holds (then as
     /// [`Program::solve`] would return), `false` when it would relax rows (not attempted).
     ///
@@ -114,26 +146,7 @@ impl Program {
         b: &[f64],
     ) -> Result<bool, QpError> {
         let rows = b.len();
-        if rows > self.slot.len() {
-            return Err(QpError::Size {
-                what: "rows",
-                expected: self.slot.len(),
-                found: rows,
-            });
-        }
-        self.rows = rows;
-        self.slot.fill(NONE);
-        self.slot_rows.clear();
-        self.slack.fill(0.0);
-        self.shared = false;
-        self.warm_kept = false;
-        let result = if self.warm && !self.guess.is_empty() {
-            self.small.solve_warm(h, f, g, b, &self.guess).map(|kept| {
-                self.warm_kept = kept;
-            })
-        } else {
-            self.small.solve(h, f, g, b).map(|_| ())
-        };
+        let result = self.start(h, f, g, b, rows <= self.slot.len())?;
         match result {
             Ok(()) if feasible(g, b, self.small.solution(), self.nin) => {
                 self.z.copy_from_slice(self.small.solution());
@@ -201,30 +214,7 @@ impl Program {
         rho: &[f64; CLASSES],
     ) -> Result<&[f64], QpError> {
         let rows = b.len();
-        if rows > self.slot.len() || class.len() < rows {
-            return Err(QpError::Size {
-                what: "rows",
-                expected: self.slot.len(),
-                found: rows,
-            });
-        }
-        self.rows = rows;
-        self.slot.fill(NONE);
-        self.slot_rows.clear();
-        self.slack.fill(0.0);
-        self.shared = false;
-        self.warm_kept = false;
-        let mut result = if self.warm && !self.guess.is_empty() {
-            match self.small.solve_warm(h, f, g, b, &self.guess) {
-                Ok(kept) => {
-                    self.warm_kept = kept;
-                    Ok(())
-                }
-                Err(e) => Err(e),
-            }
-        } else {
-            self.small.solve(h, f, g, b).map(|_| ())
-        };
+        let mut result = self.start(h, f, g, b, rows <= self.slot.len() && class.len() >= rows)?;
         if self.warm_kept && !feasible(g, b, self.small.solution(), self.nin) {
             // What follows is the cold solve's (which rows get slots depends on its path).
             self.warm_kept = false;
