@@ -1189,16 +1189,7 @@ mod tests {
     /// from any pole). The result is that of a fresh controller within the tolerance.
     #[test]
     fn a_sliver_carried_into_a_period_does_not_exhaust_the_budget() {
-        let mut q = fixtures::Q_DESIRED;
-        let mut qdot = [0.0; 8];
-        for i in 0..8 {
-            q[i] += 0.05 * ((i as f64) * 0.9).sin();
-            qdot[i] = 0.02 * ((i as f64) * 1.3).cos();
-        }
-        let mut xi: Vec<f64> = (0..8)
-            .map(|i| q[i] - fixtures::Q_DESIRED[i] + 0.01)
-            .collect();
-        xi.extend(qdot.iter().map(|v| v - 0.01));
+        let (q, qdot, xi) = fixtures::near_goal();
         let m = Measurement::joints(&q, &qdot);
         let mut fresh = Controller::new(fixtures::paper_case2(2e-3), &[]).unwrap();
         fresh.set_xi(&xi).unwrap();

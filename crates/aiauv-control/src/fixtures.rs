@@ -200,3 +200,17 @@ pub fn paper_case2_tip(dt: f64, max_force: f64) -> ControllerConfig {
         ..cfg
     }
 }
+
+/// A measurement `(q, q̇)` near the paper's goal and a ξ beside its error state, where ξ̇ is
+/// not stiff: the state the component tests drive the controller from.
+pub fn near_goal() -> ([f64; 8], [f64; 8], Vec<f64>) {
+    let mut q = Q_DESIRED;
+    let mut qdot = [0.0; 8];
+    for i in 0..8 {
+        q[i] += 0.05 * ((i as f64) * 0.9).sin();
+        qdot[i] = 0.02 * ((i as f64) * 1.3).cos();
+    }
+    let mut xi: Vec<f64> = (0..8).map(|i| q[i] - Q_DESIRED[i] + 0.01).collect();
+    xi.extend(qdot.iter().map(|v| v - 0.01));
+    (q, qdot, xi)
+}

@@ -15,20 +15,7 @@ fn config(dt: f64, xi: XiIntegrator) -> ControllerConfig {
     }
 }
 
-/// A measurement near the goal, where ξ̇ is not stiff (ξ(0) = x(0)).
-fn near_goal() -> ([f64; 8], [f64; 8], Vec<f64>) {
-    let mut q = fixtures::Q_DESIRED;
-    let mut qdot = [0.0; 8];
-    for i in 0..8 {
-        q[i] += 0.05 * ((i as f64) * 0.9).sin();
-        qdot[i] = 0.02 * ((i as f64) * 1.3).cos();
-    }
-    let mut xi: Vec<f64> = (0..8)
-        .map(|i| q[i] - fixtures::Q_DESIRED[i] + 0.01)
-        .collect();
-    xi.extend(qdot.iter().map(|v| v - 0.01));
-    (q, qdot, xi)
-}
+use fixtures::near_goal;
 
 #[test]
 fn update_allocates_nothing() {
