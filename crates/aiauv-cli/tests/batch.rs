@@ -100,31 +100,15 @@ fn interrupt_and_resume(
     at: &[Duration],
 ) -> usize {
     let mut interrupted = 0;
-    let mut waits = at.to_vec();
-    for _ in 0..3 {
-        interrupted += interrupt_at(args, resume, out, journal, table, reference, &waits);
-        if interrupted >= 2 {
+    let rounds = (0..3u32).flat_map(|r| at.iter().map(move |w| *w / 3u32.pow(r)));
+    for (k, wait) in rounds.enumerate() {
+        // A round starts only while fewer than two attempts were interrupted.
+        if k % at.len() == 0 && k > 0 && interrupted >= 2 {
             break;
         }
-        waits = waits.iter().map(|w| *w / 3).collect();
-    }
-    interrupted
-}
-
-fn interrupt_at(
-    args: &[&str],
-    resume: &[&str],
-    out: &Path,
-    journal: &str,
-    table: &str,
-    reference: &[String],
-    at: &[Duration],
-) -> usize {
-    let mut interrupted = 0;
-    for (k, wait) in at.iter().enumerate() {
         let _ = std::fs::remove_dir_all(out);
         let child = spawn(args);
-        std::thread::sleep(*wait);
+        std::thread::sleep(wait);
         sigint(&child);
         let signalled = Instant::now();
         let o = child.wait_with_output().unwrap();
