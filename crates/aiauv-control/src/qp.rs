@@ -61,6 +61,9 @@ pub struct DenseQp {
     /// `1 / ‖g_k‖` of each row of the current program.
     inv_norm: Vec<f64>,
     iterations: usize,
+    /// Iterations of the last [`DenseQp::solve`] or [`DenseQp::solve_warm`] in all, the warm
+    /// attempts that were given up included.
+    work: usize,
     /// A cap on the iterations of one solve (beside the size-based budget).
     max_iterations: usize,
 }
@@ -83,6 +86,7 @@ impl DenseQp {
             multipliers: vec![0.0; m],
             inv_norm: vec![0.0; m],
             iterations: 0,
+            work: 0,
             max_iterations: usize::MAX,
         }
     }
@@ -104,8 +108,10 @@ impl DenseQp {
         &self.active
     }
 
-    /// Caps the iterations of every solve at `k` (beside the budget of `10 (rows + n) + 20`):
-    /// past it a solve ends with [`QpError::IterationLimit`], so the work of one call is bounded.
+    /// Caps the iterations of every call of [`DenseQp::solve`] or [`DenseQp::solve_warm`] at
+    /// `k`, counted as [`DenseQp::work`] (the warm attempts given up included; beside the
+    /// budget of `10 (rows + n) + 20` for each attempt): past it the call ends with
+    /// [`QpError::IterationLimit`], so the work of one call is bounded.
     pub fn set_max_iterations(&mut self, k: usize) {
         self.max_iterations = k;
     }
@@ -115,6 +121,13 @@ impl DenseQp {
         self.iterations
     }
 
+    /// Iterations of the last [`DenseQp::solve`] or [`DenseQp::solve_warm`] in all: with a warm
+    /// start, those of the attempts given up as well as those of the solve that stood (the
+    /// call's work, where [`DenseQp::iterations`] is the last solve's).
+    pub fn work(&self) -> usize {
+        self.work
+    }
+
     /// Solves the program with diagonal `h` (n), linear term `f` (n), and the rows of `g`
     /// (`rows` × n, row-major) with right-hand sides `b` (`rows`). Allocates nothing.
     ///
@@ -122,6 +135,18 @@ impl DenseQp {
     /// [`QpError::Infeasible`] when the constraints cannot all hold, [`QpError::Size`] for sizes
     /// beyond the workspace, [`QpError::IterationLimit`] (never seen in tests).
     pub fn solve(&mut self, h: &[f64], f: &[f64], g: &[f64], b: &[f64]) -> Result<&[f64], QpError> {
+        self.work = 0;
+        self.solve_cold(h, f, g, b)
+    }
+
+    /// [`DenseQp::solve`] without resetting [`DenseQp::work`].
+    fn solve_cold(
+        &mut self,
+        h: &[f64],
+        f: &[f64],
+        g: &[f64],
+        b: &[f64],
+    ) -> Result<&[f64], QpError> {
         let (n, rows) = (self.n, b.len());
         for (what, expected, found) in [
             ("variables", n, h.len()),
@@ -144,7 +169,7 @@ impl DenseQp {
             });
         }
         self.start(h, f, rows);
-        let budget = (10 * (rows + n) + 20).min(self.max_iterations);
+        let budget = 10 * (rows + n) + 20;
         self.norms(g, rows);
         self.iterate(g, b, budget)
     }
@@ -174,11 +199,12 @@ impl DenseQp {
         guess: &[usize],
     ) -> Result<bool, QpError> {
         let (n, rows) = (self.n, b.len());
+        self.work = 0;
         if h.len() != n || f.len() != n || g.len() != rows * n || rows > self.m || guess.is_empty()
         {
-            return self.solve(h, f, g, b).map(|_| false);
+            return self.solve_cold(h, f, g, b).map(|_| false);
         }
-        let budget = (10 * (rows + n) + 20).min(self.max_iterations);
+        let budget = 10 * (rows + n) + 20;
         self.norms(g, rows);
         let mut excluded = 0usize;
         for attempt in 0..2 {
@@ -217,7 +243,7 @@ impl DenseQp {
                 }
             }
         }
-        self.solve(h, f, g, b).map(|_| false)
+        self.solve_cold(h, f, g, b).map(|_| false)
     }
 
     /// Whether slot `slot` of a guess is among the `excluded` (a bit set of the first 64).
@@ -238,6 +264,7 @@ impl DenseQp {
     /// follow). A row dependent on the active ones (no such direction) is left out.
     fn force(&mut self, gp: &[f64], bp: f64, p: usize) {
         self.iterations += 1;
+        self.work += 1;
         self.directions(gp);
         let curv = dot(&self.zdir, gp);
         let scale = dot(gp, gp).sqrt() * norm(&self.zdir);
@@ -333,6 +360,12 @@ impl DenseQp {
         let mut u_plus = 0.0;
         loop {
             self.iterations += 1;
+            self.work += 1;
+            if self.work > self.max_iterations {
+                return Err(QpError::IterationLimit {
+                    iterations: self.max_iterations,
+                });
+            }
             if self.iterations > budget {
                 return Err(QpError::IterationLimit { iterations: budget });
             }

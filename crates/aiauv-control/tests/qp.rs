@@ -331,3 +331,43 @@ fn warm_solving_allocates_nothing() {
     });
     assert_eq!(n, 0);
 }
+
+/// The iteration cap bounds a whole call: a cold solve stops at exactly the cap, a solve that
+/// needs no more than it is untouched, and a warm start that is given up counts its attempts
+/// ([`DenseQp::work`] ≥ [`DenseQp::iterations`]), so the cap bounds those too.
+#[test]
+fn the_iteration_cap_bounds_the_work_of_a_call() {
+    let p = program(7, 60, [1e6, 1e4, 1e2]);
+    let mut free = DenseQp::new(11, 80);
+    let z = free.solve(&p.h, &p.f, &p.g, &p.b).unwrap().to_vec();
+    let need = free.iterations();
+    assert!(need >= 3, "{need} iterations");
+    assert_eq!(free.work(), need);
+    let mut capped = DenseQp::new(11, 80);
+    capped.set_max_iterations(need - 1);
+    let r = capped.solve(&p.h, &p.f, &p.g, &p.b);
+    assert!(
+        matches!(r, Err(QpError::IterationLimit { iterations }) if iterations == need - 1),
+        "{r:?}"
+    );
+    assert_eq!(capped.work(), need);
+    capped.set_max_iterations(need);
+    assert_eq!(capped.solve(&p.h, &p.f, &p.g, &p.b).unwrap(), &z[..]);
+    // A wrong guess (rows that are not active) is given up; its forced rows count.
+    let wrong: Vec<usize> = (0..60)
+        .filter(|k| !free.active_rows().contains(k))
+        .take(6)
+        .collect();
+    let mut warm = DenseQp::new(11, 80);
+    warm.solve_warm(&p.h, &p.f, &p.g, &p.b, &wrong).unwrap();
+    assert!(
+        warm.work() > warm.iterations(),
+        "{} vs {}",
+        warm.work(),
+        warm.iterations()
+    );
+    warm.set_max_iterations(need);
+    let r = warm.solve_warm(&p.h, &p.f, &p.g, &p.b, &wrong);
+    assert!(matches!(r, Err(QpError::IterationLimit { .. })), "{r:?}");
+    assert!(warm.work() <= need + 6, "{} iterations", warm.work());
+}

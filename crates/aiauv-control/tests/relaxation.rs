@@ -156,3 +156,71 @@ fn a_fast_close_start_gets_its_own_alpha() {
     assert_eq!(c.filter().unwrap().row_alpha()[k], alpha1);
     assert_eq!(c.filter().unwrap().report().raised_alpha, 0);
 }
+
+/// The QP budget (`max_qp_iterations`): the grazing ball of the test above, measured twice in
+/// the same state. Unbounded, the second call solves the relaxed program again (the ball's row
+/// cannot hold; ξ has moved, so its input is not the first one). With a budget of one iteration
+/// the second call cannot reach the relaxed program: it holds the first call's input bit for
+/// bit and says so; the first call is never bounded (it checks ψ₁(0)).
+#[test]
+fn a_call_out_of_its_qp_budget_holds_the_last_input() {
+    let ch = aiauv_model::Chain::paper();
+    let mut pose = ch.new_pose();
+    ch.pose_into(&fixtures::Q_INITIAL, &mut pose);
+    let (a, b) = (
+        pose.origins[8],
+        pose.origins[8] + pose.rotations[8].column(0) * ch.lengths()[8],
+    );
+    let rock = Shape::Sphere {
+        radius: 0.05,
+        centre: (a + b) * 0.5 - Vector3::x() * 0.175,
+    };
+    let grazing = Shape::Sphere {
+        radius: 0.05,
+        centre: Vector3::new(0.3, -0.14, 0.0),
+    };
+    let obs = [
+        ObstacleState {
+            shape: grazing,
+            velocity: Vector3::new(0.0, 1.5, 0.0),
+        },
+        ObstacleState {
+            shape: rock,
+            velocity: Vector3::zeros(),
+        },
+    ];
+    let qdot = [0.0; 8];
+    let m = Measurement {
+        obstacles: &obs,
+        ..Measurement::joints(&fixtures::Q_INITIAL, &qdot)
+    };
+    let run = |budget: Option<usize>| {
+        let mut cfg = fixtures::paper_case2_filtered(1e-3, &[grazing, rock], None);
+        cfg.vehicle = None;
+        cfg.inject_worst_case = false;
+        let f = cfg.filter.as_mut().unwrap();
+        f.torque_limit = None;
+        f.max_qp_iterations = budget;
+        let mut c = Controller::new(cfg, &["ball".into(), "rock".into()]).unwrap();
+        c.update(0.0, &m).unwrap();
+        let first = c.filter().unwrap();
+        assert!(!first.report().held);
+        assert!(first.report().relaxed_rows >= 1, "{:?}", first.report());
+        let u_first = first.input().to_vec();
+        c.update(1e-3, &m).unwrap();
+        (c, u_first)
+    };
+    let (free, u0) = run(None);
+    let f = free.filter().unwrap();
+    assert!(!f.report().held);
+    assert!(f.qp_work() > 1, "the relaxed program takes {}", f.qp_work());
+    assert!(f.report().relaxed_rows >= 1, "{:?}", f.report());
+    // ξ moved over the period: the solved input is not the first one (holding is visible).
+    assert!(f.input().iter().zip(&u0).any(|(x, y)| (x - y).abs() > 1e-3));
+    let (held, u0) = run(Some(1));
+    let f = held.filter().unwrap();
+    assert!(f.report().held, "{:?}", f.report());
+    assert!(f.qp_work() <= 2, "{} iterations", f.qp_work());
+    assert_eq!(f.input(), &u0[..]);
+    assert_eq!(f.report().relaxed_rows, 0);
+}

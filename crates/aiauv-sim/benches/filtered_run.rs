@@ -4,10 +4,21 @@
 //! median, 99th percentile and maximum over all the calls (the maximum is what a real-time loop
 //! must budget for). Then what the slow calls did: of the calls above 100 µs and of the slowest
 //! 1 %, how many were first calls, took more ξ substeps than the run's median call, solved the
-//! filter's program more than once, or ran the QP past its median iterations — with the largest
-//! of each, so that a spike is named by its cause.
+//! filter's program more than once, or ran the QP past its median iterations (all its solves,
+//! warm attempts given up included) — with the largest of each, so that a spike is named by its
+//! cause.
 //!
-//! `cargo bench -p aiauv-sim --bench filtered_run`
+//! Every run is repeated [`REPEATS`] times (the work is deterministic: the same calls each
+//! time). Beside the wall-clock maximum, which on a shared machine includes preemption and the
+//! hypervisor's stalls, each call's *least* time over the repeats is its cost without
+//! interference (interference only adds); the maximum of those is the worst-case cost of the
+//! code. The last two configurations bound the work of a call — the ξ step at 5 substeps (the
+//! typed outcome `XiTruncated` keeps the partial step), then also the QP at
+//! [`QP_BUDGET`] iterations (`filter.max_qp_iterations`: a call out of it holds the last
+//! inputs, `FilterReport::held`) — and count the calls that used the bound.
+//!
+//! `cargo bench -p aiauv-sim --bench filtered_run` (for the real-time figures, on an otherwise
+//! idle core: `chrt -f 50 taskset -c 1 target/release/deps/filtered_run-*`).
 
 use aiauv_sim::compare::{AvoidMethod, compare_template};
 use aiauv_sim::scenes::random_scene;
@@ -15,6 +26,10 @@ use aiauv_sim::{FilterSpec, UncertaintySpec, prepare, simulate_sampled};
 
 /// The most ξ substeps a call may take (the fall-back keeps the partial step).
 const SUBSTEPS: usize = 50;
+/// The QP budget of the bounded configuration (iterations of all of a call's solves).
+const QP_BUDGET: usize = 24;
+/// Repeats of every run.
+const REPEATS: usize = 3;
 
 /// One call: its time (s), whether it was a run's first, and its work
 /// (ξ substeps, solves, QP iterations, rows built).
@@ -37,24 +52,31 @@ fn main() {
         ..FilterSpec::default()
     };
     let template = compare_template();
-    // The last: the same robust runs with the ξ step capped at 5 substeps (its typed outcome
-    // `XiTruncated` keeps the partial step), to show what the cap bounds.
-    for (method, substeps) in [
-        (AvoidMethod::FilterThrusters, SUBSTEPS),
-        (AvoidMethod::RobustThrusters, SUBSTEPS),
-        (AvoidMethod::RobustObserverThrusters, SUBSTEPS),
-        (AvoidMethod::RobustThrusters, 5),
+    // The last two: the same robust runs with the ξ step capped at 5 substeps, then the QP at
+    // its budget too, to show what the caps bound.
+    for (method, substeps, budget) in [
+        (AvoidMethod::FilterThrusters, SUBSTEPS, None),
+        (AvoidMethod::RobustThrusters, SUBSTEPS, None),
+        (AvoidMethod::RobustObserverThrusters, SUBSTEPS, None),
+        (AvoidMethod::RobustThrusters, 5, None),
+        (AvoidMethod::RobustThrusters, 5, Some(QP_BUDGET)),
     ] {
         let mut all = Vec::new();
         let mut first = Vec::new();
         // (seconds, first call, [ξ substeps, solves, QP iterations, rows built]) of every call.
         let mut calls: Vec<Call> = Vec::new();
+        // Each call's least time over the repeats.
+        let mut least: Vec<f64> = Vec::new();
+        let (mut held, mut truncated, mut stopped) = (0, 0, 0);
         for index in 0..6 {
             let scene = random_scene(&template, 2027, index).expect("a scene");
             let mut s = method.apply(&scene, &filter);
             s.simulation.controller_rate = Some(100.0);
             s.simulation.fallback = Some(2.0);
             s.simulation.xi_substeps = Some(substeps);
+            if let Some(f) = s.filter.as_mut() {
+                f.max_qp_iterations = budget;
+            }
             let xi0 =
                 s.xi.search_from
                     .clone()
@@ -63,6 +85,19 @@ fn main() {
             s.xi.search_from = None;
             let prep = prepare(&s).expect("a valid scene");
             let out = simulate_sampled(&prep, &xi0, 100.0);
+            let mut fastest = out.call_seconds.clone();
+            for _ in 1..REPEATS {
+                let again = simulate_sampled(&prep, &xi0, 100.0);
+                assert_eq!(again.call_work, out.call_work, "the same work every time");
+                for (a, b) in fastest.iter_mut().zip(&again.call_seconds) {
+                    *a = a.min(*b);
+                }
+            }
+            least.extend_from_slice(&fastest);
+            let d = out.degraded.expect("a sampled-data run");
+            held += d.filter_held;
+            truncated += d.xi_truncated;
+            stopped += usize::from(out.failure.is_some());
             first.push(out.call_seconds[0]);
             all.extend_from_slice(&out.call_seconds);
             for (k, (t, w)) in out.call_seconds.iter().zip(&out.call_work).enumerate() {
@@ -70,8 +105,12 @@ fn main() {
             }
         }
         all.sort_by(f64::total_cmp);
+        least.sort_by(f64::total_cmp);
+        let qp = budget.map_or("QP unbounded".to_string(), |b| format!("QP ≤ {b}"));
         println!(
-            "{:<26} ξ ≤ {substeps:>2} substeps, {} calls: median {:.1} µs, p99 {:.1} µs, max {:.1} µs (first calls: {:.0}–{:.0} µs)",
+            "{:<26} ξ ≤ {substeps:>2} substeps, {qp}, {} calls: median {:.1} µs, p99 {:.1} µs, max {:.1} µs \
+             (first calls: {:.0}–{:.0} µs); least of {REPEATS}: median {:.1} µs, p99 {:.1} µs, max {:.1} µs; \
+             ξ truncated {truncated}, inputs held {held}, runs stopped early {stopped} of 6",
             method.name(),
             all.len(),
             1e6 * percentile(&all, 0.5),
@@ -79,6 +118,9 @@ fn main() {
             1e6 * all[all.len() - 1],
             1e6 * first.iter().copied().fold(f64::INFINITY, f64::min),
             1e6 * first.iter().copied().fold(0.0, f64::max),
+            1e6 * percentile(&least, 0.5),
+            1e6 * percentile(&least, 0.99),
+            1e6 * least[least.len() - 1],
         );
         spikes(&calls, 100e-6, "above 100 µs");
         let p99 = percentile(&all, 0.99);

@@ -60,7 +60,9 @@ pub use presets::{
 };
 pub use record::{Columns, Trajectory};
 pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
-pub use simulate::{Simulated, controller_for, held_steps, simulate, simulate_sampled};
+pub use simulate::{
+    DegradedCalls, Simulated, controller_for, held_steps, simulate, simulate_sampled,
+};
 pub use spec::{
     AllocationSpec, CurrentSpec, GaussMarkovSpec, HardwareSpec, HeldIntegratorKind, PerceptionSpec,
     StationSpec, TipSpec, VelocitySource,

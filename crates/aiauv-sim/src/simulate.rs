@@ -11,6 +11,19 @@ use crate::{HeldMethod, LoopError, Prepared, SimError};
 use aiauv_control::Controller;
 use aiauv_model::ModelError;
 
+/// Controller calls of a sampled-data run whose command was not the full one: each a typed
+/// outcome of [`aiauv_control::Controller::update`] (its work bounded, a command still given).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct DegradedCalls {
+    /// The ξ step ran out of its substeps (`simulation.xi_substeps`) and kept the partial step.
+    pub xi_truncated: usize,
+    /// The game could not give a command: the braking nominal was filtered and applied.
+    pub game_fallback: usize,
+    /// The filter ran out of its QP budget (`filter.max_qp_iterations`) and held the last
+    /// call's inputs.
+    pub filter_held: usize,
+}
+
 /// What a simulation produced.
 #[derive(Debug, Clone)]
 pub struct Simulated {
@@ -32,8 +45,12 @@ pub struct Simulated {
     /// the continuous loop): the control step's cost along a real run, its worst case included.
     pub call_seconds: Vec<f64>,
     /// The work of each call of [`Self::call_seconds`]: ξ substeps tried, solves of the filter's
-    /// program, QP iterations of its last solve, rows built (zeros without a filter).
+    /// program, QP iterations of all its solves (warm attempts given up included), rows built
+    /// (zeros without a filter).
     pub call_work: Vec<[usize; 4]>,
+    /// Calls that gave a command other than the full one (sampled-data runs; `None` for the
+    /// continuous loop).
+    pub degraded: Option<DegradedCalls>,
     /// What the perception did (`[perception]` runs).
     pub perception: Option<crate::closed_loop::PerceptionStats>,
 }
@@ -67,6 +84,7 @@ fn failed_to_start(prep: &Prepared, e: impl Into<crate::LoopError>) -> Simulated
         contact: None,
         call_seconds: Vec::new(),
         call_work: Vec::new(),
+        degraded: None,
         perception: None,
     }
 }
@@ -138,6 +156,7 @@ pub fn simulate_sampled(prep: &Prepared, xi0: &[f64], rate: f64) -> Simulated {
     let schedule = Schedule::sampled(period, delay);
     let mut seconds = Vec::with_capacity((prep.sim.t_end * rate) as usize + 2);
     let mut work = Vec::with_capacity(seconds.capacity());
+    let mut degraded = DegradedCalls::default();
     let mut out = run_loop(prep, &mut sys, &y0, method, schedule, |sys, t, y, call| {
         if !call {
             sys.deliver(t);
@@ -147,13 +166,16 @@ pub fn simulate_sampled(prep: &Prepared, xi0: &[f64], rate: f64) -> Simulated {
         let r = sys.call(t, y);
         seconds.push(start.elapsed().as_secs_f64());
         let c = &sys.ctrl;
+        match c.status() {
+            aiauv_control::UpdateStatus::XiTruncated { .. } => degraded.xi_truncated += 1,
+            aiauv_control::UpdateStatus::Fallback { .. } => degraded.game_fallback += 1,
+            aiauv_control::UpdateStatus::Nominal => {}
+        }
+        if c.filter().is_some_and(|f| f.report().held) {
+            degraded.filter_held += 1;
+        }
         work.push(match c.filter() {
-            Some(f) => [
-                c.xi_substeps(),
-                f.solves(),
-                f.qp_iterations(),
-                f.rows_built(),
-            ],
+            Some(f) => [c.xi_substeps(), f.solves(), f.qp_work(), f.rows_built()],
             None => [c.xi_substeps(), 0, 0, 0],
         });
         r.map_err(|error| SimError::Loop { time: t, error })
@@ -161,6 +183,7 @@ pub fn simulate_sampled(prep: &Prepared, xi0: &[f64], rate: f64) -> Simulated {
     out.controller_calls = seconds.len();
     out.call_seconds = seconds;
     out.call_work = work;
+    out.degraded = Some(degraded);
     out.perception = sys.perception().map(|p| p.stats());
     out
 }
@@ -338,6 +361,7 @@ fn run_loop<S: Observed>(
         contact: monitor.contact,
         call_seconds: Vec::new(),
         call_work: Vec::new(),
+        degraded: None,
         perception: None,
     }
 }

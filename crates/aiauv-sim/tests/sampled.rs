@@ -88,6 +88,34 @@ fn a_rate_too_slow_is_reported_as_such() {
     assert_eq!(out.summary.status, aiauv_sim::outcome::RunStatus::Stopped);
 }
 
+/// The same too-slow controller with a fall-back (`simulation.fallback`) gives a command in
+/// every call: the calls whose ξ step ran out of substeps keep the partial step, and the run
+/// counts them in `summary.json` (`degraded_calls`); a continuous run has no such count.
+#[test]
+fn calls_that_bound_their_work_are_counted() {
+    let mut s = Scenario::paper_case1();
+    s.simulation.controller_rate = Some(20.0);
+    s.simulation.xi_substeps = Some(50);
+    s.simulation.fallback = Some(2.0);
+    let out = run(&s).unwrap();
+    let d = out.summary.degraded_calls.expect("a sampled-data run");
+    assert!(d.xi_truncated > 0, "{d:?}");
+    assert!(d.xi_truncated <= out.summary.controller_calls);
+    assert_eq!(d.filter_held, 0, "no filter");
+    let json = aiauv_sim::summary_json(&out.summary);
+    assert_eq!(
+        json["degraded_calls"]["xi_truncated"].as_u64(),
+        Some(d.xi_truncated as u64)
+    );
+    let continuous = run(&Scenario::paper_case1()).unwrap();
+    assert!(continuous.summary.degraded_calls.is_none());
+    assert!(
+        aiauv_sim::summary_json(&continuous.summary)
+            .get("degraded_calls")
+            .is_none()
+    );
+}
+
 /// The tracking built-in converges to its moving reference: with exact estimates the error
 /// obeys the double integrator (13) again, and over the last quarter of the run it is below 1e-4
 /// rad (measured 1.3e-5) from 0.28 rad at the start, settling to 1e-3 rad; the derived

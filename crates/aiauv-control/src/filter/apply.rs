@@ -179,6 +179,12 @@ impl SafetyFilter {
         self.program.iterations()
     }
 
+    /// QP iterations of the last [`SafetyFilter::apply`] in all: every solve of the hard and
+    /// the relaxed program, warm attempts given up included (the call's QP work).
+    pub fn qp_work(&self) -> usize {
+        self.program.work()
+    }
+
     /// Whether the last call's last solve kept its warm start.
     pub fn warm_kept(&self) -> bool {
         self.program.warm_kept()
@@ -314,6 +320,10 @@ impl SafetyFilter {
         let mut counts = Counts::default();
         self.no_capacity = 0;
         self.observed = 0;
+        // The last call's inputs: the observer rows' `y₀`, and what a call whose QP budget runs
+        // out holds.
+        self.u_prev.copy_from_slice(&self.u);
+        self.thrust_prev.copy_from_slice(&self.thrust);
         self.observe(st);
         self.braking.invalidate();
         self.deferred.clear();
@@ -359,9 +369,25 @@ impl SafetyFilter {
         self.built = self.rows - self.deferred.len();
         let rho = self.cfg.slack_weights;
         self.solves = 0;
+        self.program.reset_work();
+        // The first call checks ψ₁(0) on every row and has no last command to hold: unbounded.
+        let budget = if first {
+            None
+        } else {
+            self.cfg.max_qp_iterations
+        };
+        self.program.set_budget(budget);
         loop {
             self.solves += 1;
-            let held = self.solve_live(&rho)?;
+            let held = match self.solve_live(&rho) {
+                Ok(held) => held,
+                Err(QpError::IterationLimit { .. }) if budget.is_some() => {
+                    self.hold(u_star, counts);
+                    self.commanded(st);
+                    return Ok(&self.u);
+                }
+                Err(e) => return Err(e),
+            };
             if self.deferred.is_empty() {
                 break;
             }
@@ -442,8 +468,6 @@ impl SafetyFilter {
         let Some(obs) = &self.observer else {
             return;
         };
-        self.u_prev.copy_from_slice(&self.u);
-        self.thrust_prev.copy_from_slice(&self.thrust);
         if obs.ready() {
             obs.bound_into(st.time, &mut self.obs_bound);
         } else {
@@ -857,6 +881,26 @@ impl SafetyFilter {
             }
         }
         self.b[k] = -lim[joint] - sign * t_off;
+    }
+
+    /// The call whose QP budget ran out ([`super::FilterConfig::max_qp_iterations`]): the last
+    /// call's inputs held, no row active or relaxed, the warm start forgotten, and the report
+    /// says so ([`super::FilterReport::held`]).
+    fn hold(&mut self, u_star: &[f64], counts: Counts) {
+        self.u.copy_from_slice(&self.u_prev);
+        self.thrust.copy_from_slice(&self.thrust_prev);
+        self.lambda.fill(0.0);
+        self.slack.fill(0.0);
+        self.guess.clear();
+        self.program.forget();
+        self.deferred.clear();
+        self.is_deferred.fill(false);
+        self.summarise(u_star, counts.raised, counts.outside);
+        self.report.shared_slack = false;
+        self.report.beyond_braking = counts.beyond_braking;
+        self.report.no_capacity = self.no_capacity;
+        self.report.observed_rows = self.observed;
+        self.report.held = true;
     }
 
     /// The report of the call just solved.

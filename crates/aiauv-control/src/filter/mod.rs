@@ -131,6 +131,12 @@ pub struct FilterConfig {
     /// The thrusters as inputs of the filter too, if given: their forces may depart from the
     /// nominal ones, within their limits, where the joints alone cannot keep a row.
     pub thrusters: Option<ThrusterInputs>,
+    /// The most QP iterations one call may spend on all its solves (the hard program's, warm
+    /// attempts included, and the relaxed one's); a call that would need more holds the last
+    /// call's inputs and says so ([`FilterReport::held`]). The first call is not bounded (it
+    /// checks `ψ₁(0)` of every row and has nothing to hold). `None`: unbounded (each relaxed
+    /// solve at most 300 iterations).
+    pub max_qp_iterations: Option<usize>,
 }
 
 /// The thrusters as inputs of the filter: `τ_thr = τ_thr,0 + δ`, `|τ_thr| ≤ max_force`, at the
@@ -165,6 +171,7 @@ impl FilterConfig {
             braking: None,
             slack_weights: [1e6, 1e4, 1e2],
             thrusters: None,
+            max_qp_iterations: None,
         }
     }
 }
@@ -224,6 +231,9 @@ pub struct FilterReport {
     /// Rows whose observer form was weaker than their worst case, and kept
     /// ([`FilterConfig::observer`]).
     pub observed_rows: usize,
+    /// Whether the call ran out of its QP budget ([`FilterConfig::max_qp_iterations`]) and held
+    /// the last call's inputs instead of a solution of this call's program.
+    pub held: bool,
 }
 
 /// Slack classes.

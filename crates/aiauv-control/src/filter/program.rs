@@ -57,6 +57,11 @@ pub(super) struct Program {
     guess: Vec<usize>,
     /// Whether the last solve of the hard program kept its warm start.
     warm_kept: bool,
+    /// QP iterations since [`Program::reset_work`], of every solve (hard and relaxed, warm
+    /// attempts given up included).
+    work: usize,
+    /// The most iterations the solves between two [`Program::reset_work`] may take together.
+    budget: usize,
 }
 
 impl Program {
@@ -66,7 +71,8 @@ impl Program {
         let mb = rows + POOL + CLASSES;
         let mut big = DenseQp::new(nz, mb);
         // The relaxed program's work is bounded: past this a call is refused (a typed error)
-        // instead of cycling through the active sets of a degenerate program.
+        // instead of cycling through the active sets of a degenerate program (set again before
+        // every solve, with what is left of the call's budget).
         big.set_max_iterations(MAX_RELAXED_ITERATIONS);
         Self {
             nin,
@@ -86,6 +92,8 @@ impl Program {
             warm: true,
             guess: Vec::with_capacity(nin),
             warm_kept: false,
+            work: 0,
+            budget: usize::MAX,
         }
     }
 
@@ -125,13 +133,39 @@ impl Program {
         self.slack.fill(0.0);
         self.shared = false;
         self.warm_kept = false;
-        Ok(if self.warm && !self.guess.is_empty() {
+        self.small.set_max_iterations(self.left());
+        let result = if self.warm && !self.guess.is_empty() {
             self.small
                 .solve_warm(h, f, g, b, &self.guess)
                 .map(|kept| self.warm_kept = kept)
         } else {
             self.small.solve(h, f, g, b).map(|_| ())
-        })
+        };
+        self.work += self.small.work();
+        Ok(result)
+    }
+
+    /// Starts the count of [`Program::work`] again.
+    pub fn reset_work(&mut self) {
+        self.work = 0;
+    }
+
+    /// Bounds the iterations of all the solves between two [`Program::reset_work`] together
+    /// (`None`: each relaxed solve at most [`MAX_RELAXED_ITERATIONS`], the hard one unbounded
+    /// beyond its size-based budget): past it a solve ends with [`QpError::IterationLimit`].
+    pub fn set_budget(&mut self, budget: Option<usize>) {
+        self.budget = budget.unwrap_or(usize::MAX);
+    }
+
+    /// What is left of the budget.
+    fn left(&self) -> usize {
+        self.budget.saturating_sub(self.work)
+    }
+
+    /// QP iterations of every solve since [`Program::reset_work`]: the hard program's (warm
+    /// attempts given up included) and the relaxed program's.
+    pub fn work(&self) -> usize {
+        self.work
     }
     /// The hard program alone (every row without slack): `true` when it holds (then as
     /// [`Program::solve`] would return), `false` when it would relax rows (not attempted).
@@ -218,7 +252,9 @@ impl Program {
         if self.warm_kept && !feasible(g, b, self.small.solution(), self.nin) {
             // What follows is the cold solve's (which rows get slots depends on its path).
             self.warm_kept = false;
+            self.small.set_max_iterations(self.left());
             result = self.small.solve(h, f, g, b).map(|_| ());
+            self.work += self.small.work();
         }
         self.guess.clear();
         match result.map(|()| self.small.solution()) {
@@ -347,12 +383,19 @@ impl Program {
         }
         // Cold: a warm start from the last relaxed active set was tried and cost more (its
         // degenerate programs ran to the iteration cap before the cold solve).
-        self.big.solve(
-            &self.h_big,
-            &self.f_big,
-            &self.g_big[..mb * nz],
-            &self.b_big[..mb],
-        )?;
+        self.big
+            .set_max_iterations(MAX_RELAXED_ITERATIONS.min(self.left()));
+        let solved = self
+            .big
+            .solve(
+                &self.h_big,
+                &self.f_big,
+                &self.g_big[..mb * nz],
+                &self.b_big[..mb],
+            )
+            .map(|_| ());
+        self.work += self.big.work();
+        solved?;
         let z = self.big.solution();
         self.z.copy_from_slice(&z[..nin]);
         for k in 0..rows {

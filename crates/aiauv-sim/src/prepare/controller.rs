@@ -431,6 +431,13 @@ pub(super) fn filter(
             );
         }
     }
+    if f.max_qp_iterations == Some(0) {
+        p.push(
+            "filter.max_qp_iterations",
+            "= 0 would hold the first command for ever: give at least 1 iteration (or leave it out: unbounded)"
+                .to_string(),
+        );
+    }
     Some(aiauv_control::FilterConfig {
         alpha: f.alpha,
         braking: f.braking,
@@ -445,5 +452,6 @@ pub(super) fn filter(
         hard_torque: f.hard_torque,
         slack_weights: f.slack_weights,
         thrusters,
+        max_qp_iterations: f.max_qp_iterations,
     })
 }

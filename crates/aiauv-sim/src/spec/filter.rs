@@ -49,6 +49,10 @@ pub struct FilterSpec {
     /// Weight of `‖δ‖²` (the thrust change, N) beside `‖u − u*‖²` ((rad/s²)²/N²).
     #[serde(default = "default_thrust_weight")]
     pub thrust_weight: f64,
+    /// The most QP iterations one call may spend (all its solves together); a call that would
+    /// need more holds the last call's inputs, and the run counts it (none: unbounded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_qp_iterations: Option<usize>,
 }
 
 /// `[filter.uncertainty]`: the plants the rows must hold for, relative to the controller's
@@ -134,6 +138,7 @@ impl Default for FilterSpec {
             slack_weights: default_slack_weights(),
             thrusters: false,
             thrust_weight: default_thrust_weight(),
+            max_qp_iterations: None,
         }
     }
 }

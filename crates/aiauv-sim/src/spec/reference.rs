@@ -770,6 +770,13 @@ pub const FIELDS: &[FieldDoc] = &[
         "0.01",
         "> 0",
     ),
+    f(
+        "filter.max_qp_iterations",
+        "Most QP iterations one call may spend (all its solves); past it the last inputs are held",
+        "–",
+        "unbounded",
+        "integer ≥ 1",
+    ),
     // [station]
     f(
         "station.hold_position",
@@ -1415,6 +1422,7 @@ mod tests {
                 gain: 20.0,
                 rate_bound: 10.0,
             }),
+            max_qp_iterations: Some(24),
             ..crate::FilterSpec::default()
         });
         s.potential = Some(crate::PotentialSpec {

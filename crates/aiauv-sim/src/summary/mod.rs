@@ -488,6 +488,7 @@ pub(crate) fn summarize(
         solver: solver_summary(prep.sim.method, out.stats),
         loop_mode: loop_mode(prep),
         controller_calls: out.controller_calls,
+        degraded_calls: out.degraded,
         perception: out.perception.map(|p| PerceptionSummary {
             detections: p.detections,
             capped: p.capped,

@@ -115,6 +115,10 @@ pub struct Summary {
     pub loop_mode: String,
     /// Controller calls of a sampled-data run (0 for the continuous loop).
     pub controller_calls: usize,
+    /// The calls of a sampled-data run whose command was not the full one: the ξ step
+    /// truncated, the game's braking fall-back, the filter's held inputs (continuous loop: none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub degraded_calls: Option<crate::simulate::DegradedCalls>,
     /// What the obstacle perception did (`[perception]` runs only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub perception: Option<PerceptionSummary>,
