@@ -716,6 +716,30 @@ impl Controller {
         Ok(&self.command)
     }
 
+    /// The game alone at the measurement `m` and a given extension `ξ`: the reference, the error
+    /// state, the weights' world context and the game's evaluation (what
+    /// [`Controller::certificate`] and [`Controller::margins`] read), without the model, the
+    /// potential field, the MPC, the station-keeping or the filter. What a recorded row of a
+    /// held command needs: the command, `u*`, `w*` and the state of the filter (its warm start,
+    /// the inputs a call out of its QP budget holds, the observer's prediction), of the MPC and
+    /// of the station-keeping stay as the last [`Controller::update`] left them. Allocates
+    /// nothing.
+    ///
+    /// # Errors
+    /// As [`Controller::evaluate`] (the game's errors; none of the model's or the filter's).
+    pub fn evaluate_game(
+        &mut self,
+        t: f64,
+        m: &Measurement<'_>,
+        xi: &[f64],
+    ) -> Result<(), ControlError> {
+        self.check_xi_len(xi)?;
+        self.xi_eval.copy_from_slice(xi);
+        self.take_in(t, m)?;
+        self.game.evaluate(&self.x, &self.xi_eval)?;
+        Ok(())
+    }
+
     /// Takes in a measurement without computing a command: the reference at `t`, the error state,
     /// and the weights' world context (time, base pose, obstacles) — what the barrier margins
     /// ([`Controller::margins`]) are evaluated with — and a sample of the filter's disturbance

@@ -295,9 +295,11 @@ impl Observed for HeldLoop {
         self.world.states(t, &mut self.obstacles);
         self.xi.copy_from_slice(self.ctrl.xi());
         let m = self.plant.measure(&y[..p], &self.obstacles);
-        // Evaluated for the row only (certificate and margins at the state now); the command
-        // stays the one held.
-        let _ = self.ctrl.evaluate(t, &m, &self.xi);
+        // The game alone, for the row (certificate and margins at the state now): the command
+        // stays the one held, and the filter, MPC and station-keeping keep the state of the
+        // last call (a full evaluation here would re-solve the filter at the sample and leave
+        // its warm start, held inputs and observer prediction to the next call).
+        let _ = self.ctrl.evaluate_game(t, &m, &self.xi);
         let row = RowInputs {
             t,
             y,
