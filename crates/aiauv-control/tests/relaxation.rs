@@ -224,3 +224,54 @@ fn a_call_out_of_its_qp_budget_holds_the_last_input() {
     assert_eq!(f.input(), &u0[..]);
     assert_eq!(f.report().relaxed_rows, 0);
 }
+
+/// `evaluate_game` (what a recorded row of a held command evaluates) leaves the command, `u*`
+/// and the filter as the last update left them, and gives the certificate a full evaluation
+/// at the same measurement and ξ gives, bit for bit.
+#[test]
+fn evaluating_the_game_alone_leaves_the_command_and_the_filter() {
+    let ball = Shape::Sphere {
+        radius: 0.05,
+        centre: Vector3::new(0.3, -0.14, 0.0),
+    };
+    let obs = [ObstacleState {
+        shape: ball,
+        velocity: Vector3::new(0.0, 1.5, 0.0),
+    }];
+    let qdot = [0.0; 8];
+    let m = Measurement {
+        obstacles: &obs,
+        ..Measurement::joints(&fixtures::Q_INITIAL, &qdot)
+    };
+    let make = || {
+        let mut cfg = fixtures::paper_case2_filtered(1e-3, &[ball], None);
+        cfg.vehicle = None;
+        cfg.filter.as_mut().unwrap().torque_limit = None;
+        let mut c = Controller::new(cfg, &["ball".into()]).unwrap();
+        c.update(0.0, &m).unwrap();
+        c
+    };
+    let mut c = make();
+    let (command, u_star) = (c.command().to_vec(), c.u_star().to_vec());
+    let (input, report) = (
+        c.filter().unwrap().input().to_vec(),
+        c.filter().unwrap().report(),
+    );
+    let xi = c.xi().to_vec();
+    let later = [0.1; 8];
+    let moved = Measurement {
+        obstacles: &obs,
+        ..Measurement::joints(&fixtures::Q_DESIRED, &later)
+    };
+    c.evaluate_game(0.005, &moved, &xi).unwrap();
+    assert_eq!(c.command(), &command[..]);
+    assert_eq!(c.u_star(), &u_star[..]);
+    assert_eq!(c.filter().unwrap().input(), &input[..]);
+    assert_eq!(c.filter().unwrap().report(), report);
+    let k = c.certificate().unwrap();
+    let mut full = make();
+    full.evaluate(0.005, &moved, &xi).unwrap();
+    assert_eq!(full.certificate().unwrap(), k);
+    // The full evaluation re-solved the filter at the new measurement.
+    assert_ne!(full.filter().unwrap().input(), &input[..]);
+}
