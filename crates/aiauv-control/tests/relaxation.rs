@@ -9,11 +9,37 @@ use nalgebra::Vector3;
 /// The double integrator (a fixed base) among two obstacles, torques free, the worst-case
 /// disturbance off: the filter's rows on every link.
 fn controller(ball: Shape, rock: Shape) -> Controller {
+    Controller::new(config(ball, rock), &["ball".into(), "rock".into()]).unwrap()
+}
+
+/// The settings of [`controller`].
+fn config(ball: Shape, rock: Shape) -> aiauv_control::ControllerConfig {
     let mut cfg = fixtures::paper_case2_filtered(1e-3, &[ball, rock], None);
     cfg.vehicle = None;
     cfg.inject_worst_case = false;
     cfg.filter.as_mut().unwrap().torque_limit = None;
-    Controller::new(cfg, &["ball".into(), "rock".into()]).unwrap()
+    cfg
+}
+
+/// A rock beside link 9 at the start pose (0.175 m off its middle), and a ball 0.005 m from
+/// link 1's capsule (radius 0.085), inside the 0.02 m clearance.
+fn rock_and_grazing_ball() -> (Shape, Shape) {
+    let ch = aiauv_model::Chain::paper();
+    let mut pose = ch.new_pose();
+    ch.pose_into(&fixtures::Q_INITIAL, &mut pose);
+    let (a, b) = (
+        pose.origins[8],
+        pose.origins[8] + pose.rotations[8].column(0) * ch.lengths()[8],
+    );
+    let rock = Shape::Sphere {
+        radius: 0.05,
+        centre: (a + b) * 0.5 - Vector3::x() * 0.175,
+    };
+    let grazing = Shape::Sphere {
+        radius: 0.05,
+        centre: Vector3::new(0.3, -0.14, 0.0),
+    };
+    (rock, grazing)
 }
 
 fn row_of(c: &Controller, obstacle: usize, link: usize) -> usize {
@@ -36,25 +62,10 @@ fn row_of(c: &Controller, obstacle: usize, link: usize) -> usize {
 /// shared by every contact row (the filter before) this relaxed the rock's row too.
 #[test]
 fn a_row_that_cannot_hold_relaxes_only_itself() {
-    let ch = aiauv_model::Chain::paper();
-    let mut pose = ch.new_pose();
-    ch.pose_into(&fixtures::Q_INITIAL, &mut pose);
-    let (a, b) = (
-        pose.origins[8],
-        pose.origins[8] + pose.rotations[8].column(0) * ch.lengths()[8],
-    );
-    let rock = Shape::Sphere {
-        radius: 0.05,
-        centre: (a + b) * 0.5 - Vector3::x() * 0.175,
-    };
+    let (rock, grazing) = rock_and_grazing_ball();
     let far = Shape::Sphere {
         radius: 0.05,
         centre: Vector3::new(50.0, 0.0, 0.0),
-    };
-    // 0.005 m from link 1's capsule (radius 0.085), inside the 0.02 m clearance, closing.
-    let grazing = Shape::Sphere {
-        radius: 0.05,
-        centre: Vector3::new(0.3, -0.14, 0.0),
     };
     let qdot = [0.0; 8];
     let command = |ball: Shape, v: Vector3<f64>| {
@@ -164,21 +175,7 @@ fn a_fast_close_start_gets_its_own_alpha() {
 /// bit and says so; the first call is never bounded (it checks ψ₁(0)).
 #[test]
 fn a_call_out_of_its_qp_budget_holds_the_last_input() {
-    let ch = aiauv_model::Chain::paper();
-    let mut pose = ch.new_pose();
-    ch.pose_into(&fixtures::Q_INITIAL, &mut pose);
-    let (a, b) = (
-        pose.origins[8],
-        pose.origins[8] + pose.rotations[8].column(0) * ch.lengths()[8],
-    );
-    let rock = Shape::Sphere {
-        radius: 0.05,
-        centre: (a + b) * 0.5 - Vector3::x() * 0.175,
-    };
-    let grazing = Shape::Sphere {
-        radius: 0.05,
-        centre: Vector3::new(0.3, -0.14, 0.0),
-    };
+    let (rock, grazing) = rock_and_grazing_ball();
     let obs = [
         ObstacleState {
             shape: grazing,
@@ -195,12 +192,8 @@ fn a_call_out_of_its_qp_budget_holds_the_last_input() {
         ..Measurement::joints(&fixtures::Q_INITIAL, &qdot)
     };
     let run = |budget: Option<usize>| {
-        let mut cfg = fixtures::paper_case2_filtered(1e-3, &[grazing, rock], None);
-        cfg.vehicle = None;
-        cfg.inject_worst_case = false;
-        let f = cfg.filter.as_mut().unwrap();
-        f.torque_limit = None;
-        f.max_qp_iterations = budget;
+        let mut cfg = config(grazing, rock);
+        cfg.filter.as_mut().unwrap().max_qp_iterations = budget;
         let mut c = Controller::new(cfg, &["ball".into(), "rock".into()]).unwrap();
         c.update(0.0, &m).unwrap();
         let first = c.filter().unwrap();

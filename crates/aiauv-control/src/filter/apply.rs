@@ -382,7 +382,7 @@ impl SafetyFilter {
             let held = match self.solve_live(&rho) {
                 Ok(held) => held,
                 Err(QpError::IterationLimit { .. }) if budget.is_some() => {
-                    self.hold(u_star, counts);
+                    self.hold(u_star, &counts);
                     self.commanded(st);
                     return Ok(&self.u);
                 }
@@ -436,10 +436,7 @@ impl SafetyFilter {
         let z = self.program.solution();
         self.u.copy_from_slice(&z[..n]);
         self.thrust.copy_from_slice(&z[n..nin]);
-        self.summarise(u_star, counts.raised, counts.outside);
-        self.report.beyond_braking = counts.beyond_braking;
-        self.report.no_capacity = self.no_capacity;
-        self.report.observed_rows = self.observed;
+        self.summarise(u_star, &counts);
         self.commanded(st);
         Ok(&self.u)
     }
@@ -886,25 +883,20 @@ impl SafetyFilter {
     /// The call whose QP budget ran out ([`super::FilterConfig::max_qp_iterations`]): the last
     /// call's inputs held, no row active or relaxed, the warm start forgotten, and the report
     /// says so ([`super::FilterReport::held`]).
-    fn hold(&mut self, u_star: &[f64], counts: Counts) {
+    fn hold(&mut self, u_star: &[f64], counts: &Counts) {
         self.u.copy_from_slice(&self.u_prev);
         self.thrust.copy_from_slice(&self.thrust_prev);
         self.lambda.fill(0.0);
         self.slack.fill(0.0);
         self.guess.clear();
         self.program.forget();
-        self.deferred.clear();
-        self.is_deferred.fill(false);
-        self.summarise(u_star, counts.raised, counts.outside);
+        self.summarise(u_star, counts);
         self.report.shared_slack = false;
-        self.report.beyond_braking = counts.beyond_braking;
-        self.report.no_capacity = self.no_capacity;
-        self.report.observed_rows = self.observed;
         self.report.held = true;
     }
 
-    /// The report of the call just solved.
-    fn summarise(&mut self, u_star: &[f64], raised: usize, outside: usize) {
+    /// The report of the call just solved (with the rows' counts of the call).
+    fn summarise(&mut self, u_star: &[f64], counts: &Counts) {
         let n = self.n;
         let change = (0..n)
             .map(|i| (self.u[i] - u_star[i]).powi(2))
@@ -930,8 +922,11 @@ impl SafetyFilter {
             thrust_change: self.thrust.iter().map(|v| v * v).sum::<f64>().sqrt(),
             relaxed_rows: relaxed,
             shared_slack: self.program.shared(),
-            raised_alpha: raised,
-            outside,
+            raised_alpha: counts.raised,
+            outside: counts.outside,
+            beyond_braking: counts.beyond_braking,
+            no_capacity: self.no_capacity,
+            observed_rows: self.observed,
             ..FilterReport::default()
         };
     }
