@@ -63,6 +63,31 @@ fn row_terms(
 }
 
 /// The paper's weights with capsule links of radius 0.085 m.
+/// The paper's weights with one obstacle (weight 1, no pole: `β^o = 0`) watched by every link
+/// of shape `shape`, the base at `(base_p, base_r)`.
+fn watching(
+    shape: aiauv_model::LinkShape,
+    base_p: nalgebra::Vector3<f64>,
+    base_r: nalgebra::Matrix3<f64>,
+    obstacle: aiauv_model::geometry::Shape,
+) -> aiauv_control::BarrierWeights {
+    let mut w = fixtures::weights(1.0);
+    w.obstacles = aiauv_model::ObstacleBarrier {
+        weights: vec![1.0],
+        beta_o: vec![0.0; 8],
+        links: (0..9).collect(),
+        shape,
+        radii: vec![0.085; 9],
+    };
+    w.context = aiauv_model::WorldContext {
+        t: 0.0,
+        base_p,
+        base_r,
+        obstacles: vec![obstacle],
+    };
+    w
+}
+
 fn capsule_weights() -> aiauv_control::BarrierWeights {
     let mut w = fixtures::weights(1.0);
     w.collision = aiauv_model::SelfCollision::with_shape(
@@ -314,20 +339,7 @@ fn obstacle_row_errors(
         );
         let p0 = Vector3::new(0.1, -0.2, 0.05);
         let r0 = aiauv_model::dynamics::quat_to_matrix(&[0.9, 0.1 * f(7, 1.0), -0.2, 0.3]);
-        let mut w = fixtures::weights(1.0);
-        w.obstacles = aiauv_model::ObstacleBarrier {
-            weights: vec![1.0],
-            beta_o: vec![0.0; 8],
-            links: (0..9).collect(),
-            shape,
-            radii: vec![0.085; 9],
-        };
-        w.context = aiauv_model::WorldContext {
-            t: 0.0,
-            base_p: p0,
-            base_r: r0,
-            obstacles: vec![obstacle(0.0)],
-        };
+        let w = watching(shape, p0, r0, obstacle(0.0));
         // Base pose at t along the motion: Ṗ = R v, Ṙ = R [ω]×, v = v0 + v̇ t, ω = ω0 + ω̇ t.
         let base_at = |t: f64| {
             let steps = 400;
@@ -875,21 +887,12 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
             let link = 3 + s;
             let centre = pose.origins[link] + Vector3::new(0.05, 0.25, -0.1 + 0.05 * s as f64);
             let weights = |radius: f64| {
-                let mut w = fixtures::weights(1.0);
-                w.obstacles = aiauv_model::ObstacleBarrier {
-                    weights: vec![1.0],
-                    beta_o: vec![0.0; 8],
-                    links: (0..9).collect(),
+                watching(
                     shape,
-                    radii: vec![0.085; 9],
-                };
-                w.context = aiauv_model::WorldContext {
-                    t: 0.0,
-                    base_p: Vector3::zeros(),
-                    base_r: Matrix3::identity(),
-                    obstacles: vec![Shape::Sphere { centre, radius }],
-                };
-                w
+                    Vector3::zeros(),
+                    Matrix3::identity(),
+                    Shape::Sphere { centre, radius },
+                )
             };
             let rows = |w: &aiauv_control::BarrierWeights, v: Vector3<f64>| {
                 let vel = [v];
