@@ -219,8 +219,8 @@ fn a_call_out_of_its_qp_budget_holds_the_last_input() {
 }
 
 /// `evaluate_game` (what a recorded row of a held command evaluates) leaves the command, `u*`
-/// and the filter as the last update left them, and gives the certificate a full evaluation
-/// at the same measurement and ξ gives, bit for bit.
+/// and the filter — its disturbance observer included — as the last update left them, and gives
+/// the certificate a full evaluation at the same measurement and ξ gives, bit for bit.
 #[test]
 fn evaluating_the_game_alone_leaves_the_command_and_the_filter() {
     let ball = Shape::Sphere {
@@ -239,7 +239,12 @@ fn evaluating_the_game_alone_leaves_the_command_and_the_filter() {
     let make = || {
         let mut cfg = fixtures::paper_case2_filtered(1e-3, &[ball], None);
         cfg.vehicle = None;
-        cfg.filter.as_mut().unwrap().torque_limit = None;
+        let f = cfg.filter.as_mut().unwrap();
+        f.torque_limit = None;
+        f.observer = Some(aiauv_control::filter::ObserverConfig {
+            gain: 50.0,
+            rate_bound: 5.0,
+        });
         let mut c = Controller::new(cfg, &["ball".into()]).unwrap();
         c.update(0.0, &m).unwrap();
         c
@@ -250,6 +255,7 @@ fn evaluating_the_game_alone_leaves_the_command_and_the_filter() {
         c.filter().unwrap().input().to_vec(),
         c.filter().unwrap().report(),
     );
+    let observer = format!("{:?}", c.filter().unwrap().observer());
     let xi = c.xi().to_vec();
     let later = [0.1; 8];
     let moved = Measurement {
@@ -261,10 +267,13 @@ fn evaluating_the_game_alone_leaves_the_command_and_the_filter() {
     assert_eq!(c.u_star(), &u_star[..]);
     assert_eq!(c.filter().unwrap().input(), &input[..]);
     assert_eq!(c.filter().unwrap().report(), report);
+    assert_eq!(format!("{:?}", c.filter().unwrap().observer()), observer);
     let k = c.certificate().unwrap();
     let mut full = make();
     full.evaluate(0.005, &moved, &xi).unwrap();
     assert_eq!(full.certificate().unwrap(), k);
-    // The full evaluation re-solved the filter at the new measurement.
+    // The full evaluation re-solved the filter at the new measurement, and gave the observer
+    // the prediction of a command that was never applied.
     assert_ne!(full.filter().unwrap().input(), &input[..]);
+    assert_ne!(format!("{:?}", full.filter().unwrap().observer()), observer);
 }
