@@ -94,6 +94,15 @@ fn a_row_that_cannot_hold_relaxes_only_itself() {
     assert!(free.filter().unwrap().multipliers()[rock_row] > 0.0);
     assert!(f.slacks()[ball_row] > 0.0, "{:?}", f.report());
     assert_eq!(f.report().relaxed_rows, 1, "{:?}", f.report());
+    // The ball is inside the clearance: its rows are outside their safe sets (h < 0), counted
+    // from the rows' own h; one relaxed row needs no slack shared by its class.
+    let outside = (0..f.rows().len())
+        .filter_map(|k| f.row_terms(k))
+        .filter(|t| t.h < -1e-9)
+        .count();
+    assert!(outside >= 1);
+    assert_eq!(f.report().outside, outside);
+    assert!(!f.report().shared_slack);
     let (ar, br) = f.row(rock_row);
     let held: f64 = ar.iter().zip(c.u_applied()).map(|(x, y)| x * y).sum();
     assert!(
