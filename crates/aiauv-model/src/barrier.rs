@@ -182,8 +182,22 @@ impl SelfCollision {
         scale: f64,
         grad: &mut [f64],
     ) {
-        let p = self.pairs[pair];
         let (pi, pj) = self.closest_points(pose, pair);
+        self.add_gradient_at(pose, pair, (&pi, &pj), scale, grad);
+    }
+
+    /// [`SelfCollision::add_distance_gradient`] at the pair's closest points `(p_i, p_j)`,
+    /// already found.
+    #[inline]
+    fn add_gradient_at(
+        &self,
+        pose: &ChainPose,
+        pair: usize,
+        (pi, pj): (&Vector3<f64>, &Vector3<f64>),
+        scale: f64,
+        grad: &mut [f64],
+    ) {
+        let p = self.pairs[pair];
         let diff = pj - pi;
         for k in p.i..p.j {
             let lever = pj - pose.origins[k + 1];
@@ -209,7 +223,7 @@ impl SelfCollision {
                     let m = (b - a).norm_squared() - self.r2[k];
                     g += 1.0 / (m * m);
                     // d/dd (d - ρ²)^-2 = -2 (d - ρ²)^-3
-                    self.add_distance_gradient(pose, k, -2.0 / (m * m * m), grad);
+                    self.add_gradient_at(pose, k, (&a, &b), -2.0 / (m * m * m), grad);
                 }
             }
         }

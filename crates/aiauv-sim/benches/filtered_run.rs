@@ -17,6 +17,10 @@
 //! [`QP_BUDGET`] iterations (`filter.max_qp_iterations`: a call out of it holds the last
 //! inputs, `FilterReport::held`) — and count the calls that used the bound.
 //!
+//! Each configuration also shows its calls grouped by the ξ substeps they took, with each group's
+//! median least time: the median call's cost is that of its group, one game evaluation a
+//! substep above the calls that took one.
+//!
 //! `cargo bench -p aiauv-sim --bench filtered_run` (for the real-time figures, on an otherwise
 //! idle core: `chrt -f 50 taskset -c 1 target/release/deps/filtered_run-*`).
 
@@ -105,6 +109,7 @@ fn main() {
             }
         }
         all.sort_by(f64::total_cmp);
+        let least_by_call = least.clone();
         least.sort_by(f64::total_cmp);
         let qp = budget.map_or("QP unbounded".to_string(), |b| format!("QP ≤ {b}"));
         println!(
@@ -122,10 +127,37 @@ fn main() {
             1e6 * percentile(&least, 0.99),
             1e6 * least[least.len() - 1],
         );
+        by_substeps(&calls, &least_by_call);
         spikes(&calls, 100e-6, "above 100 µs");
         let p99 = percentile(&all, 0.99);
         spikes(&calls, p99, "the slowest 1 %");
     }
+}
+
+/// A call's cost against its ξ step's work: the share of the calls that took 1, 2, … ξ substeps
+/// and the median least time of each group (what one more game evaluation costs; the median
+/// call is the group the median falls in).
+fn by_substeps(calls: &[Call], least: &[f64]) {
+    let mut groups = std::collections::BTreeMap::<usize, Vec<f64>>::new();
+    for (c, t) in calls.iter().zip(least) {
+        groups.entry(c.2[0].min(6)).or_default().push(*t);
+    }
+    let line: Vec<String> = groups
+        .iter_mut()
+        .map(|(k, v)| {
+            v.sort_by(f64::total_cmp);
+            let more = if *k == 6 { "≥" } else { "" };
+            format!(
+                "{more}{k}: {:.0} % at {:.1} µs",
+                100.0 * v.len() as f64 / calls.len() as f64,
+                1e6 * v[v.len() / 2]
+            )
+        })
+        .collect();
+    println!(
+        "  by ξ substeps (share of calls, median least time): {}",
+        line.join(", ")
+    );
 }
 
 /// What the calls slower than `limit` did, against the median call's work.
