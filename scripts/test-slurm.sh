@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# A real Slurm run of a sweep: installs Debian's slurm-wlm and munge if they are missing,
-# starts a one-node cluster on this machine (its own munged, slurmctld and slurmd, a generated
-# slurm.conf), submits the batch script `aiauv sweep slurm` writes, waits for the job array and
-# the dependent merge, and compares the merged table and aggregate with an unsharded run of
-# the same study. The daemons are stopped by their PIDs on every exit. It fails, never skips,
+# A real Slurm run of a sweep and of a comparison: installs Debian's slurm-wlm and munge if they
+# are missing, starts a one-node cluster on this machine (its own munged, slurmctld and slurmd, a
+# generated slurm.conf), submits the batch scripts `aiauv sweep slurm` and `aiauv compare slurm`
+# write, waits for each job array and its dependent merge, and compares the merged tables with
+# unsharded runs of the same study and comparison. The daemons are stopped by their PIDs on every exit. It fails, never skips,
 # if anything of this cannot be done.
 #
 # What it does to the machine (run it as root, on a machine or container you may change):
@@ -174,5 +174,37 @@ assert ra == rb, "the merged table differs from the unsharded run"
 for name in ["aggregate.json", "aggregate.md", "figures/settle-time.png", "figures/min-clearance.png"]:
     assert open(f"{a}/{name}", "rb").read() == open(f"{b}/{name}", "rb").read(), f"{name} differs"
 print(f"test-slurm: merged table = unsharded table ({len(ra) - 1} runs, {len(ra[0])} columns compared)")
+PY
+
+# A comparison as a job array: 3 shards of 6 scenes and two methods, merged by the dependent
+# job; the merged runs equal the unsharded comparison's in every column but the wall time, and
+# the figure is byte-identical.
+CMP=(--scenes 6 --seed 11 --methods baseline,robust-thrusters)
+"$BIN" compare "${CMP[@]}" --out "$WORK/cmp-single" -q >/dev/null
+"$BIN" compare slurm "${CMP[@]}" --shards 3 --out "$WORK/cmp-cluster" >/dev/null
+grep -q '^#SBATCH --array=0-2$' "$WORK/cmp-cluster/compare.sbatch"
+JOB=$(sbatch --parsable "$WORK/cmp-cluster/compare.sbatch")
+JOB=${JOB%%;*}
+echo "test-slurm: submitted comparison job array $JOB (3 shards, merge after them)"
+deadline=$(( $(date +%s) + 600 ))
+until [ -z "$(squeue -h -o %i)" ]; do
+  [ "$(date +%s)" -lt "$deadline" ] || { echo "test-slurm: timed out" >&2; squeue >&2; exit 1; }
+  sleep 0.5
+done
+[ "$(scontrol show job | grep -c 'JobState=COMPLETED')" -eq 8 ] || { echo "test-slurm: not every comparison job completed" >&2; scontrol show job | grep -o 'JobState=[A-Z_]*' >&2; exit 1; }
+for i in 0 1 2; do [ -s "$WORK/cmp-cluster/shard-$i-of-3.csv" ]; done
+"$PY" - "$WORK/cmp-single" "$WORK/cmp-cluster" <<'PY'
+import csv, sys
+a, b = sys.argv[1], sys.argv[2]
+def rows(d):
+    with open(f"{d}/runs.csv", newline="") as f:
+        r = list(csv.reader(f))
+    wall = r[0].index("wall_time_s")
+    return [row[:wall] + row[wall + 1:] for row in r]
+ra, rb = rows(a), rows(b)
+assert len(ra) == 13, f"{len(ra) - 1} runs, expected 12"
+assert ra == rb, "the merged comparison differs from the unsharded one"
+assert open(f"{a}/clearances.png", "rb").read() == open(f"{b}/clearances.png", "rb").read(), "clearances.png differs"
+print(f"test-slurm: merged comparison = unsharded comparison ({len(ra) - 1} runs, {len(ra[0])} columns compared)")
 PY
 echo "test-slurm: passed in $(( $(date +%s) - started )) s"

@@ -10,6 +10,7 @@ mod output;
 mod panels;
 mod progress;
 mod report;
+mod slurm;
 mod sweep;
 
 use aiauv_sim::{BUILTIN, Scenario, ScenarioError};
@@ -90,46 +91,9 @@ enum Command {
         force: bool,
     },
     /// Every obstacle-avoidance method on the same random scenes: DIR/table.md, table.json,
-    /// runs.csv and clearances.png.
-    Compare {
-        /// Number of random scenes.
-        #[arg(long, default_value_t = 20)]
-        scenes: u64,
-        /// Seed of the scenes.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// The family the scenes are drawn from: default, fast, close, squeeze, seabed,
-        /// accelerating or clutter (see docs/SCENES.md).
-        #[arg(long, default_value_t = aiauv_sim::scenes::SceneFamily::Default)]
-        family: aiauv_sim::scenes::SceneFamily,
-        /// Run the (slow) predicted-run search on the first K scenes only.
-        #[arg(long, default_value_t = 0)]
-        predicted: u64,
-        #[command(flatten)]
-        filter: FilterArgs,
-        /// Output directory (created if missing).
-        #[arg(long, default_value = "out/compare")]
-        out: PathBuf,
-        /// Replace DIR whole even when it holds something else (or an interrupted comparison).
-        #[arg(long)]
-        force: bool,
-        /// Continue the comparison interrupted in DIR (the same options) to the result an
-        /// uninterrupted one gives.
-        #[arg(long, conflicts_with = "force")]
-        resume: bool,
-        /// The most scenes to run (a bound against typing one zero too many).
-        #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_SCENES)]
-        max_scenes: u64,
-        /// The most memory (MB) the comparison may take, estimated before it starts.
-        #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_MEMORY_MB)]
-        max_memory_mb: f64,
-        /// Run only these methods (comma-separated names; default: every one).
-        #[arg(long, value_delimiter = ',')]
-        methods: Vec<String>,
-        /// The world the scenes run in (as `run --world`), its seeds drawn per scene.
-        #[arg(long, default_value_t = aiauv_sim::WorldPreset::Still)]
-        world: aiauv_sim::WorldPreset,
-    },
+    /// runs.csv and clearances.png (optionally one `--shard i/N`), `compare merge DIR`,
+    /// `compare slurm --shards N`.
+    Compare(compare::CompareArgs),
     /// Print the TOML of random scene K of `aiauv compare` (the method's settings applied), to
     /// run it on its own.
     Scene {
@@ -263,7 +227,7 @@ fn export(what: ExportKind) -> Result<ExitCode> {
 
 /// The safety filter of `compare`'s filtered methods (and of the scene `aiauv scene` prints).
 #[derive(clap::Args, Debug, Clone)]
-struct FilterArgs {
+pub(crate) struct FilterArgs {
     /// The filter's α₁ = α₂ (1/s).
     #[arg(long, default_value_t = 5.0)]
     pub alpha: f64,
@@ -313,7 +277,7 @@ struct FilterArgs {
 
 impl FilterArgs {
     /// The potential field these flags describe (checked when the scenes are prepared).
-    fn potential(&self) -> aiauv_sim::PotentialSpec {
+    pub(crate) fn potential(&self) -> aiauv_sim::PotentialSpec {
         aiauv_sim::PotentialSpec {
             gain: self.apf_gain,
             range: self.apf_range,
@@ -322,7 +286,7 @@ impl FilterArgs {
     }
 
     /// The MPC these flags describe (checked when the scenes are prepared).
-    fn mpc(&self) -> aiauv_sim::MpcSpec {
+    pub(crate) fn mpc(&self) -> aiauv_sim::MpcSpec {
         aiauv_sim::MpcSpec {
             discount: self.mpc_discount,
             range: self.mpc_range,
@@ -330,11 +294,36 @@ impl FilterArgs {
         }
     }
 
+    /// These flags as command-line words that parse back to the same values (every flag given:
+    /// the numbers in their shortest form that reads back to the same `f64`).
+    pub(crate) fn words(&self) -> Vec<String> {
+        let pair = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
+        [
+            ("--alpha", self.alpha.to_string()),
+            ("--clearance", self.clearance.to_string()),
+            ("--w-bar", self.w_bar.to_string()),
+            ("--inertia-range", pair(&self.inertia_range)),
+            ("--drag-range", pair(&self.drag_range)),
+            ("--braking", self.braking.to_string()),
+            ("--observer-gain", self.observer_gain.to_string()),
+            ("--observer-rate", self.observer_rate.to_string()),
+            ("--apf-gain", self.apf_gain.to_string()),
+            ("--apf-range", self.apf_range.to_string()),
+            ("--mpc-horizon", self.mpc_horizon.to_string()),
+            ("--mpc-dt", self.mpc_dt.to_string()),
+            ("--mpc-discount", self.mpc_discount.to_string()),
+            ("--mpc-range", self.mpc_range.to_string()),
+        ]
+        .into_iter()
+        .flat_map(|(flag, v)| [flag.to_string(), v])
+        .collect()
+    }
+
     /// The filter these flags describe.
     ///
     /// # Errors
     /// A range that is not two numbers, naming the flag.
-    fn spec(&self) -> Result<aiauv_sim::FilterSpec> {
+    pub(crate) fn spec(&self) -> Result<aiauv_sim::FilterSpec> {
         for (flag, v) in [
             ("--inertia-range", &self.inertia_range),
             ("--drag-range", &self.drag_range),
@@ -833,51 +822,7 @@ fn main() -> ExitCode {
             filter,
         } => scene(seed, index, family, &method, &filter),
         Command::Reproduce { out, force } => reproduce(&out, force),
-        Command::Compare {
-            scenes,
-            seed,
-            family,
-            predicted,
-            filter,
-            out,
-            force,
-            resume,
-            max_scenes,
-            max_memory_mb,
-            methods,
-            world,
-        } => filter.spec().and_then(|spec| {
-            compare::run(&compare::Request {
-                potential: filter.potential(),
-                mpc: filter.mpc(),
-                only: methods
-                    .iter()
-                    .map(|name| {
-                        aiauv_sim::compare::AvoidMethod::from_name(name).with_context(|| {
-                            let names: Vec<_> = aiauv_sim::compare::AvoidMethod::ALL
-                                .iter()
-                                .map(|m| m.name())
-                                .collect();
-                            format!(
-                                "--methods: no method {name:?}; methods: {}",
-                                names.join(", ")
-                            )
-                        })
-                    })
-                    .collect::<Result<_>>()?,
-                filter: spec,
-                scenes,
-                seed,
-                family,
-                predicted,
-                target: &out,
-                force,
-                resume,
-                max_scenes,
-                max_memory_mb,
-                world,
-            })
-        }),
+        Command::Compare(args) => compare::command(args),
     };
     match result {
         Ok(code) => code,

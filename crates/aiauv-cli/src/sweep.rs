@@ -2,10 +2,10 @@
 //! merged (`sweep merge DIR`) and as a Slurm job array (`sweep slurm STUDY --shards N`).
 
 use crate::figures::register_font;
-use crate::output::{temp_path, write_atomic};
+use crate::output::temp_path;
+use crate::slurm::SlurmArgs;
 use aiauv_sim::sweep::{
-    Finished, Kind, Options, Row, Shard, SlurmJob, Study, SweepError, at, batch_script, merge,
-    run_sweep,
+    Finished, Kind, Options, Row, Shard, SlurmWork, Study, SweepError, at, merge, run_sweep,
 };
 use anyhow::{Context, Result, anyhow};
 use clap::{Args, Subcommand};
@@ -56,43 +56,11 @@ enum SweepAction {
     Slurm {
         /// The study file (TOML).
         study: PathBuf,
-        /// Number of shards (array tasks).
-        #[arg(long)]
-        shards: u64,
         /// Output directory of the sweep (shared by the nodes).
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
-        /// Where to write the script (default DIR/sweep.sbatch).
-        #[arg(long)]
-        script: Option<PathBuf>,
-        /// CPUs per array task.
-        #[arg(long, default_value_t = 1)]
-        cpus_per_task: u32,
-        /// Slurm partition.
-        #[arg(long)]
-        partition: Option<String>,
-        /// Time limit per task (Slurm format, e.g. 01:00:00).
-        #[arg(long)]
-        time: Option<String>,
-        /// Time limit of the merge job (default: the cluster's).
-        #[arg(long)]
-        merge_time: Option<String>,
-        /// Slurm account to charge (every job).
-        #[arg(long)]
-        account: Option<String>,
-        /// Slurm quality of service (every job).
-        #[arg(long)]
-        qos: Option<String>,
-        /// Memory per job (Slurm format, e.g. 4G).
-        #[arg(long)]
-        mem: Option<String>,
-        /// A shell line run before aiauv in every job, e.g. 'module load rust' (repeatable).
-        #[arg(long)]
-        setup: Vec<String>,
-        /// The aiauv binary as the nodes see it (default: this one, relative to the current
-        /// directory when it lies below it; `AIAUV=… sbatch` overrides it at submission).
-        #[arg(long)]
-        aiauv: Option<PathBuf>,
+        #[command(flatten)]
+        slurm: SlurmArgs,
     },
 }
 
@@ -103,37 +71,12 @@ pub fn run(a: SweepArgs) -> Result<ExitCode> {
             let f = merge(&dir)?;
             report(&dir, &f, no_figures, "merged")
         }
-        Some(SweepAction::Slurm {
-            study,
-            shards,
-            out,
-            script,
-            cpus_per_task,
-            partition,
-            time,
-            merge_time,
-            account,
-            qos,
-            mem,
-            setup,
-            aiauv,
-        }) => {
-            let job = SlurmJob {
-                aiauv: aiauv.unwrap_or_default(),
-                study: study.clone(),
-                out: out.clone(),
-                shards,
-                name: String::new(),
-                cpus_per_task,
-                partition,
-                time,
-                merge_time,
-                account,
-                qos,
-                mem,
-                setup,
-            };
-            slurm(job, script)
+        Some(SweepAction::Slurm { study, out, slurm }) => {
+            // The study is checked here, so that the cluster never queues an invalid one.
+            let s = Study::from_file(&study)?;
+            s.samples(|_| false)?;
+            slurm.write(SlurmWork::Sweep { study }, &out, &s.spec.name, s.runs())?;
+            Ok(ExitCode::SUCCESS)
         }
         None => {
             let path = a.study.expect("clap requires the study");
@@ -220,47 +163,6 @@ fn report(dir: &Path, f: &Finished, no_figures: bool, what: &str) -> Result<Exit
     for p in files {
         writeln!(so, "wrote {}", p.display())?;
     }
-    Ok(ExitCode::SUCCESS)
-}
-
-/// Writes the batch script of `job` (its name from the study, its binary this one unless given).
-fn slurm(mut job: SlurmJob, script: Option<PathBuf>) -> Result<ExitCode> {
-    let shards = job.shards;
-    if shards == 0 {
-        return Err(SweepError::Shard {
-            given: "0 shards".into(),
-        }
-        .into());
-    }
-    // The study is checked here, so that the cluster never queues an invalid one.
-    let s = Study::from_file(&job.study)?;
-    s.samples(|_| false)?;
-    let logs = job.out.join("slurm");
-    std::fs::create_dir_all(&logs).with_context(|| format!("cannot create {}", logs.display()))?;
-    if job.aiauv.as_os_str().is_empty() {
-        // This binary: relative to the current directory when it lies below it (the script is
-        // submitted from here), absolute otherwise.
-        let exe = std::env::current_exe().context("cannot find the aiauv binary")?;
-        let here = std::env::current_dir().context("cannot read the current directory")?;
-        job.aiauv = match exe.strip_prefix(&here) {
-            Ok(rel) => Path::new(".").join(rel),
-            Err(_) => exe,
-        };
-    }
-    job.name = s.spec.name.clone();
-    let path = script.unwrap_or_else(|| job.out.join("sweep.sbatch"));
-    write_atomic(&path, batch_script(&job).as_bytes())?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt as _;
-        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755))?;
-    }
-    crate::emit(&format!(
-        "wrote {} ({shards} array tasks of {} runs in all, then the merge)\nsubmit with: sbatch {} (from this directory: the paths in it are relative to it)\n",
-        path.display(),
-        s.runs(),
-        path.display()
-    ))?;
     Ok(ExitCode::SUCCESS)
 }
 

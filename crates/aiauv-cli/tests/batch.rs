@@ -379,3 +379,108 @@ fn a_run_interrupted_before_its_first_step_claims_nothing_held() {
         "{text}"
     );
 }
+
+/// Three shards of a comparison, each run on its own into one directory, merge to the
+/// unsharded comparison: the same runs (every column but the wall time), the same figure. The
+/// merge refuses a missing shard and a shard of another comparison; a finished shard is left
+/// alone by `--resume` and refused without it; an interrupted shard resumes.
+#[test]
+fn three_shards_of_a_comparison_merge_to_the_unsharded_table() {
+    let d = scratch("shards");
+    let opts = [
+        "compare",
+        "--scenes",
+        "5",
+        "--seed",
+        "5",
+        "--methods",
+        "baseline,robust-thrusters",
+    ];
+    let whole = d.join("whole");
+    let o = aiauv(&[&opts[..], &["--out", whole.to_str().unwrap()]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let reference = without_wall(&whole.join("runs.csv"));
+    assert_eq!(reference.len(), 1 + 5 * 2);
+    let dir = d.join("sharded");
+    let s = dir.to_str().unwrap();
+    let shard =
+        |i: &str, extra: &[&str]| aiauv(&[&opts[..], &["--out", s, "--shard", i], extra].concat());
+    // Shard 0 is interrupted (sooner each attempt until one is), then resumed.
+    let mut cut = false;
+    for ms in [200, 100, 50, 25, 10, 5] {
+        let _ = std::fs::remove_dir_all(&dir);
+        let child = spawn(&[&opts[..], &["--out", s, "--shard", "0/3"]].concat());
+        std::thread::sleep(Duration::from_millis(ms));
+        sigint(&child);
+        let o = child.wait_with_output().unwrap();
+        match o.status.code() {
+            Some(130) => {
+                cut = true;
+                break;
+            }
+            // Signalled before its handler was installed: nothing was run.
+            None => continue,
+            _ => assert!(o.status.success(), "{}", stderr(&o)),
+        }
+    }
+    assert!(cut, "no attempt was interrupted");
+    assert!(dir.join(".shard-0-of-3.journal.csv").is_file());
+    assert!(!dir.join("shard-0-of-3.csv").exists());
+    let again = shard("0/3", &[]);
+    assert!(!again.status.success());
+    assert!(stderr(&again).contains("--resume"), "{}", stderr(&again));
+    let o = shard("0/3", &["--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!dir.join(".shard-0-of-3.journal.csv").exists());
+    let o = shard("1/3", &[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let merge = || aiauv(&["compare", "merge", s]);
+    let o = merge();
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("missing: 2"), "{}", stderr(&o));
+    // A shard of another comparison (another seed) is refused by name.
+    let other = d.join("other");
+    let o = aiauv(&[
+        "compare",
+        "--scenes",
+        "5",
+        "--seed",
+        "6",
+        "--methods",
+        "baseline,robust-thrusters",
+        "--out",
+        other.to_str().unwrap(),
+        "--shard",
+        "2/3",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::copy(other.join("shard-2-of-3.csv"), dir.join("shard-2-of-3.csv")).unwrap();
+    let o = merge();
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("another comparison"), "{}", stderr(&o));
+    // The right shard 2 replaces it; a finished shard is refused without --resume or --force.
+    let o = shard("2/3", &["--resume"]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("another comparison"), "{}", stderr(&o));
+    let o = shard("2/3", &[]);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    let o = shard("2/3", &["--force"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = shard("1/3", &["--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("done already"));
+    let o = merge();
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(without_wall(&dir.join("runs.csv")), reference);
+    assert_eq!(
+        std::fs::read(dir.join("clearances.png")).unwrap(),
+        std::fs::read(whole.join("clearances.png")).unwrap()
+    );
+    // The safety table is the same (the timing table holds wall times).
+    let safety = |p: &Path| {
+        let t = std::fs::read_to_string(p.join("table.md")).unwrap();
+        t[..t.find("| method | median / worst").unwrap()].to_string()
+    };
+    assert_eq!(safety(&dir), safety(&whole));
+}

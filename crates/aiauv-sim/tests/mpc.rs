@@ -54,6 +54,7 @@ fn a_comparison_with_the_mpc_runs_every_scene() {
         mpc: aiauv_sim::compare::default_mpc(),
         only: vec![AvoidMethod::Baseline, AvoidMethod::Mpc],
         world: aiauv_sim::WorldPreset::Still,
+        shard: None,
     };
     let runs = compare_runs(&spec, &[], &|_| Ok(())).unwrap().runs;
     assert_eq!(runs.len(), 6);

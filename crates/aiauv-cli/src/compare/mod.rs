@@ -6,156 +6,385 @@
 
 mod figure;
 
+use crate::FilterArgs;
 use crate::outdir::{Origin, OutputDir};
 use crate::output::write_atomic;
+use crate::slurm::SlurmArgs;
+use aiauv_sim::PerJoint;
 use aiauv_sim::compare::{
-    AvoidMethod, CompareError, CompareRun, CompareSpec, Journal, MARGIN_TOLERANCE, MethodRow,
-    aggregate, compare_runs, compare_template, read_journal, runs_csv,
+    AvoidMethod, CompareBatch, CompareError, CompareRun, CompareSpec, Journal, MARGIN_TOLERANCE,
+    MethodRow, aggregate, compare_runs, compare_template, merge_shards, read_journal, read_named,
+    runs_csv, shard_file,
 };
 use aiauv_sim::outcome::{RunStatus, UnsafeCause};
-use aiauv_sim::{FilterSpec, PerJoint};
+use aiauv_sim::scenes::SceneFamily;
+use aiauv_sim::sweep::{Shard, SlurmWork};
 use anyhow::{Context, Result};
+use clap::{Args, Subcommand};
 use figure::figure;
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// The journal of a comparison in its output directory.
 pub const JOURNAL: &str = ".compare-journal.csv";
 
-/// What `aiauv compare` was asked.
-pub struct Request<'a> {
-    /// The filter of the filtered methods (its clearance is `d_safe`).
-    pub filter: FilterSpec,
-    /// The potential field of `potential-field`.
-    pub potential: aiauv_sim::PotentialSpec,
-    /// The MPC of `mpc`.
-    pub mpc: aiauv_sim::MpcSpec,
-    /// The methods run (empty: every one).
-    pub only: Vec<aiauv_sim::compare::AvoidMethod>,
-    /// Scenes.
-    pub scenes: u64,
-    /// Seed.
-    pub seed: u64,
-    /// Scenes of the predicted search.
-    pub predicted: u64,
-    /// The family of the scenes.
-    pub family: aiauv_sim::scenes::SceneFamily,
-    /// Output directory.
-    pub target: &'a Path,
-    /// Replace whatever is there.
-    pub force: bool,
-    /// Continue the interrupted comparison in the directory.
-    pub resume: bool,
-    /// Bounds.
-    pub max_scenes: u64,
-    /// Memory bound (MB).
-    pub max_memory_mb: f64,
-    /// The world the scenes run in.
-    pub world: aiauv_sim::WorldPreset,
+/// `aiauv compare [OPTIONS]`, one shard of it, or one of its subcommands.
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct CompareArgs {
+    #[command(subcommand)]
+    action: Option<CompareAction>,
+    #[command(flatten)]
+    options: ComparisonOptions,
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "out/compare")]
+    out: PathBuf,
+    /// Replace DIR whole even when it holds something else (or an interrupted comparison);
+    /// with --shard, run the shard again.
+    #[arg(long)]
+    force: bool,
+    /// Continue the comparison interrupted in DIR (the same options) to the result an
+    /// uninterrupted one gives; with --shard, continue the shard (or start it if nothing of it
+    /// is there, as a job array's first attempt does).
+    #[arg(long, conflicts_with = "force")]
+    resume: bool,
+    /// Run only shard i of N: the scenes k with k mod N = i (0 ≤ i < N). Writes
+    /// DIR/shard-i-of-N.csv; `compare merge DIR` makes the table of all N.
+    #[arg(long)]
+    shard: Option<String>,
 }
 
-/// The journal's first line: what the comparison is (a resume must be the same one).
-fn identity(spec: &CompareSpec) -> String {
-    let mut id = serde_json::json!({
-        "aiauv": env!("CARGO_PKG_VERSION"), "scenes": spec.scenes, "seed": spec.seed,
-        "predicted": spec.predicted, "filter": spec.filter, "family": spec.family,
-        "potential": spec.potential, "only": spec.only, "mpc": spec.mpc,
-    });
-    // Still water keeps the identity it had before worlds existed (its journals resume).
-    if spec.world != aiauv_sim::WorldPreset::Still {
-        id["world"] = serde_json::json!(spec.world);
+// Parsed once from the command line: the size of a variant does not matter.
+#[allow(clippy::large_enum_variant)]
+#[derive(Subcommand)]
+enum CompareAction {
+    /// Merge DIR/shard-i-of-N.csv into the table, figure and runs of the unsharded comparison.
+    Merge {
+        /// The directory of the shards.
+        dir: PathBuf,
+    },
+    /// Write a Slurm job-array batch script: one shard of the comparison per array task, the
+    /// merge after them.
+    Slurm {
+        #[command(flatten)]
+        options: ComparisonOptions,
+        /// Output directory of the comparison (shared by the nodes).
+        #[arg(long, default_value = "out/compare")]
+        out: PathBuf,
+        #[command(flatten)]
+        slurm: SlurmArgs,
+    },
+}
+
+/// What is compared: the scenes, the methods and their settings, and the bounds.
+#[derive(Args, Clone)]
+pub struct ComparisonOptions {
+    /// Number of random scenes.
+    #[arg(long, default_value_t = 20)]
+    scenes: u64,
+    /// Seed of the scenes.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The family the scenes are drawn from: default, fast, close, squeeze, seabed,
+    /// accelerating or clutter (see docs/SCENES.md).
+    #[arg(long, default_value_t = SceneFamily::Default)]
+    family: SceneFamily,
+    /// Run the (slow) predicted-run search on the first K scenes only.
+    #[arg(long, default_value_t = 0)]
+    predicted: u64,
+    #[command(flatten)]
+    filter: FilterArgs,
+    /// The most scenes to run (a bound against typing one zero too many).
+    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_SCENES)]
+    max_scenes: u64,
+    /// The most memory (MB) the comparison may take, estimated before it starts.
+    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_MEMORY_MB)]
+    max_memory_mb: f64,
+    /// Run only these methods (comma-separated names; default: every one).
+    #[arg(long, value_delimiter = ',')]
+    methods: Vec<String>,
+    /// The world the scenes run in (as `run --world`), its seeds drawn per scene.
+    #[arg(long, default_value_t = aiauv_sim::WorldPreset::Still)]
+    world: aiauv_sim::WorldPreset,
+}
+
+impl ComparisonOptions {
+    /// The comparison these options describe (of `shard` only, when given).
+    ///
+    /// # Errors
+    /// A method that does not exist; a range that is not two numbers (naming the flag).
+    fn spec(&self, shard: Option<Shard>) -> Result<CompareSpec> {
+        let only = self
+            .methods
+            .iter()
+            .map(|name| {
+                AvoidMethod::from_name(name).with_context(|| {
+                    let names: Vec<_> = AvoidMethod::ALL.iter().map(|m| m.name()).collect();
+                    format!(
+                        "--methods: no method {name:?}; methods: {}",
+                        names.join(", ")
+                    )
+                })
+            })
+            .collect::<Result<_>>()?;
+        Ok(CompareSpec {
+            template: compare_template(),
+            filter: self.filter.spec()?,
+            scenes: self.scenes,
+            seed: self.seed,
+            predicted: self.predicted.min(self.scenes),
+            family: self.family,
+            potential: self.filter.potential(),
+            mpc: self.filter.mpc(),
+            only,
+            world: self.world,
+            shard,
+        })
     }
-    id.to_string()
+
+    /// These options as command-line words that parse back to the same comparison (for the
+    /// array tasks of `compare slurm`).
+    fn words(&self) -> Vec<String> {
+        let mut w: Vec<String> = [
+            ("--scenes", self.scenes.to_string()),
+            ("--seed", self.seed.to_string()),
+            ("--family", self.family.to_string()),
+            ("--predicted", self.predicted.to_string()),
+        ]
+        .into_iter()
+        .flat_map(|(f, v)| [f.to_string(), v])
+        .collect();
+        w.extend(self.filter.words());
+        for (f, v) in [
+            ("--max-scenes", self.max_scenes.to_string()),
+            ("--max-memory-mb", self.max_memory_mb.to_string()),
+            ("--world", self.world.to_string()),
+        ] {
+            w.extend([f.to_string(), v]);
+        }
+        if !self.methods.is_empty() {
+            w.extend(["--methods".to_string(), self.methods.join(",")]);
+        }
+        w
+    }
+}
+
+/// Runs `aiauv compare …`.
+pub fn command(a: CompareArgs) -> Result<ExitCode> {
+    match a.action {
+        Some(CompareAction::Merge { dir }) => merge(&dir),
+        Some(CompareAction::Slurm {
+            options,
+            out,
+            slurm,
+        }) => {
+            // The comparison is checked here, so that the cluster never queues an invalid one.
+            let spec = options.spec(None)?;
+            spec.check_size(
+                slurm.cpus_per_task as usize,
+                options.max_scenes,
+                options.max_memory_mb,
+            )?;
+            let name = format!("compare-{}-seed-{}", spec.family, spec.seed);
+            let work = SlurmWork::Compare {
+                options: options.words(),
+            };
+            slurm.write(work, &out, &name, spec.runs())?;
+            Ok(ExitCode::SUCCESS)
+        }
+        None => {
+            let shard: Option<Shard> = a.shard.as_deref().map(str::parse).transpose()?;
+            let spec = a.options.spec(shard)?;
+            let bounds = (a.options.max_scenes, a.options.max_memory_mb);
+            match shard {
+                Some(s) => run_shard(&spec, s, &a.out, a.force, a.resume, bounds),
+                None => run(&spec, &a.out, a.force, a.resume, bounds),
+            }
+        }
+    }
+}
+
+/// Checks the size of `spec` against `(max_scenes, max_memory_mb)` and says what it will take.
+fn announce(spec: &CompareSpec, (max_scenes, max_memory_mb): (u64, f64)) -> Result<()> {
+    let threads = rayon::current_num_threads();
+    let e = spec.check_size(threads, max_scenes, max_memory_mb)?;
+    let of = spec.shard.map_or(String::new(), |s| {
+        format!(" (shard {}/{})", s.index, s.count)
+    });
+    eprintln!(
+        "compare: {} runs on {} scenes{of}, about {:.0} MB in memory and {:.1} MB of outputs",
+        e.runs, spec.scenes, e.memory_mb, e.output_mb
+    );
+    Ok(())
 }
 
 /// Runs the comparison and writes `DIR/table.md`, `table.json`, `runs.csv`, `clearances.png`.
-pub fn run(q: &Request) -> Result<ExitCode> {
-    let spec = CompareSpec {
-        template: compare_template(),
-        filter: q.filter.clone(),
-        scenes: q.scenes,
-        seed: q.seed,
-        predicted: q.predicted.min(q.scenes),
-        family: q.family,
-        potential: q.potential.clone(),
-        mpc: q.mpc.clone(),
-        only: q.only.clone(),
-        world: q.world,
-    };
-    let threads = rayon::current_num_threads();
-    let e = spec.check_size(threads, q.max_scenes, q.max_memory_mb)?;
-    eprintln!(
-        "compare: {} runs on {} scenes, about {:.0} MB in memory and {:.1} MB of outputs",
-        e.runs, spec.scenes, e.memory_mb, e.output_mb
-    );
-    let name = identity(&spec);
-    let earlier = q.target.join(JOURNAL);
+fn run(
+    spec: &CompareSpec,
+    target: &Path,
+    force: bool,
+    resume: bool,
+    bounds: (u64, f64),
+) -> Result<ExitCode> {
+    announce(spec, bounds)?;
+    let name = spec.identity();
+    let earlier = target.join(JOURNAL);
     let done = if earlier.is_file() {
-        if q.resume {
+        if resume {
             read_journal(&earlier, &name)?
-        } else if q.force {
+        } else if force {
             Vec::new()
         } else {
             let n = read_journal(&earlier, &name).map_or(0, |r| r.len());
             anyhow::bail!(
                 "{} holds an interrupted comparison ({n} runs done); continue it with --resume, or start over with --force",
-                q.target.display()
+                target.display()
             );
         }
-    } else if q.resume {
+    } else if resume {
         anyhow::bail!(
             "--resume: {} holds no interrupted comparison (no {JOURNAL})",
-            q.target.display()
+            target.display()
         );
     } else {
         Vec::new()
     };
     let subject = format!("seed {}, family {}", spec.seed, spec.family);
-    let dir = OutputDir::prepare(q.target, Origin::new("compare", &subject), q.force)?;
+    let dir = OutputDir::prepare(target, Origin::new("compare", &subject), force)?;
     let out = dir.path();
     let journal = Journal::create(&out.join(JOURNAL), &name, &done)?;
-    let batch = compare_runs(&spec, &done, &|r| journal.append(r))?;
+    let batch = compare_runs(spec, &done, &|r| journal.append(r))?;
     if !batch.complete() {
         // Nothing is reported as a result: the finished runs wait in the journal.
         drop(journal);
         dir.commit()?;
-        let e = CompareError::Interrupted {
-            done: batch.runs.len(),
-            total: batch.total,
-        };
-        eprintln!("error: {e}");
-        eprintln!(
-            "       the finished runs are kept in {}; no table was written",
-            q.target.join(JOURNAL).display()
-        );
-        return Ok(ExitCode::from(crate::progress::INTERRUPTED));
+        return Ok(interrupted(&batch, &target.join(JOURNAL)));
     }
-    let runs = batch.runs;
-    let rows = aggregate(&runs);
-    let md = markdown(&spec, &rows, &runs);
+    let md = write_outputs(spec, &batch.runs, out)?;
+    drop(journal);
+    std::fs::remove_file(out.join(JOURNAL)).context("cannot remove the journal")?;
+    dir.commit()?;
+    crate::emit(&md)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// An interrupted batch: says where its runs are kept; exit 130.
+fn interrupted(batch: &CompareBatch, journal: &Path) -> ExitCode {
+    let e = CompareError::Interrupted {
+        done: batch.runs.len(),
+        total: batch.total,
+    };
+    eprintln!("error: {e}");
+    eprintln!(
+        "       the finished runs are kept in {}; no table was written",
+        journal.display()
+    );
+    ExitCode::from(crate::progress::INTERRUPTED)
+}
+
+/// Runs shard `shard` of the comparison into `DIR/shard-i-of-N.csv` (its journal while it
+/// runs, `DIR/.shard-i-of-N.journal.csv`). The shards of one comparison share `DIR`.
+fn run_shard(
+    spec: &CompareSpec,
+    shard: Shard,
+    target: &Path,
+    force: bool,
+    resume: bool,
+    bounds: (u64, f64),
+) -> Result<ExitCode> {
+    announce(spec, bounds)?;
+    std::fs::create_dir_all(target)
+        .with_context(|| format!("cannot create {}", target.display()))?;
+    let name = spec.identity();
+    let file = shard_file(target, shard);
+    let what = format!("shard {}/{}", shard.index, shard.count);
+    if file.is_file() && !force {
+        let (found, runs) = read_named(&file)?;
+        if !resume {
+            anyhow::bail!(
+                "{} holds {what} already ({} runs); --resume leaves it as it is, --force runs it again",
+                file.display(),
+                runs.len()
+            );
+        }
+        if found != name {
+            return Err(CompareError::Mismatch {
+                path: file,
+                found,
+                expected: name,
+            }
+            .into());
+        }
+        crate::emit(&format!(
+            "{what}: done already ({} runs in {})\n",
+            runs.len(),
+            file.display()
+        ))?;
+        return Ok(ExitCode::SUCCESS);
+    }
+    let journal_path = target.join(format!(".{}.journal.csv", shard.stem()));
+    let done = match (journal_path.is_file(), resume, force) {
+        (true, true, _) => read_journal(&journal_path, &name)?,
+        (true, false, false) => {
+            let n = read_journal(&journal_path, &name).map_or(0, |r| r.len());
+            anyhow::bail!(
+                "{} holds an interrupted {what} ({n} runs done); continue it with --resume, or start over with --force",
+                journal_path.display()
+            );
+        }
+        _ => Vec::new(),
+    };
+    let journal = Journal::create(&journal_path, &name, &done)?;
+    let batch = compare_runs(spec, &done, &|r| journal.append(r))?;
+    drop(journal);
+    if !batch.complete() {
+        return Ok(interrupted(&batch, &journal_path));
+    }
+    // The shard's file: its journal's form, the runs in (scene, method) order.
+    let text = format!("# {name}\n{}", runs_csv(&batch.runs));
+    write_atomic(&file, text.as_bytes())?;
+    std::fs::remove_file(&journal_path).context("cannot remove the shard's journal")?;
+    crate::emit(&format!(
+        "{what}: {} runs ({} from an earlier attempt) in {}\n",
+        batch.runs.len(),
+        done.len(),
+        file.display()
+    ))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `compare merge DIR`: the shards' runs into the outputs of the unsharded comparison.
+fn merge(dir: &Path) -> Result<ExitCode> {
+    let (spec, runs) = merge_shards(dir)?;
+    let md = write_outputs(&spec, &runs, dir)?;
+    crate::emit(&md)?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `table.md`, `table.json`, `runs.csv` and `clearances.png` of the finished comparison into
+/// `out`; the Markdown table is returned.
+fn write_outputs(spec: &CompareSpec, runs: &[CompareRun], out: &Path) -> Result<String> {
+    let rows = aggregate(runs);
+    let md = markdown(spec, &rows, runs);
     write_atomic(&out.join("table.md"), md.as_bytes())?;
     let json = serde_json::to_string_pretty(&serde_json::json!({
         "scenes": spec.scenes, "seed": spec.seed, "family": spec.family, "world": spec.world,
         "predicted_scenes": spec.predicted, "filter": spec.filter, "d_safe": spec.filter.clearance,
         "margin_tolerance": MARGIN_TOLERANCE, "interval": "Wilson score, 95 %",
         "methods": rows,
-        "paired": aiauv_sim::compare::PAIRS.map(|(a, b)| aiauv_sim::compare::paired(&runs, a, b)),
+        "paired": aiauv_sim::compare::PAIRS.map(|(a, b)| aiauv_sim::compare::paired(runs, a, b)),
         "runs": runs,
     }))?;
     write_atomic(&out.join("table.json"), json.as_bytes())?;
-    write_atomic(&out.join("runs.csv"), runs_csv(&runs).as_bytes())?;
+    write_atomic(&out.join("runs.csv"), runs_csv(runs).as_bytes())?;
     figure(
-        &runs,
+        runs,
         spec.filter.clearance,
         &format!("{} scenes, seed {}", spec.family, spec.seed),
         &out.join("clearances.png"),
     )?;
-    drop(journal);
-    std::fs::remove_file(out.join(JOURNAL)).context("cannot remove the journal")?;
-    dir.commit()?;
-    crate::emit(&md)?;
-    Ok(ExitCode::SUCCESS)
+    Ok(md)
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {

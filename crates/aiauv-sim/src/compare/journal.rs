@@ -51,6 +51,14 @@ pub enum CompareError {
         /// Runs in all.
         total: usize,
     },
+    /// Shards that do not make up one comparison.
+    #[error("cannot merge the shards in {}: {message}", .dir.display())]
+    Merge {
+        /// The directory (or the shard's file).
+        dir: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// An input or output error.
     #[error("cannot read or write {}", .path.display())]
     Io {
@@ -162,23 +170,147 @@ impl Journal {
 /// [`CompareError::Mismatch`] for another comparison's journal, [`CompareError::Corrupt`] for a
 /// whole line that is not a run, [`CompareError::Io`].
 pub fn read_journal(path: &Path, name: &str) -> Result<Vec<CompareRun>, CompareError> {
+    let (found, runs) = read_named(path)?;
+    if found != name.replace('\n', " ") {
+        return Err(CompareError::Mismatch {
+            path: path.into(),
+            found,
+            expected: name.into(),
+        });
+    }
+    Ok(runs)
+}
+
+/// The comparison a journal (or a shard's file, which is its finished journal) names, and its
+/// runs. Only lines that end with a newline count.
+///
+/// # Errors
+/// [`CompareError::Corrupt`] for a whole line that is not a run, [`CompareError::Io`].
+pub fn read_named(path: &Path) -> Result<(String, Vec<CompareRun>), CompareError> {
     let bytes = std::fs::read(path).map_err(io(path))?;
     let text = String::from_utf8_lossy(&bytes);
     let whole = &text[..text.rfind('\n').map_or(0, |i| i + 1)];
     let mut lines = whole.split_inclusive('\n');
-    let found = lines.next().unwrap_or("").trim_end();
-    let expected = format!("# {}", name.replace('\n', " "));
-    if found != expected {
-        return Err(CompareError::Mismatch {
-            path: path.into(),
-            found: found.trim_start_matches("# ").into(),
-            expected: name.into(),
-        });
-    }
+    let name = lines.next().unwrap_or("").trim_end();
+    let name = name.strip_prefix("# ").unwrap_or(name).to_string();
     let rest: String = lines.collect();
-    parse_runs(&rest).map_err(|(line, message)| CompareError::Corrupt {
+    let runs = parse_runs(&rest).map_err(|(line, message)| CompareError::Corrupt {
         path: path.into(),
         line: line + 1,
         message,
-    })
+    })?;
+    Ok((name, runs))
+}
+
+/// `DIR/shard-i-of-N.csv`: the finished journal of one shard of a comparison.
+pub fn shard_file(dir: &Path, shard: crate::sweep::Shard) -> PathBuf {
+    dir.join(format!("{}.csv", shard.stem()))
+}
+
+/// The comparison whose shards `DIR/shard-i-of-N.csv` are (every `i` of one `N`, all naming
+/// the same comparison, each holding exactly the runs of its shard), and their runs together
+/// in (scene, method) order: what the unsharded comparison gives.
+///
+/// # Errors
+/// [`CompareError::Merge`] for missing, extra or foreign shards, or a shard with runs missing
+/// or not its own; what reading a shard gives.
+pub fn merge_shards(dir: &Path) -> Result<(super::CompareSpec, Vec<CompareRun>), CompareError> {
+    let fail = |message: String| CompareError::Merge {
+        dir: dir.into(),
+        message,
+    };
+    let mut found: Vec<(u64, u64, PathBuf)> = Vec::new();
+    for entry in std::fs::read_dir(dir).map_err(io(dir))? {
+        let path = entry.map_err(io(dir))?.path();
+        let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
+        let Some(stem) = name.as_deref().and_then(|n| n.strip_suffix(".csv")) else {
+            continue;
+        };
+        let Some((i, n)) = stem
+            .strip_prefix("shard-")
+            .and_then(|r| r.split_once("-of-"))
+        else {
+            continue;
+        };
+        if let (Ok(i), Ok(n)) = (i.parse(), n.parse()) {
+            found.push((i, n, path));
+        }
+    }
+    found.sort();
+    let Some(&(_, count, _)) = found.first() else {
+        return Err(fail(
+            "no shard-i-of-N.csv in it (each `compare --shard i/N --out DIR` writes one)".into(),
+        ));
+    };
+    if let Some((_, other, p)) = found.iter().find(|(_, n, _)| *n != count) {
+        return Err(fail(format!(
+            "shards of {count} and of {other} ({}) are mixed",
+            p.display()
+        )));
+    }
+    let have: Vec<u64> = found.iter().map(|(i, _, _)| *i).collect();
+    let missing: Vec<String> = (0..count)
+        .filter(|i| !have.contains(i))
+        .map(|i| i.to_string())
+        .collect();
+    if !missing.is_empty() || have.len() as u64 != count {
+        return Err(fail(format!(
+            "{} of {count} shards there; missing: {}",
+            have.len(),
+            missing.join(", ")
+        )));
+    }
+    let mut whole: Option<(String, super::CompareSpec)> = None;
+    let mut runs = Vec::new();
+    for (index, count, path) in &found {
+        let (name, mut part) = read_named(path)?;
+        let spec = match &whole {
+            None => {
+                let spec = super::CompareSpec::from_identity(&name, path)?;
+                whole = Some((name.clone(), spec.clone()));
+                spec
+            }
+            Some((first, spec)) if *first == name => spec.clone(),
+            Some(_) => {
+                return Err(fail(format!(
+                    "{} is a shard of another comparison than {}",
+                    path.display(),
+                    found[0].2.display()
+                )));
+            }
+        };
+        let shard = super::CompareSpec {
+            shard: Some(crate::sweep::Shard {
+                index: *index,
+                count: *count,
+            }),
+            ..spec
+        };
+        part.sort_by_key(|r| (r.scene, r.method));
+        let expected: Vec<(u64, super::AvoidMethod)> = (0..shard.scenes)
+            .flat_map(|k| shard.methods(k).map(move |m| (k, m)))
+            .collect();
+        let got: Vec<(u64, super::AvoidMethod)> =
+            part.iter().map(|r| (r.scene, r.method)).collect();
+        if got != expected {
+            let stray = got.iter().find(|r| !expected.contains(r));
+            return Err(fail(match stray {
+                Some((k, m)) => format!(
+                    "{} holds a run that is not of its shard (scene {k}, {})",
+                    path.display(),
+                    m.name()
+                ),
+                None => format!(
+                    "{} holds {} runs, its shard has {}",
+                    path.display(),
+                    got.len(),
+                    expected.len()
+                ),
+            }));
+        }
+        runs.extend(part);
+    }
+    runs.sort_by_key(|r| (r.scene, r.method));
+    let (_, spec) = whole.expect("at least one shard");
+    Ok((spec, runs))
 }

@@ -11,7 +11,9 @@ mod journal;
 mod score;
 mod table;
 
-pub use journal::{CompareError, Journal, parse_runs, read_journal, runs_csv};
+pub use journal::{
+    CompareError, Journal, merge_shards, parse_runs, read_journal, read_named, runs_csv, shard_file,
+};
 pub use score::{MARGIN_TOLERANCE, run_base_drift};
 pub use table::{MethodRow, PAIRS, Paired, Share, aggregate, paired};
 
@@ -324,6 +326,32 @@ pub struct CompareSpec {
     pub only: Vec<AvoidMethod>,
     /// The world every scene is run in (its seeds drawn per scene: [`world_seed`]).
     pub world: crate::WorldPreset,
+    /// Run only the scenes of this shard (`k % N == i`; `None`: every scene). Not part of the
+    /// comparison's [`CompareSpec::identity`]: the shards of one comparison share it.
+    pub shard: Option<crate::sweep::Shard>,
+}
+
+/// What names a comparison in its journal and its shards' files: every option that changes a
+/// run, and the version that ran it (the shard is not among them).
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Identity {
+    aiauv: String,
+    scenes: u64,
+    seed: u64,
+    predicted: u64,
+    filter: FilterSpec,
+    family: SceneFamily,
+    potential: PotentialSpec,
+    only: Vec<AvoidMethod>,
+    mpc: MpcSpec,
+    // Still water keeps the identity it had before worlds existed (its journals resume).
+    #[serde(default, skip_serializing_if = "is_still")]
+    world: crate::WorldPreset,
+}
+
+fn is_still(w: &crate::WorldPreset) -> bool {
+    *w == crate::WorldPreset::Still
 }
 
 /// The seed of scene `k`'s world (gusts, sensors, detections) in a comparison of `seed`.
@@ -354,27 +382,96 @@ pub struct CompareEstimate {
 }
 
 impl CompareSpec {
-    /// The methods run on scene `k`.
+    /// The comparison's name (one line of JSON): what its journal and its shards' files begin
+    /// with, so that a resume or a merge takes only runs of the same comparison.
+    pub fn identity(&self) -> String {
+        let id = Identity {
+            aiauv: env!("CARGO_PKG_VERSION").into(),
+            scenes: self.scenes,
+            seed: self.seed,
+            predicted: self.predicted,
+            filter: self.filter.clone(),
+            family: self.family,
+            potential: self.potential.clone(),
+            only: self.only.clone(),
+            mpc: self.mpc.clone(),
+            world: self.world,
+        };
+        // Through a JSON value: its keys sorted, as journals have always been named.
+        serde_json::to_value(&id)
+            .expect("a comparison serialises")
+            .to_string()
+    }
+
+    /// The whole comparison (no shard) that [`CompareSpec::identity`] names, on
+    /// [`compare_template`].
+    ///
+    /// # Errors
+    /// [`CompareError::Merge`] naming `path` when `line` is no comparison's identity, or one of
+    /// another version of aiauv.
+    pub fn from_identity(line: &str, path: &std::path::Path) -> Result<Self, CompareError> {
+        let fail = |message: String| CompareError::Merge {
+            dir: path.into(),
+            message,
+        };
+        let id: Identity = serde_json::from_str(line)
+            .map_err(|e| fail(format!("its first line names no comparison ({e})")))?;
+        if id.aiauv != env!("CARGO_PKG_VERSION") {
+            return Err(fail(format!(
+                "it was run by aiauv {}, this is {}: merge with the version that ran it",
+                id.aiauv,
+                env!("CARGO_PKG_VERSION")
+            )));
+        }
+        Ok(Self {
+            template: compare_template(),
+            filter: id.filter,
+            scenes: id.scenes,
+            seed: id.seed,
+            predicted: id.predicted,
+            family: id.family,
+            potential: id.potential,
+            mpc: id.mpc,
+            only: id.only,
+            world: id.world,
+            shard: None,
+        })
+    }
+
+    /// Whether scene `k` is run (it is one of the comparison's, and of its shard).
+    pub fn runs_scene(&self, k: u64) -> bool {
+        k < self.scenes && self.shard.is_none_or(|s| s.contains(k))
+    }
+
+    /// The methods run on scene `k` (none for a scene of another shard).
     pub fn methods(&self, k: u64) -> impl Iterator<Item = AvoidMethod> + '_ {
+        let run = self.runs_scene(k);
         AvoidMethod::ALL.into_iter().filter(move |m| {
-            (self.only.is_empty() || self.only.contains(m))
+            run && (self.only.is_empty() || self.only.contains(m))
                 && (*m != AvoidMethod::Predicted || k < self.predicted)
         })
     }
 
-    /// Runs in all.
+    /// Runs in all (of the shard, when there is one).
     pub fn runs(&self) -> u64 {
         let chosen = |m: AvoidMethod| self.only.is_empty() || self.only.contains(&m);
         let per = AvoidMethod::ALL
             .into_iter()
             .filter(|m| *m != AvoidMethod::Predicted && chosen(*m))
             .count() as u64;
+        // Scenes of the shard among the first `k`: those `j < k` with `j % N == i`.
+        let among = |k: u64| match self.shard {
+            None => k,
+            Some(s) => k / s.count + u64::from(k % s.count > s.index),
+        };
         let predicted = if chosen(AvoidMethod::Predicted) {
-            self.predicted.min(self.scenes)
+            among(self.predicted.min(self.scenes))
         } else {
             0
         };
-        self.scenes.saturating_mul(per).saturating_add(predicted)
+        among(self.scenes)
+            .saturating_mul(per)
+            .saturating_add(predicted)
     }
 
     /// The estimate with `threads` workers.
@@ -460,6 +557,7 @@ pub fn compare_runs(
     let stop = crate::interrupt::requested;
     let new: Vec<Vec<CompareRun>> = (0..spec.scenes)
         .into_par_iter()
+        .filter(|k| spec.runs_scene(*k))
         .map(|k| -> Result<Vec<CompareRun>, CompareError> {
             let todo: Vec<AvoidMethod> = spec
                 .methods(k)
@@ -484,7 +582,7 @@ pub fn compare_runs(
         .collect::<Result<_, _>>()?;
     let mut runs: Vec<CompareRun> = done
         .iter()
-        .filter(|r| r.scene < spec.scenes && spec.methods(r.scene).any(|m| m == r.method))
+        .filter(|r| spec.methods(r.scene).any(|m| m == r.method))
         .cloned()
         .chain(new.into_iter().flatten())
         .collect();
@@ -520,6 +618,7 @@ pub fn compare(
         mpc: default_mpc(),
         only: Vec::new(),
         world: crate::WorldPreset::Still,
+        shard: None,
     };
     Ok(compare_runs(&spec, &[], &|_| Ok(()))?.runs)
 }

@@ -35,7 +35,7 @@ pub use merge::merge;
 pub use path::{FieldPath, Segment};
 pub use row::{Cell, Column, Kind, Layout, OUTCOMES, Row, at};
 pub use runner::{Finished, Options, Shard, read_table, run_sweep};
-pub use slurm::{SlurmJob, batch_script, shell_quote};
+pub use slurm::{SlurmJob, SlurmWork, batch_script, shell_quote};
 pub use spec::{ParamSpec, ReportSpec, ScenesSpec, StudySpec};
 pub use study::{MAX_RUNS, Param, Sample, Study, load_base};
 pub use table::{PARQUET, ReadTable, csv_bytes};

@@ -1,5 +1,6 @@
-//! A Slurm job-array batch script for a study: one shard per array task, then the merge as a
-//! job that depends on every task (`afterok`).
+//! A Slurm job-array batch script for a sharded study (`aiauv sweep`) or comparison
+//! (`aiauv compare`): one shard per array task, then the merge as a job that depends on every
+//! task (`afterok`).
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -10,8 +11,8 @@ pub struct SlurmJob {
     /// The `aiauv` binary as the cluster's nodes see it (a path, or a name on the nodes' `PATH`
     /// once `setup` has run); the script lets `AIAUV=… sbatch` override it.
     pub aiauv: PathBuf,
-    /// The study file: relative paths are relative to the directory `sbatch` is run from.
-    pub study: PathBuf,
+    /// What the array tasks run.
+    pub work: SlurmWork,
     /// The output directory (on a file system every node shares), relative like `study`.
     pub out: PathBuf,
     /// Shards = array tasks.
@@ -34,6 +35,41 @@ pub struct SlurmJob {
     pub mem: Option<String>,
     /// Shell lines run before `aiauv` in every job (`module load …`, `source env.sh`).
     pub setup: Vec<String>,
+}
+
+/// What the array tasks of a [`SlurmJob`] run, each as its shard (`--shard i/N --resume`, into
+/// the job's output directory), and what merges them.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SlurmWork {
+    /// `aiauv sweep STUDY`, merged by `aiauv sweep merge`. A relative path is relative to the
+    /// directory `sbatch` is run from.
+    Sweep {
+        /// The study file.
+        study: PathBuf,
+    },
+    /// `aiauv compare OPTIONS`, merged by `aiauv compare merge`.
+    Compare {
+        /// The comparison's options (all but `--out`, `--shard`, `--resume`), one word each.
+        options: Vec<String>,
+    },
+}
+
+impl Default for SlurmWork {
+    fn default() -> Self {
+        Self::Sweep {
+            study: PathBuf::new(),
+        }
+    }
+}
+
+impl SlurmWork {
+    /// `sweep` or `compare`.
+    fn command(&self) -> &'static str {
+        match self {
+            Self::Sweep { .. } => "sweep",
+            Self::Compare { .. } => "compare",
+        }
+    }
 }
 
 /// `s` quoted for a POSIX shell.
@@ -64,9 +100,13 @@ pub fn batch_script(job: &SlurmJob) -> String {
     let q = |p: &PathBuf| shell_quote(&p.display().to_string());
     let mut s = String::new();
     let _ = writeln!(s, "#!/bin/bash");
+    let what = match &job.work {
+        SlurmWork::Sweep { .. } => "Sweep",
+        SlurmWork::Compare { .. } => "Comparison",
+    };
     let _ = writeln!(
         s,
-        "# Sweep {:?}: {} shards as a Slurm job array, then their merge.\n# Submit with: sbatch <this file>, from the directory the relative paths below are relative to.",
+        "# {what} {:?}: {} shards as a Slurm job array, then their merge.\n# Submit with: sbatch <this file>, from the directory the relative paths below are relative to.",
         job.name, job.shards
     );
     let _ = writeln!(s, "#SBATCH --job-name=aiauv-{}", job.name);
@@ -97,12 +137,24 @@ pub fn batch_script(job: &SlurmJob) -> String {
         "if [ -z \"${{AIAUV:-}}\" ]; then AIAUV={}; fi",
         q(&job.aiauv)
     );
-    let _ = writeln!(s, "STUDY={}", q(&job.study));
     let _ = writeln!(s, "OUT={}", q(&job.out));
-    let _ = writeln!(
-        s,
-        "[ -f \"$STUDY\" ] || {{ echo \"aiauv: no study $STUDY in $(pwd): submit from the directory it is relative to\" >&2; exit 2; }}"
-    );
+    let command = job.work.command();
+    // The arguments of a shard before `--out`.
+    let args = match &job.work {
+        SlurmWork::Sweep { study } => {
+            let _ = writeln!(s, "STUDY={}", q(study));
+            let _ = writeln!(
+                s,
+                "[ -f \"$STUDY\" ] || {{ echo \"aiauv: no study $STUDY in $(pwd): submit from the directory it is relative to\" >&2; exit 2; }}"
+            );
+            "\"$STUDY\"".to_string()
+        }
+        SlurmWork::Compare { options } => options
+            .iter()
+            .map(|o| shell_quote(o))
+            .collect::<Vec<_>>()
+            .join(" "),
+    };
     // `--wrap` runs under /bin/sh: POSIX options only (no pipefail).
     let mut merge = String::from("set -e; ");
     for line in &job.setup {
@@ -110,7 +162,7 @@ pub fn batch_script(job: &SlurmJob) -> String {
         merge.push_str("; ");
     }
     merge.push_str("set -u; ");
-    merge.push_str("\"$AIAUV\" sweep merge \"$OUT\"");
+    let _ = write!(merge, "\"$AIAUV\" {command} merge \"$OUT\"");
     let mut opts = common(job);
     if let Some(t) = &job.merge_time {
         opts.push(format!("--time={t}"));
@@ -132,7 +184,7 @@ pub fn batch_script(job: &SlurmJob) -> String {
     );
     let _ = writeln!(
         s,
-        "exec \"$AIAUV\" sweep \"$STUDY\" --out \"$OUT\" --shard \"$SLURM_ARRAY_TASK_ID/{}\" --resume",
+        "exec \"$AIAUV\" {command} {args} --out \"$OUT\" --shard \"$SLURM_ARRAY_TASK_ID/{}\" --resume",
         job.shards
     );
     s
@@ -146,7 +198,9 @@ mod tests {
     fn the_script_is_an_array_with_a_dependent_merge() {
         let s = batch_script(&SlurmJob {
             aiauv: "aiauv".into(),
-            study: "studies/it's.toml".into(),
+            work: SlurmWork::Sweep {
+                study: "studies/it's.toml".into(),
+            },
             out: "out/x".into(),
             shards: 7,
             name: "x".into(),
@@ -171,10 +225,40 @@ mod tests {
     }
 
     #[test]
+    fn a_comparison_runs_its_options_in_every_task_and_merges_as_one() {
+        let s = batch_script(&SlurmJob {
+            aiauv: "aiauv".into(),
+            work: SlurmWork::Compare {
+                options: vec![
+                    "--scenes".into(),
+                    "200".into(),
+                    "--methods".into(),
+                    "a b".into(),
+                ],
+            },
+            out: "out/c".into(),
+            shards: 4,
+            name: "default-seed-3".into(),
+            ..SlurmJob::default()
+        });
+        assert!(s.contains(
+            "exec \"$AIAUV\" compare '--scenes' '200' '--methods' 'a b' --out \"$OUT\" --shard \"$SLURM_ARRAY_TASK_ID/4\" --resume\n"
+        ), "{s}");
+        assert!(s.contains("\"$AIAUV\" compare merge \"$OUT\""), "{s}");
+        assert!(
+            s.contains("# Comparison \"default-seed-3\": 4 shards"),
+            "{s}"
+        );
+        assert!(!s.contains("STUDY"), "{s}");
+    }
+
+    #[test]
     fn account_qos_memory_time_and_setup_reach_every_job() {
         let s = batch_script(&SlurmJob {
             aiauv: "aiauv".into(),
-            study: "s.toml".into(),
+            work: SlurmWork::Sweep {
+                study: "s.toml".into(),
+            },
             out: "out".into(),
             shards: 2,
             name: "y".into(),
