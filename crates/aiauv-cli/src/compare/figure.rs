@@ -6,6 +6,7 @@ use aiauv_sim::compare::{AvoidMethod, CompareRun};
 use aiauv_sim::outcome::UnsafeCause;
 use anyhow::{Context, Result, anyhow};
 use plotters::prelude::*;
+use plotters::style::text_anchor;
 use std::path::Path;
 
 /// Where a run's point goes, and its colour class: safe, margin lost or saturated (no contact),
@@ -59,23 +60,14 @@ pub(super) fn figure(runs: &[CompareRun], d_safe: f64, scenes: &str, path: &Path
                 ("sans-serif", 26),
             )
             .margin(20)
-            .x_label_area_size(50)
+            .x_label_area_size(64)
             .y_label_area_size(80)
             .build_cartesian_2d(-0.5f64..x_hi, low * 1.1..top)
             .map_err(|e| err(&e))?;
         chart
             .configure_mesh()
             .disable_x_mesh()
-            .x_labels(methods.len() + 1)
-            .x_label_formatter(&|x| {
-                let k = x.round();
-                if (x - k).abs() > 1e-6 || k < 0.0 {
-                    return String::new();
-                }
-                methods
-                    .get(k as usize)
-                    .map_or(String::new(), |m| m.name().to_string())
-            })
+            .x_labels(0)
             .y_desc("closest approach [m]")
             .label_style(("sans-serif", 18))
             .draw()
@@ -132,6 +124,17 @@ pub(super) fn figure(runs: &[CompareRun], d_safe: f64, scenes: &str, path: &Path
                         .filter(|p| p.2)
                         .map(|&(x, y, _)| TriangleMarker::new((x, y), 5, color.filled())),
                 )
+                .map_err(|e| err(&e))?;
+        }
+        // The method names under their columns, every other one a line lower (the long names
+        // of neighbours would overlap on one line).
+        let bottom = low * 1.1;
+        let style = TextStyle::from(("sans-serif", 18).into_font())
+            .pos(text_anchor::Pos::new(text_anchor::HPos::Center, text_anchor::VPos::Top));
+        for (k, m) in methods.iter().enumerate() {
+            let (x, y) = chart.backend_coord(&(k as f64, bottom));
+            let y = y + 8 + if k % 2 == 1 { 24 } else { 0 };
+            root.draw(&Text::new(m.name(), (x, y), style.clone()))
                 .map_err(|e| err(&e))?;
         }
         chart
