@@ -267,6 +267,64 @@ fn compare_writes_its_table_and_figure() {
     let csv = std::fs::read_to_string(d.join("runs.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 20);
     assert!(std::fs::metadata(d.join("clearances.png")).unwrap().len() > 1000);
+    // The benchmark page: the tables, the figure inlined, and every method's worst run with its
+    // report, its scenario and the command that replays it.
+    let page = std::fs::read_to_string(d.join("benchmark.html")).unwrap();
+    assert!(page.contains("<th>safe</th>"), "no safety table");
+    assert!(
+        page.contains("src=\"data:image/png;base64,iVBOR"),
+        "no inlined PNG"
+    );
+    for r in json["runs"].as_array().unwrap() {
+        let m = r["method"].as_str().unwrap();
+        assert!(
+            page.contains(&format!("href=\"worst/{m}/report.html\"")),
+            "{m}"
+        );
+        assert!(d.join("worst").join(m).join("report.html").is_file(), "{m}");
+    }
+    // The worst run of robust-thrusters, replayed from its scene.toml, comes as near as it did
+    // in the comparison (the summary prints 12 significant digits).
+    let runs = json["runs"].as_array().unwrap();
+    let worst = runs
+        .iter()
+        .filter(|r| r["method"] == "robust-thrusters")
+        .min_by(|a, b| {
+            let c = |r: &serde_json::Value| r["min_clearance"].as_f64().unwrap();
+            c(a).total_cmp(&c(b))
+        })
+        .unwrap();
+    let scene = d.join("worst/robust-thrusters/scene.toml");
+    let again = d.join("again");
+    let o = aiauv(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--no-figures",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let sm: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(again.join("summary.json")).unwrap())
+            .unwrap();
+    let closest = sm["obstacles"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|o| o["min_clearance"].as_f64().unwrap())
+        .fold(sm["min_clearance"].as_f64().unwrap(), f64::min);
+    let want = worst["min_clearance"].as_f64().unwrap();
+    assert!(
+        (closest - want).abs() <= 1e-11 * want.abs(),
+        "{closest} against {want}"
+    );
+    assert!(
+        page.contains(&format!(
+            "<td>robust-thrusters</td><td class=\"num\">{}</td>",
+            worst["scene"]
+        )),
+        "the page names another scene"
+    );
 }
 
 #[test]

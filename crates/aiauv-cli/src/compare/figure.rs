@@ -129,8 +129,10 @@ pub(super) fn figure(runs: &[CompareRun], d_safe: f64, scenes: &str, path: &Path
         // The method names under their columns, every other one a line lower (the long names
         // of neighbours would overlap on one line).
         let bottom = low * 1.1;
-        let style = TextStyle::from(("sans-serif", 18).into_font())
-            .pos(text_anchor::Pos::new(text_anchor::HPos::Center, text_anchor::VPos::Top));
+        let style = TextStyle::from(("sans-serif", 18).into_font()).pos(text_anchor::Pos::new(
+            text_anchor::HPos::Center,
+            text_anchor::VPos::Top,
+        ));
         for (k, m) in methods.iter().enumerate() {
             let (x, y) = chart.backend_coord(&(k as f64, bottom));
             let y = y + 8 + if k % 2 == 1 { 24 } else { 0 };

@@ -5,6 +5,7 @@
 //! `--resume` continues to the result an uninterrupted comparison gives.
 
 mod figure;
+mod page;
 
 use crate::FilterArgs;
 use crate::outdir::{Origin, OutputDir};
@@ -362,8 +363,9 @@ fn merge(dir: &Path) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// `table.md`, `table.json`, `runs.csv` and `clearances.png` of the finished comparison into
-/// `out`; the Markdown table is returned.
+/// `table.md`, `table.json`, `runs.csv`, `clearances.png` and `benchmark.html` (with the
+/// reports of the worst runs in `worst/`) of the finished comparison into `out`; the Markdown
+/// table is returned.
 fn write_outputs(spec: &CompareSpec, runs: &[CompareRun], out: &Path) -> Result<String> {
     let rows = aggregate(runs);
     let md = markdown(spec, &rows, runs);
@@ -384,6 +386,7 @@ fn write_outputs(spec: &CompareSpec, runs: &[CompareRun], out: &Path) -> Result<
         &format!("{} scenes, seed {}", spec.family, spec.seed),
         &out.join("clearances.png"),
     )?;
+    page::write(spec, runs, &md, out)?;
     Ok(md)
 }
 

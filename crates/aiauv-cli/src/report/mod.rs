@@ -14,7 +14,8 @@ use std::path::Path;
 
 const TEMPLATE: &str = include_str!("template.html");
 const APP_JS: &str = include_str!("app.js");
-const STYLE_CSS: &str = include_str!("style.css");
+/// The pages' style sheet.
+pub const STYLE_CSS: &str = include_str!("style.css");
 const THREE_CORE: &str = include_str!("../../assets/vendor/three-0.184.0/three.core.min.js");
 const THREE_MODULE: &str = include_str!("../../assets/vendor/three-0.184.0/three.module.min.js");
 const ORBIT_CONTROLS: &str = include_str!("../../assets/vendor/three-0.184.0/OrbitControls.js");

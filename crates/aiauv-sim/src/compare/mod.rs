@@ -363,6 +363,10 @@ pub fn world_seed(seed: u64, k: u64) -> u64 {
 /// part of `table.json` (measured ≈ 0.3, 0.3 and 0.8 kB; rounded up).
 pub const BYTES_PER_RUN: f64 = 2048.0;
 
+/// Megabytes of the 3D report of one method's worst run (`worst/METHOD/report.html` beside
+/// `benchmark.html`: measured 1.1–1.4 MB for 20 s runs; rounded up).
+pub const WORST_REPORT_MB: f64 = 1.5;
+
 /// The most scenes a comparison runs unless told otherwise (`--max-scenes`): 10 000 scenes are
 /// 50 000 runs, ≈ 8 core-hours at 0.6 s a run.
 pub const DEFAULT_MAX_SCENES: u64 = 10_000;
@@ -438,6 +442,24 @@ impl CompareSpec {
         })
     }
 
+    /// Scene `k` as every method runs it: drawn from its family, in the comparison's world
+    /// (seeded per scene).
+    ///
+    /// # Errors
+    /// [`CompareError::Scenario`] when the scene cannot be drawn.
+    pub fn scene(&self, k: u64) -> Result<Scenario, CompareError> {
+        let scene = family_scene(&self.template, self.family, self.seed, k)?;
+        Ok(self.world.apply_seeded(&scene, world_seed(self.seed, k)))
+    }
+
+    /// The scenario `method` runs on scene `k` (what `aiauv run` replays).
+    ///
+    /// # Errors
+    /// As [`CompareSpec::scene`].
+    pub fn scenario(&self, k: u64, method: AvoidMethod) -> Result<Scenario, CompareError> {
+        Ok(method.apply_with(&self.scene(k)?, &self.filter, &self.potential, &self.mpc))
+    }
+
     /// Whether scene `k` is run (it is one of the comparison's, and of its shard).
     pub fn runs_scene(&self, k: u64) -> bool {
         k < self.scenes && self.shard.is_none_or(|s| s.contains(k))
@@ -450,6 +472,17 @@ impl CompareSpec {
             run && (self.only.is_empty() || self.only.contains(m))
                 && (*m != AvoidMethod::Predicted || k < self.predicted)
         })
+    }
+
+    /// The methods the comparison runs (on at least one scene).
+    pub fn methods_run(&self) -> usize {
+        AvoidMethod::ALL
+            .into_iter()
+            .filter(|m| {
+                (self.only.is_empty() || self.only.contains(m))
+                    && (*m != AvoidMethod::Predicted || self.predicted > 0)
+            })
+            .count()
     }
 
     /// Runs in all (of the shard, when there is one).
@@ -484,7 +517,8 @@ impl CompareSpec {
         Ok(CompareEstimate {
             runs,
             memory_mb: runs as f64 * BYTES_PER_RUN / 1e6 + threads as f64 * per_run,
-            output_mb: runs as f64 * 0.5 * BYTES_PER_RUN / 1e6,
+            output_mb: runs as f64 * 0.5 * BYTES_PER_RUN / 1e6
+                + self.methods_run() as f64 * WORST_REPORT_MB,
         })
     }
 
@@ -566,8 +600,7 @@ pub fn compare_runs(
             if todo.is_empty() || stop() {
                 return Ok(Vec::new());
             }
-            let scene = family_scene(&spec.template, spec.family, spec.seed, k)?;
-            let scene = spec.world.apply_seeded(&scene, world_seed(spec.seed, k));
+            let scene = spec.scene(k)?;
             todo.par_iter()
                 .filter_map(|&m| {
                     if stop() {
