@@ -139,72 +139,61 @@ path = "weights.beta_c"
 grid = [0.01, 0.03]
 STUDY
 
-"$BIN" sweep "$WORK/study.toml" --out "$WORK/single" >/dev/null
-"$BIN" sweep slurm "$WORK/study.toml" --shards 3 --out "$WORK/cluster" >/dev/null
-grep -q '^#SBATCH --array=0-2$' "$WORK/cluster/sweep.sbatch"
-JOB=$(sbatch --parsable "$WORK/cluster/sweep.sbatch")
-JOB=${JOB%%;*}
-echo "test-slurm: submitted job array $JOB (3 shards, merge after them)"
-# Task 0 submits the merge before it runs its shard, so the queue is empty only once the
-# array and the merge are both done.
-deadline=$(( $(date +%s) + 600 ))
-until [ -z "$(squeue -h -o %i)" ]; do
-  [ "$(date +%s)" -lt "$deadline" ] || { echo "test-slurm: timed out" >&2; squeue >&2; exit 1; }
-  sleep 0.5
-done
-# Every job (three array tasks and the merge) completed.
-states=$(scontrol show job | grep -o 'JobState=[A-Z_]*' | sort | uniq -c)
-echo "test-slurm: job states: $(echo $states)"
-[ "$(scontrol show job | grep -c 'JobState=COMPLETED')" -eq 4 ] || { echo "test-slurm: not every job completed" >&2; exit 1; }
-for i in 0 1 2; do [ -s "$WORK/cluster/shard-$i-of-3.parquet" ]; done
+# Submits batch script $1 (a job array of $2 tasks that submits its merge), waits until the
+# queue is empty, and checks that $3 jobs in all (the earlier arrays' included) completed.
+submit_and_wait() {
+  local job deadline
+  grep -q "^#SBATCH --array=0-$(( $2 - 1 ))\$" "$1"
+  job=$(sbatch --parsable "$1")
+  echo "test-slurm: submitted job array ${job%%;*} ($2 shards, merge after them)"
+  # Task 0 submits the merge before it runs its shard, so the queue is empty only once the
+  # array and the merge are both done.
+  deadline=$(( $(date +%s) + 600 ))
+  until [ -z "$(squeue -h -o %i)" ]; do
+    [ "$(date +%s)" -lt "$deadline" ] || { echo "test-slurm: timed out" >&2; squeue >&2; exit 1; }
+    sleep 0.5
+  done
+  states=$(scontrol show job | grep -o 'JobState=[A-Z_]*' | sort | uniq -c)
+  echo "test-slurm: job states: $(echo $states)"
+  [ "$(scontrol show job | grep -c 'JobState=COMPLETED')" -eq "$3" ] || { echo "test-slurm: not every job completed" >&2; exit 1; }
+}
 
-# The merged table equals the unsharded one in every column but the wall time; the
-# aggregate and the figures are byte-identical.
-"$PY" - "$WORK/single" "$WORK/cluster" <<'PY'
+# The merged runs.csv in $2 equals the unsharded one in $1 in every column but the wall time
+# ($3 runs), and the files named after them are byte-identical.
+same_as_unsharded() {
+  "$PY" - "$@" <<'PY'
 import csv, sys
-a, b = sys.argv[1], sys.argv[2]
+a, b, runs, files = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
 def rows(d):
     with open(f"{d}/runs.csv", newline="") as f:
         r = list(csv.reader(f))
     wall = r[0].index("wall_time_s")
     return [row[:wall] + row[wall + 1:] for row in r]
 ra, rb = rows(a), rows(b)
-assert len(ra) == 13, f"{len(ra) - 1} runs, expected 12"
-assert ra == rb, "the merged table differs from the unsharded run"
-for name in ["aggregate.json", "aggregate.md", "figures/settle-time.png", "figures/min-clearance.png"]:
+assert len(ra) == runs + 1, f"{len(ra) - 1} runs, expected {runs}"
+assert ra == rb, f"the merge in {b} differs from the unsharded run"
+for name in files:
     assert open(f"{a}/{name}", "rb").read() == open(f"{b}/{name}", "rb").read(), f"{name} differs"
-print(f"test-slurm: merged table = unsharded table ({len(ra) - 1} runs, {len(ra[0])} columns compared)")
+print(f"test-slurm: merged = unsharded ({len(ra) - 1} runs, {len(ra[0])} columns, {len(files)} files compared)")
 PY
+}
+
+"$BIN" sweep "$WORK/study.toml" --out "$WORK/single" >/dev/null
+"$BIN" sweep slurm "$WORK/study.toml" --shards 3 --out "$WORK/cluster" >/dev/null
+# Three array tasks and the merge.
+submit_and_wait "$WORK/cluster/sweep.sbatch" 3 4
+for i in 0 1 2; do [ -s "$WORK/cluster/shard-$i-of-3.parquet" ]; done
+# The aggregate and the figures are byte-identical too.
+same_as_unsharded "$WORK/single" "$WORK/cluster" 12 \
+  aggregate.json aggregate.md figures/settle-time.png figures/min-clearance.png
 
 # A comparison as a job array: 3 shards of 6 scenes and two methods, merged by the dependent
-# job; the merged runs equal the unsharded comparison's in every column but the wall time, and
-# the figure is byte-identical.
+# job; the figure is byte-identical too.
 CMP=(--scenes 6 --seed 11 --methods baseline,robust-thrusters)
 "$BIN" compare "${CMP[@]}" --out "$WORK/cmp-single" -q >/dev/null
 "$BIN" compare slurm "${CMP[@]}" --shards 3 --out "$WORK/cmp-cluster" >/dev/null
-grep -q '^#SBATCH --array=0-2$' "$WORK/cmp-cluster/compare.sbatch"
-JOB=$(sbatch --parsable "$WORK/cmp-cluster/compare.sbatch")
-JOB=${JOB%%;*}
-echo "test-slurm: submitted comparison job array $JOB (3 shards, merge after them)"
-deadline=$(( $(date +%s) + 600 ))
-until [ -z "$(squeue -h -o %i)" ]; do
-  [ "$(date +%s)" -lt "$deadline" ] || { echo "test-slurm: timed out" >&2; squeue >&2; exit 1; }
-  sleep 0.5
-done
-[ "$(scontrol show job | grep -c 'JobState=COMPLETED')" -eq 8 ] || { echo "test-slurm: not every comparison job completed" >&2; scontrol show job | grep -o 'JobState=[A-Z_]*' >&2; exit 1; }
+# Its four jobs beside the sweep's four.
+submit_and_wait "$WORK/cmp-cluster/compare.sbatch" 3 8
 for i in 0 1 2; do [ -s "$WORK/cmp-cluster/shard-$i-of-3.csv" ]; done
-"$PY" - "$WORK/cmp-single" "$WORK/cmp-cluster" <<'PY'
-import csv, sys
-a, b = sys.argv[1], sys.argv[2]
-def rows(d):
-    with open(f"{d}/runs.csv", newline="") as f:
-        r = list(csv.reader(f))
-    wall = r[0].index("wall_time_s")
-    return [row[:wall] + row[wall + 1:] for row in r]
-ra, rb = rows(a), rows(b)
-assert len(ra) == 13, f"{len(ra) - 1} runs, expected 12"
-assert ra == rb, "the merged comparison differs from the unsharded one"
-assert open(f"{a}/clearances.png", "rb").read() == open(f"{b}/clearances.png", "rb").read(), "clearances.png differs"
-print(f"test-slurm: merged comparison = unsharded comparison ({len(ra) - 1} runs, {len(ra[0])} columns compared)")
-PY
+same_as_unsharded "$WORK/cmp-single" "$WORK/cmp-cluster" 12 clearances.png
 echo "test-slurm: passed in $(( $(date +%s) - started )) s"
