@@ -225,6 +225,14 @@ fn export(what: ExportKind) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `(flag, value)` pairs as command-line words: `--flag value …`.
+pub(crate) fn flag_words<'a>(pairs: impl IntoIterator<Item = (&'a str, String)>) -> Vec<String> {
+    pairs
+        .into_iter()
+        .flat_map(|(flag, v)| [flag.to_string(), v])
+        .collect()
+}
+
 /// The safety filter of `compare`'s filtered methods (and of the scene `aiauv scene` prints).
 #[derive(clap::Args, Debug, Clone)]
 pub(crate) struct FilterArgs {
@@ -298,7 +306,7 @@ impl FilterArgs {
     /// the numbers in their shortest form that reads back to the same `f64`).
     pub(crate) fn words(&self) -> Vec<String> {
         let pair = |v: &[f64]| v.iter().map(f64::to_string).collect::<Vec<_>>().join(",");
-        [
+        flag_words([
             ("--alpha", self.alpha.to_string()),
             ("--clearance", self.clearance.to_string()),
             ("--w-bar", self.w_bar.to_string()),
@@ -313,10 +321,7 @@ impl FilterArgs {
             ("--mpc-dt", self.mpc_dt.to_string()),
             ("--mpc-discount", self.mpc_discount.to_string()),
             ("--mpc-range", self.mpc_range.to_string()),
-        ]
-        .into_iter()
-        .flat_map(|(flag, v)| [flag.to_string(), v])
-        .collect()
+        ])
     }
 
     /// The filter these flags describe.

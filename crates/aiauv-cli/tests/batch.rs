@@ -440,19 +440,16 @@ fn three_shards_of_a_comparison_merge_to_the_unsharded_table() {
     assert!(stderr(&o).contains("missing: 2"), "{}", stderr(&o));
     // A shard of another comparison (another seed) is refused by name.
     let other = d.join("other");
-    let o = aiauv(&[
-        "compare",
-        "--scenes",
-        "5",
-        "--seed",
-        "6",
-        "--methods",
-        "baseline,robust-thrusters",
-        "--out",
-        other.to_str().unwrap(),
-        "--shard",
-        "2/3",
-    ]);
+    let mut reseeded = opts;
+    assert_eq!(reseeded[3], "--seed");
+    reseeded[4] = "6";
+    let o = aiauv(
+        &[
+            &reseeded[..],
+            &["--out", other.to_str().unwrap(), "--shard", "2/3"],
+        ]
+        .concat(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
     std::fs::copy(other.join("shard-2-of-3.csv"), dir.join("shard-2-of-3.csv")).unwrap();
     let o = merge();

@@ -7,10 +7,10 @@
 mod figure;
 mod page;
 
-use crate::FilterArgs;
 use crate::outdir::{Origin, OutputDir};
 use crate::output::write_atomic;
 use crate::slurm::SlurmArgs;
+use crate::{FilterArgs, flag_words};
 use aiauv_sim::PerJoint;
 use aiauv_sim::compare::{
     AvoidMethod, CompareBatch, CompareError, CompareRun, CompareSpec, Journal, MARGIN_TOLERANCE,
@@ -147,23 +147,18 @@ impl ComparisonOptions {
     /// These options as command-line words that parse back to the same comparison (for the
     /// array tasks of `compare slurm`).
     fn words(&self) -> Vec<String> {
-        let mut w: Vec<String> = [
+        let mut w = flag_words([
             ("--scenes", self.scenes.to_string()),
             ("--seed", self.seed.to_string()),
             ("--family", self.family.to_string()),
             ("--predicted", self.predicted.to_string()),
-        ]
-        .into_iter()
-        .flat_map(|(f, v)| [f.to_string(), v])
-        .collect();
+        ]);
         w.extend(self.filter.words());
-        for (f, v) in [
+        w.extend(flag_words([
             ("--max-scenes", self.max_scenes.to_string()),
             ("--max-memory-mb", self.max_memory_mb.to_string()),
             ("--world", self.world.to_string()),
-        ] {
-            w.extend([f.to_string(), v]);
-        }
+        ]));
         if !self.methods.is_empty() {
             w.extend(["--methods".to_string(), self.methods.join(",")]);
         }
@@ -230,27 +225,17 @@ fn run(
 ) -> Result<ExitCode> {
     announce(spec, bounds)?;
     let name = spec.identity();
-    let earlier = target.join(JOURNAL);
-    let done = if earlier.is_file() {
-        if resume {
-            read_journal(&earlier, &name)?
-        } else if force {
-            Vec::new()
-        } else {
-            let n = read_journal(&earlier, &name).map_or(0, |r| r.len());
-            anyhow::bail!(
-                "{} holds an interrupted comparison ({n} runs done); continue it with --resume, or start over with --force",
-                target.display()
-            );
-        }
-    } else if resume {
-        anyhow::bail!(
+    let resume = Resume {
+        resume,
+        force,
+        what: "an interrupted comparison",
+        shown: target,
+        missing: Some(format!(
             "--resume: {} holds no interrupted comparison (no {JOURNAL})",
             target.display()
-        );
-    } else {
-        Vec::new()
+        )),
     };
+    let done = resume.earlier_runs(&target.join(JOURNAL), &name)?;
     let subject = format!("seed {}, family {}", spec.seed, spec.family);
     let dir = OutputDir::prepare(target, Origin::new("compare", &subject), force)?;
     let out = dir.path();
@@ -268,6 +253,46 @@ fn run(
     dir.commit()?;
     crate::emit(&md)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// How a comparison (or a shard) treats the journal an earlier attempt left.
+struct Resume<'a> {
+    /// `--resume`: continue from it.
+    resume: bool,
+    /// `--force`: start over.
+    force: bool,
+    /// What the journal holds, in words (`an interrupted comparison`).
+    what: &'a str,
+    /// What the refusal names (the directory, or the journal).
+    shown: &'a Path,
+    /// The refusal of `--resume` without a journal (`None`: it starts afresh).
+    missing: Option<String>,
+}
+
+impl Resume<'_> {
+    /// The runs of the journal at `path` (of the comparison `name`) to continue from: its runs
+    /// with `--resume`, none with `--force` or without a journal; a journal is refused
+    /// otherwise, naming both ways on.
+    fn earlier_runs(self, path: &Path, name: &str) -> Result<Vec<CompareRun>> {
+        if !path.is_file() {
+            return match (self.resume, self.missing) {
+                (true, Some(refusal)) => Err(anyhow::anyhow!(refusal)),
+                _ => Ok(Vec::new()),
+            };
+        }
+        if self.resume {
+            return Ok(read_journal(path, name)?);
+        }
+        if self.force {
+            return Ok(Vec::new());
+        }
+        let n = read_journal(path, name).map_or(0, |r| r.len());
+        anyhow::bail!(
+            "{} holds {} ({n} runs done); continue it with --resume, or start over with --force",
+            self.shown.display(),
+            self.what
+        )
+    }
 }
 
 /// An interrupted batch: says where its runs are kept; exit 130.
@@ -301,22 +326,14 @@ fn run_shard(
     let file = shard_file(target, shard);
     let what = format!("shard {}/{}", shard.index, shard.count);
     if file.is_file() && !force {
-        let (found, runs) = read_named(&file)?;
         if !resume {
+            let n = read_named(&file).map_or(0, |(_, r)| r.len());
             anyhow::bail!(
-                "{} holds {what} already ({} runs); --resume leaves it as it is, --force runs it again",
+                "{} holds {what} already ({n} runs); --resume leaves it as it is, --force runs it again",
                 file.display(),
-                runs.len()
             );
         }
-        if found != name {
-            return Err(CompareError::Mismatch {
-                path: file,
-                found,
-                expected: name,
-            }
-            .into());
-        }
+        let runs = read_journal(&file, &name)?;
         crate::emit(&format!(
             "{what}: done already ({} runs in {})\n",
             runs.len(),
@@ -325,17 +342,15 @@ fn run_shard(
         return Ok(ExitCode::SUCCESS);
     }
     let journal_path = target.join(format!(".{}.journal.csv", shard.stem()));
-    let done = match (journal_path.is_file(), resume, force) {
-        (true, true, _) => read_journal(&journal_path, &name)?,
-        (true, false, false) => {
-            let n = read_journal(&journal_path, &name).map_or(0, |r| r.len());
-            anyhow::bail!(
-                "{} holds an interrupted {what} ({n} runs done); continue it with --resume, or start over with --force",
-                journal_path.display()
-            );
-        }
-        _ => Vec::new(),
-    };
+    // A job array's first attempt resumes too: with nothing there, the shard starts.
+    let done = Resume {
+        resume,
+        force,
+        what: &format!("an interrupted {what}"),
+        shown: &journal_path,
+        missing: None,
+    }
+    .earlier_runs(&journal_path, &name)?;
     let journal = Journal::create(&journal_path, &name, &done)?;
     let batch = compare_runs(spec, &done, &|r| journal.append(r))?;
     drop(journal);

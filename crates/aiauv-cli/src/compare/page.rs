@@ -4,7 +4,7 @@
 //! the exact scenario (`worst/METHOD/scene.toml`) and the command that replays it.
 
 use crate::output::write_atomic;
-use crate::report::{self, ReportData};
+use crate::report::{self, ReportData, html_escape};
 use aiauv_sim::compare::{AvoidMethod, CompareRun, CompareSpec};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
@@ -41,13 +41,6 @@ fn base64(bytes: &[u8]) -> String {
         }
     }
     out
-}
-
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
 }
 
 /// Reruns `s` into `dir`: `scene.toml` always, `report.html` when the run has a trajectory.
@@ -95,7 +88,7 @@ pub(super) fn write(spec: &CompareSpec, runs: &[CompareRun], md: &str, out: &Pat
         };
         let report = match note {
             None => format!("<a href=\"{rel}/report.html\">3D report</a>"),
-            Some(n) => escape(&n),
+            Some(n) => html_escape(&n),
         };
         let _ = writeln!(
             worst_rows,
@@ -104,7 +97,7 @@ pub(super) fn write(spec: &CompareSpec, runs: &[CompareRun], md: &str, out: &Pat
              <td><code>aiauv run {rel}/scene.toml --out out/{}-scene-{}</code></td></tr>",
             m.name(),
             r.scene,
-            escape(&outcome),
+            html_escape(&outcome),
             m.name(),
             r.scene
         );
@@ -134,7 +127,7 @@ pub(super) fn write(spec: &CompareSpec, runs: &[CompareRun], md: &str, out: &Pat
          {worst_rows}</tbody></table>\n{}\n\
          <p class=\"foot\">Written by aiauv {} (<code>table.md</code>, <code>table.json</code> and \
          <code>runs.csv</code> beside this page hold the same results).</p>\n</body></html>\n",
-        escape(&title),
+        html_escape(&title),
         crate::report::STYLE_CSS,
         report::markdown_html(head),
         base64(&png),

@@ -28,7 +28,8 @@ fn script_safe(s: &str) -> String {
     s.replace("</", "<\\/")
 }
 
-fn html_escape(s: &str) -> String {
+/// `s` as HTML text (also inside a quoted attribute).
+pub fn html_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
