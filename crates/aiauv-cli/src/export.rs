@@ -62,9 +62,7 @@ pub fn dynamics_samples(
     };
     let mut out = Vec::with_capacity(count);
     for _ in 0..count {
-        let mut quat = [r(), r(), r(), r()];
-        let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
-        quat.iter_mut().for_each(|v| *v /= norm);
+        let quat = aiauv_model::quaternion::normalised(&[r(), r(), r(), r()]);
         let p = [r(), r(), r()];
         let q: Vec<f64> = (0..n).map(|_| 1.5 * r()).collect();
         let zeta: Vec<f64> = (0..dof).map(|_| r()).collect();

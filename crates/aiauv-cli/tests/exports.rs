@@ -134,9 +134,7 @@ fn a_urdf_round_trip_gives_the_same_vehicle() {
             (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
         for _ in 0..20 {
-            let mut quat = [r(), r(), r(), r()];
-            let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
-            quat.iter_mut().for_each(|v| *v /= norm);
+            let quat = aiauv_model::quaternion::normalised(&[r(), r(), r(), r()]);
             let q: Vec<f64> = (0..8).map(|_| 1.5 * r()).collect();
             let zeta: Vec<f64> = (0..14).map(|_| r()).collect();
             a.evaluate(&quat, &q, &zeta);

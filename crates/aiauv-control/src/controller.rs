@@ -810,11 +810,7 @@ impl Controller {
     fn finish(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
         let n = self.n;
         if let Stage::Torque { model, zeta, .. } = &mut self.stage {
-            let q = &m.base_orientation;
-            let norm = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-            for k in 0..4 {
-                self.quat[k] = q[k] / norm;
-            }
+            self.quat = aiauv_model::quaternion::normalised(&m.base_orientation);
             zeta[..6].copy_from_slice(&m.base_twist);
             zeta[6..].copy_from_slice(m.qdot);
             model.evaluate(&self.quat, m.q, zeta);
@@ -1089,7 +1085,7 @@ impl Controller {
                 });
             }
         }
-        let norm = m.base_orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let norm = aiauv_model::quaternion::norm(&m.base_orientation);
         if !(norm > 1e-6) {
             return Err(ControlError::BadQuaternion { norm });
         }

@@ -117,7 +117,7 @@ impl StationKeeping {
             });
         }
         let [w, x, y, z] = config.hold_orientation;
-        let norm = (w * w + x * x + y * y + z * z).sqrt();
+        let norm = aiauv_model::quaternion::norm(&config.hold_orientation);
         if !(norm > 1e-6) {
             return Err(ControlError::BadSetting {
                 field: "station.hold_orientation",

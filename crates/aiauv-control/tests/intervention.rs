@@ -229,8 +229,7 @@ fn allocated_thrust_gives_the_desired_base_acceleration_on_the_true_model() {
     let mut plant = Dynamics::new(Vehicle::paper(-0.5 * aiauv_model::PAPER_LINK_RADIUS)).unwrap();
     let mut zeta = m.base_twist.to_vec();
     zeta.extend_from_slice(&qdot);
-    let norm = m.base_orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let quat: Vec<f64> = m.base_orientation.iter().map(|v| v / norm).collect();
+    let quat = aiauv_model::quaternion::normalised(&m.base_orientation);
     plant.evaluate(&quat, &q, &zeta);
     let mut b = vec![0.0; 14 * 7];
     plant.thruster_matrix(&mut b);

@@ -33,9 +33,7 @@ fn the_plants_acceleration_is_the_models_scaled_plus_a_bias() {
         let (theta, delta) = (s_m, 1.0 / s_d);
         for seed in 0..40 {
             let mut r = lcg(seed);
-            let mut quat = [1.0 + r(), r(), r(), r()];
-            let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
-            quat.iter_mut().for_each(|v| *v /= norm);
+            let quat = aiauv_model::quaternion::normalised(&[1.0 + r(), r(), r(), r()]);
             let q: Vec<f64> = (0..8).map(|_| 1.5 * r()).collect();
             let zeta: Vec<f64> = (0..dof).map(|_| r()).collect();
             model.evaluate(&quat, &q, &zeta);

@@ -215,22 +215,8 @@ fn e2_asinh(e2: f64, n: f64) -> f64 {
     if z.is_finite() { e2 * z.asinh() } else { 0.0 }
 }
 
-/// Rotation matrix of a unit quaternion `[w, x, y, z]` (normalised here).
-pub fn quat_to_matrix(qt: &[f64]) -> Matrix3<f64> {
-    let n = (qt[0] * qt[0] + qt[1] * qt[1] + qt[2] * qt[2] + qt[3] * qt[3]).sqrt();
-    let (w, x, y, z) = (qt[0] / n, qt[1] / n, qt[2] / n, qt[3] / n);
-    Matrix3::new(
-        1.0 - 2.0 * (y * y + z * z),
-        2.0 * (x * y - w * z),
-        2.0 * (x * z + w * y),
-        2.0 * (x * y + w * z),
-        1.0 - 2.0 * (x * x + z * z),
-        2.0 * (y * z - w * x),
-        2.0 * (x * z - w * y),
-        2.0 * (y * z + w * x),
-        1.0 - 2.0 * (x * x + y * y),
-    )
-}
+/// Rotation matrix of a unit quaternion `[w, x, y, z]` (normalised here): [`crate::quaternion::to_matrix`].
+pub use crate::quaternion::to_matrix as quat_to_matrix;
 
 /// The equations of motion of one vehicle, with their workspace.
 #[derive(Debug, Clone)]

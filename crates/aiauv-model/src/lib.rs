@@ -33,6 +33,7 @@ pub mod linalg;
 pub mod mjcf;
 mod obstacle_barrier;
 mod paper;
+pub mod quaternion;
 pub mod spatial;
 pub mod urdf;
 pub mod urdf_import;

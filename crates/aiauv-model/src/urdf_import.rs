@@ -519,9 +519,7 @@ mod tests {
         };
         let mut worst = 0.0_f64;
         for _ in 0..50 {
-            let mut quat = [r(), r(), r(), r()];
-            let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
-            quat.iter_mut().for_each(|v| *v /= norm);
+            let quat = crate::quaternion::normalised(&[r(), r(), r(), r()]);
             let q: Vec<f64> = (0..a.joints()).map(|_| 1.5 * r()).collect();
             let zeta: Vec<f64> = (0..a.joints() + 6).map(|_| r()).collect();
             da.evaluate(&quat, &q, &zeta);

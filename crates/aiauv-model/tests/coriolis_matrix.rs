@@ -30,9 +30,7 @@ struct State {
 
 /// Joint angles up to ±1.5 rad, velocities up to ±1 (scaled by `speed`).
 fn random_state(r: &mut impl FnMut() -> f64, n: usize, speed: f64) -> State {
-    let mut quat = [r(), r(), r(), r()];
-    let norm = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
-    quat.iter_mut().for_each(|v| *v /= norm);
+    let quat = aiauv_model::quaternion::normalised(&[r(), r(), r(), r()]);
     State {
         quat,
         q: (0..n).map(|_| 1.5 * r()).collect(),

@@ -26,9 +26,7 @@ fn lcg(seed: u64) -> impl FnMut() -> f64 {
 }
 
 fn unit_quat(r: &mut impl FnMut() -> f64) -> [f64; 4] {
-    let q = [r(), r(), r(), r()];
-    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-    q.map(|v| v / n)
+    aiauv_model::quaternion::normalised(&[r(), r(), r(), r()])
 }
 
 /// `ẏ` of the free vehicle under joint torques `tau_q`, in the current `current(t, y)`.
@@ -41,8 +39,7 @@ fn rhs(
     dy: &mut [f64],
 ) {
     let qt = &y[3..7];
-    let n = qt.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let quat = [qt[0] / n, qt[1] / n, qt[2] / n, qt[3] / n];
+    let quat = aiauv_model::quaternion::normalised(qt);
     let zeta = &y[7 + N..];
     let r = quat_to_matrix(&quat);
     let pd = r * Vector3::new(zeta[0], zeta[1], zeta[2]);
@@ -99,8 +96,7 @@ fn at_rest() -> Vec<f64> {
 /// link twists and orientations of an evaluation in still water: the kinematics only).
 fn largest_relative_twist(d: &mut Dynamics, y: &[f64], vc: &Vector3<f64>) -> f64 {
     let qt = &y[3..7];
-    let n = qt.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let quat = [qt[0] / n, qt[1] / n, qt[2] / n, qt[3] / n];
+    let quat = aiauv_model::quaternion::normalised(qt);
     d.evaluate(&quat, &y[7..7 + N], &y[7 + N..]);
     (0..N + 1)
         .map(|i| {

@@ -26,9 +26,7 @@ struct State {
 
 fn random_state(seed: u64) -> State {
     let mut r = lcg(seed);
-    let mut quat = [r(), r(), r(), r()];
-    let n = quat.iter().map(|v| v * v).sum::<f64>().sqrt();
-    quat.iter_mut().for_each(|v| *v /= n);
+    let quat = aiauv_model::quaternion::normalised(&[r(), r(), r(), r()]);
     State {
         quat,
         q: (0..8).map(|_| 1.5 * r()).collect(),
@@ -54,10 +52,7 @@ fn state() -> impl Strategy<Value = State> {
         .prop_filter("away from zero", |q| {
             q.iter().map(|v| v * v).sum::<f64>() > 0.01
         })
-        .prop_map(|q| {
-            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-            q.map(|v| v / n)
-        });
+        .prop_map(|q| aiauv_model::quaternion::normalised(&q));
     let zeta = prop_oneof![
         1 => Just(vec![0.0; 14]),
         4 => prop::collection::vec(-1.0..1.0f64, 14),

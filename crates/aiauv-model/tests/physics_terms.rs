@@ -30,10 +30,7 @@ fn unit_quaternion() -> impl Strategy<Value = [f64; 4]> {
         .prop_filter("away from zero", |q| {
             q.iter().map(|v| v * v).sum::<f64>() > 0.01
         })
-        .prop_map(|q| {
-            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-            q.map(|v| v / n)
-        })
+        .prop_map(|q| aiauv_model::quaternion::normalised(&q))
 }
 
 /// A generalised velocity: zero, or random (up to 1 m/s, 1 rad/s).

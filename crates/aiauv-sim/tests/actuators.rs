@@ -72,8 +72,7 @@ fn the_plant_applies_the_clamped_torques() {
     let clamped: Vec<f64> = command.iter().map(|t| t.clamp(-5.0, 5.0)).collect();
     assert_eq!(plant.applied_torques().unwrap(), &clamped[..]);
     let mut d = Dynamics::new(p.vehicle.clone()).unwrap();
-    let norm = y[3..7].iter().map(|v| v * v).sum::<f64>().sqrt();
-    let quat: Vec<f64> = y[3..7].iter().map(|v| v / norm).collect();
+    let quat = aiauv_model::quaternion::normalised(&y[3..7]);
     d.evaluate(&quat, &y[7..15], &y[15..29]);
     let mut tau = vec![0.0; 14];
     tau[6..].copy_from_slice(&clamped);

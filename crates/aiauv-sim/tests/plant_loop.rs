@@ -47,11 +47,7 @@ fn linearising_torques_match_eq41_evaluated_densely() {
         let u = ctrl.u_star().to_vec();
         // Dense evaluation.
         let mut d = Dynamics::new(p.vehicle.clone()).unwrap();
-        let quat: Vec<f64> = {
-            let q = &y[3..7];
-            let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-            q.iter().map(|v| v / n).collect()
-        };
+        let quat = aiauv_model::quaternion::normalised(&y[3..7]);
         d.evaluate(&quat, &y[7..15], &y[15..29]);
         let m_hat = DMatrix::from_row_slice(14, 14, d.m()) * sm;
         let m_hat_inv = m_hat.clone().try_inverse().unwrap();

@@ -398,10 +398,7 @@ impl AiauvState {
         let n = self.dynamics.n();
         let (zi, dof) = (7 + n, 6 + n);
         let qt = &y[3..7];
-        let norm = qt.iter().map(|v| v * v).sum::<f64>().sqrt();
-        for k in 0..4 {
-            self.quat[k] = qt[k] / norm;
-        }
+        self.quat = aiauv_model::quaternion::normalised(qt);
         let zeta = &y[zi..zi + dof];
         base_kinematics(qt, zeta, &mut dy[..7]);
         match &self.current {

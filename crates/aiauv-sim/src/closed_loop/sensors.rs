@@ -266,8 +266,7 @@ fn perturb(q: &[f64; 4], th: [f64; 3]) -> [f64; 4] {
         q[0] * d[2] - q[1] * d[3] + q[2] * d[0] + q[3] * d[1],
         q[0] * d[3] + q[1] * d[2] - q[2] * d[1] + q[3] * d[0],
     ];
-    let norm = r.iter().map(|v| v * v).sum::<f64>().sqrt();
-    r.map(|v| v / norm)
+    aiauv_model::quaternion::normalised(&r)
 }
 
 #[cfg(test)]

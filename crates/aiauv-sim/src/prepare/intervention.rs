@@ -50,7 +50,7 @@ pub(super) fn station(
             format!("has {v}; finite coordinates (m) are needed"),
         );
     }
-    let norm = orientation.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let norm = aiauv_model::quaternion::norm(&orientation);
     if !(norm > 1e-6 && norm.is_finite()) {
         p.push(
             "station.hold_orientation",

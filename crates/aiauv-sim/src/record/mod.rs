@@ -455,11 +455,9 @@ fn intervention_columns(
     pose: &mut ChainPose,
     row: &mut [f64],
 ) {
-    let base = s.base.map(|(p, qt)| {
-        let norm = qt.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let q = [qt[0] / norm, qt[1] / norm, qt[2] / norm, qt[3] / norm];
-        ([p[0], p[1], p[2]], q)
-    });
+    let base = s
+        .base
+        .map(|(p, qt)| ([p[0], p[1], p[2]], aiauv_model::quaternion::normalised(qt)));
     let (p, qt) = base.unwrap_or(([0.0; 3], [1.0, 0.0, 0.0, 0.0]));
     if let (Some(j), Some(st)) = (c.station, ctrl.station()) {
         let h = st.config();
@@ -486,10 +484,7 @@ fn intervention_columns(
 /// Base position, normalised quaternion, and roll, pitch, yaw (ZYX) into `out` (10).
 fn base_columns(p: &[f64], qt: &[f64], out: &mut [f64]) {
     out[..3].copy_from_slice(p);
-    let norm = qt.iter().map(|v| v * v).sum::<f64>().sqrt();
-    for k in 0..4 {
-        out[3 + k] = qt[k] / norm;
-    }
+    out[3..7].copy_from_slice(&aiauv_model::quaternion::normalised(qt));
     let r = quat_to_matrix(&out[3..7]);
     out[7] = r[(2, 1)].atan2(r[(2, 2)]);
     out[8] = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
