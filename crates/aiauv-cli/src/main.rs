@@ -237,10 +237,10 @@ pub(crate) fn flag_words<'a>(pairs: impl IntoIterator<Item = (&'a str, String)>)
 #[derive(clap::Args, Debug, Clone)]
 pub(crate) struct FilterArgs {
     /// The filter's α₁ = α₂ (1/s).
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = aiauv_control::FilterConfig::DEFAULT_ALPHA[0])]
     pub alpha: f64,
     /// The clearance (m) the filter keeps.
-    #[arg(long, default_value_t = 0.02)]
+    #[arg(long, default_value_t = aiauv_control::FilterConfig::DEFAULT_CLEARANCE)]
     pub clearance: f64,
     /// The filter's bound w̄ on the model mismatch (rad/s², every joint).
     #[arg(long, default_value_t = 0.0)]

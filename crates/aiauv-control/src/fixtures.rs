@@ -150,7 +150,7 @@ pub fn paper_case2_filtered(
     filter.torque_limit = Some(vec![150.0; 8]);
     filter.thrusters = max_force.map(|f| crate::filter::ThrusterInputs {
         max_force: vec![f; m],
-        weight: 0.01,
+        weight: crate::filter::ThrusterInputs::DEFAULT_WEIGHT,
     });
     cfg.filter = Some(filter);
     cfg

@@ -152,24 +152,41 @@ pub struct ThrusterInputs {
     pub weight: f64,
 }
 
+impl ThrusterInputs {
+    /// The default weight of `‖δ‖²` ((rad/s²)²/N²).
+    pub const DEFAULT_WEIGHT: f64 = 0.01;
+}
+
 impl FilterConfig {
+    /// The default `α₁, α₂` (1/s) of every row class.
+    pub const DEFAULT_ALPHA: [f64; 2] = [5.0, 5.0];
+    /// The default largest `α₁` a row may be given at the start (1/s).
+    pub const DEFAULT_MAX_ALPHA: f64 = 50.0;
+    /// The default clearance `d_safe` (m).
+    pub const DEFAULT_CLEARANCE: f64 = 0.02;
+    /// The default slack weights `ρ` by class: contacts, joint limits, torques.
+    pub const DEFAULT_SLACK_WEIGHTS: [f64; 3] = [1e6, 1e4, 1e2];
+    /// Whether the torque limits are hard rows by default.
+    pub const DEFAULT_HARD_TORQUE: bool = true;
+
     /// The defaults for `n` joints within `limit`: `α = (5, 5)` 1/s for every class, at most
     /// 50 1/s to start within a row's set, `d_safe` = 0.02 m, the exact model, `w̄ = 0`, hard
-    /// torque limits, `ρ = (1e6, 1e4, 1e2)`.
+    /// torque limits, `ρ = (1e6, 1e4, 1e2)` (the `DEFAULT_*` constants: the scenario's `[filter]`
+    /// and the command line read the same ones).
     pub fn new(limit: Vec<f64>) -> Self {
         Self {
-            alpha: [5.0, 5.0],
-            limit_alpha: [5.0, 5.0],
-            max_alpha: 50.0,
-            clearance: 0.02,
+            alpha: Self::DEFAULT_ALPHA,
+            limit_alpha: Self::DEFAULT_ALPHA,
+            max_alpha: Self::DEFAULT_MAX_ALPHA,
+            clearance: Self::DEFAULT_CLEARANCE,
             w_bar: vec![0.0; limit.len()],
             uncertainty: Uncertainty::default(),
             observer: None,
             physical_limit: limit,
             torque_limit: None,
-            hard_torque: true,
+            hard_torque: Self::DEFAULT_HARD_TORQUE,
             braking: None,
-            slack_weights: [1e6, 1e4, 1e2],
+            slack_weights: Self::DEFAULT_SLACK_WEIGHTS,
             thrusters: None,
             max_qp_iterations: None,
         }

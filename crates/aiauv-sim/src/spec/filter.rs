@@ -1,6 +1,7 @@
 //! `[filter]`: the safety filter's settings.
 
 use super::{PerJoint, zero};
+use aiauv_control::FilterConfig;
 use serde::{Deserialize, Serialize};
 
 /// `[filter]`: the safety filter (second-order control barrier functions for the joint limits
@@ -36,7 +37,7 @@ pub struct FilterSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub braking: Option<f64>,
     /// Torque limits as hard rows (what the plant can apply); `false`: relaxed last.
-    #[serde(default = "yes")]
+    #[serde(default = "hard_torque")]
     pub hard_torque: bool,
     /// Exact-penalty weights of a row's slack by class: contacts, joint limits, torques (the
     /// last only with `hard_torque = false`).
@@ -99,28 +100,28 @@ fn unit_range() -> [f64; 2] {
     [1.0, 1.0]
 }
 
-fn yes() -> bool {
-    true
+fn hard_torque() -> bool {
+    FilterConfig::DEFAULT_HARD_TORQUE
 }
 
 fn default_max_alpha() -> f64 {
-    50.0
+    FilterConfig::DEFAULT_MAX_ALPHA
 }
 
 fn default_alpha() -> [f64; 2] {
-    [5.0, 5.0]
+    FilterConfig::DEFAULT_ALPHA
 }
 
 fn default_filter_clearance() -> f64 {
-    0.02
+    FilterConfig::DEFAULT_CLEARANCE
 }
 
 fn default_slack_weights() -> [f64; 3] {
-    [1e6, 1e4, 1e2]
+    FilterConfig::DEFAULT_SLACK_WEIGHTS
 }
 
 fn default_thrust_weight() -> f64 {
-    0.01
+    aiauv_control::filter::ThrusterInputs::DEFAULT_WEIGHT
 }
 
 impl Default for FilterSpec {
@@ -134,7 +135,7 @@ impl Default for FilterSpec {
             uncertainty: UncertaintySpec::default(),
             observer: None,
             braking: None,
-            hard_torque: true,
+            hard_torque: FilterConfig::DEFAULT_HARD_TORQUE,
             slack_weights: default_slack_weights(),
             thrusters: false,
             thrust_weight: default_thrust_weight(),

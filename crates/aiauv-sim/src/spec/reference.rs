@@ -1504,6 +1504,65 @@ mod tests {
         }
     }
 
+    /// The same number (a TOML integer and a float alike), array or boolean.
+    fn same_value(a: &toml::Value, b: &toml::Value) -> bool {
+        use toml::Value::{Array, Boolean, Float, Integer};
+        let num = |v: &toml::Value| match v {
+            Integer(i) => Some(*i as f64),
+            Float(f) => Some(*f),
+            _ => None,
+        };
+        match (a, b) {
+            (Array(x), Array(y)) => {
+                x.len() == y.len() && x.iter().zip(y).all(|(p, q)| same_value(p, q))
+            }
+            (Boolean(x), Boolean(y)) => x == y,
+            _ => matches!((num(a), num(b)), (Some(x), Some(y)) if x == y),
+        }
+    }
+
+    /// Every default the reference prints for `[filter]` is the one a scenario that leaves the
+    /// field out gets (serde's defaults, read from `FilterConfig`'s constants, as the command
+    /// line's flags are): the reference cannot drift from the code.
+    #[test]
+    fn the_filter_defaults_in_the_reference_are_the_ones_a_scenario_gets() {
+        let written = toml::Value::try_from(crate::FilterSpec::default()).unwrap();
+        let mut checked = Vec::new();
+        for d in FIELDS.iter().filter(|d| d.path.starts_with("filter.")) {
+            // "unbounded", "filter.alpha" and the like are not values.
+            let Ok(doc) = toml::from_str::<toml::Table>(&format!("v = {}", d.default)) else {
+                continue;
+            };
+            let key = &d.path["filter.".len()..];
+            // Fields inside an optional table absent by default (observer) have no default.
+            let Some(actual) = key.split('.').try_fold(&written, |v, k| v.get(k)) else {
+                continue;
+            };
+            assert!(
+                same_value(&doc["v"], actual),
+                "{}: the reference says {}, a scenario gets {actual}",
+                d.path,
+                d.default
+            );
+            checked.push(key);
+        }
+        for key in [
+            "alpha",
+            "max_alpha",
+            "clearance",
+            "w_bar",
+            "uncertainty.inertia",
+            "uncertainty.drag",
+            "uncertainty.thrust",
+            "hard_torque",
+            "slack_weights",
+            "thrusters",
+            "thrust_weight",
+        ] {
+            assert!(checked.contains(&key), "filter.{key} was not checked");
+        }
+    }
+
     #[test]
     fn the_reference_in_the_repository_is_current() {
         let path = concat!(
