@@ -106,10 +106,9 @@ enum Command {
         /// The family of the scene (as `compare --family`).
         #[arg(long, default_value_t = aiauv_sim::scenes::SceneFamily::Default)]
         family: aiauv_sim::scenes::SceneFamily,
-        /// Method: baseline, paper, predicted, filter, filter-baseline, filter-thrusters,
-        /// robust, robust-thrusters, robust-observer-thrusters, potential-field or mpc.
-        #[arg(long, default_value = "filter")]
-        method: String,
+        /// The method whose settings the scene gets.
+        #[arg(long, default_value = "filter", value_parser = avoid_method())]
+        method: aiauv_sim::compare::AvoidMethod,
         #[command(flatten)]
         filter: FilterArgs,
     },
@@ -358,18 +357,27 @@ impl FilterArgs {
     }
 }
 
+/// A method of `compare` by its table name (`--method`, `--methods`): clap lists
+/// [`AvoidMethod::ALL`](aiauv_sim::compare::AvoidMethod::ALL) in the help and in the error of a
+/// name that is none of them.
+pub(crate) fn avoid_method()
+-> impl clap::builder::TypedValueParser<Value = aiauv_sim::compare::AvoidMethod> {
+    use aiauv_sim::compare::AvoidMethod;
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(AvoidMethod::ALL.map(AvoidMethod::name)).map(|name| {
+        // The parser above admits the names of ALL only.
+        AvoidMethod::from_name(&name).unwrap_or(AvoidMethod::Baseline)
+    })
+}
+
 fn scene(
     seed: u64,
     index: u64,
     family: aiauv_sim::scenes::SceneFamily,
-    method: &str,
+    m: aiauv_sim::compare::AvoidMethod,
     filter: &FilterArgs,
 ) -> Result<ExitCode> {
-    use aiauv_sim::compare::{AvoidMethod, compare_template};
-    let m = AvoidMethod::from_name(method).with_context(|| {
-        let names: Vec<_> = AvoidMethod::ALL.iter().map(|m| m.name()).collect();
-        format!("no method {method:?}; methods: {}", names.join(", "))
-    })?;
+    use aiauv_sim::compare::compare_template;
     let s = aiauv_sim::scenes::family_scene(&compare_template(), family, seed, index)?;
     emit(
         &m.apply_with(&s, &filter.spec()?, &filter.potential(), &filter.mpc())
@@ -825,7 +833,7 @@ fn main() -> ExitCode {
             family,
             method,
             filter,
-        } => scene(seed, index, family, &method, &filter),
+        } => scene(seed, index, family, method, &filter),
         Command::Reproduce { out, force } => reproduce(&out, force),
         Command::Compare(args) => compare::command(args),
     };

@@ -140,6 +140,35 @@ fn bad_scenarios_fail_with_a_named_field_and_no_panic() {
     }
 }
 
+/// A method name that is none of `compare`'s is refused before anything runs, by flag, with
+/// every method's name (from the one list the tables use).
+#[test]
+fn an_unknown_method_is_refused_with_every_method_named() {
+    let out = scratch("unknown-method");
+    for args in [
+        vec!["compare", "--methods", "mpc,potential", "--scenes", "1"],
+        vec!["scene", "--method", "robust-thruster"],
+    ] {
+        let mut args = args;
+        let dir = out.join("c");
+        if args[0] == "compare" {
+            args.extend(["--out", dir.to_str().unwrap()]);
+        }
+        let o = aiauv(&args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
+        assert!(e.contains(&format!("for '{}", args[1])), "{args:?}: {e}");
+        for m in aiauv_sim::compare::AvoidMethod::ALL {
+            assert!(
+                e.contains(m.name()),
+                "{args:?} does not name {}: {e}",
+                m.name()
+            );
+        }
+        assert!(!dir.exists(), "{args:?} wrote {}", dir.display());
+    }
+}
+
 #[test]
 fn unknown_scenario_lists_the_builtins() {
     let o = aiauv(&["run", "no-such-case"]);

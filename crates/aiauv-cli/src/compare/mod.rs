@@ -103,8 +103,8 @@ pub struct ComparisonOptions {
     #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_MEMORY_MB)]
     max_memory_mb: f64,
     /// Run only these methods (comma-separated names; default: every one).
-    #[arg(long, value_delimiter = ',')]
-    methods: Vec<String>,
+    #[arg(long, value_delimiter = ',', value_parser = crate::avoid_method())]
+    methods: Vec<AvoidMethod>,
     /// The world the scenes run in (as `run --world`), its seeds drawn per scene.
     #[arg(long, default_value_t = aiauv_sim::WorldPreset::Still)]
     world: aiauv_sim::WorldPreset,
@@ -114,21 +114,9 @@ impl ComparisonOptions {
     /// The comparison these options describe (of `shard` only, when given).
     ///
     /// # Errors
-    /// A method that does not exist; a range that is not two numbers (naming the flag).
+    /// A range that is not two numbers (naming the flag).
     fn spec(&self, shard: Option<Shard>) -> Result<CompareSpec> {
-        let only = self
-            .methods
-            .iter()
-            .map(|name| {
-                AvoidMethod::from_name(name).with_context(|| {
-                    let names: Vec<_> = AvoidMethod::ALL.iter().map(|m| m.name()).collect();
-                    format!(
-                        "--methods: no method {name:?}; methods: {}",
-                        names.join(", ")
-                    )
-                })
-            })
-            .collect::<Result<_>>()?;
+        let only = self.methods.clone();
         Ok(CompareSpec {
             template: compare_template(),
             filter: self.filter.spec()?,
@@ -160,7 +148,8 @@ impl ComparisonOptions {
             ("--world", self.world.to_string()),
         ]));
         if !self.methods.is_empty() {
-            w.extend(["--methods".to_string(), self.methods.join(",")]);
+            let names: Vec<_> = self.methods.iter().map(|m| m.name()).collect();
+            w.extend(["--methods".to_string(), names.join(",")]);
         }
         w
     }
