@@ -961,3 +961,57 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
     }
     assert!(checked >= 8, "{checked} rows");
 }
+
+/// The robust filter's counts in its report, each where it must be zero and where it cannot be:
+/// joint 5 starts 0.05 rad from its limit (the rows of the pairs it moves close with it).
+/// - `beyond_braking`: at rest, none. Closing at 3 rad/s, the limit row's braking distance
+///   `9 / (2 · 0.5 · a)` stays under 0.05 rad for any capacity `a` > 180 rad/s², which 150 N·m
+///   gives; at 10 rad/s it would need `a` > 2000 rad/s² (150 N·m on at most 0.075 kg·m²), and
+///   the four links beyond joint 5 hold more inertia than that about it: the row is beyond.
+/// - `no_capacity`: none under 150 N·m; with 1e-3 N·m the joints cannot brake a closing row.
+/// - `observed_rows`: none without the observer, nor at its first call (no samples yet); with
+///   it, rows take its form once it has 20 samples.
+#[test]
+fn the_braking_and_observer_counts_fire_where_they_must() {
+    use aiauv_control::filter::{ObserverConfig, Uncertainty};
+    let report = |torque: f64, observer: bool, qdot5: f64, calls: usize| {
+        let mut cfg = fixtures::paper_case2_filtered(1e-2, &[], Some(50.0));
+        let f = cfg.filter.as_mut().unwrap();
+        f.uncertainty = Uncertainty::ratios([1.5, 2.5], [1.5, 2.5]);
+        f.braking = Some(0.5);
+        f.torque_limit = Some(vec![torque; 8]);
+        f.observer = observer.then_some(ObserverConfig {
+            gain: 20.0,
+            rate_bound: 20.0,
+        });
+        let mut c = Controller::new(cfg, &[]).unwrap();
+        let mut q = fixtures::Q_DESIRED;
+        q[4] = fixtures::PHYSICAL_LIMIT - 0.05;
+        let mut qdot = [0.0; 8];
+        qdot[4] = qdot5;
+        let mut last = None;
+        for k in 0..calls {
+            c.update(k as f64 * 1e-2, &Measurement::joints(&q, &qdot))
+                .unwrap();
+            last = Some(c.filter().unwrap().report());
+        }
+        last.unwrap()
+    };
+    let counts = |torque, observer, qdot5, calls| {
+        let r = report(torque, observer, qdot5, calls);
+        (r.beyond_braking, r.no_capacity, r.observed_rows)
+    };
+    assert_eq!(counts(150.0, false, 0.0, 1), (0, 0, 0));
+    assert_eq!(counts(150.0, false, 3.0, 1), (0, 0, 0));
+    let (beyond, _, _) = counts(150.0, false, 10.0, 1);
+    assert!(
+        beyond >= 1,
+        "closing at 10 rad/s: {beyond} rows beyond braking"
+    );
+    let (_, none, _) = counts(1e-3, false, 3.0, 1);
+    assert!(none >= 1, "1e-3 N·m: {none} rows without capacity");
+    assert_eq!(counts(150.0, true, 1.0, 1).2, 0);
+    assert_eq!(counts(150.0, false, 1.0, 20).2, 0);
+    let (_, _, observed) = counts(150.0, true, 1.0, 20);
+    assert!(observed >= 1, "the observer's form kept in {observed} rows");
+}
