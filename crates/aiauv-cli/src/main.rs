@@ -364,10 +364,8 @@ pub(crate) fn avoid_method()
 -> impl clap::builder::TypedValueParser<Value = aiauv_sim::compare::AvoidMethod> {
     use aiauv_sim::compare::AvoidMethod;
     use clap::builder::TypedValueParser as _;
-    clap::builder::PossibleValuesParser::new(AvoidMethod::ALL.map(AvoidMethod::name)).map(|name| {
-        // The parser above admits the names of ALL only.
-        AvoidMethod::from_name(&name).unwrap_or(AvoidMethod::Baseline)
-    })
+    clap::builder::PossibleValuesParser::new(AvoidMethod::ALL.map(AvoidMethod::name))
+        .try_map(|name| AvoidMethod::from_name(&name).ok_or(format!("no method {name:?}")))
 }
 
 fn scene(

@@ -116,7 +116,6 @@ impl ComparisonOptions {
     /// # Errors
     /// A range that is not two numbers (naming the flag).
     fn spec(&self, shard: Option<Shard>) -> Result<CompareSpec> {
-        let only = self.methods.clone();
         Ok(CompareSpec {
             template: compare_template(),
             filter: self.filter.spec()?,
@@ -126,7 +125,7 @@ impl ComparisonOptions {
             family: self.family,
             potential: self.filter.potential(),
             mpc: self.filter.mpc(),
-            only,
+            only: self.methods.clone(),
             world: self.world,
             shard,
         })
