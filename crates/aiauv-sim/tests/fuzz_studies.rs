@@ -44,12 +44,14 @@ grid = { low = 0.01, high = 0.03, count = 3 }
 outcome = "final_error"
 "#;
 
-const STUDIES: [&str; 5] = [
+const STUDIES: [&str; 7] = [
     SMALL,
     include_str!("../../../studies/case2-inertia.toml"),
     include_str!("../../../studies/inertia-0.1-2.toml"),
     include_str!("../../../studies/robustness.toml"),
     include_str!("../../../studies/scenes-beta-o.toml"),
+    include_str!("../../../studies/ocean-l2-gain.toml"),
+    include_str!("../../../studies/ocean-l2-noise.toml"),
 ];
 
 fn config() -> ProptestConfig {

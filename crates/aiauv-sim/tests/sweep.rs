@@ -491,3 +491,72 @@ seed = 1
     assert!(f.rows.iter().all(|r| !r.0[j].text().unwrap().is_empty()));
     assert!(f.layout.index("min_obstacle_clearance").is_some());
 }
+
+/// A study of `studies/` as it is (20 s runs), run into a scratch directory.
+fn run_study_file(text: &str, name: &str) -> aiauv_sim::sweep::Finished {
+    let s = Study::from_text(text, name, |b| load_base(b, Path::new("."))).unwrap();
+    let dir = scratch(name);
+    let f = run_sweep(&s, &dir, &Options::default()).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    f
+}
+
+/// The L2-gain studies of the current (`studies/ocean-l2-gain.toml`, continuous time, and
+/// `studies/ocean-l2-noise.toml`, the 200 Hz sampled-data loop with noisy joint sensors and a
+/// 10 ms delay) start in the game's zero state (x(0) = 0, ξ(0) = 0), where the game bounds
+/// √(∫‖z1‖²/∫‖w‖²) by γ = 1.2 while HJI holds: every run completes, and its ratio is below γ
+/// (measured: 1.003–1.006 continuous, 0.44–1.00 sampled). The sampled study's comment is pinned
+/// beside it: with the paper's ξ(0) instead, the cells with perfect sensors stop at a ξ pole in
+/// the first period.
+#[test]
+fn the_l2_studies_of_the_current_stay_below_gamma_from_the_zero_state() {
+    let gamma = 1.2;
+    for (text, name, runs) in [
+        (
+            include_str!("../../../studies/ocean-l2-gain.toml"),
+            "l2-gain",
+            12,
+        ),
+        (
+            include_str!("../../../studies/ocean-l2-noise.toml"),
+            "l2-noise",
+            48,
+        ),
+    ] {
+        let f = run_study_file(text, name);
+        let col = |n: &str| f.layout.index(n).unwrap();
+        assert_eq!(f.rows.len(), runs, "{name}");
+        for r in &f.rows {
+            assert_eq!(
+                r.0[col("status")].text(),
+                Some("completed"),
+                "{name}: {:?}",
+                r.0
+            );
+            assert_eq!(r.0[col("xi_search_distance")].number(), Some(0.0), "{name}");
+            let g = r.0[col("l2_gain")].number().unwrap();
+            assert!(g > 0.4 && g < gamma, "{name}: ratio {g} of {:?}", r.0);
+        }
+    }
+    let full = include_str!("../../../studies/ocean-l2-noise.toml");
+    let zero = full
+        .lines()
+        .find(|l| l.starts_with("\"xi.search_from\""))
+        .unwrap();
+    let f = run_study_file(&full.replace(zero, ""), "l2-noise-paper-xi");
+    let col = |n: &str| f.layout.index(n).unwrap();
+    let (enc, vel) = (
+        col("hardware.encoder_noise"),
+        col("hardware.joint_velocity_noise"),
+    );
+    let mut perfect = 0;
+    for r in &f.rows {
+        if r.0[enc].number() == Some(0.0) && r.0[vel].number() == Some(0.0) {
+            perfect += 1;
+            assert_eq!(r.0[col("status")].text(), Some("stopped"), "{:?}", r.0);
+            assert_eq!(r.0[col("stop")].text(), Some("xi-pole"));
+            assert!(r.0[col("t_final")].number().unwrap() <= 0.005, "{:?}", r.0);
+        }
+    }
+    assert_eq!(perfect, 8);
+}
