@@ -218,6 +218,8 @@ pub(crate) fn obstacle(k: usize, o: &AiauvObstacleState) -> Result<ObstacleState
     Ok(ObstacleState {
         shape,
         velocity: v3(o.velocity),
+        // The C struct carries no velocity error: its obstacles' velocities are exact.
+        velocity_error: 0.0,
     })
 }
 

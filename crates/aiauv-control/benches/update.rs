@@ -243,6 +243,7 @@ fn obstacle_updates(
         .map(|s| aiauv_control::ObstacleState {
             shape: *s,
             velocity: nalgebra::Vector3::new(0.0, 0.0, 0.1),
+            velocity_error: 0.0,
         })
         .collect();
     let (mut q, mut qdot) = ([0.0; 8], [0.0; 8]);

@@ -163,6 +163,11 @@ pub struct ObstacleState {
     pub shape: Shape,
     /// Its velocity (m/s), now.
     pub velocity: Vector3<f64>,
+    /// A bound `δ̄` (m/s) on the error of `velocity`: the safety filter's obstacle rows hold
+    /// for every true velocity within `δ̄` of it in the turning term of `ḧ` (the tangential part
+    /// of the error; module `filter::rows`). The normal part, which lowers `ḣ`, is the shape's to
+    /// cover (a tracked obstacle's radius grows by `T_v δ̄`). 0: the velocity is exact.
+    pub velocity_error: f64,
 }
 
 /// What the vehicle measures at one instant.
@@ -265,6 +270,7 @@ pub struct Controller {
     thrust_e: Vec<f64>,
     thrust_t: Vec<f64>,
     obstacle_velocity: Vec<Vector3<f64>>,
+    obstacle_velocity_error: Vec<f64>,
     fallback: Option<Fallback>,
     status: UpdateStatus,
     /// The model-error terms of the filter's rows: `M̂⁻¹Ĉζ`, `M̂⁻¹D̂ζ`, `M̂⁻¹B` (empty where the
@@ -411,6 +417,7 @@ impl Controller {
             (Vec::new(), Vec::new())
         };
         let obstacle_velocity = vec![Vector3::zeros(); c.weights.obstacles.count()];
+        let obstacle_velocity_error = vec![0.0; c.weights.obstacles.count()];
         let (error_c, error_d, error_gain, error_column, thrust_bound) =
             error_buffers(&stage, filter.as_ref());
         let potential = c
@@ -463,6 +470,7 @@ impl Controller {
             thrust_e,
             thrust_t,
             obstacle_velocity,
+            obstacle_velocity_error,
             fallback: c.fallback,
             status: UpdateStatus::Nominal,
             error_c,
@@ -945,8 +953,9 @@ impl Controller {
             .chain
             .pose_into(m.q, &mut self.filter_pose);
         let base = if self.game.weights().obstacles.count() > 0 {
-            for (v, o) in self.obstacle_velocity.iter_mut().zip(m.obstacles) {
-                *v = o.velocity;
+            for (k, o) in m.obstacles.iter().enumerate() {
+                self.obstacle_velocity[k] = o.velocity;
+                self.obstacle_velocity_error[k] = o.velocity_error;
             }
             let acc_bias = match &mut self.stage {
                 Stage::Torque { model, thrust, .. } => crate::filter::base_acceleration(
@@ -964,6 +973,7 @@ impl Controller {
                 acc_bias,
                 thrust_map: &self.thrust_e,
                 obstacle_velocity: &self.obstacle_velocity,
+                obstacle_velocity_error: &self.obstacle_velocity_error,
             })
         } else {
             None
@@ -1084,6 +1094,17 @@ impl Controller {
                     value: v[index],
                 });
             }
+        }
+        if let Some((index, o)) = m
+            .obstacles
+            .iter()
+            .enumerate()
+            .find(|(_, o)| !(o.velocity_error >= 0.0 && o.velocity_error.is_finite()))
+        {
+            return Err(ControlError::BadVelocityError {
+                index,
+                value: o.velocity_error,
+            });
         }
         let norm = aiauv_model::quaternion::norm(&m.base_orientation);
         if !(norm > 1e-6) {

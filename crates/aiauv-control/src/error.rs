@@ -27,6 +27,16 @@ pub enum ControlError {
         /// The value.
         value: f64,
     },
+    /// An obstacle's velocity error bound is negative, NaN or infinite.
+    #[error(
+        "obstacle {index}'s velocity_error = {value} m/s is not a bound: a finite number ≥ 0 is needed (0: the velocity is exact)"
+    )]
+    BadVelocityError {
+        /// The obstacle.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
     /// The measured base orientation is not a usable quaternion.
     #[error(
         "the measured base orientation has norm {norm:e}; a unit quaternion [w, x, y, z] is needed"

@@ -234,7 +234,9 @@ impl Estimate {
     /// distance `d` is unchanged), so the row by `α₁α₂ρ_v`: `ρ_v = T_v δ̄` is the row
     /// worst-cased over the normal velocity error. (Its steady state is the issue's
     /// `h = −(α₁+α₂)/(α₁α₂)·V` of a filter that takes a moving obstacle for a static one.)
-    /// The tangential part of `δ`, which lowers the turning term, is not covered.
+    /// The tangential part of `δ`, which lowers the turning term, is the rows' to cover: the
+    /// same `δ̄` handed to the filter as [`crate::ObstacleState::velocity_error`] lowers each
+    /// row's turning term by its worst case (module `filter::rows`).
     ///
     /// ```
     /// use aiauv_control::tracker::{Inflation, Tracker, TrackerConfig};

@@ -324,3 +324,52 @@ fn the_fallback_always_commands_and_says_why() {
         other => panic!("{other:?}"),
     }
 }
+
+/// An obstacle's velocity error bound that is no bound (negative, NaN, infinite) is refused,
+/// naming the obstacle and the value; 0 and a positive bound are taken.
+#[test]
+fn a_velocity_error_that_is_no_bound_is_refused() {
+    use aiauv_control::ObstacleState;
+    use aiauv_model::geometry::Shape;
+    use nalgebra::Vector3;
+    let ball = Shape::Sphere {
+        radius: 0.1,
+        centre: Vector3::new(0.40, 1.09, -0.60),
+    };
+    let cfg = fixtures::paper_case2_filtered(1e-3, &[ball], None);
+    let mut c = Controller::new(cfg, &["ball".to_string()]).unwrap();
+    let (q, qdot, xi) = near_goal();
+    c.set_xi(&xi).unwrap();
+    for (bound, ok) in [
+        (0.0, true),
+        (0.05, true),
+        (-0.01, false),
+        (f64::NAN, false),
+        (f64::INFINITY, false),
+    ] {
+        let obstacles = [ObstacleState {
+            shape: ball,
+            velocity: Vector3::new(0.0, -0.15, 0.0),
+            velocity_error: bound,
+        }];
+        let m = Measurement {
+            obstacles: &obstacles,
+            ..Measurement::joints(&q, &qdot)
+        };
+        match c.update(0.0, &m) {
+            Ok(_) => assert!(ok, "{bound} taken"),
+            Err(e) => {
+                assert!(!ok, "{bound}: {e}");
+                assert!(
+                    matches!(e, ControlError::BadVelocityError { index: 0, .. }),
+                    "{e}"
+                );
+                let text = e.to_string();
+                assert!(
+                    text.contains("velocity_error") && text.contains("≥ 0"),
+                    "{text}"
+                );
+            }
+        }
+    }
+}

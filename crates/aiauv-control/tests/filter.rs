@@ -368,6 +368,7 @@ fn obstacle_row_errors(
             acc_bias,
             thrust_map: &thrust_map,
             obstacle_velocity: &vel,
+            obstacle_velocity_error: &[],
         };
         let st = FilterState {
             time: 0.0,
@@ -647,6 +648,7 @@ fn thruster_inputs_stay_within_their_limits_and_allocate_nothing() {
             .map(|s| ObstacleState {
                 shape: *s,
                 velocity: Vector3::new(0.0, -0.3, 0.0),
+                velocity_error: 0.0,
             })
             .collect();
         (Controller::new(cfg, &[]).unwrap(), obstacles)
@@ -757,6 +759,7 @@ fn the_screen_and_warm_starts_leave_the_commands_unchanged() {
             .map(|(k, s)| ObstacleState {
                 shape: *s,
                 velocity: Vector3::new(0.1 * (k as f64 - 2.0), -0.2, 0.05 * k as f64),
+                velocity_error: 0.0,
             })
             .collect();
         for step in 0..300 {
@@ -907,6 +910,7 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
                         acc_bias: [0.0; 6],
                         thrust_map: &[],
                         obstacle_velocity: &vel,
+                        obstacle_velocity_error: &[],
                     }),
                     thrust: &[],
                     error: None,
@@ -960,6 +964,145 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
         }
     }
     assert!(checked >= 8, "{checked} rows");
+}
+
+/// An obstacle's velocity error bound `δ̄` lowers each of its rows' turning term by
+/// `‖∇κ_t‖δ̄` (module `filter::rows`): the row then holds for every true velocity `v̂ + δ` with
+/// `δ` tangential, `‖δ‖ ≤ δ̄` (its bound `b` at least that of the row built with the true
+/// velocity), and within `δ̄²/d` of the worst one (`d` the distance of the cores: the curvature
+/// of the convex turning term is at most `1/d`), for sphere and capsule links, sphere and
+/// capsule obstacles (one and two sliding parameters). The coefficients `a_h` do not change.
+#[test]
+fn the_velocity_error_bound_covers_every_tangential_velocity_in_its_ball() {
+    use aiauv_control::filter::BaseMotion;
+    use aiauv_model::geometry::{Shape, link_contact};
+    use nalgebra::{Matrix3, Vector3};
+    let chain = Chain::paper();
+    let zero = vec![0.0; 8];
+    let acc_map = vec![0.0; 48];
+    let v_hat = Vector3::new(0.05, -0.1, 0.02);
+    let delta = 0.08;
+    let (mut checked, mut moved) = (0, 0.0f64);
+    for shape in [
+        aiauv_model::LinkShape::Capsule,
+        aiauv_model::LinkShape::Sphere,
+    ] {
+        for s in 0..4 {
+            let (q, qdot, _) = state(s);
+            let mut pose = chain.new_pose();
+            chain.pose_into(&q, &mut pose);
+            let link = 3 + s;
+            let centre = pose.origins[link] + Vector3::new(0.05, 0.25, -0.1 + 0.05 * s as f64);
+            for obstacle in [
+                Shape::Sphere {
+                    centre,
+                    radius: 0.06,
+                },
+                Shape::Capsule {
+                    a: centre - Vector3::new(0.0, 0.0, 0.3),
+                    b: centre + Vector3::new(0.1, 0.0, 0.3),
+                    radius: 0.05,
+                },
+            ] {
+                let w = watching(shape, Vector3::zeros(), Matrix3::identity(), obstacle);
+                let rows = |v: Vector3<f64>, error: f64| {
+                    let (vel, err) = ([v], [error]);
+                    let st = FilterState {
+                        q: &q,
+                        qdot: &qdot,
+                        offset: &zero,
+                        pose: &pose,
+                        base: Some(BaseMotion {
+                            twist: [0.02, -0.01, 0.03, 0.05, -0.02, 0.01],
+                            acc_map: &acc_map,
+                            acc_bias: [0.0; 6],
+                            thrust_map: &[],
+                            obstacle_velocity: &vel,
+                            obstacle_velocity_error: &err,
+                        }),
+                        thrust: &[],
+                        error: None,
+                        time: 0.0,
+                    };
+                    let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
+                    cfg.max_alpha = 0.0;
+                    cfg.clearance = 0.0;
+                    let mut f = SafetyFilter::new(cfg, &w);
+                    f.apply(&w, &zero, &st, None).unwrap();
+                    (0..f.rows().len())
+                        .filter_map(|k| match f.rows()[k] {
+                            RowKind::Barrier {
+                                id: MarginId::Obstacle { link, .. },
+                                ..
+                            } => Some((link, f.row(k).0.to_vec(), f.row(k).1)),
+                            _ => None,
+                        })
+                        .collect::<Vec<_>>()
+                };
+                let bounded = rows(v_hat, delta);
+                assert!(!bounded.is_empty());
+                let exact = rows(v_hat, 0.0);
+                for ((l, a, b), (_, a0, b0)) in bounded.iter().zip(&exact) {
+                    let (ca, cb, r) = w.obstacles.link_core(&chain, &pose, &w.context, *l);
+                    let c = link_contact(&ca, &cb, r, &w.context.obstacles[0]);
+                    let radius = match obstacle {
+                        Shape::Sphere { radius, .. } | Shape::Capsule { radius, .. } => radius,
+                        Shape::HalfSpace { .. } => unreachable!(),
+                    };
+                    let d = c.clearance + r + radius;
+                    let n = c.normal;
+                    let t1 = n.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
+                    let t2 = n.cross(&t1);
+                    let true_b = |theta: f64, size: f64| {
+                        let dv = (t1 * theta.cos() + t2 * theta.sin()) * size;
+                        let got = rows(v_hat + dv, 0.0);
+                        let (_, a_t, b_t) = got.iter().find(|x| x.0 == *l).unwrap().clone();
+                        for (x, y) in a_t.iter().zip(a) {
+                            assert!((x - y).abs() <= 1e-12 * (1.0 + x.abs()), "link {l}");
+                        }
+                        b_t
+                    };
+                    let scale = 1.0 + b.abs();
+                    let (mut worst, mut at) = (f64::NEG_INFINITY, 0.0);
+                    for k in 0..72 {
+                        let theta = k as f64 * std::f64::consts::TAU / 72.0;
+                        for size in [0.5 * delta, delta] {
+                            let bt = true_b(theta, size);
+                            assert!(bt <= b + 1e-12 * scale, "link {l}: {bt} above {b}");
+                            if size == delta && bt > worst {
+                                (worst, at) = (bt, theta);
+                            }
+                        }
+                    }
+                    // Refined to the worst direction (the true b is smooth in θ).
+                    let (mut lo, mut hi) = (at - 0.1, at + 0.1);
+                    for _ in 0..60 {
+                        let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                        if true_b(m1, delta) < true_b(m2, delta) {
+                            lo = m1;
+                        } else {
+                            hi = m2;
+                        }
+                    }
+                    let worst = worst.max(true_b(0.5 * (lo + hi), delta));
+                    assert!(worst <= b + 1e-12 * scale, "link {l}");
+                    let gap = b - worst;
+                    assert!(
+                        gap <= delta * delta / d + 1e-12 * scale,
+                        "link {l}: {gap} past δ̄²/d = {}",
+                        delta * delta / d
+                    );
+                    // The bound is not void: it moved the row (by ‖∇κ_t‖δ̄ > 0).
+                    assert!(*b > *b0, "link {l}: {b} against {b0}");
+                    assert_eq!(a, a0);
+                    moved = moved.max(b - b0);
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= 16, "{checked} rows");
+    eprintln!("{checked} rows, the largest move of b {moved:.3e}");
 }
 
 /// The robust filter's counts in its report, each where it must be zero and where it cannot be:

@@ -291,6 +291,7 @@ fn with_nothing_near_the_command_is_the_nominal_exactly() {
         let obstacles = [ObstacleState {
             shape: ball,
             velocity: Vector3::zeros(),
+            velocity_error: 0.0,
         }];
         let m = Measurement {
             obstacles: &obstacles,
@@ -440,6 +441,7 @@ fn an_update_with_the_mpc_allocates_nothing() {
     let obstacles = [ObstacleState {
         shape: ball,
         velocity: Vector3::new(0.1, 0.0, 0.0),
+        velocity_error: 0.0,
     }];
     let m = Measurement {
         obstacles: &obstacles,

@@ -199,6 +199,7 @@ fn an_update_with_the_field_adds_its_command_and_allocates_nothing() {
     let obstacles = [ObstacleState {
         shape: ball,
         velocity: Vector3::zeros(),
+        velocity_error: 0.0,
     }];
     let m = Measurement {
         obstacles: &obstacles,

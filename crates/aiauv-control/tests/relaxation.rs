@@ -74,10 +74,12 @@ fn a_row_that_cannot_hold_relaxes_only_itself() {
             ObstacleState {
                 shape: ball,
                 velocity: v,
+                velocity_error: 0.0,
             },
             ObstacleState {
                 shape: rock,
                 velocity: Vector3::zeros(),
+                velocity_error: 0.0,
             },
         ];
         let m = Measurement {
@@ -147,10 +149,12 @@ fn a_fast_close_start_gets_its_own_alpha() {
         ObstacleState {
             shape: ball,
             velocity: -out * 0.3,
+            velocity_error: 0.0,
         },
         ObstacleState {
             shape: far,
             velocity: Vector3::zeros(),
+            velocity_error: 0.0,
         },
     ];
     let qdot = [0.0; 8];
@@ -189,10 +193,12 @@ fn a_call_out_of_its_qp_budget_holds_the_last_input() {
         ObstacleState {
             shape: grazing,
             velocity: Vector3::new(0.0, 1.5, 0.0),
+            velocity_error: 0.0,
         },
         ObstacleState {
             shape: rock,
             velocity: Vector3::zeros(),
+            velocity_error: 0.0,
         },
     ];
     let qdot = [0.0; 8];
@@ -239,6 +245,7 @@ fn evaluating_the_game_alone_leaves_the_command_and_the_filter() {
     let obs = [ObstacleState {
         shape: ball,
         velocity: Vector3::new(0.0, 1.5, 0.0),
+        velocity_error: 0.0,
     }];
     let qdot = [0.0; 8];
     let m = Measurement {

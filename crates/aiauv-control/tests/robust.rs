@@ -76,6 +76,7 @@ fn robust_rows_hold_at_every_corner_of_the_box() {
     let measured = [ObstacleState {
         shape: ball,
         velocity: Vector3::new(0.0, -0.15, 0.0),
+        velocity_error: 0.0,
     }];
     let build = |unc: Uncertainty| {
         let mut cfg: ControllerConfig = fixtures::paper_case2_filtered(1e-3, &[ball], None);

@@ -38,6 +38,7 @@ impl World {
             *s = ObstacleState {
                 shape: o.at(t),
                 velocity: o.motion.velocity(t),
+                velocity_error: 0.0,
             };
         }
     }
@@ -49,6 +50,7 @@ impl World {
             .map(|o| ObstacleState {
                 shape: o.shape,
                 velocity: nalgebra::Vector3::zeros(),
+                velocity_error: 0.0,
             })
             .collect()
     }

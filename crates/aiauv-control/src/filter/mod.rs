@@ -390,6 +390,9 @@ pub struct BaseMotion<'a> {
     pub thrust_map: &'a [f64],
     /// Each obstacle's velocity (m/s), world frame.
     pub obstacle_velocity: &'a [nalgebra::Vector3<f64>],
+    /// Each obstacle's bound on the error of its velocity (m/s; see
+    /// [`crate::ObstacleState::velocity_error`]); empty or zero: exact.
+    pub obstacle_velocity_error: &'a [f64],
 }
 
 impl BaseMotion<'_> {

@@ -119,14 +119,25 @@ pub(super) fn obstacle_row(
     let h = contact.clearance - clearance;
     let hdot = nrm.dot(&rel);
     // The turning normal of a sphere or capsule (d the distance between the two cores), less
-    // what the closest points' sliding along a capsule's axis takes back.
+    // what the closest points' sliding along a capsule's axis takes back; and with a velocity
+    // error bound δ̄, less its worst case over the obstacle's true velocities.
+    let error = base.obstacle_velocity_error.get(o).copied().unwrap_or(0.0);
+    let turning_of = |d: f64, free: &[Option<(Vector3<f64>, Vector3<f64>)>; 2]| {
+        let tangential = rel - nrm * hdot;
+        let t = tangential.norm_squared() / d - sliding(&nrm, d, &rel, free);
+        if error > 0.0 {
+            let grad = tangential * (2.0 / d) - sliding_gradient(&nrm, d, &rel, free);
+            t - grad.norm() * error
+        } else {
+            t
+        }
+    };
     let turning = match *shape {
         Shape::HalfSpace { .. } => 0.0,
         Shape::Sphere { radius, centre } => {
             let d = (contact.clearance + r + radius).max(1e-12);
             let s = aiauv_model::geometry::closest_on_segment(&centre, &ca, &cb);
-            let free = [link_axis(w, st, base, link, s), None];
-            (rel - nrm * hdot).norm_squared() / d - sliding(&nrm, d, &rel, &free)
+            turning_of(d, &[link_axis(w, st, base, link, s), None])
         }
         Shape::Capsule {
             radius,
@@ -136,11 +147,13 @@ pub(super) fn obstacle_row(
             let d = (contact.clearance + r + radius).max(1e-12);
             let (s, t) = aiauv_model::geometry::closest_between_segments(&ca, &cb, &c0, &c1);
             // The obstacle translates: its axis keeps its direction.
-            let free = [
-                link_axis(w, st, base, link, s),
-                interior(t).then(|| (c0 - c1, Vector3::zeros())),
-            ];
-            (rel - nrm * hdot).norm_squared() / d - sliding(&nrm, d, &rel, &free)
+            turning_of(
+                d,
+                &[
+                    link_axis(w, st, base, link, s),
+                    interior(t).then(|| (c0 - c1, Vector3::zeros())),
+                ],
+            )
         }
     };
     let bias_b = cross(&om, &v)
@@ -226,6 +239,52 @@ fn sliding(
             // Regularised by 1e-12 of the diagonal: exact (to rounding) for axes more than
             // about 1e-5 rad from parallel, bounded and continuous as they become parallel.
             g0 * g0 / h00 + e * e / (schur + 1e-12 * h11)
+        }
+    }
+}
+
+/// The gradient of [`sliding`] in `ṙ`: the turning term `κ_t(ṙ) = ‖Πṙ‖²/d − gᵀH⁻¹g` is a
+/// convex quadratic in `ṙ` (its Hessian `2(Π − P(PᵀP)⁻¹Pᵀ)/d ⪰ 0`, `P = [ΠG_k]`), so for a true
+/// relative velocity `ṙ − δ`, `κ_t(ṙ − δ) ≥ κ_t(ṙ) − ‖∇κ_t‖‖δ‖` with `∇κ_t = 2Πṙ/d − ∇(gᵀH⁻¹g)`:
+/// the obstacle row's bound over a velocity error `‖δ‖ ≤ δ̄`. `∇κ_t` lies in the tangent plane
+/// (`κ_t` sees `ṙ` only through `Πṙ`), so only the tangential part of `δ` enters; it is within
+/// `δ̄²/d` of the worst case (`δᵀ(Hessian/2)δ ≤ ‖δ‖²/d`).
+fn sliding_gradient(
+    nrm: &Vector3<f64>,
+    d: f64,
+    rdot: &Vector3<f64>,
+    free: &[Option<(Vector3<f64>, Vector3<f64>)>; 2],
+) -> Vector3<f64> {
+    let proj = |x: &Vector3<f64>| x - nrm * nrm.dot(x);
+    let prd = proj(rdot);
+    // g = (Πṙ)·G/d + n·Ġ = ṙ·(ΠG)/d + n·Ġ: ∂g/∂ṙ = ΠG/d.
+    let term = |(g, gd): &(Vector3<f64>, Vector3<f64>)| {
+        let pg = proj(g);
+        (pg, prd.dot(g) / d + nrm.dot(gd), pg.norm_squared() / d)
+    };
+    match (free[0].as_ref().map(term), free[1].as_ref().map(term)) {
+        (None, None) => Vector3::zeros(),
+        (Some((p, g, h)), None) | (None, Some((p, g, h))) => {
+            if h > 0.0 {
+                p * (2.0 * g / (h * d))
+            } else {
+                Vector3::zeros()
+            }
+        }
+        (Some((p0, g0, h00)), Some((p1, g1, h11))) => {
+            if h00 <= 0.0 {
+                return if h11 > 0.0 {
+                    p1 * (2.0 * g1 / (h11 * d))
+                } else {
+                    Vector3::zeros()
+                };
+            }
+            let h01 = p0.dot(&p1) / d;
+            let schur = (h11 - h01 * h01 / h00).max(0.0);
+            let e = g1 - h01 * g0 / h00;
+            // ∂e/∂ṙ = (ΠG₁ − h01/h00 ΠG₀)/d (H held: it does not depend on ṙ).
+            p0 * (2.0 * g0 / (h00 * d))
+                + (p1 - p0 * (h01 / h00)) * (2.0 * e / (d * (schur + 1e-12 * h11)))
         }
     }
 }
@@ -331,6 +390,15 @@ pub(super) fn obstacle_screen(
 ) -> Option<Screen> {
     let ctx = &w.context;
     let shape = &ctx.obstacles[o];
+    // The screen bounds the turning term by the sliding alone: a row with a velocity error
+    // bound (its turning term lowered by ‖∇κ_t‖δ̄) is always built.
+    if base
+        .obstacle_velocity_error
+        .get(o)
+        .is_some_and(|e| *e > 0.0)
+    {
+        return None;
+    }
     let centre = match *shape {
         Shape::Sphere { centre, .. } => Some(centre),
         Shape::HalfSpace { .. } => None,

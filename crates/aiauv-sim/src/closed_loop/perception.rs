@@ -270,7 +270,7 @@ impl Perception {
                 *s = *o;
                 continue;
             };
-            let (p, v, grow) = match self.tracker.predict(id, t) {
+            let (p, v, grow, dv) = match self.tracker.predict(id, t) {
                 Ok(e) => {
                     let inf = e.inflation(
                         self.cfg.k_sigma,
@@ -290,16 +290,19 @@ impl Perception {
                         Vector3::from(e.position),
                         Vector3::from(e.velocity),
                         inf.radius(),
+                        velocity_error(&e, &self.cfg),
                     )
                 }
                 Err(_) => (
                     base + Vector3::new(0.0, 0.0, OUT_OF_SIGHT),
                     Vector3::zeros(),
                     0.0,
+                    0.0,
                 ),
             };
             let d = p - c;
             s.velocity = v;
+            s.velocity_error = dv;
             s.shape = match o.shape {
                 Shape::Sphere { radius, .. } => Shape::Sphere {
                     centre: p,
@@ -313,5 +316,18 @@ impl Perception {
                 other => other,
             };
         }
+    }
+}
+
+/// The bound on the estimate's velocity error the filter's rows cover in their turning term
+/// ([`aiauv_control::ObstacleState::velocity_error`]): `k√λ_max(P_vv)`, the same `δ̄` whose
+/// normal part the radius covers, held to `max_inflation / velocity_horizon` (the cap of the
+/// radius, in velocity: a young track's prior is covered no further than by the radius).
+fn velocity_error(e: &aiauv_control::Estimate, cfg: &PerceptionConfig) -> f64 {
+    let bound = e.velocity_bound(cfg.k_sigma);
+    if cfg.velocity_horizon > 0.0 {
+        bound.min(cfg.max_inflation / cfg.velocity_horizon)
+    } else {
+        bound
     }
 }
