@@ -862,6 +862,52 @@ fn the_screen_and_warm_starts_leave_the_commands_unchanged() {
     );
 }
 
+/// The obstacle rows `(link, a_h, b)` of a filter with α = `alpha`, no clearance and no α
+/// raise, at `(q, q̇)` (pose `pose`), a fixed base twist and the one obstacle of `w` moving at
+/// `v` with the velocity error bound `error`.
+fn obstacle_rows(
+    w: &aiauv_control::BarrierWeights,
+    (q, qdot, pose): (&[f64], &[f64], &aiauv_model::ChainPose),
+    alpha: [f64; 2],
+    v: nalgebra::Vector3<f64>,
+    error: f64,
+) -> Vec<(usize, Vec<f64>, f64)> {
+    let zero = vec![0.0; 8];
+    let acc_map = vec![0.0; 48];
+    let (vel, err) = ([v], [error]);
+    let st = FilterState {
+        q,
+        qdot,
+        offset: &zero,
+        pose,
+        base: Some(aiauv_control::filter::BaseMotion {
+            twist: [0.02, -0.01, 0.03, 0.05, -0.02, 0.01],
+            acc_map: &acc_map,
+            acc_bias: [0.0; 6],
+            thrust_map: &[],
+            obstacle_velocity: &vel,
+            obstacle_velocity_error: &err,
+        }),
+        thrust: &[],
+        error: None,
+        time: 0.0,
+    };
+    let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
+    cfg.alpha = alpha;
+    cfg.max_alpha = 0.0;
+    cfg.clearance = 0.0;
+    let mut f = SafetyFilter::new(cfg, w);
+    f.apply(w, &zero, &st, None).unwrap();
+    (0..f.rows().len())
+        .filter_map(|k| match f.rows()[k] {
+            RowKind::Barrier {
+                id: MarginId::Obstacle { link, .. },
+                ..
+            } => Some((link, f.row(k).0.to_vec(), f.row(k).1)),
+            _ => None,
+        })
+        .collect()
+}
 /// The velocity part of a tracked obstacle's inflation (`tracker::Estimate::inflation`) is the
 /// row worst-cased over the normal velocity error: a ball grown by `ρ_v = T_v δ̄`,
 /// `T_v = (α₁+α₂)/(α₁α₂)`, at its estimated velocity `v̂` gives every obstacle row the same
@@ -869,14 +915,11 @@ fn the_screen_and_warm_starts_leave_the_commands_unchanged() {
 /// row's normal), for both link shapes. With `ρ_v` off by 1 % the bounds differ.
 #[test]
 fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
-    use aiauv_control::filter::BaseMotion;
     use aiauv_model::geometry::{Shape, link_contact};
     use nalgebra::{Matrix3, Vector3};
     let (alpha, delta) = ([5.0, 3.0], 0.07);
     let t_v = (alpha[0] + alpha[1]) / (alpha[0] * alpha[1]);
     let chain = Chain::paper();
-    let zero = vec![0.0; 8];
-    let acc_map = vec![0.0; 48];
     let v_hat = Vector3::new(0.05, -0.1, 0.02);
     let mut checked = 0;
     for shape in [
@@ -898,39 +941,7 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
                 )
             };
             let rows = |w: &aiauv_control::BarrierWeights, v: Vector3<f64>| {
-                let vel = [v];
-                let st = FilterState {
-                    q: &q,
-                    qdot: &qdot,
-                    offset: &zero,
-                    pose: &pose,
-                    base: Some(BaseMotion {
-                        twist: [0.02, -0.01, 0.03, 0.05, -0.02, 0.01],
-                        acc_map: &acc_map,
-                        acc_bias: [0.0; 6],
-                        thrust_map: &[],
-                        obstacle_velocity: &vel,
-                        obstacle_velocity_error: &[],
-                    }),
-                    thrust: &[],
-                    error: None,
-                    time: 0.0,
-                };
-                let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
-                cfg.alpha = alpha;
-                cfg.max_alpha = 0.0;
-                cfg.clearance = 0.0;
-                let mut f = SafetyFilter::new(cfg, w);
-                f.apply(w, &zero, &st, None).unwrap();
-                (0..f.rows().len())
-                    .filter_map(|k| match f.rows()[k] {
-                        RowKind::Barrier {
-                            id: MarginId::Obstacle { link, .. },
-                            ..
-                        } => Some((link, f.row(k).0.to_vec(), f.row(k).1)),
-                        _ => None,
-                    })
-                    .collect::<Vec<_>>()
+                obstacle_rows(w, (&q, &qdot, &pose), alpha, v, 0.0)
             };
             let radius = 0.06;
             let grown = weights(radius + t_v * delta);
@@ -974,12 +985,9 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
 /// capsule obstacles (one and two sliding parameters). The coefficients `a_h` do not change.
 #[test]
 fn the_velocity_error_bound_covers_every_tangential_velocity_in_its_ball() {
-    use aiauv_control::filter::BaseMotion;
     use aiauv_model::geometry::{Shape, link_contact};
     use nalgebra::{Matrix3, Vector3};
     let chain = Chain::paper();
-    let zero = vec![0.0; 8];
-    let acc_map = vec![0.0; 48];
     let v_hat = Vector3::new(0.05, -0.1, 0.02);
     let delta = 0.08;
     let (mut checked, mut moved) = (0, 0.0f64);
@@ -1006,38 +1014,13 @@ fn the_velocity_error_bound_covers_every_tangential_velocity_in_its_ball() {
             ] {
                 let w = watching(shape, Vector3::zeros(), Matrix3::identity(), obstacle);
                 let rows = |v: Vector3<f64>, error: f64| {
-                    let (vel, err) = ([v], [error]);
-                    let st = FilterState {
-                        q: &q,
-                        qdot: &qdot,
-                        offset: &zero,
-                        pose: &pose,
-                        base: Some(BaseMotion {
-                            twist: [0.02, -0.01, 0.03, 0.05, -0.02, 0.01],
-                            acc_map: &acc_map,
-                            acc_bias: [0.0; 6],
-                            thrust_map: &[],
-                            obstacle_velocity: &vel,
-                            obstacle_velocity_error: &err,
-                        }),
-                        thrust: &[],
-                        error: None,
-                        time: 0.0,
-                    };
-                    let mut cfg = FilterConfig::new(vec![fixtures::PHYSICAL_LIMIT; 8]);
-                    cfg.max_alpha = 0.0;
-                    cfg.clearance = 0.0;
-                    let mut f = SafetyFilter::new(cfg, &w);
-                    f.apply(&w, &zero, &st, None).unwrap();
-                    (0..f.rows().len())
-                        .filter_map(|k| match f.rows()[k] {
-                            RowKind::Barrier {
-                                id: MarginId::Obstacle { link, .. },
-                                ..
-                            } => Some((link, f.row(k).0.to_vec(), f.row(k).1)),
-                            _ => None,
-                        })
-                        .collect::<Vec<_>>()
+                    obstacle_rows(
+                        &w,
+                        (&q, &qdot, &pose),
+                        FilterConfig::DEFAULT_ALPHA,
+                        v,
+                        error,
+                    )
                 };
                 let bounded = rows(v_hat, delta);
                 assert!(!bounded.is_empty());
