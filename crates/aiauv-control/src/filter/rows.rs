@@ -214,32 +214,12 @@ fn sliding(
     rdot: &Vector3<f64>,
     free: &[Option<(Vector3<f64>, Vector3<f64>)>; 2],
 ) -> f64 {
-    let proj = |x: &Vector3<f64>| x - nrm * nrm.dot(x);
-    let prd = proj(rdot);
-    let term = |(g, gd): &(Vector3<f64>, Vector3<f64>)| {
-        let pg = proj(g);
-        (pg, prd.dot(g) / d + nrm.dot(gd), pg.norm_squared() / d)
-    };
-    match (free[0].as_ref().map(term), free[1].as_ref().map(term)) {
-        (None, None) => 0.0,
-        (Some((_, g, h)), None) | (None, Some((_, g, h))) => {
-            if h > 0.0 {
-                g * g / h
-            } else {
-                0.0
-            }
-        }
-        (Some((p0, g0, h00)), Some((p1, g1, h11))) => {
-            if h00 <= 0.0 {
-                return if h11 > 0.0 { g1 * g1 / h11 } else { 0.0 };
-            }
-            let h01 = p0.dot(&p1) / d;
-            let schur = (h11 - h01 * h01 / h00).max(0.0);
-            let e = g1 - h01 * g0 / h00;
-            // Regularised by 1e-12 of the diagonal: exact (to rounding) for axes more than
-            // about 1e-5 rad from parallel, bounded and continuous as they become parallel.
-            g0 * g0 / h00 + e * e / (schur + 1e-12 * h11)
-        }
+    match Slide::of(nrm, d, rdot, free) {
+        Slide::Held => 0.0,
+        Slide::One { g, h, .. } => g * g / h,
+        Slide::Two {
+            g0, h00, e, schur, ..
+        } => g0 * g0 / h00 + e * e / schur,
     }
 }
 
@@ -255,36 +235,89 @@ fn sliding_gradient(
     rdot: &Vector3<f64>,
     free: &[Option<(Vector3<f64>, Vector3<f64>)>; 2],
 ) -> Vector3<f64> {
-    let proj = |x: &Vector3<f64>| x - nrm * nrm.dot(x);
-    let prd = proj(rdot);
-    // g = (Πṙ)·G/d + n·Ġ = ṙ·(ΠG)/d + n·Ġ: ∂g/∂ṙ = ΠG/d.
-    let term = |(g, gd): &(Vector3<f64>, Vector3<f64>)| {
-        let pg = proj(g);
-        (pg, prd.dot(g) / d + nrm.dot(gd), pg.norm_squared() / d)
-    };
-    match (free[0].as_ref().map(term), free[1].as_ref().map(term)) {
-        (None, None) => Vector3::zeros(),
-        (Some((p, g, h)), None) | (None, Some((p, g, h))) => {
-            if h > 0.0 {
-                p * (2.0 * g / (h * d))
-            } else {
-                Vector3::zeros()
-            }
+    // g = (Πṙ)·G/d + n·Ġ = ṙ·(ΠG)/d + n·Ġ: ∂g/∂ṙ = ΠG/d; H does not depend on ṙ.
+    match Slide::of(nrm, d, rdot, free) {
+        Slide::Held => Vector3::zeros(),
+        Slide::One { p, g, h } => p * (2.0 * g / (h * d)),
+        Slide::Two {
+            p0,
+            g0,
+            h00,
+            p1,
+            h01,
+            e,
+            schur,
+        } => {
+            // ∂e/∂ṙ = (ΠG₁ − h01/h00 ΠG₀)/d.
+            p0 * (2.0 * g0 / (h00 * d)) + (p1 - p0 * (h01 / h00)) * (2.0 * e / (d * schur))
         }
-        (Some((p0, g0, h00)), Some((p1, g1, h11))) => {
-            if h00 <= 0.0 {
-                return if h11 > 0.0 {
-                    p1 * (2.0 * g1 / (h11 * d))
-                } else {
-                    Vector3::zeros()
-                };
+    }
+}
+
+/// The free closest-point parameters of [`sliding`], reduced: `p = ΠG` of each, its rate `g`
+/// and Hessian `h`; a parameter whose `h` is not positive moves nothing and is dropped. Two
+/// carry the Schur form `e = g₁ − h01 g₀/h00`, `schur` its complement regularised by 1e-12 of
+/// the diagonal: exact (to rounding) for axes more than about 1e-5 rad from parallel, bounded
+/// and continuous as they become parallel.
+enum Slide {
+    Held,
+    One {
+        p: Vector3<f64>,
+        g: f64,
+        h: f64,
+    },
+    Two {
+        p0: Vector3<f64>,
+        g0: f64,
+        h00: f64,
+        p1: Vector3<f64>,
+        h01: f64,
+        e: f64,
+        schur: f64,
+    },
+}
+
+impl Slide {
+    fn of(
+        nrm: &Vector3<f64>,
+        d: f64,
+        rdot: &Vector3<f64>,
+        free: &[Option<(Vector3<f64>, Vector3<f64>)>; 2],
+    ) -> Self {
+        let proj = |x: &Vector3<f64>| x - nrm * nrm.dot(x);
+        let prd = proj(rdot);
+        let term = |(g, gd): &(Vector3<f64>, Vector3<f64>)| {
+            let pg = proj(g);
+            (pg, prd.dot(g) / d + nrm.dot(gd), pg.norm_squared() / d)
+        };
+        let one = |(p, g, h): (Vector3<f64>, f64, f64)| {
+            if h > 0.0 {
+                Slide::One { p, g, h }
+            } else {
+                Slide::Held
             }
-            let h01 = p0.dot(&p1) / d;
-            let schur = (h11 - h01 * h01 / h00).max(0.0);
-            let e = g1 - h01 * g0 / h00;
-            // ∂e/∂ṙ = (ΠG₁ − h01/h00 ΠG₀)/d (H held: it does not depend on ṙ).
-            p0 * (2.0 * g0 / (h00 * d))
-                + (p1 - p0 * (h01 / h00)) * (2.0 * e / (d * (schur + 1e-12 * h11)))
+        };
+        match (free[0].as_ref().map(term), free[1].as_ref().map(term)) {
+            (None, None) => Slide::Held,
+            (Some(t), None) | (None, Some(t)) => one(t),
+            (Some((p0, g0, h00)), Some(t1)) => {
+                if h00 <= 0.0 {
+                    return one(t1);
+                }
+                let (p1, g1, h11) = t1;
+                let h01 = p0.dot(&p1) / d;
+                let schur = (h11 - h01 * h01 / h00).max(0.0) + 1e-12 * h11;
+                let e = g1 - h01 * g0 / h00;
+                Slide::Two {
+                    p0,
+                    g0,
+                    h00,
+                    p1,
+                    h01,
+                    e,
+                    schur,
+                }
+            }
         }
     }
 }
