@@ -9,9 +9,11 @@ cd "$(dirname "$0")/.."
 pip_install "maturin>=1.16,<2" pytest numpy pandas matplotlib pin
 cargo fmt --manifest-path python/Cargo.toml -- --check
 # Share the workspace's target directory, so that the crates' dependencies build once.
+start=$SECONDS
 CARGO_TARGET_DIR="$PWD/target" PATH="$AIAUV_VENV/bin:$PATH" pip_install --force-reinstall --no-deps ./python
-# The CLI the tests compare against.
-cargo build -q -p aiauv-cli
+echo "test-python.sh: the package built and installed in $((SECONDS - start)) s"
+# The CLI the tests compare against (the optimised test profile, as `cargo test` builds it).
+cargo build -q -p aiauv-cli --profile test
 AIAUV_CLI="${AIAUV_CLI:-$PWD/target/debug/aiauv}" "$PY" -m pytest -q -s -p no:cacheprovider python/tests
 # The examples run (without a display).
 for ex in python/examples/*.py; do

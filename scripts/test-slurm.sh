@@ -28,7 +28,7 @@ for port in 6817 6818; do
 done
 BIN=${1:-target/debug/aiauv}
 if [ ! -x "$BIN" ]; then
-  cargo build -q -p aiauv-cli
+  cargo build -q -p aiauv-cli --profile test
 fi
 BIN=$(realpath "$BIN")
 

@@ -8,11 +8,17 @@ cd "$(dirname "$0")/.."
 . scripts/python-env.sh
 pip_install pin numpy
 command -v g++ >/dev/null || { apt-get update -q && apt-get install -y -q g++; }  # the C ABI tests from C++ (aiauv-capi/tests/cpp.rs)
+start=$SECONDS
 cargo test --workspace
-cargo build -q -p aiauv-cli
+echo "test.sh: cargo test $((SECONDS - start)) s"
+# The CLI of the checks below: the optimised test profile, whose build `cargo test` just made
+# (a `dev` build would compile every workspace crate again, unoptimised).
+cargo build -q -p aiauv-cli --profile test
 "$PY" scripts/check_pinocchio.py target/debug/aiauv
 "$PY" scripts/check_pinocchio.py target/debug/aiauv scenarios/four-link.toml
 bash scripts/test-slurm.sh target/debug/aiauv
+start=$SECONDS
 bash scripts/test-python.sh
+echo "test-python.sh: $((SECONDS - start)) s"
 # The HTML report in headless Chromium and the MJCF export in MuJoCo.
 bash scripts/test-report.sh

@@ -69,7 +69,7 @@ def test_full_run_overhead(cli):
 
     py_run = best_of(from_python, 3)
     inner = r.summary["timing"]["wall_time_s"]
-    # A debug build of the CLI is ~50x slower than a release build: time it once.
+    # A build in target/debug (dev or the test profile) is slower than a release build: time it once.
     build = pathlib.Path(cli).parent.name
     with tempfile.TemporaryDirectory() as d:
         cli_run = best_of(
@@ -82,6 +82,6 @@ def test_full_run_overhead(cli):
         )
     print(
         f"case 2 run: {py_run:.3f} s from Python (Rust run inside: {inner:.3f} s), "
-        f"{cli_run:.3f} s with the CLI ({build} build)"
+        f"{cli_run:.3f} s with the CLI (target/{build})"
     )
     assert py_run - inner < RUN_OVERHEAD_BOUND_S
