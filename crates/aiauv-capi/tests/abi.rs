@@ -7,7 +7,7 @@ use std::ffi::CStr;
 use std::ptr;
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 /// A controller of a built-in at `rate` Hz from ξ(0) = `xi0` (no search).
 fn controller(name: &CStr, rate: f64, xi0: &[f64]) -> *mut AiauvController {
@@ -170,7 +170,7 @@ fn update_through_the_abi_is_the_controllers_own_bit_for_bit() {
 fn update_allocates_nothing_when_it_succeeds_or_refuses() {
     // The counter sees an allocation when there is one.
     assert_eq!(
-        alloc_counter::count(|| drop(std::hint::black_box(vec![1u8]))),
+        test_support::count(|| drop(std::hint::black_box(vec![1u8]))),
         1
     );
     for name in [c"paper-case2", c"obstacle-pipe-filter"] {
@@ -202,7 +202,7 @@ fn update_allocates_nothing_when_it_succeeds_or_refuses() {
             AiauvFilterReport::default(),
         );
         let mut statuses = Vec::with_capacity(6 * 200);
-        let n = alloc_counter::count(|| {
+        let n = test_support::count(|| {
             for k in 1..200 {
                 let t = k as f64 * 2e-3;
                 // SAFETY: as above.

@@ -11,16 +11,11 @@ use clarabel::solver::{
 };
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
+    // This file's own mixing of the seed into the state (its draws kept).
+    test_support::lcg_from_state(seed.wrapping_mul(6364136223846793005).wrapping_add(1))
 }
 
 const M: usize = 7;
@@ -221,7 +216,7 @@ fn allocating_allocates_nothing_and_bad_input_is_an_error() {
     );
     a.allocate(&b, &small).unwrap();
     a.allocate(&b, &big).unwrap();
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         a.allocate(&b, &small).unwrap();
         a.allocate(&b, &big).unwrap();
     });

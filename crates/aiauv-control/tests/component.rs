@@ -6,7 +6,7 @@ use aiauv_control::{
 };
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 fn config(dt: f64, xi: XiIntegrator) -> ControllerConfig {
     ControllerConfig {
@@ -21,7 +21,7 @@ use fixtures::near_goal;
 fn update_allocates_nothing() {
     // The counter sees an allocation when there is one.
     assert_eq!(
-        alloc_counter::count(|| drop(std::hint::black_box(vec![1u8]))),
+        test_support::count(|| drop(std::hint::black_box(vec![1u8]))),
         1
     );
     for cfg in [
@@ -33,7 +33,7 @@ fn update_allocates_nothing() {
         c.set_xi(&xi).unwrap();
         let m = Measurement::joints(&q, &qdot);
         c.update(0.0, &m).unwrap();
-        let n = alloc_counter::count(|| {
+        let n = test_support::count(|| {
             for k in 1..200 {
                 c.update(k as f64 * 1e-3, &m).unwrap();
                 c.certificate().unwrap();

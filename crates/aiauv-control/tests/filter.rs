@@ -6,7 +6,7 @@ use aiauv_control::{Controller, ControllerConfig, MarginId, Measurement, fixture
 use aiauv_model::Chain;
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 fn state(s: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let f = |i: usize, a: f64| ((s * 5 + i * 3) as f64 * a).sin();
@@ -282,7 +282,7 @@ fn torque_rows_keep_the_commanded_torques_within_their_limits() {
         assert!(t.abs() <= 30.0 + report.slack[2] + 1e-9, "{tau:?}");
     }
     assert!(report.change > 1.0 && report.active_rows > 0, "{report:?}");
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for k in 1..50 {
             c.update(k as f64 * 1e-3, &m).unwrap();
         }
@@ -673,7 +673,7 @@ fn thruster_inputs_stay_within_their_limits_and_allocate_nothing() {
     let thrust = near.thrust().to_vec();
     assert!(thrust.iter().any(|f| f.abs() > 1e-3), "{thrust:?}");
     assert!(thrust.iter().all(|f| f.abs() <= 20.0 + 1e-9), "{thrust:?}");
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for k in 1..50 {
             near.update(k as f64 * 1e-3, &m).unwrap();
         }
@@ -823,7 +823,7 @@ fn the_screen_and_warm_starts_leave_the_commands_unchanged() {
             obstacles: &obstacles,
             ..Measurement::joints(&q, &qdot)
         };
-        let allocations = alloc_counter::count(|| {
+        let allocations = test_support::count(|| {
             for k in 0..20 {
                 fast.update(0.3 + k as f64 * 1e-3, &m).unwrap();
             }

@@ -10,16 +10,11 @@ use aiauv_model::{Dynamics, Vehicle};
 use nalgebra::Vector3;
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(7);
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
+    // This file's own mixing of the seed into the state (its draws kept).
+    test_support::lcg_from_state(seed.wrapping_mul(6364136223846793005).wrapping_add(7))
 }
 
 fn chain() -> aiauv_model::Chain {
@@ -277,7 +272,7 @@ fn station_keeping_update_allocates_nothing_and_respects_the_limits() {
         let mut c = Controller::new(cfg, &[]).unwrap();
         let m = off_hold(&q, &qdot);
         c.update(0.0, &m).unwrap();
-        let n = alloc_counter::count(|| {
+        let n = test_support::count(|| {
             for k in 1..20 {
                 c.update(k as f64 * 1e-3, &m).unwrap();
             }

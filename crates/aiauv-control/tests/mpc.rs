@@ -12,7 +12,7 @@ use aiauv_model::geometry::{Shape, link_contact};
 use nalgebra::Vector3;
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 const QDOT: [f64; 8] = [0.3, -0.2, 0.25, 0.2, -0.3, 0.2, 0.4, 0.1];
 
@@ -449,7 +449,7 @@ fn an_update_with_the_mpc_allocates_nothing() {
     };
     c.update(0.0, &m).unwrap();
     let mut rows = 0;
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for k in 1..30 {
             c.update(k as f64 * 1e-3, &m).unwrap();
             rows = rows.max(c.mpc_report().unwrap().rows);

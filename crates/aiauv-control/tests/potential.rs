@@ -11,7 +11,7 @@ use aiauv_model::{Chain, ChainPose};
 use nalgebra::{Matrix3, Vector3};
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 /// Case 2's weights among `ball` (capsule links), the base shifted and turned.
 fn weights(ball: Shape) -> aiauv_control::BarrierWeights {
@@ -217,7 +217,7 @@ fn an_update_with_the_field_adds_its_command_and_allocates_nothing() {
     for i in 0..8 {
         assert_eq!(c.u_star()[i], plain.u_star()[i]);
     }
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for k in 1..50 {
             c.update(k as f64 * 1e-3, &m).unwrap();
         }

@@ -4,20 +4,9 @@
 use aiauv_control::qp::{DenseQp, QpError};
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
-/// A seeded uniform stream on [-1, 1).
-fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
+use test_support::lcg;
 
 /// A filter-shaped program: 8 inputs near a nominal u*, 3 slacks with weights `rho`, `rows`
 /// barrier rows `g u + s_class ≥ b` (each in one of three classes), and `s ≥ 0`. Always feasible.
@@ -141,10 +130,10 @@ fn solving_allocates_nothing() {
     let mut qp = DenseQp::new(11, 80);
     qp.solve(&p.h, &p.f, &p.g, &p.b).unwrap();
     assert_eq!(
-        alloc_counter::count(|| drop(std::hint::black_box(vec![1u8]))),
+        test_support::count(|| drop(std::hint::black_box(vec![1u8]))),
         1
     );
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for _ in 0..20 {
             qp.solve(&p.h, &p.f, &p.g, &p.b).unwrap();
         }
@@ -324,7 +313,7 @@ fn warm_solving_allocates_nothing() {
     qp.solve(&p.h, &p.f, &p.g, &p.b).unwrap();
     let guess = qp.active_rows().to_vec();
     qp.solve_warm(&p.h, &p.f, &p.g, &p.b, &guess).unwrap();
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for _ in 0..20 {
             qp.solve_warm(&p.h, &p.f, &p.g, &p.b, &guess).unwrap();
         }

@@ -9,13 +9,8 @@ use nalgebra::Vector3;
 
 /// A reproducible value in [−1, 1).
 fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
+    // This file's own mixing of the seed into the state (its draws kept).
+    test_support::lcg_from_state(seed.wrapping_mul(6364136223846793005).wrapping_add(1))
 }
 
 /// `ζ̇ = θ (ζ̇̂ + c + d) − c − θδ d` (θ = 1/μ, `c = M̂⁻¹Ĉζ`, `d = M̂⁻¹D̂ζ`): the plant's

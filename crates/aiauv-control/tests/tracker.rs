@@ -10,7 +10,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 fn unit<R: Rng>(r: &mut R) -> f64 {
     (r.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
@@ -353,12 +353,12 @@ fn bad_settings_are_typed_errors_naming_the_field() {
 #[test]
 fn update_and_predict_allocate_nothing() {
     assert_eq!(
-        alloc_counter::count(|| drop(std::hint::black_box(vec![1u8]))),
+        test_support::count(|| drop(std::hint::black_box(vec![1u8]))),
         1
     );
     let mut tr = Tracker::new(cfg(4, 0.01, 1e-3, 1.0)).unwrap();
     let mut acc = 0.0;
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for k in 0..200 {
             let t = 0.1 * k as f64;
             for id in 0..4 {

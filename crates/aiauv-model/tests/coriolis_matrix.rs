@@ -10,17 +10,7 @@ use aiauv_model::spatial::ad;
 use aiauv_model::{Dynamics, Effects, Vehicle};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
-fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
+use test_support::lcg;
 
 struct State {
     quat: [f64; 4],

@@ -16,13 +16,8 @@ const DOF: usize = 14;
 const DIM: usize = 7 + N + DOF;
 
 fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
+    // This file's own mixing of the seed into the state (its draws kept).
+    test_support::lcg_from_state(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1)
 }
 
 fn unit_quat(r: &mut impl FnMut() -> f64) -> [f64; 4] {

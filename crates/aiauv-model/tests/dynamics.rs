@@ -5,17 +5,7 @@ use aiauv_model::{Dynamics, Effects, Hydro, Link, Vehicle};
 use nalgebra::{DMatrix, DVector, SymmetricEigen, Vector3, Vector6};
 use proptest::prelude::*;
 
-fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
+use test_support::lcg;
 
 #[derive(Debug, Clone)]
 struct State {

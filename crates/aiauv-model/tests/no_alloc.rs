@@ -1,7 +1,7 @@
 //! One evaluation of every term of (37) and the forward dynamics allocate nothing.
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 #[test]
 fn evaluate_and_forward_allocate_nothing() {
@@ -15,7 +15,7 @@ fn evaluate_and_forward_allocate_nothing() {
     let mut b = [0.0; 14 * 7];
     let mut c = [0.0; 14 * 14];
     d.evaluate(&quat, &q, &zeta);
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for _ in 0..50 {
             d.evaluate(&quat, &q, &zeta);
             d.forward(&tau, &mut acc).unwrap();
@@ -43,7 +43,7 @@ fn evaluation_in_a_current_allocates_nothing() {
     };
     let (quat, q, zeta, tau) = ([0.9, 0.1, -0.3, 0.2], [0.3; 8], [0.1; 14], [1.0; 14]);
     let mut acc = [0.0; 14];
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for k in 0..50 {
             let at = current.at(0.7 * k as f64, -3.0, 0.1);
             d.evaluate_in_current(&quat, &q, &zeta, &at);

@@ -5,7 +5,7 @@ use aiauv_sim::ode::{Method, OdeSystem, Stepper};
 use aiauv_sim::{Scenario, XiMode, prepare};
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 fn xi_0(p: &aiauv_sim::Prepared) -> Vec<f64> {
     let XiMode::Search { from, .. } = p.xi.clone() else {
@@ -20,13 +20,13 @@ fn controller_evaluation_and_integration_steps_allocate_nothing() {
     let xi = xi_0(&p);
     let x = p.x0();
     p.game.evaluate(&x, &xi).unwrap();
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for _ in 0..100 {
             p.game.evaluate(&x, &xi).unwrap();
         }
     });
     assert_eq!(n, 0, "controller evaluation allocated");
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for _ in 0..100 {
             p.game.certify(&x, &xi).unwrap();
         }
@@ -46,7 +46,7 @@ fn controller_evaluation_and_integration_steps_allocate_nothing() {
         let mut stepper = Stepper::new(method, 0.0, &y, 1e-4);
         stepper.step(&mut sys, 30.0).unwrap();
         let mut out = vec![0.0; y.len()];
-        let n = alloc_counter::count(|| {
+        let n = test_support::count(|| {
             for _ in 0..50 {
                 stepper.step(&mut sys, 30.0).unwrap();
                 stepper.interpolate(0.5 * (stepper.t_prev() + stepper.t()), &mut out);
@@ -104,7 +104,7 @@ fn continuous_loop_on_the_aiauv_allocates_nothing() {
         let y = sys.initial_state(&p.q0, &p.qdot0, &xi);
         let mut dy = vec![0.0; y.len()];
         sys.rhs(0.0, &y, &mut dy).unwrap();
-        let n = alloc_counter::count(|| {
+        let n = test_support::count(|| {
             for k in 0..50 {
                 sys.rhs(0.1 + 0.3 * k as f64, &y, &mut dy).unwrap();
             }
@@ -159,7 +159,7 @@ fn held_loop_with_hardware_allocates_nothing() {
         stepper.reset(t, &y, period);
         stepper.step(&mut sys, t + period).unwrap();
     }
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for k in 40..80 {
             let t = k as f64 * period;
             y.copy_from_slice(stepper.y());
@@ -202,7 +202,7 @@ fn held_loop_with_perception_allocates_nothing() {
     // allocates what the first call without a warm-up does (the controller's first update),
     // nothing more.
     let mut fresh = sys.clone();
-    let n0 = alloc_counter::count(|| fresh.call(0.0, &y0).unwrap());
+    let n0 = test_support::count(|| fresh.call(0.0, &y0).unwrap());
     let primed = fresh.perception().unwrap().detections();
     assert!(primed >= 5, "{primed} detections");
     let blind = HeldLoop::new(
@@ -221,7 +221,7 @@ fn held_loop_with_perception_allocates_nothing() {
     .unwrap();
     // A clone as well (clones of the controller's buffers may grow at their first use).
     let mut blind = blind.clone();
-    let n_blind = alloc_counter::count(|| blind.call(0.0, &y0).unwrap());
+    let n_blind = test_support::count(|| blind.call(0.0, &y0).unwrap());
     assert_eq!(n0, n_blind, "the warm-up of the perception allocated");
     let mut stepper = Stepper::new(Method::Rk4 { h: period }, 0.0, &y0, 0.0);
     stepper.set_lazy_stop(true);
@@ -236,7 +236,7 @@ fn held_loop_with_perception_allocates_nothing() {
     }
     let fused = sys.perception().unwrap().detections();
     assert!(fused > 0);
-    let n = alloc_counter::count(|| {
+    let n = test_support::count(|| {
         for k in 40..120 {
             let t = k as f64 * period;
             y.copy_from_slice(stepper.y());

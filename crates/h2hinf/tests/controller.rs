@@ -6,7 +6,7 @@ use h2hinf::{Certificate, GameController, H2HinfError, StateWeights, WeightBlock
 use proptest::prelude::*;
 
 fn random_point(n: usize, seed: u64, scale: f64) -> (Vec<f64>, Vec<f64>) {
-    let mut r = common::lcg(seed);
+    let mut r = test_support::lcg(seed);
     let x = (0..2 * n).map(|_| scale * r()).collect();
     let xi = (0..2 * n).map(|_| scale * r()).collect();
     (x, xi)
@@ -38,7 +38,7 @@ fn test_weights_pullback_matches_finite_difference() {
     let (x, _) = random_point(n, 3, 0.8);
     let mut cache = w.new_cache();
     let mut out = WeightBlocks::zeros(n);
-    let mut r = common::lcg(9);
+    let mut r = test_support::lcg(9);
     let mut cot = WeightBlocks::zeros(n);
     for b in [&mut cot.q1, &mut cot.q2] {
         for v in b

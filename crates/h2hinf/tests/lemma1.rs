@@ -37,12 +37,12 @@ proptest! {
         seed in any::<u64>(),
     ) {
         let d = design(n, gamma, b1, b2);
-        let mut r = common::lcg(seed);
+        let mut r = test_support::lcg(seed);
         // q11, q22 in [0, 50] (barrier weights are large), |q12| < sqrt(b1 b2) and q12² ≤ q11 q22.
         let mut draw = |_: usize, _: usize| 25.0 * (1.0 + r());
         let mut q1 = blocks(n, &mut draw);
         let mut q2 = blocks(n, &mut draw);
-        let mut r2 = common::lcg(seed ^ 0xabc);
+        let mut r2 = test_support::lcg(seed ^ 0xabc);
         for q in [&mut q1, &mut q2] {
             for k in 0..n {
                 let cap = (b1 * b2).sqrt().min((q.q11[k] * q.q22[k]).sqrt());

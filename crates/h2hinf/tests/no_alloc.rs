@@ -2,7 +2,7 @@
 mod common;
 
 #[global_allocator]
-static A: alloc_counter::Counting = alloc_counter::Counting;
+static A: test_support::Counting = test_support::Counting;
 
 #[test]
 fn evaluate_and_certify_allocate_nothing() {
@@ -13,7 +13,7 @@ fn evaluate_and_certify_allocate_nothing() {
     let x: Vec<f64> = (0..2 * n).map(|i| 0.1 * i as f64).collect();
     let xi: Vec<f64> = (0..2 * n).map(|i| -0.05 * i as f64).collect();
     c.evaluate(&x, &xi).unwrap();
-    let allocs = alloc_counter::count(|| {
+    let allocs = test_support::count(|| {
         for _ in 0..100 {
             c.evaluate(&x, &xi).unwrap();
             c.certify(&x, &xi).unwrap();
@@ -28,7 +28,7 @@ fn evaluate_and_certify_allocate_nothing() {
     let mut c =
         h2hinf::GameController::new(common::paper_design(n), h2hinf::ConstantWeights(w)).unwrap();
     c.evaluate(&x, &xi).unwrap();
-    let allocs = alloc_counter::count(|| {
+    let allocs = test_support::count(|| {
         for _ in 0..100 {
             c.evaluate(&x, &xi).unwrap();
             c.certify(&x, &xi).unwrap();

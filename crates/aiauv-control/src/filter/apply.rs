@@ -174,11 +174,6 @@ impl SafetyFilter {
         self.solves
     }
 
-    /// Iterations of the last call's last solve of the QP (rows forced, added or dropped).
-    pub fn qp_iterations(&self) -> usize {
-        self.program.iterations()
-    }
-
     /// QP iterations of the last [`SafetyFilter::apply`] in all: every solve of the hard and
     /// the relaxed program, warm attempts given up included (the call's QP work).
     pub fn qp_work(&self) -> usize {

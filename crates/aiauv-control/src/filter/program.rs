@@ -207,11 +207,6 @@ impl Program {
         self.warm_kept
     }
 
-    /// Iterations of the last solve of the hard program (rows added, forced or dropped).
-    pub fn iterations(&self) -> usize {
-        self.small.iterations()
-    }
-
     /// The inputs at the last solution.
     pub fn solution(&self) -> &[f64] {
         &self.z

@@ -209,11 +209,6 @@ impl HeldLoop {
             self.plant.set_thrust(&self.now.thrust);
         }
     }
-
-    /// The time the last command applied was computed for (plus the delay).
-    pub fn applied_at(&self) -> f64 {
-        self.now.at
-    }
 }
 
 impl OdeSystem for HeldLoop {

@@ -96,19 +96,6 @@ pub fn blocks(n: usize, mut f: impl FnMut(usize, usize) -> f64) -> BlockDiag {
     BlockDiag { q11, q12, q22 }
 }
 
-/// A deterministic pseudo-random sequence in [-1, 1] (tests need no RNG crate).
-pub fn lcg(seed: u64) -> impl FnMut() -> f64 {
-    let mut s = seed
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    move || {
-        s = s
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-}
-
 /// The paper's design with R1, R2 perturbed off the Kronecker form (dense products).
 pub fn dense_r_design(n: usize) -> Design {
     let bump = |m: DMatrix<f64>| {

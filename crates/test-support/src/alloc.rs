@@ -1,19 +1,4 @@
-//! A global allocator that counts allocations, for tests that prove a hot path allocates nothing.
-//!
-//! ```
-//! #[global_allocator]
-//! static A: alloc_counter::Counting = alloc_counter::Counting;
-//!
-//! fn main() {
-//!     let mut v = Vec::with_capacity(4);
-//!     // A hot path: pushes within the capacity allocate nothing.
-//!     let n = alloc_counter::count(|| v.extend_from_slice(&[1.0, 2.0]));
-//!     assert_eq!(n, 0);
-//!     // Growing past it does.
-//!     let m = alloc_counter::count(|| v.extend_from_slice(&[0.0; 8]));
-//!     assert_eq!(m, 1);
-//! }
-//! ```
+//! The counting global allocator.
 #![allow(unsafe_code)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
