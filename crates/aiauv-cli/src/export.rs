@@ -1,9 +1,14 @@
 //! `aiauv export`: the vehicle as URDF and MJCF, and our dynamics at random states for cross-checking
 //! against other tools.
 
+use crate::output;
+use crate::scenario_file::{emit, load};
 use aiauv_model::{Dynamics, Effects, Vehicle};
 use anyhow::Result;
+use clap::Subcommand;
 use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+use std::process::ExitCode;
 
 /// The scenario's joint limits, torque limits, barrier shape and obstacles, for the URDF and MJCF
 /// exports.
@@ -132,4 +137,82 @@ pub fn dynamics_at(mut vehicle: Vehicle, json: &str, rigid: bool) -> Result<Samp
         mass_matrix: d.m().to_vec(),
         zeta_dot,
     })
+}
+
+#[derive(Subcommand)]
+pub(crate) enum ExportKind {
+    /// The rigid part of the vehicle as URDF (load it with a free-flyer root joint).
+    Urdf {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+        /// Write to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// The rigid part of the vehicle as MJCF for MuJoCo (free joint at the base, joint limits,
+    /// barrier shapes as geoms, torque and thrust motors).
+    Mjcf {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+        /// Write to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Our mass matrix and forward dynamics at random states, as JSON (for cross-checks).
+    DynamicsSamples {
+        /// Built-in name or path of a TOML file.
+        scenario: String,
+        /// Number of states.
+        #[arg(long, default_value_t = 50)]
+        count: usize,
+        /// Seed of the states.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Rigid limit: no added mass, drag or restoring forces.
+        #[arg(long)]
+        rigid: bool,
+        /// One given state instead, as JSON: `{"quat": [w, x, y, z], "q": [...], "zeta": [...],
+        /// "tau": [...]}` (each optional: upright, joints at zero, at rest, no force).
+        #[arg(long)]
+        at: Option<String>,
+    },
+}
+
+pub(crate) fn command(what: ExportKind) -> Result<ExitCode> {
+    match what {
+        ExportKind::Urdf { scenario, out } => {
+            let s = load(&scenario)?;
+            let p = aiauv_sim::prepare(&s)?;
+            let text = aiauv_model::urdf::to_urdf_with(&p.vehicle, &s.name, &options(&p));
+            match out {
+                Some(path) => output::write_atomic(&path, text.as_bytes())?,
+                None => emit(&text)?,
+            }
+        }
+        ExportKind::Mjcf { scenario, out } => {
+            let s = load(&scenario)?;
+            let p = aiauv_sim::prepare(&s)?;
+            let text = aiauv_model::mjcf::to_mjcf(&p.vehicle, &s.name, &options(&p));
+            match out {
+                Some(path) => output::write_atomic(&path, text.as_bytes())?,
+                None => emit(&text)?,
+            }
+        }
+        ExportKind::DynamicsSamples {
+            scenario,
+            count,
+            seed,
+            rigid,
+            at,
+        } => {
+            let s = load(&scenario)?;
+            let p = aiauv_sim::prepare(&s)?;
+            let samples = match at {
+                Some(state) => vec![dynamics_at(p.vehicle, &state, rigid)?],
+                None => dynamics_samples(p.vehicle, count, seed, rigid)?,
+            };
+            emit(&format!("{}\n", serde_json::to_string(&samples)?))?;
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }

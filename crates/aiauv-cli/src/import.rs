@@ -2,10 +2,15 @@
 //! revolute joints about y or z, thrusters as frames; see [`aiauv_model::urdf_import`]) and whose
 //! other sections come from a template scenario, fitted to the vehicle's number of joints.
 
+use crate::output;
+use crate::scenario_file::{emit, load, read_scenario_file};
 use aiauv_model::urdf_import::{Imported, from_urdf};
 use aiauv_model::{JointAxis, Vehicle};
 use aiauv_sim::{PerJoint, ScalarOrMatrix, Scenario, ThrusterSpec, VehicleSpec};
 use anyhow::{Result, bail};
+use clap::Subcommand;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
 
 /// `v` with `n` entries: cut, or padded with its last entry (0 when empty).
 fn resized(v: &[f64], n: usize) -> Vec<f64> {
@@ -169,4 +174,45 @@ pub fn scenario_from_urdf(
         );
     }
     Ok((s, notes))
+}
+
+#[derive(Subcommand)]
+pub(crate) enum ImportKind {
+    /// A scenario whose vehicle is read from a URDF (a chain of cylinders along x, revolute
+    /// joints about y or z, thruster frames), the rest from a template scenario; prints its TOML.
+    Urdf {
+        /// The URDF file.
+        file: PathBuf,
+        /// The template for every section but the vehicle (built-in name or TOML file).
+        #[arg(long, default_value = "paper-case2")]
+        like: String,
+        /// The thrust limit (N) of thruster frames that carry none.
+        #[arg(long)]
+        max_thrust: Option<f64>,
+        /// Write to this file instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// `aiauv import urdf`: the scenario's TOML on standard output or in `out`, the notes on stderr.
+pub(crate) fn urdf_command(
+    file: &Path,
+    like: &str,
+    max_thrust: Option<f64>,
+    out: Option<&Path>,
+) -> Result<ExitCode> {
+    let text = read_scenario_file(file)?;
+    let template = load(like)?;
+    let shown = file.display().to_string();
+    let (s, notes) = scenario_from_urdf(&text, &shown, &template, max_thrust)?;
+    for n in &notes {
+        eprintln!("{shown}: note: {n}");
+    }
+    let toml = aiauv_sim::commented(&s.to_toml());
+    match out {
+        Some(path) => output::write_atomic(path, toml.as_bytes())?,
+        None => emit(&toml)?,
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -99,7 +99,7 @@ impl SlurmArgs {
             use std::os::unix::fs::PermissionsExt as _;
             std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755))?;
         }
-        crate::emit(&format!(
+        crate::scenario_file::emit(&format!(
             "wrote {} ({shards} array tasks of {runs} runs in all, then the merge)\nsubmit with: sbatch {} (from this directory: the paths in it are relative to it)\n",
             path.display(),
             path.display()

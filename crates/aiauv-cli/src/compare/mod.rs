@@ -7,10 +7,10 @@
 mod figure;
 mod page;
 
+use crate::filter_args::{FilterArgs, flag_words};
 use crate::outdir::{Origin, OutputDir};
 use crate::output::write_atomic;
 use crate::slurm::SlurmArgs;
-use crate::{FilterArgs, flag_words};
 use aiauv_sim::PerJoint;
 use aiauv_sim::compare::{
     AvoidMethod, CompareBatch, CompareError, CompareRun, CompareSpec, Journal, MARGIN_TOLERANCE,
@@ -103,7 +103,7 @@ pub struct ComparisonOptions {
     #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_MEMORY_MB)]
     max_memory_mb: f64,
     /// Run only these methods (comma-separated names; default: every one).
-    #[arg(long, value_delimiter = ',', value_parser = crate::avoid_method())]
+    #[arg(long, value_delimiter = ',', value_parser = crate::filter_args::avoid_method())]
     methods: Vec<AvoidMethod>,
     /// The world the scenes run in (as `run --world`), its seeds drawn per scene.
     #[arg(long, default_value_t = aiauv_sim::WorldPreset::Still)]
@@ -239,7 +239,7 @@ fn run(
     drop(journal);
     std::fs::remove_file(out.join(JOURNAL)).context("cannot remove the journal")?;
     dir.commit()?;
-    crate::emit(&md)?;
+    crate::scenario_file::emit(&md)?;
     Ok(ExitCode::SUCCESS)
 }
 
@@ -322,7 +322,7 @@ fn run_shard(
             );
         }
         let runs = read_journal(&file, &name)?;
-        crate::emit(&format!(
+        crate::scenario_file::emit(&format!(
             "{what}: done already ({} runs in {})\n",
             runs.len(),
             file.display()
@@ -349,7 +349,7 @@ fn run_shard(
     let text = format!("# {name}\n{}", runs_csv(&batch.runs));
     write_atomic(&file, text.as_bytes())?;
     std::fs::remove_file(&journal_path).context("cannot remove the shard's journal")?;
-    crate::emit(&format!(
+    crate::scenario_file::emit(&format!(
         "{what}: {} runs ({} from an earlier attempt) in {}\n",
         batch.runs.len(),
         done.len(),
@@ -362,7 +362,7 @@ fn run_shard(
 fn merge(dir: &Path) -> Result<ExitCode> {
     let (spec, runs) = merge_shards(dir)?;
     let md = write_outputs(&spec, &runs, dir)?;
-    crate::emit(&md)?;
+    crate::scenario_file::emit(&md)?;
     Ok(ExitCode::SUCCESS)
 }
 
