@@ -5,6 +5,7 @@
 //! that stopped on one. The inputs and torques, whose t ≈ 0 spike would flatten the rest, get a
 //! second panel zoomed on what follows the transient.
 
+mod frame;
 mod panel;
 
 use crate::output::temp_path;
