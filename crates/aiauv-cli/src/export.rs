@@ -1,8 +1,7 @@
 //! `aiauv export`: the vehicle as URDF and MJCF, and our dynamics at random states for cross-checking
 //! against other tools.
 
-use crate::output;
-use crate::scenario_file::{emit, load};
+use crate::scenario_file::{emit, emit_or_write, load};
 use aiauv_model::{Dynamics, Effects, Vehicle};
 use anyhow::Result;
 use clap::Subcommand;
@@ -184,19 +183,13 @@ pub(crate) fn command(what: ExportKind) -> Result<ExitCode> {
             let s = load(&scenario)?;
             let p = aiauv_sim::prepare(&s)?;
             let text = aiauv_model::urdf::to_urdf_with(&p.vehicle, &s.name, &options(&p));
-            match out {
-                Some(path) => output::write_atomic(&path, text.as_bytes())?,
-                None => emit(&text)?,
-            }
+            emit_or_write(&text, out.as_deref())?;
         }
         ExportKind::Mjcf { scenario, out } => {
             let s = load(&scenario)?;
             let p = aiauv_sim::prepare(&s)?;
             let text = aiauv_model::mjcf::to_mjcf(&p.vehicle, &s.name, &options(&p));
-            match out {
-                Some(path) => output::write_atomic(&path, text.as_bytes())?,
-                None => emit(&text)?,
-            }
+            emit_or_write(&text, out.as_deref())?;
         }
         ExportKind::DynamicsSamples {
             scenario,

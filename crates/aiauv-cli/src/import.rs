@@ -2,8 +2,7 @@
 //! revolute joints about y or z, thrusters as frames; see [`aiauv_model::urdf_import`]) and whose
 //! other sections come from a template scenario, fitted to the vehicle's number of joints.
 
-use crate::output;
-use crate::scenario_file::{emit, load, read_scenario_file};
+use crate::scenario_file::{emit_or_write, load, read_scenario_file};
 use aiauv_model::urdf_import::{Imported, from_urdf};
 use aiauv_model::{JointAxis, Vehicle};
 use aiauv_sim::{PerJoint, ScalarOrMatrix, Scenario, ThrusterSpec, VehicleSpec};
@@ -210,9 +209,6 @@ pub(crate) fn urdf_command(
         eprintln!("{shown}: note: {n}");
     }
     let toml = aiauv_sim::commented(&s.to_toml());
-    match out {
-        Some(path) => output::write_atomic(path, toml.as_bytes())?,
-        None => emit(&toml)?,
-    }
+    emit_or_write(&toml, out)?;
     Ok(ExitCode::SUCCESS)
 }

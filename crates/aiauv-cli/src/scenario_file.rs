@@ -45,6 +45,15 @@ pub(crate) fn read_scenario_file(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
+/// `text` into the file `out` (atomically), else to standard output: the `--out` of a command
+/// that prints by default.
+pub(crate) fn emit_or_write(text: &str, out: Option<&Path>) -> Result<()> {
+    match out {
+        Some(path) => crate::output::write_atomic(path, text.as_bytes()),
+        None => emit(text),
+    }
+}
+
 /// Writes `text` to standard output (a closed pipe is reported as an I/O error, which `main`
 /// ends quietly).
 pub(crate) fn emit(text: &str) -> Result<()> {
