@@ -862,6 +862,36 @@ fn the_screen_and_warm_starts_leave_the_commands_unchanged() {
     );
 }
 
+/// One case of the obstacle-row tests: a link shape, a state `(q, q̇)`, its pose and an obstacle
+/// centre.
+type LinkCase = (
+    aiauv_model::LinkShape,
+    Vec<f64>,
+    Vec<f64>,
+    aiauv_model::ChainPose,
+    nalgebra::Vector3<f64>,
+);
+
+/// The obstacle-row tests' cases: both link shapes at four states, each with its pose and an
+/// obstacle centre beside link 3 + s.
+fn beside_a_link(chain: &Chain) -> Vec<LinkCase> {
+    let mut cases = Vec::new();
+    for shape in [
+        aiauv_model::LinkShape::Capsule,
+        aiauv_model::LinkShape::Sphere,
+    ] {
+        for s in 0..4 {
+            let (q, qdot, _) = state(s);
+            let mut pose = chain.new_pose();
+            chain.pose_into(&q, &mut pose);
+            let centre =
+                pose.origins[3 + s] + nalgebra::Vector3::new(0.05, 0.25, -0.1 + 0.05 * s as f64);
+            cases.push((shape, q, qdot, pose, centre));
+        }
+    }
+    cases
+}
+
 /// The obstacle rows `(link, a_h, b)` of a filter with α = `alpha`, no clearance and no α
 /// raise, at `(q, q̇)` (pose `pose`), a fixed base twist and the one obstacle of `w` moving at
 /// `v` with the velocity error bound `error`.
@@ -922,56 +952,46 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
     let chain = Chain::paper();
     let v_hat = Vector3::new(0.05, -0.1, 0.02);
     let mut checked = 0;
-    for shape in [
-        aiauv_model::LinkShape::Capsule,
-        aiauv_model::LinkShape::Sphere,
-    ] {
-        for s in 0..4 {
-            let (q, qdot, _) = state(s);
-            let mut pose = chain.new_pose();
-            chain.pose_into(&q, &mut pose);
-            let link = 3 + s;
-            let centre = pose.origins[link] + Vector3::new(0.05, 0.25, -0.1 + 0.05 * s as f64);
-            let weights = |radius: f64| {
-                watching(
-                    shape,
-                    Vector3::zeros(),
-                    Matrix3::identity(),
-                    Shape::Sphere { centre, radius },
-                )
-            };
-            let rows = |w: &aiauv_control::BarrierWeights, v: Vector3<f64>| {
-                obstacle_rows(w, (&q, &qdot, &pose), alpha, v, 0.0)
-            };
-            let radius = 0.06;
-            let grown = weights(radius + t_v * delta);
-            let off = weights(radius + 1.01 * t_v * delta);
-            let own = weights(radius);
-            let inflated = rows(&grown, v_hat);
-            let mis = rows(&off, v_hat);
-            assert!(!inflated.is_empty());
-            for ((l, a, b), (_, _, b_off)) in inflated.iter().zip(&mis) {
-                let (ca, cb, r) = own.obstacles.link_core(&chain, &pose, &own.context, *l);
-                let n = link_contact(&ca, &cb, r, &own.context.obstacles[0]).normal;
-                let worst = rows(&own, v_hat + n * delta);
-                let (_, a_w, b_w) = worst.iter().find(|r| r.0 == *l).unwrap();
-                let scale = 1.0 + b.abs();
-                assert!((b - b_w).abs() <= 1e-12 * scale, "link {l}: {b} vs {b_w}");
-                for (x, y) in a.iter().zip(a_w) {
-                    assert!(
-                        (x - y).abs() <= 1e-12 * (1.0 + x.abs()),
-                        "link {l}: {x} vs {y}"
-                    );
-                }
-                // ρ_v 1 % too large lowers the row's bound by α₁α₂ · 0.01 ρ_v.
-                let expect = alpha[0] * alpha[1] * 0.01 * t_v * delta;
+    for (shape, q, qdot, pose, centre) in beside_a_link(&chain) {
+        let weights = |radius: f64| {
+            watching(
+                shape,
+                Vector3::zeros(),
+                Matrix3::identity(),
+                Shape::Sphere { centre, radius },
+            )
+        };
+        let rows = |w: &aiauv_control::BarrierWeights, v: Vector3<f64>| {
+            obstacle_rows(w, (&q, &qdot, &pose), alpha, v, 0.0)
+        };
+        let radius = 0.06;
+        let grown = weights(radius + t_v * delta);
+        let off = weights(radius + 1.01 * t_v * delta);
+        let own = weights(radius);
+        let inflated = rows(&grown, v_hat);
+        let mis = rows(&off, v_hat);
+        assert!(!inflated.is_empty());
+        for ((l, a, b), (_, _, b_off)) in inflated.iter().zip(&mis) {
+            let (ca, cb, r) = own.obstacles.link_core(&chain, &pose, &own.context, *l);
+            let n = link_contact(&ca, &cb, r, &own.context.obstacles[0]).normal;
+            let worst = rows(&own, v_hat + n * delta);
+            let (_, a_w, b_w) = worst.iter().find(|r| r.0 == *l).unwrap();
+            let scale = 1.0 + b.abs();
+            assert!((b - b_w).abs() <= 1e-12 * scale, "link {l}: {b} vs {b_w}");
+            for (x, y) in a.iter().zip(a_w) {
                 assert!(
-                    ((b_off - b) - expect).abs() < 1e-9,
-                    "{} vs {expect}",
-                    b_off - b
+                    (x - y).abs() <= 1e-12 * (1.0 + x.abs()),
+                    "link {l}: {x} vs {y}"
                 );
-                checked += 1;
             }
+            // ρ_v 1 % too large lowers the row's bound by α₁α₂ · 0.01 ρ_v.
+            let expect = alpha[0] * alpha[1] * 0.01 * t_v * delta;
+            assert!(
+                ((b_off - b) - expect).abs() < 1e-9,
+                "{} vs {expect}",
+                b_off - b
+            );
+            checked += 1;
         }
     }
     assert!(checked >= 8, "{checked} rows");
@@ -991,96 +1011,86 @@ fn the_velocity_error_bound_covers_every_tangential_velocity_in_its_ball() {
     let v_hat = Vector3::new(0.05, -0.1, 0.02);
     let delta = 0.08;
     let (mut checked, mut moved) = (0, 0.0f64);
-    for shape in [
-        aiauv_model::LinkShape::Capsule,
-        aiauv_model::LinkShape::Sphere,
-    ] {
-        for s in 0..4 {
-            let (q, qdot, _) = state(s);
-            let mut pose = chain.new_pose();
-            chain.pose_into(&q, &mut pose);
-            let link = 3 + s;
-            let centre = pose.origins[link] + Vector3::new(0.05, 0.25, -0.1 + 0.05 * s as f64);
-            for obstacle in [
-                Shape::Sphere {
-                    centre,
-                    radius: 0.06,
-                },
-                Shape::Capsule {
-                    a: centre - Vector3::new(0.0, 0.0, 0.3),
-                    b: centre + Vector3::new(0.1, 0.0, 0.3),
-                    radius: 0.05,
-                },
-            ] {
-                let w = watching(shape, Vector3::zeros(), Matrix3::identity(), obstacle);
-                let rows = |v: Vector3<f64>, error: f64| {
-                    obstacle_rows(
-                        &w,
-                        (&q, &qdot, &pose),
-                        FilterConfig::DEFAULT_ALPHA,
-                        v,
-                        error,
-                    )
+    for (shape, q, qdot, pose, centre) in beside_a_link(&chain) {
+        for obstacle in [
+            Shape::Sphere {
+                centre,
+                radius: 0.06,
+            },
+            Shape::Capsule {
+                a: centre - Vector3::new(0.0, 0.0, 0.3),
+                b: centre + Vector3::new(0.1, 0.0, 0.3),
+                radius: 0.05,
+            },
+        ] {
+            let w = watching(shape, Vector3::zeros(), Matrix3::identity(), obstacle);
+            let rows = |v: Vector3<f64>, error: f64| {
+                obstacle_rows(
+                    &w,
+                    (&q, &qdot, &pose),
+                    FilterConfig::DEFAULT_ALPHA,
+                    v,
+                    error,
+                )
+            };
+            let bounded = rows(v_hat, delta);
+            assert!(!bounded.is_empty());
+            let exact = rows(v_hat, 0.0);
+            for ((l, a, b), (_, a0, b0)) in bounded.iter().zip(&exact) {
+                let (ca, cb, r) = w.obstacles.link_core(&chain, &pose, &w.context, *l);
+                let c = link_contact(&ca, &cb, r, &w.context.obstacles[0]);
+                let radius = match obstacle {
+                    Shape::Sphere { radius, .. } | Shape::Capsule { radius, .. } => radius,
+                    Shape::HalfSpace { .. } => unreachable!(),
                 };
-                let bounded = rows(v_hat, delta);
-                assert!(!bounded.is_empty());
-                let exact = rows(v_hat, 0.0);
-                for ((l, a, b), (_, a0, b0)) in bounded.iter().zip(&exact) {
-                    let (ca, cb, r) = w.obstacles.link_core(&chain, &pose, &w.context, *l);
-                    let c = link_contact(&ca, &cb, r, &w.context.obstacles[0]);
-                    let radius = match obstacle {
-                        Shape::Sphere { radius, .. } | Shape::Capsule { radius, .. } => radius,
-                        Shape::HalfSpace { .. } => unreachable!(),
-                    };
-                    let d = c.clearance + r + radius;
-                    let n = c.normal;
-                    let t1 = n.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
-                    let t2 = n.cross(&t1);
-                    let true_b = |theta: f64, size: f64| {
-                        let dv = (t1 * theta.cos() + t2 * theta.sin()) * size;
-                        let got = rows(v_hat + dv, 0.0);
-                        let (_, a_t, b_t) = got.iter().find(|x| x.0 == *l).unwrap().clone();
-                        for (x, y) in a_t.iter().zip(a) {
-                            assert!((x - y).abs() <= 1e-12 * (1.0 + x.abs()), "link {l}");
-                        }
-                        b_t
-                    };
-                    let scale = 1.0 + b.abs();
-                    let (mut worst, mut at) = (f64::NEG_INFINITY, 0.0);
-                    for k in 0..72 {
-                        let theta = k as f64 * std::f64::consts::TAU / 72.0;
-                        for size in [0.5 * delta, delta] {
-                            let bt = true_b(theta, size);
-                            assert!(bt <= b + 1e-12 * scale, "link {l}: {bt} above {b}");
-                            if size == delta && bt > worst {
-                                (worst, at) = (bt, theta);
-                            }
+                let d = c.clearance + r + radius;
+                let n = c.normal;
+                let t1 = n.cross(&Vector3::new(0.3, 0.5, 0.8)).normalize();
+                let t2 = n.cross(&t1);
+                let true_b = |theta: f64, size: f64| {
+                    let dv = (t1 * theta.cos() + t2 * theta.sin()) * size;
+                    let got = rows(v_hat + dv, 0.0);
+                    let (_, a_t, b_t) = got.iter().find(|x| x.0 == *l).unwrap().clone();
+                    for (x, y) in a_t.iter().zip(a) {
+                        assert!((x - y).abs() <= 1e-12 * (1.0 + x.abs()), "link {l}");
+                    }
+                    b_t
+                };
+                let scale = 1.0 + b.abs();
+                let (mut worst, mut at) = (f64::NEG_INFINITY, 0.0);
+                for k in 0..72 {
+                    let theta = k as f64 * std::f64::consts::TAU / 72.0;
+                    for size in [0.5 * delta, delta] {
+                        let bt = true_b(theta, size);
+                        assert!(bt <= b + 1e-12 * scale, "link {l}: {bt} above {b}");
+                        if size == delta && bt > worst {
+                            (worst, at) = (bt, theta);
                         }
                     }
-                    // Refined to the worst direction (the true b is smooth in θ).
-                    let (mut lo, mut hi) = (at - 0.1, at + 0.1);
-                    for _ in 0..60 {
-                        let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
-                        if true_b(m1, delta) < true_b(m2, delta) {
-                            lo = m1;
-                        } else {
-                            hi = m2;
-                        }
-                    }
-                    let worst = worst.max(true_b(0.5 * (lo + hi), delta));
-                    assert!(worst <= b + 1e-12 * scale, "link {l}");
-                    let gap = b - worst;
-                    assert!(
-                        gap <= delta * delta / d + 1e-12 * scale,
-                        "link {l}: {gap} past δ̄²/d = {}",
-                        delta * delta / d
-                    );
-                    // The bound is not void: it moved the row (by ‖∇κ_t‖δ̄ > 0).
-                    assert!(*b > *b0, "link {l}: {b} against {b0}");
-                    assert_eq!(a, a0);
-                    moved = moved.max(b - b0);
-                    checked += 1;
                 }
+                // Refined to the worst direction (the true b is smooth in θ).
+                let (mut lo, mut hi) = (at - 0.1, at + 0.1);
+                for _ in 0..60 {
+                    let (m1, m2) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                    if true_b(m1, delta) < true_b(m2, delta) {
+                        lo = m1;
+                    } else {
+                        hi = m2;
+                    }
+                }
+                let worst = worst.max(true_b(0.5 * (lo + hi), delta));
+                assert!(worst <= b + 1e-12 * scale, "link {l}");
+                let gap = b - worst;
+                assert!(
+                    gap <= delta * delta / d + 1e-12 * scale,
+                    "link {l}: {gap} past δ̄²/d = {}",
+                    delta * delta / d
+                );
+                // The bound is not void: it moved the row (by ‖∇κ_t‖δ̄ > 0).
+                assert!(*b > *b0, "link {l}: {b} against {b0}");
+                assert_eq!(a, a0);
+                moved = moved.max(b - b0);
+                checked += 1;
             }
         }
     }
