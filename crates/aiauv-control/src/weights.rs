@@ -7,7 +7,7 @@
 //! instant of the evaluation (set by the [`crate::Controller`] at every call).
 
 use aiauv_model::{
-    Chain, ChainPose, ObstacleBarrier, SelfCollision, WorldContext, joint_limit,
+    Chain, ChainPose, LinkCore, ObstacleBarrier, SelfCollision, WorldContext, joint_limit,
     joint_limit_derivative,
 };
 use h2hinf::{BlockDiag, StateWeights, WeightBlocks};
@@ -58,6 +58,9 @@ pub struct BarrierCache {
     pub go: f64,
     /// `∂g^o/∂q`.
     pub grad_go: Vec<f64>,
+    /// The obstacle-checked links' cores at the evaluated configuration, in the world
+    /// (left as they were when there are no obstacles).
+    pub cores: Vec<LinkCore>,
 }
 
 impl StateWeights for BarrierWeights {
@@ -77,6 +80,7 @@ impl StateWeights for BarrierWeights {
             dgl: vec![0.0; n],
             go: 0.0,
             grad_go: vec![0.0; n],
+            cores: vec![(Default::default(), Default::default(), 0.0); self.obstacles.links.len()],
         }
     }
 
@@ -121,13 +125,24 @@ impl BarrierWeights {
         self.chain.pose_into(&c.q, &mut c.pose);
         let grad_gc = derivatives.then_some(&mut c.grad_gc[..]);
         c.gc = self.collision.value_grad(&c.pose, grad_gc);
-        c.go = match (self.context.obstacles.is_empty(), derivatives) {
-            (true, _) => 0.0,
-            (false, true) => {
-                self.obstacles
-                    .value_grad(&self.chain, &c.pose, &self.context, &mut c.grad_go)
+        c.go = if self.context.obstacles.is_empty() {
+            0.0
+        } else {
+            let ctx = &self.context;
+            // Sized by `new_cache`; only a change of the checked links after it reallocates.
+            let links = self.obstacles.links.len();
+            if c.cores.len() != links {
+                c.cores
+                    .resize(links, (Default::default(), Default::default(), 0.0));
             }
-            (false, false) => self.obstacles.value(&self.chain, &c.pose, &self.context),
+            self.obstacles
+                .link_cores(&self.chain, &c.pose, ctx, &mut c.cores);
+            if derivatives {
+                self.obstacles
+                    .value_grad(&c.pose, ctx, &c.cores, &mut c.grad_go)
+            } else {
+                self.obstacles.value(ctx, &c.cores)
+            }
         };
         out.q1.copy_from(&self.q1);
         for i in 0..n {

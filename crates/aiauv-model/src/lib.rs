@@ -45,6 +45,6 @@ pub use current::{Current, CurrentAt};
 pub use dynamics::Dynamics;
 pub use error::ModelError;
 pub use feedback::FeedbackLinearisation;
-pub use obstacle_barrier::{ObstacleBarrier, WorldContext};
+pub use obstacle_barrier::{LinkCore, ObstacleBarrier, WorldContext};
 pub use paper::{PAPER_JOINT_AXES, PAPER_LINK_LENGTHS, PAPER_LINK_MASSES, PAPER_LINK_RADIUS};
 pub use vehicle::{Effects, Hydro, Link, Thruster, Vehicle};

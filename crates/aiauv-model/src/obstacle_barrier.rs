@@ -38,6 +38,10 @@ impl WorldContext {
     }
 }
 
+/// A link's core in the world: the two ends of its segment (one point twice for spheres) and
+/// its radius (m).
+pub type LinkCore = (Vector3<f64>, Vector3<f64>, f64);
+
 /// The obstacle barrier `g^o` over a set of links.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObstacleBarrier {
@@ -82,7 +86,7 @@ impl ObstacleBarrier {
         pose: &ChainPose,
         ctx: &WorldContext,
         j: usize,
-    ) -> (Vector3<f64>, Vector3<f64>, f64) {
+    ) -> LinkCore {
         let w = |p: Vector3<f64>| ctx.base_p + ctx.base_r * p;
         match self.shape {
             LinkShape::Sphere => {
@@ -108,30 +112,45 @@ impl ObstacleBarrier {
         }
     }
 
-    /// `g^o` alone: the value of [`ObstacleBarrier::value_grad`], without the gradient.
-    /// Allocates nothing.
-    pub fn value(&self, chain: &Chain, pose: &ChainPose, ctx: &WorldContext) -> f64 {
+    /// Every checked link's core ([`ObstacleBarrier::link_core`]) into `cores`, in the order of
+    /// [`ObstacleBarrier::links`]: what [`ObstacleBarrier::value`] and
+    /// [`ObstacleBarrier::value_grad`] read once per link instead of once per (obstacle, link).
+    pub fn link_cores(
+        &self,
+        chain: &Chain,
+        pose: &ChainPose,
+        ctx: &WorldContext,
+        cores: &mut [LinkCore],
+    ) {
+        assert_eq!(cores.len(), self.links.len(), "one core per checked link");
+        for (core, &j) in cores.iter_mut().zip(&self.links) {
+            *core = self.link_core(chain, pose, ctx, j);
+        }
+    }
+
+    /// `g^o` alone: the value of [`ObstacleBarrier::value_grad`], without the gradient, from the
+    /// links' cores at this pose ([`ObstacleBarrier::link_cores`]). Allocates nothing.
+    pub fn value(&self, ctx: &WorldContext, cores: &[LinkCore]) -> f64 {
         let mut g = 0.0;
         for (shape, &w) in ctx.obstacles.iter().zip(&self.weights) {
             if w == 0.0 {
                 continue;
             }
-            for &j in &self.links {
-                let (a, b, r) = self.link_core(chain, pose, ctx, j);
-                let m = link_contact(&a, &b, r, shape).clearance;
+            for (a, b, r) in cores {
+                let m = link_contact(a, b, *r, shape).clearance;
                 g += w / (m * m);
             }
         }
         g
     }
 
-    /// `g^o` and its gradient with respect to the joint angles (written into `grad`).
-    /// Allocates nothing.
+    /// `g^o` and its gradient with respect to the joint angles (written into `grad`), from the
+    /// links' cores at `pose` ([`ObstacleBarrier::link_cores`]). Allocates nothing.
     pub fn value_grad(
         &self,
-        chain: &Chain,
         pose: &ChainPose,
         ctx: &WorldContext,
+        cores: &[LinkCore],
         grad: &mut [f64],
     ) -> f64 {
         grad.iter_mut().for_each(|v| *v = 0.0);
@@ -140,9 +159,8 @@ impl ObstacleBarrier {
             if w == 0.0 {
                 continue;
             }
-            for &j in &self.links {
-                let (a, b, r) = self.link_core(chain, pose, ctx, j);
-                let c = link_contact(&a, &b, r, shape);
+            for (&j, (a, b, r)) in self.links.iter().zip(cores) {
+                let c = link_contact(a, b, *r, shape);
                 let m = c.clearance;
                 g += w / (m * m);
                 // ∂m/∂q_k = n · (a_k × (p - o_{k+1})) in the base frame, for the joints before link j.
