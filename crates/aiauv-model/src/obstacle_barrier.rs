@@ -104,9 +104,9 @@ impl ObstacleBarrier {
     /// Clearance of every (obstacle, link) pair into `out` (obstacle-major: `o * links + k`).
     pub fn clearances(&self, chain: &Chain, pose: &ChainPose, ctx: &WorldContext, out: &mut [f64]) {
         let nl = self.links.len();
-        for (o, shape) in ctx.obstacles.iter().enumerate() {
-            for (k, &j) in self.links.iter().enumerate() {
-                let (a, b, r) = self.link_core(chain, pose, ctx, j);
+        for (k, &j) in self.links.iter().enumerate() {
+            let (a, b, r) = self.link_core(chain, pose, ctx, j);
+            for (o, shape) in ctx.obstacles.iter().enumerate() {
                 out[o * nl + k] = link_contact(&a, &b, r, shape).clearance;
             }
         }
