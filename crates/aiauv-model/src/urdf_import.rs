@@ -207,77 +207,7 @@ pub fn from_urdf(
         .children()
         .filter(|c| c.has_tag_name("joint"))
         .collect();
-    let is_child = |l: &str| joints.iter().any(|j| link_of(*j, "child") == Some(l));
-    let roots: Vec<_> = links
-        .iter()
-        .filter(|l| l.attribute("name").is_some_and(|n| !is_child(n)))
-        .collect();
-    let [root] = roots[..] else {
-        return fail(
-            &doc,
-            Some(robot),
-            format!(
-                "the links must form one tree: {} links are nobody's child",
-                roots.len()
-            ),
-        );
-    };
-    let link_named = |n: &str| {
-        links
-            .iter()
-            .copied()
-            .find(|l| l.attribute("name") == Some(n))
-    };
-    // The chain: from the root along the moving joints.
-    let mut chain = vec![*root];
-    let mut moving = Vec::new();
-    loop {
-        let here = chain
-            .last()
-            .and_then(|l| l.attribute("name"))
-            .unwrap_or_default();
-        let next: Vec<Node<'_, '_>> = joints
-            .iter()
-            .copied()
-            .filter(|j| link_of(*j, "parent") == Some(here))
-            .filter(|j| matches!(j.attribute("type"), Some("revolute" | "continuous")))
-            .collect();
-        match next[..] {
-            [] => break,
-            [j] => {
-                let Some(c) = link_of(j, "child").and_then(link_named) else {
-                    return fail(&doc, Some(j), "the joint's child link is not in the file");
-                };
-                moving.push(j);
-                chain.push(c);
-            }
-            _ => {
-                return fail(
-                    &doc,
-                    Some(next[1]),
-                    format!(
-                        "link {here:?} has {} moving joints: the vehicle must be a chain",
-                        next.len()
-                    ),
-                );
-            }
-        }
-    }
-    if let Some(j) = joints.iter().find(|j| {
-        !matches!(
-            j.attribute("type"),
-            Some("revolute" | "continuous" | "fixed")
-        )
-    }) {
-        return fail(
-            &doc,
-            Some(*j),
-            format!(
-                "joint type {:?}: the vehicle's joints are revolute (thrusters fixed)",
-                j.attribute("type").unwrap_or("")
-            ),
-        );
-    }
+    let (chain, moving) = moving_chain(&doc, robot, &links, &joints)?;
     let mut out_links = Vec::new();
     let (mut axes, mut joint_limits, mut torque_limits, mut notes) =
         (vec![], vec![], vec![], vec![]);
@@ -294,102 +224,15 @@ pub fn from_urdf(
         };
         let length = match moving.get(i) {
             Some(j) => {
-                let (xyz, rot) = origin(&doc, *j)?;
-                if xyz.y.abs() > 1e-12
-                    || xyz.z.abs() > 1e-12
-                    || rot.angle() > 1e-12
-                    || !(xyz.x > 0.0)
-                {
-                    return fail(
-                        &doc,
-                        Some(*j),
-                        "the joint must sit on the parent's x axis at its far end: origin xyz=\"L 0 0\" (L > 0), rpy=\"0 0 0\"",
-                    );
-                }
-                let a = numbers(&doc, child(*j, "axis").unwrap_or(*j), "xyz", 3, 0.0)?;
-                axes.push(match a[..] {
-                    [x, y, z] if x == 0.0 && y == 1.0 && z == 0.0 => JointAxis::Y,
-                    [x, y, z] if x == 0.0 && y == 0.0 && z == 1.0 => JointAxis::Z,
-                    _ => {
-                        return fail(
-                            &doc,
-                            child(*j, "axis").or(Some(*j)),
-                            format!("axis {a:?}: the joints turn about y (0 1 0) or z (0 0 1)"),
-                        );
-                    }
-                });
-                let lim = child(*j, "limit");
-                let upper = lim
-                    .and_then(|n| n.attribute("upper"))
-                    .map(|_| number(&doc, lim.unwrap(), "upper"))
-                    .transpose()?;
-                let lower = lim
-                    .and_then(|n| n.attribute("lower"))
-                    .map(|_| number(&doc, lim.unwrap(), "lower"))
-                    .transpose()?;
-                if let (Some(u), Some(lo)) = (upper, lower)
-                    && (u + lo).abs() > 1e-12 * u.abs().max(1.0)
-                {
-                    return fail(
-                        &doc,
-                        lim,
-                        format!(
-                            "limits [{lo}, {u}]: the joint limits are symmetric (lower = −upper)"
-                        ),
-                    );
-                }
-                joint_limits.push(upper.filter(|_| j.attribute("type") == Some("revolute")));
-                let effort = lim
-                    .and_then(|n| n.attribute("effort"))
-                    .map(|_| number(&doc, lim.unwrap(), "effort"))
-                    .transpose()?;
-                torque_limits.push(effort.filter(|e| *e != NO_EFFORT_LIMIT));
-                xyz.x
+                let joint = moving_joint(&doc, *j)?;
+                axes.push(joint.axis);
+                joint_limits.push(joint.limit);
+                torque_limits.push(joint.effort);
+                joint.length
             }
             None => far,
         };
-        let Some(inertial) = child(*l, "inertial") else {
-            return fail(
-                &doc,
-                Some(*l),
-                format!("link {lname:?} has no <inertial>: its mass is needed"),
-            );
-        };
-        let Some(mass_node) = child(inertial, "mass") else {
-            return fail(
-                &doc,
-                Some(inertial),
-                "the <inertial> has no <mass value=\"…\"/>",
-            );
-        };
-        let mass = number(&doc, mass_node, "value")?;
-        let (cg, rot) = origin(&doc, inertial)?;
-        if let Some(t) = child(inertial, "inertia") {
-            let (ixx, iyy) = cylinder_inertia(mass, radius, length);
-            let got = [
-                number(&doc, t, "ixx")?,
-                number(&doc, t, "iyy")?,
-                number(&doc, t, "izz")?,
-            ];
-            let off = ["ixy", "ixz", "iyz"]
-                .iter()
-                .map(|a| {
-                    t.attribute(*a)
-                        .map_or(0.0, |v| v.parse().unwrap_or(f64::NAN))
-                        .abs()
-                })
-                .fold(0.0, f64::max);
-            let worst = (got[0] - ixx)
-                .abs()
-                .max((got[1] - iyy).abs())
-                .max((got[2] - iyy).abs())
-                .max(off);
-            if rot.angle() > 1e-12 || !(worst <= 1e-6 * iyy.max(ixx)) {
-                notes.push(format!(
-                    "link {lname:?}: its inertia tensor {got:?} (off-diagonal up to {off}) is not the solid cylinder's [{ixx}, {iyy}, {iyy}] kg·m²; the model uses the cylinder's"
-                ));
-            }
-        }
+        let (mass, cg) = link_mass(&doc, *l, radius, length, &mut notes)?;
         out_links.push(Link {
             length,
             radius,
@@ -421,6 +264,199 @@ pub fn from_urdf(
         torque_limits,
         notes,
     })
+}
+
+/// The vehicle's chain: its links from the root (the one link that is nobody's child) along the
+/// moving (revolute or continuous) joints, and those joints; every other joint must be fixed.
+fn moving_chain<'a, 'i>(
+    doc: &Document<'_>,
+    robot: Node<'a, 'i>,
+    links: &[Node<'a, 'i>],
+    joints: &[Node<'a, 'i>],
+) -> Result<(Vec<Node<'a, 'i>>, Vec<Node<'a, 'i>>), UrdfError> {
+    let is_child = |l: &str| joints.iter().any(|j| link_of(*j, "child") == Some(l));
+    let roots: Vec<_> = links
+        .iter()
+        .filter(|l| l.attribute("name").is_some_and(|n| !is_child(n)))
+        .collect();
+    let [root] = roots[..] else {
+        return fail(
+            doc,
+            Some(robot),
+            format!(
+                "the links must form one tree: {} links are nobody's child",
+                roots.len()
+            ),
+        );
+    };
+    let link_named = |n: &str| {
+        links
+            .iter()
+            .copied()
+            .find(|l| l.attribute("name") == Some(n))
+    };
+    let mut chain = vec![*root];
+    let mut moving = Vec::new();
+    loop {
+        let here = chain
+            .last()
+            .and_then(|l| l.attribute("name"))
+            .unwrap_or_default();
+        let next: Vec<Node<'_, '_>> = joints
+            .iter()
+            .copied()
+            .filter(|j| link_of(*j, "parent") == Some(here))
+            .filter(|j| matches!(j.attribute("type"), Some("revolute" | "continuous")))
+            .collect();
+        match next[..] {
+            [] => break,
+            [j] => {
+                let Some(c) = link_of(j, "child").and_then(link_named) else {
+                    return fail(doc, Some(j), "the joint's child link is not in the file");
+                };
+                moving.push(j);
+                chain.push(c);
+            }
+            _ => {
+                return fail(
+                    doc,
+                    Some(next[1]),
+                    format!(
+                        "link {here:?} has {} moving joints: the vehicle must be a chain",
+                        next.len()
+                    ),
+                );
+            }
+        }
+    }
+    if let Some(j) = joints.iter().find(|j| {
+        !matches!(
+            j.attribute("type"),
+            Some("revolute" | "continuous" | "fixed")
+        )
+    }) {
+        return fail(
+            doc,
+            Some(*j),
+            format!(
+                "joint type {:?}: the vehicle's joints are revolute (thrusters fixed)",
+                j.attribute("type").unwrap_or("")
+            ),
+        );
+    }
+    Ok((chain, moving))
+}
+
+/// What a moving joint gives the model: the length of its parent link, its axis, its position
+/// limit (revolute joints) and its torque limit.
+struct MovingJoint {
+    length: f64,
+    axis: JointAxis,
+    limit: Option<f64>,
+    effort: Option<f64>,
+}
+
+/// A moving joint read and checked: on its parent's x axis at the far end, turning about y or
+/// z, with symmetric limits.
+fn moving_joint(doc: &Document<'_>, j: Node<'_, '_>) -> Result<MovingJoint, UrdfError> {
+    let (xyz, rot) = origin(doc, j)?;
+    if xyz.y.abs() > 1e-12 || xyz.z.abs() > 1e-12 || rot.angle() > 1e-12 || !(xyz.x > 0.0) {
+        return fail(
+            doc,
+            Some(j),
+            "the joint must sit on the parent's x axis at its far end: origin xyz=\"L 0 0\" (L > 0), rpy=\"0 0 0\"",
+        );
+    }
+    let a = numbers(doc, child(j, "axis").unwrap_or(j), "xyz", 3, 0.0)?;
+    let axis = match a[..] {
+        [x, y, z] if x == 0.0 && y == 1.0 && z == 0.0 => JointAxis::Y,
+        [x, y, z] if x == 0.0 && y == 0.0 && z == 1.0 => JointAxis::Z,
+        _ => {
+            return fail(
+                doc,
+                child(j, "axis").or(Some(j)),
+                format!("axis {a:?}: the joints turn about y (0 1 0) or z (0 0 1)"),
+            );
+        }
+    };
+    let lim = child(j, "limit");
+    let read = |attr: &str| {
+        lim.filter(|n| n.attribute(attr).is_some())
+            .map(|n| number(doc, n, attr))
+            .transpose()
+    };
+    let (upper, lower) = (read("upper")?, read("lower")?);
+    if let (Some(u), Some(lo)) = (upper, lower)
+        && (u + lo).abs() > 1e-12 * u.abs().max(1.0)
+    {
+        return fail(
+            doc,
+            lim,
+            format!("limits [{lo}, {u}]: the joint limits are symmetric (lower = −upper)"),
+        );
+    }
+    let effort = read("effort")?;
+    Ok(MovingJoint {
+        length: xyz.x,
+        axis,
+        limit: upper.filter(|_| j.attribute("type") == Some("revolute")),
+        effort: effort.filter(|e| *e != NO_EFFORT_LIMIT),
+    })
+}
+
+/// A link's mass and centre of gravity from its `<inertial>`; a note when its inertia tensor is
+/// not the solid cylinder's the model uses.
+fn link_mass(
+    doc: &Document<'_>,
+    l: Node<'_, '_>,
+    radius: f64,
+    length: f64,
+    notes: &mut Vec<String>,
+) -> Result<(f64, Vector3<f64>), UrdfError> {
+    let lname = l.attribute("name").unwrap_or_default();
+    let Some(inertial) = child(l, "inertial") else {
+        return fail(
+            doc,
+            Some(l),
+            format!("link {lname:?} has no <inertial>: its mass is needed"),
+        );
+    };
+    let Some(mass_node) = child(inertial, "mass") else {
+        return fail(
+            doc,
+            Some(inertial),
+            "the <inertial> has no <mass value=\"…\"/>",
+        );
+    };
+    let mass = number(doc, mass_node, "value")?;
+    let (cg, rot) = origin(doc, inertial)?;
+    if let Some(t) = child(inertial, "inertia") {
+        let (ixx, iyy) = cylinder_inertia(mass, radius, length);
+        let got = [
+            number(doc, t, "ixx")?,
+            number(doc, t, "iyy")?,
+            number(doc, t, "izz")?,
+        ];
+        let off = ["ixy", "ixz", "iyz"]
+            .iter()
+            .map(|a| {
+                t.attribute(*a)
+                    .map_or(0.0, |v| v.parse().unwrap_or(f64::NAN))
+                    .abs()
+            })
+            .fold(0.0, f64::max);
+        let worst = (got[0] - ixx)
+            .abs()
+            .max((got[1] - iyy).abs())
+            .max((got[2] - iyy).abs())
+            .max(off);
+        if rot.angle() > 1e-12 || !(worst <= 1e-6 * iyy.max(ixx)) {
+            notes.push(format!(
+                "link {lname:?}: its inertia tensor {got:?} (off-diagonal up to {off}) is not the solid cylinder's [{ixx}, {iyy}, {iyy}] kg·m²; the model uses the cylinder's"
+            ));
+        }
+    }
+    Ok((mass, cg))
 }
 
 /// The thrusters: links `thruster<k>` fixed to a link of the chain, in the order of k.
