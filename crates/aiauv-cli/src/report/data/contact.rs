@@ -1,0 +1,172 @@
+//! The contact a stopped run ends at, and what the case figure marks.
+
+use super::{ContactData, rounded3, v3};
+use aiauv_model::LinkShape;
+use aiauv_model::geometry::link_contact;
+use aiauv_sim::{PlantChoice, Prepared, SimError, Trajectory, XiMode};
+use nalgebra::{Matrix3, Vector3};
+
+/// Base position and rotation at sample `i` (origin and identity on the double integrator).
+fn base_pose(tr: &Trajectory, i: usize) -> (Vector3<f64>, Matrix3<f64>) {
+    match tr.layout.base {
+        Some(j) => {
+            let r = tr.row(i);
+            (
+                Vector3::new(r[j], r[j + 1], r[j + 2]),
+                aiauv_model::dynamics::quat_to_matrix(&r[j + 3..j + 7]),
+            )
+        }
+        None => (Vector3::zeros(), Matrix3::identity()),
+    }
+}
+
+pub(super) fn nearest_sample(t: &[f64], time: f64) -> usize {
+    let k = t.partition_point(|x| *x < time);
+    if k == 0 {
+        return 0;
+    }
+    if k >= t.len() {
+        return t.len() - 1;
+    }
+    if (t[k] - time).abs() < (time - t[k - 1]).abs() {
+        k
+    } else {
+        k - 1
+    }
+}
+
+/// The contact of a run: where it stopped on a crossed barrier, else the first sample with a
+/// negative clearance, if any.
+pub(super) fn contact(
+    prep: &Prepared,
+    tr: &Trajectory,
+    t: &[f64],
+    failure: Option<&SimError>,
+) -> Option<ContactData> {
+    use aiauv_control::MarginId;
+    if tr.is_empty() {
+        return None;
+    }
+    let c = &tr.layout;
+    let n = c.n;
+    let chain = prep.vehicle.chain();
+    let w = prep.weights();
+    let pairs = w.collision.pairs().to_vec();
+    let (i, margin, label, tc) = match failure {
+        Some(SimError::BarrierCrossed {
+            time,
+            what,
+            margin,
+            robot,
+        }) => {
+            let i = nearest_sample(t, *time);
+            let m = if *robot { Some(*margin) } else { None };
+            (i, m, format!("{what} at t = {time:.3} s"), *time)
+        }
+        _ => {
+            let first = (0..tr.len()).find_map(|i| {
+                let r = tr.row(i);
+                if let Some(k) = (0..c.n_pairs).find(|k| r[c.pairs + k] < 0.0) {
+                    return Some((i, MarginId::Pair(k)));
+                }
+                (0..c.n_obstacles)
+                    .find(|o| r[c.obstacles + 2 * o] < 0.0)
+                    .map(|o| {
+                        let link = r[c.obstacles + 2 * o + 1] as usize - 1;
+                        (i, MarginId::Obstacle { obstacle: o, link })
+                    })
+            })?;
+            let (i, m) = first;
+            let what = match m {
+                MarginId::Pair(k) => {
+                    format!("links {} and {} overlap", pairs[k].i + 1, pairs[k].j + 1)
+                }
+                MarginId::Obstacle { obstacle, link } => format!(
+                    "link {} touches obstacle {}",
+                    link + 1,
+                    prep.world.obstacles()[obstacle].name
+                ),
+                MarginId::Joint(j) => format!("joint {} at its limit", j + 1),
+            };
+            (i, Some(m), format!("{what} at t = {:.3} s", t[i]), t[i])
+        }
+    };
+    let mut pose = chain.new_pose();
+    chain.pose_into(&tr.row(i)[c.q..c.q + n], &mut pose);
+    let (p, r) = base_pose(tr, i);
+    let world = |v: Vector3<f64>| p + r * v;
+    let (point, links) = match margin {
+        Some(MarginId::Pair(k)) if k < pairs.len() => {
+            let (a, b) = w.collision.closest_points(&pose, k);
+            (
+                Some(rounded3(v3(&world(0.5 * (a + b))))),
+                vec![pairs[k].i, pairs[k].j],
+            )
+        }
+        Some(MarginId::Obstacle { obstacle, link }) if obstacle < prep.world.obstacles().len() => {
+            let shape = prep.world.obstacles()[obstacle].at(tc);
+            let (a, b, rad) = match w.obstacles.shape {
+                LinkShape::Sphere => {
+                    let cc = world(pose.centres[link]);
+                    (cc, cc, 0.5 * chain.lengths()[link])
+                }
+                LinkShape::Capsule => {
+                    let o = pose.origins[link];
+                    let e = o + pose.rotations[link].column(0) * chain.lengths()[link];
+                    let rad = w.obstacles.radii.get(link).copied().unwrap_or(0.0);
+                    (world(o), world(e), rad)
+                }
+            };
+            let k = link_contact(&a, &b, rad, &shape);
+            (Some(rounded3(v3(&(k.point - k.normal * rad)))), vec![link])
+        }
+        Some(MarginId::Joint(j)) if j + 1 < chain.links() => (
+            Some(rounded3(v3(&world(pose.origins[j + 1])))),
+            vec![j, j + 1],
+        ),
+        _ => (None, Vec::new()),
+    };
+    Some(ContactData {
+        t: tc,
+        label,
+        point,
+        links,
+    })
+}
+
+fn torque_limit(prep: &Prepared) -> Option<Vec<f64>> {
+    match &prep.plant {
+        PlantChoice::Aiauv { torque_limit, .. } => torque_limit.clone(),
+        PlantChoice::DoubleIntegrator => None,
+    }
+}
+
+/// The clearance the run is asked to keep: the safety filter's, else the predicted run's.
+fn configured_clearance(prep: &Prepared) -> Option<(f64, &'static str)> {
+    if let Some(f) = &prep.filter {
+        return Some((f.clearance, "filter clearance"));
+    }
+    match &prep.xi {
+        XiMode::Search {
+            predict: Some(p), ..
+        } => Some((p.clearance, "predicted-run clearance")),
+        _ => None,
+    }
+}
+
+/// What the case figure marks: the configured clearance, the limits, the contact.
+pub fn figure_marks(
+    prep: &Prepared,
+    tr: &Trajectory,
+    failure: Option<&SimError>,
+) -> crate::panels::Marks {
+    let t = tr.series(0);
+    crate::panels::Marks {
+        clearance: configured_clearance(prep).map(|(v, what)| (v, what.to_string())),
+        physical_limit: prep.physical_limit.clone(),
+        torque_limit: torque_limit(prep),
+        max_force: prep.vehicle.thrusters.iter().map(|t| t.max_force).collect(),
+        contact: contact(prep, tr, &t, failure).map(|c| (c.t, c.label)),
+        tip_tolerance: prep.tip.as_ref().map(|_| prep.tip_tolerance),
+    }
+}
