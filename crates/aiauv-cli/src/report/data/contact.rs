@@ -1,7 +1,7 @@
 //! The contact a stopped run ends at, and what the case figure marks.
 
 use super::{ContactData, rounded3, v3};
-use aiauv_model::LinkShape;
+use aiauv_model::WorldContext;
 use aiauv_model::geometry::link_contact;
 use aiauv_sim::{PlantChoice, Prepared, SimError, Trajectory, XiMode};
 use nalgebra::{Matrix3, Vector3};
@@ -105,18 +105,13 @@ pub(super) fn contact(
         }
         Some(MarginId::Obstacle { obstacle, link }) if obstacle < prep.world.obstacles().len() => {
             let shape = prep.world.obstacles()[obstacle].at(tc);
-            let (a, b, rad) = match w.obstacles.shape {
-                LinkShape::Sphere => {
-                    let cc = world(pose.centres[link]);
-                    (cc, cc, 0.5 * chain.lengths()[link])
-                }
-                LinkShape::Capsule => {
-                    let o = pose.origins[link];
-                    let e = o + pose.rotations[link].column(0) * chain.lengths()[link];
-                    let rad = w.obstacles.radii.get(link).copied().unwrap_or(0.0);
-                    (world(o), world(e), rad)
-                }
+            let at = WorldContext {
+                t: tc,
+                base_p: p,
+                base_r: r,
+                obstacles: Vec::new(),
             };
+            let (a, b, rad) = w.obstacles.link_core(&chain, &pose, &at, link);
             let k = link_contact(&a, &b, rad, &shape);
             (Some(rounded3(v3(&(k.point - k.normal * rad)))), vec![link])
         }
