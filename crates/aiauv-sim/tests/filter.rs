@@ -221,3 +221,14 @@ fn thruster_inputs_need_thrusters() {
     });
     assert!(prepare(&s).is_ok());
 }
+
+#[test]
+fn the_filtered_methods_are_those_whose_scene_has_a_filter() {
+    use aiauv_sim::compare::{AvoidMethod, compare_template};
+    let scene = compare_template();
+    let filter = FilterSpec::default();
+    for m in AvoidMethod::ALL {
+        let s = m.apply(&scene, &filter);
+        assert_eq!(m.is_filtered(), s.filter.is_some(), "{}", m.name());
+    }
+}

@@ -246,14 +246,7 @@ fn causes(rows: &[MethodRow], runs: &[CompareRun], s: &mut String) {
 /// The filters' runs that are not safe or did not converge, each with why.
 fn not_clean(runs: &[CompareRun], s: &mut String) {
     let mut clean = Vec::new();
-    for m in [
-        AvoidMethod::Filter,
-        AvoidMethod::FilterBaseline,
-        AvoidMethod::FilterThrusters,
-        AvoidMethod::Robust,
-        AvoidMethod::RobustThrusters,
-        AvoidMethod::RobustObserverThrusters,
-    ] {
+    for m in AvoidMethod::ALL.into_iter().filter(|m| m.is_filtered()) {
         let bad: Vec<&CompareRun> = runs
             .iter()
             .filter(|r| r.method == m && !(r.safe && r.converged))

@@ -124,6 +124,19 @@ impl AvoidMethod {
         AvoidMethod::Mpc,
     ];
 
+    /// Whether the method runs a safety filter on the game's command (`filter*`, `robust*`).
+    pub fn is_filtered(self) -> bool {
+        matches!(
+            self,
+            AvoidMethod::Filter
+                | AvoidMethod::FilterBaseline
+                | AvoidMethod::FilterThrusters
+                | AvoidMethod::Robust
+                | AvoidMethod::RobustThrusters
+                | AvoidMethod::RobustObserverThrusters
+        )
+    }
+
     /// The method of a name in tables.
     pub fn from_name(name: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|m| m.name() == name)
