@@ -43,20 +43,14 @@ pub enum Outcome {
     Stopped,
 }
 
-const SECTIONS: [&str; 12] = [
-    "name",
-    "description",
-    "vehicle",
-    "plant",
-    "goal",
-    "barriers",
-    "weights",
-    "controller",
-    "xi",
-    "obstacles",
-    "filter",
-    "simulation",
-];
+/// Whether `head` is a top-level key of a scenario file: the first segment of a path of the
+/// scenario reference ([`FIELDS`](crate::FIELDS)), which a test holds to every field a scenario
+/// can hold, so that a new section is known here without a second list.
+fn is_section(head: &str) -> bool {
+    crate::FIELDS
+        .iter()
+        .any(|d| d.path.split('.').next() == Some(head))
+}
 
 /// Shortens the run of an accepted scenario (simulated time, steps, search, controller rate).
 fn shorten(s: &mut Scenario) {
@@ -204,7 +198,7 @@ fn check(text: &str) -> Result<Outcome, String> {
             }
             for p in &problems {
                 let head = p.field.split(['.', '[', ',']).next().unwrap_or("");
-                if !SECTIONS.contains(&head) || p.message.trim().is_empty() {
+                if !is_section(head) || p.message.trim().is_empty() {
                     return Err(format!("a problem that names no field: {p:?}"));
                 }
             }

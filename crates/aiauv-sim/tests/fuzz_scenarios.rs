@@ -9,9 +9,9 @@
 #[allow(dead_code)]
 mod mutate;
 
-use aiauv_sim::Scenario;
 use aiauv_sim::fuzzing::{Outcome, check_scenario_text};
-use mutate::{Edit, mutated, scenario_edits};
+use aiauv_sim::{Scenario, WorldPreset};
+use mutate::{Edit, edit, mutated, mutated_text, scenario_edits};
 use proptest::prelude::*;
 use proptest::sample::Index;
 
@@ -54,6 +54,52 @@ proptest! {
     #[test]
     fn mutated_obstacle_scenarios_keep_the_contract((b, edits) in scenario_edits(4usize..8)) {
         check(b, edits)?;
+    }
+}
+
+/// The scenes of the sections the paper's cases leave out: the filtered pipe, station-keeping
+/// and the tip task, each in the ocean world (`[current]`, `[hardware]`,
+/// `[perception]`, the 200 Hz held loop). A fifth of the other tests' inputs: each run is the
+/// sampled-data loop with the tracker.
+#[test]
+fn mutated_ocean_scenarios_keep_the_contract() {
+    use proptest::test_runner::{TestCaseError, TestRunner};
+    let texts: Vec<String> = [
+        "obstacle-pipe-filter",
+        "paper-case2-station",
+        "tip-beside-pipe",
+    ]
+    .iter()
+    .map(|b| {
+        WorldPreset::Ocean
+            .apply(&Scenario::builtin(b).unwrap())
+            .to_toml()
+    })
+    .collect();
+    for t in &texts {
+        for section in ["[current]", "[hardware]", "[perception]"] {
+            assert!(t.contains(section), "{section}");
+        }
+    }
+    let mut config = config();
+    config.cases = (config.cases / 5).max(1);
+    let strategy = (
+        0..texts.len(),
+        prop::collection::vec((any::<Index>(), edit()), 1..4),
+    );
+    let r = TestRunner::new(config).run(&strategy, |(k, edits)| {
+        let Some(text) = mutated_text(&texts[k], &edits) else {
+            return Ok(());
+        };
+        match check_scenario_text(&text) {
+            Ok(_) => Ok(()),
+            Err(why) => Err(TestCaseError::fail(format!(
+                "{why}\n--- scenario ---\n{text}"
+            ))),
+        }
+    });
+    if let Err(e) = r {
+        panic!("{e}");
     }
 }
 

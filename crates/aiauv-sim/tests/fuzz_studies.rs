@@ -145,3 +145,15 @@ fn a_study_without_its_seed_is_refused_with_a_line() {
     let text = SMALL.replace("seed = 5\n", "");
     assert_eq!(check_study_text(&text), Ok(Outcome::Unreadable));
 }
+
+/// A bad value in a section that the paper's scenarios leave out (here `[hardware]`, set by a
+/// study on a sampled-data base) is a rejection by field, like one in `[simulation]`: the
+/// shrunk input of a failure of `mutated_studies_keep_the_contract`.
+#[test]
+fn a_bad_value_in_an_optional_section_is_a_rejection_by_field() {
+    let noise = include_str!("../../../studies/ocean-l2-noise.toml");
+    let from = "\"hardware.computation_delay\" = 0.01";
+    assert!(noise.contains(from));
+    let text = noise.replace(from, "\"hardware.computation_delay\" = 1.5707963267948966");
+    assert_eq!(check_study_text(&text), Ok(Outcome::Invalid));
+}
