@@ -86,6 +86,13 @@ enum Command {
         /// ocean with the obstacles' truth handed over). The scenario's own sections win.
         #[arg(long, default_value_t = aiauv_sim::WorldPreset::Still)]
         world: aiauv_sim::WorldPreset,
+        /// What each sample records: all (every column; each sample evaluates the closed loop
+        /// once more) or state (t, q, q̇, ξ and the base pose, read off the integrator at no
+        /// evaluation: the fast run; the summary's clearances, inequalities, w energy and
+        /// torques are then null, and the figures show the state). Default: the scenario's
+        /// `simulation.columns` (all).
+        #[arg(long)]
+        columns: Option<aiauv_sim::ColumnSet>,
     },
     /// Run the paper's three cases and hold every claim of Sec. IV against the results:
     /// writes DIR/CASE/… for each case, DIR/claims.md and DIR/claims.json.
@@ -190,7 +197,15 @@ fn main() -> ExitCode {
             baseline,
             force,
             world,
-        } => run::run(&scenario, &out, no_figures, baseline, force, world),
+            columns,
+        } => run::run(
+            &scenario,
+            &out,
+            no_figures,
+            baseline,
+            force,
+            (world, columns),
+        ),
         Command::Export { what } => export::command(what),
         Command::Import {
             what:

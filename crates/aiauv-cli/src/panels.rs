@@ -161,13 +161,14 @@ fn relative_gap_symlog(a: &[f64], b: &[f64]) -> f64 {
 /// tracking, else against `q_d`), joint angles with their limits, inputs, torques, base
 /// attitude, clearances with the configured clearance, the inequalities (10), the thrusters,
 /// the safety filter's change and active rows, station-keeping's drift and the tip's error —
-/// each where the run has it.
+/// each where the run has it (a run recording the state alone, `columns = "state"`, has no
+/// inputs, clearances or inequalities).
 pub fn catalogue(tr: &Trajectory, q_d: &[f64], marks: &Marks) -> Vec<Panel> {
     let mut panels = vec![errors(tr, q_d), angles(tr, marks)];
     panels.extend(inputs(tr, marks));
     panels.extend(attitude(tr));
-    panels.push(clearances(tr, marks));
-    panels.push(inequalities(tr));
+    panels.extend(clearances(tr, marks));
+    panels.extend(inequalities(tr));
     panels.extend(thrusters(tr, marks));
     panels.extend(filter(tr));
     panels.extend(intervention(tr, marks));
@@ -215,8 +216,11 @@ fn angles(tr: &Trajectory, marks: &Marks) -> Panel {
 /// The virtual inputs (and the filter's applied input, dashed) and the joint torques.
 fn inputs(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
     let (c, n) = (&tr.layout, tr.layout.n);
+    let Some(d) = c.derived else {
+        return Vec::new();
+    };
     let mut series: Vec<Curve> = (0..n)
-        .map(|i| curve(format!("u*{}", i + 1), tr.series(c.u + i), i))
+        .map(|i| curve(format!("u*{}", i + 1), tr.series(d.u + i), i))
         .collect();
     if let Some(j) = c.filter {
         series.extend(
@@ -263,8 +267,8 @@ fn attitude(tr: &Trajectory) -> Option<Panel> {
     ))
 }
 
-fn clearances(tr: &Trajectory, marks: &Marks) -> Panel {
-    let c = &tr.layout;
+fn clearances(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
+    let c = tr.layout.derived?;
     let names = tr.columns();
     let mut series: Vec<Curve> = (0..c.n_pairs)
         .map(|k| {
@@ -299,10 +303,11 @@ fn clearances(tr: &Trajectory, marks: &Marks) -> Panel {
     if c.n_obstacles > 0 {
         p.note = Some("dashed: obstacle to its nearest link".into());
     }
-    p
+    Some(p)
 }
 
-fn inequalities(tr: &Trajectory) -> Panel {
+fn inequalities(tr: &Trajectory) -> Option<Panel> {
+    tr.layout.derived?;
     let col = |s: &str| tr.column(s).unwrap_or_default();
     let (h1, h2, h1p, h2p) = (
         col("hji1"),
@@ -335,7 +340,7 @@ fn inequalities(tr: &Trajectory) -> Panel {
     } else {
         "dashed: the printed form; axis logarithmic beyond ±1e-6, linear within".into()
     });
-    p
+    Some(p)
 }
 
 fn thrusters(tr: &Trajectory, marks: &Marks) -> Option<Panel> {

@@ -13,10 +13,13 @@ pub(crate) fn run(
     no_figures: bool,
     baseline: bool,
     force: bool,
-    world: aiauv_sim::WorldPreset,
+    (world, columns): (aiauv_sim::WorldPreset, Option<aiauv_sim::ColumnSet>),
 ) -> Result<ExitCode> {
     let mut so = std::io::stdout().lock();
-    let s = world.apply(&load(scenario)?);
+    let mut s = world.apply(&load(scenario)?);
+    if let Some(c) = columns {
+        s.simulation.columns = c;
+    }
     let s = if baseline { s.baseline() } else { s };
     let dir = outdir::OutputDir::prepare(target, outdir::Origin::new("run", &s.name), force)?;
     // Prepared once: the run, its outputs and the report all use this.
@@ -83,15 +86,22 @@ fn print_summary(
         sm.settle_time_1e_2
             .map_or("never".into(), |t| format!("{t:.2} s"))
     )?;
-    writeln!(
-        so,
-        "min clearance   {:.4} m (links {}, t = {:.2} s{})",
-        sm.min_clearance,
-        sm.min_clearance_pair,
-        sm.min_clearance_time,
-        at_contact(sm, sm.min_clearance)
-    )?;
-    if no_step {
+    let state = sm.columns == aiauv_sim::ColumnSet::State;
+    if sm.min_clearance.is_nan() {
+        writeln!(so, "min clearance   not recorded (columns = state)")?;
+    } else {
+        writeln!(
+            so,
+            "min clearance   {:.4} m (links {}, t = {:.2} s{})",
+            sm.min_clearance,
+            sm.min_clearance_pair,
+            sm.min_clearance_time,
+            at_contact(sm, sm.min_clearance)
+        )?;
+    }
+    if state {
+        writeln!(so, "HJI held        not recorded (columns = state)")?;
+    } else if no_step {
         writeln!(so, "HJI held        not assessed (no step was taken)")?;
     } else {
         writeln!(
@@ -130,6 +140,10 @@ fn print_surroundings(
     sm: &aiauv_sim::Summary,
 ) -> std::io::Result<()> {
     for (name, o) in &sm.obstacles {
+        if o.min_clearance.is_nan() {
+            writeln!(so, "obstacle {name:<7}not recorded (columns = state)")?;
+            continue;
+        }
         writeln!(
             so,
             "obstacle {name:<7}min clearance {:.4} m (link {}, t = {:.2} s{})",

@@ -760,3 +760,48 @@ fn a_run_killed_at_any_moment_leaves_the_earlier_output_or_the_new_one_whole() {
         .collect();
     assert_eq!(left, ["out"]);
 }
+
+/// `run --columns state`: the state columns alone in `trajectory.csv`, the summary saying so
+/// and printing "not recorded" for what it did not record; a wrong value names the choices.
+#[test]
+fn run_with_the_state_columns_writes_the_state_and_says_what_it_left_out() {
+    let dir = scratch("state-columns");
+    let out = dir.join("out");
+    let o = aiauv(&[
+        "run",
+        "paper-case2",
+        "--columns",
+        "state",
+        "--no-figures",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let printed = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        printed.contains("min clearance   not recorded (columns = state)"),
+        "{printed}"
+    );
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(header[..3], ["t", "q1", "q2"]);
+    assert!(header.contains(&"xi16") && header.contains(&"yaw") && header.contains(&"tip_z"));
+    assert!(
+        !header
+            .iter()
+            .any(|c| c.starts_with("u1") || c.starts_with("hji"))
+    );
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"columns\": \"state\""), "{summary}");
+    assert!(out.join("report.html").exists());
+    let o = aiauv(&[
+        "run",
+        "paper-case1",
+        "--columns",
+        "some",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("all, state"), "{}", stderr(&o));
+}

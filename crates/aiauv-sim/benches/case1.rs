@@ -74,6 +74,23 @@ fn case2_full_run(b: divan::Bencher) {
     b.bench_local(|| divan::black_box(run(&s).unwrap()));
 }
 
+/// Case 2 end to end recording the state alone (`simulation.columns = "state"`): 3001 samples
+/// off the dense output, against `case2_integration_only`.
+#[divan::bench(sample_count = 20)]
+fn case2_full_run_state_columns(b: divan::Bencher) {
+    let mut s = Scenario::paper_case2();
+    s.simulation.columns = aiauv_sim::ColumnSet::State;
+    b.bench_local(|| divan::black_box(run(&s).unwrap()));
+}
+
+/// Case 1 end to end recording the state alone, against `case1_integration_only`.
+#[divan::bench(sample_count = 30)]
+fn case1_full_run_state_columns(b: divan::Bencher) {
+    let mut s = Scenario::paper_case1();
+    s.simulation.columns = aiauv_sim::ColumnSet::State;
+    b.bench_local(|| divan::black_box(run(&s).unwrap()));
+}
+
 /// Case 2 integration only (no sampling beyond the final time).
 #[divan::bench(sample_count = 20)]
 fn case2_integration_only(b: divan::Bencher) {

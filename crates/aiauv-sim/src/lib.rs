@@ -64,8 +64,8 @@ pub use simulate::{
     DegradedCalls, Simulated, controller_for, held_steps, simulate, simulate_sampled,
 };
 pub use spec::{
-    AllocationSpec, CurrentSpec, GaussMarkovSpec, HardwareSpec, HeldIntegratorKind, PerceptionSpec,
-    StationSpec, TipSpec, VelocitySource,
+    AllocationSpec, ColumnSet, CurrentSpec, GaussMarkovSpec, HardwareSpec, HeldIntegratorKind,
+    PerceptionSpec, StationSpec, TipSpec, VelocitySource,
 };
 pub use spec::{
     BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FIELDS, FieldDoc, FilterSpec,

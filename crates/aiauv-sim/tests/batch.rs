@@ -42,7 +42,7 @@ fn a_contact_run_reports_the_clearance_at_the_contact() {
             let o = &sm.obstacles[name];
             assert_eq!((o.min_clearance, o.time, o.link), (c, *time, link + 1));
             // The last sample before the contact was still clear.
-            assert!(last[tr.obstacles + 2 * obstacle] > 0.0);
+            assert!(last[tr.derived.unwrap().obstacles + 2 * obstacle] > 0.0);
         }
         MarginId::Pair(_) => {
             assert_eq!((sm.min_clearance, sm.min_clearance_time), (c, *time));

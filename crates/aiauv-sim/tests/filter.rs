@@ -46,7 +46,7 @@ fn the_filter_keeps_the_links_apart_where_the_weights_do_not() {
     for r in 0..out.trajectory.len() {
         let row = out.trajectory.row(r);
         let du = (0..8)
-            .map(|i| (row[j + i] - row[c.u + i]).powi(2))
+            .map(|i| (row[j + i] - row[c.derived.unwrap().u + i]).powi(2))
             .sum::<f64>()
             .sqrt();
         assert!((du - row[j + 8]).abs() < 1e-12);

@@ -134,12 +134,13 @@ fn every_builtin_has_its_exact_header() {
         // The offsets point at the names they document.
         let c = &p.columns;
         let at = |j: usize| c.names()[j].as_str();
+        let d = c.derived.unwrap();
         assert_eq!(
-            (at(c.q), at(c.qdot), at(c.u), at(c.w)),
+            (at(c.q), at(c.qdot), at(d.u), at(d.w)),
             ("q1", "qdot1", "u1", "w1")
         );
-        assert_eq!((at(c.xi), at(c.pairs)), ("xi1", "clearance_1_5"));
-        assert_eq!(at(c.clearance_min), "clearance_min");
+        assert_eq!((at(c.xi), at(d.pairs)), ("xi1", "clearance_1_5"));
+        assert_eq!(at(d.clearance_min), "clearance_min");
         let s = aiauv_sim::record::scalar::NAMES;
         use aiauv_sim::record::scalar as k;
         for (off, want) in [
@@ -152,7 +153,7 @@ fn every_builtin_has_its_exact_header() {
             (k::V2, "v2"),
             (k::H1_SQ, "h1_sq"),
         ] {
-            assert_eq!(at(c.clearance_min + off), want, "{name}");
+            assert_eq!(at(d.clearance_min + off), want, "{name}");
             assert_eq!(s[off], want);
         }
         if let Some(j) = c.tau {
@@ -531,7 +532,8 @@ fn collision_pairs_keep_their_link_numbers() {
         .map(|x| (x.i, x.j))
         .collect();
     assert_eq!(got, vec![(1, 8), (0, 3), (2, 5)]);
-    let names: Vec<&str> = p.columns.names()[p.columns.pairs..p.columns.pairs + 3]
+    let names: Vec<&str> = p.columns.names()
+        [p.columns.derived.unwrap().pairs..p.columns.derived.unwrap().pairs + 3]
         .iter()
         .map(String::as_str)
         .collect();

@@ -54,7 +54,8 @@ fn sampled_data_at_1khz_follows_the_continuous_run() {
             "{}: first order? ratio {ratio}",
             s.name
         );
-        let hji1 = fast.trajectory.layout.clearance_min + aiauv_sim::record::scalar::HJI1;
+        let hji1 =
+            fast.trajectory.layout.derived.unwrap().clearance_min + aiauv_sim::record::scalar::HJI1;
         let min = fast
             .trajectory
             .series(hji1)

@@ -215,10 +215,12 @@ impl ReportData {
         let n = c.n;
         let t_all = tr.series(0);
         let contact = contact(prep, tr, &t_all, failure);
-        let mut extremes: Vec<Vec<f64>> = (0..c.n_pairs).map(|k| tr.series(c.pairs + k)).collect();
-        extremes.push(tr.series(c.clearance_min));
-        for o in 0..c.n_obstacles {
-            extremes.push(tr.series(c.obstacles + 2 * o));
+        // The samples decimation keeps: each clearance's extremes, when recorded.
+        let mut extremes: Vec<Vec<f64>> = Vec::new();
+        if let Some(d) = c.derived {
+            extremes.extend((0..d.n_pairs).map(|k| tr.series(d.pairs + k)));
+            extremes.push(tr.series(d.clearance_min));
+            extremes.extend((0..d.n_obstacles).map(|o| tr.series(d.obstacles + 2 * o)));
         }
         let extra: Vec<usize> = contact
             .iter()

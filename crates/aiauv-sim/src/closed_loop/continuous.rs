@@ -3,7 +3,7 @@
 use super::{LoopError, Observed, RowInputs, SimPlant, record_row, squares};
 use crate::World;
 use crate::ode::OdeSystem;
-use crate::record::{Recorder, Trajectory};
+use crate::record::{Recorder, Sample, Trajectory};
 use aiauv_control::{Controller, ObstacleState};
 
 /// The controller's law with ξ in the state, integrated with the plant.
@@ -94,6 +94,14 @@ impl Observed for ContinuousLoop {
         self.plant.clipping()
     }
     fn record(&mut self, rec: &mut Recorder, t: f64, y: &[f64], out: &mut Trajectory) {
+        if out.layout.derived.is_none() {
+            // The state alone: ξ is in the integrated state, nothing is evaluated.
+            let (p, n) = (self.plant.dim(), self.ctrl.n());
+            let base = self.plant.base(y);
+            let joints = self.plant.joints_in(y);
+            let s = Sample::state(t, joints, base, None);
+            return rec.record_state(&s, &y[p..p + 2 * n], self.ctrl.reference(), out);
+        }
         let mut dy = std::mem::take(&mut self.dy);
         let ok = self.rhs(t, y, &mut dy).is_ok();
         self.plant.note_sample(t);

@@ -186,6 +186,17 @@ impl SimPlant {
         }
     }
 
+    /// Joint angles and rates in `y`, measuring nothing else: the double integrator's absolute
+    /// angles are made from `y` here (as [`SimPlant::measure`] makes them).
+    pub fn joints_in<'a>(&'a mut self, y: &'a [f64]) -> (&'a [f64], &'a [f64]) {
+        if let Self::DoubleIntegrator { offset, q } = self {
+            for i in 0..offset.len() {
+                q[i] = y[i] + offset[i];
+            }
+        }
+        self.joints(y)
+    }
+
     /// Measured joint angles and rates in `y` (after [`SimPlant::measure`] for the double
     /// integrator's absolute angles).
     pub fn joints<'a>(&'a self, y: &'a [f64]) -> (&'a [f64], &'a [f64]) {

@@ -10,7 +10,7 @@ use super::sensors::{SensorConfig, Sensors};
 use super::{LoopError, Observed, RowInputs, SimPlant, record_row, squares};
 use crate::World;
 use crate::ode::OdeSystem;
-use crate::record::{Recorder, Trajectory};
+use crate::record::{Recorder, Sample, Trajectory};
 use aiauv_control::{ControlError, Controller, Measurement, ObstacleState};
 
 /// The sensors and actuators of a sampled-data run.
@@ -283,6 +283,14 @@ impl Observed for HeldLoop {
         self.plant.clipping()
     }
     fn record(&mut self, rec: &mut Recorder, t: f64, y: &[f64], out: &mut Trajectory) {
+        if out.layout.derived.is_none() {
+            // The state alone: ξ is the controller's since its last call, nothing is evaluated.
+            let measured = self.sensors.as_ref().map(|s| s.joints());
+            let base = self.plant.base(y);
+            let joints = self.plant.joints_in(y);
+            let s = Sample::state(t, joints, base, measured);
+            return rec.record_state(&s, self.ctrl.xi(), self.ctrl.reference(), out);
+        }
         let p = self.plant.dim();
         let mut dy = std::mem::take(&mut self.dy);
         let ok = self.rhs(t, y, &mut dy).is_ok();

@@ -461,6 +461,10 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         },
         (station.is_some(), tip.is_some()),
     );
+    let columns = match s.simulation.columns {
+        crate::ColumnSet::All => columns,
+        crate::ColumnSet::State => columns.state(),
+    };
     let measured = hardware.as_ref().is_some_and(|h| !h.sensors.is_ideal());
     let columns = if measured {
         columns.with_measured()

@@ -67,6 +67,13 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
     p.positive("simulation.atol", sim.atol);
     p.positive("simulation.rk4_step", sim.rk4_step);
     p.positive("simulation.divergence_limit", sim.divergence_limit);
+    if sim.columns == crate::ColumnSet::State && s.tip.is_some() {
+        p.push(
+            "simulation.columns",
+            "= \"state\" cannot record a run with [tip]: its joint reference is solved at each \
+             evaluation of the closed loop, which the state alone does not make; use \"all\"",
+        );
+    }
     if sim.max_steps == 0 {
         p.push("simulation.max_steps", "= 0 must be at least 1");
     }

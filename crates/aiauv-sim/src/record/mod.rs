@@ -19,23 +19,10 @@ pub struct Columns {
     pub q: usize,
     /// `qdot1..` (rad/s).
     pub qdot: usize,
-    /// `u1..`: the game's u* (rad/s²).
-    pub u: usize,
-    /// `w1..`: the disturbance the double integrator sees, `q̃̈ - u*` (rad/s²).
-    pub w: usize,
     /// `xi1..xi2n`.
     pub xi: usize,
-    /// `clearance_<i>_<j>` per collision pair (m).
-    pub pairs: usize,
-    /// Number of collision pairs.
-    pub n_pairs: usize,
-    /// `clearance_min` (m), then `xi_clearance_min`, `hji1`, `hji2`, `hji1_printed`,
-    /// `hji2_printed`, `v1`, `v2`, `h1_sq` at the following offsets.
-    pub clearance_min: usize,
-    /// `obstacle_<name>` (m) and `obstacle_<name>_link` (1-based) per obstacle.
-    pub obstacles: usize,
-    /// Number of obstacles.
-    pub n_obstacles: usize,
+    /// The columns each sample evaluates the closed loop for (none with `columns = "state"`).
+    pub derived: Option<Derived>,
     /// `tau1..` (N·m), on the AIAUV.
     pub tau: Option<usize>,
     /// `base_x, base_y, base_z, quat_w..quat_z, roll, pitch, yaw`, on the AIAUV.
@@ -66,6 +53,27 @@ pub struct Columns {
     /// (its reference point in the world at that instant: the centre of a sphere, the end `a` of a
     /// capsule, the point of a half-space).
     pub scene: Option<usize>,
+}
+
+/// Offsets of the columns a sample evaluates the closed loop for: the controller's command and
+/// the disturbance at the sample, the clearances and the certificate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Derived {
+    /// `u1..`: the game's u* (rad/s²).
+    pub u: usize,
+    /// `w1..`: the disturbance the double integrator sees, `q̃̈ - u*` (rad/s²).
+    pub w: usize,
+    /// `clearance_<i>_<j>` per collision pair (m).
+    pub pairs: usize,
+    /// Number of collision pairs.
+    pub n_pairs: usize,
+    /// `clearance_min` (m), then `xi_clearance_min`, `hji1`, `hji2`, `hji1_printed`,
+    /// `hji2_printed`, `v1`, `v2`, `h1_sq` at the following offsets.
+    pub clearance_min: usize,
+    /// `obstacle_<name>` (m) and `obstacle_<name>_link` (1-based) per obstacle.
+    pub obstacles: usize,
+    /// Number of obstacles.
+    pub n_obstacles: usize,
 }
 
 /// Offsets of the scalar columns after `clearance_min`.
@@ -188,14 +196,16 @@ impl Columns {
             n,
             q,
             qdot,
-            u,
-            w: wc,
             xi,
-            pairs,
-            n_pairs: w.collision.pairs().len(),
-            clearance_min,
-            obstacles,
-            n_obstacles: obstacle_names.len(),
+            derived: Some(Derived {
+                u,
+                w: wc,
+                pairs,
+                n_pairs: w.collision.pairs().len(),
+                clearance_min,
+                obstacles,
+                n_obstacles: obstacle_names.len(),
+            }),
             tau,
             base,
             q_desired,
@@ -204,6 +214,46 @@ impl Columns {
             n_thrust: thrusters,
             station,
             tip,
+            measured: None,
+            scene: None,
+        }
+    }
+
+    /// The layout of `columns = "state"` for the same run: `t`, `q`, `q̇`, `ξ`, on the AIAUV the
+    /// base pose, and a tracked trajectory's `q_desired`, in that order (the measured joints are
+    /// appended after it by [`Columns::with_measured`]). Every other group is absent.
+    pub fn state(&self) -> Self {
+        let n = self.n;
+        let mut names = self.names[..1 + 2 * n].to_vec();
+        let xi = names.len();
+        names.extend_from_slice(&self.names[self.xi..self.xi + 2 * n]);
+        let base = self.base.map(|j| {
+            let at = names.len();
+            names.extend_from_slice(&self.names[j..j + BASE.len()]);
+            at
+        });
+        // A trajectory reference is a function of time alone (a tip task's is not, and a
+        // scenario with one is refused this layout).
+        let q_desired = self.q_desired.map(|j| {
+            let at = names.len();
+            names.extend_from_slice(&self.names[j..j + n]);
+            at
+        });
+        Self {
+            names,
+            n,
+            q: 1,
+            qdot: 1 + n,
+            xi,
+            derived: None,
+            tau: None,
+            base,
+            q_desired,
+            filter: None,
+            thrust: None,
+            n_thrust: 0,
+            station: None,
+            tip: None,
             measured: None,
             scene: None,
         }
@@ -220,6 +270,15 @@ impl Columns {
             self.measured = Some(at);
         }
         self
+    }
+
+    /// Which set of columns this is: [`ColumnSet::State`](crate::ColumnSet::State) when the
+    /// derived columns are absent.
+    pub fn set(&self) -> crate::ColumnSet {
+        match self.derived {
+            Some(_) => crate::ColumnSet::All,
+            None => crate::ColumnSet::State,
+        }
     }
 
     /// The column names.
@@ -312,6 +371,30 @@ pub struct Sample<'a> {
     pub measured: Option<(&'a [f64], &'a [f64])>,
 }
 
+impl<'a> Sample<'a> {
+    /// A sample of the state alone (for [`Recorder::record_state`]): nothing evaluated.
+    pub fn state(
+        t: f64,
+        (q, qdot): (&'a [f64], &'a [f64]),
+        base: Option<(&'a [f64], &'a [f64])>,
+        measured: Option<(&'a [f64], &'a [f64])>,
+    ) -> Self {
+        Self {
+            t,
+            q,
+            qdot,
+            qdd: None,
+            u: None,
+            u_applied: None,
+            filter: None,
+            base,
+            tau: None,
+            thrust: None,
+            measured,
+        }
+    }
+}
+
 /// Fills rows. Allocates only in [`Recorder::new`] and when the trajectory grows.
 #[derive(Debug, Clone)]
 pub struct Recorder {
@@ -344,6 +427,10 @@ impl Recorder {
     /// plant's `s`.
     pub fn record(&mut self, ctrl: &mut Controller, s: &Sample<'_>, out: &mut Trajectory) {
         let c = &out.layout;
+        let Some(d) = c.derived else {
+            // A state layout: the ξ of the controller's last evaluation, nothing evaluated.
+            return self.record_state(s, ctrl.xi_evaluated(), ctrl.reference(), out);
+        };
         let n = c.n;
         let row = &mut self.row;
         row[0] = s.t;
@@ -362,11 +449,11 @@ impl Recorder {
                 let u = s.u.unwrap_or(ctrl.u_star());
                 let ua = s.u_applied.unwrap_or(ctrl.u_applied());
                 for i in 0..n {
-                    row[c.u + i] = u[i];
-                    row[c.w + i] = qdd[i] - self.qdd_d[i] - ua[i];
+                    row[d.u + i] = u[i];
+                    row[d.w + i] = qdd[i] - self.qdd_d[i] - ua[i];
                 }
             }
-            None => row[c.u..c.u + 2 * n].fill(f64::NAN),
+            None => row[d.u..d.u + 2 * n].fill(f64::NAN),
         }
         row[c.xi..c.xi + 2 * n].copy_from_slice(ctrl.xi_evaluated());
         // The kinematics at ξ are those of the controller's evaluation at ξ, and those at the
@@ -381,16 +468,16 @@ impl Recorder {
         let cert = ctrl.certificate().ok();
         ctrl.margins();
         let (m, layout) = (ctrl.last_margins(), ctrl.margin_layout());
-        row[c.pairs..c.pairs + c.n_pairs].copy_from_slice(&m.pair_clearance);
+        row[d.pairs..d.pairs + d.n_pairs].copy_from_slice(&m.pair_clearance);
         let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
-        row[c.clearance_min] = min(&m.pair_clearance);
-        row[c.clearance_min + scalar::XI_CLEARANCE_MIN] = min(&self.xi_clearance);
-        for o in 0..c.n_obstacles {
+        row[d.clearance_min] = min(&m.pair_clearance);
+        row[d.clearance_min + scalar::XI_CLEARANCE_MIN] = min(&self.xi_clearance);
+        for o in 0..d.n_obstacles {
             let (v, link) = m.nearest_link(layout, o);
-            row[c.obstacles + 2 * o] = v;
-            row[c.obstacles + 2 * o + 1] = (link + 1) as f64;
+            row[d.obstacles + 2 * o] = v;
+            row[d.obstacles + 2 * o + 1] = (link + 1) as f64;
         }
-        let at = c.clearance_min;
+        let at = d.clearance_min;
         let vals = cert.map_or([f64::NAN; 7], |k| {
             [
                 k.hji1,
@@ -430,6 +517,40 @@ impl Recorder {
             row[j + n..j + 2 * n].copy_from_slice(qd);
         }
         intervention_columns(ctrl, s, c, &mut self.tip_pose, row);
+        out.values.extend_from_slice(row);
+    }
+}
+
+impl Recorder {
+    /// One row of a state layout ([`Columns::state`]): `s.t`, `s.q`, `s.q̇`, `xi`, the base pose,
+    /// the `reference` at `s.t` when tracking, and the measured joints, evaluating nothing of the
+    /// closed loop.
+    pub fn record_state(
+        &mut self,
+        s: &Sample<'_>,
+        xi: &[f64],
+        reference: &Reference,
+        out: &mut Trajectory,
+    ) {
+        let c = &out.layout;
+        let n = c.n;
+        if let Some(j) = c.q_desired {
+            let (q_d, qd_d) = self.scratch.split_at_mut(n);
+            reference.eval(s.t, q_d, qd_d, &mut self.qdd_d);
+            self.row[j..j + n].copy_from_slice(q_d);
+        }
+        let row = &mut self.row;
+        row[0] = s.t;
+        row[c.q..c.q + n].copy_from_slice(s.q);
+        row[c.qdot..c.qdot + n].copy_from_slice(s.qdot);
+        row[c.xi..c.xi + 2 * n].copy_from_slice(xi);
+        if let (Some(j), Some((p, qt))) = (c.base, s.base) {
+            base_columns(p, qt, &mut row[j..j + 10]);
+        }
+        if let (Some(j), Some((q, qd))) = (c.measured, s.measured) {
+            row[j..j + n].copy_from_slice(q);
+            row[j + n..j + 2 * n].copy_from_slice(qd);
+        }
         out.values.extend_from_slice(row);
     }
 }

@@ -354,6 +354,59 @@ pub struct SimulationSpec {
     /// the machine.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_wall_seconds: Option<f64>,
+    /// What a sample records: `all` (every column, each sample evaluating the closed loop once
+    /// more) or `state` (the state alone, read off the integrator's dense output).
+    #[serde(default, skip_serializing_if = "is_all_columns")]
+    pub columns: ColumnSet,
+}
+
+/// The columns of a trajectory ([`SimulationSpec::columns`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ColumnSet {
+    /// Every column: the state, the controller's u* and the disturbance w at the sample, the
+    /// clearances, the certificate, torques, filter, thrust, station and tip columns. Each sample
+    /// costs one more evaluation of the closed loop (its right-hand side) and the certificate.
+    #[default]
+    All,
+    /// `t`, `q`, `q̇`, `ξ` and, on the AIAUV, the base pose (and the measured joints of
+    /// `[hardware]` sensors): what the integrator holds, at no evaluation. The summary's entries
+    /// made from the other columns are null; the contact monitor still stops a run at a
+    /// contact, and a report or figure needs `all`.
+    State,
+}
+
+impl ColumnSet {
+    /// Every set.
+    pub const ALL: [ColumnSet; 2] = [ColumnSet::All, ColumnSet::State];
+
+    /// Its name in a scenario file and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ColumnSet::All => "all",
+            ColumnSet::State => "state",
+        }
+    }
+}
+
+impl std::fmt::Display for ColumnSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ColumnSet {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| format!("no column set {s:?}; sets: all, state"))
+    }
+}
+
+pub(crate) fn is_all_columns(c: &ColumnSet) -> bool {
+    *c == ColumnSet::default()
 }
 
 /// Default of [`SimulationSpec::max_output_mb`].
@@ -453,6 +506,7 @@ impl Default for SimulationSpec {
             max_output_mb: DEFAULT_MAX_OUTPUT_MB,
             max_memory_mb: DEFAULT_MAX_MEMORY_MB,
             max_wall_seconds: None,
+            columns: ColumnSet::All,
         }
     }
 }

@@ -1232,6 +1232,13 @@ pub const FIELDS: &[FieldDoc] = &[
         "4000",
         "> 0",
     ),
+    f(
+        "simulation.columns",
+        "What a sample records: `all` (every column; one more evaluation of the closed loop and the certificate per sample) or `state` (t, q, q̇, ξ, the base pose and measured joints, off the dense output at no evaluation; the summary's entries made from the other columns are null)",
+        "",
+        "\"all\"",
+        "all, state",
+    ),
 ];
 
 /// The field at `path` (array indices dropped).
@@ -1436,6 +1443,7 @@ mod tests {
         });
         s.simulation.fallback = Some(2.0);
         s.simulation.max_wall_seconds = Some(600.0);
+        s.simulation.columns = crate::spec::ColumnSet::State;
         s.simulation.held_integrator = crate::spec::HeldIntegratorKind::Rk4;
         s.simulation.held_steps = Some(2);
         s.simulation.held_tolerance = 1e-7;

@@ -170,13 +170,18 @@ fn pair_clearances(
     tr: &Trajectory,
     prep: &Prepared,
 ) -> (BTreeMap<String, f64>, (f64, String, f64)) {
-    let c = &tr.layout;
     let t = tr.series(0);
     let mut per_pair = BTreeMap::new();
     let mut best = (f64::INFINITY, String::new(), f64::NAN);
     for (k, p) in prep.weights().collision.pairs().iter().enumerate() {
         let name = format!("{}-{}", p.i + 1, p.j + 1);
-        let (r, v) = argmin(tr, c.pairs + k);
+        let Some(d) = tr.layout.derived else {
+            // Not recorded (a state layout): no value, no minimum.
+            per_pair.insert(name, f64::NAN);
+            best = (f64::NAN, String::new(), f64::NAN);
+            continue;
+        };
+        let (r, v) = argmin(tr, d.pairs + k);
         if v < best.0 {
             best = (v, name.clone(), t.get(r).copied().unwrap_or(f64::NAN));
         }
@@ -187,11 +192,19 @@ fn pair_clearances(
 
 /// Per obstacle: closest approach, when, which link.
 fn obstacle_clearances(tr: &Trajectory, prep: &Prepared) -> BTreeMap<String, ObstacleClearance> {
-    let c = &tr.layout;
     let t = tr.series(0);
     let mut out = BTreeMap::new();
     for (o, ob) in prep.world.obstacles().iter().enumerate() {
-        let (r, v) = argmin(tr, c.obstacles + 2 * o);
+        let Some(d) = tr.layout.derived else {
+            let none = ObstacleClearance {
+                min_clearance: f64::NAN,
+                time: f64::NAN,
+                link: 0,
+            };
+            out.insert(ob.name.clone(), none);
+            continue;
+        };
+        let (r, v) = argmin(tr, d.obstacles + 2 * o);
         out.insert(
             ob.name.clone(),
             ObstacleClearance {
@@ -200,7 +213,7 @@ fn obstacle_clearances(tr: &Trajectory, prep: &Prepared) -> BTreeMap<String, Obs
                 link: if tr.is_empty() {
                     0
                 } else {
-                    tr.row(r)[c.obstacles + 2 * o + 1] as usize
+                    tr.row(r)[d.obstacles + 2 * o + 1] as usize
                 },
             },
         );
@@ -232,7 +245,7 @@ fn contact_clearance(
         MarginId::Obstacle { obstacle, link } => {
             let name = &prep.world.obstacles().get(obstacle)?.name;
             if let Some(o) = obstacles.get_mut(name)
-                && c < o.min_clearance
+                && (c < o.min_clearance || o.min_clearance.is_nan())
             {
                 *o = ObstacleClearance {
                     min_clearance: c,
@@ -264,18 +277,22 @@ fn joint_extremes(tr: &Trajectory, prep: &Prepared) -> (f64, usize, bool) {
     (max_q, max_j, ok)
 }
 
-/// `∫‖z1‖² = ∫ xᵀQ1x + ‖u‖²`, `∫‖w‖²`, `∫‖x‖²` (trapezoid over the samples).
+/// `∫‖z1‖² = ∫ xᵀQ1x + ‖u‖²`, `∫‖w‖²`, `∫‖x‖²` (trapezoid over the samples; the first two NaN
+/// when not recorded).
 fn energies(tr: &Trajectory, err: &[f64], vel: &[f64]) -> [f64; 3] {
     let c = &tr.layout;
     let t = tr.series(0);
-    let sq = |at: usize, r: usize| (0..c.n).map(|i| tr.row(r)[at + i].powi(2)).sum::<f64>();
-    let z1: Vec<f64> = (0..tr.len())
-        .map(|r| tr.row(r)[c.clearance_min + scalar::H1_SQ] + sq(c.u, r))
-        .collect();
-    let w2: Vec<f64> = (0..tr.len()).map(|r| sq(c.w, r)).collect();
     let x2: Vec<f64> = (0..tr.len())
         .map(|r| err[r] * err[r] + vel[r] * vel[r])
         .collect();
+    let Some(d) = c.derived else {
+        return [f64::NAN, f64::NAN, trapezoid(&t, &x2)];
+    };
+    let sq = |at: usize, r: usize| (0..c.n).map(|i| tr.row(r)[at + i].powi(2)).sum::<f64>();
+    let z1: Vec<f64> = (0..tr.len())
+        .map(|r| tr.row(r)[d.clearance_min + scalar::H1_SQ] + sq(d.u, r))
+        .collect();
+    let w2: Vec<f64> = (0..tr.len()).map(|r| sq(d.w, r)).collect();
     [trapezoid(&t, &z1), trapezoid(&t, &w2), trapezoid(&t, &x2)]
 }
 
@@ -346,7 +363,10 @@ fn error_norms(tr: &Trajectory, prep: &Prepared) -> Vec<f64> {
 
 /// `[min hji1, max hji2, min hji1_printed, max hji2_printed]` over the samples.
 fn hji_extremes(tr: &Trajectory) -> [f64; 4] {
-    let at = tr.layout.clearance_min;
+    let Some(d) = tr.layout.derived else {
+        return [f64::NAN; 4];
+    };
+    let at = d.clearance_min;
     [
         extreme(tr, at + scalar::HJI1, false),
         extreme(tr, at + scalar::HJI2, true),
@@ -423,11 +443,12 @@ pub(crate) fn summarize(
     let (mut min_c, mut min_pair, mut min_t) = (min_c, min_pair, min_t);
     let contact = contact_clearance(prep, out, &mut obstacles);
     if let Some((tc, c, Some(pair))) = &contact
-        && *c < min_c
+        && (*c < min_c || min_c.is_nan())
     {
         (min_c, min_pair, min_t) = (*c, pair.clone(), *tc);
     }
-    let aiauv = matches!(prep.plant, PlantChoice::Aiauv { .. });
+    // The clipping is noted at the samples' evaluations (none in a state layout).
+    let aiauv = matches!(prep.plant, PlantChoice::Aiauv { .. }) && tr.layout.derived.is_some();
     Summary {
         scenario: prep.name.clone(),
         status: if failure.is_some() {
@@ -446,11 +467,9 @@ pub(crate) fn summarize(
         min_clearance_time: min_t,
         min_clearance_per_pair: per_pair,
         obstacles,
-        xi_min_clearance: extreme(
-            tr,
-            tr.layout.clearance_min + scalar::XI_CLEARANCE_MIN,
-            false,
-        ),
+        xi_min_clearance: tr.layout.derived.map_or(f64::NAN, |d| {
+            extreme(tr, d.clearance_min + scalar::XI_CLEARANCE_MIN, false)
+        }),
         max_abs_q: max_q,
         max_abs_q_joint: max_j,
         physical_limits_respected: phys_ok,
@@ -498,6 +517,7 @@ pub(crate) fn summarize(
         }),
         tracking_error_late: tracking_error_late(&t, &err),
         samples: tr.len(),
+        columns: tr.layout.set(),
         wall_time_s: wall,
     }
 }

@@ -127,6 +127,12 @@ pub struct Summary {
     pub tracking_error_late: f64,
     /// Number of samples written.
     pub samples: usize,
+    /// What each sample recorded (`simulation.columns`; written only when it is `state`, whose
+    /// summary leaves null what the state alone cannot give: the clearances — a located contact
+    /// apart —, the inequalities (10), the energy of w and the L2 gain, the torques and the
+    /// clipping).
+    #[serde(skip_serializing_if = "crate::spec::is_all_columns")]
+    pub columns: crate::spec::ColumnSet,
     /// Wall-clock time of the run (s), search included.
     pub wall_time_s: f64,
 }

@@ -64,15 +64,17 @@ pub(super) fn contact(
             (i, m, format!("{what} at t = {time:.3} s"), *time)
         }
         _ => {
+            // The first sample with a negative clearance (none recorded: the state alone).
+            let d = c.derived?;
             let first = (0..tr.len()).find_map(|i| {
                 let r = tr.row(i);
-                if let Some(k) = (0..c.n_pairs).find(|k| r[c.pairs + k] < 0.0) {
+                if let Some(k) = (0..d.n_pairs).find(|k| r[d.pairs + k] < 0.0) {
                     return Some((i, MarginId::Pair(k)));
                 }
-                (0..c.n_obstacles)
-                    .find(|o| r[c.obstacles + 2 * o] < 0.0)
+                (0..d.n_obstacles)
+                    .find(|o| r[d.obstacles + 2 * o] < 0.0)
                     .map(|o| {
-                        let link = r[c.obstacles + 2 * o + 1] as usize - 1;
+                        let link = r[d.obstacles + 2 * o + 1] as usize - 1;
                         (i, MarginId::Obstacle { obstacle: o, link })
                     })
             })?;
