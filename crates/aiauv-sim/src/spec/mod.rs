@@ -369,10 +369,10 @@ pub enum ColumnSet {
     /// costs one more evaluation of the closed loop (its right-hand side) and the certificate.
     #[default]
     All,
-    /// `t`, `q`, `q̇`, `ξ` and, on the AIAUV, the base pose (and the measured joints of
-    /// `[hardware]` sensors): what the integrator holds, at no evaluation. The summary's entries
-    /// made from the other columns are null; the contact monitor still stops a run at a
-    /// contact, and a report or figure needs `all`.
+    /// `t`, `q`, `q̇`, `ξ`, on the AIAUV the base pose, a tracked trajectory's `q_desired` (and
+    /// the measured joints of `[hardware]` sensors): what the integrator holds, at no
+    /// evaluation. The summary's entries made from the other columns are null; the contact
+    /// monitor still stops a run at a contact, and the figures and the report show the state.
     State,
 }
 
@@ -401,7 +401,10 @@ impl std::str::FromStr for ColumnSet {
         Self::ALL
             .into_iter()
             .find(|c| c.name() == s)
-            .ok_or_else(|| format!("no column set {s:?}; sets: all, state"))
+            .ok_or_else(|| {
+                let names: Vec<_> = Self::ALL.iter().map(|c| c.name()).collect();
+                format!("no column set {s:?}; sets: {}", names.join(", "))
+            })
     }
 }
 

@@ -171,17 +171,21 @@ fn pair_clearances(
     prep: &Prepared,
 ) -> (BTreeMap<String, f64>, (f64, String, f64)) {
     let t = tr.series(0);
+    let derived = tr.layout.derived;
     let mut per_pair = BTreeMap::new();
-    let mut best = (f64::INFINITY, String::new(), f64::NAN);
+    // Not recorded (a state layout): no value per pair, and no minimum.
+    let none = if derived.is_some() {
+        f64::INFINITY
+    } else {
+        f64::NAN
+    };
+    let mut best = (none, String::new(), f64::NAN);
     for (k, p) in prep.weights().collision.pairs().iter().enumerate() {
         let name = format!("{}-{}", p.i + 1, p.j + 1);
-        let Some(d) = tr.layout.derived else {
-            // Not recorded (a state layout): no value, no minimum.
+        let Some((r, v)) = derived.map(|d| argmin(tr, d.pairs + k)) else {
             per_pair.insert(name, f64::NAN);
-            best = (f64::NAN, String::new(), f64::NAN);
             continue;
         };
-        let (r, v) = argmin(tr, d.pairs + k);
         if v < best.0 {
             best = (v, name.clone(), t.get(r).copied().unwrap_or(f64::NAN));
         }
