@@ -79,11 +79,15 @@
 mod apply;
 mod base;
 mod braking;
+mod build;
+mod observe;
 mod observer;
 mod program;
 mod robust;
+mod row_build;
 mod rows;
 mod screen;
+mod telemetry;
 
 pub use base::{base_acceleration, model_error_terms, thrust_torque_map};
 pub use observer::{DisturbanceObserver, ObserverConfig, SAMPLE_INTERVAL};
