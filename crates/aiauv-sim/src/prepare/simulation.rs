@@ -56,6 +56,40 @@ impl SimSettings {
 /// Reads and checks `[simulation]`.
 pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
     let sim = &s.simulation;
+    check_run(s, p);
+    let xi_integrator = xi_integrator(sim, p);
+    if let Some(w) = sim.max_wall_seconds {
+        p.positive("simulation.max_wall_seconds", w);
+    }
+    if let Some(k) = sim.fallback {
+        p.positive("simulation.fallback", k);
+    }
+    let held = held_method(sim, p);
+    SimSettings {
+        held,
+        xi_integrator,
+        fallback: sim
+            .fallback
+            .map(|damping| aiauv_control::Fallback { damping }),
+        t_end: sim.t_end,
+        dt_out: sim.dt_out,
+        method: match sim.integrator {
+            IntegratorKind::Dopri5 => Method::Dopri5 {
+                rtol: sim.rtol,
+                atol: sim.atol,
+            },
+            IntegratorKind::Rk4 => Method::Rk4 { h: sim.rk4_step },
+        },
+        max_steps: sim.max_steps,
+        divergence_limit: sim.divergence_limit,
+        controller_rate: sim.controller_rate,
+        max_wall_seconds: sim.max_wall_seconds,
+    }
+}
+
+/// The run's span, sampling, tolerances, budget and controller rate.
+fn check_run(s: &Scenario, p: &mut Problems) {
+    let sim = &s.simulation;
     p.positive("simulation.t_end", sim.t_end);
     p.positive("simulation.dt_out", sim.dt_out);
     if let Some(why) = Bound::PositiveUpTo(1.0).refuses(sim.rtol, "") {
@@ -104,6 +138,11 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
             );
         }
     }
+}
+
+/// How the sampled-data controller advances ξ over a period (`xi_integrator`, `xi_substeps`,
+/// `xi_tolerance`).
+fn xi_integrator(sim: &crate::spec::SimulationSpec, p: &mut Problems) -> XiIntegrator {
     let adaptive = sim.xi_integrator == XiIntegratorKind::Adaptive;
     let substeps = sim
         .xi_substeps
@@ -117,13 +156,21 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
     if adaptive {
         p.positive("simulation.xi_tolerance", sim.xi_tolerance);
     }
-    if let Some(w) = sim.max_wall_seconds {
-        p.positive("simulation.max_wall_seconds", w);
-    }
-    if let Some(k) = sim.fallback {
-        p.positive("simulation.fallback", k);
-    }
     let substeps = substeps.max(1);
+    match sim.xi_integrator {
+        XiIntegratorKind::Euler => XiIntegrator::Euler { substeps },
+        XiIntegratorKind::Heun => XiIntegrator::Heun { substeps },
+        XiIntegratorKind::Rk4 => XiIntegrator::Rk4 { substeps },
+        XiIntegratorKind::Adaptive => XiIntegrator::Adaptive {
+            tol: sim.xi_tolerance,
+            max_substeps: substeps,
+        },
+    }
+}
+
+/// How the plant is integrated between controller calls (`held_integrator`, `held_steps`,
+/// `held_tolerance`).
+fn held_method(sim: &crate::spec::SimulationSpec, p: &mut Problems) -> HeldMethod {
     let held = match sim.held_integrator {
         HeldIntegratorKind::Adaptive => HeldMethod::Adaptive,
         HeldIntegratorKind::Rk4 => {
@@ -162,34 +209,7 @@ pub(super) fn settings(s: &Scenario, p: &mut Problems) -> SimSettings {
             "counts the steps of simulation.held_integrator = \"rk4\": set it",
         );
     }
-    SimSettings {
-        held,
-        xi_integrator: match sim.xi_integrator {
-            XiIntegratorKind::Euler => XiIntegrator::Euler { substeps },
-            XiIntegratorKind::Heun => XiIntegrator::Heun { substeps },
-            XiIntegratorKind::Rk4 => XiIntegrator::Rk4 { substeps },
-            XiIntegratorKind::Adaptive => XiIntegrator::Adaptive {
-                tol: sim.xi_tolerance,
-                max_substeps: substeps,
-            },
-        },
-        fallback: sim
-            .fallback
-            .map(|damping| aiauv_control::Fallback { damping }),
-        t_end: sim.t_end,
-        dt_out: sim.dt_out,
-        method: match sim.integrator {
-            IntegratorKind::Dopri5 => Method::Dopri5 {
-                rtol: sim.rtol,
-                atol: sim.atol,
-            },
-            IntegratorKind::Rk4 => Method::Rk4 { h: sim.rk4_step },
-        },
-        max_steps: sim.max_steps,
-        divergence_limit: sim.divergence_limit,
-        controller_rate: sim.controller_rate,
-        max_wall_seconds: sim.max_wall_seconds,
-    }
+    held
 }
 
 /// Most RK4 steps a period of `held_integrator = "rk4"`.
