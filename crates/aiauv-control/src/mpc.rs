@@ -402,7 +402,44 @@ impl Mpc {
     /// [`QpError`] when the program has no solution (the torque rows cannot hold together) or
     /// the solver's budget ran out; [`QpError::Size`] for inputs of the wrong length.
     pub fn solve(&mut self, w: &BarrierWeights, input: &MpcInput<'_>) -> Result<&[f64], QpError> {
-        let (n, nn, nv, dt) = (self.n, self.config.horizon, self.nv, self.config.dt);
+        let (n, nn, dt) = (self.n, self.config.horizon, self.config.dt);
+        self.nominal_of(input)?;
+        self.rows = 0;
+        self.z.fill(0.0);
+        for j in 1..=nn {
+            let slack = nn * n + j - 1;
+            self.q.copy_from_slice(&self.q_bar[j * n..(j + 1) * n]);
+            w.chain.pose_into(&self.q, &mut self.pose);
+            self.shapes_at(w, input, j as f64 * dt);
+            self.obstacle_rows(w, input, j, slack);
+            self.limit_rows(j, slack);
+        }
+        let soft = self.rows;
+        self.report = MpcReport {
+            soft_rows: soft,
+            ..MpcReport::default()
+        };
+        if soft == 0 {
+            self.active.clear();
+            return Ok(&self.z[..n]);
+        }
+        self.torque_rows(input)?;
+        self.slack_rows_and_cost();
+        let (iterations, warm) = self.solve_rounds()?;
+        self.report = MpcReport {
+            rows: self.rows,
+            soft_rows: soft,
+            iterations,
+            warm,
+            max_slack: self.z[nn * n..].iter().fold(0.0f64, |a, v| a.max(*v)),
+        };
+        Ok(&self.z[..n])
+    }
+
+    /// The nominal of the call: `a* = u* + w_inj + q̈_d`, the base's acceleration under it and
+    /// the nominal trajectory `q̄_j` (the input's sizes checked).
+    fn nominal_of(&mut self, input: &MpcInput<'_>) -> Result<(), QpError> {
+        let (n, nn, dt) = (self.n, self.config.horizon, self.config.dt);
         for (what, found) in [
             ("joint angles", input.q.len()),
             ("joint rates", input.qdot.len()),
@@ -441,70 +478,71 @@ impl Mpc {
                     input.q[i] + t * input.qdot[i] + 0.5 * t * t * self.accel[i];
             }
         }
-        self.rows = 0;
-        self.z.fill(0.0);
+        Ok(())
+    }
+
+    /// Step `j`'s screened (obstacle, link) rows at the nominal pose `self.pose`, sharing the
+    /// step's slack column `slack`.
+    fn obstacle_rows(&mut self, w: &BarrierWeights, input: &MpcInput<'_>, j: usize, slack: usize) {
+        let (n, nv, dt) = (self.n, self.nv, self.config.dt);
         let inv = 1.0 / (dt * dt);
         let ctx = &w.context;
-        for j in 1..=nn {
-            let slack = nn * n + j - 1;
-            self.q.copy_from_slice(&self.q_bar[j * n..(j + 1) * n]);
-            w.chain.pose_into(&self.q, &mut self.pose);
-            self.shapes_at(w, input, j as f64 * dt);
-            for o in 0..self.shapes.len() {
-                for li in 0..w.obstacles.links.len() {
-                    let link = w.obstacles.links[li];
-                    let (a, b, r) = w.obstacles.link_core(&w.chain, &self.pose, ctx, link);
-                    let contact = link_contact(&a, &b, r, &self.shapes[o]);
-                    let margin = contact.clearance - self.config.clearance;
-                    if margin >= self.config.range {
-                        continue;
-                    }
-                    let nb = ctx.base_r.tr_mul(&contact.normal);
-                    let p_b = ctx.base_r.tr_mul(&(contact.point - ctx.base_p));
-                    let pn = p_b.cross(&nb);
-                    for i in 0..n {
-                        let mut d = nb.dot(&self.pose.point_jacobian_column(link, &p_b, i));
-                        if let Some((am, _)) = input.base_acceleration {
-                            for c in 0..3 {
-                                d += nb[c] * am[c * n + i] + pn[c] * am[(3 + c) * n + i];
-                            }
-                        }
-                        self.grad[i] = d;
-                    }
-                    let r = self.row();
-                    for i in 0..n {
-                        for k in 0..j {
-                            self.g[r * nv + k * n + i] = (j as f64 - k as f64 - 0.5) * self.grad[i];
-                        }
-                    }
-                    self.g[r * nv + slack] = 1.0;
-                    self.b[r] = -margin * inv;
+        for o in 0..self.shapes.len() {
+            for li in 0..w.obstacles.links.len() {
+                let link = w.obstacles.links[li];
+                let (a, b, r) = w.obstacles.link_core(&w.chain, &self.pose, ctx, link);
+                let contact = link_contact(&a, &b, r, &self.shapes[o]);
+                let margin = contact.clearance - self.config.clearance;
+                if margin >= self.config.range {
+                    continue;
                 }
-            }
-            for i in 0..self.config.joint_limit.len() {
-                let (l, qb) = (self.config.joint_limit[i], self.q[i]);
-                for (sign, margin) in [(-1.0, l - qb), (1.0, l + qb)] {
-                    if margin >= self.config.limit_range {
-                        continue;
+                let nb = ctx.base_r.tr_mul(&contact.normal);
+                let p_b = ctx.base_r.tr_mul(&(contact.point - ctx.base_p));
+                let pn = p_b.cross(&nb);
+                for i in 0..n {
+                    let mut d = nb.dot(&self.pose.point_jacobian_column(link, &p_b, i));
+                    if let Some((am, _)) = input.base_acceleration {
+                        for c in 0..3 {
+                            d += nb[c] * am[c * n + i] + pn[c] * am[(3 + c) * n + i];
+                        }
                     }
-                    let r = self.row();
+                    self.grad[i] = d;
+                }
+                let r = self.row();
+                for i in 0..n {
                     for k in 0..j {
-                        self.g[r * nv + k * n + i] = sign * (j as f64 - k as f64 - 0.5);
+                        self.g[r * nv + k * n + i] = (j as f64 - k as f64 - 0.5) * self.grad[i];
                     }
-                    self.g[r * nv + slack] = 1.0;
-                    self.b[r] = -margin * inv;
                 }
+                self.g[r * nv + slack] = 1.0;
+                self.b[r] = -margin * inv;
             }
         }
-        let soft = self.rows;
-        self.report = MpcReport {
-            soft_rows: soft,
-            ..MpcReport::default()
-        };
-        if soft == 0 {
-            self.active.clear();
-            return Ok(&self.z[..n]);
+    }
+
+    /// Step `j`'s screened joint-limit rows at the nominal joints `self.q`.
+    fn limit_rows(&mut self, j: usize, slack: usize) {
+        let (n, nv, dt) = (self.n, self.nv, self.config.dt);
+        let inv = 1.0 / (dt * dt);
+        for i in 0..self.config.joint_limit.len() {
+            let (l, qb) = (self.config.joint_limit[i], self.q[i]);
+            for (sign, margin) in [(-1.0, l - qb), (1.0, l + qb)] {
+                if margin >= self.config.limit_range {
+                    continue;
+                }
+                let r = self.row();
+                for k in 0..j {
+                    self.g[r * nv + k * n + i] = sign * (j as f64 - k as f64 - 0.5);
+                }
+                self.g[r * nv + slack] = 1.0;
+                self.b[r] = -margin * inv;
+            }
         }
+    }
+
+    /// The hard torque rows `|τ̄ + S δ_k| ≤ τ_max` of every step (with a torque limit and a map).
+    fn torque_rows(&mut self, input: &MpcInput<'_>) -> Result<(), QpError> {
+        let (n, nn, nv) = (self.n, self.config.horizon, self.nv);
         if let (Some(limit), Some((s, tau0))) = (&self.config.torque_limit, input.torque_map) {
             if s.len() != n * n || tau0.len() != n {
                 return Err(QpError::Size {
@@ -532,6 +570,12 @@ impl Mpc {
                 }
             }
         }
+        Ok(())
+    }
+
+    /// `s_j ≥ 0`, and the cost: `γ^k` on each step's input change, the slacks' exact penalty.
+    fn slack_rows_and_cost(&mut self) {
+        let (n, nn, nv) = (self.n, self.config.horizon, self.nv);
         for j in 0..nn {
             let r = self.row();
             self.g[r * nv + nn * n + j] = 1.0;
@@ -545,6 +589,12 @@ impl Mpc {
         }
         self.h[nn * n..].fill(1.0);
         self.f[nn * n..].fill(-self.config.slack_weight);
+    }
+
+    /// The program solved (warm from the last active set), with the joint limits the plan
+    /// crosses added and the program solved again; the iterations and whether it stayed warm.
+    fn solve_rounds(&mut self) -> Result<(usize, bool), QpError> {
+        let (n, nn, nv) = (self.n, self.config.horizon, self.nv);
         let mut warm = !self.active.is_empty();
         let mut iterations = 0;
         // Joint limits whose rows were not screened in are checked on the plan: any it crosses
@@ -568,14 +618,7 @@ impl Mpc {
                 break;
             }
         }
-        self.report = MpcReport {
-            rows: self.rows,
-            soft_rows: soft,
-            iterations,
-            warm,
-            max_slack: self.z[nn * n..].iter().fold(0.0f64, |a, v| a.max(*v)),
-        };
-        Ok(&self.z[..n])
+        Ok((iterations, warm))
     }
 
     /// Adds the row of every joint limit the plan `z` crosses at a predicted step (beyond
