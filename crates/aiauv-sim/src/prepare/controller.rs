@@ -353,6 +353,45 @@ pub(super) fn filter(
         super::PlantChoice::Aiauv { torque_limit, .. } => torque_limit.clone(),
         super::PlantChoice::DoubleIntegrator => None,
     };
+    let thrusters = filter_thrusters(s, f, plant, p);
+    let limit_alpha = filter_limit_alpha(f, p);
+    let uncertainty = filter_uncertainty(f, plant, p);
+    let observer = f.observer.map(|o| aiauv_control::filter::ObserverConfig {
+        gain: o.gain,
+        rate_bound: o.rate_bound,
+    });
+    if let Some((field, value, valid)) = observer.as_ref().and_then(|o| o.invalid()) {
+        p.push(
+            format!("filter.{field}"),
+            format!("has {value}: it must be {valid}"),
+        );
+    }
+    check_filter_budgets(f, torque_limit.is_some(), p);
+    Some(aiauv_control::FilterConfig {
+        alpha: f.alpha,
+        braking: f.braking,
+        limit_alpha,
+        max_alpha: f.max_alpha,
+        clearance: f.clearance,
+        w_bar,
+        uncertainty,
+        observer,
+        physical_limit: phys.to_vec(),
+        torque_limit,
+        hard_torque: f.hard_torque,
+        slack_weights: f.slack_weights,
+        thrusters,
+        max_qp_iterations: f.max_qp_iterations,
+    })
+}
+
+/// The thrusters as the filter's inputs (`filter.thrusters`): a vehicle with thrusters needed.
+fn filter_thrusters(
+    s: &Scenario,
+    f: &crate::spec::FilterSpec,
+    plant: &super::PlantChoice,
+    p: &mut Problems,
+) -> Option<aiauv_control::filter::ThrusterInputs> {
     if f.thrusters {
         p.positive("filter.thrust_weight", f.thrust_weight);
     }
@@ -373,6 +412,11 @@ pub(super) fn filter(
             );
         }
     }
+    thrusters
+}
+
+/// The joint-limit rows' α (the contact rows' where not given), under `filter.max_alpha`.
+fn filter_limit_alpha(f: &crate::spec::FilterSpec, p: &mut Problems) -> [f64; 2] {
     let limit_alpha = f.limit_alpha.unwrap_or(f.alpha);
     for (k, a) in limit_alpha.iter().enumerate() {
         p.positive(&format!("filter.limit_alpha[{k}]"), *a);
@@ -387,6 +431,15 @@ pub(super) fn filter(
             ),
         );
     }
+    limit_alpha
+}
+
+/// The model error the rows hold for (`filter.uncertainty`).
+fn filter_uncertainty(
+    f: &crate::spec::FilterSpec,
+    plant: &super::PlantChoice,
+    p: &mut Problems,
+) -> aiauv_control::filter::Uncertainty {
     let uncertainty = aiauv_control::filter::Uncertainty {
         inertia: f.uncertainty.inertia,
         drag: f.uncertainty.drag,
@@ -407,23 +460,18 @@ pub(super) fn filter(
             );
         }
     }
-    let observer = f.observer.map(|o| aiauv_control::filter::ObserverConfig {
-        gain: o.gain,
-        rate_bound: o.rate_bound,
-    });
-    if let Some((field, value, valid)) = observer.as_ref().and_then(|o| o.invalid()) {
-        p.push(
-            format!("filter.{field}"),
-            format!("has {value}: it must be {valid}"),
-        );
-    }
+    uncertainty
+}
+
+/// The braking rows' fraction (within the torque limits) and the QP's iteration budget.
+fn check_filter_budgets(f: &crate::spec::FilterSpec, torque_limits: bool, p: &mut Problems) {
     if let Some(beta) = f.braking {
         if !(beta > 0.0 && beta <= 1.0) {
             p.push(
                 "filter.braking",
                 format!("= {beta} must be a fraction in (0, 1] of the braking capacity"),
             );
-        } else if torque_limit.is_none() {
+        } else if !torque_limits {
             p.push(
                 "filter.braking",
                 "needs the torque limits the capacity is computed within: set plant.torque_limit"
@@ -438,20 +486,4 @@ pub(super) fn filter(
                 .to_string(),
         );
     }
-    Some(aiauv_control::FilterConfig {
-        alpha: f.alpha,
-        braking: f.braking,
-        limit_alpha,
-        max_alpha: f.max_alpha,
-        clearance: f.clearance,
-        w_bar,
-        uncertainty,
-        observer,
-        physical_limit: phys.to_vec(),
-        torque_limit,
-        hard_torque: f.hard_torque,
-        slack_weights: f.slack_weights,
-        thrusters,
-        max_qp_iterations: f.max_qp_iterations,
-    })
 }
