@@ -16,12 +16,42 @@ pub(super) fn hardware(s: &Scenario, plant: &PlantChoice, p: &mut Problems) -> O
         );
         return None;
     }
-    let t_end = sim.t_end;
-    let mut check = |field: &str, v: f64, bound: Bound, unit: &str| {
-        if let Some(why) = bound.refuses(v, unit) {
-            p.push(format!("hardware.{field}"), format!("= {} {why}", num(v)));
-        }
-    };
+    check_values(h, sim.t_end, p);
+    check_actuators(s, h, plant, p);
+    Some(Hardware {
+        sensors: SensorConfig {
+            seed: h.seed,
+            encoder_resolution: h.encoder_resolution,
+            encoder_noise: h.encoder_noise,
+            differentiated: h.joint_velocity == VelocitySource::Differentiated,
+            joint_velocity_noise: h.joint_velocity_noise,
+            base_position_noise: h.base_position_noise,
+            base_attitude_noise: h.base_attitude_noise,
+            base_velocity_noise: h.base_velocity_noise,
+            base_rate_noise: h.base_rate_noise,
+            base_period: h.base_rate.map(|r| 1.0 / r),
+            base_latency: h.base_latency,
+        },
+        actuators: ActuatorConfig {
+            delay: h.computation_delay,
+            torque_time_constant: h.torque_time_constant,
+            thruster_time_constant: h.thruster_time_constant,
+            thruster_rate_limit: h.thruster_rate_limit.unwrap_or(f64::INFINITY),
+        },
+    })
+}
+
+/// `hardware.{field} = v` refused by `bound` (its unit in the message), if it is.
+fn check_value(p: &mut Problems, field: &str, v: f64, bound: Bound, unit: &str) {
+    if let Some(why) = bound.refuses(v, unit) {
+        p.push(format!("hardware.{field}"), format!("= {} {why}", num(v)));
+    }
+}
+
+/// Every noise, resolution, latency, delay, time constant and rate within its bounds.
+fn check_values(h: &crate::spec::HardwareSpec, t_end: f64, p: &mut Problems) {
+    let mut check =
+        |field: &str, v: f64, bound: Bound, unit: &str| check_value(p, field, v, bound, unit);
     let nonneg = Bound::NonNegative;
     check("encoder_resolution", h.encoder_resolution, nonneg, "");
     check("encoder_noise", h.encoder_noise, nonneg, "");
@@ -53,8 +83,18 @@ pub(super) fn hardware(s: &Scenario, plant: &PlantChoice, p: &mut Problems) -> O
     if let Some(r) = h.base_rate {
         check("base_rate", r, Bound::Positive, "");
     }
+}
+
+/// The thrusters' rate limit and lag (which need thrusters), and no time constant so short it
+/// makes the run stiff.
+fn check_actuators(
+    s: &Scenario,
+    h: &crate::spec::HardwareSpec,
+    plant: &PlantChoice,
+    p: &mut Problems,
+) {
     if let Some(r) = h.thruster_rate_limit {
-        check("thruster_rate_limit", r, Bound::Positive, "");
+        check_value(p, "thruster_rate_limit", r, Bound::Positive, "");
         if !(h.thruster_time_constant > 0.0) {
             p.push(
                 "hardware.thruster_rate_limit",
@@ -90,25 +130,4 @@ pub(super) fn hardware(s: &Scenario, plant: &PlantChoice, p: &mut Problems) -> O
             );
         }
     }
-    Some(Hardware {
-        sensors: SensorConfig {
-            seed: h.seed,
-            encoder_resolution: h.encoder_resolution,
-            encoder_noise: h.encoder_noise,
-            differentiated: h.joint_velocity == VelocitySource::Differentiated,
-            joint_velocity_noise: h.joint_velocity_noise,
-            base_position_noise: h.base_position_noise,
-            base_attitude_noise: h.base_attitude_noise,
-            base_velocity_noise: h.base_velocity_noise,
-            base_rate_noise: h.base_rate_noise,
-            base_period: h.base_rate.map(|r| 1.0 / r),
-            base_latency: h.base_latency,
-        },
-        actuators: ActuatorConfig {
-            delay: h.computation_delay,
-            torque_time_constant: h.torque_time_constant,
-            thruster_time_constant: h.thruster_time_constant,
-            thruster_rate_limit: h.thruster_rate_limit.unwrap_or(f64::INFINITY),
-        },
-    })
 }
