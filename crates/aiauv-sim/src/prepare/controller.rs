@@ -72,7 +72,38 @@ pub(crate) const MAX_DESIGN: f64 = 1e6;
 
 /// The `[controller]` section, and Assumption 2 against the weights.
 pub(super) fn design(s: &Scenario, n: usize, w: &WeightParts, p: &mut Problems) -> Option<Design> {
-    let c = &s.controller;
+    let finite = design_scalars(&s.controller, p);
+    let design = match (
+        matrix("controller.r1", &s.controller.r1, n, p),
+        matrix("controller.r2", &s.controller.r2, n, p),
+    ) {
+        (Some(r1), Some(r2)) if finite => {
+            match Design::new(
+                n,
+                s.controller.gamma,
+                s.controller.b1,
+                s.controller.b2,
+                s.controller.kappa,
+                r1,
+                r2,
+            ) {
+                Ok(d) => Some(d),
+                Err(e) => {
+                    p.push(design_field(&e), e.to_string());
+                    None
+                }
+            }
+        }
+        _ => None,
+    };
+    if let (Some(d), Some(q1)) = (&design, &w.q1) {
+        assumptions(s, n, w, d, q1, p);
+    }
+    design
+}
+
+/// γ, b1, b2 and κ finite and within the range the design computes in (whether they are).
+fn design_scalars(c: &crate::spec::ControllerSpec, p: &mut Problems) -> bool {
     let gamma_min = 2.0 / 3f64.sqrt();
     // Beyond these the design's arithmetic overflows (P̄ and Q2 come out NaN); the lower
     // bounds of Lemma 1 and Assumption 1 are the design's own checks.
@@ -106,66 +137,50 @@ pub(super) fn design(s: &Scenario, n: usize, w: &WeightParts, p: &mut Problems) 
             finite = false;
         }
     }
-    let design = match (
-        matrix("controller.r1", &s.controller.r1, n, p),
-        matrix("controller.r2", &s.controller.r2, n, p),
-    ) {
-        (Some(r1), Some(r2)) if finite => {
-            match Design::new(
-                n,
-                s.controller.gamma,
-                s.controller.b1,
-                s.controller.b2,
-                s.controller.kappa,
-                r1,
-                r2,
-            ) {
-                Ok(d) => Some(d),
-                Err(e) => {
-                    p.push(design_field(&e), e.to_string());
-                    None
-                }
+    finite
+}
+
+/// Assumption 2 (15) on `Q112` and `Q212`, and `Q1` positive semidefinite, for the design `d`.
+fn assumptions(
+    s: &Scenario,
+    n: usize,
+    w: &WeightParts,
+    d: &Design,
+    q1: &BlockDiag,
+    p: &mut Problems,
+) {
+    let bound = d.b1() * d.b2();
+    let scalar_q212 = matches!(s.weights.q212, crate::spec::PerJoint::Scalar(_));
+    for (name, v, scalar) in [
+        ("weights.q1 (block Q112)", &q1.q12, false),
+        ("weights.q212", &w.q212, scalar_q212),
+    ] {
+        for (i, x) in v.iter().enumerate() {
+            if (scalar && i > 0) || !x.is_finite() {
+                // A non-finite value is refused already.
+                continue;
             }
-        }
-        _ => None,
-    };
-    if let (Some(d), Some(q1)) = (&design, &w.q1) {
-        let bound = d.b1() * d.b2();
-        let scalar_q212 = matches!(s.weights.q212, crate::spec::PerJoint::Scalar(_));
-        for (name, v, scalar) in [
-            ("weights.q1 (block Q112)", &q1.q12, false),
-            ("weights.q212", &w.q212, scalar_q212),
-        ] {
-            for (i, x) in v.iter().enumerate() {
-                if (scalar && i > 0) || !x.is_finite() {
-                    // A non-finite value is refused already.
-                    continue;
-                }
-                let name = if scalar {
-                    name.to_string()
-                } else {
-                    format!("{name}[{i}]")
-                };
-                if !(x * x < bound) {
-                    p.push(
-                        name,
-                        format!(
-                            "= {x}: Assumption 2 (eq. 15) needs its square below b1·b2 = {bound}"
-                        ),
-                    );
-                }
-            }
-        }
-        for k in 0..n {
-            if q1.q11[k] * q1.q22[k] < q1.q12[k] * q1.q12[k] {
+            let name = if scalar {
+                name.to_string()
+            } else {
+                format!("{name}[{i}]")
+            };
+            if !(x * x < bound) {
                 p.push(
-                    "weights.q1",
-                    format!("is not positive semidefinite at joint {}", k + 1),
+                    name,
+                    format!("= {x}: Assumption 2 (eq. 15) needs its square below b1·b2 = {bound}"),
                 );
             }
         }
     }
-    design
+    for k in 0..n {
+        if q1.q11[k] * q1.q22[k] < q1.q12[k] * q1.q12[k] {
+            p.push(
+                "weights.q1",
+                format!("is not positive semidefinite at joint {}", k + 1),
+            );
+        }
+    }
 }
 
 /// The `[xi]` section.
