@@ -64,6 +64,13 @@ pub struct Clipping {
     last_t: Option<f64>,
 }
 
+impl Clipping {
+    /// The largest excesses, `[torque (N·m), thrust (N)]`.
+    pub fn max_excess(&self) -> [f64; 2] {
+        [self.max_torque_excess, self.max_thrust_excess]
+    }
+}
+
 /// A command beyond its limit by more than rounding (relative 1e-9).
 fn excess(command: f64, limit: f64) -> f64 {
     let e = command.abs() - limit;

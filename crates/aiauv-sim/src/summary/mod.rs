@@ -422,6 +422,48 @@ fn loop_mode(prep: &Prepared) -> String {
         .map_or("continuous".into(), |r| format!("sampled-data at {r} Hz"))
 }
 
+/// The least pair clearance at ξ over the samples (NaN without the derived columns).
+fn xi_min_clearance(tr: &Trajectory) -> f64 {
+    tr.layout.derived.map_or(f64::NAN, |d| {
+        extreme(tr, d.clearance_min + scalar::XI_CLEARANCE_MIN, false)
+    })
+}
+
+/// The perception's counts of a run that had one.
+fn perception_summary(out: &Simulated) -> Option<PerceptionSummary> {
+    out.perception.map(|p| PerceptionSummary {
+        detections: p.detections,
+        capped: p.capped,
+        last_capped_time: p.last_capped_time,
+        largest_inflation_wanted: p.largest_wanted,
+        largest_inflation_used: p.largest_used,
+    })
+}
+
+/// Every pair's closest approach, the closest of all (with the located contact of a run that
+/// stopped on one, where it is closer than the samples), every obstacle's, and the contact.
+#[allow(clippy::type_complexity)]
+fn clearances(
+    prep: &Prepared,
+    out: &Simulated,
+) -> (
+    BTreeMap<String, f64>,
+    (f64, String, f64),
+    BTreeMap<String, ObstacleClearance>,
+    Option<(f64, f64, Option<String>)>,
+) {
+    let tr = &out.trajectory;
+    let (per_pair, (mut min_c, mut min_pair, mut min_t)) = pair_clearances(tr, prep);
+    let mut obstacles = obstacle_clearances(tr, prep);
+    let contact = contact_clearance(prep, out, &mut obstacles);
+    if let Some((tc, c, Some(pair))) = &contact
+        && (*c < min_c || min_c.is_nan())
+    {
+        (min_c, min_pair, min_t) = (*c, pair.clone(), *tc);
+    }
+    (per_pair, (min_c, min_pair, min_t), obstacles, contact)
+}
+
 /// The summary of a simulation.
 pub(crate) fn summarize(
     prep: &Prepared,
@@ -435,7 +477,6 @@ pub(crate) fn summarize(
     let t = tr.series(0);
     let err = error_norms(tr, prep);
     let vel = norms(tr, tr.layout.qdot, tr.layout.n, None);
-    let (per_pair, (min_c, min_pair, min_t)) = pair_clearances(tr, prep);
     let (max_q, max_j, phys_ok) = joint_extremes(tr, prep);
     let [h1, h2, h1p, h2p] = hji_extremes(tr);
     let [z1_energy, w_energy, x_energy] = energies(tr, &err, &vel);
@@ -443,23 +484,12 @@ pub(crate) fn summarize(
     // Over the samples written: up to the stop when the run stopped early (a run that reached
     // 1e-10 rad and then ran out of steps has settled).
     let settle = |thr| settle_time(&t, &err, thr);
-    let mut obstacles = obstacle_clearances(tr, prep);
-    let (mut min_c, mut min_pair, mut min_t) = (min_c, min_pair, min_t);
-    let contact = contact_clearance(prep, out, &mut obstacles);
-    if let Some((tc, c, Some(pair))) = &contact
-        && (*c < min_c || min_c.is_nan())
-    {
-        (min_c, min_pair, min_t) = (*c, pair.clone(), *tc);
-    }
+    let (per_pair, (min_c, min_pair, min_t), obstacles, contact) = clearances(prep, out);
     // The clipping is noted at the samples' evaluations (none in a state layout).
     let aiauv = matches!(prep.plant, PlantChoice::Aiauv { .. }) && tr.layout.derived.is_some();
     Summary {
         scenario: prep.name.clone(),
-        status: if failure.is_some() {
-            RunStatus::Stopped
-        } else {
-            RunStatus::Completed
-        },
+        status: failure.map_or(RunStatus::Completed, |_| RunStatus::Stopped),
         error: failure.map(|f| f.to_string()),
         t_final: t.last().copied().unwrap_or(0.0),
         final_error_norm: err.last().copied().unwrap_or(f64::NAN),
@@ -471,9 +501,7 @@ pub(crate) fn summarize(
         min_clearance_time: min_t,
         min_clearance_per_pair: per_pair,
         obstacles,
-        xi_min_clearance: tr.layout.derived.map_or(f64::NAN, |d| {
-            extreme(tr, d.clearance_min + scalar::XI_CLEARANCE_MIN, false)
-        }),
+        xi_min_clearance: xi_min_clearance(tr),
         max_abs_q: max_q,
         max_abs_q_joint: max_j,
         physical_limits_respected: phys_ok,
@@ -495,10 +523,7 @@ pub(crate) fn summarize(
         max_abs_tau_per_joint,
         torque_saturated_time,
         command_clipped_time: aiauv.then_some(out.clipping.time),
-        max_command_excess: aiauv.then_some([
-            out.clipping.max_torque_excess,
-            out.clipping.max_thrust_excess,
-        ]),
+        max_command_excess: aiauv.then_some(out.clipping.max_excess()),
         clearance_at_contact: contact.map(|c| c.1),
         filter: filter_summary(tr),
         station: station_summary(tr, prep),
@@ -512,13 +537,7 @@ pub(crate) fn summarize(
         loop_mode: loop_mode(prep),
         controller_calls: out.controller_calls,
         degraded_calls: out.degraded,
-        perception: out.perception.map(|p| PerceptionSummary {
-            detections: p.detections,
-            capped: p.capped,
-            last_capped_time: p.last_capped_time,
-            largest_inflation_wanted: p.largest_wanted,
-            largest_inflation_used: p.largest_used,
-        }),
+        perception: perception_summary(out),
         tracking_error_late: tracking_error_late(&t, &err),
         samples: tr.len(),
         columns: tr.layout.set(),
