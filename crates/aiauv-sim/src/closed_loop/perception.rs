@@ -228,33 +228,46 @@ impl Perception {
         seen: &mut [ObstacleState],
     ) {
         let base = Vector3::from(base);
-        if t >= self.next_tick {
-            while self.next_tick <= t {
-                self.next_tick += self.cfg.period;
+        self.sample(t, truth, base);
+        self.fuse(t);
+        self.hand_over(t, truth, base, seen);
+    }
+
+    /// The sonar's tick, if one is due at `t`: a noisy detection of every obstacle in range
+    /// and not dropped, queued for delivery after the latency.
+    fn sample(&mut self, t: f64, truth: &[ObstacleState], base: Vector3<f64>) {
+        if !(t >= self.next_tick) {
+            return;
+        }
+        while self.next_tick <= t {
+            self.next_tick += self.cfg.period;
+        }
+        let sigma = self.cfg.position_noise;
+        for (id, o) in truth.iter().enumerate() {
+            let Some(c) = centre(&o.shape) else { continue };
+            let lost = unit(&mut self.rng) < self.cfg.dropout;
+            let n = [
+                standard_normal(&mut self.rng),
+                standard_normal(&mut self.rng),
+                standard_normal(&mut self.rng),
+            ];
+            if lost || (c - base).norm() > self.cfg.range {
+                continue;
             }
-            let sigma = self.cfg.position_noise;
-            for (id, o) in truth.iter().enumerate() {
-                let Some(c) = centre(&o.shape) else { continue };
-                let lost = unit(&mut self.rng) < self.cfg.dropout;
-                let n = [
-                    standard_normal(&mut self.rng),
-                    standard_normal(&mut self.rng),
-                    standard_normal(&mut self.rng),
-                ];
-                if lost || (c - base).norm() > self.cfg.range {
-                    continue;
-                }
-                let z = [c.x + sigma * n[0], c.y + sigma * n[1], c.z + sigma * n[2]];
-                if self.pending.len() < self.pending.capacity() {
-                    self.pending.push_back(Detection {
-                        deliver: t + self.cfg.latency,
-                        stamp: t,
-                        id,
-                        z,
-                    });
-                }
+            let z = [c.x + sigma * n[0], c.y + sigma * n[1], c.z + sigma * n[2]];
+            if self.pending.len() < self.pending.capacity() {
+                self.pending.push_back(Detection {
+                    deliver: t + self.cfg.latency,
+                    stamp: t,
+                    id,
+                    z,
+                });
             }
         }
+    }
+
+    /// The detections delivered by `t` fused into the tracker, in stamp order.
+    fn fuse(&mut self, t: f64) {
         while let Some(d) = self.pending.front().copied() {
             if d.deliver > t {
                 break;
@@ -265,6 +278,18 @@ impl Perception {
                 self.stats.detections += 1;
             }
         }
+    }
+
+    /// What the controller is handed at `t`: each tracked obstacle at its estimate, grown by the
+    /// inflation, with its velocity and velocity-error bound (out of sight without a track);
+    /// shapes the sonar cannot see handed over as they are.
+    fn hand_over(
+        &mut self,
+        t: f64,
+        truth: &[ObstacleState],
+        base: Vector3<f64>,
+        seen: &mut [ObstacleState],
+    ) {
         for (id, (o, s)) in truth.iter().zip(seen.iter_mut()).enumerate() {
             let Some(c) = centre(&o.shape) else {
                 *s = *o;
