@@ -104,127 +104,142 @@ pub fn to_urdf_with(v: &Vehicle, name: &str, opts: &ExportOptions) -> String {
     );
     let _ = writeln!(s, "<robot name=\"{name}\">");
     for (i, l) in v.links.iter().enumerate() {
-        let (m, r, len) = (l.mass, l.radius, l.length);
-        let (ixx, iyy) = cylinder_inertia(m, r, len);
-        let _ = writeln!(s, "  <link name=\"link{}\">", i + 1);
-        let _ = writeln!(s, "    <inertial>");
-        let _ = writeln!(
-            s,
-            "      <origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>",
-            l.cg.x, l.cg.y, l.cg.z
-        );
-        let _ = writeln!(s, "      <mass value=\"{m}\"/>");
-        let _ = writeln!(
-            s,
-            "      <inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{iyy}\"/>"
-        );
-        let _ = writeln!(s, "    </inertial>");
-        let _ = writeln!(s, "    <visual>");
-        let _ = writeln!(
-            s,
-            "      <origin xyz=\"{} 0 0\" rpy=\"0 1.5707963267948966 0\"/>",
-            0.5 * len
-        );
-        let _ = writeln!(
-            s,
-            "      <geometry><cylinder radius=\"{r}\" length=\"{len}\"/></geometry>"
-        );
-        let _ = writeln!(s, "    </visual>");
-        match opts.shape {
-            LinkShape::Sphere => {
-                let _ = writeln!(s, "    <collision>");
-                let _ = writeln!(s, "      <origin xyz=\"{} 0 0\" rpy=\"0 0 0\"/>", 0.5 * len);
-                let _ = writeln!(
-                    s,
-                    "      <geometry><sphere radius=\"{}\"/></geometry>",
-                    0.5 * len
-                );
-                let _ = writeln!(s, "    </collision>");
-            }
-            LinkShape::Capsule => {
-                // URDF has no capsule: the cylinder and a sphere at each end.
-                let _ = writeln!(s, "    <collision>");
-                let _ = writeln!(
-                    s,
-                    "      <origin xyz=\"{} 0 0\" rpy=\"0 1.5707963267948966 0\"/>",
-                    0.5 * len
-                );
-                let _ = writeln!(
-                    s,
-                    "      <geometry><cylinder radius=\"{r}\" length=\"{len}\"/></geometry>"
-                );
-                let _ = writeln!(s, "    </collision>");
-                for x in [0.0, len] {
-                    let _ = writeln!(s, "    <collision>");
-                    let _ = writeln!(s, "      <origin xyz=\"{x} 0 0\" rpy=\"0 0 0\"/>");
-                    let _ = writeln!(s, "      <geometry><sphere radius=\"{r}\"/></geometry>");
-                    let _ = writeln!(s, "    </collision>");
-                }
-            }
-        }
-        let _ = writeln!(s, "  </link>");
+        write_link(&mut s, i, l, opts.shape);
     }
     for (i, a) in v.axes.iter().enumerate() {
-        let axis = match a {
-            JointAxis::Y => "0 1 0",
-            JointAxis::Z => "0 0 1",
-        };
-        let lim = opts
-            .joint_limits
-            .get(i)
-            .copied()
-            .unwrap_or(std::f64::consts::PI);
-        let effort = opts
-            .torque_limits
-            .as_ref()
-            .and_then(|t| t.get(i).copied())
-            .unwrap_or(NO_EFFORT_LIMIT);
-        let _ = writeln!(s, "  <joint name=\"joint{}\" type=\"revolute\">", i + 1);
-        let _ = writeln!(s, "    <parent link=\"link{}\"/>", i + 1);
-        let _ = writeln!(s, "    <child link=\"link{}\"/>", i + 2);
-        let _ = writeln!(
-            s,
-            "    <origin xyz=\"{} 0 0\" rpy=\"0 0 0\"/>",
-            v.links[i].length
-        );
-        let _ = writeln!(s, "    <axis xyz=\"{axis}\"/>");
-        if opts.torque_limits.is_none() {
-            let _ = writeln!(
-                s,
-                "    <!-- the scenario sets no torque limit: effort {NO_EFFORT_LIMIT} stands for none; no velocity limit either -->"
-            );
-        }
-        let _ = writeln!(
-            s,
-            "    <limit lower=\"{}\" upper=\"{lim}\" effort=\"{effort}\" velocity=\"{NO_EFFORT_LIMIT}\"/>",
-            -lim
-        );
-        let _ = writeln!(s, "  </joint>");
+        write_joint(&mut s, v, i, *a, opts);
     }
     for (k, t) in v.thrusters.iter().enumerate() {
-        let [roll, pitch, yaw] = rpy_of_x_to(&t.direction);
-        let _ = writeln!(
-            s,
-            "  <link name=\"thruster{}\"/>  <!-- up to {} N along x -->",
-            k + 1,
-            t.max_force
-        );
-        let _ = writeln!(
-            s,
-            "  <joint name=\"thruster{}_mount\" type=\"fixed\">",
-            k + 1
-        );
-        let _ = writeln!(s, "    <parent link=\"link{}\"/>", t.link + 1);
-        let _ = writeln!(s, "    <child link=\"thruster{}\"/>", k + 1);
-        let _ = writeln!(
-            s,
-            "    <origin xyz=\"{} {} {}\" rpy=\"{roll} {pitch} {yaw}\"/>",
-            t.position.x, t.position.y, t.position.z
-        );
-        let _ = writeln!(s, "  </joint>");
+        write_thruster(&mut s, k, t);
     }
     let _ = writeln!(s, "</robot>");
     s
+}
+
+/// Link `i` (0-based): its inertia, its cylinder and its barrier shape as the collision element.
+fn write_link(s: &mut String, i: usize, l: &crate::Link, shape: LinkShape) {
+    let (m, r, len) = (l.mass, l.radius, l.length);
+    let (ixx, iyy) = cylinder_inertia(m, r, len);
+    let _ = writeln!(s, "  <link name=\"link{}\">", i + 1);
+    let _ = writeln!(s, "    <inertial>");
+    let _ = writeln!(
+        s,
+        "      <origin xyz=\"{} {} {}\" rpy=\"0 0 0\"/>",
+        l.cg.x, l.cg.y, l.cg.z
+    );
+    let _ = writeln!(s, "      <mass value=\"{m}\"/>");
+    let _ = writeln!(
+        s,
+        "      <inertia ixx=\"{ixx}\" ixy=\"0\" ixz=\"0\" iyy=\"{iyy}\" iyz=\"0\" izz=\"{iyy}\"/>"
+    );
+    let _ = writeln!(s, "    </inertial>");
+    let _ = writeln!(s, "    <visual>");
+    let _ = writeln!(
+        s,
+        "      <origin xyz=\"{} 0 0\" rpy=\"0 1.5707963267948966 0\"/>",
+        0.5 * len
+    );
+    let _ = writeln!(
+        s,
+        "      <geometry><cylinder radius=\"{r}\" length=\"{len}\"/></geometry>"
+    );
+    let _ = writeln!(s, "    </visual>");
+    match shape {
+        LinkShape::Sphere => {
+            let _ = writeln!(s, "    <collision>");
+            let _ = writeln!(s, "      <origin xyz=\"{} 0 0\" rpy=\"0 0 0\"/>", 0.5 * len);
+            let _ = writeln!(
+                s,
+                "      <geometry><sphere radius=\"{}\"/></geometry>",
+                0.5 * len
+            );
+            let _ = writeln!(s, "    </collision>");
+        }
+        LinkShape::Capsule => {
+            // URDF has no capsule: the cylinder and a sphere at each end.
+            let _ = writeln!(s, "    <collision>");
+            let _ = writeln!(
+                s,
+                "      <origin xyz=\"{} 0 0\" rpy=\"0 1.5707963267948966 0\"/>",
+                0.5 * len
+            );
+            let _ = writeln!(
+                s,
+                "      <geometry><cylinder radius=\"{r}\" length=\"{len}\"/></geometry>"
+            );
+            let _ = writeln!(s, "    </collision>");
+            for x in [0.0, len] {
+                let _ = writeln!(s, "    <collision>");
+                let _ = writeln!(s, "      <origin xyz=\"{x} 0 0\" rpy=\"0 0 0\"/>");
+                let _ = writeln!(s, "      <geometry><sphere radius=\"{r}\"/></geometry>");
+                let _ = writeln!(s, "    </collision>");
+            }
+        }
+    }
+    let _ = writeln!(s, "  </link>");
+}
+
+/// Joint `i` (0-based) about `a`, with the scenario's limits (or none).
+fn write_joint(s: &mut String, v: &Vehicle, i: usize, a: JointAxis, opts: &ExportOptions) {
+    let axis = match a {
+        JointAxis::Y => "0 1 0",
+        JointAxis::Z => "0 0 1",
+    };
+    let lim = opts
+        .joint_limits
+        .get(i)
+        .copied()
+        .unwrap_or(std::f64::consts::PI);
+    let effort = opts
+        .torque_limits
+        .as_ref()
+        .and_then(|t| t.get(i).copied())
+        .unwrap_or(NO_EFFORT_LIMIT);
+    let _ = writeln!(s, "  <joint name=\"joint{}\" type=\"revolute\">", i + 1);
+    let _ = writeln!(s, "    <parent link=\"link{}\"/>", i + 1);
+    let _ = writeln!(s, "    <child link=\"link{}\"/>", i + 2);
+    let _ = writeln!(
+        s,
+        "    <origin xyz=\"{} 0 0\" rpy=\"0 0 0\"/>",
+        v.links[i].length
+    );
+    let _ = writeln!(s, "    <axis xyz=\"{axis}\"/>");
+    if opts.torque_limits.is_none() {
+        let _ = writeln!(
+            s,
+            "    <!-- the scenario sets no torque limit: effort {NO_EFFORT_LIMIT} stands for none; no velocity limit either -->"
+        );
+    }
+    let _ = writeln!(
+        s,
+        "    <limit lower=\"{}\" upper=\"{lim}\" effort=\"{effort}\" velocity=\"{NO_EFFORT_LIMIT}\"/>",
+        -lim
+    );
+    let _ = writeln!(s, "  </joint>");
+}
+
+/// Thruster `k` (0-based): a massless frame fixed to its link, x along the thrust.
+fn write_thruster(s: &mut String, k: usize, t: &crate::Thruster) {
+    let [roll, pitch, yaw] = rpy_of_x_to(&t.direction);
+    let _ = writeln!(
+        s,
+        "  <link name=\"thruster{}\"/>  <!-- up to {} N along x -->",
+        k + 1,
+        t.max_force
+    );
+    let _ = writeln!(
+        s,
+        "  <joint name=\"thruster{}_mount\" type=\"fixed\">",
+        k + 1
+    );
+    let _ = writeln!(s, "    <parent link=\"link{}\"/>", t.link + 1);
+    let _ = writeln!(s, "    <child link=\"thruster{}\"/>", k + 1);
+    let _ = writeln!(
+        s,
+        "    <origin xyz=\"{} {} {}\" rpy=\"{roll} {pitch} {yaw}\"/>",
+        t.position.x, t.position.y, t.position.z
+    );
+    let _ = writeln!(s, "  </joint>");
 }
 
 #[cfg(test)]
