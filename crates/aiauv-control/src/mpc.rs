@@ -92,55 +92,59 @@ impl MpcConfig {
     /// [`ControlError::BadSetting`] naming the field and value, [`ControlError::WrongLength`] for
     /// a list of the wrong length.
     pub fn validate(&self, n: usize) -> Result<(), ControlError> {
-        if !(1..=MAX_HORIZON).contains(&self.horizon) {
-            return Err(bad(
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        let scalars = [
+            (
                 "mpc.horizon",
                 self.horizon as f64,
+                (1..=MAX_HORIZON).contains(&self.horizon),
                 "the horizon N must be a whole number of steps in 1..=50",
-            ));
-        }
-        if !(self.dt > 0.0 && self.dt <= 1.0) {
-            return Err(bad(
+            ),
+            (
                 "mpc.dt",
                 self.dt,
+                self.dt > 0.0 && self.dt <= 1.0,
                 "the step Δt must be a number of seconds in (0, 1]",
-            ));
-        }
-        if !(self.discount > 0.0 && self.discount <= 1.0) {
-            return Err(bad(
+            ),
+            (
                 "mpc.discount",
                 self.discount,
+                self.discount > 0.0 && self.discount <= 1.0,
                 "the discount γ must be a number in (0, 1]",
-            ));
-        }
-        if !(self.slack_weight > 0.0 && self.slack_weight.is_finite()) {
-            return Err(bad(
+            ),
+            (
                 "mpc.slack_weight",
                 self.slack_weight,
+                positive(self.slack_weight),
                 "the slack penalty ρ_s must be a finite number > 0",
-            ));
-        }
-        if !(self.range > 0.0 && self.range.is_finite()) {
-            return Err(bad(
+            ),
+            (
                 "mpc.range",
                 self.range,
+                positive(self.range),
                 "the screening distance must be a finite number of metres > 0",
-            ));
-        }
-        if !(self.limit_range > 0.0 && self.limit_range.is_finite()) {
-            return Err(bad(
+            ),
+            (
                 "mpc.limit_range",
                 self.limit_range,
+                positive(self.limit_range),
                 "the joint screening margin must be a finite number of radians > 0",
-            ));
-        }
-        if !(self.clearance >= 0.0 && self.clearance.is_finite()) {
-            return Err(bad(
+            ),
+            (
                 "mpc.clearance",
                 self.clearance,
+                self.clearance >= 0.0 && self.clearance.is_finite(),
                 "the clearance kept must be a finite number of metres ≥ 0",
-            ));
+            ),
+        ];
+        if let Some(&(field, value, _, valid)) = scalars.iter().find(|c| !c.2) {
+            return Err(bad(field, value, valid));
         }
+        self.validate_limits(n)
+    }
+
+    /// The joint and torque limits: one per joint (or none), each finite and > 0.
+    fn validate_limits(&self, n: usize) -> Result<(), ControlError> {
         if !self.joint_limit.is_empty() && self.joint_limit.len() != n {
             return Err(ControlError::WrongLength {
                 what: "mpc.joint_limit",
