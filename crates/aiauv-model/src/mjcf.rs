@@ -213,6 +213,53 @@ pub fn to_mjcf(v: &Vehicle, name: &str, opts: &ExportOptions) -> String {
 fn link(s: &mut String, v: &Vehicle, opts: &ExportOptions, i: usize, depth: usize) {
     let l = &v.links[i];
     let (r, len) = (l.radius, l.length);
+    body_opening(s, v, opts, i, depth);
+    let eps = BUOYANCY_MASS_FRACTION * l.mass;
+    let (m, c, j) = link_inertial(l, eps);
+    indent(s, depth + 1);
+    let _ = writeln!(
+        s,
+        "<inertial pos=\"{}\" mass=\"{m}\" fullinertia=\"{} {} {} {} {} {}\"/>",
+        v3(&c),
+        j[(0, 0)],
+        j[(1, 1)],
+        j[(2, 2)],
+        j[(0, 1)],
+        j[(0, 2)],
+        j[(1, 2)]
+    );
+    let [blunt, slender, angular] = fluid_coefficients(l, &v.hydro);
+    indent(s, depth + 1);
+    let _ = writeln!(
+        s,
+        "<geom name=\"body{}\" type=\"cylinder\" size=\"{r}\" fromto=\"0 0 0 {len} 0 0\" \
+         contype=\"1\" conaffinity=\"2\" fluidshape=\"ellipsoid\" fluidcoef=\"{blunt} {slender} {angular} 0 0\"/>",
+        i + 1
+    );
+    barrier_geom(s, opts.shape, i, (r, len), depth);
+    indent(s, depth + 1);
+    let _ = writeln!(
+        s,
+        "<body name=\"link{}_buoyancy\" pos=\"{}\" gravcomp=\"{}\"><inertial pos=\"0 0 0\" mass=\"{eps}\" diaginertia=\"0 0 0\"/>\
+         <geom name=\"link{0}_buoyancy\" type=\"sphere\" size=\"1e-12\" fluidshape=\"ellipsoid\" fluidcoef=\"0 0 0 0 0\"/></body>",
+        i + 1,
+        v3(&l.cb),
+        v.hydro.rho * l.volume / eps
+    );
+    for (k, t) in v.thrusters.iter().enumerate().filter(|(_, t)| t.link == i) {
+        indent(s, depth + 1);
+        let _ = writeln!(
+            s,
+            "<site name=\"thruster{}\" pos=\"{}\" zaxis=\"{}\" size=\"0.02\"/>",
+            k + 1,
+            v3(&t.position),
+            v3(&t.direction)
+        );
+    }
+}
+
+/// The `<body>` tag of link `i` and its joint (the free joint of the base).
+fn body_opening(s: &mut String, v: &Vehicle, opts: &ExportOptions, i: usize, depth: usize) {
     indent(s, depth);
     if i == 0 {
         let _ = writeln!(s, "<body name=\"link1\" pos=\"0 0 0\">");
@@ -237,30 +284,12 @@ fn link(s: &mut String, v: &Vehicle, opts: &ExportOptions, i: usize, depth: usiz
             -lim
         );
     }
-    let eps = BUOYANCY_MASS_FRACTION * l.mass;
-    let (m, c, j) = link_inertial(l, eps);
+}
+
+/// Link `i`'s barrier shape as a visual geom (its radius `r`, length `len`).
+fn barrier_geom(s: &mut String, shape: LinkShape, i: usize, (r, len): (f64, f64), depth: usize) {
     indent(s, depth + 1);
-    let _ = writeln!(
-        s,
-        "<inertial pos=\"{}\" mass=\"{m}\" fullinertia=\"{} {} {} {} {} {}\"/>",
-        v3(&c),
-        j[(0, 0)],
-        j[(1, 1)],
-        j[(2, 2)],
-        j[(0, 1)],
-        j[(0, 2)],
-        j[(1, 2)]
-    );
-    let [blunt, slender, angular] = fluid_coefficients(l, &v.hydro);
-    indent(s, depth + 1);
-    let _ = writeln!(
-        s,
-        "<geom name=\"body{}\" type=\"cylinder\" size=\"{r}\" fromto=\"0 0 0 {len} 0 0\" \
-         contype=\"1\" conaffinity=\"2\" fluidshape=\"ellipsoid\" fluidcoef=\"{blunt} {slender} {angular} 0 0\"/>",
-        i + 1
-    );
-    indent(s, depth + 1);
-    match opts.shape {
+    match shape {
         LinkShape::Sphere => {
             let _ = writeln!(
                 s,
@@ -277,25 +306,6 @@ fn link(s: &mut String, v: &Vehicle, opts: &ExportOptions, i: usize, depth: usiz
                 i + 1
             );
         }
-    }
-    indent(s, depth + 1);
-    let _ = writeln!(
-        s,
-        "<body name=\"link{}_buoyancy\" pos=\"{}\" gravcomp=\"{}\"><inertial pos=\"0 0 0\" mass=\"{eps}\" diaginertia=\"0 0 0\"/>\
-         <geom name=\"link{0}_buoyancy\" type=\"sphere\" size=\"1e-12\" fluidshape=\"ellipsoid\" fluidcoef=\"0 0 0 0 0\"/></body>",
-        i + 1,
-        v3(&l.cb),
-        v.hydro.rho * l.volume / eps
-    );
-    for (k, t) in v.thrusters.iter().enumerate().filter(|(_, t)| t.link == i) {
-        indent(s, depth + 1);
-        let _ = writeln!(
-            s,
-            "<site name=\"thruster{}\" pos=\"{}\" zaxis=\"{}\" size=\"0.02\"/>",
-            k + 1,
-            v3(&t.position),
-            v3(&t.direction)
-        );
     }
 }
 
