@@ -128,6 +128,25 @@ const BASE: [&str; 10] = [
     "base_x", "base_y", "base_z", "quat_w", "quat_x", "quat_y", "quat_z", "roll", "pitch", "yaw",
 ];
 
+/// A header built group by group: each group's offset in it.
+struct Header(Vec<String>);
+
+impl Header {
+    /// `prefix1 … prefix{count}`.
+    fn numbered(&mut self, prefix: &str, count: usize) -> usize {
+        let at = self.0.len();
+        self.0.extend((1..=count).map(|i| format!("{prefix}{i}")));
+        at
+    }
+
+    /// The given names.
+    fn named<S: Into<String>>(&mut self, names: impl IntoIterator<Item = S>) -> usize {
+        let at = self.0.len();
+        self.0.extend(names.into_iter().map(Into::into));
+        at
+    }
+}
+
 impl Columns {
     /// The layout of a run with these weights, obstacles, plant and reference.
     pub fn new(
@@ -140,57 +159,40 @@ impl Columns {
         (station, tip): (bool, bool),
     ) -> Self {
         let n = w.q_d.len();
-        let mut names = vec!["t".to_string()];
-        let block = |names: &mut Vec<String>, prefix: &str, count: usize| {
-            let at = names.len();
-            names.extend((1..=count).map(|i| format!("{prefix}{i}")));
-            at
-        };
+        let mut h = Header(vec!["t".to_string()]);
         let (q, qdot, u, wc) = (
-            block(&mut names, "q", n),
-            block(&mut names, "qdot", n),
-            block(&mut names, "u", n),
-            block(&mut names, "w", n),
+            h.numbered("q", n),
+            h.numbered("qdot", n),
+            h.numbered("u", n),
+            h.numbered("w", n),
         );
-        let xi = block(&mut names, "xi", 2 * n);
-        let pairs = names.len();
-        for p in w.collision.pairs() {
-            names.push(format!("clearance_{}_{}", p.i + 1, p.j + 1));
-        }
-        let clearance_min = names.len();
-        names.extend(scalar::NAMES.iter().map(|s| s.to_string()));
-        let obstacles = names.len();
-        for o in obstacle_names {
-            names.push(format!("obstacle_{o}"));
-            names.push(format!("obstacle_{o}_link"));
-        }
+        let xi = h.numbered("xi", 2 * n);
+        let pairs = h.named(
+            w.collision
+                .pairs()
+                .iter()
+                .map(|p| format!("clearance_{}_{}", p.i + 1, p.j + 1)),
+        );
+        let clearance_min = h.named(scalar::NAMES);
+        let obstacles = h.named(
+            obstacle_names
+                .iter()
+                .flat_map(|o| [format!("obstacle_{o}"), format!("obstacle_{o}_link")]),
+        );
         let (tau, base) = match plant {
             PlantChoice::DoubleIntegrator => (None, None),
-            PlantChoice::Aiauv { .. } => {
-                let tau = block(&mut names, "tau", n);
-                let base = names.len();
-                names.extend(BASE.iter().map(|s| s.to_string()));
-                (Some(tau), Some(base))
-            }
+            PlantChoice::Aiauv { .. } => (Some(h.numbered("tau", n)), Some(h.named(BASE))),
         };
-        let q_desired =
-            (!reference.is_setpoint() || tip).then(|| block(&mut names, "q_desired", n));
+        let q_desired = (!reference.is_setpoint() || tip).then(|| h.numbered("q_desired", n));
         let filter = filtered.then(|| {
-            let at = block(&mut names, "u_applied", n);
-            names.extend(FILTER.iter().map(|s| s.to_string()));
+            let at = h.numbered("u_applied", n);
+            h.named(FILTER);
             at
         });
-        let thrust = (thrusters > 0).then(|| block(&mut names, "thrust", thrusters));
-        let at = names.len();
-        let station = station.then(|| {
-            names.extend(["base_drift", "base_attitude_error"].map(String::from));
-            at
-        });
-        let at = names.len();
-        let tip = tip.then(|| {
-            names.extend(TIP.map(String::from));
-            at
-        });
+        let thrust = (thrusters > 0).then(|| h.numbered("thrust", thrusters));
+        let station = station.then(|| h.named(["base_drift", "base_attitude_error"]));
+        let tip = tip.then(|| h.named(TIP));
+        let names = h.0;
         Self {
             names,
             n,
