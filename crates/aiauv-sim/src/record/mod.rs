@@ -492,34 +492,42 @@ impl Recorder {
             ]
         });
         row[at + scalar::HJI1..at + scalar::H1_SQ + 1].copy_from_slice(&vals);
-        if let (Some(j), Some(tau)) = (c.tau, s.tau) {
-            row[j..j + n].copy_from_slice(tau);
-        }
-        if let (Some(j), Some((p, qt))) = (c.base, s.base) {
-            base_columns(p, qt, &mut row[j..j + 10]);
-        }
-        if let Some(j) = c.q_desired {
-            row[j..j + n].copy_from_slice(ctrl.q_desired());
-        }
-        if let (Some(j), Some(f)) = (c.filter, ctrl.filter()) {
-            let ua = s.u_applied.unwrap_or(ctrl.u_applied());
-            row[j..j + n].copy_from_slice(ua);
-            let r = s.filter.unwrap_or(f.report());
-            row[j + n] = r.change;
-            row[j + n + 1] = r.active_rows as f64;
-            row[j + n + 2..j + n + 5].copy_from_slice(&r.slack);
-        }
-        if let (Some(j), Some(f)) = (c.thrust, s.thrust)
-            && f.len() == c.n_thrust
-        {
-            row[j..j + c.n_thrust].copy_from_slice(f);
-        }
-        if let (Some(j), Some((q, qd))) = (c.measured, s.measured) {
-            row[j..j + n].copy_from_slice(q);
-            row[j + n..j + 2 * n].copy_from_slice(qd);
-        }
+        optional_columns(ctrl, s, c, row);
         intervention_columns(ctrl, s, c, &mut self.tip_pose, row);
         out.values.extend_from_slice(row);
+    }
+}
+
+/// The optional groups of a full row read off the sample and the controller: the torques, the
+/// base pose, the tracked reference, the filter's input and report, the thrust and the measured
+/// joints.
+fn optional_columns(ctrl: &Controller, s: &Sample<'_>, c: &Columns, row: &mut [f64]) {
+    let n = c.n;
+    if let (Some(j), Some(tau)) = (c.tau, s.tau) {
+        row[j..j + n].copy_from_slice(tau);
+    }
+    if let (Some(j), Some((p, qt))) = (c.base, s.base) {
+        base_columns(p, qt, &mut row[j..j + 10]);
+    }
+    if let Some(j) = c.q_desired {
+        row[j..j + n].copy_from_slice(ctrl.q_desired());
+    }
+    if let (Some(j), Some(f)) = (c.filter, ctrl.filter()) {
+        let ua = s.u_applied.unwrap_or(ctrl.u_applied());
+        row[j..j + n].copy_from_slice(ua);
+        let r = s.filter.unwrap_or(f.report());
+        row[j + n] = r.change;
+        row[j + n + 1] = r.active_rows as f64;
+        row[j + n + 2..j + n + 5].copy_from_slice(&r.slack);
+    }
+    if let (Some(j), Some(f)) = (c.thrust, s.thrust)
+        && f.len() == c.n_thrust
+    {
+        row[j..j + c.n_thrust].copy_from_slice(f);
+    }
+    if let (Some(j), Some((q, qd))) = (c.measured, s.measured) {
+        row[j..j + n].copy_from_slice(q);
+        row[j + n..j + 2 * n].copy_from_slice(qd);
     }
 }
 
