@@ -26,15 +26,7 @@ impl SafetyFilter {
             b: vec![0.0; m],
             f: vec![0.0; nin],
             jq: vec![0.0; n],
-            geometry: vec![
-                RowGeometry {
-                    base: [0.0; 6],
-                    kinematic: 0.0,
-                    hdot: 0.0,
-                    h: 0.0,
-                };
-                m
-            ],
+            geometry: vec![RowGeometry::default(); m],
             gains: vec![[0.0; 2]; m],
             braking: super::braking::Braking::new(n),
             no_capacity: 0,
@@ -45,16 +37,7 @@ impl SafetyFilter {
             rows: m,
             report: FilterReport::default(),
             screening: true,
-            screens: vec![
-                rows::Screen {
-                    h: 0.0,
-                    hdot: 0.0,
-                    held: 0.0,
-                    slide: 0.0,
-                    base: [0.0; 6],
-                };
-                m
-            ],
+            screens: vec![rows::Screen::default(); m],
             levers: vec![0.0; m * n],
             fixed: vec![(0.0, 0.0); m],
             rates: rows::LinkRates::new(w.chain.links(), n),

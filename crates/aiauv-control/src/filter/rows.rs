@@ -17,7 +17,7 @@ use aiauv_model::geometry::{Shape, link_contact};
 use nalgebra::Vector3;
 
 /// A row's geometry at the present state; `j_q` is written into the caller's slice.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(super) struct RowGeometry {
     /// `j_b`: coefficients of `ν̇_b = (v̇, ω̇)` (base coordinates) in `ḧ`.
     pub base: [f64; 6],
@@ -324,7 +324,7 @@ impl Slide {
 
 /// What the distance screen keeps of an (obstacle, link) row: its exact `h`, lower bounds of `ḣ`
 /// and of the held point's velocity terms of `ḧ`, and what bounds the rest (module `screen`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub(super) struct Screen {
     /// `h`.
     pub h: f64,
