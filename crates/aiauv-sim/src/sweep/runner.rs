@@ -231,6 +231,49 @@ pub(crate) fn write_complete(
     Ok((agg, files))
 }
 
+/// The runs of `todo` on the rayon pool, each appended to the journal (`jpath`) as it finishes
+/// and counted to the progress (from `resumed` of `total`); `None` for a run a stop request
+/// left undone.
+fn run_parallel(
+    layout: &Layout,
+    todo: &[&Sample],
+    (journal, jpath): (&Mutex<std::fs::File>, &Path),
+    (resumed, total): (usize, usize),
+    opts: &Options,
+) -> Vec<Result<Option<Row>, SweepError>> {
+    use rayon::prelude::*;
+    let done = AtomicUsize::new(resumed);
+    if let Some(p) = opts.progress {
+        p(resumed, total);
+    }
+    todo.par_iter()
+        .map(|s| {
+            let stop = || {
+                crate::interrupt::requested()
+                    || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
+            };
+            if stop() {
+                return Ok(None);
+            }
+            let Some(r) = run_one(layout, s) else {
+                return Ok(None);
+            };
+            let mut line = serde_json::to_vec(&r).expect("a row serialises");
+            line.push(b'\n');
+            journal
+                .lock()
+                .expect("no writer panics holding the journal")
+                .write_all(&line)
+                .map_err(SweepError::io(&jpath))?;
+            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if let Some(p) = opts.progress {
+                p(d, total);
+            }
+            Ok(Some(r))
+        })
+        .collect()
+}
+
 /// Runs `study` (or the shard of `opts`) into `dir`.
 ///
 /// Every run's scenario is built and checked first (an invalid one anywhere in the study stops
@@ -268,40 +311,14 @@ pub fn run_sweep(study: &Study, dir: &Path, opts: &Options) -> Result<Finished, 
         .filter(|s| rows.binary_search_by_key(&s.run, Row::run).is_err())
         .collect();
     let journal = Mutex::new(file);
-    let done = AtomicUsize::new(resumed);
+    let new = run_parallel(
+        &layout,
+        &todo,
+        (&journal, &jpath),
+        (resumed, samples.len()),
+        opts,
+    );
     let total = samples.len();
-    if let Some(p) = opts.progress {
-        p(resumed, total);
-    }
-    let new: Vec<Result<Option<Row>, SweepError>> = {
-        use rayon::prelude::*;
-        todo.par_iter()
-            .map(|s| {
-                let stop = || {
-                    crate::interrupt::requested()
-                        || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
-                };
-                if stop() {
-                    return Ok(None);
-                }
-                let Some(r) = run_one(&layout, s) else {
-                    return Ok(None);
-                };
-                let mut line = serde_json::to_vec(&r).expect("a row serialises");
-                line.push(b'\n');
-                journal
-                    .lock()
-                    .expect("no writer panics holding the journal")
-                    .write_all(&line)
-                    .map_err(SweepError::io(&jpath))?;
-                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if let Some(p) = opts.progress {
-                    p(d, total);
-                }
-                Ok(Some(r))
-            })
-            .collect()
-    };
     for r in new {
         if let Some(r) = r? {
             rows.push(r);
