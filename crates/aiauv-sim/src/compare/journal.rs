@@ -207,14 +207,9 @@ pub fn shard_file(dir: &Path, shard: crate::sweep::Shard) -> PathBuf {
     dir.join(format!("{}.csv", shard.stem()))
 }
 
-/// The comparison whose shards `DIR/shard-i-of-N.csv` are (every `i` of one `N`, all naming
-/// the same comparison, each holding exactly the runs of its shard), and their runs together
-/// in (scene, method) order: what the unsharded comparison gives.
-///
-/// # Errors
-/// [`CompareError::Merge`] for missing, extra or foreign shards, or a shard with runs missing
-/// or not its own; what reading a shard gives.
-pub fn merge_shards(dir: &Path) -> Result<(super::CompareSpec, Vec<CompareRun>), CompareError> {
+/// The `shard-i-of-N.csv` files of `dir`, sorted by `i`: every `i` of one `N`, or the error
+/// saying which are missing or mixed.
+fn shard_files(dir: &Path) -> Result<Vec<(u64, u64, PathBuf)>, CompareError> {
     let fail = |message: String| CompareError::Merge {
         dir: dir.into(),
         message,
@@ -260,6 +255,22 @@ pub fn merge_shards(dir: &Path) -> Result<(super::CompareSpec, Vec<CompareRun>),
             missing.join(", ")
         )));
     }
+    Ok(found)
+}
+
+/// The comparison whose shards `DIR/shard-i-of-N.csv` are (every `i` of one `N`, all naming
+/// the same comparison, each holding exactly the runs of its shard), and their runs together
+/// in (scene, method) order: what the unsharded comparison gives.
+///
+/// # Errors
+/// [`CompareError::Merge`] for missing, extra or foreign shards, or a shard with runs missing
+/// or not its own; what reading a shard gives.
+pub fn merge_shards(dir: &Path) -> Result<(super::CompareSpec, Vec<CompareRun>), CompareError> {
+    let fail = |message: String| CompareError::Merge {
+        dir: dir.into(),
+        message,
+    };
+    let found = shard_files(dir)?;
     let mut whole: Option<(String, super::CompareSpec)> = None;
     let mut runs = Vec::new();
     for (index, count, path) in &found {
