@@ -215,18 +215,16 @@ impl ReportData {
         let n = c.n;
         let t_all = tr.series(0);
         let contact = contact(prep, tr, &t_all, failure);
-        // The samples decimation keeps: each clearance's extremes, when recorded.
-        let mut extremes: Vec<Vec<f64>> = Vec::new();
-        if let Some(d) = c.derived {
-            extremes.extend((0..d.n_pairs).map(|k| tr.series(d.pairs + k)));
-            extremes.push(tr.series(d.clearance_min));
-            extremes.extend((0..d.n_obstacles).map(|o| tr.series(d.obstacles + 2 * o)));
-        }
         let extra: Vec<usize> = contact
             .iter()
             .map(|k| nearest_sample(&t_all, k.t))
             .collect();
-        let idx = decimate::select(tr.len(), TARGET_SAMPLES, &extremes, &extra);
+        let idx = decimate::select(
+            tr.len(),
+            TARGET_SAMPLES,
+            &decimate::clearance_series(tr),
+            &extra,
+        );
         let rows = |j: usize, m: usize| -> Vec<Vec<f64>> {
             idx.iter()
                 .map(|&i| {

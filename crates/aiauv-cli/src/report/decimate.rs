@@ -44,6 +44,17 @@ pub fn select(
     (0..len).filter(|&i| keep[i]).collect()
 }
 
+/// The series whose extremes decimation keeps: each clearance, when recorded.
+pub(super) fn clearance_series(tr: &aiauv_sim::Trajectory) -> Vec<Vec<f64>> {
+    let mut extremes: Vec<Vec<f64>> = Vec::new();
+    if let Some(d) = tr.layout.derived {
+        extremes.extend((0..d.n_pairs).map(|k| tr.series(d.pairs + k)));
+        extremes.push(tr.series(d.clearance_min));
+        extremes.extend((0..d.n_obstacles).map(|o| tr.series(d.obstacles + 2 * o)));
+    }
+    extremes
+}
+
 #[cfg(test)]
 mod tests {
     use super::select;
