@@ -63,35 +63,7 @@ pub(super) fn contact(
             let m = if *robot { Some(*margin) } else { None };
             (i, m, format!("{what} at t = {time:.3} s"), *time)
         }
-        _ => {
-            // The first sample with a negative clearance (none recorded: the state alone).
-            let d = c.derived?;
-            let first = (0..tr.len()).find_map(|i| {
-                let r = tr.row(i);
-                if let Some(k) = (0..d.n_pairs).find(|k| r[d.pairs + k] < 0.0) {
-                    return Some((i, MarginId::Pair(k)));
-                }
-                (0..d.n_obstacles)
-                    .find(|o| r[d.obstacles + 2 * o] < 0.0)
-                    .map(|o| {
-                        let link = r[d.obstacles + 2 * o + 1] as usize - 1;
-                        (i, MarginId::Obstacle { obstacle: o, link })
-                    })
-            })?;
-            let (i, m) = first;
-            let what = match m {
-                MarginId::Pair(k) => {
-                    format!("links {} and {} overlap", pairs[k].i + 1, pairs[k].j + 1)
-                }
-                MarginId::Obstacle { obstacle, link } => format!(
-                    "link {} touches obstacle {}",
-                    link + 1,
-                    prep.world.obstacles()[obstacle].name
-                ),
-                MarginId::Joint(j) => format!("joint {} at its limit", j + 1),
-            };
-            (i, Some(m), format!("{what} at t = {:.3} s", t[i]), t[i])
-        }
+        _ => first_crossing(prep, tr, t)?,
     };
     let mut pose = chain.new_pose();
     chain.pose_into(&tr.row(i)[c.q..c.q + n], &mut pose);
@@ -129,6 +101,44 @@ pub(super) fn contact(
         point,
         links,
     })
+}
+
+/// The first sample with a negative clearance (none recorded: the state alone): its index,
+/// margin, label and time.
+fn first_crossing(
+    prep: &Prepared,
+    tr: &Trajectory,
+    t: &[f64],
+) -> Option<(usize, Option<aiauv_control::MarginId>, String, f64)> {
+    use aiauv_control::MarginId;
+    let c = &tr.layout;
+    let pairs = prep.weights().collision.pairs();
+    let d = c.derived?;
+    let first = (0..tr.len()).find_map(|i| {
+        let r = tr.row(i);
+        if let Some(k) = (0..d.n_pairs).find(|k| r[d.pairs + k] < 0.0) {
+            return Some((i, MarginId::Pair(k)));
+        }
+        (0..d.n_obstacles)
+            .find(|o| r[d.obstacles + 2 * o] < 0.0)
+            .map(|o| {
+                let link = r[d.obstacles + 2 * o + 1] as usize - 1;
+                (i, MarginId::Obstacle { obstacle: o, link })
+            })
+    })?;
+    let (i, m) = first;
+    let what = match m {
+        MarginId::Pair(k) => {
+            format!("links {} and {} overlap", pairs[k].i + 1, pairs[k].j + 1)
+        }
+        MarginId::Obstacle { obstacle, link } => format!(
+            "link {} touches obstacle {}",
+            link + 1,
+            prep.world.obstacles()[obstacle].name
+        ),
+        MarginId::Joint(j) => format!("joint {} at its limit", j + 1),
+    };
+    Some((i, Some(m), format!("{what} at t = {:.3} s", t[i]), t[i]))
 }
 
 fn torque_limit(prep: &Prepared) -> Option<Vec<f64>> {
