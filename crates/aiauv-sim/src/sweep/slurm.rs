@@ -99,31 +99,7 @@ fn common(job: &SlurmJob) -> Vec<String> {
 pub fn batch_script(job: &SlurmJob) -> String {
     let q = |p: &PathBuf| shell_quote(&p.display().to_string());
     let mut s = String::new();
-    let _ = writeln!(s, "#!/bin/bash");
-    let what = match &job.work {
-        SlurmWork::Sweep { .. } => "Sweep",
-        SlurmWork::Compare { .. } => "Comparison",
-    };
-    let _ = writeln!(
-        s,
-        "# {what} {:?}: {} shards as a Slurm job array, then their merge.\n# Submit with: sbatch <this file>, from the directory the relative paths below are relative to.",
-        job.name, job.shards
-    );
-    let _ = writeln!(s, "#SBATCH --job-name=aiauv-{}", job.name);
-    let _ = writeln!(s, "#SBATCH --array=0-{}", job.shards.saturating_sub(1));
-    let _ = writeln!(s, "#SBATCH --ntasks=1");
-    let _ = writeln!(s, "#SBATCH --cpus-per-task={}", job.cpus_per_task);
-    let _ = writeln!(
-        s,
-        "#SBATCH --output={}",
-        job.out.join("slurm").join("shard-%a.out").display()
-    );
-    for o in common(job) {
-        let _ = writeln!(s, "#SBATCH {o}");
-    }
-    if let Some(t) = &job.time {
-        let _ = writeln!(s, "#SBATCH --time={t}");
-    }
+    sbatch_header(&mut s, job);
     // The set-up runs before `set -u`: environment modules often read unset variables.
     let _ = writeln!(s, "set -eo pipefail");
     let _ = writeln!(s, "cd \"${{SLURM_SUBMIT_DIR:-.}}\"");
@@ -155,6 +131,50 @@ pub fn batch_script(job: &SlurmJob) -> String {
             .collect::<Vec<_>>()
             .join(" "),
     };
+    merge_submission(&mut s, job, command);
+    let _ = writeln!(
+        s,
+        "export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\""
+    );
+    let _ = writeln!(
+        s,
+        "exec \"$AIAUV\" {command} {args} --out \"$OUT\" --shard \"$SLURM_ARRAY_TASK_ID/{}\" --resume",
+        job.shards
+    );
+    s
+}
+
+/// The script's first line, its comment and its `#SBATCH` options.
+fn sbatch_header(s: &mut String, job: &SlurmJob) {
+    let _ = writeln!(s, "#!/bin/bash");
+    let what = match &job.work {
+        SlurmWork::Sweep { .. } => "Sweep",
+        SlurmWork::Compare { .. } => "Comparison",
+    };
+    let _ = writeln!(
+        s,
+        "# {what} {:?}: {} shards as a Slurm job array, then their merge.\n# Submit with: sbatch <this file>, from the directory the relative paths below are relative to.",
+        job.name, job.shards
+    );
+    let _ = writeln!(s, "#SBATCH --job-name=aiauv-{}", job.name);
+    let _ = writeln!(s, "#SBATCH --array=0-{}", job.shards.saturating_sub(1));
+    let _ = writeln!(s, "#SBATCH --ntasks=1");
+    let _ = writeln!(s, "#SBATCH --cpus-per-task={}", job.cpus_per_task);
+    let _ = writeln!(
+        s,
+        "#SBATCH --output={}",
+        job.out.join("slurm").join("shard-%a.out").display()
+    );
+    for o in common(job) {
+        let _ = writeln!(s, "#SBATCH {o}");
+    }
+    if let Some(t) = &job.time {
+        let _ = writeln!(s, "#SBATCH --time={t}");
+    }
+}
+
+/// Array task 0's submission of the merge, after every task has succeeded.
+fn merge_submission(s: &mut String, job: &SlurmJob, command: &str) {
     // `--wrap` runs under /bin/sh: POSIX options only (no pipefail).
     let mut merge = String::from("set -e; ");
     for line in &job.setup {
@@ -178,16 +198,6 @@ pub fn batch_script(job: &SlurmJob) -> String {
         shell_quote(&merge)
     );
     let _ = writeln!(s, "fi");
-    let _ = writeln!(
-        s,
-        "export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-1}}\""
-    );
-    let _ = writeln!(
-        s,
-        "exec \"$AIAUV\" {command} {args} --out \"$OUT\" --shard \"$SLURM_ARRAY_TASK_ID/{}\" --resume",
-        job.shards
-    );
-    s
 }
 
 #[cfg(test)]
