@@ -104,52 +104,7 @@ pub fn scenario_from_urdf(
     s.description = format!("{} (the vehicle imported from {file})", like.description);
     s.vehicle = vehicle_spec(&vehicle)?;
     if n != n_like {
-        notes.push(format!(
-            "the template has {n_like} joints, the URDF {n}: its per-joint values were cut or padded \
-             with their last value, the collision pairs are every non-adjacent pair"
-        ));
-        let g = &mut s.goal;
-        g.q_initial = resized(&g.q_initial, n);
-        g.q_desired = resized(&g.q_desired, n);
-        g.qdot_initial = per_joint(&g.qdot_initial, n);
-        g.trajectory = None;
-        let b = &mut s.barriers;
-        b.collision_pairs = (1..=n + 1)
-            .flat_map(|i| (i + 2..=n + 1).map(move |j| [i, j]))
-            .collect();
-        b.obstacle_links = None;
-        b.q_lim = per_joint(&b.q_lim, n);
-        b.physical_limit = per_joint(&b.physical_limit, n);
-        let w = &mut s.weights;
-        for f in [
-            &mut w.alpha,
-            &mut w.beta_l,
-            &mut w.beta_c,
-            &mut w.beta_o,
-            &mut w.q212,
-            &mut w.q222,
-        ] {
-            *f = per_joint(f, n);
-        }
-        if let ScalarOrMatrix::Matrix(_) = w.q1 {
-            w.q1 = ScalarOrMatrix::Scalar(1.0);
-            notes.push("weights.q1 was a matrix for the template's joints: set to 1 (I)".into());
-        }
-        if s.controller.r1.len() != 2 || s.controller.r2.len() != 2 {
-            bail!(
-                "the template's controller.r1 / r2 are full matrices for {n_like} joints: use a template with 2×2 ones"
-            );
-        }
-        let halves = |v: &Vec<f64>| {
-            let (a, b) = v.split_at(v.len() / 2);
-            [resized(a, n), resized(b, n)].concat()
-        };
-        s.xi.initial = s.xi.initial.as_ref().map(halves);
-        s.xi.search_from = s.xi.search_from.as_ref().map(halves);
-        s.plant.torque_limit = s.plant.torque_limit.as_ref().map(|t| per_joint(t, n));
-        if let Some(f) = &mut s.filter {
-            f.w_bar = per_joint(&f.w_bar, n);
-        }
+        resize_joints(&mut s, n, n_like, &mut notes)?;
     }
     if s.plant.thrust.len() != vehicle.thrusters.len() {
         s.plant.thrust.clear();
@@ -173,6 +128,58 @@ pub fn scenario_from_urdf(
         );
     }
     Ok((s, notes))
+}
+
+/// The template's per-joint values for `n` joints instead of its `n_like`: cut or padded with
+/// their last value, the collision pairs every non-adjacent pair (a note says so).
+fn resize_joints(s: &mut Scenario, n: usize, n_like: usize, notes: &mut Vec<String>) -> Result<()> {
+    notes.push(format!(
+        "the template has {n_like} joints, the URDF {n}: its per-joint values were cut or padded \
+         with their last value, the collision pairs are every non-adjacent pair"
+    ));
+    let g = &mut s.goal;
+    g.q_initial = resized(&g.q_initial, n);
+    g.q_desired = resized(&g.q_desired, n);
+    g.qdot_initial = per_joint(&g.qdot_initial, n);
+    g.trajectory = None;
+    let b = &mut s.barriers;
+    b.collision_pairs = (1..=n + 1)
+        .flat_map(|i| (i + 2..=n + 1).map(move |j| [i, j]))
+        .collect();
+    b.obstacle_links = None;
+    b.q_lim = per_joint(&b.q_lim, n);
+    b.physical_limit = per_joint(&b.physical_limit, n);
+    let w = &mut s.weights;
+    for f in [
+        &mut w.alpha,
+        &mut w.beta_l,
+        &mut w.beta_c,
+        &mut w.beta_o,
+        &mut w.q212,
+        &mut w.q222,
+    ] {
+        *f = per_joint(f, n);
+    }
+    if let ScalarOrMatrix::Matrix(_) = w.q1 {
+        w.q1 = ScalarOrMatrix::Scalar(1.0);
+        notes.push("weights.q1 was a matrix for the template's joints: set to 1 (I)".into());
+    }
+    if s.controller.r1.len() != 2 || s.controller.r2.len() != 2 {
+        bail!(
+            "the template's controller.r1 / r2 are full matrices for {n_like} joints: use a template with 2×2 ones"
+        );
+    }
+    let halves = |v: &Vec<f64>| {
+        let (a, b) = v.split_at(v.len() / 2);
+        [resized(a, n), resized(b, n)].concat()
+    };
+    s.xi.initial = s.xi.initial.as_ref().map(halves);
+    s.xi.search_from = s.xi.search_from.as_ref().map(halves);
+    s.plant.torque_limit = s.plant.torque_limit.as_ref().map(|t| per_joint(t, n));
+    if let Some(f) = &mut s.filter {
+        f.w_bar = per_joint(&f.w_bar, n);
+    }
+    Ok(())
 }
 
 #[derive(Subcommand)]
