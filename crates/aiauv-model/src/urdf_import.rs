@@ -212,35 +212,13 @@ pub fn from_urdf(
     let (mut axes, mut joint_limits, mut torque_limits, mut notes) =
         (vec![], vec![], vec![], vec![]);
     for (i, l) in chain.iter().enumerate() {
-        let lname = l.attribute("name").unwrap_or_default();
-        let Some((radius, far)) = cylinder(&doc, *l)? else {
-            return fail(
-                &doc,
-                Some(*l),
-                format!(
-                    "link {lname:?} has no cylinder (visual or collision): its radius is needed"
-                ),
-            );
-        };
-        let length = match moving.get(i) {
-            Some(j) => {
-                let joint = moving_joint(&doc, *j)?;
-                axes.push(joint.axis);
-                joint_limits.push(joint.limit);
-                torque_limits.push(joint.effort);
-                joint.length
-            }
-            None => far,
-        };
-        let (mass, cg) = link_mass(&doc, *l, radius, length, &mut notes)?;
-        out_links.push(Link {
-            length,
-            radius,
-            mass,
-            volume: mass / hydro.rho,
-            cg,
-            cb: Vector3::new(0.5 * length, 0.0, 0.0),
-        });
+        let (link, joint) = chain_link(&doc, *l, moving.get(i).copied(), &hydro, &mut notes)?;
+        out_links.push(link);
+        if let Some(j) = joint {
+            axes.push(j.axis);
+            joint_limits.push(j.limit);
+            torque_limits.push(j.effort);
+        }
     }
     let thrusters = thrusters(&doc, &chain, &joints, default_max_thrust)?;
     let vehicle = Vehicle {
@@ -264,6 +242,37 @@ pub fn from_urdf(
         torque_limits,
         notes,
     })
+}
+
+/// One link of the chain and its moving joint to the next (none for the last): its cylinder's
+/// radius, its length (the joint's offset, else the cylinder's far end), its mass and centres.
+fn chain_link(
+    doc: &Document<'_>,
+    l: Node<'_, '_>,
+    joint: Option<Node<'_, '_>>,
+    hydro: &Hydro,
+    notes: &mut Vec<String>,
+) -> Result<(Link, Option<MovingJoint>), UrdfError> {
+    let lname = l.attribute("name").unwrap_or_default();
+    let Some((radius, far)) = cylinder(doc, l)? else {
+        return fail(
+            doc,
+            Some(l),
+            format!("link {lname:?} has no cylinder (visual or collision): its radius is needed"),
+        );
+    };
+    let joint = joint.map(|j| moving_joint(doc, j)).transpose()?;
+    let length = joint.as_ref().map_or(far, |j| j.length);
+    let (mass, cg) = link_mass(doc, l, radius, length, notes)?;
+    let link = Link {
+        length,
+        radius,
+        mass,
+        volume: mass / hydro.rho,
+        cg,
+        cb: Vector3::new(0.5 * length, 0.0, 0.0),
+    };
+    Ok((link, joint))
 }
 
 /// The vehicle's chain: its links from the root (the one link that is nobody's child) along the
