@@ -225,13 +225,10 @@ impl ThrustAllocator {
         Ok(false)
     }
 
-    /// (A) by the null space of `B̃`; `false` when it is infeasible.
-    fn exact_program(&mut self, bb: &[f64], tau: &[f64; 6]) -> Result<bool, ControlError> {
+    /// The Householder QR of `B̃ᵀ` (m × 6) into `a` (R in its top rows) with `Q` accumulated
+    /// in `q`; `false` when `B̃` is rank deficient.
+    fn householder_qr(&mut self, bb: &[f64]) -> bool {
         let m = self.thrusters();
-        if m < 6 {
-            return Ok(false);
-        }
-        // Householder QR of B̃ᵀ (m × 6), Q accumulated.
         for i in 0..m {
             for j in 0..6 {
                 self.a[i * 6 + j] = self.bt(bb, j, i);
@@ -247,7 +244,7 @@ impl ThrustAllocator {
                 .sum::<f64>()
                 .sqrt();
             if norm == 0.0 {
-                return Ok(false);
+                return false;
             }
             let alpha = if self.a[j * 6 + j] > 0.0 { -norm } else { norm };
             for i in j..m {
@@ -269,7 +266,16 @@ impl ThrustAllocator {
             }
             rmax = rmax.max(self.a[j * 6 + j].abs());
         }
-        if (0..6).any(|j| self.a[j * 6 + j].abs() <= 1e-10 * rmax) {
+        !(0..6).any(|j| self.a[j * 6 + j].abs() <= 1e-10 * rmax)
+    }
+
+    /// (A) by the null space of `B̃`; `false` when it is infeasible.
+    fn exact_program(&mut self, bb: &[f64], tau: &[f64; 6]) -> Result<bool, ControlError> {
+        let m = self.thrusters();
+        if m < 6 {
+            return Ok(false);
+        }
+        if !self.householder_qr(bb) {
             return Ok(false);
         }
         // f̃_p = Q₁ y with Rᵀ y = τ.
