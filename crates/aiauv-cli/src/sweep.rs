@@ -305,6 +305,22 @@ fn histogram(path: &Path, title: &str, xlabel: &str, v: &[f64]) -> Result<()> {
         .with_context(|| format!("cannot move {} into place", path.display()))
 }
 
+/// The range of `values` padded by 4 % on each side (a unit range about a single value,
+/// `[0, 1]` without any).
+fn padded_span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (a, b) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    if !a.is_finite() {
+        (0.0, 1.0)
+    } else if b - a < 1e-12 {
+        (a - 0.5, b + 0.5)
+    } else {
+        let pad = 0.04 * (b - a);
+        (a - pad, b + pad)
+    }
+}
+
 /// `outcome` against parameter column `pj`: blue where the HJI certificate held, red where it
 /// did not, grey crosses at the bottom for runs without the outcome (not settled, failed).
 fn scatter(path: &Path, study: &str, f: &Finished, pj: usize, oj: usize, name: &str) -> Result<()> {
@@ -318,21 +334,8 @@ fn scatter(path: &Path, study: &str, f: &Finished, pj: usize, oj: usize, name: &
             Some((x, y, r.0[l.outcome(at::HJI)].flag() == Some(true)))
         })
         .collect();
-    let span = |it: &mut dyn Iterator<Item = f64>| {
-        let (a, b) = it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
-            (a.min(x), b.max(x))
-        });
-        if !a.is_finite() {
-            (0.0, 1.0)
-        } else if b - a < 1e-12 {
-            (a - 0.5, b + 0.5)
-        } else {
-            let pad = 0.04 * (b - a);
-            (a - pad, b + pad)
-        }
-    };
-    let (x0, x1) = span(&mut pts.iter().map(|p| p.0));
-    let (y0, y1) = span(&mut pts.iter().filter_map(|p| p.1));
+    let (x0, x1) = padded_span(pts.iter().map(|p| p.0));
+    let (y0, y1) = padded_span(pts.iter().filter_map(|p| p.1));
     let tmp = temp_path(path);
     {
         let root = BitMapBackend::new(&tmp, (1000, 650)).into_drawing_area();
