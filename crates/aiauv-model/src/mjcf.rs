@@ -289,24 +289,18 @@ fn body_opening(s: &mut String, v: &Vehicle, opts: &ExportOptions, i: usize, dep
 /// Link `i`'s barrier shape as a visual geom (its radius `r`, length `len`).
 fn barrier_geom(s: &mut String, shape: LinkShape, i: usize, (r, len): (f64, f64), depth: usize) {
     indent(s, depth + 1);
-    match shape {
-        LinkShape::Sphere => {
-            let _ = writeln!(
-                s,
-                "<geom name=\"barrier{}\" type=\"sphere\" size=\"{}\" pos=\"{} 0 0\" rgba=\"0.3 0.7 0.3 0.3\"/>",
-                i + 1,
-                0.5 * len,
-                0.5 * len
-            );
-        }
-        LinkShape::Capsule => {
-            let _ = writeln!(
-                s,
-                "<geom name=\"barrier{}\" type=\"capsule\" size=\"{r}\" fromto=\"0 0 0 {len} 0 0\" rgba=\"0.3 0.7 0.3 0.3\"/>",
-                i + 1
-            );
-        }
-    }
+    let (i, half) = (i + 1, 0.5 * len);
+    let rgba = "rgba=\"0.3 0.7 0.3 0.3\"";
+    let _ = match shape {
+        LinkShape::Sphere => writeln!(
+            s,
+            "<geom name=\"barrier{i}\" type=\"sphere\" size=\"{half}\" pos=\"{half} 0 0\" {rgba}/>"
+        ),
+        LinkShape::Capsule => writeln!(
+            s,
+            "<geom name=\"barrier{i}\" type=\"capsule\" size=\"{r}\" fromto=\"0 0 0 {len} 0 0\" {rgba}/>"
+        ),
+    };
 }
 
 /// An obstacle: a world geom if static, a mocap body at its place at t = 0 otherwise.
