@@ -5,6 +5,7 @@ use crate::output::temp_path;
 use aiauv_sim::compare::{AvoidMethod, CompareRun};
 use aiauv_sim::outcome::UnsafeCause;
 use anyhow::{Context, Result, anyhow};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor;
 use std::path::Path;
@@ -91,41 +92,7 @@ pub(super) fn figure(runs: &[CompareRun], d_safe: f64, scenes: &str, path: &Path
             .map_err(|e| err(&e))?
             .label(format!("d_safe = {d_safe} m"))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(2)));
-        for (c, (label, color)) in CLASSES.iter().enumerate() {
-            let pts: Vec<(f64, f64, bool)> = methods
-                .iter()
-                .enumerate()
-                .flat_map(|(k, m)| {
-                    runs.iter()
-                        .filter(move |r| r.method == *m && class(r) == c)
-                        .filter_map(move |r| {
-                            let v = r.min_clearance?;
-                            let jitter = ((r.scene * 2_654_435_761) % 1000) as f64 / 1000.0 - 0.5;
-                            Some((k as f64 + 0.6 * jitter, v.min(top), v > top))
-                        })
-                })
-                .collect();
-            let color = *color;
-            chart
-                .draw_series(
-                    pts.iter()
-                        .filter(|p| !p.2)
-                        .map(|&(x, y, _)| Circle::new((x, y), 3, color.filled())),
-                )
-                .map_err(|e| err(&e))?
-                .label(format!(
-                    "{label} ({})",
-                    runs.iter().filter(|r| class(r) == c).count()
-                ))
-                .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
-            chart
-                .draw_series(
-                    pts.iter()
-                        .filter(|p| p.2)
-                        .map(|&(x, y, _)| TriangleMarker::new((x, y), 5, color.filled())),
-                )
-                .map_err(|e| err(&e))?;
-        }
+        draw_runs(&mut chart, runs, &methods, top)?;
         // The method names under their columns, every other one a line lower (the long names
         // of neighbours would overlap on one line).
         let bottom = low * 1.1;
@@ -151,4 +118,55 @@ pub(super) fn figure(runs: &[CompareRun], d_safe: f64, scenes: &str, path: &Path
     }
     std::fs::rename(&tmp, path)
         .with_context(|| format!("cannot move {} into place", path.display()))
+}
+
+/// The chart of the figure: closest approach (m) against the method's column.
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Every run's point in its method's column, coloured by class (jittered by scene), those above
+/// `top` as triangles on it, and each class in the legend with its count.
+fn draw_runs(
+    chart: &mut Chart<'_, '_>,
+    runs: &[CompareRun],
+    methods: &[AvoidMethod],
+    top: f64,
+) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| anyhow!("{e}");
+    for (c, (label, color)) in CLASSES.iter().enumerate() {
+        let pts: Vec<(f64, f64, bool)> = methods
+            .iter()
+            .enumerate()
+            .flat_map(|(k, m)| {
+                runs.iter()
+                    .filter(move |r| r.method == *m && class(r) == c)
+                    .filter_map(move |r| {
+                        let v = r.min_clearance?;
+                        let jitter = ((r.scene * 2_654_435_761) % 1000) as f64 / 1000.0 - 0.5;
+                        Some((k as f64 + 0.6 * jitter, v.min(top), v > top))
+                    })
+            })
+            .collect();
+        let color = *color;
+        chart
+            .draw_series(
+                pts.iter()
+                    .filter(|p| !p.2)
+                    .map(|&(x, y, _)| Circle::new((x, y), 3, color.filled())),
+            )
+            .map_err(|e| err(&e))?
+            .label(format!(
+                "{label} ({})",
+                runs.iter().filter(|r| class(r) == c).count()
+            ))
+            .legend(move |(x, y)| Circle::new((x + 10, y), 4, color.filled()));
+        chart
+            .draw_series(
+                pts.iter()
+                    .filter(|p| p.2)
+                    .map(|&(x, y, _)| TriangleMarker::new((x, y), 5, color.filled())),
+            )
+            .map_err(|e| err(&e))?;
+    }
+    Ok(())
 }
