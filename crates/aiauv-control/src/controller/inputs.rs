@@ -21,7 +21,7 @@ pub(super) struct Workspace {
     /// `B(q)` of the thrusters.
     thrust_matrix: Vec<f64>,
     /// `E` (6 × m) and `T` (n × m) of the filter's thruster inputs (empty without them).
-    pub(super) thrust_e: Vec<f64>,
+    thrust_e: Vec<f64>,
     thrust_t: Vec<f64>,
     obstacle_velocity: Vec<Vector3<f64>>,
     obstacle_velocity_error: Vec<f64>,
@@ -35,7 +35,7 @@ pub(super) struct Workspace {
 }
 
 impl Workspace {
-    /// The buffers for `n` joints, the stage, the filter (if any) and `obstacles` obstacles.
+    /// The buffers for `n` joints, the stage, the filter (if any) and the obstacles of `weights`.
     pub(super) fn new(
         n: usize,
         stage: &Stage,

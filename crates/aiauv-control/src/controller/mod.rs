@@ -1,9 +1,10 @@
 //! The controller component: measurements in, joint torques out, at a fixed rate.
 //!
 //! What it is built from and given at each call is in `config`, the construction in `build`, the
-//! ξ step in `xi_step`, the inputs ahead of (41) (station-keeping, the MPC, the safety filter) in
-//! `inputs`, and what the last call computed, read back, in `telemetry`. This file holds the
-//! component and one call: the measurement taken in, the law, the command.
+//! measurement taken in (its checks, the reference, the error state) in `measure`, the ξ step in
+//! `xi_step`, the inputs ahead of (41) (station-keeping, the MPC, the safety filter) in `inputs`,
+//! and what the last call computed, read back, in `telemetry`. This file holds the component and
+//! one call: the law and the command, with the fallback when the game fails.
 
 mod build;
 mod config;

@@ -76,9 +76,10 @@ impl SafetyFilter {
     }
 }
 
-/// Every row of the filter for the weights `w` of `n` joints and `mt` thrusters, in the program's
-/// order: the pairs of (50), both limits of each joint (47), every (obstacle, link), then, if
-/// limited, both torque bounds of each joint and both force bounds of each thruster.
+/// Every row of the filter for the weights `w` of `n` joints and `mt` thruster inputs, in the
+/// program's order: the pairs of (50), both limits of each joint (47), every (obstacle, link),
+/// then, with a torque limit, both torque bounds of each joint, and both force bounds of each
+/// thruster input.
 fn row_kinds(cfg: &FilterConfig, w: &BarrierWeights, n: usize, mt: usize) -> Vec<RowKind> {
     let mut kinds: Vec<RowKind> = (0..w.collision.pairs().len())
         .map(|k| RowKind::Barrier {

@@ -23,7 +23,8 @@ impl SafetyFilter {
         obs.measure(t, z);
     }
 
-    /// The last input kept for the observer rows' `y₀`, and the bound `ε` of the call.
+    /// The observer's bound `ε` for the rows of the call at `st.time` (zeros until it is ready;
+    /// the last input, the rows' `y₀`, is kept by the call's start).
     pub(super) fn observe(&mut self, st: &FilterState<'_>) {
         let Some(obs) = &self.observer else {
             return;
