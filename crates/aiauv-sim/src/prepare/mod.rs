@@ -374,6 +374,71 @@ fn output_size(
     Ok(estimate)
 }
 
+/// The barrier weights (44)–(51) of the run, at the reference's `q_d(0)` and the world at t = 0.
+fn barrier_weights(
+    (chain, collision): (Chain, SelfCollision),
+    q_lim: Vec<f64>,
+    q_d0: Vec<f64>,
+    parts: controller::WeightParts,
+    q1: h2hinf::BlockDiag,
+    obstacles: aiauv_model::ObstacleBarrier,
+    world: &World,
+) -> BarrierWeights {
+    BarrierWeights {
+        chain,
+        collision,
+        q_lim,
+        q_d: q_d0,
+        alpha: parts.alpha,
+        beta_l: parts.beta_l,
+        beta_c: parts.beta_c,
+        q1,
+        q212: parts.q212,
+        q222: parts.q222,
+        obstacles,
+        context: WorldContext::new(world.shapes(0.0)),
+    }
+}
+
+/// The trajectory's columns: every group the run has, the state alone with
+/// `simulation.columns = "state"`, and the measured joints with imperfect sensors.
+fn columns(
+    s: &Scenario,
+    game: &GameController<BarrierWeights>,
+    world: &World,
+    (plant, reference): (&PlantChoice, &Reference),
+    (filter, station, tip): (
+        Option<&aiauv_control::FilterConfig>,
+        Option<&aiauv_control::station::StationConfig>,
+        bool,
+    ),
+    hardware: Option<&crate::closed_loop::Hardware>,
+) -> Columns {
+    let columns = Columns::new(
+        game.weights(),
+        &world.names(),
+        plant,
+        reference,
+        filter.is_some(),
+        match (station, filter.and_then(|f| f.thrusters.as_ref())) {
+            (Some(st), _) => st.max_force.len(),
+            (None, Some(t)) => t.max_force.len(),
+            (None, None) => 0,
+        },
+        (station.is_some(), tip),
+    );
+    let columns = match s.simulation.columns {
+        crate::ColumnSet::All => columns,
+        crate::ColumnSet::State => columns.state(),
+    };
+    let measured = hardware.is_some_and(|h| !h.sensors.is_ideal());
+    if measured {
+        columns.with_measured()
+    } else {
+        columns
+    }
+}
+
 /// Validates a scenario and builds its run objects. Every problem found is reported at once.
 ///
 /// # Errors
@@ -428,49 +493,21 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
     let (mut q_d0, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     reference.eval(0.0, &mut q_d0, &mut v, &mut a);
     let world = World::new(obstacles);
-    let weights = BarrierWeights {
-        chain,
-        collision,
-        q_lim,
-        q_d: q_d0,
-        alpha: parts.alpha,
-        beta_l: parts.beta_l,
-        beta_c: parts.beta_c,
-        q1,
-        q212: parts.q212,
-        q222: parts.q222,
-        obstacles: barrier,
-        context: WorldContext::new(world.shapes(0.0)),
-    };
+    let weights = barrier_weights((chain, collision), q_lim, q_d0, parts, q1, barrier, &world);
     let (obstacles, t_end) = (world.obstacles(), sim.t_end);
     check_configurations(&weights, obstacles, &q0, &xi, &phys, t_end, &mut p);
     if !p.0.is_empty() {
         return Err(ScenarioError::Invalid(p.0));
     }
     let game = GameController::new(design, weights).map_err(|e| invalid("controller", e))?;
-    let columns = Columns::new(
-        game.weights(),
-        &world.names(),
-        &plant,
-        &reference,
-        filter.is_some(),
-        match (&station, filter.as_ref().and_then(|f| f.thrusters.as_ref())) {
-            (Some(st), _) => st.max_force.len(),
-            (None, Some(t)) => t.max_force.len(),
-            (None, None) => 0,
-        },
-        (station.is_some(), tip.is_some()),
+    let columns = columns(
+        s,
+        &game,
+        &world,
+        (&plant, &reference),
+        (filter.as_ref(), station.as_ref(), tip.is_some()),
+        hardware.as_ref(),
     );
-    let columns = match s.simulation.columns {
-        crate::ColumnSet::All => columns,
-        crate::ColumnSet::State => columns.state(),
-    };
-    let measured = hardware.as_ref().is_some_and(|h| !h.sensors.is_ideal());
-    let columns = if measured {
-        columns.with_measured()
-    } else {
-        columns
-    };
     let estimate = output_size(s, &columns, vehicle.links.len(), &world, &mut p)?;
     Ok(Prepared {
         name: s.name.clone(),
