@@ -93,19 +93,7 @@ pub(super) fn figure(runs: &[CompareRun], d_safe: f64, scenes: &str, path: &Path
             .label(format!("d_safe = {d_safe} m"))
             .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], grey.stroke_width(2)));
         draw_runs(&mut chart, runs, &methods, top)?;
-        // The method names under their columns, every other one a line lower (the long names
-        // of neighbours would overlap on one line).
-        let bottom = low * 1.1;
-        let style = TextStyle::from(("sans-serif", 18).into_font()).pos(text_anchor::Pos::new(
-            text_anchor::HPos::Center,
-            text_anchor::VPos::Top,
-        ));
-        for (k, m) in methods.iter().enumerate() {
-            let (x, y) = chart.backend_coord(&(k as f64, bottom));
-            let y = y + 8 + if k % 2 == 1 { 24 } else { 0 };
-            root.draw(&Text::new(m.name(), (x, y), style.clone()))
-                .map_err(|e| err(&e))?;
-        }
+        draw_method_names(&root, &chart, &methods, low * 1.1)?;
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
@@ -166,6 +154,28 @@ fn draw_runs(
                     .filter(|p| p.2)
                     .map(|&(x, y, _)| TriangleMarker::new((x, y), 5, color.filled())),
             )
+            .map_err(|e| err(&e))?;
+    }
+    Ok(())
+}
+
+/// The method names under their columns at the plot's `bottom`, every other one a line lower (the
+/// long names of neighbours would overlap on one line).
+fn draw_method_names(
+    root: &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    chart: &Chart<'_, '_>,
+    methods: &[AvoidMethod],
+    bottom: f64,
+) -> Result<()> {
+    let err = |e: &dyn std::fmt::Display| anyhow!("{e}");
+    let style = TextStyle::from(("sans-serif", 18).into_font()).pos(text_anchor::Pos::new(
+        text_anchor::HPos::Center,
+        text_anchor::VPos::Top,
+    ));
+    for (k, m) in methods.iter().enumerate() {
+        let (x, y) = chart.backend_coord(&(k as f64, bottom));
+        let y = y + 8 + if k % 2 == 1 { 24 } else { 0 };
+        root.draw(&Text::new(m.name(), (x, y), style.clone()))
             .map_err(|e| err(&e))?;
     }
     Ok(())
