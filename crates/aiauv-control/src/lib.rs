@@ -53,7 +53,7 @@ pub use controller::{
 };
 pub use error::ControlError;
 pub use filter::{FilterConfig, FilterReport, SafetyFilter};
-pub use margins::{MarginId, MarginLayout, MarginName, MarginValues};
+pub use margins::{Located, MarginEvent, MarginId, MarginLayout, MarginName, MarginValues};
 pub use mpc::{Mpc, MpcConfig};
 pub use potential::{PotentialConfig, PotentialField};
 pub use reference::Reference;

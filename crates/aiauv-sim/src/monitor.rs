@@ -3,7 +3,7 @@
 //! checked; a sign change is located by bisection on the dense output.
 
 use crate::closed_loop::Observed;
-use aiauv_control::{BarrierWeights, MarginId, MarginLayout, MarginValues};
+use aiauv_control::{BarrierWeights, MarginEvent, MarginLayout, MarginValues};
 
 /// A margin that is not positive.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,8 +96,7 @@ impl Monitor {
             .filter(|&k| layout.has_pole(w, layout.ids()[k]))
             .map(|k| (k, self.xi.pole(layout, w, k)))
             .min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
-        let what = describe(layout, w, Violation { robot: false, k })
-            .replace(" crossed the ", " is next to the ");
+        let what = layout.say(w, layout.ids()[k], MarginEvent::XiNear);
         Some(format!(
             "nearest pole of the weights, margin {m:.1e}: {what}"
         ))
@@ -106,47 +105,10 @@ impl Monitor {
 
 /// What a violation means, in words.
 pub(crate) fn describe(layout: &MarginLayout, w: &BarrierWeights, v: Violation) -> String {
-    let id = layout.ids()[v.k];
-    match (v.robot, id) {
-        (true, MarginId::Pair(p)) => {
-            let (i, j) = layout.pair_links(p);
-            let shapes = match w.collision.shape() {
-                aiauv_model::LinkShape::Sphere => "spheres",
-                aiauv_model::LinkShape::Capsule => "capsules",
-            };
-            format!(
-                "links {} and {} collided (their {shapes} overlap)",
-                i + 1,
-                j + 1
-            )
-        }
-        (true, MarginId::Joint(i)) => format!(
-            "joint {} crossed its barrier limit ±{:.6} rad",
-            i + 1,
-            w.q_lim[i]
-        ),
-        (true, MarginId::Obstacle { obstacle, link }) => format!(
-            "link {} hit obstacle {:?}",
-            link + 1,
-            layout.obstacle_name(obstacle)
-        ),
-        (false, MarginId::Pair(p)) => {
-            let (i, j) = layout.pair_links(p);
-            format!(
-                "the ξ configuration ξ_q + q_d crossed the collision barrier of links {} and {} (the controller's weights pass a pole)",
-                i + 1,
-                j + 1
-            )
-        }
-        (false, MarginId::Joint(i)) => format!(
-            "the ξ configuration of joint {} crossed the barrier limit ±{:.6} rad (the controller's weights pass a pole)",
-            i + 1,
-            w.q_lim[i]
-        ),
-        (false, MarginId::Obstacle { obstacle, link }) => format!(
-            "the ξ configuration of link {} crossed the barrier of obstacle {:?} (the controller's weights pass a pole)",
-            link + 1,
-            layout.obstacle_name(obstacle)
-        ),
-    }
+    let event = if v.robot {
+        MarginEvent::Crossed
+    } else {
+        MarginEvent::XiCrossed
+    };
+    layout.say(w, layout.ids()[v.k], event)
 }

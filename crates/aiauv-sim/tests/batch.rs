@@ -48,6 +48,7 @@ fn a_contact_run_reports_the_clearance_at_the_contact() {
             assert_eq!((sm.min_clearance, sm.min_clearance_time), (c, *time));
         }
         MarginId::Joint(_) => panic!("a joint is not a contact"),
+        other => panic!("a margin this test does not know: {other:?}"),
     }
 }
 

@@ -79,6 +79,7 @@ fn the_prediction_is_the_run() {
                 seen[2] += 1;
                 continue;
             }
+            other => panic!("a margin this test does not know: {other:?}"),
         };
         assert!((pred.margins[k] - want).abs() < tol, "{}", set.names[k]);
     }

@@ -6,7 +6,6 @@ use crate::outcome::RunStatus;
 use crate::record::{Trajectory, scalar};
 use crate::xi::XiSearch;
 use crate::{PlantChoice, Prepared, Simulated};
-use aiauv_control::MarginId;
 use std::collections::BTreeMap;
 
 mod json;
@@ -181,7 +180,7 @@ fn pair_clearances(
     };
     let mut best = (none, String::new(), f64::NAN);
     for (k, p) in prep.weights().collision.pairs().iter().enumerate() {
-        let name = format!("{}-{}", p.i + 1, p.j + 1);
+        let name = pair_key(p);
         let Some((r, v)) = derived.map(|d| argmin(tr, d.pairs + k)) else {
             per_pair.insert(name, f64::NAN);
             continue;
@@ -241,26 +240,27 @@ fn contact_clearance(
     else {
         return None;
     };
-    match *margin {
-        MarginId::Pair(k) => {
-            let p = prep.weights().collision.pairs().get(k)?;
-            Some((tc, c, Some(format!("{}-{}", p.i + 1, p.j + 1))))
-        }
-        MarginId::Obstacle { obstacle, link } => {
-            let name = &prep.world.obstacles().get(obstacle)?.name;
-            if let Some(o) = obstacles.get_mut(name)
-                && (c < o.min_clearance || o.min_clearance.is_nan())
-            {
-                *o = ObstacleClearance {
-                    min_clearance: c,
-                    time: tc,
-                    link: link + 1,
-                };
-            }
-            Some((tc, c, None))
-        }
-        MarginId::Joint(_) => None,
+    if let Some(k) = margin.pair() {
+        let p = prep.weights().collision.pairs().get(k)?;
+        return Some((tc, c, Some(pair_key(p))));
     }
+    let (obstacle, link) = margin.obstacle()?;
+    let name = &prep.world.obstacles().get(obstacle)?.name;
+    if let Some(o) = obstacles.get_mut(name)
+        && (c < o.min_clearance || o.min_clearance.is_nan())
+    {
+        *o = ObstacleClearance {
+            min_clearance: c,
+            time: tc,
+            link: link + 1,
+        };
+    }
+    Some((tc, c, None))
+}
+
+/// The summary's key of a collision pair: `1-9` for links 1 and 9.
+fn pair_key(p: &aiauv_model::LinkPair) -> String {
+    format!("{}-{}", p.i + 1, p.j + 1)
 }
 
 /// Largest `|q_i|`, its joint, and whether every joint stayed within its physical limit.

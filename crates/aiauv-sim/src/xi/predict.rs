@@ -18,7 +18,7 @@ use crate::integrate::{Clock, Limits, advance};
 use crate::monitor::Monitor;
 use crate::ode::{OdeSystem, Stepper};
 use crate::{DisturbanceMode, PredictSettings, Prepared, SimError};
-use aiauv_control::{BarrierWeights, MarginId, MarginLayout, MarginValues};
+use aiauv_control::{BarrierWeights, MarginEvent, MarginLayout, MarginValues};
 use std::time::Instant;
 
 /// What a predicted margin measures.
@@ -50,15 +50,7 @@ impl MarginSet {
                 continue;
             }
             kinds.push(MarginKind::Barrier(k));
-            names.push(match id {
-                MarginId::Joint(i) => format!("predicted physical limit of joint {}", i + 1),
-                MarginId::Pair(_) => format!("predicted clearance of {}", layout.describe(*id)),
-                MarginId::Obstacle { obstacle, link } => format!(
-                    "predicted clearance of link {} to obstacle {:?}",
-                    link + 1,
-                    layout.obstacle_name(*obstacle)
-                ),
-            });
+            names.push(layout.say(w, *id, MarginEvent::Predicted));
         }
         Self { kinds, names }
     }

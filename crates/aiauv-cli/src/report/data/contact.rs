@@ -1,8 +1,8 @@
 //! The contact a stopped run ends at, and what the case figure marks.
 
 use super::{ContactData, rounded3, v3};
+use aiauv_control::{MarginEvent, MarginId, MarginLayout};
 use aiauv_model::WorldContext;
-use aiauv_model::geometry::link_contact;
 use aiauv_sim::{PlantChoice, Prepared, SimError, Trajectory, XiMode};
 use nalgebra::{Matrix3, Vector3};
 
@@ -43,15 +43,12 @@ pub(super) fn contact(
     t: &[f64],
     failure: Option<&SimError>,
 ) -> Option<ContactData> {
-    use aiauv_control::MarginId;
     if tr.is_empty() {
         return None;
     }
     let c = &tr.layout;
-    let n = c.n;
-    let chain = prep.vehicle.chain();
     let w = prep.weights();
-    let pairs = w.collision.pairs().to_vec();
+    let layout = MarginLayout::new(w, &prep.world.names());
     let (i, margin, label, tc) = match failure {
         Some(SimError::BarrierCrossed {
             time,
@@ -63,37 +60,21 @@ pub(super) fn contact(
             let m = if *robot { Some(*margin) } else { None };
             (i, m, format!("{what} at t = {time:.3} s"), *time)
         }
-        _ => first_crossing(prep, tr, t)?,
+        _ => first_crossing(&layout, prep, tr, t)?,
     };
+    let chain = prep.vehicle.chain();
     let mut pose = chain.new_pose();
-    chain.pose_into(&tr.row(i)[c.q..c.q + n], &mut pose);
-    let (p, r) = base_pose(tr, i);
-    let world = |v: Vector3<f64>| p + r * v;
-    let (point, links) = match margin {
-        Some(MarginId::Pair(k)) if k < pairs.len() => {
-            let (a, b) = w.collision.closest_points(&pose, k);
-            (
-                Some(rounded3(v3(&world(0.5 * (a + b))))),
-                vec![pairs[k].i, pairs[k].j],
-            )
-        }
-        Some(MarginId::Obstacle { obstacle, link }) if obstacle < prep.world.obstacles().len() => {
-            let shape = prep.world.obstacles()[obstacle].at(tc);
-            let at = WorldContext {
-                t: tc,
-                base_p: p,
-                base_r: r,
-                obstacles: Vec::new(),
-            };
-            let (a, b, rad) = w.obstacles.link_core(&chain, &pose, &at, link);
-            let k = link_contact(&a, &b, rad, &shape);
-            (Some(rounded3(v3(&(k.point - k.normal * rad)))), vec![link])
-        }
-        Some(MarginId::Joint(j)) if j + 1 < chain.links() => (
-            Some(rounded3(v3(&world(pose.origins[j + 1])))),
-            vec![j, j + 1],
-        ),
-        _ => (None, Vec::new()),
+    chain.pose_into(&tr.row(i)[c.q..c.q + c.n], &mut pose);
+    let (base_p, base_r) = base_pose(tr, i);
+    let at = WorldContext {
+        t: tc,
+        base_p,
+        base_r,
+        obstacles: prep.world.shapes(tc),
+    };
+    let (point, links) = match margin.and_then(|m| layout.locate(w, &pose, &at, m)) {
+        Some(l) => (Some(rounded3(v3(&l.point))), l.links),
+        None => (None, Vec::new()),
     };
     Some(ContactData {
         t: tc,
@@ -106,15 +87,14 @@ pub(super) fn contact(
 /// The first sample with a negative clearance (none recorded: the state alone): its index,
 /// margin, label and time.
 fn first_crossing(
+    layout: &MarginLayout,
     prep: &Prepared,
     tr: &Trajectory,
     t: &[f64],
-) -> Option<(usize, Option<aiauv_control::MarginId>, String, f64)> {
-    use aiauv_control::MarginId;
+) -> Option<(usize, Option<MarginId>, String, f64)> {
     let c = &tr.layout;
-    let pairs = prep.weights().collision.pairs();
     let d = c.derived?;
-    let first = (0..tr.len()).find_map(|i| {
+    let (i, m) = (0..tr.len()).find_map(|i| {
         let r = tr.row(i);
         if let Some(k) = (0..d.n_pairs).find(|k| r[d.pairs + k] < 0.0) {
             return Some((i, MarginId::Pair(k)));
@@ -126,18 +106,7 @@ fn first_crossing(
                 (i, MarginId::Obstacle { obstacle: o, link })
             })
     })?;
-    let (i, m) = first;
-    let what = match m {
-        MarginId::Pair(k) => {
-            format!("links {} and {} overlap", pairs[k].i + 1, pairs[k].j + 1)
-        }
-        MarginId::Obstacle { obstacle, link } => format!(
-            "link {} touches obstacle {}",
-            link + 1,
-            prep.world.obstacles()[obstacle].name
-        ),
-        MarginId::Joint(j) => format!("joint {} at its limit", j + 1),
-    };
+    let what = layout.say(prep.weights(), m, MarginEvent::Sampled);
     Some((i, Some(m), format!("{what} at t = {:.3} s", t[i]), t[i]))
 }
 
