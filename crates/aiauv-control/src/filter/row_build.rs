@@ -30,17 +30,7 @@ impl SafetyFilter {
             RowKind::Barrier {
                 id: MarginId::Joint(i),
                 upper,
-            } => {
-                let sign = if upper { -1.0 } else { 1.0 };
-                self.jq.fill(0.0);
-                self.jq[i] = sign;
-                RowGeometry {
-                    base: [0.0; 6],
-                    kinematic: 0.0,
-                    hdot: sign * st.qdot[i],
-                    h: self.cfg.physical_limit[i] + sign * st.q[i],
-                }
-            }
+            } => rows::joint_row(st, i, upper, self.cfg.physical_limit[i], &mut self.jq),
             RowKind::Barrier {
                 id: MarginId::Obstacle { obstacle, link },
                 ..
@@ -107,12 +97,42 @@ impl SafetyFilter {
         k1: f64,
         k0: f64,
     ) -> RowModel {
+        // P: the model's part of j·ζ̇̂ besides the inputs (the offset, the base's bias).
+        let mut p = self.row_coefficients(k, geo, st);
+        let (n, nin) = (self.n, self.n + self.m);
+        let a = &self.g[k * nin..k * nin + n];
+        let mut w_margin = 0.0;
+        for c in 0..n {
+            p += a[c] * st.offset[c];
+            w_margin += a[c].abs() * self.cfg.w_bar[c];
+        }
+        let (jc, jd) = self.error_terms(geo, st, &mut w_margin);
+        let kk = geo.kinematic + k1 * geo.hdot + k0 * geo.h - w_margin;
+        let mut b = self.cfg.uncertainty.rhs(p, kk, jc, jd);
+        if let Some(b_obs) = self.observer_rhs(k, geo, p, k1, k0)
+            && b_obs < b
+        {
+            b = b_obs;
+            self.observed += 1;
+        }
+        RowModel {
+            p,
+            jc,
+            jd,
+            w: w_margin,
+            b,
+        }
+    }
+
+    /// Row `k`'s coefficients of the joints' inputs (`j_q`, and `j_b` through the base's
+    /// response `A`) and of the thrusts (`j_b E`) into the program's row; returns `j_b·a`, the
+    /// base bias's part of the model's `j·ζ̇̂`.
+    fn row_coefficients(&mut self, k: usize, geo: &RowGeometry, st: &FilterState<'_>) -> f64 {
         let (n, mt) = (self.n, self.m);
         let nin = n + mt;
         let row = &mut self.g[k * nin..(k + 1) * nin];
         let (a, t) = row.split_at_mut(n);
         a.copy_from_slice(&self.jq);
-        // P: the model's part of j·ζ̇̂ besides the inputs (the offset, the base's bias).
         let mut p = 0.0;
         // Pairs and joints have no base part (j_b = 0): nothing to compose.
         if let Some(base) = &st.base
@@ -130,73 +150,73 @@ impl SafetyFilter {
                 }
             }
         }
-        let mut w_margin = 0.0;
-        for c in 0..n {
-            p += a[c] * st.offset[c];
-            w_margin += a[c].abs() * self.cfg.w_bar[c];
-        }
+        p
+    }
+
+    /// The model error's terms of a row (module `robust`): `j·c` and `j·d` of the bias and drag
+    /// errors, and each thruster's gain error added to `w_margin`.
+    fn error_terms(
+        &self,
+        geo: &RowGeometry,
+        st: &FilterState<'_>,
+        w_margin: &mut f64,
+    ) -> (f64, f64) {
+        let n = self.n;
         let unc = &self.cfg.uncertainty;
         let (mut jc, mut jd) = (0.0, 0.0);
-        if let Some(e) = &st.error {
-            let full = |v: &[f64]| -> f64 {
-                (0..6).map(|r| geo.base[r] * v[r]).sum::<f64>()
-                    + (0..n).map(|c| self.jq[c] * v[6 + c]).sum::<f64>()
-            };
-            if !unc.is_exact() {
-                jc = full(e.c);
-                jd = full(e.d);
-            }
-            let m = e.thrust_force.len();
-            if unc.thrust > 0.0 && m > 0 && e.thrust_gain.len() == (6 + n) * m {
-                let theta_max = 1.0 / unc.inertia[0];
-                for (kk, force) in e.thrust_force.iter().enumerate() {
-                    let gain = (0..6)
-                        .map(|r| geo.base[r] * e.thrust_gain[r * m + kk])
-                        .sum::<f64>()
-                        + (0..n)
-                            .map(|c| self.jq[c] * e.thrust_gain[(6 + c) * m + kk])
-                            .sum::<f64>();
-                    w_margin += theta_max * gain.abs() * unc.thrust * force.abs();
-                }
+        let Some(e) = &st.error else {
+            return (jc, jd);
+        };
+        let full = |v: &[f64]| -> f64 {
+            (0..6).map(|r| geo.base[r] * v[r]).sum::<f64>()
+                + (0..n).map(|c| self.jq[c] * v[6 + c]).sum::<f64>()
+        };
+        if !unc.is_exact() {
+            jc = full(e.c);
+            jd = full(e.d);
+        }
+        let m = e.thrust_force.len();
+        if unc.thrust > 0.0 && m > 0 && e.thrust_gain.len() == (6 + n) * m {
+            let theta_max = 1.0 / unc.inertia[0];
+            for (kk, force) in e.thrust_force.iter().enumerate() {
+                let gain = (0..6)
+                    .map(|r| geo.base[r] * e.thrust_gain[r * m + kk])
+                    .sum::<f64>()
+                    + (0..n)
+                        .map(|c| self.jq[c] * e.thrust_gain[(6 + c) * m + kk])
+                        .sum::<f64>();
+                *w_margin += theta_max * gain.abs() * unc.thrust * force.abs();
             }
         }
-        let kk = geo.kinematic + k1 * geo.hdot + k0 * geo.h - w_margin;
-        let mut b = unc.rhs(p, kk, jc, jd);
-        if let Some(obs) = &self.observer
-            && obs.ready()
-        {
-            // The observer's form (module `observer`): y ≥ y₀ − μ* R.
-            let (est, eps) = (obs.estimate(), &self.obs_bound);
-            let (mut je, mut jeps) = (0.0, 0.0);
-            for r in 0..6 {
-                je += geo.base[r] * est[r];
-                jeps += geo.base[r].abs() * eps[r];
-            }
-            for c in 0..n {
-                je += self.jq[c] * est[6 + c];
-                jeps += self.jq[c].abs() * eps[6 + c];
-            }
-            let y0 = (0..n).map(|c| a[c] * self.u_prev[c]).sum::<f64>()
-                + (0..mt).map(|c| t[c] * self.thrust_prev[c]).sum::<f64>();
-            let r = y0 + p + geo.kinematic + k1 * geo.hdot + k0 * geo.h + je - jeps;
-            let mu = if r > 0.0 {
-                unc.inertia[0]
-            } else {
-                unc.inertia[1]
-            };
-            let b_obs = y0 - mu * r;
-            if b_obs < b {
-                b = b_obs;
-                self.observed += 1;
-            }
+        (jc, jd)
+    }
+
+    /// The observer's form of row `k` (module `observer`), `y ≥ y₀ − μ* R`, once the observer
+    /// is ready: its right-hand side, with `p` the model's part of `j·ζ̇̂`.
+    fn observer_rhs(&self, k: usize, geo: &RowGeometry, p: f64, k1: f64, k0: f64) -> Option<f64> {
+        let obs = self.observer.as_ref().filter(|o| o.ready())?;
+        let (n, mt) = (self.n, self.m);
+        let nin = n + mt;
+        let (a, t) = self.g[k * nin..(k + 1) * nin].split_at(n);
+        let (est, eps) = (obs.estimate(), &self.obs_bound);
+        let (mut je, mut jeps) = (0.0, 0.0);
+        for r in 0..6 {
+            je += geo.base[r] * est[r];
+            jeps += geo.base[r].abs() * eps[r];
         }
-        RowModel {
-            p,
-            jc,
-            jd,
-            w: w_margin,
-            b,
+        for c in 0..n {
+            je += self.jq[c] * est[6 + c];
+            jeps += self.jq[c].abs() * eps[6 + c];
         }
+        let y0 = (0..n).map(|c| a[c] * self.u_prev[c]).sum::<f64>()
+            + (0..mt).map(|c| t[c] * self.thrust_prev[c]).sum::<f64>();
+        let r = y0 + p + geo.kinematic + k1 * geo.hdot + k0 * geo.h + je - jeps;
+        let mu = if r > 0.0 {
+            self.cfg.uncertainty.inertia[0]
+        } else {
+            self.cfg.uncertainty.inertia[1]
+        };
+        Some(y0 - mu * r)
     }
 
     /// The braking form of row `k` (module `braking`): its right-hand side if stricter than
