@@ -21,6 +21,7 @@
 pub mod atomic;
 pub mod closed_loop;
 pub mod compare;
+mod diagnose;
 mod error;
 pub mod fuzzing;
 mod integrate;
@@ -45,6 +46,7 @@ pub mod xi;
 
 pub use aiauv_model::LinkShape;
 pub use closed_loop::{LoopError, PerceptionStats};
+pub use diagnose::{Diagnostic, diagnose};
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use pipeline::{
     RunOutput, initial_xi, run, run_best_attempt, run_best_attempt_prepared, run_prepared,
@@ -68,11 +70,11 @@ pub use spec::{
     PerceptionSpec, StationSpec, TipSpec, VelocitySource,
 };
 pub use spec::{
-    BarrierSpec, ControllerSpec, Diagnostic, DisturbanceMode, FIELDS, FieldDoc, FilterSpec,
-    GoalSpec, IntegratorKind, LinkShapeSpec, MotionSpec, MpcSpec, ObserverSpec, ObstacleSpec,
-    PerJoint, PlantModel, PlantSpec, PotentialSpec, ScalarOrMatrix, Scenario, ShapeSpec,
-    SimulationSpec, ThrusterSpec, TrajectorySpec, UncertaintySpec, VehicleSpec, WeightSpec, XiSpec,
-    commented, diagnose, field_doc, reference_markdown,
+    BarrierSpec, ControllerSpec, DisturbanceMode, FIELDS, FieldDoc, FilterSpec, GoalSpec,
+    IntegratorKind, LinkShapeSpec, MotionSpec, MpcSpec, ObserverSpec, ObstacleSpec, PerJoint,
+    PlantModel, PlantSpec, PotentialSpec, ScalarOrMatrix, Scenario, ShapeSpec, SimulationSpec,
+    ThrusterSpec, TrajectorySpec, UncertaintySpec, VehicleSpec, WeightSpec, XiSpec, commented,
+    field_doc, reference_markdown,
 };
 pub use summary::{
     COUNTS, FilterSummary, NOTES, ObstacleClearance, PerceptionSummary, SolverSummary, Summary,

@@ -8,10 +8,10 @@
 use serde::{Deserialize, Serialize};
 
 mod current;
-mod diagnose;
 mod filter;
 mod goal;
 mod hardware;
+pub(crate) mod locate;
 mod mpc;
 mod perception;
 mod potential;
@@ -22,7 +22,6 @@ mod vehicle;
 mod world;
 
 pub use current::{CurrentSpec, GaussMarkovSpec};
-pub use diagnose::{Diagnostic, diagnose};
 pub use filter::{FilterSpec, ObserverSpec, UncertaintySpec};
 pub use goal::{GoalSpec, TrajectorySpec};
 pub use hardware::{HardwareSpec, VelocitySource};
@@ -521,7 +520,7 @@ impl Scenario {
     /// [`crate::ScenarioError::Parse`] with the parser's message (line, column, and what was expected).
     pub fn from_toml(text: &str) -> Result<Self, crate::ScenarioError> {
         toml::from_str(text).map_err(|e| {
-            let field = diagnose::field_at(text, &e).map_or(String::new(), |f| format!("`{f}`: "));
+            let field = locate::field_at(text, &e).map_or(String::new(), |f| format!("`{f}`: "));
             crate::ScenarioError::Parse(format!("{field}{e}"))
         })
     }

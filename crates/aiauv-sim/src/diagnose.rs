@@ -3,7 +3,8 @@
 //! Three passes: the TOML syntax (every error the parser recovers from); the structure (unknown
 //! keys, wrong types: each offending entry is reported, blanked out, and the file read again, so
 //! one bad key does not hide the next); then the values ([`crate::prepare`]), whose field paths
-//! are located in the file.
+//! are located in the file. It runs `prepare`, so it sits above both `spec` and `prepare`; the
+//! locating of fields it shares with [`crate::Scenario::from_toml`] is `spec::locate`.
 //!
 //! ```
 //! let text = aiauv_sim::Scenario::paper_case2()
@@ -15,13 +16,13 @@
 //! let fields: Vec<&str> = problems.iter().map(|p| p.field.as_str()).collect();
 //! assert_eq!(fields, ["controller.gamma", "simulation.t_end"]);
 //! assert!(problems[0].to_string().starts_with("87:1: controller.gamma: gamma = 1 is too small"));
-//! //! ```
+//! ```
 
-use super::Scenario;
-use crate::ScenarioError;
+use crate::spec::locate::{Entry, entry_at, entry_of, line_col, span_of, walk_table};
+use crate::{Scenario, ScenarioError};
 use std::fmt;
 use std::ops::Range;
-use toml::de::{DeTable, DeValue};
+use toml::de::DeTable;
 
 /// One problem of a scenario file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -47,95 +48,6 @@ impl fmt::Display for Diagnostic {
             write!(f, "{}: ", self.field)?;
         }
         write!(f, "{}", self.message)
-    }
-}
-
-/// An entry of the file: its path, and the byte ranges of its key and value.
-#[derive(Debug, Clone)]
-struct Entry {
-    path: String,
-    key: Range<usize>,
-    value: Range<usize>,
-    /// A `key = value` on its own (which can be blanked out), not a `[table]` header or an
-    /// element of an array.
-    inline: bool,
-}
-
-fn walk_table(text: &str, t: &DeTable<'_>, prefix: &str, out: &mut Vec<Entry>) {
-    for (k, v) in t.iter() {
-        let path = if prefix.is_empty() {
-            k.get_ref().to_string()
-        } else {
-            format!("{prefix}.{}", k.get_ref())
-        };
-        let (key, value) = (k.span(), v.span());
-        let inline = key.end <= value.start
-            && text
-                .get(key.end..value.start)
-                .is_some_and(|between| between.trim() == "=");
-        out.push(Entry {
-            path: path.clone(),
-            key,
-            value,
-            inline,
-        });
-        walk_value(text, v.get_ref(), &path, out);
-    }
-}
-
-fn walk_value(text: &str, v: &DeValue<'_>, path: &str, out: &mut Vec<Entry>) {
-    match v {
-        DeValue::Table(t) => walk_table(text, t, path, out),
-        DeValue::Array(a) => {
-            for (i, e) in a.iter().enumerate() {
-                let p = format!("{path}[{i}]");
-                out.push(Entry {
-                    path: p.clone(),
-                    key: e.span(),
-                    value: e.span(),
-                    inline: false,
-                });
-                walk_value(text, e.get_ref(), &p, out);
-            }
-        }
-        _ => {}
-    }
-}
-
-/// 1-based line and column of a byte offset.
-fn line_col(text: &str, at: usize) -> (usize, usize) {
-    let at = at.min(text.len());
-    let before = &text[..at];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(at, |i| at - i - 1) + 1;
-    (line, col)
-}
-
-fn span_of(e: &Entry) -> Range<usize> {
-    e.key.start.min(e.value.start)..e.key.end.max(e.value.end)
-}
-
-/// The deepest entry whose key or value holds `span` (an inline one only, if `inline`).
-fn entry_at<'a>(entries: &'a [Entry], span: &Range<usize>, inline: bool) -> Option<&'a Entry> {
-    entries
-        .iter()
-        .filter(|e| e.inline || !inline)
-        .filter(|e| {
-            let r = span_of(e);
-            r.start <= span.start && span.end <= r.end.max(r.start + 1)
-        })
-        .min_by_key(|e| span_of(e).len())
-}
-
-/// The entry of a field path, or of its nearest enclosing field in the file.
-fn entry_of<'a>(entries: &'a [Entry], field: &str) -> Option<&'a Entry> {
-    let mut f = field.to_string();
-    loop {
-        if let Some(e) = entries.iter().find(|e| e.path == f) {
-            return Some(e);
-        }
-        let cut = f.rfind(['.', '['])?;
-        f.truncate(cut);
     }
 }
 
@@ -294,14 +206,6 @@ fn structure(
         walk_table(&buf, doc.get_ref(), "", &mut current);
     }
     None
-}
-
-/// The path of the field at a TOML error, if it can be told (for [`Scenario::from_toml`]).
-pub(crate) fn field_at(text: &str, e: &toml::de::Error) -> Option<String> {
-    let (doc, _) = DeTable::parse_recoverable(text);
-    let mut entries = Vec::new();
-    walk_table(text, doc.get_ref(), "", &mut entries);
-    entry_at(&entries, &e.span()?, false).map(|e| e.path.clone())
 }
 
 #[cfg(test)]
