@@ -2,8 +2,9 @@
 //! base pose, driven by the controller's command.
 
 use crate::PlantChoice;
-use crate::plant::base_kinematics;
 use aiauv_control::{Measurement, ObstacleState};
+use aiauv_model::StateLayout;
+use aiauv_model::state::base_kinematics;
 use aiauv_model::{Current, CurrentAt, Dynamics, ModelError, Vehicle};
 
 /// The true plant and its state layout.
@@ -132,7 +133,7 @@ impl SimPlant {
     pub fn dim(&self) -> usize {
         match self {
             Self::DoubleIntegrator { .. } => 2 * self.n(),
-            Self::Aiauv(_) => 13 + 2 * self.n(),
+            Self::Aiauv(_) => StateLayout::new(self.n()).rigid_dim(),
         }
     }
 
@@ -141,7 +142,7 @@ impl SimPlant {
         let n = self.n();
         match self {
             Self::DoubleIntegrator { .. } => (0, n),
-            Self::Aiauv(_) => (7, 13 + n),
+            Self::Aiauv(_) => (StateLayout::Q, StateLayout::new(n).qdot().start),
         }
     }
 
@@ -157,7 +158,7 @@ impl SimPlant {
                 }
             }
             Self::Aiauv(_) => {
-                y[3] = 1.0;
+                y[StateLayout::QUAT] = 1.0;
                 y[qo..qo + n].copy_from_slice(q0);
             }
         }
@@ -182,14 +183,18 @@ impl SimPlant {
                     ..Measurement::joints(q, &y[n..2 * n])
                 }
             }
-            Self::Aiauv(_) => Measurement {
-                q: &y[7..7 + n],
-                qdot: &y[13 + n..13 + 2 * n],
-                base_position: [y[0], y[1], y[2]],
-                base_orientation: [y[3], y[4], y[5], y[6]],
-                base_twist: std::array::from_fn(|k| y[7 + n + k]),
-                obstacles,
-            },
+            Self::Aiauv(_) => {
+                let l = StateLayout::new(n);
+                let (p, quat) = (StateLayout::P, StateLayout::QUAT);
+                Measurement {
+                    q: &y[l.q()],
+                    qdot: &y[l.qdot()],
+                    base_position: std::array::from_fn(|k| y[p + k]),
+                    base_orientation: std::array::from_fn(|k| y[quat + k]),
+                    base_twist: std::array::from_fn(|k| y[l.zeta() + k]),
+                    obstacles,
+                }
+            }
         }
     }
 
@@ -210,7 +215,10 @@ impl SimPlant {
         let n = self.n();
         match self {
             Self::DoubleIntegrator { q, .. } => (q, &y[n..2 * n]),
-            Self::Aiauv(_) => (&y[7..7 + n], &y[13 + n..13 + 2 * n]),
+            Self::Aiauv(_) => {
+                let l = StateLayout::new(n);
+                (&y[l.q()], &y[l.qdot()])
+            }
         }
     }
 
@@ -218,7 +226,10 @@ impl SimPlant {
     pub fn base<'a>(&self, y: &'a [f64]) -> Option<(&'a [f64], &'a [f64])> {
         match self {
             Self::DoubleIntegrator { .. } => None,
-            Self::Aiauv(_) => Some((&y[..3], &y[3..7])),
+            Self::Aiauv(_) => Some((
+                &y[StateLayout::P..StateLayout::QUAT],
+                &y[StateLayout::QUAT..StateLayout::Q],
+            )),
         }
     }
 
@@ -398,15 +409,7 @@ impl SimPlant {
         match self {
             Self::DoubleIntegrator { .. } if i < n => format!("q{}", i + 1),
             Self::DoubleIntegrator { .. } => format!("qdot{}", i - n + 1),
-            Self::Aiauv(_) => match i {
-                0..3 => ["base x", "base y", "base z"][i].into(),
-                3..7 => format!("quaternion[{}]", i - 3),
-                i if i < 7 + n => format!("q{}", i - 6),
-                i if i < 13 + n => {
-                    ["v_x", "v_y", "v_z", "omega_x", "omega_y", "omega_z"][i - 7 - n].into()
-                }
-                i => format!("qdot{}", i - 12 - n),
-            },
+            Self::Aiauv(_) => StateLayout::new(n).component_name(i),
         }
     }
 }
@@ -414,19 +417,20 @@ impl SimPlant {
 impl AiauvState {
     fn derivative(&mut self, y: &[f64], tau_q: &[f64], dy: &mut [f64]) -> Result<(), ModelError> {
         let n = self.dynamics.n();
-        let (zi, dof) = (7 + n, 6 + n);
-        let qt = &y[3..7];
+        let l = StateLayout::new(n);
+        let (zi, dof) = (l.zeta(), 6 + n);
+        let qt = &y[StateLayout::QUAT..StateLayout::Q];
         self.quat = aiauv_model::quaternion::normalised(qt);
         let zeta = &y[zi..zi + dof];
-        base_kinematics(qt, zeta, &mut dy[..7]);
+        base_kinematics(qt, zeta, &mut dy[..StateLayout::Q]);
         match &self.current {
-            None => self.dynamics.evaluate(&self.quat, &y[7..7 + n], zeta),
+            None => self.dynamics.evaluate(&self.quat, &y[l.q()], zeta),
             Some(c) => {
                 // At the base origin's height, rising at ż = (R v)_z.
                 self.current_at = c.at(self.time, y[2], dy[2]);
                 let at = self.current_at;
                 self.dynamics
-                    .evaluate_in_current(&self.quat, &y[7..7 + n], zeta, &at);
+                    .evaluate_in_current(&self.quat, &y[l.q()], zeta, &at);
             }
         }
         let m = self.thrust.len();
@@ -448,7 +452,7 @@ impl AiauvState {
             }
             self.tau[i] = s;
         }
-        dy[7..7 + n].copy_from_slice(&zeta[6..]);
+        dy[l.q()].copy_from_slice(&zeta[6..]);
         self.dynamics.forward(&self.tau, &mut dy[zi..zi + dof])
     }
 }
