@@ -91,6 +91,16 @@ fn a_perceived_ball_is_avoided_with_the_clearance_kept() {
 
 #[test]
 fn bad_perception_settings_are_typed_errors() {
+    let mut s = ball(200.0);
+    s.perception = Some(PerceptionSpec {
+        warm_up: 1e9,
+        ..sonar()
+    });
+    let e = prepare(&s).unwrap_err().to_string();
+    assert!(
+        e.contains("perception.warm_up") && e.contains("sonar ticks before t = 0"),
+        "{e}"
+    );
     for (field, set) in [
         (
             "perception.rate",
@@ -131,6 +141,22 @@ fn bad_perception_settings_are_typed_errors() {
             "perception.process_noise",
             PerceptionSpec {
                 process_noise: f64::NAN,
+                ..sonar()
+            },
+        ),
+        // Faster than any controller: its ticks were counted one by one at every call.
+        (
+            "perception.rate",
+            PerceptionSpec {
+                rate: 1e300,
+                ..sonar()
+            },
+        ),
+        // 1e10 ticks of warm-up before t = 0 (a run that never started).
+        (
+            "perception.warm_up",
+            PerceptionSpec {
+                warm_up: 1e9,
                 ..sonar()
             },
         ),

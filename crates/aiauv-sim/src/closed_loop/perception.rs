@@ -128,6 +128,10 @@ impl Clone for Perception {
 }
 
 /// The centre a detection measures: the sphere's centre, the capsule's midpoint.
+/// The most sonar ticks a call counts through one by one; further behind, it moves straight to
+/// the first tick after the call (every skipped tick would be unsampled anyway).
+const MAX_SKIPPED_TICKS: f64 = 1e6;
+
 fn centre(s: &Shape) -> Option<Vector3<f64>> {
     match s {
         Shape::Sphere { centre, .. } => Some(*centre),
@@ -239,8 +243,20 @@ impl Perception {
         if !(t >= self.next_tick) {
             return;
         }
+        if t - self.next_tick > MAX_SKIPPED_TICKS * self.cfg.period {
+            // Far behind (a period negligible against the time since the last tick): the next
+            // tick is the first after `t`, not the end of a count of ticks nobody samples.
+            self.next_tick = (t + self.cfg.period).max(t.next_up());
+        }
         while self.next_tick <= t {
-            self.next_tick += self.cfg.period;
+            let next = self.next_tick + self.cfg.period;
+            // A period below the spacing of floats at `t` cannot move the tick on: the next one
+            // is then the first instant after `t`.
+            self.next_tick = if next > self.next_tick {
+                next
+            } else {
+                t.next_up()
+            };
         }
         let sigma = self.cfg.position_noise;
         for (id, o) in truth.iter().enumerate() {
@@ -354,5 +370,61 @@ fn velocity_error(e: &aiauv_control::Estimate, cfg: &PerceptionConfig) -> f64 {
         bound.min(cfg.max_inflation / cfg.velocity_horizon)
     } else {
         bound
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aiauv_model::geometry::Shape;
+
+    fn config(period: f64, warm_up: f64) -> PerceptionConfig {
+        PerceptionConfig {
+            seed: 1,
+            period,
+            position_noise: 0.01,
+            latency: 0.0,
+            dropout: 0.0,
+            range: f64::INFINITY,
+            process_noise: 0.1,
+            initial_speed_sigma: 1.0,
+            k_sigma: 3.0,
+            velocity_horizon: 0.4,
+            max_inflation: 0.1,
+            warm_up,
+        }
+    }
+
+    /// A period negligible against the time, or below the spacing of floats there, moves the
+    /// tick to just after the call: one detection per call, and the call returns (a sonar at
+    /// 1e300 Hz counted its ticks one by one for ever).
+    #[test]
+    fn a_sonar_far_faster_than_its_calls_samples_once_per_call() {
+        let ball = ObstacleState {
+            shape: Shape::Sphere {
+                centre: Vector3::new(1.0, 0.0, 0.0),
+                radius: 0.1,
+            },
+            velocity: Vector3::zeros(),
+            velocity_error: 0.0,
+        };
+        let mut seen = [ball];
+        for (period, t0) in [(1e-300, 1.0), (1e-6, 1e12), (1e-9, 3.0)] {
+            let mut p = Perception::new(config(period, 0.0), 1, 0.005).unwrap();
+            for k in 0..4 {
+                let t = t0 + 0.005 * k as f64;
+                p.see(t, &[ball], [0.0; 3], &mut seen);
+                assert!(
+                    p.next_tick > t,
+                    "period {period:e}: tick {} at {t}",
+                    p.next_tick
+                );
+                assert_eq!(p.detections(), k + 1, "period {period:e}");
+            }
+        }
+        // Within the count, the ticks are the running sum of the periods, as before.
+        let mut p = Perception::new(config(0.1, 0.0), 1, 0.005).unwrap();
+        p.see(0.35, &[ball], [0.0; 3], &mut seen);
+        assert_eq!(p.next_tick, 0.1 + 0.1 + 0.1 + 0.1);
     }
 }

@@ -4,6 +4,13 @@ use super::problems::{Bound, Problems, num};
 use crate::closed_loop::PerceptionConfig;
 use crate::spec::Scenario;
 
+/// The fastest sonar (Hz), as the fastest controller: detections are taken at the controller's
+/// calls, so a faster one only skips ticks.
+pub const MAX_RATE: f64 = 1e6;
+
+/// The most sonar ticks of a warm-up: each is a detection fused into the tracker before the run.
+pub const MAX_WARM_UP_TICKS: f64 = 1e6;
+
 /// Reads and checks `[perception]` (none: the controller is handed the true obstacles).
 pub(super) fn perception(s: &Scenario, p: &mut Problems) -> Option<PerceptionConfig> {
     let c = s.perception.as_ref()?;
@@ -20,7 +27,7 @@ pub(super) fn perception(s: &Scenario, p: &mut Problems) -> Option<PerceptionCon
             p.push(format!("perception.{field}"), format!("= {} {why}", num(v)));
         }
     };
-    check("rate", c.rate, Bound::Positive, "");
+    check("rate", c.rate, Bound::PositiveUpTo(MAX_RATE), " Hz");
     check("position_noise", c.position_noise, Bound::Positive, "");
     check(
         "latency",
@@ -40,6 +47,20 @@ pub(super) fn perception(s: &Scenario, p: &mut Problems) -> Option<PerceptionCon
     check("warm_up", c.warm_up, Bound::NonNegative, "");
     if let Some(r) = c.range {
         check("range", r, Bound::Positive, "");
+    }
+    let ticks = c.warm_up * c.rate;
+    // Only for a rate that is itself valid (a bad rate is its own problem).
+    if c.warm_up.is_finite() && c.rate <= MAX_RATE && ticks > MAX_WARM_UP_TICKS {
+        p.push(
+            "perception.warm_up",
+            format!(
+                "= {} s at perception.rate = {} Hz is {ticks:.3e} sonar ticks before t = 0; a \
+                 warm-up has at most {MAX_WARM_UP_TICKS:.0e} ({} s at this rate)",
+                num(c.warm_up),
+                num(c.rate),
+                num(MAX_WARM_UP_TICKS / c.rate)
+            ),
+        );
     }
     if !(c.dropout >= 0.0 && c.dropout < 1.0) {
         p.push(

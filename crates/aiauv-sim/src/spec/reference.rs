@@ -1032,7 +1032,7 @@ pub const FIELDS: &[FieldDoc] = &[
         "Rate of the obstacle detections (a sonar)",
         "Hz",
         "10",
-        "> 0 (needs simulation.controller_rate)",
+        "(0, 1e6] (needs simulation.controller_rate)",
     ),
     f(
         "perception.position_noise",
@@ -1095,7 +1095,7 @@ pub const FIELDS: &[FieldDoc] = &[
         "How long the sonar has watched the scene before t = 0 (obstacles where their motion puts them then, the base at its start): tracks start converged",
         "s",
         "0",
-        "≥ 0",
+        "≥ 0, at most 1e6 sonar ticks (warm_up · rate)",
     ),
     // [simulation]
     f(
