@@ -5,7 +5,7 @@ use super::{cross, interior};
 use crate::BarrierWeights;
 use crate::filter::{BaseMotion, FilterState};
 use aiauv_model::geometry::{Shape, link_contact};
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// What the distance screen keeps of an (obstacle, link) row: its exact `h`, lower bounds of `ḣ`
 /// and of the held point's velocity terms of `ḧ`, and what bounds the rest (module `screen`).
@@ -126,14 +126,11 @@ pub(in crate::filter) fn obstacle_screen(
     let contact = link_contact(&ca, &cb, r, shape);
     let (r_w, nrm) = (ctx.base_r, contact.normal);
     let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
-    let (v, om) = (
-        Vector3::new(base.twist[0], base.twist[1], base.twist[2]),
-        Vector3::new(base.twist[3], base.twist[4], base.twist[5]),
-    );
+    let om = Vector3::new(base.twist[3], base.twist[4], base.twist[5]);
     let h = contact.clearance - clearance;
     let n = levers.len();
     let dp = (p_b - st.pose.origins[link]).norm();
-    let [ql, v1, b1, b2] = rates.sums[link];
+    let ql = rates.sums[link][0];
     for (i, l) in levers.iter_mut().enumerate() {
         *l = if i < link.min(n) {
             rates.reach[link * n + i] + dp
@@ -141,22 +138,14 @@ pub(in crate::filter) fn obstacle_screen(
             0.0
         };
     }
-    let (hdot, held, speed) = if exact {
-        let pd_b = st.pose.point_velocity(link, &p_b, st.qdot);
-        let pdot_w = r_w * (v + cross(&om, &p_b) + pd_b);
-        let rel = pdot_w - base.obstacle_velocity[o];
-        let bias_b = cross(&om, &v)
-            + cross(&om, &cross(&om, &p_b))
-            + 2.0 * cross(&om, &pd_b)
-            + st.pose.point_bias(link, &p_b, st.qdot);
-        (nrm.dot(&rel), nrm.dot(&(r_w * bias_b)), rel.norm())
-    } else {
-        let (wn, pn) = (om.norm(), p_b.norm());
-        let vq = v1 + dp * ql;
-        let speed = v.norm() + wn * pn + vq + base.obstacle_velocity[o].norm();
-        let held = wn * v.norm() + wn * wn * pn + 2.0 * wn * vq + b1 + dp * b2;
-        (-speed, -held, speed)
+    let point = HeldPoint {
+        link,
+        p_b,
+        dp,
+        r_w,
+        nrm,
     };
+    let (hdot, held, speed) = held_terms(st, base, &rates.sums[link], o, &point, exact);
     let slide = match (centre, shape) {
         (Some(centre), Shape::Sphere { radius, .. }) => {
             let d = (contact.clearance + r + *radius).max(1e-12);
@@ -183,4 +172,49 @@ pub(in crate::filter) fn obstacle_screen(
         slide,
         base: [nb.x, nb.y, nb.z, nw.x, nw.y, nw.z],
     })
+}
+
+/// The link's point nearest the obstacle: `p_b` in base coordinates, `dp` its distance from
+/// the link's origin, with the base attitude `r_w` and the world normal `nrm`.
+struct HeldPoint {
+    link: usize,
+    p_b: Vector3<f64>,
+    dp: f64,
+    r_w: Matrix3<f64>,
+    nrm: Vector3<f64>,
+}
+
+/// `ḣ`, the held point's velocity terms of `ḧ` and the relative speed `‖ṙ‖` of the screen of
+/// obstacle `o`: evaluated (`exact`), else bounded below through the link's rate sums `sums`
+/// ([`LinkRates`]).
+fn held_terms(
+    st: &FilterState<'_>,
+    base: &BaseMotion<'_>,
+    sums: &[f64; 4],
+    o: usize,
+    pt: &HeldPoint,
+    exact: bool,
+) -> (f64, f64, f64) {
+    let (link, p_b, dp, r_w, nrm) = (pt.link, pt.p_b, pt.dp, pt.r_w, pt.nrm);
+    let (v, om) = (
+        Vector3::new(base.twist[0], base.twist[1], base.twist[2]),
+        Vector3::new(base.twist[3], base.twist[4], base.twist[5]),
+    );
+    if exact {
+        let pd_b = st.pose.point_velocity(link, &p_b, st.qdot);
+        let pdot_w = r_w * (v + cross(&om, &p_b) + pd_b);
+        let rel = pdot_w - base.obstacle_velocity[o];
+        let bias_b = cross(&om, &v)
+            + cross(&om, &cross(&om, &p_b))
+            + 2.0 * cross(&om, &pd_b)
+            + st.pose.point_bias(link, &p_b, st.qdot);
+        (nrm.dot(&rel), nrm.dot(&(r_w * bias_b)), rel.norm())
+    } else {
+        let [ql, v1, b1, b2] = *sums;
+        let (wn, pn) = (om.norm(), p_b.norm());
+        let vq = v1 + dp * ql;
+        let speed = v.norm() + wn * pn + vq + base.obstacle_velocity[o].norm();
+        let held = wn * v.norm() + wn * wn * pn + 2.0 * wn * vq + b1 + dp * b2;
+        (-speed, -held, speed)
+    }
 }
