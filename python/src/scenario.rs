@@ -8,12 +8,12 @@ use pyo3::types::{PyDict, PyTuple};
 use std::path::PathBuf;
 
 /// One step of a field path: a table key or an array index.
-use aiauv_sim::sweep::Segment as Step;
+use aiauv_study::sweep::Segment as Step;
 
 /// `plant.inertia_estimate`, `goal.q_initial[2]`, `vehicle.thrusters[0].max_force`: parsed by
-/// the sweep's [`aiauv_sim::sweep::FieldPath`], the one reader of field paths.
+/// the sweep's [`aiauv_study::sweep::FieldPath`], the one reader of field paths.
 fn parse_path(path: &str) -> PyResult<Vec<Step>> {
-    aiauv_sim::sweep::FieldPath::parse(path)
+    aiauv_study::sweep::FieldPath::parse(path)
         .map(|p| p.segments().to_vec())
         .map_err(|e| errors::scenario(format!("malformed field path: {e}")))
 }

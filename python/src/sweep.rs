@@ -3,7 +3,7 @@
 
 use crate::convert::json_to_py;
 use crate::errors::SweepError;
-use aiauv_sim::sweep::{Cell, Kind, Options, Shard, Study, run_sweep};
+use aiauv_study::sweep::{Cell, Kind, Options, Shard, Study, run_sweep};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -30,7 +30,7 @@ pub fn sweep<'py>(
     shard: Option<String>,
     resume: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let err = |e: aiauv_sim::sweep::SweepError| SweepError::new_err(e.to_string());
+    let err = |e: aiauv_study::sweep::SweepError| SweepError::new_err(e.to_string());
     let shard = shard.map(|s| s.parse::<Shard>()).transpose().map_err(err)?;
     let study = Study::from_file(&study).map_err(err)?;
     let fin = py

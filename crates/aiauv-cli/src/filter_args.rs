@@ -35,26 +35,26 @@ pub(crate) struct FilterArgs {
     #[arg(long, default_value_t = 0.5)]
     pub braking: f64,
     /// The observer method's gain K (1/s) of its disturbance observer (robust-observer-thrusters).
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_OBSERVER_GAIN)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_OBSERVER_GAIN)]
     pub observer_gain: f64,
     /// The observer method's bound ρ on the rate of change of the acceleration error
     /// ((m/s², rad/s²) per s).
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_OBSERVER_RATE)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_OBSERVER_RATE)]
     pub observer_rate: f64,
     /// The potential-field method's gain η (rad/s² · m³).
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_APF_GAIN)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_APF_GAIN)]
     pub apf_gain: f64,
     /// The potential-field method's influence distance ρ₀ (m, from the clearance kept).
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_APF_RANGE)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_APF_RANGE)]
     pub apf_range: f64,
     /// The MPC method's horizon N (steps).
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MPC_HORIZON)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_MPC_HORIZON)]
     pub mpc_horizon: usize,
     /// The MPC method's step Δt (s).
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MPC_DT)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_MPC_DT)]
     pub mpc_dt: f64,
     /// The MPC method's discount γ of later input changes (in (0, 1]).
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MPC_DISCOUNT)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_MPC_DISCOUNT)]
     pub mpc_discount: f64,
     /// The MPC method's screening distance (m): obstacle rows below this nominal margin.
     #[arg(long, default_value_t = 0.2)]
@@ -137,11 +137,11 @@ impl FilterArgs {
 }
 
 /// A method of `compare` by its table name (`--method`, `--methods`): clap lists
-/// [`AvoidMethod::ALL`](aiauv_sim::compare::AvoidMethod::ALL) in the help and in the error of a
+/// [`AvoidMethod::ALL`](aiauv_study::compare::AvoidMethod::ALL) in the help and in the error of a
 /// name that is none of them.
 pub(crate) fn avoid_method()
--> impl clap::builder::TypedValueParser<Value = aiauv_sim::compare::AvoidMethod> {
-    use aiauv_sim::compare::AvoidMethod;
+-> impl clap::builder::TypedValueParser<Value = aiauv_study::compare::AvoidMethod> {
+    use aiauv_study::compare::AvoidMethod;
     use clap::builder::TypedValueParser as _;
     clap::builder::PossibleValuesParser::new(AvoidMethod::ALL.map(AvoidMethod::name))
         .try_map(|name| AvoidMethod::from_name(&name).ok_or(format!("no method {name:?}")))

@@ -118,11 +118,11 @@ enum Command {
         #[arg(long, default_value_t = 0)]
         index: u64,
         /// The family of the scene (as `compare --family`).
-        #[arg(long, default_value_t = aiauv_sim::scenes::SceneFamily::Default)]
-        family: aiauv_sim::scenes::SceneFamily,
+        #[arg(long, default_value_t = aiauv_study::scenes::SceneFamily::Default)]
+        family: aiauv_study::scenes::SceneFamily,
         /// The method whose settings the scene gets.
         #[arg(long, default_value = "filter", value_parser = avoid_method())]
-        method: aiauv_sim::compare::AvoidMethod,
+        method: aiauv_study::compare::AvoidMethod,
         #[command(flatten)]
         filter: FilterArgs,
     },

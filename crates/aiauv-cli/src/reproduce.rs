@@ -11,7 +11,7 @@ pub(crate) fn reproduce(target: &Path, force: bool) -> Result<ExitCode> {
     let mut so = std::io::stdout().lock();
     let dir = outdir::OutputDir::prepare(target, outdir::Origin::new("reproduce", "paper"), force)?;
     let out = dir.path();
-    let r = aiauv_sim::reproduce()?;
+    let r = aiauv_study::reproduce()?;
     for (s, res) in [
         (Scenario::paper_case1(), &r.case1),
         (Scenario::paper_case1_plant(), &r.case1_plant),
@@ -22,7 +22,7 @@ pub(crate) fn reproduce(target: &Path, force: bool) -> Result<ExitCode> {
         let prep = aiauv_sim::prepare(&s)?;
         write_outputs(&s, &prep, res, &out.join(&s.name), false)?;
     }
-    let md = aiauv_sim::claims_markdown(&r.claims);
+    let md = aiauv_study::claims_markdown(&r.claims);
     output::write_atomic(&out.join("claims.md"), md.as_bytes())?;
     report::write_index(out, &report_index(&r), &md)?;
     output::write_atomic(
@@ -50,7 +50,7 @@ pub(crate) fn reproduce(target: &Path, force: bool) -> Result<ExitCode> {
 }
 
 /// The lines of the index page of `reproduce`.
-fn report_index(r: &aiauv_sim::Reproduction) -> Vec<report::IndexEntry> {
+fn report_index(r: &aiauv_study::Reproduction) -> Vec<report::IndexEntry> {
     [
         (Scenario::paper_case1(), &r.case1),
         (Scenario::paper_case1_plant(), &r.case1_plant),

@@ -8,12 +8,12 @@ use std::process::ExitCode;
 pub(crate) fn scene(
     seed: u64,
     index: u64,
-    family: aiauv_sim::scenes::SceneFamily,
-    m: aiauv_sim::compare::AvoidMethod,
+    family: aiauv_study::scenes::SceneFamily,
+    m: aiauv_study::compare::AvoidMethod,
     filter: &FilterArgs,
 ) -> Result<ExitCode> {
-    use aiauv_sim::compare::compare_template;
-    let s = aiauv_sim::scenes::family_scene(&compare_template(), family, seed, index)?;
+    use aiauv_study::compare::compare_template;
+    let s = aiauv_study::scenes::family_scene(&compare_template(), family, seed, index)?;
     emit(
         &m.apply_with(&s, &filter.spec()?, &filter.potential(), &filter.mpc())
             .to_toml(),

@@ -1,7 +1,7 @@
 //! What `sweep slurm` and `compare slurm` ask Slurm for, and the batch script they write.
 
 use crate::output::write_atomic;
-use aiauv_sim::sweep::{SlurmJob, SlurmWork, batch_script};
+use aiauv_study::sweep::{SlurmJob, SlurmWork, batch_script};
 use anyhow::{Context, Result};
 use clap::Args;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 use crate::figures::register_font;
 use crate::output::temp_path;
 use crate::slurm::SlurmArgs;
-use aiauv_sim::sweep::{
+use aiauv_study::sweep::{
     Finished, Kind, Options, Row, Shard, SlurmWork, Study, SweepError, at, merge, run_sweep,
 };
 use anyhow::{Context, Result, anyhow};

@@ -158,7 +158,7 @@ fn an_unknown_method_is_refused_with_every_method_named() {
         let e = stderr(&o);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {e}");
         assert!(e.contains(&format!("for '{}", args[1])), "{args:?}: {e}");
-        for m in aiauv_sim::compare::AvoidMethod::ALL {
+        for m in aiauv_study::compare::AvoidMethod::ALL {
             assert!(
                 e.contains(m.name()),
                 "{args:?} does not name {}: {e}",

@@ -20,10 +20,8 @@
 
 pub mod atomic;
 pub mod closed_loop;
-pub mod compare;
 mod diagnose;
 mod error;
-pub mod fuzzing;
 mod integrate;
 pub mod interrupt;
 mod monitor;
@@ -35,12 +33,9 @@ mod prepare;
 mod presets;
 pub mod progress;
 pub mod record;
-mod reproduce;
-pub mod scenes;
 mod simulate;
 mod spec;
 mod summary;
-pub mod sweep;
 mod world;
 pub mod xi;
 
@@ -55,13 +50,12 @@ pub use prepare::{
     CSV_BYTES_PER_VALUE, Estimate, HeldMethod, MAX_HELD_STEPS, PlantChoice, PredictSettings,
     Prepared, SimSettings, XiMode, prepare,
 };
-pub use prepare::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
+pub use prepare::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION, least_obstacle_clearance};
 pub use presets::{BESIDE_PIPE, BUILTIN, BUILTINS, CASE2_PACE, TIP_DISTANCE};
 pub use presets::{
     OCEAN_CONTROLLER_RATE, WorldPreset, ocean_current, ocean_hardware, ocean_perception,
 };
 pub use record::{Columns, Trajectory};
-pub use reproduce::{Claim, Reproduction, claims_markdown, reproduce};
 pub use simulate::{
     DegradedCalls, Simulated, controller_for, held_steps, simulate, simulate_sampled,
 };

@@ -21,12 +21,12 @@
 //! median least time: the median call's cost is that of its group, one game evaluation a
 //! substep above the calls that took one.
 //!
-//! `cargo bench -p aiauv-sim --bench filtered_run` (for the real-time figures, on an otherwise
+//! `cargo bench -p aiauv-study --bench filtered_run` (for the real-time figures, on an otherwise
 //! idle core: `chrt -f 50 taskset -c 1 target/release/deps/filtered_run-*`).
 
-use aiauv_sim::compare::{AvoidMethod, compare_template};
-use aiauv_sim::scenes::random_scene;
 use aiauv_sim::{FilterSpec, UncertaintySpec, prepare, simulate_sampled};
+use aiauv_study::compare::{AvoidMethod, compare_template};
+use aiauv_study::scenes::random_scene;
 
 /// The most ξ substeps a call may take (the fall-back keeps the partial step).
 const SUBSTEPS: usize = 50;

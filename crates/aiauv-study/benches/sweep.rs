@@ -1,13 +1,13 @@
 //! The 1,000-run benchmark: case 2 on the AIAUV with the inertia estimate drawn uniformly from
 //! [0.3, 1.7] (`studies/case2-inertia.toml`), every core, the table and aggregate written.
 //!
-//! `cargo bench -p aiauv-sim --features parquet --bench sweep [-- STUDY [OUT]]`: another study
+//! `cargo bench -p aiauv-study --features parquet --bench sweep [-- STUDY [OUT]]`: another study
 //! file in place of the default one, and a directory to keep its outputs in.
 //!
 //! Log (2-core CI-like machine, shared):
 //! see the README's "Sweeps" section for the measured figures.
 
-use aiauv_sim::sweep::{Options, Study, run_sweep};
+use aiauv_study::sweep::{Options, Study, run_sweep};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -36,7 +36,7 @@ fn main() {
     let run_s: f64 = f
         .rows
         .iter()
-        .filter_map(|r| r.0[f.layout.outcome(aiauv_sim::sweep::at::WALL)].number())
+        .filter_map(|r| r.0[f.layout.outcome(aiauv_study::sweep::at::WALL)].number())
         .sum();
     println!(
         "{}: {} runs on {threads} threads in {wall:.2} s wall ({:.1} runs/s, {:.1} runs/s/core; {:.1} ms per run inside the runs)",

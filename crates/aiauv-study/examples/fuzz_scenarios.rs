@@ -1,9 +1,9 @@
 //! A long fuzzing session on the stable toolchain: mutated built-in scenarios (the strategies of
-//! the property test) checked against [`aiauv_sim::fuzzing`]'s contract, on every core, with a
+//! the property test) checked against [`aiauv_study::fuzzing`]'s contract, on every core, with a
 //! count of the outcomes. The first contract violation is shrunk and printed.
 //!
 //! ```text
-//! cargo run --profile test -p aiauv-sim --example fuzz_scenarios -- 100000 [seed]
+//! cargo run --profile test -p aiauv-study --example fuzz_scenarios -- 100000 [seed]
 //! ```
 //!
 //! The test profile optimises and keeps overflow checks and debug assertions, which a release
@@ -13,7 +13,7 @@
 #[allow(dead_code)]
 mod mutate;
 
-use aiauv_sim::fuzzing::{Outcome, check_scenario_text};
+use aiauv_study::fuzzing::{Outcome, check_scenario_text};
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 use rayon::prelude::*;
 use std::sync::Mutex;

@@ -9,20 +9,21 @@
 //! [`RUN_SECONDS`] simulated seconds, a small search budget), so that a fuzzer tries many inputs.
 //!
 //! ```
-//! use aiauv_sim::fuzzing::{Outcome, check_scenario_text};
+//! use crate::fuzzing::{Outcome, check_scenario_text};
 //! let text = aiauv_sim::Scenario::paper_case1().to_toml();
 //! assert_eq!(check_scenario_text(&text), Ok(Outcome::Ran));
 //! assert_eq!(check_scenario_text("name = 3"), Ok(Outcome::Unreadable));
 //! ```
 
-use crate::{RunError, Scenario, ScenarioError};
+use aiauv_sim::{RunError, Scenario, ScenarioError};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::Instant;
 
 /// Simulated time of a checked run (s).
 pub const RUN_SECONDS: f64 = 0.1;
 
-/// Wall-clock budget of a checked run's simulation (s): [`SimulationSpec::max_wall_seconds`](crate::SimulationSpec::max_wall_seconds).
+/// Wall-clock budget of a checked run's simulation (s):
+/// [`SimulationSpec::max_wall_seconds`](aiauv_sim::SimulationSpec::max_wall_seconds).
 pub const RUN_WALL_SECONDS: f64 = 15.0;
 
 /// Wall-clock bound of one check (s).
@@ -44,10 +45,10 @@ pub enum Outcome {
 }
 
 /// Whether `head` is a top-level key of a scenario file: the first segment of a path of the
-/// scenario reference ([`FIELDS`](crate::FIELDS)), which a test holds to every field a scenario
+/// scenario reference ([`FIELDS`](aiauv_sim::FIELDS)), which a test holds to every field a scenario
 /// can hold, so that a new section is known here without a second list.
 fn is_section(head: &str) -> bool {
-    crate::FIELDS
+    aiauv_sim::FIELDS
         .iter()
         .any(|d| d.path.split('.').next() == Some(head))
 }
@@ -96,7 +97,7 @@ pub fn check_scenario_text(text: &str) -> Result<Outcome, String> {
 /// scenario contract (built, shortened and run). The base must be a built-in: no file is read.
 ///
 /// ```
-/// use aiauv_sim::fuzzing::{Outcome, check_study_text};
+/// use crate::fuzzing::{Outcome, check_study_text};
 /// let study = "name = \"s\"\nbase = \"paper-case2\"\nseed = 1\n\
 ///              [[param]]\npath = \"plant.inertia_estimate\"\nuniform = [0.3, 1.7]\n";
 /// assert_eq!(check_study_text(study), Ok(Outcome::Ran));
@@ -191,7 +192,7 @@ fn check(text: &str) -> Result<Outcome, String> {
         Err(e) => return Err(format!("a parse error without a line or a field: {e}")),
     };
     shorten(&mut s);
-    match crate::run(&s) {
+    match aiauv_sim::run(&s) {
         Err(RunError::Scenario(ScenarioError::Invalid(problems))) => {
             if problems.is_empty() {
                 return Err("an invalid scenario with no problem listed".into());
@@ -206,6 +207,9 @@ fn check(text: &str) -> Result<Outcome, String> {
         }
         Err(RunError::Scenario(e)) => Err(format!("an unexpected rejection: {e}")),
         Err(RunError::Search(_)) => Ok(Outcome::SearchFailed),
+        Err(e) => Err(format!(
+            "an error of a kind the contract does not know: {e}"
+        )),
         Ok(out) => {
             if out.summary.samples != out.trajectory.len() {
                 return Err("the summary disagrees with the trajectory".into());

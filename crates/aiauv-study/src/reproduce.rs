@@ -1,7 +1,7 @@
 //! The paper's three simulations (Sec. IV-B) and every claim of Sec. IV-B/IV-C held against what
 //! we measure.
 
-use crate::{RunError, RunOutput, Scenario, run};
+use aiauv_sim::{RunError, RunOutput, Scenario, run};
 use serde::Serialize;
 
 /// One claim of the paper, with our measurement.

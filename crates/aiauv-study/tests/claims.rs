@@ -1,7 +1,7 @@
 //! Every claim of the paper's Sec. IV-B/IV-C, pinned to what we measure (CONTROLLER.md §1, §4:
 //! the derived form of (10) and the printed form are both evaluated).
 
-use aiauv_sim::reproduce;
+use aiauv_study::reproduce;
 
 #[test]
 fn every_claim_is_pinned() {
@@ -44,7 +44,7 @@ fn every_claim_is_pinned() {
     assert!(!c.holds && r.case1.summary.xi_search_distance == 0.0);
     assert_eq!(r.claims.len(), 22);
     assert_eq!(r.claims.iter().filter(|c| c.holds).count(), 18);
-    let md = aiauv_sim::claims_markdown(&r.claims);
+    let md = aiauv_study::claims_markdown(&r.claims);
     assert!(md.contains("| case3-effort |") && md.contains("18 of 22 claims hold"));
     // Every row has its six cells: bars inside a cell (|q_i|) are escaped.
     for row in md

@@ -158,9 +158,9 @@ fn the_paper_cases_reproduce_with_the_filter_on() {
 /// within their limits and the torques within 150 N·m, and converges.
 #[test]
 fn the_thrusters_take_the_body_where_the_joints_cannot() {
-    use aiauv_sim::compare::{AvoidMethod, compare_template};
+    use aiauv_study::compare::{AvoidMethod, compare_template};
     let squeezed = (0..60).find_map(|k| {
-        let scene = aiauv_sim::scenes::random_scene(&compare_template(), 2, k).unwrap();
+        let scene = aiauv_study::scenes::random_scene(&compare_template(), 2, k).unwrap();
         let joints_only =
             run(&AvoidMethod::FilterBaseline.apply(&scene, &FilterSpec::default())).unwrap();
         match &joints_only.failure {
@@ -224,7 +224,7 @@ fn thruster_inputs_need_thrusters() {
 
 #[test]
 fn the_filtered_methods_are_those_whose_scene_has_a_filter() {
-    use aiauv_sim::compare::{AvoidMethod, compare_template};
+    use aiauv_study::compare::{AvoidMethod, compare_template};
     let scene = compare_template();
     let filter = FilterSpec::default();
     for m in AvoidMethod::ALL {

@@ -1,7 +1,7 @@
 //! Mutated scenarios at volume: field deletions, type swaps, extreme and non-finite numbers,
 //! wrong lengths, empty and huge arrays, duplicated (colliding) obstacle names — none may panic,
 //! every rejection names its field, every accepted scenario ends in a result or a typed stop
-//! ([`aiauv_sim::fuzzing`]). `PROPTEST_CASES` sets the number of inputs (5 000 per test by
+//! ([`aiauv_study::fuzzing`]). `PROPTEST_CASES` sets the number of inputs (5 000 per test by
 //! default, two tests); failures shrink to the smallest mutation list and are kept in
 //! `proptest-regressions/`.
 
@@ -9,8 +9,8 @@
 #[allow(dead_code)]
 mod mutate;
 
-use aiauv_sim::fuzzing::{Outcome, check_scenario_text};
 use aiauv_sim::{Scenario, WorldPreset};
+use aiauv_study::fuzzing::{Outcome, check_scenario_text};
 use mutate::{Edit, edit, mutated, mutated_text, scenario_edits};
 use proptest::prelude::*;
 use proptest::sample::Index;

@@ -1,8 +1,8 @@
 //! Mutated study files at volume (the studies of `studies/` and a small one of every
 //! distribution): field deletions, type swaps, extreme and non-finite numbers, wrong lengths,
 //! huge sample counts and grids, paths into every kind of field — none may panic, every
-//! rejection names its field, an accepted study stays within [`aiauv_sim::sweep::MAX_RUNS`] and
-//! its runs keep the scenario contract ([`aiauv_sim::fuzzing::check_study_text`]).
+//! rejection names its field, an accepted study stays within [`aiauv_study::sweep::MAX_RUNS`] and
+//! its runs keep the scenario contract ([`aiauv_study::fuzzing::check_study_text`]).
 //! `PROPTEST_CASES` sets the number of inputs (1 000 by default); a failure shrinks to the
 //! smallest list of edits and is printed.
 
@@ -10,7 +10,7 @@
 #[allow(dead_code)]
 mod mutate;
 
-use aiauv_sim::fuzzing::{Outcome, check_study_text};
+use aiauv_study::fuzzing::{Outcome, check_study_text};
 use mutate::{mutated_text, study_edit};
 use proptest::prelude::*;
 use proptest::sample::Index;
@@ -130,7 +130,7 @@ fn huge_studies_are_refused_by_field() {
         assert!(SMALL.contains(from), "{from}");
         let text = SMALL.replace(from, to);
         assert_eq!(check_study_text(&text), Ok(Outcome::Invalid), "{to}");
-        let err = aiauv_sim::sweep::Study::from_text(&text, "s.toml", |n| {
+        let err = aiauv_study::sweep::Study::from_text(&text, "s.toml", |n| {
             Ok(aiauv_sim::Scenario::builtin(n).unwrap())
         })
         .err()

@@ -1,10 +1,11 @@
 //! The linear MPC with obstacle constraints in the closed loop: a static ball in front of link 7,
 //! a bad `[mpc]` section, and a comparison of a few scenes with the `mpc` method.
 
-use aiauv_sim::compare::{AvoidMethod, CompareSpec, compare_runs, compare_template};
 use aiauv_sim::{MpcSpec, run};
+use aiauv_study::compare::{AvoidMethod, CompareSpec, compare_runs, compare_template};
 
-#[path = "support/scenes.rs"]
+// The avoidance baselines' scenes, shared with aiauv-sim's tests of the potential field.
+#[path = "../../aiauv-sim/tests/support/scenes.rs"]
 mod scenes;
 use scenes::ball_in_front;
 
@@ -49,9 +50,9 @@ fn a_comparison_with_the_mpc_runs_every_scene() {
         scenes: 3,
         seed: 1,
         predicted: 0,
-        family: aiauv_sim::scenes::SceneFamily::Default,
-        potential: aiauv_sim::compare::default_potential(),
-        mpc: aiauv_sim::compare::default_mpc(),
+        family: aiauv_study::scenes::SceneFamily::Default,
+        potential: aiauv_study::compare::default_potential(),
+        mpc: aiauv_study::compare::default_mpc(),
         only: vec![AvoidMethod::Baseline, AvoidMethod::Mpc],
         world: aiauv_sim::WorldPreset::Still,
         shard: None,
@@ -74,11 +75,11 @@ fn a_comparison_with_the_mpc_runs_every_scene() {
     let base: Vec<_> = runs
         .iter()
         .filter(|r| r.method == AvoidMethod::Baseline)
-        .map(aiauv_sim::compare::CompareRun::without_time)
+        .map(aiauv_study::compare::CompareRun::without_time)
         .collect();
     let base_alone: Vec<_> = alone
         .iter()
-        .map(aiauv_sim::compare::CompareRun::without_time)
+        .map(aiauv_study::compare::CompareRun::without_time)
         .collect();
     assert_eq!(base, base_alone);
 }

@@ -56,10 +56,10 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 
 #[test]
 fn the_comparison_does_not_depend_on_the_thread_count() {
-    let mut template = aiauv_sim::compare::compare_template();
+    let mut template = aiauv_study::compare::compare_template();
     template.simulation.t_end = 3.0;
-    let go = || aiauv_sim::compare::compare(&template, &FilterSpec::default(), 2, 7, 0).unwrap();
-    let strip = |runs: Vec<aiauv_sim::compare::CompareRun>| {
+    let go = || aiauv_study::compare::compare(&template, &FilterSpec::default(), 2, 7, 0).unwrap();
+    let strip = |runs: Vec<aiauv_study::compare::CompareRun>| {
         runs.into_iter()
             .map(|r| {
                 let mut v = serde_json::to_value(&r).unwrap();
@@ -70,7 +70,7 @@ fn the_comparison_does_not_depend_on_the_thread_count() {
     };
     let one = strip(in_pool(1, go));
     let two = strip(in_pool(2, go));
-    let per = aiauv_sim::compare::AvoidMethod::ALL.len() - 1;
+    let per = aiauv_study::compare::AvoidMethod::ALL.len() - 1;
     assert_eq!(
         one.len(),
         2 * per,

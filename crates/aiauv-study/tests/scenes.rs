@@ -1,11 +1,11 @@
 //! Random scenes and the comparison of methods: seeded, clear at start and goal, deterministic.
 
-use aiauv_sim::compare::{
+use aiauv_sim::{FilterSpec, ShapeSpec, prepare};
+use aiauv_study::compare::{
     AvoidMethod, CompareRun, MARGIN_TOLERANCE, aggregate, compare, compare_template, parse_runs,
     runs_csv,
 };
-use aiauv_sim::scenes::random_scene;
-use aiauv_sim::{FilterSpec, ShapeSpec, prepare};
+use aiauv_study::scenes::random_scene;
 
 #[test]
 fn scenes_are_seeded_and_clear_at_start_and_goal() {
@@ -127,11 +127,11 @@ fn comparison_is_deterministic_and_counted() {
 }
 
 mod families {
-    use aiauv_sim::compare::compare_template;
-    use aiauv_sim::scenes::{
+    use aiauv_sim::{MotionSpec, ShapeSpec, prepare};
+    use aiauv_study::compare::compare_template;
+    use aiauv_study::scenes::{
         START_CLEARANCE, SceneFamily, family_scene, least_clearance, random_scene,
     };
-    use aiauv_sim::{MotionSpec, ShapeSpec, prepare};
 
     const SCENES: u64 = 12;
 
@@ -273,7 +273,7 @@ mod families {
 /// constructed runs.
 #[test]
 fn paired_comparisons_count_discordant_scenes_and_test_them_exactly() {
-    use aiauv_sim::compare::{Paired, paired};
+    use aiauv_study::compare::{Paired, paired};
     let exact = |n: u64, k: u64| -> f64 {
         let c =
             |n: u64, i: u64| (0..i).fold(1u128, |a, j| a * u128::from(n - j) / u128::from(j + 1));

@@ -1,10 +1,10 @@
 //! Monte Carlo sweeps: rows that depend on nothing but the study (threads, order, shards),
 //! resumption, failing runs as rows, and every bad study refused before anything runs.
 
-use aiauv_sim::sweep::{
+use aiauv_sim::{PerJoint, ShapeSpec};
+use aiauv_study::sweep::{
     Cell, Options, Row, Shard, Study, StudyProblem, SweepError, load_base, merge, run_sweep,
 };
-use aiauv_sim::{PerJoint, ShapeSpec};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -145,7 +145,7 @@ fn rows_do_not_depend_on_threads_order_or_shards() {
         );
     }
     // The Parquet table reads back to the same rows, wall times included.
-    let t = aiauv_sim::sweep::read_table(&one.join("runs.parquet")).unwrap();
+    let t = aiauv_study::sweep::read_table(&one.join("runs.parquet")).unwrap();
     assert_eq!(t.rows, a.rows);
 }
 
@@ -493,7 +493,7 @@ seed = 1
 }
 
 /// A study of `studies/` as it is (20 s runs), run into a scratch directory.
-fn run_study_file(text: &str, name: &str) -> aiauv_sim::sweep::Finished {
+fn run_study_file(text: &str, name: &str) -> aiauv_study::sweep::Finished {
     let s = Study::from_text(text, name, |b| load_base(b, Path::new("."))).unwrap();
     let dir = scratch(name);
     let f = run_sweep(&s, &dir, &Options::default()).unwrap();

@@ -2,8 +2,8 @@
 
 use crate::figures::register_font;
 use crate::output::temp_path;
-use aiauv_sim::compare::{AvoidMethod, CompareRun};
 use aiauv_sim::outcome::UnsafeCause;
+use aiauv_study::compare::{AvoidMethod, CompareRun};
 use anyhow::{Context, Result, anyhow};
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;

@@ -12,13 +12,13 @@ use crate::filter_args::{FilterArgs, flag_words};
 use crate::outdir::{Origin, OutputDir};
 use crate::output::write_atomic;
 use crate::slurm::SlurmArgs;
-use aiauv_sim::compare::{
+use aiauv_study::compare::{
     AvoidMethod, CompareBatch, CompareError, CompareRun, CompareSpec, Journal, MARGIN_TOLERANCE,
     aggregate, compare_runs, compare_template, merge_shards, read_journal, read_named, runs_csv,
     shard_file,
 };
-use aiauv_sim::scenes::SceneFamily;
-use aiauv_sim::sweep::{Shard, SlurmWork};
+use aiauv_study::scenes::SceneFamily;
+use aiauv_study::sweep::{Shard, SlurmWork};
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use figure::figure;
@@ -95,10 +95,10 @@ pub struct ComparisonOptions {
     #[command(flatten)]
     filter: FilterArgs,
     /// The most scenes to run (a bound against typing one zero too many).
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_SCENES)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_MAX_SCENES)]
     max_scenes: u64,
     /// The most memory (MB) the comparison may take, estimated before it starts.
-    #[arg(long, default_value_t = aiauv_sim::compare::DEFAULT_MAX_MEMORY_MB)]
+    #[arg(long, default_value_t = aiauv_study::compare::DEFAULT_MAX_MEMORY_MB)]
     max_memory_mb: f64,
     /// Run only these methods (comma-separated names; default: every one).
     #[arg(long, value_delimiter = ',', value_parser = crate::filter_args::avoid_method())]
@@ -376,7 +376,7 @@ fn write_outputs(spec: &CompareSpec, runs: &[CompareRun], out: &Path) -> Result<
         "predicted_scenes": spec.predicted, "filter": spec.filter, "d_safe": spec.filter.clearance,
         "margin_tolerance": MARGIN_TOLERANCE, "interval": "Wilson score, 95 %",
         "methods": rows,
-        "paired": aiauv_sim::compare::PAIRS.map(|(a, b)| aiauv_sim::compare::paired(runs, a, b)),
+        "paired": aiauv_study::compare::PAIRS.map(|(a, b)| aiauv_study::compare::paired(runs, a, b)),
         "runs": runs,
     }))?;
     write_atomic(&out.join("table.json"), json.as_bytes())?;

@@ -5,7 +5,7 @@
 
 use crate::output::write_atomic;
 use crate::report::{self, ReportData, html_escape};
-use aiauv_sim::compare::{AvoidMethod, CompareRun, CompareSpec};
+use aiauv_study::compare::{AvoidMethod, CompareRun, CompareSpec};
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
 use std::path::Path;

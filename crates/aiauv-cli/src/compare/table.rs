@@ -2,8 +2,8 @@
 //! the causes of the runs that are not safe, and those runs one by one.
 
 use aiauv_sim::PerJoint;
-use aiauv_sim::compare::{AvoidMethod, CompareRun, CompareSpec, MARGIN_TOLERANCE, MethodRow};
 use aiauv_sim::outcome::{RunStatus, UnsafeCause};
+use aiauv_study::compare::{AvoidMethod, CompareRun, CompareSpec, MARGIN_TOLERANCE, MethodRow};
 use std::fmt::Write as _;
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -190,8 +190,8 @@ fn paired(runs: &[CompareRun], s: &mut String) {
          | A | B | scenes | safe with A only | safe with B only | safe with both | p |\n\
          |---|---|---|---|---|---|---|\n",
     );
-    for (a, b) in aiauv_sim::compare::PAIRS {
-        let p = aiauv_sim::compare::paired(runs, a, b);
+    for (a, b) in aiauv_study::compare::PAIRS {
+        let p = aiauv_study::compare::paired(runs, a, b);
         if p.scenes > 0 {
             let _ = writeln!(
                 s,

@@ -11,6 +11,8 @@ mod simulation;
 mod vehicle;
 pub(crate) mod world;
 
+pub use world::least_obstacle_clearance;
+
 pub use intervention::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
 pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, HeldMethod, MAX_HELD_STEPS, SimSettings};
 pub use vehicle::PlantChoice;
@@ -439,6 +441,76 @@ fn columns(
     }
 }
 
+/// Every section of a scenario read on its own, each problem into the list (what one needs of
+/// another is passed along: the joint axes, the vehicle, the plant, the physical limits); what
+/// needs several of them together is [`prepare`]'s.
+struct Sections {
+    n: usize,
+    vehicle: Option<Vehicle>,
+    chain: Option<(Chain, SelfCollision)>,
+    q0: Vec<f64>,
+    qdot0: Vec<f64>,
+    q_d: Vec<f64>,
+    reference: Reference,
+    q_lim: Vec<f64>,
+    phys: Vec<f64>,
+    parts: controller::WeightParts,
+    design: Option<h2hinf::Design>,
+    xi: XiMode,
+    plant: PlantChoice,
+    sim: SimSettings,
+    filter: Option<aiauv_control::FilterConfig>,
+    potential: Option<aiauv_control::PotentialConfig>,
+    mpc: Option<aiauv_control::MpcConfig>,
+    station: Option<aiauv_control::station::StationConfig>,
+    hardware: Option<crate::closed_loop::Hardware>,
+    perception: Option<crate::closed_loop::PerceptionConfig>,
+}
+
+fn sections(s: &Scenario, p: &mut Problems) -> Sections {
+    let axes = vehicle::joint_axes(s, p);
+    let n = s.vehicle.link_lengths.len().saturating_sub(1).max(1);
+    let vehicle = vehicle::build_vehicle(&s.vehicle, &axes, p);
+    let chain = chain_and_collision(s, &axes, vehicle.as_ref(), p);
+    let (q0, qdot0, q_d) = goal(s, n, p);
+    let reference = controller::reference(s, &q_d, p);
+    let (q_lim, phys) = limits(s, n, p);
+    let parts = controller::weights(s, n, p);
+    let design = controller::design(s, n, &parts, p);
+    let xi = controller::xi(s, n, p);
+    let current = current::current(s, p);
+    let plant = vehicle::plant(s, vehicle.as_ref(), current, p);
+    let sim = simulation::settings(s, p);
+    let filter = controller::filter(s, &phys, &plant, p);
+    let potential = controller::potential(s, p);
+    let mpc = controller::mpc(s, &phys, &plant, p);
+    let station = intervention::station(s, vehicle.as_ref(), p);
+    let hardware = hardware::hardware(s, &plant, p);
+    let perception = perception::perception(s, p);
+    Sections {
+        n,
+        vehicle,
+        chain,
+        q0,
+        qdot0,
+        q_d,
+        reference,
+        q_lim,
+        phys,
+        parts,
+        design,
+        xi,
+        plant,
+        sim,
+        filter,
+        potential,
+        mpc,
+        station,
+        hardware,
+        perception,
+    }
+}
+
 /// Validates a scenario and builds its run objects. Every problem found is reported at once.
 ///
 /// # Errors
@@ -450,52 +522,36 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         // Without a sound number of links every per-joint field would only repeat it.
         return Err(ScenarioError::Invalid(p.0));
     }
-    let axes = vehicle::joint_axes(s, &mut p);
-    let n = s.vehicle.link_lengths.len().saturating_sub(1).max(1);
-    let vehicle = vehicle::build_vehicle(&s.vehicle, &axes, &mut p);
-    let cc = chain_and_collision(s, &axes, vehicle.as_ref(), &mut p);
-    let (q0, qdot0, q_d) = goal(s, n, &mut p);
-    let reference = controller::reference(s, &q_d, &mut p);
-    let (q_lim, phys) = limits(s, n, &mut p);
-    let parts = controller::weights(s, n, &mut p);
-    let design = controller::design(s, n, &parts, &mut p);
-    let xi = controller::xi(s, n, &mut p);
-    let current = current::current(s, &mut p);
-    let plant = vehicle::plant(s, vehicle.as_ref(), current, &mut p);
-    let sim = simulation::settings(s, &mut p);
-    let filter = controller::filter(s, &phys, &plant, &mut p);
-    let potential = controller::potential(s, &mut p);
-    let mpc = controller::mpc(s, &phys, &plant, &mut p);
-    let station = intervention::station(s, vehicle.as_ref(), &mut p);
-    let hardware = hardware::hardware(s, &plant, &mut p);
-    let perception = perception::perception(s, &mut p);
+    let sec = sections(s, &mut p);
+    let q1 = sec.parts.q1.clone();
     let (Some(vehicle), Some((chain, collision)), Some(design), Some(q1), true) =
-        (vehicle, cc, design, parts.q1.clone(), p.0.is_empty())
+        (sec.vehicle, sec.chain, sec.design, q1, p.0.is_empty())
     else {
         return Err(ScenarioError::Invalid(p.0));
     };
-    let Some((obstacles, barrier)) =
-        world::build_obstacles(s, &vehicle, parts.beta_o.clone(), &mut p)
-    else {
+    let beta_o = sec.parts.beta_o.clone();
+    let Some((obstacles, barrier)) = world::build_obstacles(s, &vehicle, beta_o, &mut p) else {
         return Err(ScenarioError::Invalid(p.0));
     };
-    let base0 = station.as_ref().map_or(intervention::INITIAL_BASE, |c| {
+    let base0 = (sec.station.as_ref()).map_or(intervention::INITIAL_BASE, |c| {
         (c.hold_position, c.hold_orientation)
     });
-    let tip = intervention::tip(s, &chain, &q0, &q_d, &phys, base0, &mut p);
+    let tip = intervention::tip(s, &chain, &sec.q0, &sec.q_d, &sec.phys, base0, &mut p);
     if !p.0.is_empty() {
         return Err(ScenarioError::Invalid(p.0));
     }
     let (tip, reference) = match tip {
         Some((task, q_d0)) => (Some(task), Reference::Setpoint(q_d0)),
-        None => (None, reference),
+        None => (None, sec.reference),
     };
+    let n = sec.n;
     let (mut q_d0, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     reference.eval(0.0, &mut q_d0, &mut v, &mut a);
     let world = World::new(obstacles);
-    let weights = barrier_weights((chain, collision), q_lim, q_d0, parts, q1, barrier, &world);
-    let (obstacles, t_end) = (world.obstacles(), sim.t_end);
-    check_configurations(&weights, obstacles, &q0, &xi, &phys, t_end, &mut p);
+    let pair = (chain, collision);
+    let weights = barrier_weights(pair, sec.q_lim, q_d0, sec.parts, q1, barrier, &world);
+    let (obstacles, t_end, phys) = (world.obstacles(), sec.sim.t_end, sec.phys);
+    check_configurations(&weights, obstacles, &sec.q0, &sec.xi, &phys, t_end, &mut p);
     if !p.0.is_empty() {
         return Err(ScenarioError::Invalid(p.0));
     }
@@ -504,36 +560,36 @@ pub fn prepare(s: &Scenario) -> Result<Prepared, ScenarioError> {
         s,
         &game,
         &world,
-        (&plant, &reference),
-        (filter.as_ref(), station.as_ref(), tip.is_some()),
-        hardware.as_ref(),
+        (&sec.plant, &reference),
+        (sec.filter.as_ref(), sec.station.as_ref(), tip.is_some()),
+        sec.hardware.as_ref(),
     );
     let estimate = output_size(s, &columns, vehicle.links.len(), &world, &mut p)?;
     Ok(Prepared {
         name: s.name.clone(),
         n,
         vehicle,
-        plant,
+        plant: sec.plant,
         inertia_estimate: s.plant.inertia_estimate,
         drag_estimate: s.plant.drag_estimate,
         game,
         reference,
         world,
-        q0,
-        qdot0,
+        q0: sec.q0,
+        qdot0: sec.qdot0,
         physical_limit: phys,
-        xi,
-        sim,
+        xi: sec.xi,
+        sim: sec.sim,
         disturbance: s.simulation.disturbance,
         columns,
-        filter,
-        potential,
-        mpc,
-        station,
+        filter: sec.filter,
+        potential: sec.potential,
+        mpc: sec.mpc,
+        station: sec.station,
         tip,
         tip_tolerance: s.tip.as_ref().map_or(0.0, |t| t.tolerance),
         estimate,
-        hardware,
-        perception,
+        hardware: sec.hardware,
+        perception: sec.perception,
     })
 }

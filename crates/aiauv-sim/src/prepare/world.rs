@@ -186,10 +186,9 @@ pub(super) fn build_obstacles(
     Some((obstacles, barrier))
 }
 
-/// Names the first obstacle a configuration overlaps at time `t` (base at the origin, level).
 /// The smallest link–obstacle clearance (m) at configuration `q` and time `t` (∞ without
 /// obstacles or monitored links).
-pub(crate) fn least_obstacle_clearance(
+pub fn least_obstacle_clearance(
     w: &BarrierWeights,
     obstacles: &[Obstacle],
     q: &[f64],

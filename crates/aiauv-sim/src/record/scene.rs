@@ -7,7 +7,7 @@ use aiauv_model::geometry::Shape;
 use nalgebra::{Matrix3, Vector3};
 
 impl Trajectory {
-    /// This trajectory with the scene columns ([`Columns::scene`]) appended: where every link
+    /// This trajectory with the scene columns ([`crate::Columns::scene`]) appended: where every link
     /// frame and obstacle is in the world at each sample, for tools that draw the scene. The base
     /// pose is that of the run (`base_*` columns) or, on the double integrator, the origin (as the
     /// obstacle clearances assume). Already present: returned unchanged.

@@ -14,7 +14,7 @@ use std::sync::Mutex;
 pub enum CompareError {
     /// A scene could not be drawn, or the template is invalid.
     #[error(transparent)]
-    Scenario(#[from] crate::ScenarioError),
+    Scenario(#[from] aiauv_sim::ScenarioError),
     /// The comparison is larger than its bounds allow.
     #[error("{0}")]
     TooLarge(String),

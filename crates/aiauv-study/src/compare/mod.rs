@@ -17,9 +17,9 @@ pub use journal::{
 pub use score::{MARGIN_TOLERANCE, run_base_drift};
 pub use table::{MethodRow, PAIRS, Paired, Share, aggregate, paired};
 
-use crate::outcome::{RunStatus, StopKind, UnsafeCause};
 use crate::scenes::{SceneFamily, family_scene};
-use crate::spec::{FilterSpec, MpcSpec, PerJoint, PotentialSpec, Scenario};
+use aiauv_sim::outcome::{RunStatus, StopKind, UnsafeCause};
+use aiauv_sim::{FilterSpec, MpcSpec, PerJoint, PotentialSpec, Scenario};
 use serde::{Deserialize, Serialize};
 
 /// A way to avoid obstacles.
@@ -69,8 +69,8 @@ pub const DEFAULT_OBSERVER_GAIN: f64 = 50.0;
 pub const DEFAULT_OBSERVER_RATE: f64 = 5.0;
 
 /// The observer of `robust-observer-thrusters` with the defaults.
-pub fn default_observer() -> crate::ObserverSpec {
-    crate::ObserverSpec {
+pub fn default_observer() -> aiauv_sim::ObserverSpec {
+    aiauv_sim::ObserverSpec {
         gain: DEFAULT_OBSERVER_GAIN,
         rate_bound: DEFAULT_OBSERVER_RATE,
     }
@@ -197,7 +197,7 @@ impl AvoidMethod {
             AvoidMethod::Filter | AvoidMethod::FilterBaseline | AvoidMethod::FilterThrusters => {
                 s.filter = Some(FilterSpec {
                     thrusters: self == AvoidMethod::FilterThrusters,
-                    uncertainty: crate::UncertaintySpec::default(),
+                    uncertainty: aiauv_sim::UncertaintySpec::default(),
                     braking: None,
                     observer: None,
                     ..filter.clone()
@@ -304,7 +304,7 @@ impl CompareRun {
 pub fn compare_template() -> Scenario {
     let mut s = Scenario::paper_case2();
     s.name = "compare".into();
-    s.barriers.link_shape = crate::LinkShapeSpec::Capsule;
+    s.barriers.link_shape = aiauv_sim::LinkShapeSpec::Capsule;
     s.plant.torque_limit = Some(PerJoint::Scalar(150.0));
     s.simulation.t_end = 20.0;
     s.simulation.rtol = 1e-7;
@@ -338,7 +338,7 @@ pub struct CompareSpec {
     /// The methods run (in table order; empty: every one).
     pub only: Vec<AvoidMethod>,
     /// The world every scene is run in (its seeds drawn per scene: [`world_seed`]).
-    pub world: crate::WorldPreset,
+    pub world: aiauv_sim::WorldPreset,
     /// Run only the scenes of this shard (`k % N == i`; `None`: every scene). Not part of the
     /// comparison's [`CompareSpec::identity`]: the shards of one comparison share it.
     pub shard: Option<crate::sweep::Shard>,
@@ -360,11 +360,11 @@ struct Identity {
     mpc: MpcSpec,
     // Still water keeps the identity it had before worlds existed (its journals resume).
     #[serde(default, skip_serializing_if = "is_still")]
-    world: crate::WorldPreset,
+    world: aiauv_sim::WorldPreset,
 }
 
-fn is_still(w: &crate::WorldPreset) -> bool {
-    *w == crate::WorldPreset::Still
+fn is_still(w: &aiauv_sim::WorldPreset) -> bool {
+    *w == aiauv_sim::WorldPreset::Still
 }
 
 /// The seed of scene `k`'s world (gusts, sensors, detections) in a comparison of `seed`.
@@ -525,7 +525,7 @@ impl CompareSpec {
     /// # Errors
     /// [`CompareError::Scenario`] when the template is invalid.
     pub fn estimate(&self, threads: usize) -> Result<CompareEstimate, CompareError> {
-        let per_run = crate::prepare(&self.template)?.estimate.memory_mb;
+        let per_run = aiauv_sim::prepare(&self.template)?.estimate.memory_mb;
         let runs = self.runs();
         Ok(CompareEstimate {
             runs,
@@ -548,7 +548,7 @@ impl CompareSpec {
     ) -> Result<CompareEstimate, CompareError> {
         let e = self.estimate(threads)?;
         // The filter's settings are checked once here, not refused by every run.
-        crate::prepare(&AvoidMethod::FilterThrusters.apply(&self.template, &self.filter))?;
+        aiauv_sim::prepare(&AvoidMethod::FilterThrusters.apply(&self.template, &self.filter))?;
         if self.scenes > max_scenes {
             return Err(CompareError::TooLarge(format!(
                 "--scenes {}: {} runs (about {:.0} MB in memory), more than the {max_scenes} scenes allowed; raise the bound with --max-scenes {} if that is meant",
@@ -587,7 +587,7 @@ impl CompareBatch {
 /// Runs the comparison, skipping the runs in `done` (from a journal) and calling `finished` with
 /// every new run as it finishes (to journal it). Scenes are drawn one at a time and the runs go in
 /// parallel on the current rayon pool; the result does not depend on the threads or the order.
-/// A stop requested with [`crate::interrupt::request`] (Ctrl-C) ends the batch: no run starts
+/// A stop requested with [`aiauv_sim::interrupt::request`] (Ctrl-C) ends the batch: no run starts
 /// after it, and a run it interrupts is left out (it is no result), so the batch comes back
 /// incomplete.
 ///
@@ -601,7 +601,7 @@ pub fn compare_runs(
     use rayon::prelude::*;
     use std::collections::HashSet;
     let have: HashSet<(u64, AvoidMethod)> = done.iter().map(|r| (r.scene, r.method)).collect();
-    let stop = crate::interrupt::requested;
+    let stop = aiauv_sim::interrupt::requested;
     let new: Vec<Vec<CompareRun>> = (0..spec.scenes)
         .into_par_iter()
         .filter(|k| spec.runs_scene(*k))
@@ -663,7 +663,7 @@ pub fn compare(
         potential: default_potential(),
         mpc: default_mpc(),
         only: Vec::new(),
-        world: crate::WorldPreset::Still,
+        world: aiauv_sim::WorldPreset::Still,
         shard: None,
     };
     Ok(compare_runs(&spec, &[], &|_| Ok(()))?.runs)

@@ -1,10 +1,10 @@
 //! One run of one method on one scene, scored: what a user can call safe, and what it cost.
 
 use super::{AvoidMethod, CompareRun};
-use crate::outcome::{RunStatus, UnsafeCause};
-use crate::record::Trajectory;
-use crate::spec::Scenario;
-use crate::{RunError, RunOutput, SimError, run};
+use aiauv_sim::Scenario;
+use aiauv_sim::outcome::{RunStatus, UnsafeCause};
+use aiauv_sim::record::Trajectory;
+use aiauv_sim::{RunError, RunOutput, SimError, run};
 use std::time::Instant;
 
 /// How far below the clearance `d_safe` the closest approach may go and still count as keeping
@@ -132,7 +132,7 @@ pub(super) fn record(
 ) -> Option<CompareRun> {
     let start = Instant::now();
     let result = run(s);
-    if crate::interrupt::cut_short(&result) {
+    if aiauv_sim::interrupt::cut_short(&result) {
         return None;
     }
     let out = match result {

@@ -4,8 +4,8 @@
 //! whose acceleration the filter is not told, clutter.
 
 use super::{Stream, arr};
-use crate::spec::{MotionSpec, ObstacleSpec, Scenario, ShapeSpec};
 use aiauv_model::geometry::{Motion, Obstacle, Shape};
+use aiauv_sim::{MotionSpec, ObstacleSpec, Scenario, ShapeSpec};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 

@@ -9,9 +9,9 @@ mod families;
 
 pub use families::SceneFamily;
 
-use crate::spec::{Scenario, ShapeSpec};
-use crate::{ScenarioError, prepare};
 use aiauv_model::ChainPose;
+use aiauv_sim::{Scenario, ShapeSpec};
+use aiauv_sim::{ScenarioError, prepare};
 use nalgebra::Vector3;
 use rand::{Rng as _, SeedableRng as _};
 use rand_chacha::ChaCha8Rng;
@@ -45,7 +45,7 @@ impl Stream {
 }
 
 /// The link centres (base at the origin, level) at `k` configurations between `q0` and `qd`.
-fn swept_points(prep: &crate::Prepared, k: usize) -> Vec<Vector3<f64>> {
+fn swept_points(prep: &aiauv_sim::Prepared, k: usize) -> Vec<Vector3<f64>> {
     let w = prep.weights();
     let mut pose: ChainPose = w.chain.new_pose();
     let q_d = prep.q_d0();
@@ -70,8 +70,8 @@ fn arr(v: Vector3<f64>) -> [f64; 3] {
 /// family starts between this and 0.05 m).
 pub const START_CLEARANCE: f64 = 0.03;
 
-fn start_clearance(p: &crate::Prepared) -> f64 {
-    crate::prepare::world::least_obstacle_clearance(p.weights(), p.world.obstacles(), &p.q0, 0.0)
+fn start_clearance(p: &aiauv_sim::Prepared) -> f64 {
+    aiauv_sim::least_obstacle_clearance(p.weights(), p.world.obstacles(), &p.q0, 0.0)
 }
 
 /// The least clearance (m) between the links and the obstacles of `scene` with the joints at `q`
@@ -82,12 +82,12 @@ fn start_clearance(p: &crate::Prepared) -> f64 {
 pub fn least_clearance(scene: &Scenario, q: &[f64], t: f64) -> Result<f64, ScenarioError> {
     let p = prepare(scene)?;
     if q.len() != p.n {
-        return Err(ScenarioError::Invalid(vec![crate::FieldProblem {
+        return Err(ScenarioError::Invalid(vec![aiauv_sim::FieldProblem {
             field: "q".into(),
             message: format!("has {} values; the vehicle has {} joints", q.len(), p.n),
         }]));
     }
-    Ok(crate::prepare::world::least_obstacle_clearance(
+    Ok(aiauv_sim::least_obstacle_clearance(
         p.weights(),
         p.world.obstacles(),
         q,
@@ -109,8 +109,8 @@ pub fn random_scene(template: &Scenario, seed: u64, index: u64) -> Result<Scenar
 /// arm at t = 0). The same `(family, seed, index)` gives the same scene, whatever else is drawn.
 ///
 /// ```
-/// use aiauv_sim::compare::compare_template;
-/// use aiauv_sim::scenes::{SceneFamily, family_scene};
+/// use crate::compare::compare_template;
+/// use crate::scenes::{SceneFamily, family_scene};
 /// let t = compare_template();
 /// let a = family_scene(&t, SceneFamily::Squeeze, 3, 0).unwrap();
 /// assert_eq!(a, family_scene(&t, SceneFamily::Squeeze, 3, 0).unwrap());
@@ -137,7 +137,7 @@ pub fn family_scene(
             .collect()
     };
     let clearance = |shape: &ShapeSpec, s: usize| {
-        crate::prepare::world::least_obstacle_clearance(
+        aiauv_sim::least_obstacle_clearance(
             prep.weights(),
             &[families::static_obstacle(shape)],
             &configuration(s),

@@ -5,7 +5,7 @@ use super::dist::Dist;
 use super::row::{Cell, Kind, Layout, OUTCOMES, Row, at};
 use super::study::Study;
 use super::table::number;
-use crate::outcome::RunStatus;
+use aiauv_sim::outcome::RunStatus;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;

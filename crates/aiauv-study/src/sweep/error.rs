@@ -95,7 +95,7 @@ pub enum SweepError {
         /// Runs of the shard.
         total: usize,
     },
-    /// This build has no Parquet support (the `parquet` feature of aiauv-sim).
+    /// This build has no Parquet support (the `parquet` feature of aiauv-study).
     #[error("{what} needs Parquet support; rebuild with the `parquet` feature")]
     NoParquet {
         /// What needed it.
@@ -103,7 +103,7 @@ pub enum SweepError {
     },
     /// An output could not be written in place.
     #[error(transparent)]
-    Write(#[from] crate::atomic::AtomicWriteError),
+    Write(#[from] aiauv_sim::atomic::AtomicWriteError),
     /// An input or output error (the cause is its source).
     #[error("cannot read or write {}", .path.display())]
     Io {

@@ -5,7 +5,7 @@ use super::row::{Layout, Row};
 use super::runner::{Finished, Shard, write_complete};
 use super::study::Study;
 use super::table::{ReadTable, meta, read_parquet};
-use crate::Scenario;
+use aiauv_sim::Scenario;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

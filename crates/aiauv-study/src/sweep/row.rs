@@ -1,8 +1,8 @@
 //! The table of a sweep: a column layout fixed by the study, one row per run.
 
 use super::study::{Sample, Study};
-use crate::outcome::{RunStatus, StopKind};
-use crate::{RunError, RunOutput, SimError};
+use aiauv_sim::outcome::{RunStatus, StopKind};
+use aiauv_sim::{RunError, RunOutput, SimError};
 use serde::{Deserialize, Serialize};
 use toml::Value;
 

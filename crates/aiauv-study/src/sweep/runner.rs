@@ -65,7 +65,8 @@ pub struct Options<'a> {
     /// Continue the unfinished sweep in the directory (its journal) instead of refusing it.
     pub resume: bool,
     /// Set to stop: runs not started are left for `resume` (as they are when
-    /// [`crate::interrupt::request`] is called, by Ctrl-C say: a run it interrupts is not written).
+    /// [`aiauv_sim::interrupt::request`] is called, by Ctrl-C say: a run it interrupts is not
+    /// written).
     pub cancel: Option<&'a AtomicBool>,
     /// Called after every run with (runs done, runs of the shard).
     pub progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
@@ -174,10 +175,11 @@ fn open_journal(
 /// `None` when the run was interrupted (it is left for `resume`, never written as a row).
 fn run_one(layout: &Layout, s: &Sample) -> Option<Row> {
     let start = Instant::now();
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| crate::run(&s.scenario)));
+    let result =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| aiauv_sim::run(&s.scenario)));
     let wall = start.elapsed().as_secs_f64();
     Some(match result {
-        Ok(r) if crate::interrupt::cut_short(&r) => return None,
+        Ok(r) if aiauv_sim::interrupt::cut_short(&r) => return None,
         Ok(r) => row(layout, s, &r, wall),
         Err(p) => {
             let msg = p
@@ -185,7 +187,13 @@ fn run_one(layout: &Layout, s: &Sample) -> Option<Row> {
                 .map(|m| m.to_string())
                 .or_else(|| p.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "the simulator panicked".into());
-            failed_row(layout, s, crate::outcome::RunStatus::Panicked, &msg, wall)
+            failed_row(
+                layout,
+                s,
+                aiauv_sim::outcome::RunStatus::Panicked,
+                &msg,
+                wall,
+            )
         }
     })
 }
@@ -249,7 +257,7 @@ fn run_parallel(
     todo.par_iter()
         .map(|s| {
             let stop = || {
-                crate::interrupt::requested()
+                aiauv_sim::interrupt::requested()
                     || opts.cancel.is_some_and(|c| c.load(Ordering::Relaxed))
             };
             if stop() {
@@ -280,7 +288,7 @@ fn run_parallel(
 /// the sweep before it starts, whatever the shard). The runs then go in parallel on the current
 /// rayon pool, each appended to `DIR/.journal-….jsonl` when it finishes; a failing run is a row
 /// with its reason. At the end a shard writes `DIR/shard-i-of-N.parquet`, a complete sweep the
-/// table and the aggregate ([`write_complete`]); the journal is removed.
+/// table and the aggregate (`write_complete`); the journal is removed.
 ///
 /// # Errors
 /// [`SweepError::Invalid`] before anything runs; [`SweepError::Unfinished`] when the directory
@@ -371,7 +379,7 @@ fn write_outputs(
 /// The table of a finished sweep read back (`runs.parquet`).
 ///
 /// # Errors
-/// As [`table::read_parquet`].
+/// As `table::read_parquet`.
 pub fn read_table(path: &Path) -> Result<table::ReadTable, SweepError> {
     table::read_parquet(path)
 }

@@ -4,7 +4,7 @@ use super::dist::{Dist, GridSpec, NormalSpec, grid_values};
 use super::error::StudyProblem;
 use super::path::FieldPath;
 use super::study::{MAX_RUNS, Param, problem, read_scenario, set_in};
-use crate::Scenario;
+use aiauv_sim::Scenario;
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use toml::Value;

@@ -25,7 +25,7 @@ use super::error::{StudyProblem, SweepError};
 use super::path::FieldPath;
 use super::spec::{StudySpec, apply_set, check_outcome_and_size, parse_params};
 use crate::scenes::family_scene;
-use crate::{BUILTIN, Scenario, prepare};
+use aiauv_sim::{BUILTIN, Scenario, prepare};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Deserialize;

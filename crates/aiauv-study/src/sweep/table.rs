@@ -5,9 +5,9 @@ use super::error::SweepError;
 use super::row::{Cell, Kind, Layout, Row};
 use std::path::Path;
 
-/// Writes `bytes` to `path` atomically ([`crate::atomic::write_atomic`]).
+/// Writes `bytes` to `path` atomically ([`aiauv_sim::atomic::write_atomic`]).
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
-    Ok(crate::atomic::write_atomic(path, bytes)?)
+    Ok(aiauv_sim::atomic::write_atomic(path, bytes)?)
 }
 
 /// A number as text that reads back to the same bits (shortest round-trip form; exponent
