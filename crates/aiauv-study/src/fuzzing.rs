@@ -9,7 +9,7 @@
 //! [`RUN_SECONDS`] simulated seconds, a small search budget), so that a fuzzer tries many inputs.
 //!
 //! ```
-//! use crate::fuzzing::{Outcome, check_scenario_text};
+//! use aiauv_study::fuzzing::{Outcome, check_scenario_text};
 //! let text = aiauv_sim::Scenario::paper_case1().to_toml();
 //! assert_eq!(check_scenario_text(&text), Ok(Outcome::Ran));
 //! assert_eq!(check_scenario_text("name = 3"), Ok(Outcome::Unreadable));
@@ -93,11 +93,11 @@ pub fn check_scenario_text(text: &str) -> Result<Outcome, String> {
 
 /// Checks the contract on a study file's `text`: no panic; a rejection names its field (a parse
 /// error its line, an invalid study every problem by its field); an accepted study holds at most
-/// [`MAX_RUNS`](crate::sweep::MAX_RUNS) runs, and its first and last runs' scenarios keep the
+/// [`MAX_RUNS`](aiauv_study::sweep::MAX_RUNS) runs, and its first and last runs' scenarios keep the
 /// scenario contract (built, shortened and run). The base must be a built-in: no file is read.
 ///
 /// ```
-/// use crate::fuzzing::{Outcome, check_study_text};
+/// use aiauv_study::fuzzing::{Outcome, check_study_text};
 /// let study = "name = \"s\"\nbase = \"paper-case2\"\nseed = 1\n\
 ///              [[param]]\npath = \"plant.inertia_estimate\"\nuniform = [0.3, 1.7]\n";
 /// assert_eq!(check_study_text(study), Ok(Outcome::Ran));

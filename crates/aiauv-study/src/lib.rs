@@ -12,9 +12,12 @@
 //! scenario once and run it) and read its typed outcome.
 //!
 //! ```
-//! let scene = aiauv_study::scenes::random_scene(&aiauv_study::compare::compare_template(), 7, 0)
-//!     .expect("the comparison's template makes scenes");
-//! assert_eq!(scene.obstacles.len(), 1);
+//! use aiauv_study::{compare::compare_template, scenes::random_scene};
+//! let template = compare_template();
+//! let scene = random_scene(&template, 7, 0).expect("the comparison's template makes scenes");
+//! // Seeded: scene 0 of stream 7 is the same scene on every machine.
+//! assert_eq!(scene, random_scene(&template, 7, 0).unwrap());
+//! assert!(!scene.obstacles.is_empty());
 //! ```
 
 pub mod compare;

@@ -236,7 +236,7 @@ impl Paired {
 /// The paired comparison of `a` and `b` on the scenes both ran.
 ///
 /// ```
-/// use crate::compare::{AvoidMethod, paired};
+/// use aiauv_study::compare::{AvoidMethod, paired};
 /// let p = paired(&[], AvoidMethod::Robust, AvoidMethod::Filter);
 /// assert_eq!((p.scenes, p.only_a, p.only_b), (0, 0, 0));
 /// assert_eq!(p.p_value(), 1.0);

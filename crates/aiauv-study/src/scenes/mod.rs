@@ -109,8 +109,8 @@ pub fn random_scene(template: &Scenario, seed: u64, index: u64) -> Result<Scenar
 /// arm at t = 0). The same `(family, seed, index)` gives the same scene, whatever else is drawn.
 ///
 /// ```
-/// use crate::compare::compare_template;
-/// use crate::scenes::{SceneFamily, family_scene};
+/// use aiauv_study::compare::compare_template;
+/// use aiauv_study::scenes::{SceneFamily, family_scene};
 /// let t = compare_template();
 /// let a = family_scene(&t, SceneFamily::Squeeze, 3, 0).unwrap();
 /// assert_eq!(a, family_scene(&t, SceneFamily::Squeeze, 3, 0).unwrap());
