@@ -261,7 +261,7 @@ impl MarginLayout {
         id: MarginId,
     ) -> Option<Located> {
         match id {
-            MarginId::Pair(k) if k < self.pairs.len() => Some(pair::locate(w, pose, ctx, k)),
+            MarginId::Pair(k) => (k < self.pairs.len()).then(|| pair::locate(w, pose, ctx, k)),
             MarginId::Joint(i) => joint::locate(w, pose, ctx, i),
             MarginId::Obstacle { obstacle, link } => Some(obstacle::locate(
                 w,
@@ -270,7 +270,6 @@ impl MarginLayout {
                 ctx.obstacles.get(obstacle)?,
                 link,
             )),
-            _ => None,
         }
     }
 }

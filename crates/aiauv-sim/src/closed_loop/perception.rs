@@ -132,11 +132,13 @@ impl Clone for Perception {
 /// the first tick after the call (every skipped tick would be unsampled anyway).
 const MAX_SKIPPED_TICKS: f64 = 1e6;
 
+/// What the sonar detects of an obstacle: its centre; a half-space (the seabed, a wall) has none
+/// and is not tracked.
 fn centre(s: &Shape) -> Option<Vector3<f64>> {
     match s {
         Shape::Sphere { centre, .. } => Some(*centre),
         Shape::Capsule { a, b, .. } => Some((a + b) * 0.5),
-        _ => None,
+        Shape::HalfSpace { .. } => None,
     }
 }
 
