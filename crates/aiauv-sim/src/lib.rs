@@ -30,16 +30,32 @@ pub mod outcome;
 mod pipeline;
 pub mod plant;
 mod prepare;
-mod presets;
 pub mod progress;
 pub mod record;
 mod simulate;
-mod spec;
 mod summary;
 mod world;
 pub mod xi;
 
+/// The scenario schema, read everywhere in the simulator as `crate::spec`.
+use aiauv_scenario as spec;
+
 pub use aiauv_model::LinkShape;
+pub use aiauv_scenario::{
+    AllocationSpec, ColumnSet, CurrentSpec, GaussMarkovSpec, HardwareSpec, HeldIntegratorKind,
+    PerceptionSpec, StationSpec, TipSpec, VelocitySource,
+};
+pub use aiauv_scenario::{BESIDE_PIPE, BUILTIN, BUILTINS, CASE2_PACE, TIP_DISTANCE};
+pub use aiauv_scenario::{
+    BarrierSpec, ControllerSpec, DisturbanceMode, FIELDS, FieldDoc, FilterSpec, GoalSpec,
+    IntegratorKind, LinkShapeSpec, MotionSpec, MpcSpec, ObserverSpec, ObstacleSpec, PerJoint,
+    PlantModel, PlantSpec, PotentialSpec, ScalarOrMatrix, Scenario, ShapeSpec, SimulationSpec,
+    ThrusterSpec, TrajectorySpec, UncertaintySpec, VehicleSpec, WeightSpec, XiSpec, commented,
+    field_doc, reference_markdown,
+};
+pub use aiauv_scenario::{
+    OCEAN_CONTROLLER_RATE, WorldPreset, ocean_current, ocean_hardware, ocean_perception,
+};
 pub use closed_loop::{LoopError, PerceptionStats};
 pub use diagnose::{Diagnostic, diagnose};
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
@@ -51,24 +67,9 @@ pub use prepare::{
     Prepared, SimSettings, XiMode, prepare,
 };
 pub use prepare::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION, least_obstacle_clearance};
-pub use presets::{BESIDE_PIPE, BUILTIN, BUILTINS, CASE2_PACE, TIP_DISTANCE};
-pub use presets::{
-    OCEAN_CONTROLLER_RATE, WorldPreset, ocean_current, ocean_hardware, ocean_perception,
-};
 pub use record::{Columns, Trajectory};
 pub use simulate::{
     DegradedCalls, Simulated, controller_for, held_steps, simulate, simulate_sampled,
-};
-pub use spec::{
-    AllocationSpec, ColumnSet, CurrentSpec, GaussMarkovSpec, HardwareSpec, HeldIntegratorKind,
-    PerceptionSpec, StationSpec, TipSpec, VelocitySource,
-};
-pub use spec::{
-    BarrierSpec, ControllerSpec, DisturbanceMode, FIELDS, FieldDoc, FilterSpec, GoalSpec,
-    IntegratorKind, LinkShapeSpec, MotionSpec, MpcSpec, ObserverSpec, ObstacleSpec, PerJoint,
-    PlantModel, PlantSpec, PotentialSpec, ScalarOrMatrix, Scenario, ShapeSpec, SimulationSpec,
-    ThrusterSpec, TrajectorySpec, UncertaintySpec, VehicleSpec, WeightSpec, XiSpec, commented,
-    field_doc, reference_markdown,
 };
 pub use summary::{
     COUNTS, FilterSummary, NOTES, ObstacleClearance, PerceptionSummary, SolverSummary, Summary,

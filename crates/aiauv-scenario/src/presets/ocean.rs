@@ -9,7 +9,7 @@
 //! `[current]`, `[hardware]` and `[perception]` sections, and its `simulation.controller_rate`
 //! (with its held integrator), override the preset's, section by section.
 
-use crate::spec::{
+use crate::{
     CurrentSpec, GaussMarkovSpec, HardwareSpec, HeldIntegratorKind, PerceptionSpec, Scenario,
     VelocitySource,
 };

@@ -1,4 +1,10 @@
-//! Scenario files: a TOML document that describes one run completely.
+//! Scenario files: a TOML document that describes one run completely, every field's meaning,
+//! unit and valid values ([`FIELDS`], [`commented`]), and the built-in scenarios ([`BUILTINS`]:
+//! the paper's three cases and the worlds beyond them).
+//!
+//! This crate is the schema alone: what a file may say, read and written back unchanged. Whether
+//! the values make a runnable scenario (every field checked at once, with what would be valid)
+//! is decided by `aiauv_sim::prepare`, which turns a [`Scenario`] into a run.
 //!
 //! Matrices are row-major nested arrays. Unknown keys are errors (reported with line and
 //! column). Per-joint quantities take a scalar (the same for every joint) or one value per
@@ -8,13 +14,15 @@
 use serde::{Deserialize, Serialize};
 
 mod current;
+mod error;
 mod filter;
 mod goal;
 mod hardware;
-pub(crate) mod locate;
+pub mod locate;
 mod mpc;
 mod perception;
 mod potential;
+mod presets;
 mod reference;
 mod station;
 mod task;
@@ -22,12 +30,17 @@ mod vehicle;
 mod world;
 
 pub use current::{CurrentSpec, GaussMarkovSpec};
+pub use error::{FieldProblem, ScenarioError};
 pub use filter::{FilterSpec, ObserverSpec, UncertaintySpec};
 pub use goal::{GoalSpec, TrajectorySpec};
 pub use hardware::{HardwareSpec, VelocitySource};
 pub use mpc::MpcSpec;
 pub use perception::PerceptionSpec;
 pub use potential::PotentialSpec;
+pub use presets::{BESIDE_PIPE, BUILTIN, BUILTINS, CASE2_PACE, TIP_DISTANCE};
+pub use presets::{
+    OCEAN_CONTROLLER_RATE, WorldPreset, ocean_current, ocean_hardware, ocean_perception,
+};
 
 pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
 pub use station::{AllocationSpec, StationSpec};
@@ -407,7 +420,9 @@ impl std::str::FromStr for ColumnSet {
     }
 }
 
-pub(crate) fn is_all_columns(c: &ColumnSet) -> bool {
+/// Whether `c` is every column (the default, which a written file leaves out).
+#[doc(hidden)]
+pub fn is_all_columns(c: &ColumnSet) -> bool {
     *c == ColumnSet::default()
 }
 

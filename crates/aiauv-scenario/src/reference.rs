@@ -3,11 +3,11 @@
 //! the generated `docs/scenario-reference.md` ([`reference_markdown`]).
 //!
 //! ```
-//! let text = aiauv_sim::Scenario::paper_case2().to_toml();
-//! let shown = aiauv_sim::commented(&text);
+//! let text = aiauv_scenario::Scenario::paper_case2().to_toml();
+//! let shown = aiauv_scenario::commented(&text);
 //! assert!(shown.lines().any(|l| l.starts_with("t_end = 30.0") && l.contains("# Final time (s)")));
 //! // The comments do not change what the file says.
-//! assert_eq!(aiauv_sim::Scenario::from_toml(&shown).unwrap(), aiauv_sim::Scenario::paper_case2());
+//! assert_eq!(aiauv_scenario::Scenario::from_toml(&shown).unwrap(), aiauv_scenario::Scenario::paper_case2());
 //! ```
 
 /// One field of a scenario file.
@@ -1299,7 +1299,7 @@ pub fn reference_markdown() -> String {
         "# Scenario reference\n\n\
          Every field of a scenario file (`aiauv show NAME` prints a complete one, with these \
          meanings as comments; `aiauv validate FILE` checks one). Generated from the table in \
-         `crates/aiauv-sim/src/spec/reference.rs` by `cargo run -p aiauv-cli -- reference`; a \
+         `crates/aiauv-scenario/src/reference.rs` by `cargo run -p aiauv-cli -- reference`; a \
          test keeps it current. `[[vehicle.thrusters]]` and `[[obstacles]]` are arrays of \
          tables (one block per thruster or obstacle); \"per joint\" fields take one number for \
          every joint or a list of one per joint (n joints = links − 1).\n",
@@ -1374,12 +1374,12 @@ mod tests {
         s.xi.predict_max_torque = Some(100.0);
         s.xi.search_max_seconds = 5.0;
         s.simulation.controller_rate = Some(500.0);
-        s.simulation.xi_integrator = crate::spec::XiIntegratorKind::Rk4;
+        s.simulation.xi_integrator = crate::XiIntegratorKind::Rk4;
         s.simulation.xi_substeps = Some(2);
         s.simulation.xi_tolerance = 1e-5;
         s.simulation.max_output_mb = 10.0;
         s.simulation.max_memory_mb = 10.0;
-        s.goal.trajectory = Some(crate::spec::TrajectorySpec::Waypoints {
+        s.goal.trajectory = Some(crate::TrajectorySpec::Waypoints {
             times: vec![0.0, 1.0],
             points: vec![vec![0.0; 8]; 2],
         });
@@ -1443,14 +1443,14 @@ mod tests {
         });
         s.simulation.fallback = Some(2.0);
         s.simulation.max_wall_seconds = Some(600.0);
-        s.simulation.columns = crate::spec::ColumnSet::State;
-        s.simulation.held_integrator = crate::spec::HeldIntegratorKind::Rk4;
+        s.simulation.columns = crate::ColumnSet::State;
+        s.simulation.held_integrator = crate::HeldIntegratorKind::Rk4;
         s.simulation.held_steps = Some(2);
         s.simulation.held_tolerance = 1e-7;
-        s.hardware = Some(crate::spec::HardwareSpec {
+        s.hardware = Some(crate::HardwareSpec {
             base_rate: Some(10.0),
             thruster_rate_limit: Some(100.0),
-            ..crate::spec::HardwareSpec::default()
+            ..crate::HardwareSpec::default()
         });
         s.station = Some(crate::StationSpec {
             hold_position: Some([0.0; 3]),
@@ -1463,9 +1463,9 @@ mod tests {
             tolerance: 0.005,
             damping: 0.05,
         });
-        s.perception = Some(crate::spec::PerceptionSpec {
+        s.perception = Some(crate::PerceptionSpec {
             range: Some(5.0),
-            ..crate::spec::PerceptionSpec::default()
+            ..crate::PerceptionSpec::default()
         });
         s.current = Some(crate::CurrentSpec {
             velocity: [0.2, 0.0, 0.0],

@@ -1,7 +1,7 @@
 //! The intervention built-ins: station-keeping through case 2's manoeuvre, and a tip task
 //! beside the pipe with the safety filter on.
 
-use crate::spec::*;
+use crate::*;
 use aiauv_control::fixtures as P;
 
 impl Scenario {

@@ -1,21 +1,25 @@
 //! Where a field is in a scenario file: its entries (path, key and value byte ranges) and the
-//! line and column of an offset, for [`crate::diagnose`] and [`super::Scenario::from_toml`].
+//! line and column of an offset, for `aiauv_sim::diagnose` and [`crate::Scenario::from_toml`].
 
 use std::ops::Range;
 use toml::de::{DeTable, DeValue};
 
 /// An entry of the file: its path, and the byte ranges of its key and value.
 #[derive(Debug, Clone)]
-pub(crate) struct Entry {
-    pub(crate) path: String,
-    pub(crate) key: Range<usize>,
-    pub(crate) value: Range<usize>,
+pub struct Entry {
+    /// The dotted path of the field (`filter.clearance`, `obstacles[1].shape.radius`).
+    pub path: String,
+    /// The byte range of its key.
+    pub key: Range<usize>,
+    /// The byte range of its value.
+    pub value: Range<usize>,
     /// A `key = value` on its own (which can be blanked out), not a `[table]` header or an
     /// element of an array.
-    pub(crate) inline: bool,
+    pub inline: bool,
 }
 
-pub(crate) fn walk_table(text: &str, t: &DeTable<'_>, prefix: &str, out: &mut Vec<Entry>) {
+/// Appends every entry of the table `t` (whose path is `prefix`) and of everything under it.
+pub fn walk_table(text: &str, t: &DeTable<'_>, prefix: &str, out: &mut Vec<Entry>) {
     for (k, v) in t.iter() {
         let path = if prefix.is_empty() {
             k.get_ref().to_string()
@@ -37,7 +41,8 @@ pub(crate) fn walk_table(text: &str, t: &DeTable<'_>, prefix: &str, out: &mut Ve
     }
 }
 
-pub(crate) fn walk_value(text: &str, v: &DeValue<'_>, path: &str, out: &mut Vec<Entry>) {
+/// Appends the entries under the value `v` at `path` (a table's or an array's elements).
+pub fn walk_value(text: &str, v: &DeValue<'_>, path: &str, out: &mut Vec<Entry>) {
     match v {
         DeValue::Table(t) => walk_table(text, t, path, out),
         DeValue::Array(a) => {
@@ -57,7 +62,7 @@ pub(crate) fn walk_value(text: &str, v: &DeValue<'_>, path: &str, out: &mut Vec<
 }
 
 /// 1-based line and column of a byte offset.
-pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {
+pub fn line_col(text: &str, at: usize) -> (usize, usize) {
     let at = at.min(text.len());
     let before = &text[..at];
     let line = before.matches('\n').count() + 1;
@@ -65,16 +70,13 @@ pub(crate) fn line_col(text: &str, at: usize) -> (usize, usize) {
     (line, col)
 }
 
-pub(crate) fn span_of(e: &Entry) -> Range<usize> {
+/// The bytes of the whole entry, key and value.
+pub fn span_of(e: &Entry) -> Range<usize> {
     e.key.start.min(e.value.start)..e.key.end.max(e.value.end)
 }
 
 /// The deepest entry whose key or value holds `span` (an inline one only, if `inline`).
-pub(crate) fn entry_at<'a>(
-    entries: &'a [Entry],
-    span: &Range<usize>,
-    inline: bool,
-) -> Option<&'a Entry> {
+pub fn entry_at<'a>(entries: &'a [Entry], span: &Range<usize>, inline: bool) -> Option<&'a Entry> {
     entries
         .iter()
         .filter(|e| e.inline || !inline)
@@ -86,7 +88,7 @@ pub(crate) fn entry_at<'a>(
 }
 
 /// The entry of a field path, or of its nearest enclosing field in the file.
-pub(crate) fn entry_of<'a>(entries: &'a [Entry], field: &str) -> Option<&'a Entry> {
+pub fn entry_of<'a>(entries: &'a [Entry], field: &str) -> Option<&'a Entry> {
     let mut f = field.to_string();
     loop {
         if let Some(e) = entries.iter().find(|e| e.path == f) {
@@ -98,7 +100,7 @@ pub(crate) fn entry_of<'a>(entries: &'a [Entry], field: &str) -> Option<&'a Entr
 }
 
 /// The path of the field at a TOML error, if it can be told (for [`Scenario::from_toml`]).
-pub(crate) fn field_at(text: &str, e: &toml::de::Error) -> Option<String> {
+pub fn field_at(text: &str, e: &toml::de::Error) -> Option<String> {
     let (doc, _) = DeTable::parse_recoverable(text);
     let mut entries = Vec::new();
     walk_table(text, doc.get_ref(), "", &mut entries);

@@ -1,7 +1,7 @@
 //! The built-in scenarios: the paper's three cases (and case 1 on the AIAUV), the obstacle
 //! scenes, and a tracking run; one table ([`BUILTINS`]).
 
-use crate::spec::*;
+use crate::*;
 use aiauv_control::fixtures as P;
 
 mod intervention;
@@ -93,7 +93,7 @@ impl Scenario {
                 initial: None,
                 search_from: Some(P::XI_0.to_vec()),
                 search_max_evaluations: default_search_evals(),
-                search_max_seconds: crate::spec::DEFAULT_SEARCH_SECONDS,
+                search_max_seconds: crate::DEFAULT_SEARCH_SECONDS,
                 predict_horizon: None,
                 predict_clearance: default_predict_clearance(),
                 predict_max_torque: None,
