@@ -272,15 +272,15 @@ fn clearances(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
     let names = tr.columns();
     let mut series: Vec<Curve> = (0..c.n_pairs)
         .map(|k| {
-            let name = names[c.pairs + k]
+            let name = names[c.pair(k)]
                 .trim_start_matches("clearance_")
                 .replace('_', "–");
-            curve(format!("links {name}"), tr.series(c.pairs + k), k)
+            curve(format!("links {name}"), tr.series(c.pair(k)), k)
         })
         .collect();
     // Obstacles: the closest link at each sample (`obstacle_<name>`, not its `_link` column).
     for o in 0..c.n_obstacles {
-        let j = c.obstacles + 2 * o;
+        let j = c.obstacle(o);
         let label = names[j].replacen("obstacle_", "obstacle ", 1);
         series.push(dashed(curve(label, tr.series(j), c.n_pairs + o)));
     }

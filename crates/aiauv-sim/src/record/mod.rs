@@ -76,6 +76,25 @@ pub struct Derived {
     pub n_obstacles: usize,
 }
 
+impl Derived {
+    /// `clearance_<i>_<j>` of collision pair `k` (in the order of the weights' pairs).
+    pub fn pair(&self, k: usize) -> usize {
+        debug_assert!(k < self.n_pairs, "pair {k} of {}", self.n_pairs);
+        self.pairs + k
+    }
+
+    /// `obstacle_<name>` of obstacle `o`: its least clearance over the links (m).
+    pub fn obstacle(&self, o: usize) -> usize {
+        debug_assert!(o < self.n_obstacles, "obstacle {o} of {}", self.n_obstacles);
+        self.obstacles + 2 * o
+    }
+
+    /// `obstacle_<name>_link` of obstacle `o`: the link nearest it (1-based, stored as a number).
+    pub fn obstacle_link(&self, o: usize) -> usize {
+        self.obstacle(o) + 1
+    }
+}
+
 /// Offsets of the scalar columns after `clearance_min`.
 pub mod scalar {
     /// `xi_clearance_min`.
@@ -476,8 +495,8 @@ impl Recorder {
         row[d.clearance_min + scalar::XI_CLEARANCE_MIN] = min(&self.xi_clearance);
         for o in 0..d.n_obstacles {
             let (v, link) = m.nearest_link(layout, o);
-            row[d.obstacles + 2 * o] = v;
-            row[d.obstacles + 2 * o + 1] = (link + 1) as f64;
+            row[d.obstacle(o)] = v;
+            row[d.obstacle_link(o)] = (link + 1) as f64;
         }
         let at = d.clearance_min;
         let vals = cert.map_or([f64::NAN; 7], |k| {

@@ -181,7 +181,7 @@ fn pair_clearances(
     let mut best = (none, String::new(), f64::NAN);
     for (k, p) in prep.weights().collision.pairs().iter().enumerate() {
         let name = pair_key(p);
-        let Some((r, v)) = derived.map(|d| argmin(tr, d.pairs + k)) else {
+        let Some((r, v)) = derived.map(|d| argmin(tr, d.pair(k))) else {
             per_pair.insert(name, f64::NAN);
             continue;
         };
@@ -207,7 +207,7 @@ fn obstacle_clearances(tr: &Trajectory, prep: &Prepared) -> BTreeMap<String, Obs
             out.insert(ob.name.clone(), none);
             continue;
         };
-        let (r, v) = argmin(tr, d.obstacles + 2 * o);
+        let (r, v) = argmin(tr, d.obstacle(o));
         out.insert(
             ob.name.clone(),
             ObstacleClearance {
@@ -216,7 +216,7 @@ fn obstacle_clearances(tr: &Trajectory, prep: &Prepared) -> BTreeMap<String, Obs
                 link: if tr.is_empty() {
                     0
                 } else {
-                    tr.row(r)[d.obstacles + 2 * o + 1] as usize
+                    tr.row(r)[d.obstacle_link(o)] as usize
                 },
             },
         );

@@ -96,13 +96,13 @@ fn first_crossing(
     let d = c.derived?;
     let (i, m) = (0..tr.len()).find_map(|i| {
         let r = tr.row(i);
-        if let Some(k) = (0..d.n_pairs).find(|k| r[d.pairs + k] < 0.0) {
+        if let Some(k) = (0..d.n_pairs).find(|&k| r[d.pair(k)] < 0.0) {
             return Some((i, MarginId::Pair(k)));
         }
         (0..d.n_obstacles)
-            .find(|o| r[d.obstacles + 2 * o] < 0.0)
+            .find(|&o| r[d.obstacle(o)] < 0.0)
             .map(|o| {
-                let link = r[d.obstacles + 2 * o + 1] as usize - 1;
+                let link = r[d.obstacle_link(o)] as usize - 1;
                 (i, MarginId::Obstacle { obstacle: o, link })
             })
     })?;
