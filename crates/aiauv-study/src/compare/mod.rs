@@ -8,233 +8,29 @@
 //! resumes to the same result.
 
 mod journal;
+mod method;
 mod score;
+mod size;
 mod table;
 
 pub use journal::{
     CompareError, Journal, merge_shards, parse_runs, read_journal, read_named, runs_csv, shard_file,
 };
+pub use method::{
+    AvoidMethod, DEFAULT_APF_GAIN, DEFAULT_APF_RANGE, DEFAULT_MPC_DISCOUNT, DEFAULT_MPC_DT,
+    DEFAULT_MPC_HORIZON, DEFAULT_OBSERVER_GAIN, DEFAULT_OBSERVER_RATE, MPC_CONTROLLER_RATE,
+    default_mpc, default_observer, default_potential,
+};
 pub use score::{MARGIN_TOLERANCE, run_base_drift};
+pub use size::{
+    BYTES_PER_RUN, CompareEstimate, DEFAULT_MAX_MEMORY_MB, DEFAULT_MAX_SCENES, WORST_REPORT_MB,
+};
 pub use table::{MethodRow, PAIRS, Paired, Share, aggregate, paired};
 
 use crate::scenes::{SceneFamily, family_scene};
 use aiauv_sim::outcome::{RunStatus, StopKind, UnsafeCause};
 use aiauv_sim::{FilterSpec, MpcSpec, PerJoint, PotentialSpec, Scenario};
 use serde::{Deserialize, Serialize};
-
-/// A way to avoid obstacles.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum AvoidMethod {
-    /// No barrier weights (β = 0), no filter.
-    Baseline,
-    /// The paper: barrier weights, ξ(0) from the t = 0 search.
-    Paper,
-    /// The barrier weights with ξ(0) searched on the predicted run (slow).
-    Predicted,
-    /// The paper's loop with the safety filter.
-    Filter,
-    /// No barrier weights, with the safety filter.
-    FilterBaseline,
-    /// No barrier weights, with the safety filter steering the thrusters too.
-    FilterThrusters,
-    /// `filter-baseline` with rows robust to the model error it is told (`[filter.uncertainty]`)
-    /// and braking rows.
-    Robust,
-    /// `filter-thrusters` with rows robust to the model error it is told and braking rows.
-    RobustThrusters,
-    /// `robust-thrusters` with a disturbance observer beside the worst case
-    /// (`[filter.observer]`, [`default_observer`] unless told otherwise).
-    RobustObserverThrusters,
-    /// No barrier weights (β = 0), no filter, the artificial potential field of Khatib (1986)
-    /// added to `u*` (`[potential]`), its `ρ` measured from the filter's clearance.
-    PotentialField,
-    /// No barrier weights (β = 0), no filter, the linear MPC with obstacle constraints modifying
-    /// `u*` (`[mpc]`), keeping the filter's clearance.
-    Mpc,
-}
-
-/// The potential field's gain `η` unless told otherwise (`--apf-gain`): the best of the grid
-/// searched on the tuning seed 1 (README).
-pub const DEFAULT_APF_GAIN: f64 = 1e-4;
-
-/// The potential field's influence distance `ρ₀` (m) unless told otherwise (`--apf-range`).
-pub const DEFAULT_APF_RANGE: f64 = 0.2;
-
-/// The observer's gain `K` (1/s) unless told otherwise (`--observer-gain`): chosen on the
-/// tuning seed 1 (README).
-pub const DEFAULT_OBSERVER_GAIN: f64 = 50.0;
-
-/// The observer's rate bound `ρ` unless told otherwise (`--observer-rate`): chosen on seed 1.
-pub const DEFAULT_OBSERVER_RATE: f64 = 5.0;
-
-/// The observer of `robust-observer-thrusters` with the defaults.
-pub fn default_observer() -> aiauv_sim::ObserverSpec {
-    aiauv_sim::ObserverSpec {
-        gain: DEFAULT_OBSERVER_GAIN,
-        rate_bound: DEFAULT_OBSERVER_RATE,
-    }
-}
-
-/// The MPC's horizon `N` (steps) unless told otherwise (`--mpc-horizon`): the best of the grid
-/// searched on the tuning seed 1 (README).
-pub const DEFAULT_MPC_HORIZON: usize = 10;
-
-/// The MPC's step `Δt` (s) unless told otherwise (`--mpc-dt`).
-pub const DEFAULT_MPC_DT: f64 = 0.02;
-
-/// The MPC's discount `γ` unless told otherwise (`--mpc-discount`).
-pub const DEFAULT_MPC_DISCOUNT: f64 = 0.8;
-
-/// The controller rate (Hz) of the `mpc` method: the MPC is a sampled-data controller, called
-/// every 10 ms with its command held in between (`simulation.controller_rate`); the other methods
-/// run the continuous loop.
-pub const MPC_CONTROLLER_RATE: f64 = 100.0;
-
-/// The MPC of `compare` with the defaults.
-pub fn default_mpc() -> MpcSpec {
-    MpcSpec {
-        discount: DEFAULT_MPC_DISCOUNT,
-        ..MpcSpec::new(DEFAULT_MPC_HORIZON, DEFAULT_MPC_DT)
-    }
-}
-
-/// The potential field of `compare` with the defaults.
-pub fn default_potential() -> PotentialSpec {
-    PotentialSpec {
-        gain: DEFAULT_APF_GAIN,
-        range: DEFAULT_APF_RANGE,
-        clearance: 0.0,
-    }
-}
-
-impl AvoidMethod {
-    /// Every method, in table order.
-    pub const ALL: [AvoidMethod; 11] = [
-        AvoidMethod::Baseline,
-        AvoidMethod::Paper,
-        AvoidMethod::Predicted,
-        AvoidMethod::Filter,
-        AvoidMethod::FilterBaseline,
-        AvoidMethod::FilterThrusters,
-        AvoidMethod::Robust,
-        AvoidMethod::RobustThrusters,
-        AvoidMethod::RobustObserverThrusters,
-        AvoidMethod::PotentialField,
-        AvoidMethod::Mpc,
-    ];
-
-    /// Whether the method runs a safety filter on the game's command (`filter*`, `robust*`).
-    pub fn is_filtered(self) -> bool {
-        matches!(
-            self,
-            AvoidMethod::Filter
-                | AvoidMethod::FilterBaseline
-                | AvoidMethod::FilterThrusters
-                | AvoidMethod::Robust
-                | AvoidMethod::RobustThrusters
-                | AvoidMethod::RobustObserverThrusters
-        )
-    }
-
-    /// The method of a name in tables.
-    pub fn from_name(name: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|m| m.name() == name)
-    }
-
-    /// Its name in tables.
-    pub fn name(self) -> &'static str {
-        match self {
-            AvoidMethod::Baseline => "baseline",
-            AvoidMethod::Paper => "paper",
-            AvoidMethod::Predicted => "predicted",
-            AvoidMethod::Filter => "filter",
-            AvoidMethod::FilterBaseline => "filter-baseline",
-            AvoidMethod::FilterThrusters => "filter-thrusters",
-            AvoidMethod::Robust => "robust",
-            AvoidMethod::RobustThrusters => "robust-thrusters",
-            AvoidMethod::RobustObserverThrusters => "robust-observer-thrusters",
-            AvoidMethod::PotentialField => "potential-field",
-            AvoidMethod::Mpc => "mpc",
-        }
-    }
-
-    /// The scene as this method runs it, with `filter` for the filtered methods and the
-    /// potential field of [`default_potential`] and the MPC of [`default_mpc`].
-    pub fn apply(self, scene: &Scenario, filter: &FilterSpec) -> Scenario {
-        self.apply_with(scene, filter, &default_potential(), &default_mpc())
-    }
-
-    /// The scene as this method runs it, with `filter` for the filtered methods and `potential`
-    /// for the potential field (its clearance replaced by the filter's: `ρ` is measured from
-    /// `d_safe`, the clearance every method is scored against) and `mpc` for the MPC (its
-    /// clearance replaced by the filter's likewise).
-    pub fn apply_with(
-        self,
-        scene: &Scenario,
-        filter: &FilterSpec,
-        potential: &PotentialSpec,
-        mpc: &MpcSpec,
-    ) -> Scenario {
-        let mut s = match self {
-            AvoidMethod::Baseline
-            | AvoidMethod::PotentialField
-            | AvoidMethod::Mpc
-            | AvoidMethod::FilterBaseline
-            | AvoidMethod::FilterThrusters
-            | AvoidMethod::Robust
-            | AvoidMethod::RobustThrusters
-            | AvoidMethod::RobustObserverThrusters => scene.baseline(),
-            _ => scene.clone(),
-        };
-        s.xi.predict_horizon = None;
-        match self {
-            AvoidMethod::Predicted => {
-                s.xi.predict_horizon = Some(s.simulation.t_end);
-                s.xi.predict_clearance = filter.clearance;
-                s.xi.search_max_evaluations = 200;
-            }
-            AvoidMethod::Filter | AvoidMethod::FilterBaseline | AvoidMethod::FilterThrusters => {
-                s.filter = Some(FilterSpec {
-                    thrusters: self == AvoidMethod::FilterThrusters,
-                    uncertainty: aiauv_sim::UncertaintySpec::default(),
-                    braking: None,
-                    observer: None,
-                    ..filter.clone()
-                });
-            }
-            AvoidMethod::Robust | AvoidMethod::RobustThrusters => {
-                s.filter = Some(FilterSpec {
-                    thrusters: self == AvoidMethod::RobustThrusters,
-                    observer: None,
-                    ..filter.clone()
-                });
-            }
-            AvoidMethod::RobustObserverThrusters => {
-                s.filter = Some(FilterSpec {
-                    thrusters: true,
-                    observer: Some(filter.observer.unwrap_or_else(default_observer)),
-                    ..filter.clone()
-                });
-            }
-            AvoidMethod::PotentialField => {
-                s.potential = Some(PotentialSpec {
-                    clearance: filter.clearance,
-                    ..potential.clone()
-                });
-            }
-            AvoidMethod::Mpc => {
-                s.mpc = Some(MpcSpec {
-                    clearance: filter.clearance,
-                    ..mpc.clone()
-                });
-                s.simulation.controller_rate = Some(MPC_CONTROLLER_RATE);
-            }
-            _ => {}
-        }
-        s
-    }
-}
 
 /// One run of one method on one scene (a record of `runs.csv`: flat, in column order).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -372,32 +168,6 @@ pub fn world_seed(seed: u64, k: u64) -> u64 {
     seed.wrapping_mul(0x9e37_79b9_7f4a_7c15).wrapping_add(k)
 }
 
-/// Bytes one run takes until the outputs are written: its record, its line of `runs.csv` and its
-/// part of `table.json` (measured ≈ 0.3, 0.3 and 0.8 kB; rounded up).
-pub const BYTES_PER_RUN: f64 = 2048.0;
-
-/// Megabytes of the 3D report of one method's worst run (`worst/METHOD/report.html` beside
-/// `benchmark.html`: measured 1.1–1.4 MB for 20 s runs; rounded up).
-pub const WORST_REPORT_MB: f64 = 1.5;
-
-/// The most scenes a comparison runs unless told otherwise (`--max-scenes`): 10 000 scenes are
-/// 50 000 runs, ≈ 8 core-hours at 0.6 s a run.
-pub const DEFAULT_MAX_SCENES: u64 = 10_000;
-
-/// The most memory (MB) a comparison may take unless told otherwise (`--max-memory-mb`).
-pub const DEFAULT_MAX_MEMORY_MB: f64 = 4096.0;
-
-/// What a comparison will take, estimated before it starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CompareEstimate {
-    /// Runs.
-    pub runs: u64,
-    /// Memory (MB): the records of every run, and one run's samples per worker thread.
-    pub memory_mb: f64,
-    /// Size of the outputs (MB).
-    pub output_mb: f64,
-}
-
 impl CompareSpec {
     /// The comparison's name (one line of JSON): what its journal and its shards' files begin
     /// with, so that a resume or a merge takes only runs of the same comparison.
@@ -518,53 +288,6 @@ impl CompareSpec {
         among(self.scenes)
             .saturating_mul(per)
             .saturating_add(predicted)
-    }
-
-    /// The estimate with `threads` workers.
-    ///
-    /// # Errors
-    /// [`CompareError::Scenario`] when the template is invalid.
-    pub fn estimate(&self, threads: usize) -> Result<CompareEstimate, CompareError> {
-        let per_run = aiauv_sim::prepare(&self.template)?.estimate.memory_mb;
-        let runs = self.runs();
-        Ok(CompareEstimate {
-            runs,
-            memory_mb: runs as f64 * BYTES_PER_RUN / 1e6 + threads as f64 * per_run,
-            output_mb: runs as f64 * 0.5 * BYTES_PER_RUN / 1e6
-                + self.methods_run() as f64 * WORST_REPORT_MB,
-        })
-    }
-
-    /// Refuses a comparison of more than `max_scenes` scenes, or whose estimate exceeds
-    /// `max_memory_mb`, naming the option that raises the bound.
-    ///
-    /// # Errors
-    /// [`CompareError::TooLarge`]; [`CompareError::Scenario`] for an invalid template.
-    pub fn check_size(
-        &self,
-        threads: usize,
-        max_scenes: u64,
-        max_memory_mb: f64,
-    ) -> Result<CompareEstimate, CompareError> {
-        let e = self.estimate(threads)?;
-        // The filter's settings are checked once here, not refused by every run.
-        aiauv_sim::prepare(&AvoidMethod::FilterThrusters.apply(&self.template, &self.filter))?;
-        if self.scenes > max_scenes {
-            return Err(CompareError::TooLarge(format!(
-                "--scenes {}: {} runs (about {:.0} MB in memory), more than the {max_scenes} scenes allowed; raise the bound with --max-scenes {} if that is meant",
-                self.scenes, e.runs, e.memory_mb, self.scenes
-            )));
-        }
-        if e.memory_mb > max_memory_mb {
-            return Err(CompareError::TooLarge(format!(
-                "--scenes {}: {} runs would take about {:.0} MB in memory, more than --max-memory-mb {max_memory_mb}; raise it with --max-memory-mb {:.0} if the machine has it",
-                self.scenes,
-                e.runs,
-                e.memory_mb,
-                e.memory_mb.ceil()
-            )));
-        }
-        Ok(e)
     }
 }
 
