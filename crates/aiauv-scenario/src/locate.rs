@@ -99,7 +99,7 @@ pub fn entry_of<'a>(entries: &'a [Entry], field: &str) -> Option<&'a Entry> {
     }
 }
 
-/// The path of the field at a TOML error, if it can be told (for [`Scenario::from_toml`]).
+/// The path of the field at a TOML error, if it can be told (for [`crate::Scenario::from_toml`]).
 pub fn field_at(text: &str, e: &toml::de::Error) -> Option<String> {
     let (doc, _) = DeTable::parse_recoverable(text);
     let mut entries = Vec::new();

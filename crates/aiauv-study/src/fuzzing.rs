@@ -93,7 +93,7 @@ pub fn check_scenario_text(text: &str) -> Result<Outcome, String> {
 
 /// Checks the contract on a study file's `text`: no panic; a rejection names its field (a parse
 /// error its line, an invalid study every problem by its field); an accepted study holds at most
-/// [`MAX_RUNS`](aiauv_study::sweep::MAX_RUNS) runs, and its first and last runs' scenarios keep the
+/// [`MAX_RUNS`](crate::sweep::MAX_RUNS) runs, and its first and last runs' scenarios keep the
 /// scenario contract (built, shortened and run). The base must be a built-in: no file is read.
 ///
 /// ```

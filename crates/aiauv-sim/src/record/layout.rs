@@ -43,7 +43,7 @@ pub struct Columns {
     /// With `[hardware]` sensors: `q_meas1..`, `qdot_meas1..` (what the controller read at its
     /// last call), added by [`Columns::with_measured`].
     pub measured: Option<usize>,
-    /// Scene columns, added by [`Trajectory::with_scene`]: `frame<i>_x, frame<i>_y, frame<i>_z`
+    /// Scene columns, added by [`super::Trajectory::with_scene`]: `frame<i>_x, frame<i>_y, frame<i>_z`
     /// (world position of the frame of link `i`, its back end, m) for every link, `tip_x, tip_y,
     /// tip_z` (the front end of the last link), then `pos_obstacle_<name>_x, _y, _z` per obstacle
     /// (its reference point in the world at that instant: the centre of a sphere, the end `a` of a

@@ -3,7 +3,7 @@
 //! Each run is scored against the comparison's clearance `d_safe` (the filter's): *safe* means
 //! it ran to the end with no contact, no joint past its barrier, its closest approach at least
 //! `d_safe − 1 mm` (the margin kept) and no command the plant had to clip. Scenes are drawn one
-//! at a time ([`aiauv_study::scenes::family_scene`], independent streams, in a family), the runs go in parallel,
+//! at a time ([`crate::scenes::family_scene`], independent streams, in a family), the runs go in parallel,
 //! and each finished run can be journaled ([`Journal`]) so that an interrupted comparison
 //! resumes to the same result.
 

@@ -66,7 +66,7 @@ pub struct ParamSpec {
     pub grid: Option<GridSpec>,
 }
 
-/// `[scenes]`: every run gets random obstacles ([`aiauv_study::scenes::family_scene`]) in place of the base's. The
+/// `[scenes]`: every run gets random obstacles ([`crate::scenes::family_scene`]) in place of the base's. The
 /// scene index is the run's replicate: every grid cell draws from the same scene stream, and
 /// sees the same scenes where the swept fields do not change which draws are clear of the start
 /// and the goal (the barrier weights, the estimates; not the link shape or the goal).
