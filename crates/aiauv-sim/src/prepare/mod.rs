@@ -1,6 +1,7 @@
 //! From a scenario to the validated, typed objects of a run, checking every field on the way
 //! and reporting every problem at once. Nothing of the raw scenario is kept.
 
+mod avoidance;
 mod chain;
 mod controller;
 mod current;
@@ -250,9 +251,9 @@ fn sections(s: &Scenario, p: &mut Problems) -> Sections {
     let current = current::current(s, p);
     let plant = vehicle::plant(s, vehicle.as_ref(), current, p);
     let sim = simulation::settings(s, p);
-    let filter = controller::filter(s, &phys, &plant, p);
-    let potential = controller::potential(s, p);
-    let mpc = controller::mpc(s, &phys, &plant, p);
+    let filter = avoidance::filter(s, &phys, &plant, p);
+    let potential = avoidance::potential(s, p);
+    let mpc = avoidance::mpc(s, &phys, &plant, p);
     let station = intervention::station(s, vehicle.as_ref(), p);
     let hardware = hardware::hardware(s, &plant, p);
     let perception = perception::perception(s, p);

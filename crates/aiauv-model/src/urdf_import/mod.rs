@@ -20,10 +20,16 @@
 //! assert_eq!(back.vehicle, v);
 //! ```
 
-use crate::urdf::{NO_EFFORT_LIMIT, cylinder_inertia};
-use crate::{Effects, Hydro, JointAxis, Link, Thruster, Vehicle};
-use nalgebra::{Rotation3, Vector3};
+use crate::urdf::NO_EFFORT_LIMIT;
+use crate::{Effects, Hydro, JointAxis, Link, Vehicle};
+use nalgebra::Vector3;
 use roxmltree::{Document, Node};
+
+mod bodies;
+mod xml;
+
+use bodies::{link_mass, thrusters};
+use xml::{child, cylinder, fail, link_of, number, numbers, origin};
 
 /// A vehicle read from a URDF, with what the scenario takes from it.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,132 +54,6 @@ pub struct UrdfError {
     pub at: String,
     /// What is wrong and what would be valid.
     pub message: String,
-}
-
-fn fail<T>(
-    doc: &Document<'_>,
-    node: Option<Node<'_, '_>>,
-    message: impl Into<String>,
-) -> Result<T, UrdfError> {
-    let at = node.map_or(String::new(), |n| {
-        let p = doc.text_pos_at(n.range().start);
-        format!("{}:{}: ", p.row, p.col)
-    });
-    Err(UrdfError {
-        at,
-        message: message.into(),
-    })
-}
-
-/// The `link` attribute of `n`'s child `tag` (a joint's parent or child).
-fn link_of<'a, 'i: 'a>(n: Node<'a, 'i>, tag: &str) -> Option<&'a str> {
-    child(n, tag).and_then(|c| c.attribute("link"))
-}
-
-fn child<'a, 'i>(n: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
-    n.children().find(|c| c.has_tag_name(tag))
-}
-
-fn numbers(
-    doc: &Document<'_>,
-    n: Node<'_, '_>,
-    attr: &str,
-    len: usize,
-    default: f64,
-) -> Result<Vec<f64>, UrdfError> {
-    let Some(text) = n.attribute(attr) else {
-        return Ok(vec![default; len]);
-    };
-    let v: Vec<f64> = text
-        .split_whitespace()
-        .map(str::parse)
-        .collect::<Result<_, _>>()
-        .or_else(|_| {
-            fail(
-                doc,
-                Some(n),
-                format!("{attr}=\"{text}\" is not {len} numbers"),
-            )
-        })?;
-    if v.len() != len || v.iter().any(|x| !x.is_finite()) {
-        return fail(
-            doc,
-            Some(n),
-            format!("{attr}=\"{text}\" is not {len} finite numbers"),
-        );
-    }
-    Ok(v)
-}
-
-fn number(doc: &Document<'_>, n: Node<'_, '_>, attr: &str) -> Result<f64, UrdfError> {
-    match n.attribute(attr) {
-        Some(_) => Ok(numbers(doc, n, attr, 1, 0.0)?[0]),
-        None => fail(
-            doc,
-            Some(n),
-            format!("<{}> needs {attr}=\"…\"", n.tag_name().name()),
-        ),
-    }
-}
-
-/// `(xyz, rotation)` of an `<origin>` child (identity when absent).
-fn origin(
-    doc: &Document<'_>,
-    n: Node<'_, '_>,
-) -> Result<(Vector3<f64>, Rotation3<f64>), UrdfError> {
-    let Some(o) = child(n, "origin") else {
-        return Ok((Vector3::zeros(), Rotation3::identity()));
-    };
-    let xyz = numbers(doc, o, "xyz", 3, 0.0)?;
-    let rpy = numbers(doc, o, "rpy", 3, 0.0)?;
-    Ok((
-        Vector3::new(xyz[0], xyz[1], xyz[2]),
-        Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]),
-    ))
-}
-
-/// A link's cylinder: `(radius, far end along x)`, its axis along x.
-fn cylinder(doc: &Document<'_>, link: Node<'_, '_>) -> Result<Option<(f64, f64)>, UrdfError> {
-    for kind in ["visual", "collision"] {
-        for part in link.children().filter(|c| c.has_tag_name(kind)) {
-            let Some(c) = child(part, "geometry").and_then(|g| child(g, "cylinder")) else {
-                continue;
-            };
-            let (r, len) = (number(doc, c, "radius")?, number(doc, c, "length")?);
-            let (xyz, rot) = origin(doc, part)?;
-            let axis = rot * Vector3::z();
-            if (axis.x.abs() - 1.0).abs() > 1e-9 || xyz.y.abs() > 1e-12 || xyz.z.abs() > 1e-12 {
-                return fail(
-                    doc,
-                    Some(part),
-                    "the link's cylinder must lie on its x axis (origin y = z = 0, rpy turning z onto x)",
-                );
-            }
-            return Ok(Some((r, xyz.x + 0.5 * len)));
-        }
-    }
-    Ok(None)
-}
-
-/// The limit note `aiauv export urdf` writes after a thruster frame: `<!-- up to F N … -->`.
-fn thrust_note(n: Node<'_, '_>) -> Option<f64> {
-    let mut s = n.next_sibling();
-    while let Some(x) = s {
-        if x.is_comment() {
-            let t = x.text()?.trim();
-            return t
-                .strip_prefix("up to ")?
-                .split_whitespace()
-                .next()?
-                .parse()
-                .ok();
-        }
-        if x.is_element() {
-            return None;
-        }
-        s = x.next_sibling();
-    }
-    None
 }
 
 /// Reads a vehicle from URDF text; `hydro` gives the water and the coefficients (URDF has none),
@@ -411,135 +291,6 @@ fn moving_joint(doc: &Document<'_>, j: Node<'_, '_>) -> Result<MovingJoint, Urdf
         limit: upper.filter(|_| j.attribute("type") == Some("revolute")),
         effort: effort.filter(|e| *e != NO_EFFORT_LIMIT),
     })
-}
-
-/// A link's mass and centre of gravity from its `<inertial>`; a note when its inertia tensor is
-/// not the solid cylinder's the model uses.
-fn link_mass(
-    doc: &Document<'_>,
-    l: Node<'_, '_>,
-    radius: f64,
-    length: f64,
-    notes: &mut Vec<String>,
-) -> Result<(f64, Vector3<f64>), UrdfError> {
-    let lname = l.attribute("name").unwrap_or_default();
-    let Some(inertial) = child(l, "inertial") else {
-        return fail(
-            doc,
-            Some(l),
-            format!("link {lname:?} has no <inertial>: its mass is needed"),
-        );
-    };
-    let Some(mass_node) = child(inertial, "mass") else {
-        return fail(
-            doc,
-            Some(inertial),
-            "the <inertial> has no <mass value=\"…\"/>",
-        );
-    };
-    let mass = number(doc, mass_node, "value")?;
-    let (cg, rot) = origin(doc, inertial)?;
-    if let Some(t) = child(inertial, "inertia") {
-        let (ixx, iyy) = cylinder_inertia(mass, radius, length);
-        let got = [
-            number(doc, t, "ixx")?,
-            number(doc, t, "iyy")?,
-            number(doc, t, "izz")?,
-        ];
-        let off = ["ixy", "ixz", "iyz"]
-            .iter()
-            .map(|a| {
-                t.attribute(*a)
-                    .map_or(0.0, |v| v.parse().unwrap_or(f64::NAN))
-                    .abs()
-            })
-            .fold(0.0, f64::max);
-        let worst = (got[0] - ixx)
-            .abs()
-            .max((got[1] - iyy).abs())
-            .max((got[2] - iyy).abs())
-            .max(off);
-        if rot.angle() > 1e-12 || !(worst <= 1e-6 * iyy.max(ixx)) {
-            notes.push(format!(
-                "link {lname:?}: its inertia tensor {got:?} (off-diagonal up to {off}) is not the solid cylinder's [{ixx}, {iyy}, {iyy}] kg·m²; the model uses the cylinder's"
-            ));
-        }
-    }
-    Ok((mass, cg))
-}
-
-/// The thrusters: links `thruster<k>` fixed to a link of the chain, in the order of k.
-fn thrusters(
-    doc: &Document<'_>,
-    chain: &[Node<'_, '_>],
-    joints: &[Node<'_, '_>],
-    default_max_thrust: Option<f64>,
-) -> Result<Vec<Thruster>, UrdfError> {
-    let mut found = Vec::new();
-    for j in joints
-        .iter()
-        .filter(|j| j.attribute("type") == Some("fixed"))
-    {
-        let target = child(*j, "child")
-            .and_then(|c| c.attribute("link"))
-            .unwrap_or_default();
-        let Some(k) = target
-            .strip_prefix("thruster")
-            .and_then(|k| k.parse::<usize>().ok())
-        else {
-            continue;
-        };
-        let parent = child(*j, "parent")
-            .and_then(|c| c.attribute("link"))
-            .unwrap_or_default();
-        let Some(link) = chain
-            .iter()
-            .position(|l| l.attribute("name") == Some(parent))
-        else {
-            return fail(
-                doc,
-                Some(*j),
-                format!(
-                    "thruster {target:?} is fixed to {parent:?}, which is not a link of the chain"
-                ),
-            );
-        };
-        let (position, rot) = origin(doc, *j)?;
-        let frame = doc
-            .root_element()
-            .children()
-            .find(|l| l.has_tag_name("link") && l.attribute("name") == Some(target));
-        let max_force = match frame.and_then(thrust_note).or(default_max_thrust) {
-            Some(f) => f,
-            None => {
-                return fail(
-                    doc,
-                    Some(*j),
-                    format!(
-                        "thruster {target:?} has no thrust limit (URDF has no element for it): give one for every thruster"
-                    ),
-                );
-            }
-        };
-        // Rounding of the rpy angles (cos(π/2) = 6e-17) off an axis-aligned direction.
-        let mut direction = rot * Vector3::x();
-        direction
-            .iter_mut()
-            .filter(|c| c.abs() < 1e-12)
-            .for_each(|c| *c = 0.0);
-        let direction = direction.normalize();
-        found.push((
-            k,
-            Thruster {
-                link,
-                position,
-                direction,
-                max_force,
-            },
-        ));
-    }
-    found.sort_by_key(|(k, _)| *k);
-    Ok(found.into_iter().map(|(_, t)| t).collect())
 }
 
 #[cfg(test)]
