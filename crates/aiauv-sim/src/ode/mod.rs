@@ -64,6 +64,7 @@ pub struct Stats {
 }
 
 mod stepper;
+mod tableau;
 #[cfg(test)]
 mod tests;
 

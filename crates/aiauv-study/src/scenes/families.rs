@@ -3,8 +3,8 @@
 //! break safety filters: fast balls, close starts, squeezes, a seabed grazing the sweep, motions
 //! whose acceleration the filter is not told, clutter.
 
+use super::shapes::{ball, crossing, obstacle, pipe, velocity};
 use super::{Stream, arr};
-use aiauv_model::geometry::{Motion, Obstacle, Shape};
 use aiauv_sim::{MotionSpec, ObstacleSpec, Scenario, ShapeSpec};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -124,53 +124,6 @@ impl Sweep<'_> {
         let l = (r.next() % self.links as u64) as usize;
         (self.points[l], l)
     }
-}
-
-fn obstacle(name: String, shape: ShapeSpec, motion: MotionSpec) -> ObstacleSpec {
-    ObstacleSpec {
-        name,
-        shape,
-        motion,
-        weight: 1.0,
-    }
-}
-
-fn ball(centre: Vector3<f64>, radius: f64) -> ShapeSpec {
-    ShapeSpec::Sphere {
-        centre: arr(centre),
-        radius,
-    }
-}
-
-fn pipe(r: &mut Stream, anchor: Vector3<f64>, length: [f64; 2], radius: [f64; 2]) -> ShapeSpec {
-    let mut d = r.direction();
-    d.z *= 0.3;
-    let half = d.normalize() * (0.5 * r.uniform(length[0], length[1]));
-    ShapeSpec::Capsule {
-        a: arr(anchor - half),
-        b: arr(anchor + half),
-        radius: r.uniform(radius[0], radius[1]),
-    }
-}
-
-fn velocity(v: Vector3<f64>) -> MotionSpec {
-    MotionSpec::ConstantVelocity { velocity: arr(v) }
-}
-
-/// A ball at `speed` that crosses `target` at `t_cross`, from direction `dir`.
-fn crossing(
-    name: &str,
-    target: Vector3<f64>,
-    dir: Vector3<f64>,
-    speed: f64,
-    t: f64,
-    radius: f64,
-) -> ObstacleSpec {
-    obstacle(
-        name.into(),
-        ball(target - dir * (speed * t), radius),
-        velocity(dir * speed),
-    )
 }
 
 /// One draw of `family`'s obstacles for `template`.
@@ -399,30 +352,5 @@ fn accelerating(sweep: &Sweep<'_>, r: &mut Stream) -> ObstacleSpec {
             ball(base, radius),
             MotionSpec::Waypoints { times, offsets },
         )
-    }
-}
-
-/// The model's obstacle of a static shape spec (the specs the families draw are valid).
-pub(super) fn static_obstacle(shape: &ShapeSpec) -> Obstacle {
-    let v = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
-    let shape = match shape {
-        ShapeSpec::Sphere { centre, radius } => Shape::Sphere {
-            centre: v(centre),
-            radius: *radius,
-        },
-        ShapeSpec::Capsule { a, b, radius } => Shape::Capsule {
-            a: v(a),
-            b: v(b),
-            radius: *radius,
-        },
-        ShapeSpec::HalfSpace { point, normal } => Shape::HalfSpace {
-            point: v(point),
-            normal: v(normal).normalize(),
-        },
-    };
-    Obstacle {
-        name: "probe".into(),
-        shape,
-        motion: Motion::Static,
     }
 }

@@ -6,6 +6,7 @@
 //! scene that is not is drawn again).
 
 mod families;
+mod shapes;
 
 pub use families::SceneFamily;
 
@@ -139,7 +140,7 @@ pub fn family_scene(
     let clearance = |shape: &ShapeSpec, s: usize| {
         aiauv_sim::least_obstacle_clearance(
             prep.weights(),
-            &[families::static_obstacle(shape)],
+            &[shapes::static_obstacle(shape)],
             &configuration(s),
             0.0,
         )
