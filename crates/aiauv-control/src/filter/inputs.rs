@@ -21,12 +21,12 @@ pub struct FilterState<'a> {
     pub base: Option<BaseMotion<'a>>,
     /// The nominal thruster forces `τ_thr,0` (N), when the thrusters are inputs.
     pub thrust: &'a [f64],
-    /// The terms the model error acts through ([`model_error_terms`]); `None`: no model (a
+    /// The terms the model error acts through ([`super::model_error_terms`]); `None`: no model (a
     /// double integrator, whose input gain alone is uncertain).
     pub error: Option<ErrorTerms<'a>>,
 }
 
-/// What barrier row `k` was built from at the last call ([`SafetyFilter::row_terms`]): its
+/// What barrier row `k` was built from at the last call ([`super::SafetyFilter::row_terms`]): its
 /// `ḧ = j_b·ν̇_b + j_q·q̈ + κ` and the condition `ḧ + k₁ḣ + k₀h ≥ W`.
 #[derive(Debug, Clone, Copy)]
 pub struct RowTerms<'a> {
@@ -89,7 +89,7 @@ impl BaseMotion<'_> {
     }
 }
 
-/// The model's terms through which its error acts (see [`Uncertainty`]).
+/// The model's terms through which its error acts (see [`super::Uncertainty`]).
 #[derive(Debug, Clone, Copy)]
 pub struct ErrorTerms<'a> {
     /// `c = M̂⁻¹Ĉζ` (dof = 6 + n).
