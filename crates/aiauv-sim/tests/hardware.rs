@@ -202,6 +202,9 @@ fn bad_hardware_settings_are_typed_errors() {
         encoder_noise: -1.0,
         computation_delay: 5.0,
         thruster_rate_limit: Some(10.0),
+        // Faster than the fastest sensor: its period (1e-300 s) is below the spacing of the
+        // floats of any time but 0, and its clock stalled the first call (found by fuzzing).
+        base_rate: Some(1e300),
         ..HardwareSpec::default()
     });
     let Err(ScenarioError::Invalid(problems)) = prepare(&s) else {
@@ -217,6 +220,13 @@ fn bad_hardware_settings_are_typed_errors() {
         "{text:?}"
     );
     assert!(has("hardware.computation_delay", "at most 1"), "{text:?}");
+    assert!(
+        has(
+            "hardware.base_rate",
+            "= 1e300 must be a number > 0 and at most 1e6 Hz"
+        ),
+        "{text:?}"
+    );
     assert!(
         has("hardware.thruster_rate_limit", "thruster_time_constant"),
         "{text:?}"

@@ -166,9 +166,11 @@ fn the_tip_reaches_a_point_beside_the_pipe() {
     let gap = (g - (a + (b - a) * u)).norm() - 0.04;
     assert!(gap > 0.0 && gap < 0.15, "{gap}");
     let names = out.trajectory.columns();
-    let j = out.trajectory.layout.tip.unwrap();
-    assert_eq!(names[j], "tip_target_x");
-    assert_eq!(names[j + 4], "tip_goal_error");
+    let tc = out.trajectory.layout.tip.unwrap();
+    assert_eq!(names[tc.target], "tip_target_x");
+    assert_eq!(names[tc.target + 2], "tip_target_z");
+    assert_eq!(names[tc.error], "tip_error");
+    assert_eq!(names[tc.goal_error], "tip_goal_error");
 }
 
 /// With the thrusters as inputs of the safety filter too, station-keeping's thrust is the

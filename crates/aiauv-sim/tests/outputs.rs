@@ -162,8 +162,15 @@ fn every_builtin_has_its_exact_header() {
         if let Some(j) = c.base {
             assert_eq!(at(j), "base_x");
         }
-        if let Some(j) = c.filter {
-            assert_eq!(at(j), "u_applied1");
+        if let Some(fc) = c.filter {
+            assert_eq!(at(fc.u_applied), "u_applied1");
+            assert_eq!(at(fc.change), "filter_du");
+            assert_eq!(at(fc.active_rows), "filter_active_rows");
+            assert_eq!(at(fc.slack + 2), "filter_slack_torque");
+        }
+        if let Some(sc) = c.station {
+            assert_eq!(at(sc.drift), "base_drift");
+            assert_eq!(at(sc.attitude), "base_attitude_error");
         }
     }
 }

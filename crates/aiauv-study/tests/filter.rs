@@ -39,18 +39,21 @@ fn the_filter_keeps_the_links_apart_where_the_weights_do_not() {
     assert!(fs.active_time_s > 0.5 && fs.max_change > 1.0, "{fs:?}");
     // The trajectory carries the filtered input and the filter's activity.
     let c = &out.trajectory.layout;
-    let j = c.filter.unwrap();
-    assert_eq!(out.trajectory.columns()[j], "u_applied1");
-    assert_eq!(out.trajectory.columns()[j + 8], "filter_du");
+    let fc = c.filter.unwrap();
+    let names = out.trajectory.columns();
+    assert_eq!(names[fc.u_applied], "u_applied1");
+    assert_eq!(names[fc.change], "filter_du");
+    assert_eq!(names[fc.active_rows], "filter_active_rows");
+    assert_eq!(names[fc.slack], "filter_slack_contact");
     // u_applied differs from u* exactly where the filter was active.
     for r in 0..out.trajectory.len() {
         let row = out.trajectory.row(r);
         let du = (0..8)
-            .map(|i| (row[j + i] - row[c.derived.unwrap().u + i]).powi(2))
+            .map(|i| (row[fc.u_applied + i] - row[c.derived.unwrap().u + i]).powi(2))
             .sum::<f64>()
             .sqrt();
-        assert!((du - row[j + 8]).abs() < 1e-12);
-        if row[j + 9] == 0.0 {
+        assert!((du - row[fc.change]).abs() < 1e-12);
+        if row[fc.active_rows] == 0.0 {
             assert_eq!(du, 0.0, "row {r}");
         }
     }

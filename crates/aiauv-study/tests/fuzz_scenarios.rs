@@ -152,4 +152,10 @@ fn regressions_found_by_fuzzing() {
         err.contains("is on link 0, but the vehicle has links 1..=9"),
         "{err}"
     );
+    // A base sensor faster than the floats of time resolve (1e300 Hz: a period of 1e-300 s)
+    // stalled its clock in the first call: the mutated ocean scenes hung there. Refused now.
+    let ocean = WorldPreset::Ocean.apply(&filter).to_toml();
+    let text = ocean.replacen("base_rate = 50.0", "base_rate = 1e300", 1);
+    assert_ne!(text, ocean);
+    assert_eq!(check_scenario_text(&text), Ok(Outcome::Invalid));
 }

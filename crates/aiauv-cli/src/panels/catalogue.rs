@@ -72,10 +72,11 @@ pub(super) fn inputs(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
     let mut series: Vec<Curve> = (0..n)
         .map(|i| curve(format!("u*{}", i + 1), tr.series(d.u + i), i))
         .collect();
-    if let Some(j) = c.filter {
-        series.extend(
-            (0..n).map(|i| dashed(curve(format!("applied {}", i + 1), tr.series(j + i), i))),
-        );
+    if let Some(fc) = c.filter {
+        series.extend((0..n).map(|i| {
+            let applied = tr.series(fc.u_applied + i);
+            dashed(curve(format!("applied {}", i + 1), applied, i))
+        }));
     }
     let mut u = Panel::new("u", "Virtual inputs u*", "u [rad/s²]", series);
     u.refs.push(zero());
@@ -214,8 +215,7 @@ pub(super) fn thrusters(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
 
 /// The safety filter's change of the input and its active rows.
 pub(super) fn filter(tr: &Trajectory) -> Vec<Panel> {
-    let (c, n) = (&tr.layout, tr.layout.n);
-    let Some(j) = c.filter else {
+    let Some(fc) = tr.layout.filter else {
         return Vec::new();
     };
     vec![
@@ -223,13 +223,13 @@ pub(super) fn filter(tr: &Trajectory) -> Vec<Panel> {
             "filter",
             "Safety filter: change of the input",
             "‖u applied − u*‖ [rad/s²]",
-            vec![curve("‖u applied − u*‖".into(), tr.series(j + n), 0)],
+            vec![curve("‖u applied − u*‖".into(), tr.series(fc.change), 0)],
         ),
         Panel::new(
             "filter_rows",
             "Safety filter: active constraints",
             "rows",
-            vec![curve("active rows".into(), tr.series(j + n + 1), 0)],
+            vec![curve("active rows".into(), tr.series(fc.active_rows), 0)],
         ),
     ]
 }
@@ -238,16 +238,20 @@ pub(super) fn filter(tr: &Trajectory) -> Vec<Panel> {
 pub(super) fn intervention(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
     let c = &tr.layout;
     let mut out = Vec::new();
-    if let Some(j) = c.station {
+    if let Some(sc) = c.station {
         let mut p = Panel::new(
             "base_drift",
             "Base drift from the hold pose",
             "‖p − p_h‖ [m]",
-            vec![curve("position".into(), tr.series(j), 0)],
+            vec![curve("position".into(), tr.series(sc.drift), 0)],
         );
         p.refs.push(zero());
         out.push(p);
-        let deg: Vec<f64> = tr.series(j + 1).iter().map(|v| v.to_degrees()).collect();
+        let deg: Vec<f64> = tr
+            .series(sc.attitude)
+            .iter()
+            .map(|v| v.to_degrees())
+            .collect();
         let mut p = Panel::new(
             "base_attitude_error",
             "Base attitude error from the hold pose",
@@ -257,14 +261,14 @@ pub(super) fn intervention(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
         p.refs.push(zero());
         out.push(p);
     }
-    if let Some(j) = c.tip {
+    if let Some(tc) = c.tip {
         let mut p = Panel::new(
             "tip_error",
             "Tip error",
             "distance [m]",
             vec![
-                curve("to the target".into(), tr.series(j + 3), 0),
-                dashed(curve("to the goal".into(), tr.series(j + 4), 3)),
+                curve("to the target".into(), tr.series(tc.error), 0),
+                dashed(curve("to the goal".into(), tr.series(tc.goal_error), 3)),
             ],
         );
         p.refs.push(zero());

@@ -961,7 +961,7 @@ pub const FIELDS: &[FieldDoc] = &[
         "Rate at which the base source (INS/DVL/USBL) samples",
         "Hz",
         "none (every controller call)",
-        "> 0",
+        "(0, 1e6]",
     ),
     f(
         "hardware.base_latency",

@@ -9,6 +9,7 @@ mod perception;
 mod plant;
 mod sampled;
 mod sensors;
+mod ticks;
 
 pub use actuators::ActuatorConfig;
 pub use continuous::ContinuousLoop;

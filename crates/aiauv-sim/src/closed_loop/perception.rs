@@ -127,11 +127,6 @@ impl Clone for Perception {
     }
 }
 
-/// The centre a detection measures: the sphere's centre, the capsule's midpoint.
-/// The most sonar ticks a call counts through one by one; further behind, it moves straight to
-/// the first tick after the call (every skipped tick would be unsampled anyway).
-const MAX_SKIPPED_TICKS: f64 = 1e6;
-
 /// What the sonar detects of an obstacle: its centre; a half-space (the seabed, a wall) has none
 /// and is not tracked.
 fn centre(s: &Shape) -> Option<Vector3<f64>> {
@@ -245,21 +240,7 @@ impl Perception {
         if !(t >= self.next_tick) {
             return;
         }
-        if t - self.next_tick > MAX_SKIPPED_TICKS * self.cfg.period {
-            // Far behind (a period negligible against the time since the last tick): the next
-            // tick is the first after `t`, not the end of a count of ticks nobody samples.
-            self.next_tick = (t + self.cfg.period).max(t.next_up());
-        }
-        while self.next_tick <= t {
-            let next = self.next_tick + self.cfg.period;
-            // A period below the spacing of floats at `t` cannot move the tick on: the next one
-            // is then the first instant after `t`.
-            self.next_tick = if next > self.next_tick {
-                next
-            } else {
-                t.next_up()
-            };
-        }
+        self.next_tick = super::ticks::advance(self.next_tick, self.cfg.period, t);
         let sigma = self.cfg.position_noise;
         for (id, o) in truth.iter().enumerate() {
             let Some(c) = centre(&o.shape) else { continue };

@@ -203,9 +203,7 @@ impl Sensors {
             None => true,
             Some(dt) => {
                 let due = t + slack >= self.next_base;
-                while self.next_base <= t + slack {
-                    self.next_base += dt;
-                }
+                self.next_base = super::ticks::advance(self.next_base, dt, t + slack);
                 due
             }
         };

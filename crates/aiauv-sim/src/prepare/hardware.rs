@@ -81,7 +81,8 @@ fn check_values(h: &crate::spec::HardwareSpec, t_end: f64, p: &mut Problems) {
         "",
     );
     if let Some(r) = h.base_rate {
-        check("base_rate", r, Bound::Positive, "");
+        let fastest = Bound::PositiveUpTo(super::perception::MAX_RATE);
+        check("base_rate", r, fastest, " Hz");
     }
 }
 

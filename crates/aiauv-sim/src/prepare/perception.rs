@@ -4,8 +4,9 @@ use super::problems::{Bound, Problems, num};
 use crate::closed_loop::PerceptionConfig;
 use crate::spec::Scenario;
 
-/// The fastest sonar (Hz), as the fastest controller: detections are taken at the controller's
-/// calls, so a faster one only skips ticks.
+/// The fastest sensor (Hz): the sonar (`perception.rate`) and the base's pose sensor
+/// (`hardware.base_rate`), as the fastest controller. Readings are taken at the controller's
+/// calls, so a faster sensor only skips ticks.
 pub const MAX_RATE: f64 = 1e6;
 
 /// The most sonar ticks of a warm-up: each is a detection fused into the tracker before the run.

@@ -25,21 +25,16 @@ pub struct Columns {
     pub base: Option<usize>,
     /// `q_desired1..` (rad), when tracking a trajectory.
     pub q_desired: Option<usize>,
-    /// With a safety filter: `u_applied1..` (the filtered input, rad/s²), then `filter_du`
-    /// (‖u_applied − u*‖), `filter_active_rows`, `filter_slack_contact`, `filter_slack_limit`,
-    /// `filter_slack_torque`.
-    pub filter: Option<usize>,
+    /// With a safety filter: its columns ([`FilterColumns`]).
+    pub filter: Option<FilterColumns>,
     /// `thrust1..` (N): the thruster forces applied, when the filter steers them.
     pub thrust: Option<usize>,
     /// Number of thrust columns.
     pub n_thrust: usize,
-    /// With station-keeping: `base_drift` (‖p − p_h‖, m) and `base_attitude_error` (the angle of
-    /// `Q_h⁻¹ Q`, rad).
-    pub station: Option<usize>,
-    /// With a tip task: `tip_target_x, tip_target_y, tip_target_z` (the target now, world, m) and
-    /// `tip_error` (‖tip − target‖, m, the tip at the measured joints and base pose),
-    /// `tip_goal_error` (‖tip − goal‖, m, the goal the last waypoint).
-    pub tip: Option<usize>,
+    /// With station-keeping: its columns ([`StationColumns`]).
+    pub station: Option<StationColumns>,
+    /// With a tip task: its columns ([`TipColumns`]).
+    pub tip: Option<TipColumns>,
     /// With `[hardware]` sensors: `q_meas1..`, `qdot_meas1..` (what the controller read at its
     /// last call), added by [`Columns::with_measured`].
     pub measured: Option<usize>,
@@ -70,6 +65,45 @@ pub struct Derived {
     pub obstacles: usize,
     /// Number of obstacles.
     pub n_obstacles: usize,
+}
+
+/// Offsets of the safety filter's columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FilterColumns {
+    /// `u_applied1..`: the filtered input (rad/s²), one a joint.
+    pub u_applied: usize,
+    /// `filter_du`: ‖u_applied − u*‖ (rad/s²).
+    pub change: usize,
+    /// `filter_active_rows`: the rows active at the optimum.
+    pub active_rows: usize,
+    /// `filter_slack_contact`, `filter_slack_limit`, `filter_slack_torque`: the largest slack of
+    /// each class ([`FilterColumns::SLACKS`] columns).
+    pub slack: usize,
+}
+
+impl FilterColumns {
+    /// The slack columns, one a class of rows.
+    pub const SLACKS: usize = 3;
+}
+
+/// Offsets of station-keeping's columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StationColumns {
+    /// `base_drift`: ‖p − p_h‖ (m).
+    pub drift: usize,
+    /// `base_attitude_error`: the angle of `Q_h⁻¹ Q` (rad).
+    pub attitude: usize,
+}
+
+/// Offsets of the tip task's columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TipColumns {
+    /// `tip_target_x, tip_target_y, tip_target_z`: the target now (world, m).
+    pub target: usize,
+    /// `tip_error`: ‖tip − target‖ (m), the tip at the measured joints and base pose.
+    pub error: usize,
+    /// `tip_goal_error`: ‖tip − goal‖ (m), the goal the last waypoint.
+    pub goal_error: usize,
 }
 
 impl Derived {
@@ -200,13 +234,31 @@ impl Columns {
         };
         let q_desired = (!reference.is_setpoint() || tip).then(|| h.numbered("q_desired", n));
         let filter = filtered.then(|| {
-            let at = h.numbered("u_applied", n);
-            h.named(FILTER);
-            at
+            let u_applied = h.numbered("u_applied", n);
+            let at = h.named(FILTER);
+            FilterColumns {
+                u_applied,
+                change: at,
+                active_rows: at + 1,
+                slack: at + 2,
+            }
         });
         let thrust = (thrusters > 0).then(|| h.numbered("thrust", thrusters));
-        let station = station.then(|| h.named(["base_drift", "base_attitude_error"]));
-        let tip = tip.then(|| h.named(TIP));
+        let station = station.then(|| {
+            let at = h.named(["base_drift", "base_attitude_error"]);
+            StationColumns {
+                drift: at,
+                attitude: at + 1,
+            }
+        });
+        let tip = tip.then(|| {
+            let at = h.named(TIP);
+            TipColumns {
+                target: at,
+                error: at + 3,
+                goal_error: at + 4,
+            }
+        });
         let names = h.0;
         Self {
             names,

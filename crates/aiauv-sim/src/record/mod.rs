@@ -9,7 +9,7 @@ use aiauv_model::dynamics::quat_to_matrix;
 mod layout;
 mod scene;
 
-pub use layout::{Columns, Derived, scalar};
+pub use layout::{Columns, Derived, FilterColumns, StationColumns, TipColumns, scalar};
 
 /// Sampled output of a run: a row of [`Columns`] per sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -215,13 +215,13 @@ fn optional_columns(ctrl: &Controller, s: &Sample<'_>, c: &Columns, row: &mut [f
     if let Some(j) = c.q_desired {
         row[j..j + n].copy_from_slice(ctrl.q_desired());
     }
-    if let (Some(j), Some(f)) = (c.filter, ctrl.filter()) {
+    if let (Some(fc), Some(f)) = (c.filter, ctrl.filter()) {
         let ua = s.u_applied.unwrap_or(ctrl.u_applied());
-        row[j..j + n].copy_from_slice(ua);
+        row[fc.u_applied..fc.u_applied + n].copy_from_slice(ua);
         let r = s.filter.unwrap_or(f.report());
-        row[j + n] = r.change;
-        row[j + n + 1] = r.active_rows as f64;
-        row[j + n + 2..j + n + 5].copy_from_slice(&r.slack);
+        row[fc.change] = r.change;
+        row[fc.active_rows] = r.active_rows as f64;
+        row[fc.slack..fc.slack + FilterColumns::SLACKS].copy_from_slice(&r.slack);
     }
     if let (Some(j), Some(f)) = (c.thrust, s.thrust)
         && f.len() == c.n_thrust
@@ -293,25 +293,25 @@ fn intervention_columns(
         .base
         .map(|(p, qt)| ([p[0], p[1], p[2]], aiauv_model::quaternion::normalised(qt)));
     let (p, qt) = base.unwrap_or(([0.0; 3], [1.0, 0.0, 0.0, 0.0]));
-    if let (Some(j), Some(st)) = (c.station, ctrl.station()) {
+    if let (Some(sc), Some(st)) = (c.station, ctrl.station()) {
         let h = st.config();
         let d: f64 = (0..3)
             .map(|k| (p[k] - h.hold_position[k]).powi(2))
             .sum::<f64>()
             .sqrt();
-        row[j] = d;
-        row[j + 1] = attitude_error(&h.hold_orientation, &qt);
+        row[sc.drift] = d;
+        row[sc.attitude] = attitude_error(&h.hold_orientation, &qt);
     }
-    if let (Some(j), Some(task)) = (c.tip, ctrl.tip_task()) {
+    if let (Some(tc), Some(task)) = (c.tip, ctrl.tip_task()) {
         let (target, _, _) = task.target_at(s.t);
         let chain = &ctrl.weights().chain;
         chain.pose_into(s.q, pose);
         let tip = nalgebra::Vector3::from(p)
             + quat_to_matrix(&qt) * aiauv_control::tip::tip_in_base(chain, pose);
-        row[j..j + 3].copy_from_slice(&target);
-        row[j + 3] = (tip - nalgebra::Vector3::from(target)).norm();
+        row[tc.target..tc.target + 3].copy_from_slice(&target);
+        row[tc.error] = (tip - nalgebra::Vector3::from(target)).norm();
         let goal = task.config().path.last().copied().unwrap_or(target);
-        row[j + 4] = (tip - nalgebra::Vector3::from(goal)).norm();
+        row[tc.goal_error] = (tip - nalgebra::Vector3::from(goal)).norm();
     }
 }
 

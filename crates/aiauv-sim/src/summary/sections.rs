@@ -5,21 +5,21 @@ use super::{
     FilterSummary, PerceptionSummary, StationSummary, TipSummary, max_of, rms, settle_time,
     trapezoid,
 };
-use crate::record::Trajectory;
+use crate::record::{FilterColumns, Trajectory};
 use crate::{Prepared, Simulated};
 
 /// The filter's activity from its columns.
 pub(super) fn filter_summary(tr: &Trajectory) -> Option<FilterSummary> {
-    let j = tr.layout.filter? + tr.layout.n;
+    let fc = tr.layout.filter?;
     let t = tr.series(0);
     let active_time_s = (1..tr.len())
-        .filter(|&r| tr.row(r)[j + 1] > 0.0)
+        .filter(|&r| tr.row(r)[fc.active_rows] > 0.0)
         .fold(0.0, |a, r| a + (t[r] - t[r - 1]));
     let (r, max_change) = (0..tr.len())
-        .map(|r| (r, tr.row(r)[j]))
+        .map(|r| (r, tr.row(r)[fc.change]))
         .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
-    let max_slack =
-        std::array::from_fn(|c| (0..tr.len()).fold(0.0_f64, |a, r| a.max(tr.row(r)[j + 2 + c])));
+    let max_slack: [f64; FilterColumns::SLACKS] =
+        std::array::from_fn(|c| (0..tr.len()).fold(0.0_f64, |a, r| a.max(tr.row(r)[fc.slack + c])));
     let max_abs_thrust = tr.layout.thrust.map(|k| {
         (0..tr.len()).fold(0.0_f64, |a, r| {
             tr.row(r)[k..k + tr.layout.n_thrust]
@@ -38,10 +38,10 @@ pub(super) fn filter_summary(tr: &Trajectory) -> Option<FilterSummary> {
 
 /// The base's drift and the thrust, from the station columns.
 pub(super) fn station_summary(tr: &Trajectory, prep: &Prepared) -> Option<StationSummary> {
-    let j = tr.layout.station?;
+    let sc = tr.layout.station?;
     let st = prep.station.as_ref()?;
     let t = tr.series(0);
-    let (pos, att) = (tr.series(j), tr.series(j + 1));
+    let (pos, att) = (tr.series(sc.drift), tr.series(sc.attitude));
     let (mut peak, mut within, mut sums) = (0.0_f64, true, Vec::with_capacity(tr.len()));
     if let Some(k) = tr.layout.thrust {
         for r in 0..tr.len() {
@@ -73,10 +73,10 @@ pub(super) fn station_summary(tr: &Trajectory, prep: &Prepared) -> Option<Statio
 
 /// The tip task's error, from the tip columns.
 pub(super) fn tip_summary(tr: &Trajectory, prep: &Prepared) -> Option<TipSummary> {
-    let j = tr.layout.tip?;
+    let tc = tr.layout.tip?;
     let task = prep.tip.as_ref()?;
     let t = tr.series(0);
-    let (err, goal_err) = (tr.series(j + 3), tr.series(j + 4));
+    let (err, goal_err) = (tr.series(tc.error), tr.series(tc.goal_error));
     let tolerance = prep.tip_tolerance;
     Some(TipSummary {
         goal: task.path.last().copied().unwrap_or([f64::NAN; 3]),

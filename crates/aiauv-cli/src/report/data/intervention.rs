@@ -22,10 +22,10 @@ impl InterventionData {
         if prep.station.is_none() && prep.tip.is_none() {
             return None;
         }
-        let target = tr.layout.tip.map(|j| {
+        let target = tr.layout.tip.map(|tc| {
             idx.iter()
                 .map(|&i| {
-                    let r = &tr.row(i)[j..j + 3];
+                    let r = &tr.row(i)[tc.target..tc.target + 3];
                     rounded3([r[0], r[1], r[2]])
                 })
                 .collect()
