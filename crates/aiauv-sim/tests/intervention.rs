@@ -7,12 +7,13 @@ use aiauv_sim::{Scenario, StationSpec, TipSpec, prepare, run};
 /// The drift of the base from the origin, level, over a trajectory: (max ‖p‖ (m), max angle
 /// (rad)) from the `base_*` columns.
 fn drift(tr: &aiauv_sim::Trajectory) -> (f64, f64) {
-    let j = tr.layout.base.unwrap();
+    let b = tr.layout.base.unwrap();
+    let (j, k) = (b.position, b.quaternion);
     let (mut p, mut a): (f64, f64) = (0.0, 0.0);
     for r in 0..tr.len() {
         let row = tr.row(r);
         p = p.max((row[j].powi(2) + row[j + 1].powi(2) + row[j + 2].powi(2)).sqrt());
-        let q = [row[j + 3], row[j + 4], row[j + 5], row[j + 6]];
+        let q = [row[k], row[k + 1], row[k + 2], row[k + 3]];
         a = a.max(aiauv_sim::record::attitude_error(&[1.0, 0.0, 0.0, 0.0], &q));
     }
     (p, a)

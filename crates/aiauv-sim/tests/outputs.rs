@@ -159,8 +159,10 @@ fn every_builtin_has_its_exact_header() {
         if let Some(j) = c.tau {
             assert_eq!(at(j), "tau1");
         }
-        if let Some(j) = c.base {
-            assert_eq!(at(j), "base_x");
+        if let Some(b) = c.base {
+            assert_eq!(at(b.position), "base_x");
+            assert_eq!(at(b.quaternion), "quat_w");
+            assert_eq!(at(b.rpy + 2), "yaw");
         }
         if let Some(fc) = c.filter {
             assert_eq!(at(fc.u_applied), "u_applied1");

@@ -81,7 +81,7 @@ fn moving_obstacles_have_their_positions() {
         let mut row = vec![0.0; p.columns.len()];
         row[0] = 2.5 * k as f64;
         if let Some(b) = p.columns.base {
-            row[b + 3] = 1.0;
+            row[b.quaternion] = 1.0;
         }
         tr.values.extend(row);
     }

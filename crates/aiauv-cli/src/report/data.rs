@@ -241,11 +241,12 @@ impl ReportData {
             t: t.clone(),
             q: rows(c.q, n),
             q_desired: c.q_desired.map(|j| rows(j, n)),
-            base: c.base.map(|j| {
+            base: c.base.map(|b| {
                 idx.iter()
                     .map(|&i| {
-                        let r = &tr.row(i)[j..j + 7];
-                        [r[0], r[1], r[2], r[3], r[4], r[5], r[6]].map(|v| r6(v).unwrap_or(0.0))
+                        let r = tr.row(i);
+                        let (p, q) = (&r[b.position..b.position + 3], &r[b.quaternion..]);
+                        [p[0], p[1], p[2], q[0], q[1], q[2], q[3]].map(|v| r6(v).unwrap_or(0.0))
                     })
                     .collect()
             }),

@@ -6,10 +6,12 @@ use aiauv_control::{BarrierWeights, Controller, MarginValues, Reference};
 use aiauv_model::ChainPose;
 use aiauv_model::dynamics::quat_to_matrix;
 
+mod groups;
 mod layout;
 mod scene;
 
-pub use layout::{Columns, Derived, FilterColumns, StationColumns, TipColumns, scalar};
+pub use groups::{BaseColumns, Derived, FilterColumns, StationColumns, TipColumns, scalar};
+pub use layout::Columns;
 
 /// Sampled output of a run: a row of [`Columns`] per sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -209,8 +211,8 @@ fn optional_columns(ctrl: &Controller, s: &Sample<'_>, c: &Columns, row: &mut [f
     if let (Some(j), Some(tau)) = (c.tau, s.tau) {
         row[j..j + n].copy_from_slice(tau);
     }
-    if let (Some(j), Some((p, qt))) = (c.base, s.base) {
-        base_columns(p, qt, &mut row[j..j + 10]);
+    if let (Some(b), Some((p, qt))) = (c.base, s.base) {
+        base_columns(p, qt, &mut row[b.position..b.position + BaseColumns::LEN]);
     }
     if let Some(j) = c.q_desired {
         row[j..j + n].copy_from_slice(ctrl.q_desired());
@@ -257,8 +259,8 @@ impl Recorder {
         row[c.q..c.q + n].copy_from_slice(s.q);
         row[c.qdot..c.qdot + n].copy_from_slice(s.qdot);
         row[c.xi..c.xi + 2 * n].copy_from_slice(xi);
-        if let (Some(j), Some((p, qt))) = (c.base, s.base) {
-            base_columns(p, qt, &mut row[j..j + 10]);
+        if let (Some(b), Some((p, qt))) = (c.base, s.base) {
+            base_columns(p, qt, &mut row[b.position..b.position + BaseColumns::LEN]);
         }
         if let (Some(j), Some((q, qd))) = (c.measured, s.measured) {
             row[j..j + n].copy_from_slice(q);

@@ -39,9 +39,9 @@ impl Trajectory {
             values.extend_from_slice(row);
             chain.pose_into(&row[self.layout.q..self.layout.q + n], &mut pose);
             let (p, r) = match self.layout.base {
-                Some(j) => (
-                    Vector3::new(row[j], row[j + 1], row[j + 2]),
-                    quat_to_matrix(&row[j + 3..j + 7]),
+                Some(b) => (
+                    Vector3::new(row[b.position], row[b.position + 1], row[b.position + 2]),
+                    quat_to_matrix(&row[b.quaternion..b.quaternion + 4]),
                 ),
                 None => (Vector3::zeros(), Matrix3::identity()),
             };

@@ -216,10 +216,10 @@ fn max_abs_tau(tr: &Trajectory) -> Option<f64> {
 
 /// Roll, pitch, yaw of the base at the last sample, on the AIAUV.
 fn final_rpy(tr: &Trajectory) -> Option<[f64; 3]> {
-    let j = tr.layout.base?;
+    let b = tr.layout.base?;
     let last = tr.len().checked_sub(1)?;
     let row = tr.row(last);
-    Some([row[j + 7], row[j + 8], row[j + 9]])
+    Some([row[b.rpy], row[b.rpy + 1], row[b.rpy + 2]])
 }
 
 /// The largest error over the last quarter of the samples' time span.

@@ -107,16 +107,17 @@ pub fn run_base_drift(tr: &Trajectory) -> Option<(f64, f64)> {
         return None;
     }
     let r0 = tr.row(0);
-    let (p0, q0) = (&r0[b..b + 3], &r0[b + 3..b + 7]);
+    let (p, q) = (b.position, b.quaternion);
+    let (p0, q0) = (&r0[p..p + 3], &r0[q..q + 4]);
     let n0 = aiauv_model::quaternion::norm(q0);
     let (mut dp, mut da) = (0.0_f64, 0.0_f64);
     for i in 0..tr.len() {
         let r = tr.row(i);
-        let d: f64 = (0..3).map(|k| (r[b + k] - p0[k]).powi(2)).sum();
+        let d: f64 = (0..3).map(|k| (r[p + k] - p0[k]).powi(2)).sum();
         dp = dp.max(d.sqrt());
-        let q = &r[b + 3..b + 7];
-        let n = aiauv_model::quaternion::norm(q);
-        let dot: f64 = (0..4).map(|k| q[k] * q0[k]).sum::<f64>() / (n * n0);
+        let qk = &r[q..q + 4];
+        let n = aiauv_model::quaternion::norm(qk);
+        let dot: f64 = (0..4).map(|k| qk[k] * q0[k]).sum::<f64>() / (n * n0);
         da = da.max(2.0 * dot.abs().min(1.0).acos());
     }
     Some((dp, da))

@@ -1,0 +1,220 @@
+//! The trajectory's column groups: each names its columns and knows their offsets, so that a
+//! reader asks the group (`filter.change`, `base.quaternion`, `derived.obstacle(o)`) instead of
+//! counting from its first column.
+
+/// Offsets of the columns a sample evaluates the closed loop for: the controller's command and
+/// the disturbance at the sample, the clearances and the certificate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Derived {
+    /// `u1..`: the game's u* (rad/s²).
+    pub u: usize,
+    /// `w1..`: the disturbance the double integrator sees, `q̃̈ - u*` (rad/s²).
+    pub w: usize,
+    /// `clearance_<i>_<j>` per collision pair (m).
+    pub pairs: usize,
+    /// Number of collision pairs.
+    pub n_pairs: usize,
+    /// `clearance_min` (m), then `xi_clearance_min`, `hji1`, `hji2`, `hji1_printed`,
+    /// `hji2_printed`, `v1`, `v2`, `h1_sq` at the following offsets.
+    pub clearance_min: usize,
+    /// `obstacle_<name>` (m) and `obstacle_<name>_link` (1-based) per obstacle.
+    pub obstacles: usize,
+    /// Number of obstacles.
+    pub n_obstacles: usize,
+}
+
+/// Offsets of the safety filter's columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct FilterColumns {
+    /// `u_applied1..`: the filtered input (rad/s²), one a joint.
+    pub u_applied: usize,
+    /// `filter_du`: ‖u_applied − u*‖ (rad/s²).
+    pub change: usize,
+    /// `filter_active_rows`: the rows active at the optimum.
+    pub active_rows: usize,
+    /// `filter_slack_contact`, `filter_slack_limit`, `filter_slack_torque`: the largest slack of
+    /// each class ([`FilterColumns::SLACKS`] columns).
+    pub slack: usize,
+}
+
+impl FilterColumns {
+    /// The slack columns, one a class of rows.
+    pub const SLACKS: usize = 3;
+
+    const NAMES: [&str; 2 + Self::SLACKS] = [
+        "filter_du",
+        "filter_active_rows",
+        "filter_slack_contact",
+        "filter_slack_limit",
+        "filter_slack_torque",
+    ];
+
+    /// The group added to `h`, for `n` joints.
+    pub(super) fn add(h: &mut Header, n: usize) -> Self {
+        let u_applied = h.numbered("u_applied", n);
+        let at = h.named(Self::NAMES);
+        Self {
+            u_applied,
+            change: at,
+            active_rows: at + 1,
+            slack: at + 2,
+        }
+    }
+}
+
+/// Offsets of the base's pose columns: `base_x, base_y, base_z`, `quat_w..quat_z`, `roll, pitch,
+/// yaw`, in that order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BaseColumns {
+    /// `base_x, base_y, base_z`: the position in the world (m).
+    pub position: usize,
+    /// `quat_w, quat_x, quat_y, quat_z`: the attitude, normalised.
+    pub quaternion: usize,
+    /// `roll, pitch, yaw` (ZYX, rad).
+    pub rpy: usize,
+}
+
+impl BaseColumns {
+    /// The group's columns.
+    pub const LEN: usize = 10;
+
+    pub(super) const NAMES: [&str; Self::LEN] = [
+        "base_x", "base_y", "base_z", "quat_w", "quat_x", "quat_y", "quat_z", "roll", "pitch",
+        "yaw",
+    ];
+
+    /// The group added to `h`.
+    pub(super) fn add(h: &mut Header) -> Self {
+        Self::at(h.named(Self::NAMES))
+    }
+
+    /// The group starting at column `first`.
+    pub(super) fn at(first: usize) -> Self {
+        Self {
+            position: first,
+            quaternion: first + 3,
+            rpy: first + 7,
+        }
+    }
+}
+
+/// Offsets of station-keeping's columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StationColumns {
+    /// `base_drift`: ‖p − p_h‖ (m).
+    pub drift: usize,
+    /// `base_attitude_error`: the angle of `Q_h⁻¹ Q` (rad).
+    pub attitude: usize,
+}
+
+impl StationColumns {
+    /// The group added to `h`.
+    pub(super) fn add(h: &mut Header) -> Self {
+        let at = h.named(["base_drift", "base_attitude_error"]);
+        Self {
+            drift: at,
+            attitude: at + 1,
+        }
+    }
+}
+
+/// Offsets of the tip task's columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TipColumns {
+    /// `tip_target_x, tip_target_y, tip_target_z`: the target now (world, m).
+    pub target: usize,
+    /// `tip_error`: ‖tip − target‖ (m), the tip at the measured joints and base pose.
+    pub error: usize,
+    /// `tip_goal_error`: ‖tip − goal‖ (m), the goal the last waypoint.
+    pub goal_error: usize,
+}
+
+impl TipColumns {
+    const NAMES: [&str; 5] = [
+        "tip_target_x",
+        "tip_target_y",
+        "tip_target_z",
+        "tip_error",
+        "tip_goal_error",
+    ];
+
+    /// The group added to `h`.
+    pub(super) fn add(h: &mut Header) -> Self {
+        let at = h.named(Self::NAMES);
+        Self {
+            target: at,
+            error: at + 3,
+            goal_error: at + 4,
+        }
+    }
+}
+
+impl Derived {
+    /// `clearance_<i>_<j>` of collision pair `k` (in the order of the weights' pairs).
+    pub fn pair(&self, k: usize) -> usize {
+        debug_assert!(k < self.n_pairs, "pair {k} of {}", self.n_pairs);
+        self.pairs + k
+    }
+
+    /// `obstacle_<name>` of obstacle `o`: its least clearance over the links (m).
+    pub fn obstacle(&self, o: usize) -> usize {
+        debug_assert!(o < self.n_obstacles, "obstacle {o} of {}", self.n_obstacles);
+        self.obstacles + 2 * o
+    }
+
+    /// `obstacle_<name>_link` of obstacle `o`: the link nearest it (1-based, stored as a number).
+    pub fn obstacle_link(&self, o: usize) -> usize {
+        self.obstacle(o) + 1
+    }
+}
+
+/// Offsets of the scalar columns after `clearance_min`.
+pub mod scalar {
+    /// `xi_clearance_min`.
+    pub const XI_CLEARANCE_MIN: usize = 1;
+    /// `hji1`.
+    pub const HJI1: usize = 2;
+    /// `hji2`.
+    pub const HJI2: usize = 3;
+    /// `hji1_printed`.
+    pub const HJI1_PRINTED: usize = 4;
+    /// `hji2_printed`.
+    pub const HJI2_PRINTED: usize = 5;
+    /// `v1`.
+    pub const V1: usize = 6;
+    /// `v2`.
+    pub const V2: usize = 7;
+    /// `h1_sq`.
+    pub const H1_SQ: usize = 8;
+    /// Names, from `clearance_min` on.
+    pub const NAMES: [&str; 9] = [
+        "clearance_min",
+        "xi_clearance_min",
+        "hji1",
+        "hji2",
+        "hji1_printed",
+        "hji2_printed",
+        "v1",
+        "v2",
+        "h1_sq",
+    ];
+}
+
+/// A header built group by group: each group's offset in it.
+pub(super) struct Header(pub(super) Vec<String>);
+
+impl Header {
+    /// `prefix1 … prefix{count}`.
+    pub(super) fn numbered(&mut self, prefix: &str, count: usize) -> usize {
+        let at = self.0.len();
+        self.0.extend((1..=count).map(|i| format!("{prefix}{i}")));
+        at
+    }
+
+    /// The given names.
+    pub(super) fn named<S: Into<String>>(&mut self, names: impl IntoIterator<Item = S>) -> usize {
+        let at = self.0.len();
+        self.0.extend(names.into_iter().map(Into::into));
+        at
+    }
+}
