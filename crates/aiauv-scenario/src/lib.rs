@@ -18,6 +18,7 @@ mod error;
 mod filter;
 mod goal;
 mod hardware;
+#[doc(hidden)]
 pub mod locate;
 mod mpc;
 mod perception;

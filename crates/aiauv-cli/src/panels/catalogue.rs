@@ -25,7 +25,7 @@ pub fn catalogue(tr: &Trajectory, q_d: &[f64], marks: &Marks) -> Vec<Panel> {
     panels
 }
 
-pub(super) fn errors(tr: &Trajectory, q_d: &[f64]) -> Panel {
+fn errors(tr: &Trajectory, q_d: &[f64]) -> Panel {
     let c = &tr.layout;
     let series = (0..c.n)
         .map(|i| {
@@ -47,7 +47,7 @@ pub(super) fn errors(tr: &Trajectory, q_d: &[f64]) -> Panel {
     p
 }
 
-pub(super) fn angles(tr: &Trajectory, marks: &Marks) -> Panel {
+fn angles(tr: &Trajectory, marks: &Marks) -> Panel {
     let c = &tr.layout;
     let series = (0..c.n)
         .map(|i| curve(format!("q{}", i + 1), tr.series(c.q + i), i))
@@ -64,7 +64,7 @@ pub(super) fn angles(tr: &Trajectory, marks: &Marks) -> Panel {
 }
 
 /// The virtual inputs (and the filter's applied input, dashed) and the joint torques.
-pub(super) fn inputs(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
+fn inputs(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
     let (c, n) = (&tr.layout, tr.layout.n);
     let Some(d) = c.derived else {
         return Vec::new();
@@ -103,7 +103,7 @@ pub(super) fn inputs(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
     out
 }
 
-pub(super) fn attitude(tr: &Trajectory) -> Option<Panel> {
+fn attitude(tr: &Trajectory) -> Option<Panel> {
     tr.layout.base?;
     let series = ["roll", "pitch", "yaw"]
         .iter()
@@ -118,7 +118,7 @@ pub(super) fn attitude(tr: &Trajectory) -> Option<Panel> {
     ))
 }
 
-pub(super) fn clearances(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
+fn clearances(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
     let c = tr.layout.derived?;
     let names = tr.columns();
     let mut series: Vec<Curve> = (0..c.n_pairs)
@@ -157,7 +157,7 @@ pub(super) fn clearances(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
     Some(p)
 }
 
-pub(super) fn inequalities(tr: &Trajectory) -> Option<Panel> {
+fn inequalities(tr: &Trajectory) -> Option<Panel> {
     tr.layout.derived?;
     let col = |s: &str| tr.column(s).unwrap_or_default();
     let (h1, h2, h1p, h2p) = (
@@ -194,7 +194,7 @@ pub(super) fn inequalities(tr: &Trajectory) -> Option<Panel> {
     Some(p)
 }
 
-pub(super) fn thrusters(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
+fn thrusters(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
     let c = &tr.layout;
     let j = c.thrust?;
     let series = (0..c.n_thrust)
@@ -214,7 +214,7 @@ pub(super) fn thrusters(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
 }
 
 /// The safety filter's change of the input and its active rows.
-pub(super) fn filter(tr: &Trajectory) -> Vec<Panel> {
+fn filter(tr: &Trajectory) -> Vec<Panel> {
     let Some(fc) = tr.layout.filter else {
         return Vec::new();
     };
@@ -235,7 +235,7 @@ pub(super) fn filter(tr: &Trajectory) -> Vec<Panel> {
 }
 
 /// Station-keeping's base drift and the tip task's error, when the run has them.
-pub(super) fn intervention(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
+fn intervention(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
     let c = &tr.layout;
     let mut out = Vec::new();
     if let Some(sc) = c.station {

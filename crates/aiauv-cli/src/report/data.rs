@@ -245,7 +245,10 @@ impl ReportData {
                 idx.iter()
                     .map(|&i| {
                         let r = tr.row(i);
-                        let (p, q) = (&r[b.position..b.position + 3], &r[b.quaternion..]);
+                        let (p, q) = (
+                            &r[b.position..b.position + 3],
+                            &r[b.quaternion..b.quaternion + 4],
+                        );
                         [p[0], p[1], p[2], q[0], q[1], q[2], q[3]].map(|v| r6(v).unwrap_or(0.0))
                     })
                     .collect()

@@ -7,7 +7,7 @@ use crate::qp::QpError;
 
 impl ThrustAllocator {
     /// `B̃ = B_b W^-½` entry `(r, k)`.
-    pub(super) fn bt(&self, bb: &[f64], r: usize, k: usize) -> f64 {
+    fn bt(&self, bb: &[f64], r: usize, k: usize) -> f64 {
         bb[r * self.thrusters() + k] / self.weight[k].sqrt()
     }
 
@@ -22,7 +22,7 @@ impl ThrustAllocator {
 
     /// The Householder QR of `B̃ᵀ` (m × 6) into `a` (R in its top rows) with `Q` accumulated
     /// in `q`; `false` when `B̃` is rank deficient.
-    pub(super) fn householder_qr(&mut self, bb: &[f64]) -> bool {
+    fn householder_qr(&mut self, bb: &[f64]) -> bool {
         let m = self.thrusters();
         for i in 0..m {
             for j in 0..6 {
@@ -65,11 +65,7 @@ impl ThrustAllocator {
     }
 
     /// (A) by the null space of `B̃`; `false` when it is infeasible.
-    pub(super) fn exact_program(
-        &mut self,
-        bb: &[f64],
-        tau: &[f64; 6],
-    ) -> Result<bool, ControlError> {
+    fn exact_program(&mut self, bb: &[f64], tau: &[f64; 6]) -> Result<bool, ControlError> {
         let m = self.thrusters();
         if m < 6 {
             return Ok(false);
@@ -131,7 +127,7 @@ impl ThrustAllocator {
     }
 
     /// (B) in `y = Lᵀ f̃`.
-    pub(super) fn least_squares(&mut self, bb: &[f64], tau: &[f64; 6]) -> Result<(), ControlError> {
+    fn least_squares(&mut self, bb: &[f64], tau: &[f64; 6]) -> Result<(), ControlError> {
         let m = self.thrusters();
         // L Lᵀ = B̃ᵀB̃ + ε I (lower, in place).
         for i in 0..m {
@@ -189,7 +185,7 @@ impl ThrustAllocator {
     }
 
     /// The solver meets its rows to rounding; the limits are then made exact.
-    pub(super) fn clip(&mut self) {
+    fn clip(&mut self) {
         for (f, max) in self.force.iter_mut().zip(&self.max_force) {
             *f = f.clamp(-max, *max);
         }

@@ -28,7 +28,7 @@ pub struct MpcConfig {
     pub torque_limit: Option<Vec<f64>>,
 }
 
-pub(super) fn bad(field: &'static str, value: f64, valid: &'static str) -> ControlError {
+fn bad(field: &'static str, value: f64, valid: &'static str) -> ControlError {
     ControlError::BadSetting {
         field,
         value,

@@ -79,14 +79,14 @@ impl DenseQp {
     }
 
     /// Whether slot `slot` of a guess is among the `excluded` (a bit set of the first 64).
-    pub(super) fn excluded(&self, slot: usize, excluded: usize) -> bool {
+    fn excluded(&self, slot: usize, excluded: usize) -> bool {
         slot < 64 && excluded & (1 << slot) != 0
     }
 
     /// Makes row `p` active as an equality: the full step onto it along the direction that keeps
     /// the active rows, whatever its sign (the multipliers of the equality-constrained program
     /// follow). A row dependent on the active ones (no such direction) is left out.
-    pub(super) fn force(&mut self, gp: &[f64], bp: f64, p: usize) {
+    fn force(&mut self, gp: &[f64], bp: f64, p: usize) {
         self.iterations += 1;
         self.work += 1;
         self.directions(gp);
@@ -109,7 +109,7 @@ impl DenseQp {
 
     /// Stationarity of the last solution, `H z − f − Gᵀλ = 0`, to rounding relative to the size
     /// of its terms, with `λ ≥ 0`.
-    pub(super) fn stationary(&self, h: &[f64], f: &[f64], g: &[f64]) -> bool {
+    fn stationary(&self, h: &[f64], f: &[f64], g: &[f64]) -> bool {
         let n = self.n;
         for i in 0..n {
             let (mut s, mut size) = (

@@ -97,7 +97,7 @@ impl Estimate {
 }
 
 /// The largest eigenvalue of a symmetric 3×3 (clamped at 0 against round-off).
-pub(super) fn lambda_max(m: &Matrix3<f64>) -> f64 {
+fn lambda_max(m: &Matrix3<f64>) -> f64 {
     let s = m.symmetric_eigenvalues();
     s.max().max(0.0)
 }

@@ -126,7 +126,7 @@ pub(super) fn filter(
 }
 
 /// The thrusters as the filter's inputs (`filter.thrusters`): a vehicle with thrusters needed.
-pub(super) fn filter_thrusters(
+fn filter_thrusters(
     s: &Scenario,
     f: &crate::spec::FilterSpec,
     plant: &super::PlantChoice,
@@ -156,7 +156,7 @@ pub(super) fn filter_thrusters(
 }
 
 /// The joint-limit rows' α (the contact rows' where not given), under `filter.max_alpha`.
-pub(super) fn filter_limit_alpha(f: &crate::spec::FilterSpec, p: &mut Problems) -> [f64; 2] {
+fn filter_limit_alpha(f: &crate::spec::FilterSpec, p: &mut Problems) -> [f64; 2] {
     let limit_alpha = f.limit_alpha.unwrap_or(f.alpha);
     for (k, a) in limit_alpha.iter().enumerate() {
         p.positive(&format!("filter.limit_alpha[{k}]"), *a);
@@ -175,7 +175,7 @@ pub(super) fn filter_limit_alpha(f: &crate::spec::FilterSpec, p: &mut Problems) 
 }
 
 /// The model error the rows hold for (`filter.uncertainty`).
-pub(super) fn filter_uncertainty(
+fn filter_uncertainty(
     f: &crate::spec::FilterSpec,
     plant: &super::PlantChoice,
     p: &mut Problems,
@@ -204,11 +204,7 @@ pub(super) fn filter_uncertainty(
 }
 
 /// The braking rows' fraction (within the torque limits) and the QP's iteration budget.
-pub(super) fn check_filter_budgets(
-    f: &crate::spec::FilterSpec,
-    torque_limits: bool,
-    p: &mut Problems,
-) {
+fn check_filter_budgets(f: &crate::spec::FilterSpec, torque_limits: bool, p: &mut Problems) {
     if let Some(beta) = f.braking {
         if !(beta > 0.0 && beta <= 1.0) {
             p.push(

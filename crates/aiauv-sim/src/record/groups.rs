@@ -78,7 +78,7 @@ impl BaseColumns {
     /// The group's columns.
     pub const LEN: usize = 10;
 
-    pub(super) const NAMES: [&str; Self::LEN] = [
+    const NAMES: [&str; Self::LEN] = [
         "base_x", "base_y", "base_z", "quat_w", "quat_x", "quat_y", "quat_z", "roll", "pitch",
         "yaw",
     ];

@@ -1,6 +1,6 @@
-//! The trajectory's columns as a layout built once: an offset per quantity ([`Columns`]), the
-//! columns a sample evaluates the closed loop for ([`Derived`]) and the names, made from the
-//! layout and checked unique.
+//! The trajectory's layout, built once: an offset per group ([`Columns`]; the groups with
+//! sub-columns are the types of `groups.rs`), the names made group by group and checked unique,
+//! and the layout of `columns = "state"`.
 
 use super::groups::{
     BaseColumns, Derived, FilterColumns, Header, StationColumns, TipColumns, scalar,

@@ -1,6 +1,6 @@
-//! The trajectory's columns as a layout built once ([`Columns`]), and the recorder that fills
-//! one row per output sample. Values are found by field (an offset), never by a name string;
-//! the names are derived from the layout and checked unique.
+//! The trajectory: its layout (`layout.rs`, [`Columns`]) with its typed groups (`groups.rs`),
+//! the recorder that fills one row per output sample ([`Recorder`]), and the scene columns
+//! (`scene.rs`). Values are found by field (an offset), never by a name string.
 
 use aiauv_control::{BarrierWeights, Controller, MarginValues, Reference};
 use aiauv_model::ChainPose;

@@ -7,7 +7,7 @@ use crate::{Prepared, Simulated};
 use std::collections::BTreeMap;
 
 /// Per pair: smallest clearance; overall: the smallest, its pair and time.
-pub(super) fn pair_clearances(
+fn pair_clearances(
     tr: &Trajectory,
     prep: &Prepared,
 ) -> (BTreeMap<String, f64>, (f64, String, f64)) {
@@ -36,10 +36,7 @@ pub(super) fn pair_clearances(
 }
 
 /// Per obstacle: closest approach, when, which link.
-pub(super) fn obstacle_clearances(
-    tr: &Trajectory,
-    prep: &Prepared,
-) -> BTreeMap<String, ObstacleClearance> {
+fn obstacle_clearances(tr: &Trajectory, prep: &Prepared) -> BTreeMap<String, ObstacleClearance> {
     let t = tr.series(0);
     let mut out = BTreeMap::new();
     for (o, ob) in prep.world.obstacles().iter().enumerate() {
@@ -71,7 +68,7 @@ pub(super) fn obstacle_clearances(
 
 /// The contact that stopped the run, if one did: its time, its clearance (≤ 0) and, for a
 /// pair of links, the pair's name; an obstacle's closest approach is set to it.
-pub(super) fn contact_clearance(
+fn contact_clearance(
     prep: &Prepared,
     out: &Simulated,
     obstacles: &mut BTreeMap<String, ObstacleClearance>,
@@ -104,7 +101,7 @@ pub(super) fn contact_clearance(
 }
 
 /// The summary's key of a collision pair: `1-9` for links 1 and 9.
-pub(super) fn pair_key(p: &aiauv_model::LinkPair) -> String {
+fn pair_key(p: &aiauv_model::LinkPair) -> String {
     format!("{}-{}", p.i + 1, p.j + 1)
 }
 

@@ -6,7 +6,7 @@ use crate::qp::QpError;
 
 impl Program {
     /// Gives row `k` a slot when it may relax and one is free.
-    pub(super) fn give(&mut self, k: usize, class: &[u8]) {
+    fn give(&mut self, k: usize, class: &[u8]) {
         if class[k] != HARD && self.slot[k] == NONE && self.slot_rows.len() < POOL {
             self.slot[k] = self.slot_rows.len();
             self.slot_rows.push(k);
