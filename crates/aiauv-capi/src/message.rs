@@ -3,6 +3,7 @@
 
 use crate::AiauvStatus;
 use aiauv_control::ControlError;
+use aiauv_model::geometry::ShapeKind;
 use std::cell::RefCell;
 use std::ffi::c_char;
 use std::fmt::{self, Write};
@@ -39,6 +40,8 @@ pub(crate) enum Failure {
         why: &'static str,
         value: f64,
     },
+    /// A measured obstacle of a kind no shape has.
+    UnknownShape { index: usize, kind: u32 },
     /// An option out of range.
     Invalid {
         what: &'static str,
@@ -72,7 +75,7 @@ impl Failure {
             Self::Null(_) => AiauvStatus::NullArgument,
             Self::WrongLength { .. } => AiauvStatus::WrongLength,
             Self::NonFinite { .. } => AiauvStatus::NonFinite,
-            Self::BadObstacle { .. } => AiauvStatus::BadMeasurement,
+            Self::BadObstacle { .. } | Self::UnknownShape { .. } => AiauvStatus::BadMeasurement,
             Self::Invalid { .. } => AiauvStatus::InvalidArgument,
             Self::Scenario(_) => AiauvStatus::Scenario,
             Self::Search(_) => AiauvStatus::Search,
@@ -111,6 +114,14 @@ impl fmt::Display for Failure {
             ),
             Self::BadObstacle { index, why, value } => {
                 write!(f, "the measured obstacles[{index}] {why} (got {value})")
+            }
+            Self::UnknownShape { index, kind } => {
+                write!(f, "the measured obstacles[{index}] has an unknown kind (")?;
+                for (i, k) in ShapeKind::ALL.iter().enumerate() {
+                    let sep = if i == 0 { "" } else { ", " };
+                    write!(f, "{sep}{} {}", k.code(), k.name())?;
+                }
+                write!(f, " are valid) (got {kind})")
             }
             Self::Invalid { what, value, valid } => {
                 write!(f, "{what} = {value} is invalid: {valid}")

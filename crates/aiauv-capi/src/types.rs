@@ -3,7 +3,7 @@
 
 use crate::message::Failure;
 use aiauv_control::ObstacleState;
-use aiauv_model::geometry::Shape;
+use aiauv_model::geometry::{Shape, ShapeKind, ShapeParams};
 use nalgebra::Vector3;
 
 /// [`AiauvObstacleState::kind`]: a ball of `radius` about `a`.
@@ -172,49 +172,23 @@ pub(crate) fn obstacle(k: usize, o: &AiauvObstacleState) -> Result<ObstacleState
             });
         }
     }
-    let radius = || {
-        if o.radius.is_finite() && o.radius >= 0.0 {
-            Ok(o.radius)
-        } else {
-            Err(Failure::BadObstacle {
-                index: k,
-                why: "has a radius that is not a finite number ≥ 0",
-                value: o.radius,
-            })
-        }
+    let Some(kind) = ShapeKind::from_code(o.kind) else {
+        return Err(Failure::UnknownShape {
+            index: k,
+            kind: o.kind,
+        });
     };
-    let shape = match o.kind {
-        AIAUV_SHAPE_SPHERE => Shape::Sphere {
-            centre: v3(o.a),
-            radius: radius()?,
-        },
-        AIAUV_SHAPE_CAPSULE => Shape::Capsule {
-            a: v3(o.a),
-            b: v3(o.b),
-            radius: radius()?,
-        },
-        AIAUV_SHAPE_HALF_SPACE => {
-            let nrm = v3(o.b).norm();
-            if !(nrm > 1e-12) {
-                return Err(Failure::BadObstacle {
-                    index: k,
-                    why: "is a half-space whose normal b has norm ≈ 0",
-                    value: nrm,
-                });
-            }
-            Shape::HalfSpace {
-                point: v3(o.a),
-                normal: v3(o.b) / nrm,
-            }
-        }
-        kind => {
-            return Err(Failure::BadObstacle {
-                index: k,
-                why: "has an unknown kind (0 sphere, 1 capsule, 2 half-space are valid)",
-                value: f64::from(kind),
-            });
-        }
+    let params = ShapeParams {
+        kind,
+        a: v3(o.a),
+        b: v3(o.b),
+        radius: o.radius,
     };
+    let shape = Shape::from_params(&params).map_err(|bad| Failure::BadObstacle {
+        index: k,
+        why: bad.why,
+        value: bad.value,
+    })?;
     Ok(ObstacleState {
         shape,
         velocity: v3(o.velocity),
@@ -226,16 +200,45 @@ pub(crate) fn obstacle(k: usize, o: &AiauvObstacleState) -> Result<ObstacleState
 /// The C obstacle of the controller's.
 pub(crate) fn obstacle_c(o: &ObstacleState) -> AiauvObstacleState {
     let a = |v: &Vector3<f64>| [v.x, v.y, v.z];
-    let (kind, pa, pb, radius) = match o.shape {
-        Shape::Sphere { centre, radius } => (AIAUV_SHAPE_SPHERE, a(&centre), [0.0; 3], radius),
-        Shape::Capsule { a: p, b, radius } => (AIAUV_SHAPE_CAPSULE, a(&p), a(&b), radius),
-        Shape::HalfSpace { point, normal } => (AIAUV_SHAPE_HALF_SPACE, a(&point), a(&normal), 0.0),
-    };
+    let p = o.shape.params();
     AiauvObstacleState {
-        kind,
-        a: pa,
-        b: pb,
-        radius,
+        kind: p.kind.code(),
+        a: a(&p.a),
+        b: a(&p.b),
+        radius: p.radius,
         velocity: a(&o.velocity),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The header's constants are literals (cbindgen writes no `const fn` call): each is its
+    /// kind's code.
+    #[test]
+    fn the_shape_constants_are_the_kinds_codes() {
+        assert_eq!(AIAUV_SHAPE_SPHERE, ShapeKind::Sphere.code());
+        assert_eq!(AIAUV_SHAPE_CAPSULE, ShapeKind::Capsule.code());
+        assert_eq!(AIAUV_SHAPE_HALF_SPACE, ShapeKind::HalfSpace.code());
+    }
+
+    #[test]
+    fn an_unknown_kind_is_refused_naming_every_kind_and_a_capsule_comes_back() {
+        let mut bad = AiauvObstacleState {
+            kind: ShapeKind::ALL.len() as u32,
+            ..Default::default()
+        };
+        let e = obstacle(2, &bad).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the measured obstacles[2] has an unknown kind (0 sphere, 1 capsule, 2 half-space are valid) (got 3)"
+        );
+        bad.kind = AIAUV_SHAPE_CAPSULE;
+        bad.a = [1.0, 2.0, 3.0];
+        bad.b = [4.0, 5.0, 6.0];
+        bad.radius = 0.5;
+        let back = obstacle_c(&obstacle(0, &bad).unwrap());
+        assert_eq!(back, bad);
     }
 }

@@ -40,7 +40,7 @@
 //! In the rigid limit MuJoCo's `M(q)` equals ours once its free-joint velocity (linear in the
 //! world frame, angular in the body frame) is mapped to ours (both in the body frame).
 
-use crate::geometry::{Motion, Shape};
+use crate::geometry::Motion;
 use crate::urdf::{ExportOptions, cylinder_inertia};
 use crate::{Hydro, JointAxis, Link, LinkShape, Vehicle};
 use nalgebra::{Matrix3, Vector3};
@@ -308,35 +308,13 @@ fn obstacle(s: &mut String, o: &crate::geometry::Obstacle) {
     let name = xml_escape(&o.name);
     let style = "contype=\"2\" conaffinity=\"1\" rgba=\"0.8 0.5 0.2 0.5\"";
     let shape = o.at(0.0);
-    let (origin, geom) = match shape {
-        Shape::Sphere { centre, radius } => (centre, format!("type=\"sphere\" size=\"{radius}\"")),
-        Shape::Capsule { a, b, radius } => (
-            a,
-            format!(
-                "type=\"capsule\" size=\"{radius}\" fromto=\"0 0 0 {}\"",
-                v3(&(b - a))
-            ),
-        ),
-        Shape::HalfSpace { point, normal } => (
-            point,
-            format!("type=\"plane\" size=\"0 0 1\" zaxis=\"{}\"", v3(&normal)),
-        ),
-    };
+    let origin = shape.reference_point();
     if matches!(o.motion, Motion::Static) {
-        let place = match shape {
-            // MuJoCo takes `fromto` or `pos`, not both: the capsule's ends in the world.
-            Shape::Capsule { a, b, radius } => {
-                format!(
-                    "type=\"capsule\" size=\"{radius}\" fromto=\"{} {}\"",
-                    v3(&a),
-                    v3(&b)
-                )
-            }
-            _ => format!("pos=\"{}\" {geom}", v3(&origin)),
-        };
+        let place = shape.mjcf_geom(true);
         let _ = writeln!(s, "    <geom name=\"obstacle_{name}\" {place} {style}/>");
         return;
     }
+    let geom = shape.mjcf_geom(false);
     let motion = match &o.motion {
         Motion::Static => String::new(),
         Motion::ConstantVelocity(v) => format!("moves at {} m/s", v3(v)),

@@ -1,6 +1,9 @@
 //! Obstacle distances against brute-force sampling of the shapes.
 
-use aiauv_model::geometry::{Motion, Obstacle, Shape, closest_between_segments, link_contact};
+use aiauv_model::geometry::{
+    Motion, Obstacle, Shape, ShapeKind, ShapeParams, Turning, closest_between_segments,
+    link_contact,
+};
 use nalgebra::Vector3;
 use proptest::prelude::*;
 
@@ -207,4 +210,152 @@ proptest! {
             prop_assert!((m.offset(t1) - p1).norm() <= 1e-15);
         }
     }
+}
+
+/// A link segment and one shape of each kind about it.
+fn shapes_near(c: &[f64], rr: f64) -> [Shape; 3] {
+    [
+        Shape::Sphere {
+            centre: v3(c[6], c[7], c[8]) * 2.0,
+            radius: rr,
+        },
+        Shape::Capsule {
+            a: v3(c[6], c[7], c[8]) * 2.0,
+            b: v3(c[9], c[10], c[11]) * 2.0,
+            radius: rr,
+        },
+        Shape::HalfSpace {
+            point: v3(0.0, 0.0, c[6] - 1.5),
+            normal: v3(c[9], c[10], 1.5).normalize(),
+        },
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// What the filter's curvature term reads of each shape ([`Shape::turning`]): a half-space's
+    /// normal is fixed; otherwise `d` is the distance between the two cores (against a sampling
+    /// of both), `s` places the link's closest point (its distance to the core is `d`), and a
+    /// capsule's free axis is its own axis exactly when its closest point is inside it.
+    #[test]
+    fn turning_reads_the_cores(c in proptest::collection::vec(-1.0f64..1.0, 12), r in 0.01f64..0.2, rr in 0.01f64..0.3) {
+        let (a, b) = (v3(c[0], c[1], c[2]), v3(c[3], c[4], c[5]));
+        let link = sample_segment(&a, &b, 1000);
+        for shape in shapes_near(&c, rr) {
+            let contact = shape.contact(&a, &b, r);
+            let turning = shape.turning(&a, &b, r, &contact);
+            let core: Vec<Vector3<f64>> = match shape {
+                Shape::HalfSpace { .. } => {
+                    prop_assert_eq!(turning, Turning::Fixed);
+                    continue;
+                }
+                Shape::Sphere { centre, .. } => vec![centre],
+                Shape::Capsule { a: c0, b: c1, .. } => sample_segment(&c0, &c1, 1000),
+            };
+            let Turning::About { d, s, free } = turning else {
+                return Err(TestCaseError::fail(format!("{shape:?} has a fixed normal")));
+            };
+            let brute = link.iter().flat_map(|p| core.iter().map(move |q| (p - q).norm())).fold(f64::INFINITY, f64::min);
+            // Each closest point is within half a spacing of a sample of its segment.
+            let spacing = 0.5 * ((b - a).norm() + (core[0] - core[core.len() - 1]).norm()) / 1000.0;
+            prop_assert!(d <= brute + 1e-12 && brute - d <= spacing, "d = {d}, sampled {brute}");
+            let p = a + (b - a) * s;
+            let from_p = core.iter().map(|q| (p - q).norm()).fold(f64::INFINITY, f64::min);
+            prop_assert!((from_p - d).abs() <= spacing + 1e-12, "the point at s is {from_p} from the core, d = {d}");
+            if let Shape::Capsule { a: c0, b: c1, .. } = shape {
+                let (_, t) = closest_between_segments(&a, &b, &c0, &c1);
+                prop_assert_eq!(free, (t > 0.0 && t < 1.0).then(|| c0 - c1));
+                prop_assert!(shape.slides());
+            } else {
+                prop_assert_eq!(free, None);
+                prop_assert!(!shape.slides());
+            }
+        }
+    }
+
+    /// A rigid motion of the shape and the link together keeps their clearance
+    /// ([`Shape::moved`]), and the shape's own dimensions: measured to ~1e-15, held to 1e-12.
+    #[test]
+    fn a_rigid_motion_keeps_every_clearance(
+        c in proptest::collection::vec(-1.0f64..1.0, 12),
+        axis in vec3(1.0),
+        angle in -3.0..3.0f64,
+        shift in vec3(5.0),
+        r in 0.01f64..0.2,
+    ) {
+        let rot = nalgebra::Rotation3::new(axis * angle);
+        let map = |x: Vector3<f64>| rot * x + shift;
+        let (a, b) = (v3(c[0], c[1], c[2]), v3(c[3], c[4], c[5]));
+        for shape in shapes_near(&c, 0.1) {
+            let moved = shape.moved(map, |n| rot * n);
+            prop_assert_eq!(moved.kind(), shape.kind());
+            prop_assert_eq!(moved.radius(), shape.radius());
+            prop_assert!((moved.axis() - rot * shape.axis()).norm() <= 1e-12);
+            prop_assert!((moved.reference_point() - map(shape.reference_point())).norm() <= 1e-12);
+            let before = shape.contact(&a, &b, r).clearance;
+            let after = moved.contact(&map(a), &map(b), r).clearance;
+            prop_assert!((before - after).abs() <= 1e-12, "{before} then {after}");
+        }
+    }
+
+    /// A tracked estimate moves the shape's centre to it and grows its radius
+    /// ([`Shape::recentred`]), keeping a capsule's axis; a half-space has no centre.
+    #[test]
+    fn recentring_moves_the_centre_and_grows_the_radius(
+        c in proptest::collection::vec(-1.0f64..1.0, 12),
+        to in vec3(3.0),
+        grow in 0.0..0.5f64,
+    ) {
+        for shape in shapes_near(&c, 0.1) {
+            let seen = shape.recentred(to, grow);
+            match shape.centre() {
+                None => prop_assert_eq!(seen, shape),
+                Some(_) => {
+                    prop_assert!((seen.centre().unwrap() - to).norm() <= 1e-14);
+                    prop_assert_eq!(seen.radius(), shape.radius() + grow);
+                    prop_assert!((seen.axis() - shape.axis()).norm() <= 1e-14);
+                }
+            }
+        }
+    }
+
+    /// The C ABI's layout gives each shape back ([`Shape::params`], [`Shape::from_params`]): a
+    /// half-space's normal, already unit, to a rounding (1e-15).
+    #[test]
+    fn the_c_layout_gives_every_shape_back(c in proptest::collection::vec(-1.0f64..1.0, 12)) {
+        for shape in shapes_near(&c, 0.1) {
+            let p = shape.params();
+            prop_assert_eq!(p.kind, shape.kind());
+            prop_assert_eq!(ShapeKind::from_code(p.kind.code()), Some(shape.kind()));
+            let back = Shape::from_params(&p).unwrap();
+            prop_assert_eq!(back.reference_point(), shape.reference_point());
+            prop_assert_eq!(back.radius(), shape.radius());
+            prop_assert!((back.axis() - shape.axis()).norm() <= 1e-15);
+            prop_assert_eq!(back.kind(), shape.kind());
+        }
+    }
+}
+
+#[test]
+fn bad_c_layouts_are_refused_with_the_value() {
+    let p = |kind, b: Vector3<f64>, radius| ShapeParams {
+        kind,
+        a: Vector3::zeros(),
+        b,
+        radius,
+    };
+    for (params, value) in [
+        (p(ShapeKind::Sphere, Vector3::zeros(), -0.1), -0.1),
+        (
+            p(ShapeKind::Capsule, Vector3::x(), f64::INFINITY),
+            f64::INFINITY,
+        ),
+        (p(ShapeKind::HalfSpace, Vector3::z() * 1e-13, 0.0), 1e-13),
+    ] {
+        let bad = Shape::from_params(&params).unwrap_err();
+        assert_eq!(bad.value, value, "{params:?}: {}", bad.why);
+    }
+    // A half-space's radius is unused: any value is accepted.
+    assert!(Shape::from_params(&p(ShapeKind::HalfSpace, Vector3::z(), f64::NAN)).is_ok());
 }

@@ -53,7 +53,7 @@ pub use simulation::{
 pub use station::{AllocationSpec, StationSpec};
 pub use task::TipSpec;
 pub use vehicle::{PlantModel, PlantSpec, ThrusterSpec, VehicleSpec};
-pub use world::{MotionSpec, ObstacleSpec, ShapeSpec};
+pub use world::{MotionSpec, ObstacleSpec, ShapeField, ShapeSpec};
 
 /// A scalar for every joint, or one value per joint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

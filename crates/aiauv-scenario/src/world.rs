@@ -1,5 +1,7 @@
 //! Obstacles in scenario files: shapes in the world frame and their motion.
 
+use aiauv_model::geometry::Shape;
+use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 /// An obstacle: `[[obstacles]]` with a name, a shape and a motion.
@@ -54,6 +56,73 @@ pub enum ShapeSpec {
         /// Outward normal (normalised on reading).
         normal: [f64; 3],
     },
+}
+
+/// One dimension of a shape, as a scenario's check reads it ([`ShapeSpec::fields`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShapeField {
+    /// A radius (m): a number > 0.
+    Radius(f64),
+    /// A point (m).
+    Point([f64; 3]),
+    /// A direction: a non-zero vector, normalised on reading.
+    Direction([f64; 3]),
+}
+
+impl ShapeSpec {
+    /// Every dimension of the shape with its field's name (`radius`, `centre`, `a`, `normal`),
+    /// in the order of the file: what [`ShapeSpec::shape`] reads, for a check to hold each to its
+    /// kind's bounds without knowing the shape.
+    ///
+    /// ```
+    /// use aiauv_scenario::{ShapeField, ShapeSpec};
+    /// let ball = ShapeSpec::Sphere { centre: [1.0, 0.0, 0.0], radius: 0.2 };
+    /// assert_eq!(
+    ///     ball.fields(),
+    ///     [("radius", ShapeField::Radius(0.2)), ("centre", ShapeField::Point([1.0, 0.0, 0.0]))]
+    /// );
+    /// ```
+    pub fn fields(&self) -> Vec<(&'static str, ShapeField)> {
+        match *self {
+            ShapeSpec::Sphere { centre, radius } => vec![
+                ("radius", ShapeField::Radius(radius)),
+                ("centre", ShapeField::Point(centre)),
+            ],
+            ShapeSpec::Capsule { a, b, radius } => vec![
+                ("radius", ShapeField::Radius(radius)),
+                ("a", ShapeField::Point(a)),
+                ("b", ShapeField::Point(b)),
+            ],
+            ShapeSpec::HalfSpace { point, normal } => vec![
+                ("point", ShapeField::Point(point)),
+                ("normal", ShapeField::Direction(normal)),
+            ],
+        }
+    }
+
+    /// The model's shape (a half-space's normal normalised). The fields are not checked: a
+    /// scenario's preparation holds them to their bounds first ([`ShapeSpec::fields`]).
+    pub fn shape(&self) -> Shape {
+        let v = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
+        match self {
+            ShapeSpec::Sphere { centre, radius } => Shape::Sphere {
+                centre: v(centre),
+                radius: *radius,
+            },
+            ShapeSpec::Capsule { a, b, radius } => Shape::Capsule {
+                a: v(a),
+                b: v(b),
+                radius: *radius,
+            },
+            ShapeSpec::HalfSpace { point, normal } => {
+                let n = v(normal);
+                Shape::HalfSpace {
+                    point: v(point),
+                    normal: n / n.norm(),
+                }
+            }
+        }
+    }
 }
 
 /// Obstacle motion: a translation of the shape over time.

@@ -49,9 +49,9 @@ pub use aiauv_scenario::{BESIDE_PIPE, BUILTIN, BUILTINS, CASE2_PACE, TIP_DISTANC
 pub use aiauv_scenario::{
     BarrierSpec, ControllerSpec, DisturbanceMode, FIELDS, FieldDoc, FilterSpec, GoalSpec,
     IntegratorKind, LinkShapeSpec, MotionSpec, MpcSpec, ObserverSpec, ObstacleSpec, PerJoint,
-    PlantModel, PlantSpec, PotentialSpec, ScalarOrMatrix, Scenario, ShapeSpec, SimulationSpec,
-    ThrusterSpec, TrajectorySpec, UncertaintySpec, VehicleSpec, WeightSpec, XiSpec, commented,
-    field_doc, reference_markdown,
+    PlantModel, PlantSpec, PotentialSpec, ScalarOrMatrix, Scenario, ShapeField, ShapeSpec,
+    SimulationSpec, ThrusterSpec, TrajectorySpec, UncertaintySpec, VehicleSpec, WeightSpec, XiSpec,
+    commented, field_doc, reference_markdown,
 };
 pub use aiauv_scenario::{
     OCEAN_CONTROLLER_RATE, WorldPreset, ocean_current, ocean_hardware, ocean_perception,

@@ -448,7 +448,7 @@
     }
     for (const mesh of obstacleMeshes) {
       const o = mesh.userData.obstacle;
-      if (o.kind !== "halfspace") box.expandByPoint(v.fromArray(o.positions[0]));
+      if (o.kind !== "half-space") box.expandByPoint(v.fromArray(o.positions[0]));
     }
     const centre = box.getCenter(new THREE.Vector3());
     const size = Math.max(0.5, box.getSize(new THREE.Vector3()).length());
@@ -459,7 +459,7 @@
     // Half-spaces: centred under the vehicle.
     for (const mesh of obstacleMeshes) {
       const o = mesh.userData.obstacle;
-      if (o.kind !== "halfspace") continue;
+      if (o.kind !== "half-space") continue;
       const n = new THREE.Vector3().fromArray(o.axis).normalize();
       const p = new THREE.Vector3().fromArray(o.positions[0]);
       const d = centre.clone().sub(p).dot(n);
@@ -481,7 +481,7 @@
       }
       for (const mesh of obstacleMeshes) {
         const o = mesh.userData.obstacle;
-        if (o.kind === "halfspace") continue;
+        if (o.kind === "half-space") continue;
         const ps = o.positions;
         if (!o.moving || ps.length < N) { mesh.position.fromArray(ps[0]); continue; }
         mesh.position.set(...ps[lo].map((x, k) => x + a * (ps[hi][k] - x)));

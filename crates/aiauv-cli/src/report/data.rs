@@ -7,7 +7,7 @@ mod summary;
 
 use super::decimate;
 use aiauv_model::LinkShape;
-use aiauv_model::geometry::{Motion, Shape};
+use aiauv_model::geometry::Motion;
 use aiauv_sim::{Prepared, Scenario, SimError, Trajectory};
 pub use contact::figure_marks;
 use contact::{contact, nearest_sample};
@@ -296,39 +296,24 @@ fn obstacle_data(prep: &Prepared, t: &[f64]) -> Vec<ObstacleData> {
         .obstacles()
         .iter()
         .map(|o| {
-            let (kind, radius, axis) = match o.shape {
-                Shape::Sphere { radius, .. } => ("sphere", radius, [0.0; 3]),
-                Shape::Capsule { a, b, radius } => ("capsule", radius, v3(&(b - a))),
-                Shape::HalfSpace { normal, .. } => ("halfspace", 0.0, v3(&normal)),
-            };
             let moving = o.motion != Motion::Static;
             let positions = if moving {
                 t.iter()
-                    .map(|&ti| rounded3(reference_point(&o.at(ti))))
+                    .map(|&ti| rounded3(v3(&o.at(ti).reference_point())))
                     .collect()
             } else {
-                vec![reference_point(&o.shape)]
+                vec![v3(&o.shape.reference_point())]
             };
             ObstacleData {
                 name: o.name.clone(),
-                kind,
-                radius,
-                axis,
+                kind: o.shape.kind().name(),
+                radius: o.shape.radius(),
+                axis: v3(&o.shape.axis()),
                 positions,
                 moving,
             }
         })
         .collect()
-}
-
-/// The point an obstacle is placed by: the centre of a sphere, the end `a` of a capsule, the point
-/// of a half-space.
-fn reference_point(shape: &Shape) -> [f64; 3] {
-    match shape {
-        Shape::Sphere { centre, .. } => v3(centre),
-        Shape::Capsule { a, .. } => v3(a),
-        Shape::HalfSpace { point, .. } => v3(point),
-    }
 }
 
 /// The case figure's panels (one catalogue) at the kept samples, the clearances followed by their

@@ -4,7 +4,7 @@
 use super::{Mpc, MpcInput};
 use crate::BarrierWeights;
 use crate::qp::QpError;
-use aiauv_model::geometry::{Shape, link_contact};
+use aiauv_model::geometry::link_contact;
 use nalgebra::{Rotation3, Vector3};
 
 impl Mpc {
@@ -34,21 +34,7 @@ impl Mpc {
                 .copied()
                 .unwrap_or_else(Vector3::zeros);
             let moved = vo * t;
-            self.shapes[o] = match *s {
-                Shape::Sphere { centre, radius } => Shape::Sphere {
-                    centre: map(centre + moved),
-                    radius,
-                },
-                Shape::Capsule { a, b, radius } => Shape::Capsule {
-                    a: map(a + moved),
-                    b: map(b + moved),
-                    radius,
-                },
-                Shape::HalfSpace { point, normal } => Shape::HalfSpace {
-                    point: map(point + moved),
-                    normal: (m * normal).normalize(),
-                },
-            };
+            self.shapes[o] = s.moved(|x| map(x + moved), |n| (m * n).normalize());
         }
     }
 

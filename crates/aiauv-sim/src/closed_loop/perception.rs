@@ -34,7 +34,6 @@
 use super::sensors::{standard_normal, unit};
 use aiauv_control::tracker::{Inflation, Tracker, TrackerConfig};
 use aiauv_control::{ControlError, ObstacleState};
-use aiauv_model::geometry::Shape;
 use nalgebra::Vector3;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -124,16 +123,6 @@ impl Clone for Perception {
             stats: self.stats,
             primed: self.primed,
         }
-    }
-}
-
-/// What the sonar detects of an obstacle: its centre; a half-space (the seabed, a wall) has none
-/// and is not tracked.
-fn centre(s: &Shape) -> Option<Vector3<f64>> {
-    match s {
-        Shape::Sphere { centre, .. } => Some(*centre),
-        Shape::Capsule { a, b, .. } => Some((a + b) * 0.5),
-        Shape::HalfSpace { .. } => None,
     }
 }
 
@@ -243,7 +232,9 @@ impl Perception {
         self.next_tick = super::ticks::advance(self.next_tick, self.cfg.period, t);
         let sigma = self.cfg.position_noise;
         for (id, o) in truth.iter().enumerate() {
-            let Some(c) = centre(&o.shape) else { continue };
+            // What the sonar detects of an obstacle is its centre; a half-space (the seabed, a
+            // wall) has none and is not tracked.
+            let Some(c) = o.shape.centre() else { continue };
             let lost = unit(&mut self.rng) < self.cfg.dropout;
             let n = [
                 standard_normal(&mut self.rng),
@@ -290,10 +281,12 @@ impl Perception {
         seen: &mut [ObstacleState],
     ) {
         for (id, (o, s)) in truth.iter().zip(seen.iter_mut()).enumerate() {
-            let Some(c) = centre(&o.shape) else {
+            // What the sonar detects of an obstacle is its centre; a half-space (the seabed, a
+            // wall) has none and is not tracked.
+            if o.shape.centre().is_none() {
                 *s = *o;
                 continue;
-            };
+            }
             let (p, v, grow, dv) = match self.tracker.predict(id, t) {
                 Ok(e) => {
                     let inf = e.inflation(
@@ -324,21 +317,9 @@ impl Perception {
                     0.0,
                 ),
             };
-            let d = p - c;
             s.velocity = v;
             s.velocity_error = dv;
-            s.shape = match o.shape {
-                Shape::Sphere { radius, .. } => Shape::Sphere {
-                    centre: p,
-                    radius: radius + grow,
-                },
-                Shape::Capsule { a, b, radius } => Shape::Capsule {
-                    a: a + d,
-                    b: b + d,
-                    radius: radius + grow,
-                },
-                other => other,
-            };
+            s.shape = o.shape.recentred(p, grow);
         }
     }
 }

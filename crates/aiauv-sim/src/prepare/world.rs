@@ -1,7 +1,7 @@
 //! The obstacles of a scenario, and the admissibility of a configuration.
 
 use super::problems::{Bound, Problems, num};
-use crate::spec::{MotionSpec, Scenario, ShapeSpec};
+use crate::spec::{MotionSpec, Scenario, ShapeField, ShapeSpec};
 use aiauv_control::BarrierWeights;
 use aiauv_model::geometry::{Motion, Obstacle, Shape};
 use aiauv_model::{LinkShape, ObstacleBarrier, Vehicle, WorldContext};
@@ -20,47 +20,27 @@ fn point(field: String, v: &[f64; 3], unit: &str, p: &mut Problems) {
     p.all_in(&field, v, Bound::AbsUpTo(MAX_WORLD), unit);
 }
 
-/// The shape of obstacle `f` (a field prefix for messages), checked.
+/// The shape of obstacle `f` (a field prefix for messages), each of its dimensions checked: a
+/// radius in (0, [`MAX_WORLD`]], a point within ±[`MAX_WORLD`], a direction non-zero.
 fn shape(spec: &ShapeSpec, f: &str, p: &mut Problems) -> Shape {
-    let radius = |r: f64, p: &mut Problems| {
-        if let Some(why) = Bound::PositiveUpTo(MAX_WORLD).refuses(r, " m") {
-            p.push(format!("{f}.shape.radius"), format!("= {} m {why}", num(r)));
-        }
-    };
-    match spec {
-        ShapeSpec::Sphere { centre, radius: r } => {
-            radius(*r, p);
-            point(format!("{f}.shape.centre"), centre, "m", p);
-            let radius = r;
-            Shape::Sphere {
-                centre: v3(centre),
-                radius: *radius,
+    for (name, value) in spec.fields() {
+        let field = format!("{f}.shape.{name}");
+        match value {
+            ShapeField::Radius(r) => {
+                if let Some(why) = Bound::PositiveUpTo(MAX_WORLD).refuses(r, " m") {
+                    p.push(field, format!("= {} m {why}", num(r)));
+                }
             }
-        }
-        ShapeSpec::Capsule { a, b, radius: r } => {
-            radius(*r, p);
-            point(format!("{f}.shape.a"), a, "m", p);
-            point(format!("{f}.shape.b"), b, "m", p);
-            let radius = r;
-            Shape::Capsule {
-                a: v3(a),
-                b: v3(b),
-                radius: *radius,
-            }
-        }
-        ShapeSpec::HalfSpace { point: at, normal } => {
-            point(format!("{f}.shape.point"), at, "m", p);
-            let point = at;
-            let n = v3(normal);
-            if !(n.norm() > 0.0 && n.norm().is_finite()) {
-                p.push(format!("{f}.shape.normal"), "must be a non-zero vector");
-            }
-            Shape::HalfSpace {
-                point: v3(point),
-                normal: n / n.norm(),
+            ShapeField::Point(v) => point(field, &v, "m", p),
+            ShapeField::Direction(v) => {
+                let n = v3(&v).norm();
+                if !(n > 0.0 && n.is_finite()) {
+                    p.push(field, "must be a non-zero vector");
+                }
             }
         }
     }
+    spec.shape()
 }
 
 /// The motion of obstacle `f`, checked.

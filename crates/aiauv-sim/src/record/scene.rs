@@ -3,7 +3,6 @@
 use super::Trajectory;
 use aiauv_model::Chain;
 use aiauv_model::dynamics::quat_to_matrix;
-use aiauv_model::geometry::Shape;
 use nalgebra::{Matrix3, Vector3};
 
 impl Trajectory {
@@ -53,11 +52,7 @@ impl Trajectory {
             let tip = pose.origins[last] + pose.rotations[last].column(0) * chain.lengths()[last];
             values.extend_from_slice(w(tip).as_slice());
             for o in world.obstacles() {
-                let v = match o.at(row[0]) {
-                    Shape::Sphere { centre, .. } => centre,
-                    Shape::Capsule { a, .. } => a,
-                    Shape::HalfSpace { point, .. } => point,
-                };
+                let v = o.at(row[0]).reference_point();
                 values.extend_from_slice(v.as_slice());
             }
             debug_assert_eq!(values.len(), (k + 1) * new);

@@ -3,7 +3,7 @@
 //! scene obstacle's static geometry.
 
 use super::{Stream, arr};
-use aiauv_model::geometry::{Motion, Obstacle, Shape};
+use aiauv_model::geometry::{Motion, Obstacle};
 use aiauv_sim::{MotionSpec, ObstacleSpec, ShapeSpec};
 use nalgebra::Vector3;
 
@@ -61,25 +61,9 @@ pub(super) fn crossing(
 
 /// The model's obstacle of a static shape spec (the specs the families draw are valid).
 pub(super) fn static_obstacle(shape: &ShapeSpec) -> Obstacle {
-    let v = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
-    let shape = match shape {
-        ShapeSpec::Sphere { centre, radius } => Shape::Sphere {
-            centre: v(centre),
-            radius: *radius,
-        },
-        ShapeSpec::Capsule { a, b, radius } => Shape::Capsule {
-            a: v(a),
-            b: v(b),
-            radius: *radius,
-        },
-        ShapeSpec::HalfSpace { point, normal } => Shape::HalfSpace {
-            point: v(point),
-            normal: v(normal).normalize(),
-        },
-    };
     Obstacle {
         name: "probe".into(),
-        shape,
+        shape: shape.shape(),
         motion: Motion::Static,
     }
 }

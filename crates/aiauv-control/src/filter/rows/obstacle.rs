@@ -5,7 +5,7 @@ use super::sliding::{sliding, sliding_gradient};
 use super::{RowGeometry, cross, interior};
 use crate::BarrierWeights;
 use crate::filter::{BaseMotion, FilterState};
-use aiauv_model::geometry::{Shape, link_contact};
+use aiauv_model::geometry::{Turning, link_contact};
 use nalgebra::Vector3;
 
 /// The row of obstacle `o` against link `link`: `j_q` into `jq`. With `p_b` the link's closest
@@ -49,29 +49,16 @@ pub(in crate::filter) fn obstacle_row(
             t
         }
     };
-    let turning = match *shape {
-        Shape::HalfSpace { .. } => 0.0,
-        Shape::Sphere { radius, centre } => {
-            let d = (contact.clearance + r + radius).max(1e-12);
-            let s = aiauv_model::geometry::closest_on_segment(&centre, &ca, &cb);
-            turning_of(d, &[link_axis(w, st, base, link, s), None])
-        }
-        Shape::Capsule {
-            radius,
-            a: c0,
-            b: c1,
-        } => {
-            let d = (contact.clearance + r + radius).max(1e-12);
-            let (s, t) = aiauv_model::geometry::closest_between_segments(&ca, &cb, &c0, &c1);
-            // The obstacle translates: its axis keeps its direction.
-            turning_of(
-                d,
-                &[
-                    link_axis(w, st, base, link, s),
-                    interior(t).then(|| (c0 - c1, Vector3::zeros())),
-                ],
-            )
-        }
+    let turning = match shape.turning(&ca, &cb, r, &contact) {
+        Turning::Fixed => 0.0,
+        // The obstacle translates: its axis keeps its direction.
+        Turning::About { d, s, free } => turning_of(
+            d,
+            &[
+                link_axis(w, st, base, link, s),
+                free.map(|axis| (axis, Vector3::zeros())),
+            ],
+        ),
     };
     let bias_b = cross(&om, &v)
         + cross(&om, &cross(&om, &p_b))

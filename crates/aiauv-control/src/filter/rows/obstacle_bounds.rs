@@ -4,7 +4,7 @@
 use super::{cross, interior};
 use crate::BarrierWeights;
 use crate::filter::{BaseMotion, FilterState};
-use aiauv_model::geometry::{Shape, link_contact};
+use aiauv_model::geometry::{Turning, link_contact};
 use nalgebra::{Matrix3, Vector3};
 
 /// What the distance screen keeps of an (obstacle, link) row: its exact `h`, lower bounds of `ḣ`
@@ -117,11 +117,9 @@ pub(in crate::filter) fn obstacle_screen(
     {
         return None;
     }
-    let centre = match *shape {
-        Shape::Sphere { centre, .. } => Some(centre),
-        Shape::HalfSpace { .. } => None,
-        Shape::Capsule { .. } => return None,
-    };
+    if shape.slides() {
+        return None;
+    }
     let (ca, cb, r) = w.obstacles.link_core(&w.chain, st.pose, ctx, link);
     let contact = link_contact(&ca, &cb, r, shape);
     let (r_w, nrm) = (ctx.base_r, contact.normal);
@@ -146,20 +144,16 @@ pub(in crate::filter) fn obstacle_screen(
         nrm,
     };
     let (hdot, held, speed) = held_terms(st, base, &rates.sums[link], o, &point, exact);
-    let slide = match (centre, shape) {
-        (Some(centre), Shape::Sphere { radius, .. }) => {
-            let d = (contact.clearance + r + *radius).max(1e-12);
-            let s = aiauv_model::geometry::closest_on_segment(&centre, &ca, &cb);
-            if interior(s) && w.obstacles.shape == aiauv_model::LinkShape::Capsule {
-                let e = r_w * (st.pose.rotations[link].column(0) * w.chain.lengths()[link]);
-                let pg = e - nrm * nrm.dot(&e);
-                let spin = om.norm() + ql;
-                let g = speed * e.norm() / d + spin * e.norm();
-                let hh = pg.norm_squared() / d;
-                if hh > 0.0 { g * g / hh } else { f64::INFINITY }
-            } else {
-                0.0
-            }
+    let slide = match shape.turning(&ca, &cb, r, &contact) {
+        Turning::About { d, s, free: None }
+            if interior(s) && w.obstacles.shape == aiauv_model::LinkShape::Capsule =>
+        {
+            let e = r_w * (st.pose.rotations[link].column(0) * w.chain.lengths()[link]);
+            let pg = e - nrm * nrm.dot(&e);
+            let spin = om.norm() + ql;
+            let g = speed * e.norm() / d + spin * e.norm();
+            let hh = pg.norm_squared() / d;
+            if hh > 0.0 { g * g / hh } else { f64::INFINITY }
         }
         _ => 0.0,
     };

@@ -4,6 +4,10 @@
 //! link axis, radius `r`). Obstacles are spheres, capsules (pipes, beams) and half-spaces (seabed,
 //! walls), static or moving along a prescribed path.
 
+mod shape;
+
+pub use shape::{BadShape, Shape, ShapeKind, ShapeParams, Turning};
+
 use nalgebra::Vector3;
 
 /// Closest point to `p` on the segment `a`–`b`, as the parameter `t ∈ [0, 1]`.
@@ -56,34 +60,6 @@ pub fn closest_between_segments(
     (s, t)
 }
 
-/// A shape in the world at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Shape {
-    /// Ball of radius `radius` about `centre`.
-    Sphere {
-        /// Centre (m).
-        centre: Vector3<f64>,
-        /// Radius (m).
-        radius: f64,
-    },
-    /// Points within `radius` of the segment `a`–`b`.
-    Capsule {
-        /// One end of the axis (m).
-        a: Vector3<f64>,
-        /// The other end (m).
-        b: Vector3<f64>,
-        /// Radius (m).
-        radius: f64,
-    },
-    /// The solid `{x : normal · (x - point) ≤ 0}`; `normal` (unit) points out of the solid.
-    HalfSpace {
-        /// A point on the boundary plane (m).
-        point: Vector3<f64>,
-        /// Unit outward normal.
-        normal: Vector3<f64>,
-    },
-}
-
 /// The result of a distance query: the clearance between the surfaces (negative when they
 /// overlap), the closest point on the first shape's core, and the unit direction along which the
 /// clearance grows fastest when that point moves (from the obstacle towards the link).
@@ -97,51 +73,11 @@ pub struct Contact {
     pub normal: Vector3<f64>,
 }
 
-fn unit_or(v: Vector3<f64>, fallback: Vector3<f64>) -> (f64, Vector3<f64>) {
-    let n = v.norm();
-    if n > 1e-15 { (n, v / n) } else { (n, fallback) }
-}
-
 /// Clearance between a link core (the segment `a`–`b`, a single point when `a == b`) of radius
-/// `r` and an obstacle shape. Only the link's closest point carries the gradient (the obstacle
-/// does not move with the joints).
+/// `r` and an obstacle shape ([`Shape::contact`]). Only the link's closest point carries the
+/// gradient (the obstacle does not move with the joints).
 pub fn link_contact(a: &Vector3<f64>, b: &Vector3<f64>, r: f64, obstacle: &Shape) -> Contact {
-    match *obstacle {
-        Shape::Sphere { centre, radius } => {
-            let t = closest_on_segment(&centre, a, b);
-            let p = a + (b - a) * t;
-            let (d, n) = unit_or(p - centre, Vector3::z());
-            Contact {
-                clearance: d - r - radius,
-                point: p,
-                normal: n,
-            }
-        }
-        Shape::Capsule {
-            a: c0,
-            b: c1,
-            radius,
-        } => {
-            let (s, t) = closest_between_segments(a, b, &c0, &c1);
-            let p = a + (b - a) * s;
-            let q = c0 + (c1 - c0) * t;
-            let (d, n) = unit_or(p - q, Vector3::z());
-            Contact {
-                clearance: d - r - radius,
-                point: p,
-                normal: n,
-            }
-        }
-        Shape::HalfSpace { point, normal } => {
-            let (da, db) = (normal.dot(&(a - point)), normal.dot(&(b - point)));
-            let p = if da <= db { *a } else { *b };
-            Contact {
-                clearance: da.min(db) - r,
-                point: p,
-                normal,
-            }
-        }
-    }
+    obstacle.contact(a, b, r)
 }
 
 /// How an obstacle moves: its shape at `t` is the reference shape translated by `offset(t)`.
@@ -242,20 +178,6 @@ impl Obstacle {
     /// The shape at time `t`.
     pub fn at(&self, t: f64) -> Shape {
         let o = self.motion.offset(t);
-        match self.shape {
-            Shape::Sphere { centre, radius } => Shape::Sphere {
-                centre: centre + o,
-                radius,
-            },
-            Shape::Capsule { a, b, radius } => Shape::Capsule {
-                a: a + o,
-                b: b + o,
-                radius,
-            },
-            Shape::HalfSpace { point, normal } => Shape::HalfSpace {
-                point: point + o,
-                normal,
-            },
-        }
+        self.shape.moved(|x| x + o, |n| n)
     }
 }
