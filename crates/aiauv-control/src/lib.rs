@@ -52,7 +52,7 @@ pub use controller::{
     XiIntegrator,
 };
 pub use error::ControlError;
-pub use filter::{FilterConfig, FilterReport, SafetyFilter};
+pub use filter::{FilterConfig, FilterReport, SLACK_CLASSES, SafetyFilter};
 pub use margins::{Located, MarginEvent, MarginId, MarginLayout, MarginName, MarginValues};
 pub use mpc::{Mpc, MpcConfig};
 pub use potential::{PotentialConfig, PotentialField};

@@ -42,7 +42,7 @@ pub struct FilterSpec {
     /// Exact-penalty weights of a row's slack by class: contacts, joint limits, torques (the
     /// last only with `hard_torque = false`).
     #[serde(default = "default_slack_weights")]
-    pub slack_weights: [f64; 3],
+    pub slack_weights: [f64; aiauv_control::SLACK_CLASSES],
     /// The thrusters as inputs of the filter too: their forces may leave `plant.thrust`, within
     /// each thruster's `max_force`, where the joints alone cannot keep a row (AIAUV).
     #[serde(default)]
@@ -116,7 +116,7 @@ fn default_filter_clearance() -> f64 {
     FilterConfig::DEFAULT_CLEARANCE
 }
 
-fn default_slack_weights() -> [f64; 3] {
+fn default_slack_weights() -> [f64; aiauv_control::SLACK_CLASSES] {
     FilterConfig::DEFAULT_SLACK_WEIGHTS
 }
 

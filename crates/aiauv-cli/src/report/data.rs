@@ -245,10 +245,7 @@ impl ReportData {
                 idx.iter()
                     .map(|&i| {
                         let r = tr.row(i);
-                        let (p, q) = (
-                            &r[b.position..b.position + 3],
-                            &r[b.quaternion..b.quaternion + 4],
-                        );
+                        let (p, q) = (b.position_in(r), b.quaternion_in(r));
                         [p[0], p[1], p[2], q[0], q[1], q[2], q[3]].map(|v| r6(v).unwrap_or(0.0))
                     })
                     .collect()

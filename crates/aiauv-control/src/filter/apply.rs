@@ -194,7 +194,7 @@ impl SafetyFilter {
     ///
     /// With rows deferred only the hard program is solved: `false` when it would relax rows
     /// (the caller builds every row and solves again; which rows get slacks depends on all).
-    fn solve_live(&mut self, rho: &[f64; 3]) -> Result<bool, QpError> {
+    fn solve_live(&mut self, rho: &[f64; super::SLACK_CLASSES]) -> Result<bool, QpError> {
         let nin = self.n + self.m;
         self.live.clear();
         for k in 0..self.rows {

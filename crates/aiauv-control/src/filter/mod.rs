@@ -99,6 +99,10 @@ pub use robust::Uncertainty;
 use crate::margins::MarginId;
 use program::Program;
 
+/// The classes of slack, each with its exact-penalty weight and a shared fall-back slack, in
+/// order of priority: contacts, joint limits, torques (soft torques only).
+pub const SLACK_CLASSES: usize = 3;
+
 /// Settings of the safety filter.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FilterConfig {
@@ -132,7 +136,7 @@ pub struct FilterConfig {
     pub braking: Option<f64>,
     /// Exact-penalty weights `ρ` of a row's slack, by class: contacts, joint limits, torques
     /// (each larger than the multipliers its rows need, and ordered by priority).
-    pub slack_weights: [f64; 3],
+    pub slack_weights: [f64; SLACK_CLASSES],
     /// The thrusters as inputs of the filter too, if given: their forces may depart from the
     /// nominal ones, within their limits, where the joints alone cannot keep a row.
     pub thrusters: Option<ThrusterInputs>,
@@ -170,7 +174,7 @@ impl FilterConfig {
     /// The default clearance `d_safe` (m).
     pub const DEFAULT_CLEARANCE: f64 = 0.02;
     /// The default slack weights `ρ` by class: contacts, joint limits, torques.
-    pub const DEFAULT_SLACK_WEIGHTS: [f64; 3] = [1e6, 1e4, 1e2];
+    pub const DEFAULT_SLACK_WEIGHTS: [f64; SLACK_CLASSES] = [1e6, 1e4, 1e2];
     /// Whether the torque limits are hard rows by default.
     pub const DEFAULT_HARD_TORQUE: bool = true;
 
@@ -233,7 +237,7 @@ pub struct FilterReport {
     pub change: f64,
     /// The largest slack of each class (contacts, limits, torques): how far its rows were
     /// relaxed.
-    pub slack: [f64; 3],
+    pub slack: [f64; SLACK_CLASSES],
     /// `‖δ‖` (N): how far the thrusters depart from their nominal forces.
     pub thrust_change: f64,
     /// Rows relaxed (a slack > 0).

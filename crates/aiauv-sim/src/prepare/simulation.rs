@@ -123,7 +123,7 @@ fn check_run(s: &Scenario, p: &mut Problems) {
         );
     }
     if let Some(r) = sim.controller_rate {
-        if !(r > 0.0 && r.is_finite() && r <= 1e6) {
+        if !(r > 0.0 && r.is_finite() && r <= super::perception::MAX_RATE) {
             p.push(
                 "simulation.controller_rate",
                 format!("= {r} Hz must be a finite rate in (0, 1e6] Hz"),

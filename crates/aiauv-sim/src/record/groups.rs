@@ -2,6 +2,9 @@
 //! reader asks the group (`filter.change`, `base.quaternion`, `derived.obstacle(o)`) instead of
 //! counting from its first column.
 
+use aiauv_model::dynamics::quat_to_matrix;
+use nalgebra::{Matrix3, Vector3};
+
 /// Offsets of the columns a sample evaluates the closed loop for: the controller's command and
 /// the disturbance at the sample, the clearances and the certificate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -39,7 +42,7 @@ pub struct FilterColumns {
 
 impl FilterColumns {
     /// The slack columns, one a class of rows.
-    pub const SLACKS: usize = 3;
+    pub const SLACKS: usize = aiauv_control::SLACK_CLASSES;
 
     const NAMES: [&str; 2 + Self::SLACKS] = [
         "filter_du",
@@ -95,6 +98,28 @@ impl BaseColumns {
             quaternion: first + 3,
             rpy: first + 7,
         }
+    }
+
+    /// The base's position (m) in a trajectory row.
+    pub fn position_in<'a>(&self, row: &'a [f64]) -> &'a [f64; 3] {
+        row[self.position..self.position + 3]
+            .try_into()
+            .expect("three columns")
+    }
+
+    /// The base's attitude quaternion (scalar first) in a trajectory row.
+    pub fn quaternion_in<'a>(&self, row: &'a [f64]) -> &'a [f64; 4] {
+        row[self.quaternion..self.quaternion + 4]
+            .try_into()
+            .expect("four columns")
+    }
+
+    /// The base's pose in a trajectory row: its position and its rotation matrix.
+    pub fn pose_in(&self, row: &[f64]) -> (Vector3<f64>, Matrix3<f64>) {
+        (
+            Vector3::from(*self.position_in(row)),
+            quat_to_matrix(self.quaternion_in(row)),
+        )
     }
 }
 
@@ -216,5 +241,27 @@ impl Header {
         let at = self.0.len();
         self.0.extend(names.into_iter().map(Into::into));
         at
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The base's pose read out of a row: the position as written, and the attitude of the unit
+    /// quaternion of a 90° turn about z (`(cos 45°, 0, 0, sin 45°)`) as that turn's matrix.
+    #[test]
+    fn the_base_pose_is_read_from_its_own_columns() {
+        let b = BaseColumns::at(2);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let row = [
+            9.0, 9.0, 1.0, -2.0, 3.0, h, 0.0, 0.0, h, 0.0, 0.0, 1.5708, 9.0,
+        ];
+        assert_eq!(b.position_in(&row), &[1.0, -2.0, 3.0]);
+        assert_eq!(b.quaternion_in(&row), &[h, 0.0, 0.0, h]);
+        let (p, r) = b.pose_in(&row);
+        assert_eq!(p, Vector3::new(1.0, -2.0, 3.0));
+        let turn = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        assert!((r - turn).abs().max() < 1e-15, "{r}");
     }
 }

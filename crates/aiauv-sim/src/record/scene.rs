@@ -2,7 +2,6 @@
 
 use super::Trajectory;
 use aiauv_model::Chain;
-use aiauv_model::dynamics::quat_to_matrix;
 use nalgebra::{Matrix3, Vector3};
 
 impl Trajectory {
@@ -38,10 +37,7 @@ impl Trajectory {
             values.extend_from_slice(row);
             chain.pose_into(&row[self.layout.q..self.layout.q + n], &mut pose);
             let (p, r) = match self.layout.base {
-                Some(b) => (
-                    Vector3::new(row[b.position], row[b.position + 1], row[b.position + 2]),
-                    quat_to_matrix(&row[b.quaternion..b.quaternion + 4]),
-                ),
+                Some(b) => b.pose_in(row),
                 None => (Vector3::zeros(), Matrix3::identity()),
             };
             let w = |v: Vector3<f64>| p + r * v;

@@ -107,15 +107,15 @@ pub fn run_base_drift(tr: &Trajectory) -> Option<(f64, f64)> {
         return None;
     }
     let r0 = tr.row(0);
-    let (p, q) = (b.position, b.quaternion);
-    let (p0, q0) = (&r0[p..p + 3], &r0[q..q + 4]);
+    let (p0, q0) = (b.position_in(r0), b.quaternion_in(r0));
     let n0 = aiauv_model::quaternion::norm(q0);
     let (mut dp, mut da) = (0.0_f64, 0.0_f64);
     for i in 0..tr.len() {
         let r = tr.row(i);
-        let d: f64 = (0..3).map(|k| (r[p + k] - p0[k]).powi(2)).sum();
+        let pk = b.position_in(r);
+        let d: f64 = (0..3).map(|k| (pk[k] - p0[k]).powi(2)).sum();
         dp = dp.max(d.sqrt());
-        let qk = &r[q..q + 4];
+        let qk = b.quaternion_in(r);
         let n = aiauv_model::quaternion::norm(qk);
         let dot: f64 = (0..4).map(|k| qk[k] * q0[k]).sum::<f64>() / (n * n0);
         da = da.max(2.0 * dot.abs().min(1.0).acos());

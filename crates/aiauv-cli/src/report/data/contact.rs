@@ -9,13 +9,7 @@ use nalgebra::{Matrix3, Vector3};
 /// Base position and rotation at sample `i` (origin and identity on the double integrator).
 fn base_pose(tr: &Trajectory, i: usize) -> (Vector3<f64>, Matrix3<f64>) {
     match tr.layout.base {
-        Some(b) => {
-            let (r, p) = (tr.row(i), b.position);
-            (
-                Vector3::new(r[p], r[p + 1], r[p + 2]),
-                aiauv_model::dynamics::quat_to_matrix(&r[b.quaternion..b.quaternion + 4]),
-            )
-        }
+        Some(b) => b.pose_in(tr.row(i)),
         None => (Vector3::zeros(), Matrix3::identity()),
     }
 }

@@ -26,7 +26,7 @@ pub const MAX_RELAXED_ITERATIONS: usize = 300;
 /// Re-solves with more per-row slacks before the shared class slacks come in.
 const ATTEMPTS: usize = 2;
 /// Slack classes with a shared fall-back slack (contacts, limits, soft torques).
-pub(super) const CLASSES: usize = 3;
+pub(super) const CLASSES: usize = super::SLACK_CLASSES;
 /// A row that never relaxes.
 pub(super) const HARD: u8 = u8::MAX;
 const NONE: usize = usize::MAX;
