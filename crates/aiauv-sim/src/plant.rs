@@ -1,11 +1,14 @@
 //! The AIAUV plant on its own: free-floating dynamics (37) with base pose, driven by prescribed
-//! joint torques and thruster forces.
+//! joint torques and thruster forces (an [`Actuation`]) instead of a controller.
 //!
-//! State `y = [p (3), Q (4, scalar first), q (n), ζ (6 + n), W]` ([`StateLayout`] with `W`),
-//! `ṗ = R(Q) v`, `Q̇ = ½ Q ⊗ (0, ω)` (with a first-order pull back onto |Q| = 1), `q̇ = ζ_q`,
-//! `ζ̇ = M⁻¹(B τ_thr + [0; τ_q] - Cζ - Dζ - g)`, and `Ẇ = ζᵀ(τ - Dζ - g)`, the power of the
-//! non-inertial forces (for the energy balance).
+//! It is the closed loop's own AIAUV plant ([`crate::SimPlant`]'s right-hand side, evaluated in
+//! two halves so that the inputs can read the dynamics at the state), with one more state: the
+//! work integral `W`. State `y = [p (3), Q (4, scalar first), q (n), ζ (6 + n), W]`
+//! ([`StateLayout`] with `W`), `ṗ = R(Q) v`, `Q̇ = ½ Q ⊗ (0, ω)` (with a first-order pull back
+//! onto |Q| = 1), `q̇ = ζ_q`, `ζ̇ = M⁻¹(B τ_thr + [0; τ_q] - Cζ - Dζ - g)`, and
+//! `Ẇ = ζᵀ(τ - Dζ - g)`, the power of the non-inertial forces (for the energy balance).
 
+use crate::closed_loop::AiauvState;
 use crate::ode::OdeSystem;
 pub use aiauv_model::StateLayout;
 pub use aiauv_model::state::base_kinematics;
@@ -35,35 +38,30 @@ impl Actuation for Passive {
     }
 }
 
-/// The plant as an ODE.
+/// The AIAUV of the closed loop ([`crate::SimPlant`]'s own right-hand side: no second copy of
+/// the plant) driven by an [`Actuation`] instead of a controller's command, with the work
+/// integral `W` as one more state. The thruster forces are saturated at their `max_force` as
+/// in a run; the joint torques are not limited.
 #[derive(Debug, Clone)]
 pub struct Plant<A> {
-    /// The dynamics (workspace included).
-    pub dynamics: Dynamics,
+    aiauv: AiauvState,
     /// The inputs.
     pub actuation: A,
     layout: StateLayout,
     tau_q: Vec<f64>,
     tau_thr: Vec<f64>,
-    b: Vec<f64>,
-    tau: Vec<f64>,
-    quat: [f64; 4],
 }
 
 impl<A: Actuation> Plant<A> {
-    /// A plant for the dynamics and inputs.
+    /// A plant for the dynamics and inputs (still water).
     pub fn new(dynamics: Dynamics, actuation: A) -> Self {
         let n = dynamics.n();
         let m = dynamics.vehicle().thrusters.len();
-        let dof = dynamics.dof();
         Self {
             layout: StateLayout::new(n),
             tau_q: vec![0.0; n],
             tau_thr: vec![0.0; m],
-            b: vec![0.0; dof * m],
-            tau: vec![0.0; dof],
-            quat: [1.0, 0.0, 0.0, 0.0],
-            dynamics,
+            aiauv: AiauvState::new(dynamics, &[], None, None),
             actuation,
         }
     }
@@ -71,6 +69,11 @@ impl<A: Actuation> Plant<A> {
     /// The state layout.
     pub fn layout(&self) -> StateLayout {
         self.layout
+    }
+
+    /// The dynamics, holding the terms of the last evaluation of the right-hand side.
+    pub fn dynamics(&self) -> &Dynamics {
+        self.aiauv.dynamics()
     }
 }
 
@@ -80,35 +83,24 @@ impl<A: Actuation> OdeSystem for Plant<A> {
         self.layout.dim()
     }
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), ModelError> {
-        let n = self.layout.n;
-        let (zi, dof) = (self.layout.zeta(), 6 + n);
-        let qt = &y[StateLayout::QUAT..StateLayout::QUAT + 4];
-        let norm2: f64 = qt.iter().map(|v| v * v).sum();
-        let inv = 1.0 / norm2.sqrt();
-        for k in 0..4 {
-            self.quat[k] = qt[k] * inv;
-        }
+        let (zi, dof) = (self.layout.zeta(), 6 + self.layout.n);
+        self.aiauv.evaluate(y, dy);
+        self.actuation.inputs(
+            t,
+            y,
+            self.aiauv.dynamics(),
+            &mut self.tau_q,
+            &mut self.tau_thr,
+        );
+        self.aiauv.set_thrust(&self.tau_thr);
+        self.aiauv.drive(y, &self.tau_q, dy)?;
+        let (d, tau) = (self.aiauv.dynamics(), self.aiauv.generalised_force());
         let zeta = &y[zi..zi + dof];
-        self.dynamics
-            .evaluate(&self.quat, &y[StateLayout::Q..StateLayout::Q + n], zeta);
-        self.actuation
-            .inputs(t, y, &self.dynamics, &mut self.tau_q, &mut self.tau_thr);
-        let m = self.tau_thr.len();
-        self.dynamics.thruster_matrix(&mut self.b);
-        for r in 0..dof {
-            let mut s = if r >= 6 { self.tau_q[r - 6] } else { 0.0 };
-            for k in 0..m {
-                s += self.b[r * m + k] * self.tau_thr[k];
-            }
-            self.tau[r] = s;
-        }
-        base_kinematics(qt, zeta, &mut dy[..7]);
-        dy[StateLayout::Q..StateLayout::Q + n].copy_from_slice(&zeta[6..]);
         let mut power = 0.0;
         for r in 0..dof {
-            power += zeta[r] * (self.tau[r] - self.dynamics.d_zeta()[r] - self.dynamics.g()[r]);
+            power += zeta[r] * (tau[r] - d.d_zeta()[r] - d.g()[r]);
         }
         dy[self.layout.work()] = power;
-        self.dynamics.forward(&self.tau, &mut dy[zi..zi + dof])
+        Ok(())
     }
 }

@@ -80,18 +80,18 @@ fn vehicle(effects: Effects) -> Vehicle {
 #[test]
 fn energy_balance_along_a_simulation() {
     let d = Dynamics::new(vehicle(Effects::ALL)).unwrap();
+    // The energy is evaluated by a model of its own, apart from the plant's.
+    let mut probe = d.clone();
     let mut plant = Plant::new(d, Wiggle(3.0));
     let l = plant.layout();
     let y0 = l.at_rest(&[0.2, -0.1, 0.5, 0.1, 0.4, -0.2, 0.3, 0.1]);
     let y = integrate(&mut plant, &y0, 6.0, 1e-11, |_, _| {});
-    let ke = |plant: &mut Plant<Wiggle>, y: &[f64]| {
+    let mut ke = |y: &[f64]| {
         let zi = l.zeta();
-        plant
-            .dynamics
-            .evaluate(&y[3..7], &y[7..7 + l.n], &y[zi..zi + 6 + l.n]);
-        plant.dynamics.kinetic_energy(&y[zi..zi + 6 + l.n])
+        probe.evaluate(&y[3..7], &y[7..7 + l.n], &y[zi..zi + 6 + l.n]);
+        probe.kinetic_energy(&y[zi..zi + 6 + l.n])
     };
-    let (e0, e1) = (ke(&mut plant, &y0), ke(&mut plant, &y));
+    let (e0, e1) = (ke(&y0), ke(&y));
     let work = y[l.work()];
     assert!(e1 > 0.1, "the vehicle should be moving: KE = {e1}");
     // Measured: 5.4e-11 relative (the integration tolerance, 1e-11); tolerance 2e-9.
@@ -117,6 +117,7 @@ fn momentum_conserved_free_floating() {
     };
     for moving in [false, true] {
         let d = Dynamics::new(vehicle(fx)).unwrap();
+        let mut probe = d.clone();
         let mut plant = Plant::new(d, Wiggle(4.0));
         let l = plant.layout();
         let mut y0 = l.at_rest(&[0.3; 8]);
@@ -125,22 +126,18 @@ fn momentum_conserved_free_floating() {
                 *v = 0.2 * ((k as f64) * 0.9).cos();
             }
         }
-        let momentum = |plant: &mut Plant<Wiggle>, y: &[f64]| {
+        let mut momentum = |y: &[f64]| {
             let zi = l.zeta();
-            plant
-                .dynamics
-                .evaluate(&y[3..7], &y[7..15], &y[zi..zi + 14]);
-            plant
-                .dynamics
-                .momentum_world(&Vector3::new(y[0], y[1], y[2]), &y[zi..zi + 14])
+            probe.evaluate(&y[3..7], &y[7..15], &y[zi..zi + 14]);
+            probe.momentum_world(&Vector3::new(y[0], y[1], y[2]), &y[zi..zi + 14])
         };
-        let (p0, l0) = momentum(&mut plant, &y0);
+        let (p0, l0) = momentum(&y0);
         let mut worst: f64 = 0.0;
         let mut moved: f64 = 0.0;
         let y = integrate(&mut plant, &y0, 5.0, 1e-11, |s, _| {
             moved = moved.max((s.y()[7] - 0.3).abs());
         });
-        let (p1, l1) = momentum(&mut plant, &y);
+        let (p1, l1) = momentum(&y);
         worst = worst.max((p1 - p0).norm()).max((l1 - l0).norm());
         assert!(moved > 0.1, "joints should move");
         // Measured: 3.1e-9 from rest, 2.3e-10 moving (integration at 1e-11 over 5 s); the

@@ -14,6 +14,7 @@ mod ticks;
 pub use actuators::ActuatorConfig;
 pub use continuous::ContinuousLoop;
 pub use perception::{Perception, PerceptionConfig, PerceptionStats};
+pub(crate) use plant::AiauvState;
 pub use plant::{Clipping, SimPlant};
 pub use sampled::{Hardware, HeldLoop};
 pub use sensors::{SensorConfig, Sensors};

@@ -255,7 +255,7 @@ mod tests {
         let b = BaseColumns::at(2);
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let row = [
-            9.0, 9.0, 1.0, -2.0, 3.0, h, 0.0, 0.0, h, 0.0, 0.0, 1.5708, 9.0,
+            9.0, 9.0, 1.0, -2.0, 3.0, h, 0.0, 0.0, h, 0.0, 0.0, 0.5, 9.0,
         ];
         assert_eq!(b.position_in(&row), &[1.0, -2.0, 3.0]);
         assert_eq!(b.quaternion_in(&row), &[h, 0.0, 0.0, h]);

@@ -50,6 +50,64 @@ pub struct AiauvState {
     current_at: CurrentAt,
 }
 
+impl AiauvState {
+    /// The AIAUV of `dynamics` with the constant thrust `thrust` (none: zero; each within its
+    /// thruster's limit, which `prepare` checks), joint torques saturated at `torque_limit`
+    /// (none: unlimited), in `current` (none: still water).
+    pub(crate) fn new(
+        dynamics: Dynamics,
+        thrust: &[f64],
+        torque_limit: Option<Vec<f64>>,
+        current: Option<Current>,
+    ) -> Self {
+        let vehicle = dynamics.vehicle();
+        let (n, dof, m) = (dynamics.n(), dynamics.dof(), vehicle.thrusters.len());
+        Self {
+            limit: torque_limit.unwrap_or(vec![f64::INFINITY; n]),
+            applied: vec![0.0; n],
+            b: vec![0.0; dof * m],
+            tau: vec![0.0; dof],
+            quat: [1.0, 0.0, 0.0, 0.0],
+            thrust: if thrust.is_empty() {
+                vec![0.0; m]
+            } else {
+                thrust.to_vec()
+            },
+            max_force: vehicle.thrusters.iter().map(|t| t.max_force).collect(),
+            dynamics,
+            torque_excess: 0.0,
+            thrust_excess: 0.0,
+            clipping: Clipping::default(),
+            current,
+            time: 0.0,
+            current_at: CurrentAt::default(),
+        }
+    }
+
+    /// The thruster forces from now on (N), each saturated at its `max_force`; a command of
+    /// the wrong length is ignored.
+    pub(crate) fn set_thrust(&mut self, f: &[f64]) {
+        if f.len() == self.thrust.len() {
+            self.thrust_excess = 0.0;
+            for (k, v) in f.iter().enumerate() {
+                self.thrust[k] = v.clamp(-self.max_force[k], self.max_force[k]);
+                self.thrust_excess = self.thrust_excess.max(excess(*v, self.max_force[k]));
+            }
+        }
+    }
+
+    /// The dynamics and their last evaluation.
+    pub(crate) fn dynamics(&self) -> &Dynamics {
+        &self.dynamics
+    }
+
+    /// The generalised force `τ` (6 + n) the last [`AiauvState::drive`] applied: the thrust
+    /// through the thruster map, plus the saturated joint torques.
+    pub(crate) fn generalised_force(&self) -> &[f64] {
+        &self.tau
+    }
+}
+
 /// The commands the plant clipped (a joint torque or a thruster force asked beyond its limit),
 /// seen at the output samples: a command *on* its bound is not clipped.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -94,31 +152,12 @@ impl SimPlant {
                 thrust,
                 torque_limit,
                 current,
-            } => {
-                let dynamics = Dynamics::new(vehicle.clone())?;
-                // The constant thrust is within each thruster's limit (checked by `prepare`).
-                let (n, dof, m) = (dynamics.n(), dynamics.dof(), vehicle.thrusters.len());
-                Self::Aiauv(Box::new(AiauvState {
-                    limit: torque_limit.clone().unwrap_or(vec![f64::INFINITY; n]),
-                    applied: vec![0.0; n],
-                    b: vec![0.0; dof * m],
-                    tau: vec![0.0; dof],
-                    quat: [1.0, 0.0, 0.0, 0.0],
-                    thrust: if thrust.is_empty() {
-                        vec![0.0; m]
-                    } else {
-                        thrust.clone()
-                    },
-                    max_force: vehicle.thrusters.iter().map(|t| t.max_force).collect(),
-                    dynamics,
-                    torque_excess: 0.0,
-                    thrust_excess: 0.0,
-                    clipping: Clipping::default(),
-                    current: current.clone(),
-                    time: 0.0,
-                    current_at: CurrentAt::default(),
-                }))
-            }
+            } => Self::Aiauv(Box::new(AiauvState::new(
+                Dynamics::new(vehicle.clone())?,
+                thrust,
+                torque_limit.clone(),
+                current.clone(),
+            ))),
         })
     }
 
@@ -246,14 +285,8 @@ impl SimPlant {
     /// Sets the thruster forces (N) from the controller's command, each saturated at its
     /// `max_force` (AIAUV; ignored on the double integrator, and when the lengths differ).
     pub fn set_thrust(&mut self, f: &[f64]) {
-        if let Self::Aiauv(a) = self
-            && f.len() == a.thrust.len()
-        {
-            a.thrust_excess = 0.0;
-            for (k, v) in f.iter().enumerate() {
-                a.thrust[k] = v.clamp(-a.max_force[k], a.max_force[k]);
-                a.thrust_excess = a.thrust_excess.max(excess(*v, a.max_force[k]));
-            }
+        if let Self::Aiauv(a) = self {
+            a.set_thrust(f);
         }
     }
 

@@ -129,6 +129,14 @@ impl SimPlant {
 }
 impl AiauvState {
     fn derivative(&mut self, y: &[f64], tau_q: &[f64], dy: &mut [f64]) -> Result<(), ModelError> {
+        self.evaluate(y, dy);
+        self.drive(y, tau_q, dy)
+    }
+
+    /// The first half of `ẏ`: the base's kinematics `ṗ, Q̇` into `dy`, and the dynamics (37)
+    /// evaluated at `y` (in the current of the plant's time), so that [`AiauvState::dynamics`]
+    /// holds `M`, `Cζ`, `Dζ`, `g` at this state for inputs that depend on them.
+    pub(crate) fn evaluate(&mut self, y: &[f64], dy: &mut [f64]) {
         let n = self.dynamics.n();
         let l = StateLayout::new(n);
         let (zi, dof) = (l.zeta(), 6 + n);
@@ -146,6 +154,21 @@ impl AiauvState {
                     .evaluate_in_current(&self.quat, &y[l.q()], zeta, &at);
             }
         }
+    }
+
+    /// The second half of `ẏ` after [`AiauvState::evaluate`] at the same `y`: the joint torques
+    /// `tau_q` saturated at their limits, the thrust through the thruster map, `q̇ = ζ_q` and
+    /// `ζ̇` of the forward dynamics.
+    pub(crate) fn drive(
+        &mut self,
+        y: &[f64],
+        tau_q: &[f64],
+        dy: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let n = self.dynamics.n();
+        let l = StateLayout::new(n);
+        let (zi, dof) = (l.zeta(), 6 + n);
+        let zeta = &y[zi..zi + dof];
         let m = self.thrust.len();
         let thrusting = self.thrust.iter().any(|f| *f != 0.0);
         if thrusting {
