@@ -1,7 +1,10 @@
 //! The trajectory's column groups: each names its columns and knows their offsets, so that a
 //! reader asks the group (`filter.change`, `base.quaternion`, `derived.obstacle(o)`) instead of
-//! counting from its first column.
+//! counting from its first column. Each group also writes its values into a row, beside its
+//! names: a column of a group is its name, its offset and its value, here.
 
+use aiauv_control::FilterReport;
+use aiauv_control::station::StationConfig;
 use aiauv_model::dynamics::quat_to_matrix;
 use nalgebra::{Matrix3, Vector3};
 
@@ -63,6 +66,14 @@ impl FilterColumns {
             slack: at + 2,
         }
     }
+
+    /// The filtered input `u_applied` and the filter's report `r` into `row`.
+    pub(super) fn write(&self, row: &mut [f64], u_applied: &[f64], r: &FilterReport) {
+        row[self.u_applied..self.u_applied + u_applied.len()].copy_from_slice(u_applied);
+        row[self.change] = r.change;
+        row[self.active_rows] = r.active_rows as f64;
+        row[self.slack..self.slack + Self::SLACKS].copy_from_slice(&r.slack);
+    }
 }
 
 /// Offsets of the base's pose columns: `base_x, base_y, base_z`, `quat_w..quat_z`, `roll, pitch,
@@ -98,6 +109,18 @@ impl BaseColumns {
             quaternion: first + 3,
             rpy: first + 7,
         }
+    }
+
+    /// The base at position `p` with attitude `qt` (any non-zero quaternion) into `row`: the
+    /// position, the normalised quaternion, and roll, pitch, yaw (ZYX).
+    pub(super) fn write(&self, row: &mut [f64], p: &[f64], qt: &[f64]) {
+        let out = &mut row[self.position..self.position + Self::LEN];
+        out[..3].copy_from_slice(p);
+        out[3..7].copy_from_slice(&aiauv_model::quaternion::normalised(qt));
+        let r = quat_to_matrix(&out[3..7]);
+        out[7] = r[(2, 1)].atan2(r[(2, 2)]);
+        out[8] = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
+        out[9] = r[(1, 0)].atan2(r[(0, 0)]);
     }
 
     /// The base's position (m) in a trajectory row.
@@ -141,6 +164,17 @@ impl StationColumns {
             attitude: at + 1,
         }
     }
+
+    /// The drift and attitude error of the base at `p` with the unit attitude `qt` from the
+    /// hold pose of `hold` into `row`.
+    pub(super) fn write(&self, row: &mut [f64], p: &[f64; 3], qt: &[f64; 4], hold: &StationConfig) {
+        let d: f64 = (0..3)
+            .map(|k| (p[k] - hold.hold_position[k]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        row[self.drift] = d;
+        row[self.attitude] = super::attitude_error(&hold.hold_orientation, qt);
+    }
 }
 
 /// Offsets of the tip task's columns.
@@ -171,6 +205,19 @@ impl TipColumns {
             error: at + 3,
             goal_error: at + 4,
         }
+    }
+
+    /// The target now, and the tip's distances to it and to the goal, into `row` (world, m).
+    pub(super) fn write(
+        &self,
+        row: &mut [f64],
+        tip: &Vector3<f64>,
+        target: &[f64; 3],
+        goal: &[f64; 3],
+    ) {
+        row[self.target..self.target + 3].copy_from_slice(target);
+        row[self.error] = (tip - Vector3::from(*target)).norm();
+        row[self.goal_error] = (tip - Vector3::from(*goal)).norm();
     }
 }
 
@@ -254,9 +301,7 @@ mod tests {
     fn the_base_pose_is_read_from_its_own_columns() {
         let b = BaseColumns::at(2);
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        let row = [
-            9.0, 9.0, 1.0, -2.0, 3.0, h, 0.0, 0.0, h, 0.0, 0.0, 0.5, 9.0,
-        ];
+        let row = [9.0, 9.0, 1.0, -2.0, 3.0, h, 0.0, 0.0, h, 0.0, 0.0, 0.5, 9.0];
         assert_eq!(b.position_in(&row), &[1.0, -2.0, 3.0]);
         assert_eq!(b.quaternion_in(&row), &[h, 0.0, 0.0, h]);
         let (p, r) = b.pose_in(&row);

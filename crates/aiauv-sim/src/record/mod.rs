@@ -212,18 +212,14 @@ fn optional_columns(ctrl: &Controller, s: &Sample<'_>, c: &Columns, row: &mut [f
         row[j..j + n].copy_from_slice(tau);
     }
     if let (Some(b), Some((p, qt))) = (c.base, s.base) {
-        base_columns(p, qt, &mut row[b.position..b.position + BaseColumns::LEN]);
+        b.write(row, p, qt);
     }
     if let Some(j) = c.q_desired {
         row[j..j + n].copy_from_slice(ctrl.q_desired());
     }
     if let (Some(fc), Some(f)) = (c.filter, ctrl.filter()) {
         let ua = s.u_applied.unwrap_or(ctrl.u_applied());
-        row[fc.u_applied..fc.u_applied + n].copy_from_slice(ua);
-        let r = s.filter.unwrap_or(f.report());
-        row[fc.change] = r.change;
-        row[fc.active_rows] = r.active_rows as f64;
-        row[fc.slack..fc.slack + FilterColumns::SLACKS].copy_from_slice(&r.slack);
+        fc.write(row, ua, &s.filter.unwrap_or(f.report()));
     }
     if let (Some(j), Some(f)) = (c.thrust, s.thrust)
         && f.len() == c.n_thrust
@@ -260,7 +256,7 @@ impl Recorder {
         row[c.qdot..c.qdot + n].copy_from_slice(s.qdot);
         row[c.xi..c.xi + 2 * n].copy_from_slice(xi);
         if let (Some(b), Some((p, qt))) = (c.base, s.base) {
-            base_columns(p, qt, &mut row[b.position..b.position + BaseColumns::LEN]);
+            b.write(row, p, qt);
         }
         if let (Some(j), Some((q, qd))) = (c.measured, s.measured) {
             row[j..j + n].copy_from_slice(q);
@@ -296,13 +292,7 @@ fn intervention_columns(
         .map(|(p, qt)| ([p[0], p[1], p[2]], aiauv_model::quaternion::normalised(qt)));
     let (p, qt) = base.unwrap_or(([0.0; 3], [1.0, 0.0, 0.0, 0.0]));
     if let (Some(sc), Some(st)) = (c.station, ctrl.station()) {
-        let h = st.config();
-        let d: f64 = (0..3)
-            .map(|k| (p[k] - h.hold_position[k]).powi(2))
-            .sum::<f64>()
-            .sqrt();
-        row[sc.drift] = d;
-        row[sc.attitude] = attitude_error(&h.hold_orientation, &qt);
+        sc.write(row, &p, &qt, st.config());
     }
     if let (Some(tc), Some(task)) = (c.tip, ctrl.tip_task()) {
         let (target, _, _) = task.target_at(s.t);
@@ -310,19 +300,7 @@ fn intervention_columns(
         chain.pose_into(s.q, pose);
         let tip = nalgebra::Vector3::from(p)
             + quat_to_matrix(&qt) * aiauv_control::tip::tip_in_base(chain, pose);
-        row[tc.target..tc.target + 3].copy_from_slice(&target);
-        row[tc.error] = (tip - nalgebra::Vector3::from(target)).norm();
         let goal = task.config().path.last().copied().unwrap_or(target);
-        row[tc.goal_error] = (tip - nalgebra::Vector3::from(goal)).norm();
+        tc.write(row, &tip, &target, &goal);
     }
-}
-
-/// Base position, normalised quaternion, and roll, pitch, yaw (ZYX) into `out` (10).
-fn base_columns(p: &[f64], qt: &[f64], out: &mut [f64]) {
-    out[..3].copy_from_slice(p);
-    out[3..7].copy_from_slice(&aiauv_model::quaternion::normalised(qt));
-    let r = quat_to_matrix(&out[3..7]);
-    out[7] = r[(2, 1)].atan2(r[(2, 2)]);
-    out[8] = (-r[(2, 0)]).clamp(-1.0, 1.0).asin();
-    out[9] = r[(1, 0)].atan2(r[(0, 0)]);
 }
