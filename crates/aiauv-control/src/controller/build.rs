@@ -3,8 +3,9 @@
 //! potential field, MPC) and the buffers sized once.
 
 use super::inputs::Workspace;
+use super::telemetry::LastCall;
 use super::xi_step::{XiIntegrator, XiStep};
-use super::{Controller, ControllerConfig, Stage, UpdateStatus, VehicleModel};
+use super::{Controller, ControllerConfig, Description, Stage, UpdateStatus, VehicleModel};
 use crate::ControlError;
 use crate::filter::{FilterConfig, SafetyFilter};
 use crate::margins::{MarginLayout, MarginValues};
@@ -167,42 +168,46 @@ impl Controller {
         let game = GameController::new(c.design, c.weights)?;
         let zeros = vec![0.0; n];
         Ok(Self {
+            desc: Description {
+                reference: c.reference,
+                dt: c.dt,
+                inject: c.inject_worst_case,
+                n,
+                fallback: c.fallback,
+                layout,
+            },
             game,
-            reference: c.reference,
-            thrust_cmd: stage.thrust(),
-            stage,
-            dt: c.dt,
-            inject: c.inject_worst_case,
-            n,
-            fallback: c.fallback,
-            layout,
             filter,
             station,
             tip,
             potential,
             mpc,
             xi_step: XiStep::new(c.xi_integrator, 2 * n, c.dt),
-            xi_eval: c.xi0.clone(),
-            xi: c.xi0,
             t_update: f64::NEG_INFINITY,
             mpc_failures: 0,
-            t: 0.0,
-            status: UpdateStatus::Nominal,
-            u_star: zeros.clone(),
-            w_star: zeros.clone(),
-            xi_dot: vec![0.0; 2 * n],
-            x: vec![0.0; 2 * n],
-            q_d: zeros.clone(),
-            qd_d: zeros.clone(),
-            qdd_d: zeros.clone(),
-            repulsion: zeros.clone(),
-            mpc_change: zeros.clone(),
-            u_applied: zeros.clone(),
-            offset: zeros.clone(),
-            v: zeros.clone(),
-            quat: [1.0, 0.0, 0.0, 0.0],
-            command: zeros,
-            margins,
+            last: LastCall {
+                t: 0.0,
+                status: UpdateStatus::Nominal,
+                xi_eval: c.xi0.clone(),
+                u_star: zeros.clone(),
+                w_star: zeros.clone(),
+                xi_dot: vec![0.0; 2 * n],
+                x: vec![0.0; 2 * n],
+                q_d: zeros.clone(),
+                qd_d: zeros.clone(),
+                qdd_d: zeros.clone(),
+                repulsion: zeros.clone(),
+                mpc_change: zeros.clone(),
+                u_applied: zeros.clone(),
+                offset: zeros.clone(),
+                v: zeros.clone(),
+                quat: [1.0, 0.0, 0.0, 0.0],
+                thrust_cmd: stage.thrust(),
+                command: zeros,
+                margins,
+            },
+            stage,
+            xi: c.xi0,
             ws,
         })
     }

@@ -159,17 +159,17 @@ impl Controller {
         else {
             return Ok(());
         };
-        for i in 0..self.n {
-            self.v[i] = self.u_applied[i] + self.offset[i];
+        for i in 0..self.desc.n {
+            self.last.v[i] = self.last.u_applied[i] + self.last.offset[i];
         }
         sk.thrust(
             model,
-            (&m.base_position, &self.quat),
+            (&m.base_position, &self.last.quat),
             &m.base_twist,
-            &self.v,
+            &self.last.v,
             thrust,
         )?;
-        self.thrust_cmd.copy_from_slice(thrust);
+        self.last.thrust_cmd.copy_from_slice(thrust);
         Ok(())
     }
 
@@ -205,8 +205,8 @@ impl Controller {
         let input = crate::mpc::MpcInput {
             q: m.q,
             qdot: m.qdot,
-            u_star: &self.u_star,
-            offset: &self.offset,
+            u_star: &self.last.u_star,
+            offset: &self.last.offset,
             base_twist: m.base_twist,
             base_acceleration: bias.map(|b| (&self.ws.acc_map[..], b)),
             obstacle_velocity: &self.ws.obstacle_velocity,
@@ -214,13 +214,13 @@ impl Controller {
         };
         let w = self.game.weights();
         match mpc.solve(w, &input) {
-            Ok(d) => self.mpc_change.copy_from_slice(d),
+            Ok(d) => self.last.mpc_change.copy_from_slice(d),
             Err(_) => {
-                self.mpc_change.fill(0.0);
+                self.last.mpc_change.fill(0.0);
                 self.mpc_failures += 1;
             }
         }
-        for (u, d) in self.u_applied.iter_mut().zip(&self.mpc_change) {
+        for (u, d) in self.last.u_applied.iter_mut().zip(&self.last.mpc_change) {
             *u += d;
         }
         Ok(())
@@ -243,7 +243,7 @@ impl Controller {
             filter.config().torque_limit.is_some() && matches!(self.stage, Stage::Torque { .. });
         if limited {
             self.ws
-                .torque_map(&mut self.stage, self.n, acc_bias.is_some())?;
+                .torque_map(&mut self.stage, self.desc.n, acc_bias.is_some())?;
         }
         self.ws.error_terms(&mut self.stage);
         let ws = &self.ws;
@@ -271,22 +271,22 @@ impl Controller {
             Stage::Acceleration => &[],
         };
         let st = FilterState {
-            time: self.t,
+            time: self.last.t,
             q: m.q,
             qdot: m.qdot,
-            offset: &self.offset,
+            offset: &self.last.offset,
             pose: &ws.filter_pose,
             base,
             thrust: nominal,
             error,
         };
         let u = filter
-            .apply(w, &self.u_star, &st, torques)
+            .apply(w, &self.last.u_star, &st, torques)
             .map_err(ControlError::Filter)?;
-        self.u_applied.copy_from_slice(u);
+        self.last.u_applied.copy_from_slice(u);
         if !ws.thrust_e.is_empty() {
             for (k, d) in filter.thrust_change().iter().enumerate() {
-                self.thrust_cmd[k] = nominal[k] + d;
+                self.last.thrust_cmd[k] = nominal[k] + d;
             }
         }
         Ok(())

@@ -33,23 +33,26 @@ impl Controller {
             });
         }
         self.check(m)?;
-        self.t = t;
-        let n = self.n;
+        self.last.t = t;
+        let n = self.desc.n;
         match &mut self.tip {
             Some(tip) => tip.reference(
                 &self.game.weights().chain,
                 t,
                 (&m.base_position, &m.base_orientation),
-                &mut self.q_d,
-                &mut self.qd_d,
-                &mut self.qdd_d,
+                &mut self.last.q_d,
+                &mut self.last.qd_d,
+                &mut self.last.qdd_d,
             ),
-            None => self
-                .reference
-                .eval(t, &mut self.q_d, &mut self.qd_d, &mut self.qdd_d),
+            None => self.desc.reference.eval(
+                t,
+                &mut self.last.q_d,
+                &mut self.last.qd_d,
+                &mut self.last.qdd_d,
+            ),
         }
         let w = self.game.weights_mut();
-        w.q_d.copy_from_slice(&self.q_d);
+        w.q_d.copy_from_slice(&self.last.q_d);
         let ctx = &mut w.context;
         ctx.t = t;
         ctx.base_p = Vector3::from(m.base_position);
@@ -58,25 +61,25 @@ impl Controller {
             *s = o.shape;
         }
         for i in 0..n {
-            self.x[i] = m.q[i] - self.q_d[i];
-            self.x[n + i] = m.qdot[i] - self.qd_d[i];
+            self.last.x[i] = m.q[i] - self.last.q_d[i];
+            self.last.x[n + i] = m.qdot[i] - self.last.qd_d[i];
         }
         Ok(())
     }
 
     pub(super) fn check_xi_len(&self, xi: &[f64]) -> Result<(), ControlError> {
-        if xi.len() == 2 * self.n {
+        if xi.len() == 2 * self.desc.n {
             return Ok(());
         }
         Err(ControlError::WrongLength {
             what: "xi",
-            expected: 2 * self.n,
+            expected: 2 * self.desc.n,
             found: xi.len(),
         })
     }
 
     pub(super) fn check(&self, m: &Measurement<'_>) -> Result<(), ControlError> {
-        let n = self.n;
+        let n = self.desc.n;
         let no = self.game.weights().context.obstacles.len();
         for (what, expected, found) in [
             ("q", n, m.q.len()),

@@ -19,13 +19,14 @@ pub use config::{
 pub use xi_step::XiIntegrator;
 
 use crate::filter::SafetyFilter;
-use crate::margins::{MarginLayout, MarginValues};
+use crate::margins::MarginLayout;
 use crate::station::StationKeeping;
 use crate::tip::TipTask;
 use crate::{BarrierWeights, ControlError, Reference};
 use aiauv_model::{Dynamics, FeedbackLinearisation};
 use h2hinf::GameController;
 use inputs::Workspace;
+use telemetry::LastCall;
 use xi_step::XiStep;
 
 /// The last stage: torques through (41), or accelerations for a double integrator.
@@ -53,17 +54,14 @@ enum Stage {
 /// non-finite value is a [`ControlError`].
 #[derive(Debug, Clone)]
 pub struct Controller {
-    // What it was built with.
+    /// What it was built with and never changes.
+    desc: Description,
+    // Its parts, each built once with its settings and holding its own buffers: the game (its
+    // weights carry the world context of the call), the last stage, and the safety filter,
+    // station-keeping, the tip task, the potential field and the MPC, if any (see
+    // [`ControllerConfig`]).
     game: GameController<BarrierWeights>,
-    reference: Reference,
     stage: Stage,
-    dt: f64,
-    inject: bool,
-    n: usize,
-    fallback: Option<Fallback>,
-    layout: MarginLayout,
-    /// The safety filter, station-keeping, the tip task, the potential field and the MPC, if any
-    /// (see [`ControllerConfig`]).
     filter: Option<SafetyFilter>,
     station: Option<StationKeeping>,
     tip: Option<TipTask>,
@@ -75,33 +73,27 @@ pub struct Controller {
     /// Time of the last [`Controller::update`] (−∞ before the first and after a reset).
     t_update: f64,
     mpc_failures: u64,
-    // What the last call computed (read back in `telemetry`).
-    t: f64,
-    status: UpdateStatus,
-    xi_eval: Vec<f64>,
-    /// The game's evaluation at `(x, ξ_eval)`: `u*`, `w*`, `ξ̇`.
-    u_star: Vec<f64>,
-    w_star: Vec<f64>,
-    xi_dot: Vec<f64>,
-    x: Vec<f64>,
-    q_d: Vec<f64>,
-    qd_d: Vec<f64>,
-    qdd_d: Vec<f64>,
-    /// The potential field's `u_rep` and the MPC's first input change `δ_0`.
-    repulsion: Vec<f64>,
-    mpc_change: Vec<f64>,
-    u_applied: Vec<f64>,
-    /// `w*` (where injected) + `q̈_d`: what (41) adds to the applied input.
-    offset: Vec<f64>,
-    v: Vec<f64>,
-    quat: [f64; 4],
-    /// The thruster forces of the command (N): the nominal ones, plus the filter's `δ` when the
-    /// thrusters are its inputs.
-    thrust_cmd: Vec<f64>,
-    command: Vec<f64>,
-    margins: MarginValues,
+    /// What the last call computed (read back in `telemetry`).
+    last: LastCall,
     /// The buffers of the inputs' models (the base's response, the torque map, the model error).
     ws: Workspace,
+}
+
+/// What a [`Controller`] was built with and never changes.
+#[derive(Debug, Clone)]
+struct Description {
+    /// The reference `q_d(t)`.
+    reference: Reference,
+    /// The call period (s).
+    dt: f64,
+    /// Whether `w*` is injected into the applied input (case 1).
+    inject: bool,
+    /// Joints.
+    n: usize,
+    /// What a call does when the game fails.
+    fallback: Option<Fallback>,
+    /// The margins of the weights.
+    layout: MarginLayout,
 }
 
 impl Controller {
@@ -123,8 +115,8 @@ impl Controller {
                 previous: self.t_update,
             });
         }
-        self.xi_eval.copy_from_slice(&self.xi);
-        self.status = UpdateStatus::Nominal;
+        self.last.xi_eval.copy_from_slice(&self.xi);
+        self.last.status = UpdateStatus::Nominal;
         self.xi_step.tried = 0;
         // The observer's sample of the period that ends here (before this call's command).
         if self.filter.as_ref().is_some_and(|f| f.observer().is_some()) {
@@ -133,19 +125,19 @@ impl Controller {
                 f.sample(t, &m.base_twist, m.qdot);
             }
         }
-        let Some(fallback) = self.fallback else {
+        let Some(fallback) = self.desc.fallback else {
             self.law(t, m)?;
             self.advance_xi(t)?;
             self.t_update = t;
-            return Ok(&self.command);
+            return Ok(&self.last.command);
         };
         match self.law(t, m) {
             Ok(()) => {}
             Err(e) if recoverable(&e) => {
                 self.braking_law(t, m, fallback)?;
-                self.status = UpdateStatus::Fallback { in_xi_step: false };
+                self.last.status = UpdateStatus::Fallback { in_xi_step: false };
                 self.t_update = t;
-                return Ok(&self.command);
+                return Ok(&self.last.command);
             }
             Err(e) => return Err(e),
         }
@@ -156,21 +148,21 @@ impl Controller {
                 if self.xi_step.xi_new.iter().all(|v| v.is_finite()) {
                     self.xi.copy_from_slice(&self.xi_step.xi_new);
                 }
-                self.status = UpdateStatus::XiTruncated { reached };
+                self.last.status = UpdateStatus::XiTruncated { reached };
             }
             Err(e) if recoverable(&e) => {
                 // The command of the game stands; ξ is held.
-                self.status = UpdateStatus::Fallback { in_xi_step: true };
+                self.last.status = UpdateStatus::Fallback { in_xi_step: true };
             }
             Err(e) => return Err(e),
         }
         self.t_update = t;
-        Ok(&self.command)
+        Ok(&self.last.command)
     }
 
     /// How the last [`Controller::update`] went.
     pub fn status(&self) -> UpdateStatus {
-        self.status
+        self.last.status
     }
 
     /// ξ substeps the last [`Controller::update`] tried (accepted and rejected; 0 when it did
@@ -188,11 +180,11 @@ impl Controller {
         fallback: Fallback,
     ) -> Result<(), ControlError> {
         self.take_in(t, m)?;
-        for i in 0..self.n {
-            self.u_star[i] = -fallback.damping * m.qdot[i];
+        for i in 0..self.desc.n {
+            self.last.u_star[i] = -fallback.damping * m.qdot[i];
         }
-        self.w_star.fill(0.0);
-        self.xi_dot.fill(0.0);
+        self.last.w_star.fill(0.0);
+        self.last.xi_dot.fill(0.0);
         self.finish(m)
     }
 
@@ -200,10 +192,10 @@ impl Controller {
     fn advance_xi(&mut self, t: f64) -> Result<(), ControlError> {
         self.xi_step.advance(
             &mut self.game,
-            &self.x,
+            &self.last.x,
             &mut self.xi,
-            &self.xi_dot,
-            (t, self.dt),
+            &self.last.xi_dot,
+            (t, self.desc.dt),
         )
     }
 
@@ -220,9 +212,9 @@ impl Controller {
         xi: &[f64],
     ) -> Result<&[f64], ControlError> {
         self.check_xi_len(xi)?;
-        self.xi_eval.copy_from_slice(xi);
+        self.last.xi_eval.copy_from_slice(xi);
         self.law(t, m)?;
-        Ok(&self.command)
+        Ok(&self.last.command)
     }
 
     /// The game alone at the measurement `m` and a given extension `ξ`: the reference, the error
@@ -243,38 +235,42 @@ impl Controller {
         xi: &[f64],
     ) -> Result<(), ControlError> {
         self.check_xi_len(xi)?;
-        self.xi_eval.copy_from_slice(xi);
+        self.last.xi_eval.copy_from_slice(xi);
         self.take_in(t, m)?;
-        self.game.evaluate(&self.x, &self.xi_eval)?;
+        self.game.evaluate(&self.last.x, &self.last.xi_eval)?;
         Ok(())
     }
 
     fn law(&mut self, t: f64, m: &Measurement<'_>) -> Result<(), ControlError> {
         self.take_in(t, m)?;
-        self.game.evaluate(&self.x, &self.xi_eval)?;
-        self.u_star.copy_from_slice(self.game.u());
-        self.w_star.copy_from_slice(self.game.w());
-        self.xi_dot.copy_from_slice(self.game.xi_dot());
+        self.game.evaluate(&self.last.x, &self.last.xi_eval)?;
+        self.last.u_star.copy_from_slice(self.game.u());
+        self.last.w_star.copy_from_slice(self.game.w());
+        self.last.xi_dot.copy_from_slice(self.game.xi_dot());
         self.finish(m)
     }
 
     /// From `u*`, `w*` of the call: the model at the measurement, the filter, the command (41).
     fn finish(&mut self, m: &Measurement<'_>) -> Result<(), ControlError> {
-        let n = self.n;
+        let n = self.desc.n;
         if let Stage::Torque { model, zeta, .. } = &mut self.stage {
-            self.quat = aiauv_model::quaternion::normalised(&m.base_orientation);
+            self.last.quat = aiauv_model::quaternion::normalised(&m.base_orientation);
             zeta[..6].copy_from_slice(&m.base_twist);
             zeta[6..].copy_from_slice(m.qdot);
-            model.evaluate(&self.quat, m.q, zeta);
+            model.evaluate(&self.last.quat, m.q, zeta);
             model.factorize()?;
         }
         for i in 0..n {
-            self.offset[i] = if self.inject { self.w_star[i] } else { 0.0 } + self.qdd_d[i];
+            self.last.offset[i] = if self.desc.inject {
+                self.last.w_star[i]
+            } else {
+                0.0
+            } + self.last.qdd_d[i];
         }
-        self.u_applied.copy_from_slice(&self.u_star);
+        self.last.u_applied.copy_from_slice(&self.last.u_star);
         if let Some(p) = &mut self.potential {
-            p.repulsion(self.game.weights(), m.q, &mut self.repulsion);
-            for (u, r) in self.u_applied.iter_mut().zip(&self.repulsion) {
+            p.repulsion(self.game.weights(), m.q, &mut self.last.repulsion);
+            for (u, r) in self.last.u_applied.iter_mut().zip(&self.last.repulsion) {
                 *u += r;
             }
         }
@@ -284,23 +280,26 @@ impl Controller {
         self.station_thrust(m)?;
         if self.filter.is_some() {
             self.filter_input(m)?;
-            if self.station.is_some() && self.u_applied != self.u_star {
+            if self.station.is_some() && self.last.u_applied != self.last.u_star {
                 // The filter changed the joint acceleration the arm's reaction comes from:
                 // station-keeping again for it, and the filter's rows with that nominal thrust.
                 self.station_thrust(m)?;
                 self.filter_input(m)?;
             }
         }
-        let (u, w) = (&self.u_applied, &self.w_star);
+        let (u, w) = (&self.last.u_applied, &self.last.w_star);
         for i in 0..n {
-            let wi = if self.inject { w[i] } else { 0.0 };
-            self.v[i] = u[i] + wi + self.qdd_d[i];
+            let wi = if self.desc.inject { w[i] } else { 0.0 };
+            self.last.v[i] = u[i] + wi + self.last.qdd_d[i];
         }
         match &mut self.stage {
-            Stage::Acceleration => self.command.copy_from_slice(&self.v),
-            Stage::Torque { model, fl, .. } => {
-                fl.torques(model, &self.v, &self.thrust_cmd, &mut self.command)
-            }
+            Stage::Acceleration => self.last.command.copy_from_slice(&self.last.v),
+            Stage::Torque { model, fl, .. } => fl.torques(
+                model,
+                &self.last.v,
+                &self.last.thrust_cmd,
+                &mut self.last.command,
+            ),
         }
         Ok(())
     }

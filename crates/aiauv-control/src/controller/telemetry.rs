@@ -1,7 +1,7 @@
 //! What the last call computed, read back: the command and its parts, ξ, the reference, the
 //! certificate and the barrier margins, and the component's parts.
 
-use super::{Controller, Stage};
+use super::{Controller, Stage, UpdateStatus};
 use crate::filter::SafetyFilter;
 use crate::margins::{MarginLayout, MarginValues};
 use crate::station::StationKeeping;
@@ -9,27 +9,56 @@ use crate::tip::TipTask;
 use crate::{BarrierWeights, ControlError, Reference};
 use h2hinf::{Certificate, GameController};
 
+/// What the last [`Controller::update`] computed, read back by the accessors below.
+#[derive(Debug, Clone)]
+pub(super) struct LastCall {
+    pub(super) t: f64,
+    pub(super) status: UpdateStatus,
+    pub(super) xi_eval: Vec<f64>,
+    /// The game's evaluation at `(x, ξ_eval)`: `u*`, `w*`, `ξ̇`.
+    pub(super) u_star: Vec<f64>,
+    pub(super) w_star: Vec<f64>,
+    pub(super) xi_dot: Vec<f64>,
+    pub(super) x: Vec<f64>,
+    pub(super) q_d: Vec<f64>,
+    pub(super) qd_d: Vec<f64>,
+    pub(super) qdd_d: Vec<f64>,
+    /// The potential field's `u_rep` and the MPC's first input change `δ_0`.
+    pub(super) repulsion: Vec<f64>,
+    pub(super) mpc_change: Vec<f64>,
+    pub(super) u_applied: Vec<f64>,
+    /// `w*` (where injected) + `q̈_d`: what (41) adds to the applied input.
+    pub(super) offset: Vec<f64>,
+    pub(super) v: Vec<f64>,
+    pub(super) quat: [f64; 4],
+    /// The thruster forces of the command (N): the nominal ones, plus the filter's `δ` when the
+    /// thrusters are its inputs.
+    pub(super) thrust_cmd: Vec<f64>,
+    pub(super) command: Vec<f64>,
+    pub(super) margins: MarginValues,
+}
+
 impl Controller {
     /// The thruster forces of the last command (N, one per thruster; empty on a double
     /// integrator): the nominal ones, or with [`crate::filter::ThrusterInputs`] those the filter
     /// chose. The torques of the command are those of (41) under these forces.
     pub fn thrust(&self) -> &[f64] {
-        &self.thrust_cmd
+        &self.last.thrust_cmd
     }
 
     /// The command of the last call (N·m, or rad/s² for a double integrator).
     pub fn command(&self) -> &[f64] {
-        &self.command
+        &self.last.command
     }
 
     /// The potential field's repulsive command `u_rep` of the last call (zeros without one).
     pub fn repulsion(&self) -> &[f64] {
-        &self.repulsion
+        &self.last.repulsion
     }
 
     /// The MPC's first input change `δ_0` of the last call (zeros without one).
     pub fn mpc_change(&self) -> &[f64] {
-        &self.mpc_change
+        &self.last.mpc_change
     }
 
     /// Calls whose MPC program had no solution (the command was then `u*` plus any field).
@@ -44,17 +73,17 @@ impl Controller {
 
     /// The game's `u*` of the last call (12).
     pub fn u_star(&self) -> &[f64] {
-        &self.u_star
+        &self.last.u_star
     }
 
     /// The game's worst-case disturbance `w*` of the last call (12).
     pub fn w_star(&self) -> &[f64] {
-        &self.w_star
+        &self.last.w_star
     }
 
     /// The input applied: `u*` filtered by the safety filter (`u*` itself without one).
     pub fn u_applied(&self) -> &[f64] {
-        &self.u_applied
+        &self.last.u_applied
     }
 
     /// The safety filter, if any (its report, rows and multipliers of the last call).
@@ -70,12 +99,12 @@ impl Controller {
 
     /// The virtual input `v = u (+ w*) + q̈_d` of the last call (`u` the applied input).
     pub fn virtual_input(&self) -> &[f64] {
-        &self.v
+        &self.last.v
     }
 
     /// `ξ̇` (11) of the last call.
     pub fn xi_dot(&self) -> &[f64] {
-        &self.xi_dot
+        &self.last.xi_dot
     }
 
     /// The controller's ξ (after the last [`Controller::update`]).
@@ -96,27 +125,27 @@ impl Controller {
 
     /// The ξ at which the last call was evaluated.
     pub fn xi_evaluated(&self) -> &[f64] {
-        &self.xi_eval
+        &self.last.xi_eval
     }
 
     /// The error state `x = [q - q_d; q̇ - q̇_d]` of the last call.
     pub fn error_state(&self) -> &[f64] {
-        &self.x
+        &self.last.x
     }
 
     /// The reference `q_d` of the last call.
     pub fn q_desired(&self) -> &[f64] {
-        &self.q_d
+        &self.last.q_d
     }
 
     /// The reference `q̇_d` of the last call.
     pub fn qd_desired(&self) -> &[f64] {
-        &self.qd_d
+        &self.last.qd_d
     }
 
     /// The reference `q̈_d` of the last call.
     pub fn qdd_desired(&self) -> &[f64] {
-        &self.qdd_d
+        &self.last.qdd_d
     }
 
     /// Station-keeping, if configured (its wrench, pose error and allocation of the last call).
@@ -136,17 +165,17 @@ impl Controller {
 
     /// Time of the last call.
     pub fn time(&self) -> f64 {
-        self.t
+        self.last.t
     }
 
     /// The call period `dt` (s).
     pub fn dt(&self) -> f64 {
-        self.dt
+        self.desc.dt
     }
 
     /// Number of joints.
     pub fn n(&self) -> usize {
-        self.n
+        self.desc.n
     }
 
     /// The HJI certificate (10) at the state and ξ of the last call. Allocates nothing.
@@ -154,27 +183,30 @@ impl Controller {
     /// # Errors
     /// As [`GameController::certify`].
     pub fn certificate(&mut self) -> Result<Certificate, ControlError> {
-        Ok(self.game.certify(&self.x, &self.xi_eval)?)
+        Ok(self.game.certify(&self.last.x, &self.last.xi_eval)?)
     }
 
     /// The barrier margins at the measured configuration of the last call. Allocates nothing.
     /// After [`Controller::certificate`] at that call the kinematics of the certificate's weights
     /// at x are reused.
     pub fn margins(&mut self) -> &MarginValues {
-        let n = self.n;
-        self.margins
-            .compute_reusing(self.game.weights(), &self.x[..n], self.game.cache_at_x());
-        &self.margins
+        let n = self.desc.n;
+        self.last.margins.compute_reusing(
+            self.game.weights(),
+            &self.last.x[..n],
+            self.game.cache_at_x(),
+        );
+        &self.last.margins
     }
 
     /// The margins of the last [`Controller::margins`].
     pub fn last_margins(&self) -> &MarginValues {
-        &self.margins
+        &self.last.margins
     }
 
     /// Which margins there are.
     pub fn margin_layout(&self) -> &MarginLayout {
-        &self.layout
+        &self.desc.layout
     }
 
     /// The game controller (design, weights, P̄).
@@ -189,7 +221,7 @@ impl Controller {
 
     /// The joint reference.
     pub fn reference(&self) -> &Reference {
-        &self.reference
+        &self.desc.reference
     }
 
     /// Whether the command is a torque through (41) (else a joint acceleration).
