@@ -70,9 +70,9 @@ pub enum ShapeField {
 }
 
 impl ShapeSpec {
-    /// Every dimension of the shape with its field's name (`radius`, `centre`, `a`, `normal`),
-    /// in the order of the file: what [`ShapeSpec::shape`] reads, for a check to hold each to its
-    /// kind's bounds without knowing the shape.
+    /// Every dimension of the shape with its field's name (`radius`, `centre`, `a`, `b`, `point`,
+    /// `normal`), radius first, in the order a check reports them: what [`ShapeSpec::shape`]
+    /// reads, for a check to hold each to its kind's bounds without knowing the shape.
     ///
     /// ```
     /// use aiauv_scenario::{ShapeField, ShapeSpec};

@@ -1,12 +1,14 @@
 //! The AIAUV plant on its own: free-floating dynamics (37) with base pose, driven by prescribed
 //! joint torques and thruster forces (an [`Actuation`]) instead of a controller.
 //!
-//! It is the closed loop's own AIAUV plant ([`crate::SimPlant`]'s right-hand side, evaluated in
-//! two halves so that the inputs can read the dynamics at the state), with one more state: the
-//! work integral `W`. State `y = [p (3), Q (4, scalar first), q (n), ζ (6 + n), W]`
-//! ([`StateLayout`] with `W`), `ṗ = R(Q) v`, `Q̇ = ½ Q ⊗ (0, ω)` (with a first-order pull back
-//! onto |Q| = 1), `q̇ = ζ_q`, `ζ̇ = M⁻¹(B τ_thr + [0; τ_q] - Cζ - Dζ - g)`, and
-//! `Ẇ = ζᵀ(τ - Dζ - g)`, the power of the non-inertial forces (for the energy balance).
+//! It is the closed loop's own AIAUV plant (the right-hand side of
+//! [`crate::closed_loop::SimPlant`], evaluated in two halves so that the inputs can read the
+//! dynamics at the state), with one more state: the work integral `W`.
+//!
+//! State `y = [p (3), Q (4, scalar first), q (n), ζ (6 + n), W]` ([`StateLayout`] with `W`),
+//! `ṗ = R(Q) v`, `Q̇ = ½ Q ⊗ (0, ω)` (with a first-order pull back onto |Q| = 1), `q̇ = ζ_q`,
+//! `ζ̇ = M⁻¹(B τ_thr + [0; τ_q] - Cζ - Dζ - g)`, and `Ẇ = ζᵀ(τ - Dζ - g)`, the power of the
+//! non-inertial forces (for the energy balance).
 
 use crate::closed_loop::AiauvState;
 use crate::ode::OdeSystem;
@@ -16,8 +18,9 @@ use aiauv_model::{Dynamics, ModelError};
 
 /// Joint torques and thruster forces as functions of time and plant state.
 pub trait Actuation {
-    /// Writes `τ_q` (n) and `τ_thr` (number of thrusters). `dynamics` holds the evaluation at
-    /// the current state (its `M`, `Cζ`, `Dζ`, `g`) for controllers that need them.
+    /// Writes `τ_q` (n) and `τ_thr` (number of thrusters; the plant saturates each at its
+    /// `max_force`). `dynamics` holds the evaluation at the current state (its `M`, `Cζ`, `Dζ`,
+    /// `g`) for controllers that need them.
     fn inputs(
         &mut self,
         t: f64,
@@ -38,10 +41,10 @@ impl Actuation for Passive {
     }
 }
 
-/// The AIAUV of the closed loop ([`crate::SimPlant`]'s own right-hand side: no second copy of
-/// the plant) driven by an [`Actuation`] instead of a controller's command, with the work
-/// integral `W` as one more state. The thruster forces are saturated at their `max_force` as
-/// in a run; the joint torques are not limited.
+/// The AIAUV of the closed loop (the right-hand side of [`crate::closed_loop::SimPlant`]: no
+/// second copy of the plant) driven by an [`Actuation`] instead of a controller's command, with
+/// the work integral `W` as one more state. The thruster forces are saturated at their
+/// `max_force` as in a run; the joint torques are not limited.
 #[derive(Debug, Clone)]
 pub struct Plant<A> {
     aiauv: AiauvState,

@@ -9,7 +9,9 @@ use crate::tip::TipTask;
 use crate::{BarrierWeights, ControlError, Reference};
 use h2hinf::{Certificate, GameController};
 
-/// What the last [`Controller::update`] computed, read back by the accessors below.
+/// What the controller's calls computed last ([`Controller::update`], [`Controller::evaluate`],
+/// [`Controller::evaluate_game`]; the margins by [`Controller::margins`]), read back by the
+/// accessors below.
 #[derive(Debug, Clone)]
 pub(super) struct LastCall {
     pub(super) t: f64,

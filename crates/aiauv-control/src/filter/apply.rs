@@ -262,13 +262,13 @@ impl SafetyFilter {
             .sqrt();
         let lam = &self.lambda;
         let slack_rows = &self.slack;
-        let mut slack = [0.0_f64; 3];
+        let mut slack = [0.0_f64; super::SLACK_CLASSES];
         let mut relaxed = 0;
         for (k, s) in slack_rows.iter().enumerate() {
             if *s > 0.0 {
                 relaxed += 1;
                 let c = self.class[k] as usize;
-                if c < 3 {
+                if c < super::SLACK_CLASSES {
                     slack[c] = slack[c].max(*s);
                 }
             }

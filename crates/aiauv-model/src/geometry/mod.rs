@@ -6,7 +6,7 @@
 
 mod shape;
 
-pub use shape::{BadShape, Shape, ShapeKind, ShapeParams, Turning};
+pub use shape::{Shape, ShapeKind};
 
 use nalgebra::Vector3;
 
@@ -71,6 +71,47 @@ pub struct Contact {
     pub point: Vector3<f64>,
     /// `∂ clearance / ∂ point` (a unit vector).
     pub normal: Vector3<f64>,
+}
+
+/// A shape as two points and a radius, the C ABI's layout: a sphere's centre (`b` zero); a
+/// capsule's ends; a half-space's point and outward normal (`radius` zero).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapeParams {
+    /// Which shape.
+    pub kind: ShapeKind,
+    /// The first point (m).
+    pub a: Vector3<f64>,
+    /// The second point (m), or a half-space's normal.
+    pub b: Vector3<f64>,
+    /// The radius (m).
+    pub radius: f64,
+}
+
+/// Why [`Shape::from_params`] refused: what is wrong, and the offending value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BadShape {
+    /// What is wrong, as the end of a sentence about the shape (`has a radius that …`).
+    pub why: &'static str,
+    /// The value refused.
+    pub value: f64,
+}
+
+/// How the normal of a link's contact with a shape turns as the two move: the curvature term
+/// a clearance barrier's second derivative needs ([`Shape::turning`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Turning {
+    /// The normal is fixed (a plane): no turning term.
+    Fixed,
+    /// The normal turns about the shape's core.
+    About {
+        /// The distance between the two cores: clearance plus both radii, at least 1e-12 (m).
+        d: f64,
+        /// The link's closest point, as the parameter on its core `a`–`b`.
+        s: f64,
+        /// The shape's own axis where its closest point is free to slide along it (strictly
+        /// inside a capsule's segment); `None` where it is held (a sphere's centre, an end).
+        free: Option<Vector3<f64>>,
+    },
 }
 
 /// Clearance between a link core (the segment `a`–`b`, a single point when `a == b`) of radius

@@ -9,7 +9,9 @@
 //! [`Shape`] and of [`ShapeKind`] with its arm in each method here, its settings in the
 //! scenario's `ShapeSpec`, and its drawing in the report's page.
 
-use super::{Contact, closest_between_segments, closest_on_segment};
+use super::{
+    BadShape, Contact, ShapeParams, Turning, closest_between_segments, closest_on_segment,
+};
 use nalgebra::Vector3;
 
 /// A shape in the world at one instant.
@@ -91,47 +93,6 @@ impl ShapeKind {
     pub fn from_code(code: u32) -> Option<ShapeKind> {
         ShapeKind::ALL.into_iter().find(|k| k.code() == code)
     }
-}
-
-/// A shape as two points and a radius, the C ABI's layout: a sphere's centre (`b` zero); a
-/// capsule's ends; a half-space's point and outward normal (`radius` zero).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ShapeParams {
-    /// Which shape.
-    pub kind: ShapeKind,
-    /// The first point (m).
-    pub a: Vector3<f64>,
-    /// The second point (m), or a half-space's normal.
-    pub b: Vector3<f64>,
-    /// The radius (m).
-    pub radius: f64,
-}
-
-/// Why [`Shape::from_params`] refused: what is wrong, and the offending value.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BadShape {
-    /// What is wrong, as the end of a sentence about the shape (`has a radius that …`).
-    pub why: &'static str,
-    /// The value refused.
-    pub value: f64,
-}
-
-/// How the normal of a link's contact with a shape turns as the two move: the curvature term
-/// a clearance barrier's second derivative needs ([`Shape::turning`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Turning {
-    /// The normal is fixed (a plane): no turning term.
-    Fixed,
-    /// The normal turns about the shape's core.
-    About {
-        /// The distance between the two cores: clearance plus both radii, at least 1e-12 (m).
-        d: f64,
-        /// The link's closest point, as the parameter on its core `a`–`b`.
-        s: f64,
-        /// The shape's own axis where its closest point is free to slide along it (strictly
-        /// inside a capsule's segment); `None` where it is held (a sphere's centre, an end).
-        free: Option<Vector3<f64>>,
-    },
 }
 
 fn unit_or(v: Vector3<f64>, fallback: Vector3<f64>) -> (f64, Vector3<f64>) {
@@ -380,7 +341,12 @@ impl Shape {
     /// use nalgebra::Vector3;
     /// let pipe = Shape::Capsule { a: Vector3::zeros(), b: Vector3::x(), radius: 0.1 };
     /// assert_eq!(Shape::from_params(&pipe.params()), Ok(pipe));
-    /// let flat = ShapeParams { kind: ShapeKind::HalfSpace, a: Vector3::zeros(), b: Vector3::zeros(), radius: 0.0 };
+    /// let flat = ShapeParams {
+    ///     kind: ShapeKind::HalfSpace,
+    ///     a: Vector3::zeros(),
+    ///     b: Vector3::zeros(),
+    ///     radius: 0.0,
+    /// };
     /// assert_eq!(Shape::from_params(&flat).unwrap_err().value, 0.0);
     /// ```
     pub fn from_params(p: &ShapeParams) -> Result<Shape, BadShape> {

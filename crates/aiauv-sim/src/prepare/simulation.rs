@@ -126,7 +126,10 @@ fn check_run(s: &Scenario, p: &mut Problems) {
         if !(r > 0.0 && r.is_finite() && r <= super::perception::MAX_RATE) {
             p.push(
                 "simulation.controller_rate",
-                format!("= {r} Hz must be a finite rate in (0, 1e6] Hz"),
+                format!(
+                    "= {r} Hz must be a finite rate in (0, {:e}] Hz",
+                    super::perception::MAX_RATE
+                ),
             );
         } else if 1.0 / r > sim.t_end {
             p.push(

@@ -1,7 +1,8 @@
 //! The trajectory's column groups: each names its columns and knows their offsets, so that a
 //! reader asks the group (`filter.change`, `base.quaternion`, `derived.obstacle(o)`) instead of
-//! counting from its first column. Each group also writes its values into a row, beside its
-//! names: a column of a group is its name, its offset and its value, here.
+//! counting from its first column. The groups with sub-columns (the filter's, the base's,
+//! station-keeping's, the tip task's) also write their values into a row, beside their names: a
+//! column of such a group is its name, its offset and its value, here.
 
 use aiauv_control::FilterReport;
 use aiauv_control::station::StationConfig;
@@ -69,7 +70,8 @@ impl FilterColumns {
 
     /// The filtered input `u_applied` and the filter's report `r` into `row`.
     pub(super) fn write(&self, row: &mut [f64], u_applied: &[f64], r: &FilterReport) {
-        row[self.u_applied..self.u_applied + u_applied.len()].copy_from_slice(u_applied);
+        // `u_applied` ends where `change` begins: one column a joint, a wrong length refused.
+        row[self.u_applied..self.change].copy_from_slice(u_applied);
         row[self.change] = r.change;
         row[self.active_rows] = r.active_rows as f64;
         row[self.slack..self.slack + Self::SLACKS].copy_from_slice(&r.slack);

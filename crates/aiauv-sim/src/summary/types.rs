@@ -163,7 +163,7 @@ pub struct FilterSummary {
     /// When it occurred (s).
     pub max_change_time: f64,
     /// Largest slack of each class: contacts (m/s²), joint limits (rad/s²), torques (N·m).
-    pub max_slack: [f64; 3],
+    pub max_slack: [f64; aiauv_control::SLACK_CLASSES],
     /// Largest thruster force applied (N), when the filter steers the thrusters.
     pub max_abs_thrust: Option<f64>,
 }
