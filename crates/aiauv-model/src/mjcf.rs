@@ -139,7 +139,8 @@ fn link_inertial(l: &Link, eps: f64) -> (f64, Vector3<f64>, Matrix3<f64>) {
     (rest, c, inertia)
 }
 
-fn v3(v: &Vector3<f64>) -> String {
+/// `x y z`, as MJCF writes a vector.
+pub(crate) fn v3(v: &Vector3<f64>) -> String {
     format!("{} {} {}", v.x, v.y, v.z)
 }
 

@@ -12,6 +12,7 @@
 use super::{
     BadShape, Contact, ShapeParams, Turning, closest_between_segments, closest_on_segment,
 };
+use crate::mjcf::v3;
 use nalgebra::Vector3;
 
 /// A shape in the world at one instant.
@@ -98,11 +99,6 @@ impl ShapeKind {
 fn unit_or(v: Vector3<f64>, fallback: Vector3<f64>) -> (f64, Vector3<f64>) {
     let n = v.norm();
     if n > 1e-15 { (n, v / n) } else { (n, fallback) }
-}
-
-/// `x y z`, as MJCF writes a vector.
-fn v3(v: &Vector3<f64>) -> String {
-    format!("{} {} {}", v.x, v.y, v.z)
 }
 
 impl Shape {
