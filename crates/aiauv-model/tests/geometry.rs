@@ -358,4 +358,7 @@ fn bad_c_layouts_are_refused_with_the_value() {
     }
     // A half-space's radius is unused: any value is accepted.
     assert!(Shape::from_params(&p(ShapeKind::HalfSpace, Vector3::z(), f64::NAN)).is_ok());
+    // A normal not of unit length is normalised: (0, 3, 4) is the direction (0, 0.6, 0.8).
+    let tilted = Shape::from_params(&p(ShapeKind::HalfSpace, Vector3::new(0.0, 3.0, 4.0), 0.0));
+    assert_eq!(tilted.unwrap().axis(), Vector3::new(0.0, 0.6, 0.8));
 }
