@@ -23,7 +23,7 @@ fn commanded_torques_saturate_at_the_limit() {
     let peaks = s.max_abs_tau_per_joint.as_ref().unwrap();
     let sat = s.torque_saturated_time.as_ref().unwrap();
     for i in 0..8 {
-        let col = tr.series(j + i);
+        let col = tr.series(j.col(i));
         let peak = col.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
         assert!(peak <= 40.0, "joint {}: {peak}", i + 1);
         assert_eq!(peak, peaks[i]);

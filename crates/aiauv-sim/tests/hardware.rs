@@ -80,16 +80,21 @@ fn noisy_reruns_are_bit_identical_and_the_measurement_is_recorded() {
     let t = &one[0].trajectory;
     let c = &t.layout;
     let m = c.measured.expect("the measured columns");
-    assert_eq!(t.columns()[m], "q_meas1");
-    assert_eq!(t.columns()[m + 8], "qdot_meas1");
+    assert_eq!(t.columns()[m.q.start()], "q_meas1");
+    assert_eq!(t.columns()[m.qdot.start()], "qdot_meas1");
+    assert_eq!(
+        m.qdot.start(),
+        m.q.end(),
+        "the measured rates follow the measured angles"
+    );
     // The row at a call time shows the reading of that call (the rows at 0.01 s steps fall on
     // calls at 500 Hz): q_meas − q is the encoder's noise, rounded.
     let (mut sum, mut sq, mut k): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for r in 0..t.len() {
         let row = t.row(r);
         for i in 0..8 {
-            let d = row[m + i] - row[c.q + i];
-            let counts = row[m + i] / 1e-4;
+            let d = row[m.q.col(i)] - row[c.q.col(i)];
+            let counts = row[m.q.col(i)] / 1e-4;
             assert!((counts - counts.round()).abs() < 1e-6, "{counts}");
             sum += d;
             sq += d * d;
@@ -133,7 +138,7 @@ fn the_fixed_step_follows_the_adaptive_loop() {
         let c = &ta.layout;
         let d = (0..ta.len())
             .flat_map(|r| (0..8).map(move |i| (r, i)))
-            .map(|(r, i)| (ta.row(r)[c.q + i] - tb.row(r)[c.q + i]).abs())
+            .map(|(r, i)| (ta.row(r)[c.q.col(i)] - tb.row(r)[c.q.col(i)]).abs())
             .fold(0.0, f64::max);
         eprintln!(
             "{rate} Hz: max |Δq| = {d:e}; rhs evaluations {} (adaptive) against {} (rk4)",

@@ -205,7 +205,7 @@ fn the_filter_steering_the_thrusters_departs_from_station_keepings_thrust() {
     let (a, b) = (&out.trajectory, &plain.trajectory);
     let (ja, jb) = (a.layout.thrust.unwrap(), b.layout.thrust.unwrap());
     let worst = (0..a.len().min(b.len()))
-        .flat_map(|r| (0..7).map(move |k| (a.row(r)[ja + k] - b.row(r)[jb + k]).abs()))
+        .flat_map(|r| (0..7).map(move |k| (a.row(r)[ja.col(k)] - b.row(r)[jb.col(k)]).abs()))
         .fold(0.0_f64, f64::max);
     assert!(worst < 1e-9, "{worst:e}");
 }

@@ -191,7 +191,7 @@ fn noisy_delayed_case2_in_the_scenario_loop() {
         let last = tr.row(tr.len() - 1);
         let c = &tr.layout;
         let e = (0..8)
-            .map(|i| (last[c.q + i] - aiauv_control::fixtures::Q_DESIRED[i]).abs())
+            .map(|i| (last[c.q.col(i)] - aiauv_control::fixtures::Q_DESIRED[i]).abs())
             .fold(0.0, f64::max);
         assert!(out.failure.is_none(), "{rate} Hz: {:?}", out.failure);
         assert_eq!(last[0], 30.0);

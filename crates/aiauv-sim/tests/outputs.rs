@@ -136,10 +136,18 @@ fn every_builtin_has_its_exact_header() {
         let at = |j: usize| c.names()[j].as_str();
         let d = c.derived.unwrap();
         assert_eq!(
-            (at(c.q), at(c.qdot), at(d.u), at(d.w)),
+            (
+                at(c.q.start()),
+                at(c.qdot.start()),
+                at(d.u.start()),
+                at(d.w.start())
+            ),
             ("q1", "qdot1", "u1", "w1")
         );
-        assert_eq!((at(c.xi), at(d.pairs)), ("xi1", "clearance_1_5"));
+        assert_eq!(
+            (at(c.xi.start()), at(d.pairs.start())),
+            ("xi1", "clearance_1_5")
+        );
         assert_eq!(at(d.clearance_min), "clearance_min");
         let s = aiauv_sim::record::scalar::NAMES;
         use aiauv_sim::record::scalar as k;
@@ -157,7 +165,7 @@ fn every_builtin_has_its_exact_header() {
             assert_eq!(s[off], want);
         }
         if let Some(j) = c.tau {
-            assert_eq!(at(j), "tau1");
+            assert_eq!(at(j.start()), "tau1");
         }
         if let Some(b) = c.base {
             assert_eq!(at(b.position), "base_x");
@@ -165,7 +173,7 @@ fn every_builtin_has_its_exact_header() {
             assert_eq!(at(b.rpy + 2), "yaw");
         }
         if let Some(fc) = c.filter {
-            assert_eq!(at(fc.u_applied), "u_applied1");
+            assert_eq!(at(fc.u_applied.start()), "u_applied1");
             assert_eq!(at(fc.change), "filter_du");
             assert_eq!(at(fc.active_rows), "filter_active_rows");
             assert_eq!(at(fc.slack + 2), "filter_slack_torque");
@@ -541,8 +549,7 @@ fn collision_pairs_keep_their_link_numbers() {
         .map(|x| (x.i, x.j))
         .collect();
     assert_eq!(got, vec![(1, 8), (0, 3), (2, 5)]);
-    let names: Vec<&str> = p.columns.names()
-        [p.columns.derived.unwrap().pairs..p.columns.derived.unwrap().pairs + 3]
+    let names: Vec<&str> = p.columns.names()[p.columns.derived.unwrap().pairs.range()]
         .iter()
         .map(String::as_str)
         .collect();

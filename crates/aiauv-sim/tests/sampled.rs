@@ -18,7 +18,7 @@ fn max_q_deviation(a: &aiauv_sim::Trajectory, b: &aiauv_sim::Trajectory) -> f64 
     let (ca, cb) = (&a.layout, &b.layout);
     (0..a.len())
         .flat_map(|r| (0..ca.n).map(move |i| (r, i)))
-        .map(|(r, i)| (a.row(r)[ca.q + i] - b.row(r)[cb.q + i]).abs())
+        .map(|(r, i)| (a.row(r)[ca.q.col(i)] - b.row(r)[cb.q.col(i)]).abs())
         .fold(0.0, f64::max)
 }
 
@@ -132,7 +132,7 @@ fn tracking_converges_to_the_moving_reference() {
     assert!(s.hji_held && s.physical_limits_respected);
     // It is a trajectory, not a setpoint: q_desired moves and the error is defined against it.
     let c = &out.trajectory.layout;
-    let qd = out.trajectory.series(c.q_desired.unwrap());
+    let qd = out.trajectory.series(c.q_desired.unwrap().start());
     let spread =
         qd.iter().fold(0.0_f64, |a, v| a.max(*v)) - qd.iter().fold(0.0_f64, |a, v| a.min(*v));
     assert!(spread > 0.25, "{spread}");
@@ -206,7 +206,7 @@ fn continuous_path_reproduces_the_pinned_trajectories() {
             let row = out.trajectory.row(100 * k);
             assert_eq!(row[0], v[0]);
             for i in 0..8 {
-                let d = (row[c.q + i] - v[1 + i]).abs();
+                let d = (row[c.q.col(i)] - v[1 + i]).abs();
                 assert!(d < 1e-9, "{} t = {}: q{} off by {d:e}", s.name, v[0], i + 1);
             }
         }

@@ -41,7 +41,7 @@ fn the_filter_keeps_the_links_apart_where_the_weights_do_not() {
     let c = &out.trajectory.layout;
     let fc = c.filter.unwrap();
     let names = out.trajectory.columns();
-    assert_eq!(names[fc.u_applied], "u_applied1");
+    assert_eq!(names[fc.u_applied.start()], "u_applied1");
     assert_eq!(names[fc.change], "filter_du");
     assert_eq!(names[fc.active_rows], "filter_active_rows");
     assert_eq!(names[fc.slack], "filter_slack_contact");
@@ -49,7 +49,7 @@ fn the_filter_keeps_the_links_apart_where_the_weights_do_not() {
     for r in 0..out.trajectory.len() {
         let row = out.trajectory.row(r);
         let du = (0..8)
-            .map(|i| (row[fc.u_applied + i] - row[c.derived.unwrap().u + i]).powi(2))
+            .map(|i| (row[fc.u_applied.col(i)] - row[c.derived.unwrap().u.col(i)]).powi(2))
             .sum::<f64>()
             .sqrt();
         assert!((du - row[fc.change]).abs() < 1e-12);
@@ -183,8 +183,8 @@ fn the_thrusters_take_the_body_where_the_joints_cannot() {
     // The thrust applied, in the trajectory and the summary, within the thrusters' 50 N.
     let c = &out.trajectory.layout;
     let j = c.thrust.unwrap();
-    assert_eq!(out.trajectory.columns()[j], "thrust1");
-    assert_eq!(c.n_thrust, 7);
+    assert_eq!(out.trajectory.columns()[j.start()], "thrust1");
+    assert_eq!(j.len(), 7);
     let peak = sum.filter.as_ref().unwrap().max_abs_thrust.unwrap();
     assert!(peak > 1.0 && peak <= 50.0, "{peak}");
     // Measured: joints within π/2, 118 N·m, ‖q̃(20 s)‖ = 1.6e-3 rad, no slack.

@@ -29,9 +29,13 @@ fn errors(tr: &Trajectory, q_d: &[f64]) -> Panel {
     let c = &tr.layout;
     let series = (0..c.n)
         .map(|i| {
-            let q = tr.series(c.q + i);
+            let q = tr.series(c.q.col(i));
             let e = match c.q_desired {
-                Some(j) => q.iter().zip(tr.series(j + i)).map(|(a, b)| a - b).collect(),
+                Some(j) => q
+                    .iter()
+                    .zip(tr.series(j.col(i)))
+                    .map(|(a, b)| a - b)
+                    .collect(),
                 None => q.iter().map(|v| v - q_d[i]).collect(),
             };
             curve(format!("Δq{}", i + 1), e, i)
@@ -50,7 +54,7 @@ fn errors(tr: &Trajectory, q_d: &[f64]) -> Panel {
 fn angles(tr: &Trajectory, marks: &Marks) -> Panel {
     let c = &tr.layout;
     let series = (0..c.n)
-        .map(|i| curve(format!("q{}", i + 1), tr.series(c.q + i), i))
+        .map(|i| curve(format!("q{}", i + 1), tr.series(c.q.col(i)), i))
         .collect();
     let mut p = Panel::new("angles", "Joint angles", "q [rad]", series);
     match same_value(&marks.physical_limit) {
@@ -70,11 +74,11 @@ fn inputs(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
         return Vec::new();
     };
     let mut series: Vec<Curve> = (0..n)
-        .map(|i| curve(format!("u*{}", i + 1), tr.series(d.u + i), i))
+        .map(|i| curve(format!("u*{}", i + 1), tr.series(d.u.col(i)), i))
         .collect();
     if let Some(fc) = c.filter {
         series.extend((0..n).map(|i| {
-            let applied = tr.series(fc.u_applied + i);
+            let applied = tr.series(fc.u_applied.col(i));
             dashed(curve(format!("applied {}", i + 1), applied, i))
         }));
     }
@@ -87,7 +91,7 @@ fn inputs(tr: &Trajectory, marks: &Marks) -> Vec<Panel> {
     let mut out = vec![u];
     if let Some(j) = c.tau {
         let series = (0..n)
-            .map(|i| curve(format!("τ{}", i + 1), tr.series(j + i), i))
+            .map(|i| curve(format!("τ{}", i + 1), tr.series(j.col(i)), i))
             .collect();
         let mut p = Panel::new("tau", "Joint torques", "τ [N·m]", series);
         p.refs.push(zero());
@@ -121,7 +125,7 @@ fn attitude(tr: &Trajectory) -> Option<Panel> {
 fn clearances(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
     let c = tr.layout.derived?;
     let names = tr.columns();
-    let mut series: Vec<Curve> = (0..c.n_pairs)
+    let mut series: Vec<Curve> = (0..c.pairs.len())
         .map(|k| {
             let name = names[c.pair(k)]
                 .trim_start_matches("clearance_")
@@ -133,7 +137,7 @@ fn clearances(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
     for o in 0..c.n_obstacles {
         let j = c.obstacle(o);
         let label = names[j].replacen("obstacle_", "obstacle ", 1);
-        series.push(dashed(curve(label, tr.series(j), c.n_pairs + o)));
+        series.push(dashed(curve(label, tr.series(j), c.pairs.len() + o)));
     }
     let title = if c.n_obstacles == 0 {
         "Link clearances"
@@ -197,8 +201,8 @@ fn inequalities(tr: &Trajectory) -> Option<Panel> {
 fn thrusters(tr: &Trajectory, marks: &Marks) -> Option<Panel> {
     let c = &tr.layout;
     let j = c.thrust?;
-    let series = (0..c.n_thrust)
-        .map(|k| curve(format!("thruster {}", k + 1), tr.series(j + k), k))
+    let series = (0..j.len())
+        .map(|k| curve(format!("thruster {}", k + 1), tr.series(j.col(k)), k))
         .collect();
     let title = if c.station.is_some() {
         "Thruster forces (station-keeping's allocation)"

@@ -8,6 +8,7 @@ mod summary;
 use super::decimate;
 use aiauv_model::LinkShape;
 use aiauv_model::geometry::Motion;
+use aiauv_sim::record::Run;
 use aiauv_sim::{Prepared, Scenario, SimError, Trajectory};
 pub use contact::figure_marks;
 use contact::{contact, nearest_sample};
@@ -212,7 +213,6 @@ impl ReportData {
         failure: Option<&SimError>,
     ) -> Self {
         let c = &tr.layout;
-        let n = c.n;
         let t_all = tr.series(0);
         let contact = contact(prep, tr, &t_all, failure);
         let extra: Vec<usize> = contact
@@ -225,10 +225,10 @@ impl ReportData {
             &decimate::clearance_series(tr),
             &extra,
         );
-        let rows = |j: usize, m: usize| -> Vec<Vec<f64>> {
+        let rows = |j: Run| -> Vec<Vec<f64>> {
             idx.iter()
                 .map(|&i| {
-                    tr.row(i)[j..j + m]
+                    j.of(tr.row(i))
                         .iter()
                         .map(|v| r6(*v).unwrap_or(0.0))
                         .collect()
@@ -239,8 +239,8 @@ impl ReportData {
         let goal = prep.q_d0();
         let samples = Samples {
             t: t.clone(),
-            q: rows(c.q, n),
-            q_desired: c.q_desired.map(|j| rows(j, n)),
+            q: rows(c.q),
+            q_desired: c.q_desired.map(rows),
             base: c.base.map(|b| {
                 idx.iter()
                     .map(|&i| {

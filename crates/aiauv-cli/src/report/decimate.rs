@@ -48,7 +48,7 @@ pub fn select(
 pub(super) fn clearance_series(tr: &aiauv_sim::Trajectory) -> Vec<Vec<f64>> {
     let mut extremes: Vec<Vec<f64>> = Vec::new();
     if let Some(d) = tr.layout.derived {
-        extremes.extend((0..d.n_pairs).map(|k| tr.series(d.pair(k))));
+        extremes.extend((0..d.pairs.len()).map(|k| tr.series(d.pair(k))));
         extremes.push(tr.series(d.clearance_min));
         extremes.extend((0..d.n_obstacles).map(|o| tr.series(d.obstacle(o))));
     }

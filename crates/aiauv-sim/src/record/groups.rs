@@ -9,18 +9,18 @@ use aiauv_control::station::StationConfig;
 use aiauv_model::dynamics::quat_to_matrix;
 use nalgebra::{Matrix3, Vector3};
 
+use super::Run;
+
 /// Offsets of the columns a sample evaluates the closed loop for: the controller's command and
 /// the disturbance at the sample, the clearances and the certificate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Derived {
     /// `u1..`: the game's u* (rad/s²).
-    pub u: usize,
+    pub u: Run,
     /// `w1..`: the disturbance the double integrator sees, `q̃̈ - u*` (rad/s²).
-    pub w: usize,
+    pub w: Run,
     /// `clearance_<i>_<j>` per collision pair (m).
-    pub pairs: usize,
-    /// Number of collision pairs.
-    pub n_pairs: usize,
+    pub pairs: Run,
     /// `clearance_min` (m), then `xi_clearance_min`, `hji1`, `hji2`, `hji1_printed`,
     /// `hji2_printed`, `v1`, `v2`, `h1_sq` at the following offsets.
     pub clearance_min: usize,
@@ -34,7 +34,7 @@ pub struct Derived {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct FilterColumns {
     /// `u_applied1..`: the filtered input (rad/s²), one a joint.
-    pub u_applied: usize,
+    pub u_applied: Run,
     /// `filter_du`: ‖u_applied − u*‖ (rad/s²).
     pub change: usize,
     /// `filter_active_rows`: the rows active at the optimum.
@@ -70,12 +70,21 @@ impl FilterColumns {
 
     /// The filtered input `u_applied` and the filter's report `r` into `row`.
     pub(super) fn write(&self, row: &mut [f64], u_applied: &[f64], r: &FilterReport) {
-        // `u_applied` ends where `change` begins: one column a joint, a wrong length refused.
-        row[self.u_applied..self.change].copy_from_slice(u_applied);
+        // One column a joint: a wrong length is refused.
+        self.u_applied.of_mut(row).copy_from_slice(u_applied);
         row[self.change] = r.change;
         row[self.active_rows] = r.active_rows as f64;
         row[self.slack..self.slack + Self::SLACKS].copy_from_slice(&r.slack);
     }
+}
+
+/// The joints the controller read at its last call (with `[hardware]` sensors).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MeasuredColumns {
+    /// `q_meas1..` (rad).
+    pub q: Run,
+    /// `qdot_meas1..` (rad/s).
+    pub qdot: Run,
 }
 
 /// Offsets of the base's pose columns: `base_x, base_y, base_z`, `quat_w..quat_z`, `roll, pitch,
@@ -226,8 +235,7 @@ impl TipColumns {
 impl Derived {
     /// `clearance_<i>_<j>` of collision pair `k` (in the order of the weights' pairs).
     pub fn pair(&self, k: usize) -> usize {
-        debug_assert!(k < self.n_pairs, "pair {k} of {}", self.n_pairs);
-        self.pairs + k
+        self.pairs.col(k)
     }
 
     /// `obstacle_<name>` of obstacle `o`: its least clearance over the links (m).
@@ -279,10 +287,10 @@ pub(super) struct Header(pub(super) Vec<String>);
 
 impl Header {
     /// `prefix1 … prefix{count}`.
-    pub(super) fn numbered(&mut self, prefix: &str, count: usize) -> usize {
+    pub(super) fn numbered(&mut self, prefix: &str, count: usize) -> Run {
         let at = self.0.len();
         self.0.extend((1..=count).map(|i| format!("{prefix}{i}")));
-        at
+        Run::new(at, count)
     }
 
     /// The given names.

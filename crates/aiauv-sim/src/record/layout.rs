@@ -2,8 +2,10 @@
 //! sub-columns are the types of `groups.rs`), the names made group by group and checked unique,
 //! and the layout of `columns = "state"`.
 
+use super::Run;
 use super::groups::{
-    BaseColumns, Derived, FilterColumns, Header, StationColumns, TipColumns, scalar,
+    BaseColumns, Derived, FilterColumns, Header, MeasuredColumns, StationColumns, TipColumns,
+    scalar,
 };
 use crate::PlantChoice;
 use aiauv_control::{BarrierWeights, Reference};
@@ -15,32 +17,30 @@ pub struct Columns {
     /// Joints.
     pub n: usize,
     /// `q1..` (absolute joint angles, rad).
-    pub q: usize,
+    pub q: Run,
     /// `qdot1..` (rad/s).
-    pub qdot: usize,
+    pub qdot: Run,
     /// `xi1..xi2n`.
-    pub xi: usize,
+    pub xi: Run,
     /// The columns each sample evaluates the closed loop for (none with `columns = "state"`).
     pub derived: Option<Derived>,
     /// `tau1..` (N·m), on the AIAUV.
-    pub tau: Option<usize>,
+    pub tau: Option<Run>,
     /// On the AIAUV: the base's pose ([`BaseColumns`]).
     pub base: Option<BaseColumns>,
     /// `q_desired1..` (rad), when tracking a trajectory.
-    pub q_desired: Option<usize>,
+    pub q_desired: Option<Run>,
     /// With a safety filter: its columns ([`FilterColumns`]).
     pub filter: Option<FilterColumns>,
     /// `thrust1..` (N): the thruster forces applied, when the filter steers them.
-    pub thrust: Option<usize>,
-    /// Number of thrust columns.
-    pub n_thrust: usize,
+    pub thrust: Option<Run>,
     /// With station-keeping: its columns ([`StationColumns`]).
     pub station: Option<StationColumns>,
     /// With a tip task: its columns ([`TipColumns`]).
     pub tip: Option<TipColumns>,
     /// With `[hardware]` sensors: `q_meas1..`, `qdot_meas1..` (what the controller read at its
     /// last call), added by [`Columns::with_measured`].
-    pub measured: Option<usize>,
+    pub measured: Option<MeasuredColumns>,
     /// Scene columns, added by [`super::Trajectory::with_scene`]: `frame<i>_x, frame<i>_y, frame<i>_z`
     /// (world position of the frame of link `i`, its back end, m) for every link, `tip_x, tip_y,
     /// tip_z` (the front end of the last link), then `pos_obstacle_<name>_x, _y, _z` per obstacle
@@ -69,11 +69,14 @@ impl Columns {
             h.numbered("w", n),
         );
         let xi = h.numbered("xi", 2 * n);
-        let pairs = h.named(
-            w.collision
-                .pairs()
-                .iter()
-                .map(|p| format!("clearance_{}_{}", p.i + 1, p.j + 1)),
+        let pairs = Run::new(
+            h.named(
+                w.collision
+                    .pairs()
+                    .iter()
+                    .map(|p| format!("clearance_{}_{}", p.i + 1, p.j + 1)),
+            ),
+            w.collision.pairs().len(),
         );
         let clearance_min = h.named(scalar::NAMES);
         let obstacles = h.named(
@@ -103,7 +106,6 @@ impl Columns {
                 u,
                 w: wc,
                 pairs,
-                n_pairs: w.collision.pairs().len(),
                 clearance_min,
                 obstacles,
                 n_obstacles: obstacle_names.len(),
@@ -113,7 +115,6 @@ impl Columns {
             q_desired,
             filter,
             thrust,
-            n_thrust: thrusters,
             station,
             tip,
             measured: None,
@@ -127,8 +128,8 @@ impl Columns {
     pub fn state(&self) -> Self {
         let n = self.n;
         let mut names = self.names[..1 + 2 * n].to_vec();
-        let xi = names.len();
-        names.extend_from_slice(&self.names[self.xi..self.xi + 2 * n]);
+        let xi = Run::new(names.len(), 2 * n);
+        names.extend_from_slice(&self.names[self.xi.range()]);
         let base = self.base.map(|b| {
             let at = names.len();
             names.extend_from_slice(&self.names[b.position..b.position + BaseColumns::LEN]);
@@ -138,14 +139,14 @@ impl Columns {
         // scenario with one is refused this layout).
         let q_desired = self.q_desired.map(|j| {
             let at = names.len();
-            names.extend_from_slice(&self.names[j..j + n]);
-            at
+            names.extend_from_slice(&self.names[j.range()]);
+            Run::new(at, n)
         });
         Self {
             names,
             n,
-            q: 1,
-            qdot: 1 + n,
+            q: Run::new(1, n),
+            qdot: Run::new(1 + n, n),
             xi,
             derived: None,
             tau: None,
@@ -153,7 +154,6 @@ impl Columns {
             q_desired,
             filter: None,
             thrust: None,
-            n_thrust: 0,
             station: None,
             tip: None,
             measured: None,
@@ -169,7 +169,10 @@ impl Columns {
             let n = self.n;
             self.names.extend((1..=n).map(|i| format!("q_meas{i}")));
             self.names.extend((1..=n).map(|i| format!("qdot_meas{i}")));
-            self.measured = Some(at);
+            self.measured = Some(MeasuredColumns {
+                q: Run::new(at, n),
+                qdot: Run::new(at + n, n),
+            });
         }
         self
     }

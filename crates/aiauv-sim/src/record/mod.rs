@@ -8,10 +8,14 @@ use aiauv_model::dynamics::quat_to_matrix;
 
 mod groups;
 mod layout;
+mod run;
 mod scene;
 
-pub use groups::{BaseColumns, Derived, FilterColumns, StationColumns, TipColumns, scalar};
+pub use groups::{
+    BaseColumns, Derived, FilterColumns, MeasuredColumns, StationColumns, TipColumns, scalar,
+};
 pub use layout::Columns;
+pub use run::Run;
 
 /// Sampled output of a run: a row of [`Columns`] per sample.
 #[derive(Debug, Clone, PartialEq)]
@@ -141,8 +145,8 @@ impl Recorder {
         let n = c.n;
         let row = &mut self.row;
         row[0] = s.t;
-        row[c.q..c.q + n].copy_from_slice(s.q);
-        row[c.qdot..c.qdot + n].copy_from_slice(s.qdot);
+        c.q.of_mut(row).copy_from_slice(s.q);
+        c.qdot.of_mut(row).copy_from_slice(s.qdot);
         let (q_d, qd_d) = self.scratch.split_at_mut(n);
         if ctrl.tip_task().is_some() {
             // The tip task's reference is the controller's at its last evaluation (at this
@@ -156,13 +160,16 @@ impl Recorder {
                 let u = s.u.unwrap_or(ctrl.u_star());
                 let ua = s.u_applied.unwrap_or(ctrl.u_applied());
                 for i in 0..n {
-                    row[d.u + i] = u[i];
-                    row[d.w + i] = qdd[i] - self.qdd_d[i] - ua[i];
+                    row[d.u.col(i)] = u[i];
+                    row[d.w.col(i)] = qdd[i] - self.qdd_d[i] - ua[i];
                 }
             }
-            None => row[d.u..d.u + 2 * n].fill(f64::NAN),
+            None => {
+                d.u.of_mut(row).fill(f64::NAN);
+                d.w.of_mut(row).fill(f64::NAN);
+            }
         }
-        row[c.xi..c.xi + 2 * n].copy_from_slice(ctrl.xi_evaluated());
+        c.xi.of_mut(row).copy_from_slice(ctrl.xi_evaluated());
         // The kinematics at ξ are those of the controller's evaluation at ξ, and those at the
         // state those of the certificate's weights at x (computed first for that reason).
         MarginValues::pair_clearances_reusing(
@@ -175,7 +182,7 @@ impl Recorder {
         let cert = ctrl.certificate().ok();
         ctrl.margins();
         let (m, layout) = (ctrl.last_margins(), ctrl.margin_layout());
-        row[d.pairs..d.pairs + d.n_pairs].copy_from_slice(&m.pair_clearance);
+        d.pairs.of_mut(row).copy_from_slice(&m.pair_clearance);
         let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
         row[d.clearance_min] = min(&m.pair_clearance);
         row[d.clearance_min + scalar::XI_CLEARANCE_MIN] = min(&self.xi_clearance);
@@ -207,28 +214,27 @@ impl Recorder {
 /// base pose, the tracked reference, the filter's input and report, the thrust and the measured
 /// joints.
 fn optional_columns(ctrl: &Controller, s: &Sample<'_>, c: &Columns, row: &mut [f64]) {
-    let n = c.n;
     if let (Some(j), Some(tau)) = (c.tau, s.tau) {
-        row[j..j + n].copy_from_slice(tau);
+        j.of_mut(row).copy_from_slice(tau);
     }
     if let (Some(b), Some((p, qt))) = (c.base, s.base) {
         b.write(row, p, qt);
     }
     if let Some(j) = c.q_desired {
-        row[j..j + n].copy_from_slice(ctrl.q_desired());
+        j.of_mut(row).copy_from_slice(ctrl.q_desired());
     }
     if let (Some(fc), Some(f)) = (c.filter, ctrl.filter()) {
         let ua = s.u_applied.unwrap_or(ctrl.u_applied());
         fc.write(row, ua, &s.filter.unwrap_or(f.report()));
     }
     if let (Some(j), Some(f)) = (c.thrust, s.thrust)
-        && f.len() == c.n_thrust
+        && f.len() == j.len()
     {
-        row[j..j + c.n_thrust].copy_from_slice(f);
+        j.of_mut(row).copy_from_slice(f);
     }
     if let (Some(j), Some((q, qd))) = (c.measured, s.measured) {
-        row[j..j + n].copy_from_slice(q);
-        row[j + n..j + 2 * n].copy_from_slice(qd);
+        j.q.of_mut(row).copy_from_slice(q);
+        j.qdot.of_mut(row).copy_from_slice(qd);
     }
 }
 
@@ -248,19 +254,19 @@ impl Recorder {
         if let Some(j) = c.q_desired {
             let (q_d, qd_d) = self.scratch.split_at_mut(n);
             reference.eval(s.t, q_d, qd_d, &mut self.qdd_d);
-            self.row[j..j + n].copy_from_slice(q_d);
+            j.of_mut(&mut self.row).copy_from_slice(q_d);
         }
         let row = &mut self.row;
         row[0] = s.t;
-        row[c.q..c.q + n].copy_from_slice(s.q);
-        row[c.qdot..c.qdot + n].copy_from_slice(s.qdot);
-        row[c.xi..c.xi + 2 * n].copy_from_slice(xi);
+        c.q.of_mut(row).copy_from_slice(s.q);
+        c.qdot.of_mut(row).copy_from_slice(s.qdot);
+        c.xi.of_mut(row).copy_from_slice(xi);
         if let (Some(b), Some((p, qt))) = (c.base, s.base) {
             b.write(row, p, qt);
         }
         if let (Some(j), Some((q, qd))) = (c.measured, s.measured) {
-            row[j..j + n].copy_from_slice(q);
-            row[j + n..j + 2 * n].copy_from_slice(qd);
+            j.q.of_mut(row).copy_from_slice(q);
+            j.qdot.of_mut(row).copy_from_slice(qd);
         }
         out.values.extend_from_slice(row);
     }

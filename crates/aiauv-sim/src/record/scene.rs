@@ -31,11 +31,10 @@ impl Trajectory {
         let (old, new) = (self.layout.len(), layout.len());
         let mut values = Vec::with_capacity(self.len() * new);
         let mut pose = chain.new_pose();
-        let n = chain.joints();
         for k in 0..self.len() {
             let row = self.row(k);
             values.extend_from_slice(row);
-            chain.pose_into(&row[self.layout.q..self.layout.q + n], &mut pose);
+            chain.pose_into(self.layout.q.of(row), &mut pose);
             let (p, r) = match self.layout.base {
                 Some(b) => b.pose_in(row),
                 None => (Vector3::zeros(), Matrix3::identity()),

@@ -3,7 +3,7 @@
 
 use crate::ode::{Method, Stats};
 use crate::outcome::RunStatus;
-use crate::record::{Trajectory, scalar};
+use crate::record::{Run, Trajectory, scalar};
 use crate::xi::XiSearch;
 use crate::{PlantChoice, Prepared, Simulated};
 
@@ -49,13 +49,13 @@ fn settle_time(t: &[f64], err: &[f64], thr: f64) -> Option<f64> {
     })
 }
 
-/// `‖row[at..at + n] - offset‖` per row (`offset` may be a column block too).
-fn norms(tr: &Trajectory, at: usize, n: usize, offset: Option<usize>) -> Vec<f64> {
+/// `‖run - offset‖` per row (`offset` a run of as many columns, or zero).
+fn norms(tr: &Trajectory, run: Run, offset: Option<Run>) -> Vec<f64> {
     (0..tr.len())
         .map(|r| {
             let row = tr.row(r);
-            (0..n)
-                .map(|i| (row[at + i] - offset.map_or(0.0, |o| row[o + i])).powi(2))
+            (0..run.len())
+                .map(|i| (row[run.col(i)] - offset.map_or(0.0, |o| row[o.col(i)])).powi(2))
                 .sum::<f64>()
                 .sqrt()
         })
@@ -94,7 +94,7 @@ fn joint_extremes(tr: &Trajectory, prep: &Prepared) -> (f64, usize, bool) {
     let (mut max_q, mut max_j, mut ok) = (0.0_f64, 0, true);
     for r in 0..tr.len() {
         for i in 0..c.n {
-            let v = tr.row(r)[c.q + i];
+            let v = tr.row(r)[c.q.col(i)];
             if v.abs() > max_q {
                 (max_q, max_j) = (v.abs(), i + 1);
             }
@@ -117,7 +117,7 @@ fn energies(tr: &Trajectory, err: &[f64], vel: &[f64]) -> [f64; 3] {
     let Some(d) = c.derived else {
         return [f64::NAN, f64::NAN, trapezoid(&t, &x2)];
     };
-    let sq = |at: usize, r: usize| (0..c.n).map(|i| tr.row(r)[at + i].powi(2)).sum::<f64>();
+    let sq = |run: Run, r: usize| run.of(tr.row(r)).iter().map(|v| v.powi(2)).sum::<f64>();
     let z1: Vec<f64> = (0..tr.len())
         .map(|r| tr.row(r)[d.clearance_min + scalar::H1_SQ] + sq(d.u, r))
         .collect();
@@ -133,7 +133,7 @@ fn torque_stats(tr: &Trajectory, prep: &Prepared) -> (Option<Vec<f64>>, Option<V
         return (None, None);
     };
     let peak = (0..c.n)
-        .map(|i| (0..tr.len()).fold(0.0_f64, |a, r| a.max(tr.row(r)[j + i].abs())))
+        .map(|i| (0..tr.len()).fold(0.0_f64, |a, r| a.max(tr.row(r)[j.col(i)].abs())))
         .collect();
     let PlantChoice::Aiauv {
         torque_limit: Some(limit),
@@ -146,7 +146,7 @@ fn torque_stats(tr: &Trajectory, prep: &Prepared) -> (Option<Vec<f64>>, Option<V
     let saturated = (0..c.n)
         .map(|i| {
             (1..tr.len())
-                .filter(|&r| tr.row(r)[j + i].abs() >= limit[i] * (1.0 - 1e-12))
+                .filter(|&r| tr.row(r)[j.col(i)].abs() >= limit[i] * (1.0 - 1e-12))
                 .fold(0.0, |a, r| a + (t[r] - t[r - 1]))
         })
         .collect();
@@ -175,13 +175,13 @@ fn ratio(a: f64, b: f64) -> f64 {
 fn error_norms(tr: &Trajectory, prep: &Prepared) -> Vec<f64> {
     let c = &tr.layout;
     match c.q_desired {
-        Some(qd) => norms(tr, c.q, c.n, Some(qd)),
+        Some(qd) => norms(tr, c.q, Some(qd)),
         None => {
             let q_d = prep.q_d0();
             (0..tr.len())
                 .map(|r| {
                     (0..c.n)
-                        .map(|i| (tr.row(r)[c.q + i] - q_d[i]).powi(2))
+                        .map(|i| (tr.row(r)[c.q.col(i)] - q_d[i]).powi(2))
                         .sum::<f64>()
                         .sqrt()
                 })
@@ -209,7 +209,7 @@ fn max_abs_tau(tr: &Trajectory) -> Option<f64> {
     let c = &tr.layout;
     c.tau.map(|j| {
         (0..tr.len())
-            .flat_map(|r| tr.row(r)[j..j + c.n].iter())
+            .flat_map(|r| j.of(tr.row(r)).iter())
             .fold(0.0_f64, |a, b| a.max(b.abs()))
     })
 }
@@ -259,7 +259,7 @@ pub(crate) fn summarize(
     let failure = out.failure.as_ref();
     let t = tr.series(0);
     let err = error_norms(tr, prep);
-    let vel = norms(tr, tr.layout.qdot, tr.layout.n, None);
+    let vel = norms(tr, tr.layout.qdot, None);
     let (max_q, max_j, phys_ok) = joint_extremes(tr, prep);
     let [h1, h2, h1p, h2p] = hji_extremes(tr);
     let [z1_energy, w_energy, x_energy] = energies(tr, &err, &vel);

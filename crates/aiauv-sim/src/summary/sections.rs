@@ -22,9 +22,7 @@ pub(super) fn filter_summary(tr: &Trajectory) -> Option<FilterSummary> {
         std::array::from_fn(|c| (0..tr.len()).fold(0.0_f64, |a, r| a.max(tr.row(r)[fc.slack + c])));
     let max_abs_thrust = tr.layout.thrust.map(|k| {
         (0..tr.len()).fold(0.0_f64, |a, r| {
-            tr.row(r)[k..k + tr.layout.n_thrust]
-                .iter()
-                .fold(a, |a, v| a.max(v.abs()))
+            k.of(tr.row(r)).iter().fold(a, |a, v| a.max(v.abs()))
         })
     });
     Some(FilterSummary {
@@ -45,7 +43,7 @@ pub(super) fn station_summary(tr: &Trajectory, prep: &Prepared) -> Option<Statio
     let (mut peak, mut within, mut sums) = (0.0_f64, true, Vec::with_capacity(tr.len()));
     if let Some(k) = tr.layout.thrust {
         for r in 0..tr.len() {
-            let f = &tr.row(r)[k..k + tr.layout.n_thrust];
+            let f = k.of(tr.row(r));
             for (i, v) in f.iter().enumerate() {
                 peak = peak.max(v.abs());
                 within &= v.abs() <= st.max_force[i] * (1.0 + 1e-12);

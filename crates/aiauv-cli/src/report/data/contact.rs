@@ -58,7 +58,7 @@ pub(super) fn contact(
     };
     let chain = prep.vehicle.chain();
     let mut pose = chain.new_pose();
-    chain.pose_into(&tr.row(i)[c.q..c.q + c.n], &mut pose);
+    chain.pose_into(c.q.of(tr.row(i)), &mut pose);
     let (base_p, base_r) = base_pose(tr, i);
     let at = WorldContext {
         t: tc,
@@ -90,7 +90,7 @@ fn first_crossing(
     let d = c.derived?;
     let (i, m) = (0..tr.len()).find_map(|i| {
         let r = tr.row(i);
-        if let Some(k) = (0..d.n_pairs).find(|&k| r[d.pair(k)] < 0.0) {
+        if let Some(k) = (0..d.pairs.len()).find(|&k| r[d.pair(k)] < 0.0) {
             return Some((i, MarginId::Pair(k)));
         }
         (0..d.n_obstacles)
