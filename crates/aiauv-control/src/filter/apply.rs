@@ -3,7 +3,6 @@
 
 use super::{FilterReport, FilterState, RowKind, SafetyFilter, TorqueMap};
 use crate::BarrierWeights;
-use crate::margins::MarginId;
 use crate::qp::QpError;
 
 impl SafetyFilter {
@@ -139,10 +138,13 @@ impl SafetyFilter {
                     self.g[k * nin + n + thruster] = sign;
                     self.b[k] = -max - sign * nominal;
                 }
-                RowKind::Barrier {
-                    id: MarginId::Obstacle { obstacle, link },
-                    ..
-                } if screening && self.defer(k, w, st, torques, obstacle, link) => {
+                // Only the rows of (obstacle, link) margins are screened.
+                RowKind::Barrier { id, .. }
+                    if screening
+                        && id
+                            .obstacle()
+                            .is_some_and(|(o, link)| self.defer(k, w, st, torques, o, link)) =>
+                {
                     self.b[k] = -1.0;
                     self.gains[k] = [0.0; 2];
                 }

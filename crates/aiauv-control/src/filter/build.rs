@@ -5,7 +5,7 @@ use super::program::HARD;
 use super::rows::{self, RowGeometry};
 use super::{CONTACT, FilterConfig, FilterReport, LIMIT, RowKind, SafetyFilter, TORQUE};
 use crate::BarrierWeights;
-use crate::margins::MarginId;
+use crate::margins::MarginLayout;
 
 impl SafetyFilter {
     /// A filter for the weights' barriers (pairs, joints, obstacles) and, if limited, torques.
@@ -77,32 +77,20 @@ impl SafetyFilter {
 }
 
 /// Every row of the filter for the weights `w` of `n` joints and `mt` thruster inputs, in the
-/// program's order: the pairs of (50), both limits of each joint (47), every (obstacle, link),
-/// then, with a torque limit, both torque bounds of each joint, and both force bounds of each
-/// thruster input.
+/// program's order: a row for each side of each margin of the weights' layout
+/// ([`MarginLayout`]: the pairs of (50), both limits of each joint (47), every (obstacle,
+/// link)), then, with a torque limit, both torque bounds of each joint, and both force bounds of
+/// each thruster input.
 fn row_kinds(cfg: &FilterConfig, w: &BarrierWeights, n: usize, mt: usize) -> Vec<RowKind> {
-    let mut kinds: Vec<RowKind> = (0..w.collision.pairs().len())
-        .map(|k| RowKind::Barrier {
-            id: MarginId::Pair(k),
-            upper: false,
+    let mut kinds: Vec<RowKind> = MarginLayout::new(w, &[])
+        .ids()
+        .iter()
+        .flat_map(|&id| {
+            id.sides()
+                .iter()
+                .map(move |&upper| RowKind::Barrier { id, upper })
         })
         .collect();
-    for i in 0..n {
-        for upper in [true, false] {
-            kinds.push(RowKind::Barrier {
-                id: MarginId::Joint(i),
-                upper,
-            });
-        }
-    }
-    for obstacle in 0..w.obstacles.count() {
-        for &link in &w.obstacles.links {
-            kinds.push(RowKind::Barrier {
-                id: MarginId::Obstacle { obstacle, link },
-                upper: false,
-            });
-        }
-    }
     if cfg.torque_limit.is_some() {
         for joint in 0..n {
             for upper in [true, false] {
@@ -123,10 +111,7 @@ fn row_classes(cfg: &FilterConfig, kinds: &[RowKind]) -> Vec<u8> {
     kinds
         .iter()
         .map(|k| match k {
-            RowKind::Barrier {
-                id: MarginId::Joint(_),
-                ..
-            } => LIMIT,
+            RowKind::Barrier { id, .. } if id.is_joint_limit() => LIMIT,
             RowKind::Barrier { .. } => CONTACT,
             RowKind::Torque { .. } if !cfg.hard_torque => TORQUE,
             _ => HARD,
@@ -136,14 +121,5 @@ fn row_classes(cfg: &FilterConfig, kinds: &[RowKind]) -> Vec<u8> {
 
 /// Each row's α₁ of (53): the joints' limit α, every other row the contact α.
 fn row_alphas(cfg: &FilterConfig, kinds: &[RowKind]) -> Vec<f64> {
-    kinds
-        .iter()
-        .map(|k| match k {
-            RowKind::Barrier {
-                id: MarginId::Joint(_),
-                ..
-            } => cfg.limit_alpha[0],
-            _ => cfg.alpha[0],
-        })
-        .collect()
+    kinds.iter().map(|k| k.alpha(cfg)[0]).collect()
 }

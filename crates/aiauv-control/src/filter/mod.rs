@@ -228,6 +228,17 @@ pub enum RowKind {
     },
 }
 
+impl RowKind {
+    /// The `(α₁, α₂)` of (53) a barrier row starts from: a joint's limit α, every other row's
+    /// the contact α.
+    fn alpha(&self, cfg: &FilterConfig) -> [f64; 2] {
+        match self {
+            RowKind::Barrier { id, .. } if id.is_joint_limit() => cfg.limit_alpha,
+            _ => cfg.alpha,
+        }
+    }
+}
+
 /// The outcome of the last [`SafetyFilter::apply`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct FilterReport {

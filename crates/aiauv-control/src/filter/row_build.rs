@@ -5,7 +5,6 @@ use super::apply::Counts;
 use super::rows::{self, RowGeometry};
 use super::{FilterState, RowKind, SafetyFilter, TorqueMap};
 use crate::BarrierWeights;
-use crate::margins::MarginId;
 
 impl SafetyFilter {
     /// Barrier row `k` built: its geometry, gains (with `ψ₁(0)` checked at the first call),
@@ -22,50 +21,19 @@ impl SafetyFilter {
         let n = self.n;
         let nin = n + self.m;
         let kind = self.kinds[k];
-        let geometry = match kind {
-            RowKind::Barrier {
-                id: MarginId::Pair(p),
-                ..
-            } => rows::pair_row(w, st, p, self.cfg.clearance, &mut self.jq),
-            RowKind::Barrier {
-                id: MarginId::Joint(i),
-                upper,
-            } => rows::joint_row(st, i, upper, self.cfg.physical_limit[i], &mut self.jq),
-            RowKind::Barrier {
-                id: MarginId::Obstacle { obstacle, link },
-                ..
-            } => match &st.base {
-                Some(base) => rows::obstacle_row(
-                    w,
-                    st,
-                    base,
-                    obstacle,
-                    link,
-                    self.cfg.clearance,
-                    &mut self.jq,
-                ),
-                // Without the base's motion the row is void: 0 ≥ −1.
-                None => {
-                    self.g[k * nin..(k + 1) * nin].fill(0.0);
-                    self.b[k] = -1.0;
-                    self.gains[k] = [0.0; 2];
-                    return;
-                }
-            },
-            RowKind::Torque { .. } | RowKind::Thrust { .. } => return,
+        let RowKind::Barrier { id, upper } = kind else {
+            return;
         };
-        let limit = matches!(
-            kind,
-            RowKind::Barrier {
-                id: MarginId::Joint(_),
-                ..
-            }
-        );
-        let alpha2 = if limit {
-            self.cfg.limit_alpha[1]
-        } else {
-            self.cfg.alpha[1]
+        let (limits, clearance) = (&self.cfg.physical_limit, self.cfg.clearance);
+        let Some(geometry) = rows::geometry(id, upper, w, st, limits, clearance, &mut self.jq)
+        else {
+            // Without the base's motion an obstacle's row is void: 0 ≥ −1.
+            self.g[k * nin..(k + 1) * nin].fill(0.0);
+            self.b[k] = -1.0;
+            self.gains[k] = [0.0; 2];
+            return;
         };
+        let alpha2 = kind.alpha(&self.cfg)[1];
         if first {
             let psi1 = geometry.hdot + self.alpha1[k] * geometry.h;
             let needed = (-geometry.hdot / geometry.h).min(self.cfg.max_alpha);

@@ -2,7 +2,6 @@
 //! back: the input, the report, the rows with their multipliers and slacks, the observer.
 
 use super::{FilterConfig, FilterReport, RowKind, SafetyFilter};
-use crate::margins::MarginId;
 
 impl SafetyFilter {
     /// Whether rows that cannot bind are left out (the distance screen, on by default; module
@@ -85,7 +84,7 @@ impl SafetyFilter {
         let RowKind::Barrier { id, .. } = self.kinds[k] else {
             return None;
         };
-        if matches!(id, MarginId::Obstacle { .. }) && self.gains[k] == [0.0; 2] {
+        if id.obstacle().is_some() && self.gains[k] == [0.0; 2] {
             return None;
         }
         let g = &self.geometry[k];
@@ -125,13 +124,7 @@ impl SafetyFilter {
         self.program.forget();
         self.guess.clear();
         for (k, a) in self.kinds.iter().zip(&mut self.alpha1) {
-            *a = match k {
-                RowKind::Barrier {
-                    id: MarginId::Joint(_),
-                    ..
-                } => self.cfg.limit_alpha[0],
-                _ => self.cfg.alpha[0],
-            };
+            *a = k.alpha(&self.cfg)[0];
         }
     }
 

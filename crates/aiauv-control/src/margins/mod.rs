@@ -61,6 +61,23 @@ impl MarginId {
         matches!(self, MarginId::Joint(_))
     }
 
+    /// The sides of the margin a barrier row watches, one row each: a joint's limit has two (its
+    /// upper, `true`, then its lower), a contact one.
+    ///
+    /// ```
+    /// use aiauv_control::MarginId;
+    /// assert_eq!(MarginId::Joint(2).sides(), &[true, false]);
+    /// assert_eq!(MarginId::Pair(0).sides(), &[false]);
+    /// assert_eq!(MarginId::Obstacle { obstacle: 0, link: 3 }.sides(), &[false]);
+    /// ```
+    pub fn sides(&self) -> &'static [bool] {
+        if self.is_joint_limit() {
+            &[true, false]
+        } else {
+            &[false]
+        }
+    }
+
     /// The pair (0-based index into the pair list) of a collision-pair margin.
     ///
     /// ```

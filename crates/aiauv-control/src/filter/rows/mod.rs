@@ -14,7 +14,8 @@
 //! One file per kind of barrier: `pair.rs` (the collision pairs of (50)), `joint.rs` (the limits
 //! (47)), `obstacle.rs` (an (obstacle, link) pair) with the obstacle rows' distance screen in
 //! `obstacle_bounds.rs`, and the sliding of closest points both kinds of distance share in
-//! `sliding.rs`; this file holds the row's geometry type and the cross product.
+//! `sliding.rs`; this file holds the row's geometry type, the one dispatch from a margin to its
+//! kind's row ([`geometry`]), and the cross product.
 
 mod joint;
 mod obstacle;
@@ -22,12 +23,34 @@ mod obstacle_bounds;
 mod pair;
 mod sliding;
 
-pub(super) use joint::joint_row;
-pub(super) use obstacle::obstacle_row;
 pub(super) use obstacle_bounds::{LinkRates, Screen, obstacle_screen};
-pub(super) use pair::pair_row;
 
+use super::FilterState;
+use crate::BarrierWeights;
+use crate::margins::MarginId;
 use nalgebra::Vector3;
+
+/// The geometry of the row of margin `id` (its side `upper`, for a joint's limit) at the state
+/// `st`, its `j_q` into `jq`: the collision pair's, the joint's against its physical limit in
+/// `limits`, the (obstacle, link) pair's; the distances less `clearance`. `None` for an
+/// obstacle's row without the base's motion (the row is then void).
+pub(super) fn geometry(
+    id: MarginId,
+    upper: bool,
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    limits: &[f64],
+    clearance: f64,
+    jq: &mut [f64],
+) -> Option<RowGeometry> {
+    Some(match id {
+        MarginId::Pair(p) => pair::pair_row(w, st, p, clearance, jq),
+        MarginId::Joint(i) => joint::joint_row(st, i, upper, limits[i], jq),
+        MarginId::Obstacle { obstacle, link } => {
+            obstacle::obstacle_row(w, st, st.base.as_ref()?, obstacle, link, clearance, jq)
+        }
+    })
+}
 
 /// A row's geometry at the present state; `j_q` is written into the caller's slice.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
