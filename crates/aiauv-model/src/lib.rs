@@ -43,7 +43,7 @@ mod vehicle;
 pub use barrier::{LinkPair, LinkShape, SelfCollision, joint_limit, joint_limit_derivative};
 pub use chain::{Chain, ChainPose, JointAxis};
 pub use current::{Current, CurrentAt};
-pub use dynamics::Dynamics;
+pub use dynamics::{Dynamics, DynamicsModel};
 pub use error::ModelError;
 pub use feedback::FeedbackLinearisation;
 pub use obstacle_barrier::{LinkCore, ObstacleBarrier, WorldContext};

@@ -50,8 +50,12 @@ impl Dynamics {
     /// }
     /// ```
     pub fn coriolis_matrix(&mut self, q: &[f64], zeta: &[f64], out: &mut [f64]) {
-        let (nl, dof) = (self.vehicle.links.len(), self.dof);
-        assert_eq!(q.len(), self.n, "coriolis_matrix: q has the wrong length");
+        let (nl, dof) = (self.model.vehicle.links.len(), self.model.dof);
+        assert_eq!(
+            q.len(),
+            self.model.n,
+            "coriolis_matrix: q has the wrong length"
+        );
         assert_eq!(zeta.len(), dof, "coriolis_matrix: ζ has the wrong length");
         assert_eq!(
             out.len(),
@@ -59,7 +63,11 @@ impl Dynamics {
             "coriolis_matrix: out is not dof × dof"
         );
         out.iter_mut().for_each(|v| *v = 0.0);
-        let (jac, jac_dot, n_cols) = (&mut self.jac, &mut self.jac_dot, &mut self.n_cols);
+        let (jac, jac_dot, n_cols) = (
+            &mut self.data.jac,
+            &mut self.data.jac_dot,
+            &mut self.data.n_cols,
+        );
         // Link 1: J = [I_6 0], J̇ = 0.
         for (c, (j, jd)) in jac.iter_mut().zip(jac_dot.iter_mut()).enumerate() {
             *j = Vector6::zeros();
@@ -73,8 +81,8 @@ impl Dynamics {
             // Columns beyond the joints of links 1..=i are zero.
             let m = 6 + i;
             if i >= 1 {
-                let axis = self.vehicle.axes[i - 1];
-                let x = JointTransform::new(axis, q[i - 1], self.vehicle.links[i - 1].length);
+                let axis = self.model.vehicle.axes[i - 1];
+                let x = JointTransform::new(axis, q[i - 1], self.model.vehicle.links[i - 1].length);
                 let mut s = Vector6::zeros();
                 s[axis_index(axis)] = 1.0;
                 let qd = zeta[6 + i - 1];
@@ -87,7 +95,7 @@ impl Dynamics {
                 jac_dot[m - 1] = Vector6::zeros();
                 nu = x.twist_to_child(&nu) + s * qd;
             }
-            let mi = &self.inertia[i];
+            let mi = &self.model.inertia[i];
             let mad = mi * ad_matrix(&nu);
             let k = mad - mad.transpose();
             for c in 0..m {

@@ -11,50 +11,66 @@ impl Dynamics {
     /// Evaluates every term of (37) at base attitude `quat = [w, x, y, z]`, joint angles `q` and
     /// generalised velocity `ζ`: `M`, `Cζ`, `Dζ`, `g`. Allocates nothing.
     pub fn evaluate(&mut self, quat: &[f64], q: &[f64], zeta: &[f64]) {
-        debug_assert_eq!(q.len(), self.n);
-        debug_assert_eq!(zeta.len(), self.dof);
-        self.current_on = false;
+        debug_assert_eq!(q.len(), self.model.n);
+        debug_assert_eq!(zeta.len(), self.model.dof);
+        self.data.current_on = false;
         self.link_kinematics(quat, q, zeta);
-        let nl = self.vehicle.links.len();
-        let h = self.vehicle.hydro;
-        let fx = self.vehicle.effects;
+        let nl = self.model.vehicle.links.len();
+        let h = self.model.vehicle.hydro;
+        let fx = self.model.vehicle.effects;
         for i in 0..nl {
-            let mi = &self.inertia[i];
-            self.fc[i] = mi * self.bias[i] + coadjoint_neg(&self.nu[i], &(mi * self.nu[i]));
-            let l = &self.vehicle.links[i];
-            self.fd[i] = if fx.drag {
-                link_drag(l, &h, &self.nu[i]) * self.drag_scale
+            let mi = &self.model.inertia[i];
+            self.data.fc[i] =
+                mi * self.data.bias[i] + coadjoint_neg(&self.data.nu[i], &(mi * self.data.nu[i]));
+            let l = &self.model.vehicle.links[i];
+            self.data.fd[i] = if fx.drag {
+                link_drag(l, &h, &self.data.nu[i]) * self.model.drag_scale
             } else {
                 Vector6::zeros()
             };
-            self.fg[i] = if fx.restoring {
-                link_restoring(l, &h, &self.world[i])
+            self.data.fg[i] = if fx.restoring {
+                link_restoring(l, &h, &self.data.world[i])
             } else {
                 Vector6::zeros()
             };
         }
-        Self::backward(&self.vehicle, &self.x, &mut self.fc, &mut self.cz);
-        Self::backward(&self.vehicle, &self.x, &mut self.fd, &mut self.dz);
-        Self::backward(&self.vehicle, &self.x, &mut self.fg, &mut self.gz);
+        Self::backward(
+            &self.model.vehicle,
+            &self.data.x,
+            &mut self.data.fc,
+            &mut self.data.cz,
+        );
+        Self::backward(
+            &self.model.vehicle,
+            &self.data.x,
+            &mut self.data.fd,
+            &mut self.data.dz,
+        );
+        Self::backward(
+            &self.model.vehicle,
+            &self.data.x,
+            &mut self.data.fg,
+            &mut self.data.gz,
+        );
         self.crba();
     }
 
     /// Transforms, link twists `ν_i`, bias accelerations `J̇_i ζ` and link orientations.
     fn link_kinematics(&mut self, quat: &[f64], q: &[f64], zeta: &[f64]) {
-        let nl = self.vehicle.links.len();
+        let nl = self.model.vehicle.links.len();
         self.kinematics(q);
-        self.world[0] = quat_to_matrix(quat);
-        self.nu[0] = Vector6::from_column_slice(&zeta[..6]);
-        self.bias[0] = Vector6::zeros();
+        self.data.world[0] = quat_to_matrix(quat);
+        self.data.nu[0] = Vector6::from_column_slice(&zeta[..6]);
+        self.data.bias[0] = Vector6::zeros();
         for i in 1..nl {
-            let ax = axis_index(self.vehicle.axes[i - 1]);
+            let ax = axis_index(self.model.vehicle.axes[i - 1]);
             let qd = zeta[6 + i - 1];
             let mut s = Vector6::zeros();
             s[ax] = qd;
-            let nu = self.x[i].twist_to_child(&self.nu[i - 1]) + s;
-            self.bias[i] = self.x[i].twist_to_child(&self.bias[i - 1]) + ad(&nu, &s);
-            self.nu[i] = nu;
-            self.world[i] = self.world[i - 1] * self.x[i].to_transform().r;
+            let nu = self.data.x[i].twist_to_child(&self.data.nu[i - 1]) + s;
+            self.data.bias[i] = self.data.x[i].twist_to_child(&self.data.bias[i - 1]) + ad(&nu, &s);
+            self.data.nu[i] = nu;
+            self.data.world[i] = self.data.world[i - 1] * self.data.x[i].to_transform().r;
         }
     }
 
@@ -97,51 +113,75 @@ impl Dynamics {
             self.evaluate(quat, q, zeta);
             return;
         }
-        debug_assert_eq!(q.len(), self.n);
-        debug_assert_eq!(zeta.len(), self.dof);
-        self.current_on = true;
+        debug_assert_eq!(q.len(), self.model.n);
+        debug_assert_eq!(zeta.len(), self.model.dof);
+        self.data.current_on = true;
         self.link_kinematics(quat, q, zeta);
-        let nl = self.vehicle.links.len();
-        let h = self.vehicle.hydro;
-        let fx = self.vehicle.effects;
+        let nl = self.model.vehicle.links.len();
+        let h = self.model.vehicle.hydro;
+        let fx = self.model.vehicle.effects;
         for i in 0..nl {
-            let rt = self.world[i].transpose();
+            let rt = self.data.world[i].transpose();
             let (vc, rate, acc) = (rt * c.velocity, rt * c.rate, rt * c.acceleration);
-            let nu = self.nu[i];
+            let nu = self.data.nu[i];
             let omega = Vector3::new(nu[3], nu[4], nu[5]);
             let nu_r = nu - Vector6::new(vc.x, vc.y, vc.z, 0.0, 0.0, 0.0);
             let cdot = rate - omega.cross(&vc);
             let cdot = Vector6::new(cdot.x, cdot.y, cdot.z, 0.0, 0.0, 0.0);
-            let (mi, mrb, ma) = (&self.inertia[i], &self.rigid[i], &self.added[i]);
-            self.fc[i] = mi * self.bias[i]
+            let (mi, mrb, ma) = (
+                &self.model.inertia[i],
+                &self.model.rigid[i],
+                &self.model.added[i],
+            );
+            self.data.fc[i] = mi * self.data.bias[i]
                 + coadjoint_neg(&nu, &(mrb * nu))
                 + coadjoint_neg(&nu_r, &(ma * nu_r));
-            let l = &self.vehicle.links[i];
+            let l = &self.model.vehicle.links[i];
             let fk = acc * (h.rho * l.volume);
             let mk = l.cb.cross(&fk);
-            self.fa[i] = ma * cdot + Vector6::new(fk.x, fk.y, fk.z, mk.x, mk.y, mk.z);
-            self.fd[i] = if fx.drag {
-                link_drag(l, &h, &nu_r) * self.drag_scale
+            self.data.fa[i] = ma * cdot + Vector6::new(fk.x, fk.y, fk.z, mk.x, mk.y, mk.z);
+            self.data.fd[i] = if fx.drag {
+                link_drag(l, &h, &nu_r) * self.model.drag_scale
             } else {
                 Vector6::zeros()
             };
-            self.fg[i] = if fx.restoring {
-                link_restoring(l, &h, &self.world[i])
+            self.data.fg[i] = if fx.restoring {
+                link_restoring(l, &h, &self.data.world[i])
             } else {
                 Vector6::zeros()
             };
         }
-        Self::backward(&self.vehicle, &self.x, &mut self.fc, &mut self.cz);
-        Self::backward(&self.vehicle, &self.x, &mut self.fd, &mut self.dz);
-        Self::backward(&self.vehicle, &self.x, &mut self.fg, &mut self.gz);
-        Self::backward(&self.vehicle, &self.x, &mut self.fa, &mut self.az);
+        Self::backward(
+            &self.model.vehicle,
+            &self.data.x,
+            &mut self.data.fc,
+            &mut self.data.cz,
+        );
+        Self::backward(
+            &self.model.vehicle,
+            &self.data.x,
+            &mut self.data.fd,
+            &mut self.data.dz,
+        );
+        Self::backward(
+            &self.model.vehicle,
+            &self.data.x,
+            &mut self.data.fg,
+            &mut self.data.gz,
+        );
+        Self::backward(
+            &self.model.vehicle,
+            &self.data.x,
+            &mut self.data.fa,
+            &mut self.data.az,
+        );
         self.crba();
     }
 
     /// The generalised force `f_c` of the accelerating current at the last evaluation (zero
     /// after [`Dynamics::evaluate`], in still water).
     pub fn current_force(&self) -> Option<&[f64]> {
-        self.current_on.then_some(&self.az[..])
+        self.data.current_on.then_some(&self.data.az[..])
     }
 
     /// `Σ J_iᵀ f_i` by accumulating the wrenches towards the base (overwrites `f`).

@@ -18,6 +18,7 @@
 use crate::spatial::{JointTransform, Transform};
 use crate::{ModelError, Vehicle};
 use nalgebra::{Matrix3, Matrix6, Vector6};
+use std::sync::Arc;
 
 mod coriolis;
 mod evaluate;
@@ -30,9 +31,19 @@ pub use link_terms::{cross_flow_integrals, link_added_mass, link_drag, link_rigi
 /// Rotation matrix of a unit quaternion `[w, x, y, z]` (normalised here): [`crate::quaternion::to_matrix`].
 pub use crate::quaternion::to_matrix as quat_to_matrix;
 
-/// The equations of motion of one vehicle, with their workspace.
+/// The equations of motion of one vehicle: its static description ([`DynamicsModel`], built once
+/// and shared by every clone) and what an evaluation computes, with its workspace
+/// (`DynamicsData`, one per instance) — Pinocchio's Model/Data split.
 #[derive(Debug, Clone)]
 pub struct Dynamics {
+    model: Arc<DynamicsModel>,
+    data: DynamicsData,
+}
+
+/// What [`Dynamics`] is built from and never changes: the vehicle, its sizes, and every link's
+/// inertia with the effects and the scales applied.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DynamicsModel {
     vehicle: Vehicle,
     n: usize,
     dof: usize,
@@ -42,11 +53,38 @@ pub struct Dynamics {
     rigid: Vec<Matrix6<f64>>,
     added: Vec<Matrix6<f64>>,
     drag_scale: f64,
+}
+
+impl DynamicsModel {
+    /// The vehicle.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+    /// Number of joints.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+    /// Degrees of freedom `6 + n`.
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+    /// Link inertias `M_i` about the link frame origins (with the effects and scale applied).
+    pub fn link_inertias(&self) -> &[Matrix6<f64>] {
+        &self.inertia
+    }
+    /// The scale of every drag term (1 for the vehicle itself, `s` for an estimate `D̂ = s D`).
+    pub fn drag_scale(&self) -> f64 {
+        self.drag_scale
+    }
+}
+
+/// The terms of the last evaluation and the workspace of the recursions, sized once.
+#[derive(Debug, Clone)]
+struct DynamicsData {
     /// Whether the last evaluation was in a current (`az` holds its force).
     current_on: bool,
     fa: Vec<Vector6<f64>>,
     az: Vec<f64>,
-    // Workspace.
     x: Vec<JointTransform>,
     world: Vec<Matrix3<f64>>,
     nu: Vec<Vector6<f64>>,
@@ -69,6 +107,38 @@ pub struct Dynamics {
     /// several users of one evaluation); cleared whenever the transforms change.
     thrusters_b: Vec<f64>,
     thrusters_b_current: bool,
+}
+
+impl DynamicsData {
+    /// The workspace of `model`, every term zero.
+    fn new(model: &DynamicsModel) -> Self {
+        let (nl, dof) = (model.vehicle.links.len(), model.dof);
+        let z6 = Vector6::zeros();
+        Self {
+            current_on: false,
+            fa: vec![z6; nl],
+            az: vec![0.0; dof],
+            x: vec![JointTransform::new(crate::JointAxis::Z, 0.0, 0.0); nl],
+            world: vec![Matrix3::identity(); nl],
+            nu: vec![z6; nl],
+            bias: vec![z6; nl],
+            fc: vec![z6; nl],
+            fd: vec![z6; nl],
+            fg: vec![z6; nl],
+            ic: vec![Matrix6::zeros(); nl],
+            m: vec![0.0; dof * dof],
+            chol: vec![0.0; dof * dof],
+            cz: vec![0.0; dof],
+            dz: vec![0.0; dof],
+            gz: vec![0.0; dof],
+            tmp: vec![0.0; dof],
+            jac: vec![z6; dof],
+            jac_dot: vec![z6; dof],
+            n_cols: vec![z6; dof],
+            thrusters_b: vec![0.0; dof * model.vehicle.thrusters.len()],
+            thrusters_b_current: false,
+        }
+    }
 }
 
 /// Index of the rotation axis (3 + axis) in a twist.
@@ -138,81 +208,80 @@ impl Dynamics {
         let nl = vehicle.links.len();
         let n = nl - 1;
         let dof = 6 + n;
-        let z6 = Vector6::zeros();
-        Ok(Self {
+        Ok(Self::from_model(Arc::new(DynamicsModel {
             n,
             dof,
             inertia: inertia_m,
             rigid,
             added,
             drag_scale: drag,
-            current_on: false,
-            fa: vec![z6; nl],
-            az: vec![0.0; dof],
-            x: vec![JointTransform::new(crate::JointAxis::Z, 0.0, 0.0); nl],
-            world: vec![Matrix3::identity(); nl],
-            nu: vec![z6; nl],
-            bias: vec![z6; nl],
-            fc: vec![z6; nl],
-            fd: vec![z6; nl],
-            fg: vec![z6; nl],
-            ic: vec![Matrix6::zeros(); nl],
-            m: vec![0.0; dof * dof],
-            chol: vec![0.0; dof * dof],
-            cz: vec![0.0; dof],
-            dz: vec![0.0; dof],
-            gz: vec![0.0; dof],
-            tmp: vec![0.0; dof],
-            jac: vec![z6; dof],
-            jac_dot: vec![z6; dof],
-            n_cols: vec![z6; dof],
-            thrusters_b: vec![0.0; dof * vehicle.thrusters.len()],
-            thrusters_b_current: false,
             vehicle,
-        })
+        })))
+    }
+
+    /// Dynamics of a model built before (by [`Dynamics::new`] or [`Dynamics::with_scales`]),
+    /// shared with it: a fresh workspace, nothing evaluated.
+    ///
+    /// ```
+    /// use aiauv_model::{Dynamics, Vehicle};
+    /// use std::sync::Arc;
+    /// let mut a = Dynamics::new(Vehicle::paper(0.0)).unwrap();
+    /// let mut b = Dynamics::from_model(Arc::clone(a.model()));
+    /// assert!(Arc::ptr_eq(a.model(), b.model()));
+    /// let q = [0.1; 8];
+    /// assert_eq!(a.mass_matrix(&q).to_vec(), b.mass_matrix(&q).to_vec());
+    /// ```
+    pub fn from_model(model: Arc<DynamicsModel>) -> Self {
+        let data = DynamicsData::new(&model);
+        Self { model, data }
+    }
+
+    /// The static description, shared by every clone of these dynamics.
+    pub fn model(&self) -> &Arc<DynamicsModel> {
+        &self.model
     }
 
     /// The vehicle.
     pub fn vehicle(&self) -> &Vehicle {
-        &self.vehicle
+        self.model.vehicle()
     }
     /// Number of joints.
     pub fn n(&self) -> usize {
-        self.n
+        self.model.n()
     }
     /// Degrees of freedom `6 + n`.
     pub fn dof(&self) -> usize {
-        self.dof
+        self.model.dof()
     }
     /// Link inertias `M_i` about the link frame origins (with the effects and scale applied).
     pub fn link_inertias(&self) -> &[Matrix6<f64>] {
-        &self.inertia
+        self.model.link_inertias()
     }
 
     /// Frame of link `i` relative to link `i - 1` at the last evaluation (`i ≥ 1`).
     pub fn transform(&self, i: usize) -> Transform {
-        self.x[i].to_transform()
+        self.data.x[i].to_transform()
     }
     /// Link twists `ν_i` (filled by [`Dynamics::evaluate`]).
     pub fn twists(&self) -> &[Vector6<f64>] {
-        &self.nu
+        &self.data.nu
     }
     /// `J̇_i ζ` per link (filled by [`Dynamics::evaluate`]).
     pub fn bias_accelerations(&self) -> &[Vector6<f64>] {
-        &self.bias
+        &self.data.bias
     }
     /// Absolute orientation of each link (filled by [`Dynamics::evaluate`]).
     pub fn link_orientations(&self) -> &[Matrix3<f64>] {
-        &self.world
+        &self.data.world
     }
 
     fn kinematics(&mut self, q: &[f64]) {
-        self.thrusters_b_current = false;
-        for i in 1..self.vehicle.links.len() {
-            self.x[i] = JointTransform::new(
-                self.vehicle.axes[i - 1],
+        self.data.thrusters_b_current = false;
+        for i in 1..self.model.vehicle.links.len() {
+            self.data.x[i] = JointTransform::new(
+                self.model.vehicle.axes[i - 1],
                 q[i - 1],
-                self.vehicle.links[i - 1].length,
+                self.model.vehicle.links[i - 1].length,
             );
         }
     }
@@ -221,58 +290,58 @@ impl Dynamics {
     pub fn mass_matrix(&mut self, q: &[f64]) -> &[f64] {
         self.kinematics(q);
         self.crba();
-        &self.m
+        &self.data.m
     }
 
     fn crba(&mut self) {
-        let nl = self.vehicle.links.len();
-        let dof = self.dof;
-        self.ic.copy_from_slice(&self.inertia);
+        let nl = self.model.vehicle.links.len();
+        let dof = self.model.dof;
+        self.data.ic.copy_from_slice(&self.model.inertia);
         for i in (1..nl).rev() {
-            let up = self.x[i].inertia_to_parent(&self.ic[i]);
-            self.ic[i - 1] += up;
+            let up = self.data.x[i].inertia_to_parent(&self.data.ic[i]);
+            self.data.ic[i - 1] += up;
         }
         for a in 0..6 {
             for b in 0..6 {
-                self.m[a * dof + b] = self.ic[0][(a, b)];
+                self.data.m[a * dof + b] = self.data.ic[0][(a, b)];
             }
         }
         for i in 1..nl {
             let j = i - 1; // joint of body i
-            let ax = axis_index(self.vehicle.axes[j]);
-            let mut f: Vector6<f64> = self.ic[i].column(ax).into_owned();
-            self.m[(6 + j) * dof + 6 + j] = f[ax];
+            let ax = axis_index(self.model.vehicle.axes[j]);
+            let mut f: Vector6<f64> = self.data.ic[i].column(ax).into_owned();
+            self.data.m[(6 + j) * dof + 6 + j] = f[ax];
             let mut k = i;
             while k > 0 {
-                f = self.x[k].wrench_to_parent(&f);
+                f = self.data.x[k].wrench_to_parent(&f);
                 k -= 1;
                 if k >= 1 {
-                    let v = f[axis_index(self.vehicle.axes[k - 1])];
-                    self.m[(6 + k - 1) * dof + 6 + j] = v;
-                    self.m[(6 + j) * dof + 6 + k - 1] = v;
+                    let v = f[axis_index(self.model.vehicle.axes[k - 1])];
+                    self.data.m[(6 + k - 1) * dof + 6 + j] = v;
+                    self.data.m[(6 + j) * dof + 6 + k - 1] = v;
                 }
             }
             for a in 0..6 {
-                self.m[a * dof + 6 + j] = f[a];
-                self.m[(6 + j) * dof + a] = f[a];
+                self.data.m[a * dof + 6 + j] = f[a];
+                self.data.m[(6 + j) * dof + a] = f[a];
             }
         }
     }
 
     /// `M(q)` of the last evaluation, row-major.
     pub fn m(&self) -> &[f64] {
-        &self.m
+        &self.data.m
     }
     /// `C(q,ζ)ζ` of the last evaluation.
     pub fn c_zeta(&self) -> &[f64] {
-        &self.cz
+        &self.data.cz
     }
     /// `D(q,ζ)ζ` of the last evaluation.
     pub fn d_zeta(&self) -> &[f64] {
-        &self.dz
+        &self.data.dz
     }
     /// `g(q, Q)` of the last evaluation.
     pub fn g(&self) -> &[f64] {
-        &self.gz
+        &self.data.gz
     }
 }

@@ -10,12 +10,12 @@ impl Dynamics {
     /// Total momentum (rigid + added mass) in the inertial frame: `(P, L)` with `L` about the
     /// inertial origin, for base position `p` and the state of the last evaluation.
     pub fn momentum_world(&self, p: &Vector3<f64>, zeta: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
-        let d = self.dof;
+        let d = self.model.dof;
         let mut h = [0.0; 6];
         for (a, ha) in h.iter_mut().enumerate() {
-            *ha = (0..d).map(|b| self.m[a * d + b] * zeta[b]).sum();
+            *ha = (0..d).map(|b| self.data.m[a * d + b] * zeta[b]).sum();
         }
-        let r = self.world[0];
+        let r = self.data.world[0];
         let pw = r * Vector3::new(h[0], h[1], h[2]);
         let lw = r * Vector3::new(h[3], h[4], h[5]) + p.cross(&pw);
         (pw, lw)
@@ -23,11 +23,11 @@ impl Dynamics {
 
     /// Kinetic energy `½ ζᵀ M ζ` of the last evaluation.
     pub fn kinetic_energy(&self, zeta: &[f64]) -> f64 {
-        let d = self.dof;
+        let d = self.model.dof;
         let mut e = 0.0;
         for a in 0..d {
             for b in 0..d {
-                e += zeta[a] * self.m[a * d + b] * zeta[b];
+                e += zeta[a] * self.data.m[a * d + b] * zeta[b];
             }
         }
         0.5 * e
@@ -46,16 +46,16 @@ impl Dynamics {
         tau_q: &mut [f64],
         base_acc: &mut [f64],
     ) -> Result<(), ModelError> {
-        let (d, n) = (self.dof, self.n);
-        let mbb = nalgebra::Matrix6::from_fn(|a, b| self.m[a * d + b]);
+        let (d, n) = (self.model.dof, self.model.n);
+        let mbb = nalgebra::Matrix6::from_fn(|a, b| self.data.m[a * d + b]);
         let mut rhs = Vector6::zeros();
         for a in 0..6 {
-            let mut s = self.cz[a] + self.dz[a] + self.gz[a];
-            if self.current_on {
-                s -= self.az[a];
+            let mut s = self.data.cz[a] + self.data.dz[a] + self.data.gz[a];
+            if self.data.current_on {
+                s -= self.data.az[a];
             }
             for j in 0..n {
-                s += self.m[a * d + 6 + j] * qdd[j];
+                s += self.data.m[a * d + 6 + j] * qdd[j];
             }
             rhs[a] = -s;
         }
@@ -67,15 +67,15 @@ impl Dynamics {
         base_acc.copy_from_slice(ab.as_slice());
         for i in 0..n {
             let r = 6 + i;
-            let mut s = self.cz[r] + self.dz[r] + self.gz[r];
-            if self.current_on {
-                s -= self.az[r];
+            let mut s = self.data.cz[r] + self.data.dz[r] + self.data.gz[r];
+            if self.data.current_on {
+                s -= self.data.az[r];
             }
             for a in 0..6 {
-                s += self.m[r * d + a] * ab[a];
+                s += self.data.m[r * d + a] * ab[a];
             }
             for j in 0..n {
-                s += self.m[r * d + 6 + j] * qdd[j];
+                s += self.data.m[r * d + 6 + j] * qdd[j];
             }
             tau_q[i] = s;
         }
@@ -85,17 +85,17 @@ impl Dynamics {
     /// The link Jacobians `J_i` (6 × dof) at `q`, from their definition (diagnostics; allocates).
     pub fn jacobians(&mut self, q: &[f64]) -> Vec<DMatrix<f64>> {
         self.kinematics(q);
-        let nl = self.vehicle.links.len();
+        let nl = self.model.vehicle.links.len();
         let mut out = Vec::with_capacity(nl);
-        let mut j = DMatrix::zeros(6, self.dof);
+        let mut j = DMatrix::zeros(6, self.model.dof);
         for a in 0..6 {
             j[(a, a)] = 1.0;
         }
         out.push(j.clone());
         for i in 1..nl {
-            let ad = self.x[i].to_transform().ad_inv_matrix();
+            let ad = self.data.x[i].to_transform().ad_inv_matrix();
             let mut next = DMatrix::from_fn(6, 6, |r, c| ad[(r, c)]) * &j;
-            next[(axis_index(self.vehicle.axes[i - 1]), 6 + i - 1)] += 1.0;
+            next[(axis_index(self.model.vehicle.axes[i - 1]), 6 + i - 1)] += 1.0;
             out.push(next.clone());
             j = next;
         }

@@ -8,17 +8,17 @@ use nalgebra::Vector6;
 impl Dynamics {
     /// Cholesky factor of `M` into the workspace.
     fn factor(&mut self) -> Result<(), ModelError> {
-        self.chol.copy_from_slice(&self.m);
-        crate::linalg::cholesky_in_place(&mut self.chol, self.dof).map_err(|(j, value)| {
-            ModelError::NotPositive {
+        self.data.chol.copy_from_slice(&self.data.m);
+        crate::linalg::cholesky_in_place(&mut self.data.chol, self.model.dof).map_err(
+            |(j, value)| ModelError::NotPositive {
                 field: format!("pivot {j} of the mass matrix"),
                 value,
-            }
-        })
+            },
+        )
     }
 
     fn solve_in_place(&self, b: &mut [f64]) {
-        crate::linalg::cholesky_solve(&self.chol, self.dof, b);
+        crate::linalg::cholesky_solve(&self.data.chol, self.model.dof, b);
     }
 
     /// Forward dynamics at the last evaluation: `ζ̇ = M⁻¹ (τ - Cζ - Dζ - g)` with the generalised
@@ -29,12 +29,12 @@ impl Dynamics {
     /// [`ModelError::NotPositive`] if `M` is not numerically positive definite.
     pub fn forward(&mut self, tau: &[f64], zeta_dot: &mut [f64]) -> Result<(), ModelError> {
         self.factor()?;
-        for i in 0..self.dof {
-            zeta_dot[i] = tau[i] - self.cz[i] - self.dz[i] - self.gz[i];
+        for i in 0..self.model.dof {
+            zeta_dot[i] = tau[i] - self.data.cz[i] - self.data.dz[i] - self.data.gz[i];
         }
-        if self.current_on {
-            for i in 0..self.dof {
-                zeta_dot[i] += self.az[i];
+        if self.data.current_on {
+            for i in 0..self.model.dof {
+                zeta_dot[i] += self.data.az[i];
             }
         }
         self.solve_in_place(zeta_dot);
@@ -57,16 +57,16 @@ impl Dynamics {
 
     /// The lower-right `n × n` block of `M⁻¹` (row-major into `out`), after [`Dynamics::factorize`].
     pub fn minv_qq(&mut self, out: &mut [f64]) {
-        let n = self.n;
+        let n = self.model.n;
         for j in 0..n {
-            self.tmp.iter_mut().for_each(|v| *v = 0.0);
-            self.tmp[6 + j] = 1.0;
-            let mut t = std::mem::take(&mut self.tmp);
+            self.data.tmp.iter_mut().for_each(|v| *v = 0.0);
+            self.data.tmp[6 + j] = 1.0;
+            let mut t = std::mem::take(&mut self.data.tmp);
             self.solve_in_place(&mut t);
             for i in 0..n {
                 out[i * n + j] = t[6 + i];
             }
-            self.tmp = t;
+            self.data.tmp = t;
         }
     }
 
@@ -77,19 +77,19 @@ impl Dynamics {
     /// # Errors
     /// [`ModelError::NotPositive`] if the base block is singular.
     pub fn joint_schur_complement(&self, out: &mut [f64]) -> Result<(), ModelError> {
-        let (d, n) = (self.dof, self.n);
-        let mbb = nalgebra::Matrix6::from_fn(|a, b| self.m[a * d + b]);
+        let (d, n) = (self.model.dof, self.model.n);
+        let mbb = nalgebra::Matrix6::from_fn(|a, b| self.data.m[a * d + b]);
         let ch = mbb.cholesky().ok_or_else(|| ModelError::NotPositive {
             field: "base block of the mass matrix".into(),
             value: 0.0,
         })?;
         for j in 0..n {
-            let col = Vector6::from_fn(|a, _| self.m[a * d + 6 + j]);
+            let col = Vector6::from_fn(|a, _| self.data.m[a * d + 6 + j]);
             let z = ch.solve(&col);
             for i in 0..n {
-                let mut s = self.m[(6 + i) * d + 6 + j];
+                let mut s = self.data.m[(6 + i) * d + 6 + j];
                 for a in 0..6 {
-                    s -= self.m[(6 + i) * d + a] * z[a];
+                    s -= self.data.m[(6 + i) * d + a] * z[a];
                 }
                 out[i * n + j] = s;
             }
@@ -101,8 +101,8 @@ impl Dynamics {
     /// [`Dynamics::factorize`]: the joint block `L_qq` of `L` satisfies `S = L_qq L_qqᵀ`, so no
     /// further factorisation is needed. Allocates nothing.
     pub fn apply_joint_schur(&self, x: &[f64], out: &mut [f64]) {
-        let (d, n) = (self.dof, self.n);
-        let l = |i: usize, j: usize| self.chol[(6 + i) * d + 6 + j];
+        let (d, n) = (self.model.dof, self.model.n);
+        let l = |i: usize, j: usize| self.data.chol[(6 + i) * d + 6 + j];
         // t = L_qqᵀ x, then out = L_qq t.
         for i in 0..n {
             out[i] = (i..n).map(|k| l(k, i) * x[k]).sum();
@@ -116,19 +116,19 @@ impl Dynamics {
     /// (row-major `dof × m` into `out`). Uses the transforms of the last evaluation, and is
     /// computed once for them. Allocates nothing.
     pub fn thruster_matrix(&mut self, out: &mut [f64]) {
-        if !self.thrusters_b_current {
-            let mut b = std::mem::take(&mut self.thrusters_b);
+        if !self.data.thrusters_b_current {
+            let mut b = std::mem::take(&mut self.data.thrusters_b);
             self.compute_thruster_matrix(&mut b);
-            self.thrusters_b = b;
-            self.thrusters_b_current = true;
+            self.data.thrusters_b = b;
+            self.data.thrusters_b_current = true;
         }
-        out[..self.thrusters_b.len()].copy_from_slice(&self.thrusters_b);
+        out[..self.data.thrusters_b.len()].copy_from_slice(&self.data.thrusters_b);
     }
 
     fn compute_thruster_matrix(&self, out: &mut [f64]) {
-        let m = self.vehicle.thrusters.len();
-        let d = self.dof;
-        for (k, t) in self.vehicle.thrusters.iter().enumerate() {
+        let m = self.model.vehicle.thrusters.len();
+        let d = self.model.dof;
+        for (k, t) in self.model.vehicle.thrusters.iter().enumerate() {
             let mo = t.position.cross(&t.direction);
             let mut f = Vector6::new(
                 t.direction.x,
@@ -143,8 +143,8 @@ impl Dynamics {
             }
             let mut i = t.link;
             while i > 0 {
-                out[(6 + i - 1) * m + k] = f[axis_index(self.vehicle.axes[i - 1])];
-                f = self.x[i].wrench_to_parent(&f);
+                out[(6 + i - 1) * m + k] = f[axis_index(self.model.vehicle.axes[i - 1])];
+                f = self.data.x[i].wrench_to_parent(&f);
                 i -= 1;
             }
             for a in 0..6 {
