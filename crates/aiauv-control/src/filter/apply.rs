@@ -19,20 +19,20 @@ impl SafetyFilter {
         st: &FilterState<'_>,
         torques: Option<TorqueMap<'_>>,
     ) -> Result<&[f64], QpError> {
-        let (n, mt) = (self.n, self.m);
+        let (n, mt) = (self.desc.n, self.desc.m);
         let nin = n + mt;
         let (first, screening) = self.start_call(u_star, st);
         let mut counts = Counts::default();
         self.build_rows(w, st, torques, (screening, first), &mut counts);
-        self.built = self.rows - self.deferred.len();
-        let rho = self.cfg.slack_weights;
+        self.built = self.desc.rows - self.deferred.len();
+        let rho = self.desc.cfg.slack_weights;
         self.solves = 0;
         self.program.reset_work();
         // The first call checks ψ₁(0) on every row and has no last command to hold: unbounded.
         let budget = if first {
             None
         } else {
-            self.cfg.max_qp_iterations
+            self.desc.cfg.max_qp_iterations
         };
         self.program.set_budget(budget);
         loop {
@@ -58,7 +58,7 @@ impl SafetyFilter {
                     self.barrier_row(k, w, st, torques, first, &mut counts);
                 }
                 self.deferred.clear();
-                self.built = self.rows;
+                self.built = self.desc.rows;
                 continue;
             }
             // Every deferred row must hold at this solution, for every plant: those the bound
@@ -80,7 +80,7 @@ impl SafetyFilter {
     /// observer's bound, and, when the screen runs (`(first, screening)` returned), the bound on
     /// the links' accelerations at the last solution.
     fn start_call(&mut self, u_star: &[f64], st: &FilterState<'_>) -> (bool, bool) {
-        let n = self.n;
+        let n = self.desc.n;
         self.f[..n].copy_from_slice(u_star);
         self.f[n..].fill(0.0);
         self.g.fill(0.0);
@@ -121,14 +121,15 @@ impl SafetyFilter {
         (screening, first): (bool, bool),
         counts: &mut Counts,
     ) {
-        let (n, nin) = (self.n, self.n + self.m);
-        for k in 0..self.rows {
-            let kind = self.kinds[k];
+        let (n, nin) = (self.desc.n, self.desc.n + self.desc.m);
+        for k in 0..self.desc.rows {
+            let kind = self.desc.kinds[k];
             match kind {
                 RowKind::Torque { joint, upper } => self.torque_row(k, joint, upper, st, torques),
                 RowKind::Thrust { thruster, upper } => {
                     // ∓δ ≥ −(F ∓ τ_thr,0): the force within ±F.
                     let max = self
+                        .desc
                         .cfg
                         .thrusters
                         .as_ref()
@@ -163,7 +164,7 @@ impl SafetyFilter {
         first: bool,
         counts: &mut Counts,
     ) -> bool {
-        let (n, nin) = (self.n, self.n + self.m);
+        let (n, nin) = (self.desc.n, self.desc.n + self.desc.m);
         let z = self.program.solution();
         self.u.copy_from_slice(&z[..n]);
         self.thrust.copy_from_slice(&z[n..nin]);
@@ -187,7 +188,7 @@ impl SafetyFilter {
             }
         }
         self.deferred.truncate(kept);
-        self.built = self.rows - kept;
+        self.built = self.desc.rows - kept;
         added
     }
 
@@ -197,9 +198,9 @@ impl SafetyFilter {
     /// With rows deferred only the hard program is solved: `false` when it would relax rows
     /// (the caller builds every row and solves again; which rows get slacks depends on all).
     fn solve_live(&mut self, rho: &[f64; super::SLACK_CLASSES]) -> Result<bool, QpError> {
-        let nin = self.n + self.m;
+        let nin = self.desc.n + self.desc.m;
         self.live.clear();
-        for k in 0..self.rows {
+        for k in 0..self.desc.rows {
             if self.is_deferred[k] {
                 self.place[k] = usize::MAX;
             } else {
@@ -209,7 +210,7 @@ impl SafetyFilter {
                 self.g_live[c * nin..(c + 1) * nin]
                     .copy_from_slice(&self.g[k * nin..(k + 1) * nin]);
                 self.b_live[c] = self.b[k];
-                self.class_live[c] = self.class[k];
+                self.class_live[c] = self.desc.class[k];
             }
         }
         let guess = self.program.guess_mut();
@@ -223,8 +224,8 @@ impl SafetyFilter {
         let (g, b) = (&self.g_live[..l * nin], &self.b_live[..l]);
         if self.deferred.is_empty() {
             self.program
-                .solve(&self.h, &self.f, g, b, &self.class_live[..l], rho)?;
-        } else if !self.program.solve_hard(&self.h, &self.f, g, b)? {
+                .solve(&self.desc.h, &self.f, g, b, &self.class_live[..l], rho)?;
+        } else if !self.program.solve_hard(&self.desc.h, &self.f, g, b)? {
             return Ok(false);
         }
         self.guess.clear();
@@ -257,7 +258,7 @@ impl SafetyFilter {
 
     /// The report of the call just solved (with the rows' counts of the call).
     fn summarise(&mut self, u_star: &[f64], counts: &Counts) {
-        let n = self.n;
+        let n = self.desc.n;
         let change = (0..n)
             .map(|i| (self.u[i] - u_star[i]).powi(2))
             .sum::<f64>()
@@ -269,7 +270,7 @@ impl SafetyFilter {
         for (k, s) in slack_rows.iter().enumerate() {
             if *s > 0.0 {
                 relaxed += 1;
-                let c = self.class[k] as usize;
+                let c = self.desc.class[k] as usize;
                 if c < super::SLACK_CLASSES {
                     slack[c] = slack[c].max(*s);
                 }

@@ -33,8 +33,6 @@ impl SafetyFilter {
             joints: vec![0.0; m * n],
             u: vec![0.0; n],
             thrust: vec![0.0; mt],
-            m: mt,
-            rows: m,
             report: FilterReport::default(),
             screening: true,
             screens: vec![rows::Screen::default(); m],
@@ -65,13 +63,17 @@ impl SafetyFilter {
             u_prev: vec![0.0; n],
             thrust_prev: vec![0.0; mt],
             observed: 0,
-            kinds,
-            class,
             alpha1,
             started: false,
-            h,
-            n,
-            cfg,
+            desc: super::Description {
+                n,
+                m: mt,
+                rows: m,
+                kinds,
+                class,
+                h,
+                cfg,
+            },
         }
     }
 }

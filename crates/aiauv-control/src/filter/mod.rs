@@ -278,20 +278,30 @@ const CONTACT: u8 = 0;
 const LIMIT: u8 = 1;
 const TORQUE: u8 = 2;
 
-/// The safety filter's workspace. Allocates only in [`SafetyFilter::new`].
+/// What a filter is built with and never changes: its configuration, sizes, rows and the cost.
 #[derive(Debug, Clone)]
-pub struct SafetyFilter {
+struct Description {
     cfg: FilterConfig,
     n: usize,
     /// Thrusters among the inputs (0 without [`FilterConfig::thrusters`]).
     m: usize,
-    program: Program,
+    /// Rows of the program.
+    rows: usize,
     kinds: Vec<RowKind>,
     class: Vec<u8>,
+    /// The cost's diagonal `H` over the inputs `(u, δ)`.
+    h: Vec<f64>,
+}
+
+/// The safety filter: its description (built once, [`SafetyFilter::new`]) and what it carries
+/// from call to call, with the workspace of a call. Allocates only in [`SafetyFilter::new`].
+#[derive(Debug, Clone)]
+pub struct SafetyFilter {
+    desc: Description,
+    program: Program,
     /// `α₁` of each row (raised at the first call where `ψ₁(0) < 0`).
     alpha1: Vec<f64>,
     started: bool,
-    h: Vec<f64>,
     f: Vec<f64>,
     g: Vec<f64>,
     b: Vec<f64>,
@@ -303,7 +313,6 @@ pub struct SafetyFilter {
     braking: braking::Braking,
     no_capacity: usize,
     joints: Vec<f64>,
-    rows: usize,
     u: Vec<f64>,
     thrust: Vec<f64>,
     report: FilterReport,

@@ -42,7 +42,7 @@ impl SafetyFilter {
         let Some(obs) = &self.observer else {
             return;
         };
-        let (n, mt) = (self.n, self.m);
+        let (n, mt) = (self.desc.n, self.desc.m);
         let (u, a) = (&self.u[..n], &mut self.obs_pred);
         match &st.base {
             Some(base) => base.stacked_acceleration(u, st.offset, &self.thrust[..mt], a),
@@ -75,9 +75,9 @@ impl SafetyFilter {
     /// `e = (θ − 1)(ζ̇̂ + c) + θ(1 − δ) d`, plus `w̄` (through `A` for the base) and the thrust
     /// error's worst case.
     fn initial_error(&mut self, st: &FilterState<'_>) {
-        let n = self.n;
+        let n = self.desc.n;
         let dof = 6 + n;
-        let unc = &self.cfg.uncertainty;
+        let unc = &self.desc.cfg.uncertainty;
         let out = &mut self.obs_initial;
         for r in 0..dof {
             let (c, d) = st.error.as_ref().map_or((0.0, 0.0), |e| (e.c[r], e.d[r]));
@@ -92,7 +92,7 @@ impl SafetyFilter {
             out[r] = worst;
         }
         for i in 0..n {
-            let wb = self.cfg.w_bar[i];
+            let wb = self.desc.cfg.w_bar[i];
             out[6 + i] += wb;
             if let Some(base) = &st.base {
                 for r in 0..6 {

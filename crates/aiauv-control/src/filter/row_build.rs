@@ -18,13 +18,13 @@ impl SafetyFilter {
         first: bool,
         counts: &mut Counts,
     ) {
-        let n = self.n;
-        let nin = n + self.m;
-        let kind = self.kinds[k];
+        let n = self.desc.n;
+        let nin = n + self.desc.m;
+        let kind = self.desc.kinds[k];
         let RowKind::Barrier { id, upper } = kind else {
             return;
         };
-        let (limits, clearance) = (&self.cfg.physical_limit, self.cfg.clearance);
+        let (limits, clearance) = (&self.desc.cfg.physical_limit, self.desc.cfg.clearance);
         let Some(geometry) = rows::geometry(id, upper, w, st, limits, clearance, &mut self.jq)
         else {
             // Without the base's motion an obstacle's row is void: 0 ≥ −1.
@@ -33,10 +33,10 @@ impl SafetyFilter {
             self.gains[k] = [0.0; 2];
             return;
         };
-        let alpha2 = kind.alpha(&self.cfg)[1];
+        let alpha2 = kind.alpha(&self.desc.cfg)[1];
         if first {
             let psi1 = geometry.hdot + self.alpha1[k] * geometry.h;
-            let needed = (-geometry.hdot / geometry.h).min(self.cfg.max_alpha);
+            let needed = (-geometry.hdot / geometry.h).min(self.desc.cfg.max_alpha);
             if psi1 < 0.0 && geometry.h > 0.0 && needed > self.alpha1[k] {
                 self.alpha1[k] = needed;
                 counts.raised += 1;
@@ -67,16 +67,16 @@ impl SafetyFilter {
     ) -> RowModel {
         // P: the model's part of j·ζ̇̂ besides the inputs (the offset, the base's bias).
         let mut p = self.row_coefficients(k, geo, st);
-        let (n, nin) = (self.n, self.n + self.m);
+        let (n, nin) = (self.desc.n, self.desc.n + self.desc.m);
         let a = &self.g[k * nin..k * nin + n];
         let mut w_margin = 0.0;
         for c in 0..n {
             p += a[c] * st.offset[c];
-            w_margin += a[c].abs() * self.cfg.w_bar[c];
+            w_margin += a[c].abs() * self.desc.cfg.w_bar[c];
         }
         let (jc, jd) = self.error_terms(geo, st, &mut w_margin);
         let kk = geo.kinematic + k1 * geo.hdot + k0 * geo.h - w_margin;
-        let mut b = self.cfg.uncertainty.rhs(p, kk, jc, jd);
+        let mut b = self.desc.cfg.uncertainty.rhs(p, kk, jc, jd);
         if let Some(b_obs) = self.observer_rhs(k, geo, p, k1, k0)
             && b_obs < b
         {
@@ -96,7 +96,7 @@ impl SafetyFilter {
     /// response `A`) and of the thrusts (`j_b E`) into the program's row; returns `j_b·a`, the
     /// base bias's part of the model's `j·ζ̇̂`.
     fn row_coefficients(&mut self, k: usize, geo: &RowGeometry, st: &FilterState<'_>) -> f64 {
-        let (n, mt) = (self.n, self.m);
+        let (n, mt) = (self.desc.n, self.desc.m);
         let nin = n + mt;
         let row = &mut self.g[k * nin..(k + 1) * nin];
         let (a, t) = row.split_at_mut(n);
@@ -129,8 +129,8 @@ impl SafetyFilter {
         st: &FilterState<'_>,
         w_margin: &mut f64,
     ) -> (f64, f64) {
-        let n = self.n;
-        let unc = &self.cfg.uncertainty;
+        let n = self.desc.n;
+        let unc = &self.desc.cfg.uncertainty;
         let (mut jc, mut jd) = (0.0, 0.0);
         let Some(e) = &st.error else {
             return (jc, jd);
@@ -163,7 +163,7 @@ impl SafetyFilter {
     /// is ready: its right-hand side, with `p` the model's part of `j·ζ̇̂`.
     fn observer_rhs(&self, k: usize, geo: &RowGeometry, p: f64, k1: f64, k0: f64) -> Option<f64> {
         let obs = self.observer.as_ref().filter(|o| o.ready())?;
-        let (n, mt) = (self.n, self.m);
+        let (n, mt) = (self.desc.n, self.desc.m);
         let nin = n + mt;
         let (a, t) = self.g[k * nin..(k + 1) * nin].split_at(n);
         let (est, eps) = (obs.estimate(), &self.obs_bound);
@@ -180,9 +180,9 @@ impl SafetyFilter {
             + (0..mt).map(|c| t[c] * self.thrust_prev[c]).sum::<f64>();
         let r = y0 + p + geo.kinematic + k1 * geo.hdot + k0 * geo.h + je - jeps;
         let mu = if r > 0.0 {
-            self.cfg.uncertainty.inertia[0]
+            self.desc.cfg.uncertainty.inertia[0]
         } else {
-            self.cfg.uncertainty.inertia[1]
+            self.desc.cfg.uncertainty.inertia[1]
         };
         Some(y0 - mu * r)
     }
@@ -197,10 +197,12 @@ impl SafetyFilter {
         st: &FilterState<'_>,
         torques: Option<TorqueMap<'_>>,
     ) -> (f64, bool) {
-        let (n, nin) = (self.n, self.n + self.m);
-        let (Some(beta), Some(tm), Some(limit)) =
-            (self.cfg.braking, torques, self.cfg.torque_limit.as_ref())
-        else {
+        let (n, nin) = (self.desc.n, self.desc.n + self.desc.m);
+        let (Some(beta), Some(tm), Some(limit)) = (
+            self.desc.cfg.braking,
+            torques,
+            self.desc.cfg.torque_limit.as_ref(),
+        ) else {
             return (model.b, false);
         };
         let alpha1 = self.alpha1[k];
@@ -215,12 +217,12 @@ impl SafetyFilter {
             &tm,
             limit,
             st.offset,
-            self.cfg.thrusters.as_ref(),
+            self.desc.cfg.thrusters.as_ref(),
             st.thrust,
         ) else {
             return (model.b, false);
         };
-        let unc = &self.cfg.uncertainty;
+        let unc = &self.desc.cfg.uncertainty;
         let mut capacity = f64::INFINITY;
         for mu in unc.inertia {
             for delta in unc.drag {
@@ -255,9 +257,9 @@ impl SafetyFilter {
         st: &FilterState<'_>,
         torques: Option<TorqueMap<'_>>,
     ) {
-        let (n, mt) = (self.n, self.m);
+        let (n, mt) = (self.desc.n, self.desc.m);
         let nin = n + mt;
-        let (Some(tm), Some(lim)) = (torques, &self.cfg.torque_limit) else {
+        let (Some(tm), Some(lim)) = (torques, &self.desc.cfg.torque_limit) else {
             self.b[k] = -1.0;
             return;
         };

@@ -55,9 +55,10 @@ impl SafetyFilter {
         let Some(base) = &st.base else {
             return false;
         };
-        let n = self.n;
-        let braking =
-            self.cfg.braking.is_some() && torques.is_some() && self.cfg.torque_limit.is_some();
+        let n = self.desc.n;
+        let braking = self.desc.cfg.braking.is_some()
+            && torques.is_some()
+            && self.desc.cfg.torque_limit.is_some();
         // The bound without the chain's velocities first, then with them.
         for exact in [false, true] {
             let levers = &mut self.levers[k * n..(k + 1) * n];
@@ -68,7 +69,7 @@ impl SafetyFilter {
                 &self.rates,
                 o,
                 link,
-                self.cfg.clearance,
+                self.desc.cfg.clearance,
                 exact,
                 levers,
             ) else {
@@ -81,8 +82,8 @@ impl SafetyFilter {
                 return false;
             }
             let (k1, k0) = (
-                self.alpha1[k] + self.cfg.alpha[1],
-                self.alpha1[k] * self.cfg.alpha[1],
+                self.alpha1[k] + self.desc.cfg.alpha[1],
+                self.alpha1[k] * self.desc.cfg.alpha[1],
             );
             self.fixed[k] = (
                 k0 * sc.h + k1 * sc.hdot + sc.held - sc.slide,
@@ -115,7 +116,7 @@ impl SafetyFilter {
 
     /// `σ̲` of row `k` (module docs) and the size of its terms.
     fn sigma(&self, k: usize) -> (f64, f64) {
-        let n = self.n;
+        let n = self.desc.n;
         let (fixed, size) = self.fixed[k];
         let base = &self.screens[k].base;
         let mut bound = 0.0;
@@ -140,11 +141,11 @@ impl SafetyFilter {
         let Some(base) = &st.base else {
             return;
         };
-        let (n, mt) = (self.n, self.m);
+        let (n, mt) = (self.desc.n, self.desc.m);
         let a = &mut self.abar;
         let d = if d.len() == mt { d } else { &[] };
         base.stacked_acceleration(&u[..n], st.offset, d, a);
-        let unc = &self.cfg.uncertainty;
+        let unc = &self.desc.cfg.uncertainty;
         let theta = 1.0 / unc.inertia[0];
         let dof = 6 + n;
         match &st.error {
@@ -161,7 +162,7 @@ impl SafetyFilter {
             }
         }
         for i in 0..n {
-            let wb = self.cfg.w_bar[i];
+            let wb = self.desc.cfg.w_bar[i];
             if wb != 0.0 {
                 a[6 + i] += wb;
                 for r in 0..6 {

@@ -43,12 +43,12 @@ impl SafetyFilter {
 
     /// The rows, in order.
     pub fn rows(&self) -> &[RowKind] {
-        &self.kinds
+        &self.desc.kinds
     }
 
     /// The settings.
     pub fn config(&self) -> &FilterConfig {
-        &self.cfg
+        &self.desc.cfg
     }
 
     /// The outcome of the last call.
@@ -81,7 +81,7 @@ impl SafetyFilter {
     /// for an obstacle row without the base's motion, and for a row the distance screen left out
     /// at that call, [`SafetyFilter::screen_margin`]).
     pub fn row_terms(&self, k: usize) -> Option<super::RowTerms<'_>> {
-        let RowKind::Barrier { id, .. } = self.kinds[k] else {
+        let RowKind::Barrier { id, .. } = self.desc.kinds[k] else {
             return None;
         };
         if id.obstacle().is_some() && self.gains[k] == [0.0; 2] {
@@ -90,7 +90,7 @@ impl SafetyFilter {
         let g = &self.geometry[k];
         Some(super::RowTerms {
             base: g.base,
-            joints: &self.joints[k * self.n..(k + 1) * self.n],
+            joints: &self.joints[k * self.desc.n..(k + 1) * self.desc.n],
             kinematic: g.kinematic,
             hdot: g.hdot,
             h: g.h,
@@ -123,8 +123,8 @@ impl SafetyFilter {
         }
         self.program.forget();
         self.guess.clear();
-        for (k, a) in self.kinds.iter().zip(&mut self.alpha1) {
-            *a = k.alpha(&self.cfg)[0];
+        for (k, a) in self.desc.kinds.iter().zip(&mut self.alpha1) {
+            *a = k.alpha(&self.desc.cfg)[0];
         }
     }
 
@@ -132,13 +132,13 @@ impl SafetyFilter {
     /// last call: `a_h u + t_h δ (+ s_k) ≥ b` (`0 ≥ −1` for a row the distance screen left out;
     /// [`SafetyFilter::set_screening`] builds every row).
     pub fn row(&self, k: usize) -> (&[f64], f64) {
-        let nin = self.n + self.m;
-        (&self.g[k * nin..k * nin + self.n], self.b[k])
+        let nin = self.desc.n + self.desc.m;
+        (&self.g[k * nin..k * nin + self.desc.n], self.b[k])
     }
 
     /// The coefficients `t_h` of row `k` over the thrusters' `δ` (empty without thruster inputs).
     pub fn thrust_row(&self, k: usize) -> &[f64] {
-        let nin = self.n + self.m;
-        &self.g[k * nin + self.n..(k + 1) * nin]
+        let nin = self.desc.n + self.desc.m;
+        &self.g[k * nin + self.desc.n..(k + 1) * nin]
     }
 }
