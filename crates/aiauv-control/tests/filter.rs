@@ -998,7 +998,7 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
 }
 
 /// An obstacle's velocity error bound `δ̄` lowers each of its rows' turning term by
-/// `‖∇κ_t‖δ̄` (module `filter::rows`): the row then holds for every true velocity `v̂ + δ` with
+/// `‖∇κ_t‖δ̄` (`margins/obstacle.rs`): the row then holds for every true velocity `v̂ + δ` with
 /// `δ` tangential, `‖δ‖ ≤ δ̄` (its bound `b` at least that of the row built with the true
 /// velocity), and within `δ̄²/d` of the worst one (`d` the distance of the cores: the curvature
 /// of the convex turning term is at most `1/d`), for sphere and capsule links, sphere and

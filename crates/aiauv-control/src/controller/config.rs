@@ -113,7 +113,7 @@ pub struct ObstacleState {
     pub velocity: Vector3<f64>,
     /// A bound `δ̄` (m/s) on the error of `velocity`: the safety filter's obstacle rows hold
     /// for every true velocity within `δ̄` of it in the turning term of `ḧ` (the tangential part
-    /// of the error; module `filter::rows`). The normal part, which lowers `ḣ`, is the shape's to
+    /// of the error; `margins/obstacle.rs`). The normal part, which lowers `ḣ`, is the shape's to
     /// cover (a tracked obstacle's radius grows by `T_v δ̄`). 0: the velocity is exact.
     pub velocity_error: f64,
 }

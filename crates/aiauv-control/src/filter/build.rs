@@ -2,10 +2,10 @@
 //! buffer of a call sized once.
 
 use super::program::HARD;
-use super::rows::{self, RowGeometry};
 use super::{CONTACT, FilterConfig, FilterReport, LIMIT, RowKind, SafetyFilter, TORQUE};
 use crate::BarrierWeights;
 use crate::margins::MarginLayout;
+use crate::margins::{LinkRates, RowGeometry, Screen};
 
 impl SafetyFilter {
     /// A filter for the weights' barriers (pairs, joints, obstacles) and, if limited, torques.
@@ -35,10 +35,10 @@ impl SafetyFilter {
             thrust: vec![0.0; mt],
             report: FilterReport::default(),
             screening: true,
-            screens: vec![rows::Screen::default(); m],
+            screens: vec![Screen::default(); m],
             levers: vec![0.0; m * n],
             fixed: vec![(0.0, 0.0); m],
-            rates: rows::LinkRates::new(w.chain.links(), n),
+            rates: LinkRates::new(w.chain.links(), n),
             deferred: Vec::with_capacity(m),
             is_deferred: vec![false; m],
             live: Vec::with_capacity(m),

@@ -86,7 +86,6 @@ mod observer;
 mod program;
 mod robust;
 mod row_build;
-mod rows;
 mod screen;
 mod telemetry;
 
@@ -308,7 +307,7 @@ pub struct SafetyFilter {
     jq: Vec<f64>,
     /// Each barrier row's geometry and its condition's gains at the last call, `j_q` apart
     /// (rows × n).
-    geometry: Vec<rows::RowGeometry>,
+    geometry: Vec<crate::margins::RowGeometry>,
     gains: Vec<[f64; 2]>,
     braking: braking::Braking,
     no_capacity: usize,
@@ -319,11 +318,11 @@ pub struct SafetyFilter {
     /// The distance screen (module `screen`), on by default.
     screening: bool,
     /// Each (obstacle, link) row's screen at this call (with `|j_b|` for `j_b`).
-    screens: Vec<rows::Screen>,
+    screens: Vec<crate::margins::Screen>,
     /// Each screened row's `k₀h + k₁ḣ + κ_held − s̄` (its bounds) and the size of those terms.
     fixed: Vec<(f64, f64)>,
     /// What bounds the chain's velocities at this call, per link.
-    rates: rows::LinkRates,
+    rates: crate::margins::LinkRates,
     /// `‖p_b − o_{i+1}‖` (bounded) of each screened row (rows × n).
     levers: Vec<f64>,
     /// Rows the screen left out of the program at this call (void rows).

@@ -2,9 +2,9 @@
 //! first call, coefficients, and the robust, braking right-hand side) or a torque bound.
 
 use super::apply::Counts;
-use super::rows::{self, RowGeometry};
 use super::{FilterState, RowKind, SafetyFilter, TorqueMap};
 use crate::BarrierWeights;
+use crate::margins::{self, RowGeometry};
 
 impl SafetyFilter {
     /// Barrier row `k` built: its geometry, gains (with `ψ₁(0)` checked at the first call),
@@ -25,7 +25,8 @@ impl SafetyFilter {
             return;
         };
         let (limits, clearance) = (&self.desc.cfg.physical_limit, self.desc.cfg.clearance);
-        let Some(geometry) = rows::geometry(id, upper, w, st, limits, clearance, &mut self.jq)
+        let Some(geometry) =
+            margins::row_geometry(id, upper, w, st, limits, clearance, &mut self.jq)
         else {
             // Without the base's motion an obstacle's row is void: 0 ≥ −1.
             self.g[k * nin..(k + 1) * nin].fill(0.0);

@@ -8,7 +8,7 @@
 //!
 //! `j = (j_b, j_q)` the row's coefficients over `ζ̇ = (ν̇_b, q̈)`, `κ_held` the velocity terms of
 //! the held point and `κ_t ≥ −s̄` the turning normal less the sliding of the closest point (its
-//! bound `s̄` in [`super::rows::obstacle_screen`]). The realised acceleration of every plant is
+//! bound `s̄` in [`crate::margins::obstacle_screen`]). The realised acceleration of every plant is
 //! bounded per coordinate by a vector `ā` (dof) computed once for an input `z = (u, δ)`:
 //!
 //! ```text
@@ -37,9 +37,9 @@
 //! are screened; capsule obstacles (two sliding parameters) are always built. The screen is
 //! re-evaluated at every call: no row is carried over from one period to the next.
 
-use super::rows::{self, Screen};
 use super::{FilterState, SafetyFilter, TorqueMap};
 use crate::BarrierWeights;
+use crate::margins::{self, Screen};
 
 impl SafetyFilter {
     /// Whether row `k` (obstacle `o`, link `link`) is deferred at this call (its screen kept).
@@ -62,7 +62,7 @@ impl SafetyFilter {
         // The bound without the chain's velocities first, then with them.
         for exact in [false, true] {
             let levers = &mut self.levers[k * n..(k + 1) * n];
-            let Some(sc) = rows::obstacle_screen(
+            let Some(sc) = margins::obstacle_screen(
                 w,
                 st,
                 base,

@@ -1,7 +1,11 @@
-//! A joint's limit barrier (47): `|q_i|` must stay below `q_lim,i`.
+//! A joint's limit barrier (47): `|q_i|` must stay below `q_lim,i`. Its messages, where it is
+//! crossed, and its rows of the safety filter (`h = limit_i ∓ q_i` against the physical limit,
+//! of the joint alone).
 
+use super::row::RowGeometry;
 use super::{Located, MarginEvent};
 use crate::BarrierWeights;
+use crate::filter::FilterState;
 use aiauv_model::{ChainPose, WorldContext};
 
 /// Whether joint `i`'s limit is a pole of `w` (`β^l_i ≠ 0`).
@@ -40,4 +44,24 @@ pub(super) fn locate(
         point: ctx.base_p + ctx.base_r * pose.origins[i + 1],
         links: vec![i, i + 1],
     })
+}
+
+/// The row of joint `i`'s upper (`upper`) or lower limit `limit`: `j_q = ∓e_i` into `jq`,
+/// no base part, no kinematic rest.
+pub(crate) fn joint_row(
+    st: &FilterState<'_>,
+    i: usize,
+    upper: bool,
+    limit: f64,
+    jq: &mut [f64],
+) -> RowGeometry {
+    let sign = if upper { -1.0 } else { 1.0 };
+    jq.fill(0.0);
+    jq[i] = sign;
+    RowGeometry {
+        base: [0.0; 6],
+        kinematic: 0.0,
+        hdot: sign * st.qdot[i],
+        h: limit + sign * st.q[i],
+    }
 }

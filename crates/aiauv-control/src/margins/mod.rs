@@ -8,19 +8,27 @@
 //! of the obstacle barrier, obstacle-major.
 //!
 //! Each kind of margin answers the readers' questions (its name, what its crossing is called,
-//! which links it involves and where on the robot it is crossed) in a file of its own:
-//! `pair.rs` for the collision pairs, `joint.rs` for the joint limits, `obstacle.rs` for the
-//! (obstacle, link) pairs; this file only dispatches. A new kind of barrier adds a variant to
-//! [`MarginId`], its file here, and its arm in each `match` below.
+//! which links it involves and where on the robot it is crossed) and gives its row of the safety
+//! filter (its `h`, `ḣ` and `ḧ`'s coefficients, module `row`) in a file of its own: `pair.rs` for
+//! the collision pairs, `joint.rs` for the joint limits, `obstacle.rs` for the (obstacle, link)
+//! pairs (its distance screen in `obstacle_bounds.rs`); this file only dispatches. A new kind of
+//! barrier adds a variant to [`MarginId`], its file here, its arm in each `match` below, its
+//! values in `values.rs` and its term of the weights (`weights.rs`).
 
 mod joint;
 mod obstacle;
+mod obstacle_bounds;
 mod pair;
+mod row;
+mod sliding;
 mod values;
 
+pub(crate) use obstacle_bounds::{LinkRates, Screen, obstacle_screen};
+pub(crate) use row::RowGeometry;
 pub use values::MarginValues;
 
 use crate::BarrierWeights;
+use crate::filter::FilterState;
 use aiauv_model::{ChainPose, WorldContext};
 use nalgebra::Vector3;
 use std::fmt;
@@ -289,6 +297,28 @@ impl MarginLayout {
             )),
         }
     }
+}
+
+/// The geometry of the safety filter's row of margin `id` (its side `upper`, for a joint's
+/// limit) at the state `st`, its `j_q` into `jq`: the collision pair's, the joint's against its
+/// physical limit in `limits`, the (obstacle, link) pair's; the distances less `clearance`.
+/// `None` for an obstacle's row without the base's motion (the row is then void).
+pub(crate) fn row_geometry(
+    id: MarginId,
+    upper: bool,
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    limits: &[f64],
+    clearance: f64,
+    jq: &mut [f64],
+) -> Option<RowGeometry> {
+    Some(match id {
+        MarginId::Pair(p) => pair::pair_row(w, st, p, clearance, jq),
+        MarginId::Joint(i) => joint::joint_row(st, i, upper, limits[i], jq),
+        MarginId::Obstacle { obstacle, link } => {
+            obstacle::obstacle_row(w, st, st.base.as_ref()?, obstacle, link, clearance, jq)
+        }
+    })
 }
 
 /// The readable name of one margin ([`MarginLayout::describe`]).

@@ -1,10 +1,16 @@
 //! An (obstacle, link) pair of the obstacle barrier: a link's surface must stay off an
-//! obstacle's.
+//! obstacle's. Its messages, where it is crossed, and its row of the safety filter (the
+//! clearance with the base's motion and the sliding of capsule points); the row's distance
+//! screen is in `obstacle_bounds.rs`.
 
+use super::row::{RowGeometry, cross, interior};
+use super::sliding::{sliding, sliding_gradient};
 use super::{Located, MarginEvent};
 use crate::BarrierWeights;
-use aiauv_model::geometry::{Shape, link_contact};
+use crate::filter::{BaseMotion, FilterState};
+use aiauv_model::geometry::{Shape, Turning, link_contact};
 use aiauv_model::{ChainPose, WorldContext};
+use nalgebra::Vector3;
 
 /// Whether obstacle `o` is a pole of `w` (some `β^o_i ≠ 0` and its weight `≠ 0`).
 pub(super) fn has_pole(w: &BarrierWeights, o: usize) -> bool {
@@ -45,4 +51,96 @@ pub(super) fn locate(
         point: k.point - k.normal * rad,
         links: vec![link],
     }
+}
+
+/// The row of obstacle `o` against link `link`: `j_q` into `jq`. With `p_b` the link's closest
+/// point in base coordinates, `n` the world normal and `R` the base attitude,
+/// `p̈_w = R (v̇ + ω̇×p_b + …)`, so `j_b = (Rᵀn, p_b × Rᵀn)`.
+pub(crate) fn obstacle_row(
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    base: &BaseMotion<'_>,
+    o: usize,
+    link: usize,
+    clearance: f64,
+    jq: &mut [f64],
+) -> RowGeometry {
+    let ctx = &w.context;
+    let shape = &ctx.obstacles[o];
+    let (ca, cb, r) = w.obstacles.link_core(&w.chain, st.pose, ctx, link);
+    let contact = link_contact(&ca, &cb, r, shape);
+    let (r_w, nrm) = (ctx.base_r, contact.normal);
+    let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
+    let (v, om) = (
+        Vector3::new(base.twist[0], base.twist[1], base.twist[2]),
+        Vector3::new(base.twist[3], base.twist[4], base.twist[5]),
+    );
+    let pd_b = st.pose.point_velocity(link, &p_b, st.qdot);
+    let pdot_w = r_w * (v + cross(&om, &p_b) + pd_b);
+    let rel = pdot_w - base.obstacle_velocity[o];
+    let h = contact.clearance - clearance;
+    let hdot = nrm.dot(&rel);
+    // The turning normal of a sphere or capsule (d the distance between the two cores), less
+    // what the closest points' sliding along a capsule's axis takes back; and with a velocity
+    // error bound δ̄, less its worst case over the obstacle's true velocities.
+    let error = base.obstacle_velocity_error.get(o).copied().unwrap_or(0.0);
+    let turning_of = |d: f64, free: &[Option<(Vector3<f64>, Vector3<f64>)>; 2]| {
+        let tangential = rel - nrm * hdot;
+        let t = tangential.norm_squared() / d - sliding(&nrm, d, &rel, free);
+        if error > 0.0 {
+            let grad = tangential * (2.0 / d) - sliding_gradient(&nrm, d, &rel, free);
+            t - grad.norm() * error
+        } else {
+            t
+        }
+    };
+    let turning = match shape.turning(&ca, &cb, r, &contact) {
+        Turning::Fixed => 0.0,
+        // The obstacle translates: its axis keeps its direction.
+        Turning::About { d, s, free } => turning_of(
+            d,
+            &[
+                link_axis(w, st, base, link, s),
+                free.map(|axis| (axis, Vector3::zeros())),
+            ],
+        ),
+    };
+    let bias_b = cross(&om, &v)
+        + cross(&om, &cross(&om, &p_b))
+        + 2.0 * cross(&om, &pd_b)
+        + st.pose.point_bias(link, &p_b, st.qdot);
+    let kinematic = nrm.dot(&(r_w * bias_b)) + turning;
+    for (k, jk) in jq.iter_mut().enumerate() {
+        *jk = nrm.dot(&(r_w * st.pose.point_jacobian_column(link, &p_b, k)));
+    }
+    let nb = r_w.tr_mul(&nrm);
+    let nw = cross(&p_b, &nb);
+    RowGeometry {
+        base: [nb.x, nb.y, nb.z, nw.x, nw.y, nw.z],
+        kinematic,
+        hdot,
+        h,
+    }
+}
+
+/// The axis of link `link`'s capsule core in the world and its rate, when the obstacle's closest
+/// point lies at parameter `s` strictly inside it (`None` for sphere links and at an end).
+fn link_axis(
+    w: &BarrierWeights,
+    st: &FilterState<'_>,
+    base: &BaseMotion<'_>,
+    link: usize,
+    s: f64,
+) -> Option<(Vector3<f64>, Vector3<f64>)> {
+    if !interior(s) || w.obstacles.shape != aiauv_model::LinkShape::Capsule {
+        return None;
+    }
+    let a0 = st.pose.origins[link];
+    let b0 = a0 + st.pose.rotations[link].column(0) * w.chain.lengths()[link];
+    let om = Vector3::new(base.twist[3], base.twist[4], base.twist[5]);
+    let e = b0 - a0;
+    let rate = cross(&om, &e) + st.pose.point_velocity(link, &b0, st.qdot)
+        - st.pose.point_velocity(link, &a0, st.qdot);
+    let r_w = w.context.base_r;
+    Some((r_w * e, r_w * rate))
 }

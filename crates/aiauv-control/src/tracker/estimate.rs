@@ -74,7 +74,7 @@ impl Estimate {
     /// `h = −(α₁+α₂)/(α₁α₂)·V` of a filter that takes a moving obstacle for a static one.)
     /// The tangential part of `δ`, which lowers the turning term, is the rows' to cover: the
     /// same `δ̄` handed to the filter as [`crate::ObstacleState::velocity_error`] lowers each
-    /// row's turning term by its worst case (module `filter::rows`).
+    /// row's turning term by its worst case (`margins/obstacle.rs`).
     ///
     /// ```
     /// use aiauv_control::tracker::{Inflation, Tracker, TrackerConfig};

@@ -1,7 +1,7 @@
 //! The distance screen's bounds of an (obstacle, link) row (module `screen`): its exact `h` and
 //! lower bounds of the rest, evaluated without the Jacobian.
 
-use super::{cross, interior};
+use super::row::{cross, interior};
 use crate::BarrierWeights;
 use crate::filter::{BaseMotion, FilterState};
 use aiauv_model::geometry::{Turning, link_contact};
@@ -10,7 +10,7 @@ use nalgebra::{Matrix3, Vector3};
 /// What the distance screen keeps of an (obstacle, link) row: its exact `h`, lower bounds of `ḣ`
 /// and of the held point's velocity terms of `ḧ`, and what bounds the rest (module `screen`).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub(in crate::filter) struct Screen {
+pub(crate) struct Screen {
     /// `h`.
     pub h: f64,
     /// `ḣ`, or a lower bound of it.
@@ -32,7 +32,7 @@ pub(in crate::filter) struct Screen {
 /// [`aiauv_model::ChainPose::point_bias`], `‖ω_k‖ ≤ Ω_k = Σ_{i<k} |q̇_i|`)
 /// `‖J̇_p q̇‖ ≤ Σ_{k<ℓ} |q̇_k| (2Ω_k (D_ℓk + d_p) + Σ_{k≤i<ℓ} |q̇_i| (D_ℓi + d_p))`.
 #[derive(Debug, Clone)]
-pub(in crate::filter) struct LinkRates {
+pub(crate) struct LinkRates {
     n: usize,
     /// `D_ℓi` (links × n).
     pub reach: Vec<f64>,
@@ -95,7 +95,7 @@ impl LinkRates {
 /// no turning term. `levers` (n) receives `D_ℓi + d_p ≥ ‖p_b − o_{i+1}‖` for the joints `i`
 /// before the link (a bound of `‖J_p,i‖`), 0 beyond.
 #[allow(clippy::too_many_arguments)]
-pub(in crate::filter) fn obstacle_screen(
+pub(crate) fn obstacle_screen(
     w: &BarrierWeights,
     st: &FilterState<'_>,
     base: &BaseMotion<'_>,
