@@ -36,6 +36,7 @@ pub mod allocation;
 mod controller;
 mod error;
 pub mod filter;
+mod filter_inputs;
 pub mod fixtures;
 mod margins;
 pub mod mpc;

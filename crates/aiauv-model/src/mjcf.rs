@@ -40,7 +40,7 @@
 //! In the rigid limit MuJoCo's `M(q)` equals ours once its free-joint velocity (linear in the
 //! world frame, angular in the body frame) is mapped to ours (both in the body frame).
 
-use crate::geometry::Motion;
+use crate::geometry::{Motion, v3};
 use crate::urdf::{ExportOptions, cylinder_inertia};
 use crate::{Hydro, JointAxis, Link, LinkShape, Vehicle};
 use nalgebra::{Matrix3, Vector3};
@@ -137,11 +137,6 @@ fn link_inertial(l: &Link, eps: f64) -> (f64, Vector3<f64>, Matrix3<f64>) {
     let c = (l.mass * l.cg - eps * l.cb) / rest;
     let inertia = total - parallel_axis(eps, &(l.cb - l.cg)) - parallel_axis(rest, &(c - l.cg));
     (rest, c, inertia)
-}
-
-/// `x y z`, as MJCF writes a vector.
-pub(crate) fn v3(v: &Vector3<f64>) -> String {
-    format!("{} {} {}", v.x, v.y, v.z)
 }
 
 /// The MJCF document of `v` in its water, named `name`, with the scenario's settings.

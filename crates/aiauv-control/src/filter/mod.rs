@@ -80,7 +80,6 @@ mod apply;
 mod base;
 mod braking;
 mod build;
-mod inputs;
 mod observe;
 mod observer;
 mod program;
@@ -89,8 +88,8 @@ mod row_build;
 mod screen;
 mod telemetry;
 
+pub use crate::filter_inputs::{BaseMotion, ErrorTerms, FilterState, RowTerms, TorqueMap};
 pub use base::{base_acceleration, model_error_terms, thrust_torque_map};
-pub use inputs::{BaseMotion, ErrorTerms, FilterState, RowTerms, TorqueMap};
 pub use observer::{DisturbanceObserver, ObserverConfig, SAMPLE_INTERVAL};
 pub use program::POOL;
 pub use robust::Uncertainty;

@@ -5,7 +5,7 @@
 use super::row::RowGeometry;
 use super::{Located, MarginEvent};
 use crate::BarrierWeights;
-use crate::filter::FilterState;
+use crate::filter_inputs::FilterState;
 use aiauv_model::{ChainPose, WorldContext};
 
 /// Whether joint `i`'s limit is a pole of `w` (`β^l_i ≠ 0`).

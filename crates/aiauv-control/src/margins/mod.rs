@@ -28,7 +28,7 @@ pub(crate) use row::RowGeometry;
 pub use values::MarginValues;
 
 use crate::BarrierWeights;
-use crate::filter::FilterState;
+use crate::filter_inputs::FilterState;
 use aiauv_model::{ChainPose, WorldContext};
 use nalgebra::Vector3;
 use std::fmt;

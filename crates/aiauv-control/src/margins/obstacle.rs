@@ -7,7 +7,7 @@ use super::row::{RowGeometry, cross, interior};
 use super::sliding::{sliding, sliding_gradient};
 use super::{Located, MarginEvent};
 use crate::BarrierWeights;
-use crate::filter::{BaseMotion, FilterState};
+use crate::filter_inputs::{BaseMotion, FilterState};
 use aiauv_model::geometry::{Shape, Turning, link_contact};
 use aiauv_model::{ChainPose, WorldContext};
 use nalgebra::Vector3;

@@ -3,7 +3,7 @@
 
 use super::row::{cross, interior};
 use crate::BarrierWeights;
-use crate::filter::{BaseMotion, FilterState};
+use crate::filter_inputs::{BaseMotion, FilterState};
 use aiauv_model::geometry::{Turning, link_contact};
 use nalgebra::{Matrix3, Vector3};
 

@@ -6,7 +6,7 @@ use super::row::{RowGeometry, interior};
 use super::sliding::sliding;
 use super::{Located, MarginEvent};
 use crate::BarrierWeights;
-use crate::filter::FilterState;
+use crate::filter_inputs::FilterState;
 use aiauv_model::{ChainPose, LinkShape, WorldContext};
 
 /// Whether the pairs are poles of `w` (some `β^c_i ≠ 0`).

@@ -10,6 +10,11 @@ pub use shape::{Shape, ShapeKind};
 
 use nalgebra::Vector3;
 
+/// `x y z`, as MJCF writes a vector (the shapes' geoms here, the document in [`crate::mjcf`]).
+pub(crate) fn v3(v: &Vector3<f64>) -> String {
+    format!("{} {} {}", v.x, v.y, v.z)
+}
+
 /// Closest point to `p` on the segment `a`–`b`, as the parameter `t ∈ [0, 1]`.
 #[inline]
 pub fn closest_on_segment(p: &Vector3<f64>, a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {

@@ -10,9 +10,8 @@
 //! scenario's `ShapeSpec`, and its drawing in the report's page.
 
 use super::{
-    BadShape, Contact, ShapeParams, Turning, closest_between_segments, closest_on_segment,
+    BadShape, Contact, ShapeParams, Turning, closest_between_segments, closest_on_segment, v3,
 };
-use crate::mjcf::v3;
 use nalgebra::Vector3;
 
 /// A shape in the world at one instant.

@@ -1,5 +1,7 @@
-//! What one call of the filter is given: the state a row is built at, the terms of a row's
-//! right-hand side, the base's motion, the model's error terms and the torque map of (41).
+//! What one call of the safety filter is given: the state a row is built at, the terms of a
+//! row's right-hand side, the base's motion, the model's error terms and the torque map of (41).
+//! Beneath both the filter ([`crate::filter`], which re-exports these types) and the margins'
+//! rows, which are built at this state.
 
 use aiauv_model::ChainPose;
 
@@ -21,12 +23,12 @@ pub struct FilterState<'a> {
     pub base: Option<BaseMotion<'a>>,
     /// The nominal thruster forces `τ_thr,0` (N), when the thrusters are inputs.
     pub thrust: &'a [f64],
-    /// The terms the model error acts through ([`super::model_error_terms`]); `None`: no model (a
+    /// The terms the model error acts through ([`crate::filter::model_error_terms`]); `None`: no model (a
     /// double integrator, whose input gain alone is uncertain).
     pub error: Option<ErrorTerms<'a>>,
 }
 
-/// What barrier row `k` was built from at the last call ([`super::SafetyFilter::row_terms`]): its
+/// What barrier row `k` was built from at the last call ([`crate::filter::SafetyFilter::row_terms`]): its
 /// `ḧ = j_b·ν̇_b + j_q·q̈ + κ` and the condition `ḧ + k₁ḣ + k₀h ≥ W`.
 #[derive(Debug, Clone, Copy)]
 pub struct RowTerms<'a> {
@@ -89,7 +91,7 @@ impl BaseMotion<'_> {
     }
 }
 
-/// The model's terms through which its error acts (see [`super::Uncertainty`]).
+/// The model's terms through which its error acts (see [`crate::filter::Uncertainty`]).
 #[derive(Debug, Clone, Copy)]
 pub struct ErrorTerms<'a> {
     /// `c = M̂⁻¹Ĉζ` (dof = 6 + n).
