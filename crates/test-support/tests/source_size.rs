@@ -158,3 +158,25 @@ mod tests {
     assert_eq!(lines.len(), 14);
     assert_eq!(functions(&lines), [("a", 1, 3), ("b", 5, 5), ("e", 12, 2)]);
 }
+
+/// The simulation core (`aiauv-sim`) stays a quarter of the code at most (lines before the test
+/// modules, every crate's `src` and the Python package's), the studies, the CLI, the schema and
+/// the bindings being above or beside it.
+#[test]
+fn the_simulation_core_is_at_most_a_quarter_of_the_code() {
+    let (mut core, mut all) = (0usize, 0usize);
+    for f in sources() {
+        let n = code_lines(&fs::read_to_string(&f).expect("a readable source file")).len();
+        all += n;
+        if f.to_string_lossy().contains("/aiauv-sim/src/") {
+            core += n;
+        }
+    }
+    let share = core as f64 / all as f64;
+    assert!(core > 1000, "the core's sources were found: {core} lines");
+    assert!(
+        share <= 0.25,
+        "aiauv-sim is {core} of {all} lines ({:.1} %), above 25 %",
+        100.0 * share
+    );
+}
