@@ -194,11 +194,6 @@ impl TipTask {
         &self.q
     }
 
-    /// Restarts the iteration from `q` (rad).
-    pub fn set_start(&mut self, q: &[f64]) {
-        self.q.copy_from_slice(q);
-    }
-
     /// `J` (3 × n, the unlocked columns) at `tip` into the buffer.
     fn jacobian(&mut self, tip: &Vector3<f64>) -> (Matrix3<f64>, usize) {
         let link = self.q.len();

@@ -229,6 +229,11 @@ fn tracking_error_state_and_feed_forward() {
         .to_vec();
     let (mut qd, mut vd, mut ad) = (vec![0.0; 8], vec![0.0; 8], vec![0.0; 8]);
     r.eval(t, &mut qd, &mut vd, &mut ad);
+    // The call reports the reference it used.
+    assert_eq!(
+        (c.q_desired(), c.qd_desired(), c.qdd_desired()),
+        (&qd[..], &vd[..], &ad[..])
+    );
     for i in 0..8 {
         assert_eq!(c.error_state()[i], q[i] - qd[i]);
         assert_eq!(c.error_state()[8 + i], qdot[i] - vd[i]);

@@ -160,11 +160,6 @@ impl Controller {
         self.tip.as_ref()
     }
 
-    /// The tip task, mutably (its warm start).
-    pub fn tip_task_mut(&mut self) -> Option<&mut TipTask> {
-        self.tip.as_mut()
-    }
-
     /// Time of the last call.
     pub fn time(&self) -> f64 {
         self.last.t

@@ -220,11 +220,6 @@ impl MarginLayout {
         &self.obstacle_names[o]
     }
 
-    /// The links (0-based) of collision pair `k`.
-    pub fn pair_links(&self, k: usize) -> (usize, usize) {
-        self.pairs[k]
-    }
-
     /// Position of `id` in [`MarginLayout::ids`].
     pub fn index(&self, id: MarginId) -> Option<usize> {
         match id {
