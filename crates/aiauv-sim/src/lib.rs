@@ -29,6 +29,7 @@ pub mod ode;
 pub mod outcome;
 mod pipeline;
 pub mod plant;
+mod plant_choice;
 mod prepare;
 pub mod progress;
 pub mod record;
@@ -60,11 +61,13 @@ pub use closed_loop::{LoopError, PerceptionStats};
 pub use diagnose::{Diagnostic, diagnose};
 pub use error::{FieldProblem, RunError, ScenarioError, SearchError, SimError};
 pub use pipeline::{
-    RunOutput, initial_xi, run, run_best_attempt, run_best_attempt_prepared, run_prepared,
+    RunOutput, cut_short, initial_xi, run, run_best_attempt, run_best_attempt_prepared,
+    run_prepared,
 };
+pub use plant_choice::PlantChoice;
 pub use prepare::{
-    CSV_BYTES_PER_VALUE, Estimate, HeldMethod, MAX_HELD_STEPS, PlantChoice, PredictSettings,
-    Prepared, SimSettings, XiMode, prepare,
+    CSV_BYTES_PER_VALUE, Estimate, HeldMethod, MAX_HELD_STEPS, PredictSettings, Prepared,
+    SimSettings, XiMode, prepare,
 };
 pub use prepare::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION, least_obstacle_clearance};
 pub use record::{Columns, Trajectory};

@@ -115,3 +115,13 @@ pub fn run_best_attempt_prepared(prep: &Prepared, failed: &SearchError) -> RunOu
         failure: out.failure,
     }
 }
+
+/// Whether a run's result is only that it was interrupted (a stop requested during its
+/// simulation or its ξ(0) search): not a result, for batches to leave to a resume.
+pub fn cut_short(r: &Result<RunOutput, crate::RunError>) -> bool {
+    match r {
+        Ok(out) => matches!(out.failure, Some(crate::SimError::Interrupted { .. })),
+        Err(crate::RunError::Search(e)) => e.interrupted(),
+        Err(_) => false,
+    }
+}

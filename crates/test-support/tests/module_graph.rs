@@ -22,9 +22,21 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 /// The code of a file without its test module and its comments.
 fn code(text: &str) -> String {
-    let text = text.split("#[cfg(test)]").next().unwrap_or("");
-    text.lines()
+    let lines: Vec<&str> = text.lines().collect();
+    // The file's own test module: a top-level `#[cfg(test)]` on a `mod` (one on an item inside
+    // the code, a method say, does not end it).
+    let end = (0..lines.len())
+        .find(|&i| {
+            lines[i] == "#[cfg(test)]"
+                && lines
+                    .get(i + 1)
+                    .is_some_and(|l| l.starts_with("mod ") || l.starts_with("pub mod "))
+        })
+        .unwrap_or(lines.len());
+    lines[..end]
+        .iter()
         .filter(|l| !l.trim_start().starts_with("//"))
+        .copied()
         .collect::<Vec<_>>()
         .join("\n")
 }
@@ -68,8 +80,50 @@ fn named_modules(text: &str) -> BTreeSet<String> {
     out
 }
 
+/// The names the crate root re-exports from its modules (`pub use m::{A, B};`, `pub use m::A;`
+/// in `lib.rs` or `main.rs`), each with its module: `crate::A` reaches `m`.
+fn reexports(src: &Path) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    for root in ["lib.rs", "main.rs"] {
+        if let Ok(text) = fs::read_to_string(src.join(root)) {
+            out.extend(reexports_of(&code(&text)));
+        }
+    }
+    out
+}
+
+/// The names the crate root's `text` re-exports, each with its module.
+fn reexports_of(text: &str) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    for stmt in text.split(';') {
+        let stmt = stmt.trim();
+        let Some(path) = stmt
+            .strip_prefix("pub use ")
+            .or_else(|| stmt.strip_prefix("pub(crate) use "))
+        else {
+            continue;
+        };
+        let path = path.strip_prefix("crate::").unwrap_or(path);
+        let Some((module, items)) = path.split_once("::") else {
+            continue;
+        };
+        let items = items.trim().trim_start_matches('{').trim_end_matches('}');
+        for item in items.split(',') {
+            // `a::B` re-exports `B`; `B as C` re-exports `C`.
+            let item = item.trim();
+            let name = item.rsplit(" as ").next().unwrap_or(item);
+            let name = name.rsplit("::").next().unwrap_or(name).trim();
+            if !name.is_empty() && name != "self" && name != "*" {
+                out.insert(name.to_string(), ident(module).to_string());
+            }
+        }
+    }
+    out
+}
+
 /// The top-level modules of the crate at `src` and, for each, the modules it names with the
-/// file that names each first.
+/// file that names each first: through `crate::m` paths, and through the names the crate root
+/// re-exports from `m`.
 fn module_graph(src: &Path) -> BTreeMap<String, BTreeMap<String, PathBuf>> {
     let mut files: BTreeMap<String, Vec<PathBuf>> = BTreeMap::new();
     for e in fs::read_dir(src).expect("a crate's src") {
@@ -83,12 +137,14 @@ fn module_graph(src: &Path) -> BTreeMap<String, BTreeMap<String, PathBuf>> {
             files.insert(name, vec![p]);
         }
     }
+    let reexported = reexports(src);
     let mut graph = BTreeMap::new();
     for (m, fs_) in &files {
         let mut edges = BTreeMap::new();
         for f in fs_ {
             let text = code(&fs::read_to_string(f).expect("a readable source file"));
             for u in named_modules(&text) {
+                let u = reexported.get(&u).cloned().unwrap_or(u);
                 if u != *m && files.contains_key(&u) {
                     edges.entry(u).or_insert_with(|| f.clone());
                 }
@@ -165,14 +221,15 @@ fn no_crate_has_a_module_cycle() {
 }
 
 /// The parser finds what a reader sees: `crate::x` paths and the items of a `crate::{…}` list,
-/// nested lists skipped, comments and test modules ignored.
+/// nested lists skipped, comments and the test module ignored (not code after a `#[cfg(test)]`
+/// item), and the names the crate root re-exports with their modules.
 #[test]
 fn the_paths_are_read_as_written() {
     let text = code(
-        "use crate::a::B;\nuse crate::{c, d::{E, F}, g};\n// crate::h in a comment\nfn f() { crate::i::j(); }\n#[cfg(test)]\nmod tests { use crate::k; }",
+        "use crate::a::B;\nuse crate::{c, d::{E, F}, g};\n// crate::h in a comment\nfn f() { crate::i::j(); }\nimpl S {\n    #[cfg(test)]\n    fn t() {}\n}\nfn l() { crate::l::m(); }\n#[cfg(test)]\nmod tests { use crate::k; }",
     );
     let got: Vec<String> = named_modules(&text).into_iter().collect();
-    assert_eq!(got, ["a", "c", "d", "g", "i"]);
+    assert_eq!(got, ["a", "c", "d", "g", "i", "l"]);
     let cyclic: BTreeMap<String, BTreeMap<String, PathBuf>> = [
         ("x", vec!["y"]),
         ("y", vec!["z"]),
@@ -193,6 +250,12 @@ fn the_paths_are_read_as_written() {
         find_cycle(&cyclic),
         Some(vec!["x".to_string(), "y".into(), "z".into()])
     );
+    let reexported = reexports_of("pub use a::{B, c::D, E as F};\npub use g::H;\nuse i::J;\n");
+    let pairs: Vec<(&str, &str)> = reexported
+        .iter()
+        .map(|(k, v)| (k.as_str(), v.as_str()))
+        .collect();
+    assert_eq!(pairs, [("B", "a"), ("D", "a"), ("F", "a"), ("H", "g")]);
     let mut acyclic = cyclic.clone();
     acyclic.get_mut("z").unwrap().clear();
     assert_eq!(find_cycle(&acyclic), None);

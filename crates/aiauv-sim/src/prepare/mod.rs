@@ -16,9 +16,9 @@ pub(crate) mod world;
 
 pub use world::least_obstacle_clearance;
 
+use crate::PlantChoice;
 pub use intervention::{INITIAL_BASE, REACH_TOLERANCE, TIP_LIMIT_FRACTION};
 pub use simulation::{CSV_BYTES_PER_VALUE, Estimate, HeldMethod, MAX_HELD_STEPS, SimSettings};
-pub use vehicle::PlantChoice;
 pub(crate) use world::configuration_problem;
 
 use crate::record::Columns;

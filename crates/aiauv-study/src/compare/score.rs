@@ -133,7 +133,7 @@ pub(super) fn record(
 ) -> Option<CompareRun> {
     let start = Instant::now();
     let result = run(s);
-    if aiauv_sim::interrupt::cut_short(&result) {
+    if aiauv_sim::cut_short(&result) {
         return None;
     }
     let out = match result {

@@ -179,7 +179,7 @@ fn run_one(layout: &Layout, s: &Sample) -> Option<Row> {
         std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| aiauv_sim::run(&s.scenario)));
     let wall = start.elapsed().as_secs_f64();
     Some(match result {
-        Ok(r) if aiauv_sim::interrupt::cut_short(&r) => return None,
+        Ok(r) if aiauv_sim::cut_short(&r) => return None,
         Ok(r) => row(layout, s, &r, wall),
         Err(p) => {
             let msg = p
