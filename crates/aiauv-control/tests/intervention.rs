@@ -220,6 +220,19 @@ fn allocated_thrust_gives_the_desired_base_acceleration_on_the_true_model() {
     let tau_q = c.update(0.0, &m).unwrap().to_vec();
     let st = c.station().unwrap();
     assert!(st.allocation().exact, "{:?}", st.allocation());
+    // The pose error it acted on: the offset from the hold position, and `2ε` of `Q_h⁻¹Q` (the
+    // hold attitude is the identity here, and the measured one a 0.02 rad turn about z).
+    let hold = st.config();
+    assert_eq!(hold.hold_orientation, [1.0, 0.0, 0.0, 0.0]);
+    let e = st.pose_error();
+    for k in 0..3 {
+        assert_eq!(e[k], m.base_position[k] - hold.hold_position[k]);
+    }
+    let half: f64 = 0.01;
+    let want = [0.0, 0.0, 2.0 * half.sin()];
+    for k in 0..3 {
+        assert!((e[3 + k] - want[k]).abs() <= 1e-16, "e_R {:?}", &e[3..]);
+    }
     let thrust = c.thrust().to_vec();
     let mut plant = Dynamics::new(Vehicle::paper(-0.5 * aiauv_model::PAPER_LINK_RADIUS)).unwrap();
     let mut zeta = m.base_twist.to_vec();

@@ -62,7 +62,7 @@ fn function_start(line: &str) -> Option<(usize, &str)> {
     let end = name
         .find(|c: char| !(c.is_alphanumeric() || c == '_'))
         .unwrap_or(name.len());
-    (!line.trim_end().ends_with(';')).then_some((indent, &name[..end]))
+    Some((indent, &name[..end]))
 }
 
 /// Every function of `lines` with its first line (1-based) and length.
@@ -72,8 +72,15 @@ fn functions<'a>(lines: &[&'a str]) -> Vec<(&'a str, usize, usize)> {
         let Some((indent, name)) = function_start(line) else {
             continue;
         };
-        // A one-line body closes on its own line.
-        if line.trim_end().ends_with('}') {
+        // The signature ends at its body's `{` or, for a declaration, at a `;` (a signature may
+        // span lines); a one-line body closes on the same line.
+        let Some(sig_end) = (i..lines.len()).find(|&k| {
+            let t = lines[k].trim_end();
+            t.ends_with('{') || t.ends_with(';') || t.ends_with('}')
+        }) else {
+            continue;
+        };
+        if !lines[sig_end].trim_end().ends_with('{') {
             continue;
         }
         let close = " ".repeat(indent) + "}";
@@ -129,8 +136,8 @@ fn no_long_function_and_no_long_file_but_the_tables() {
 }
 
 /// The measure itself: a function from its `fn` line to its closing brace, at any indentation;
-/// a declaration without a body and a one-line body are not functions to measure; the test
-/// module is cut at its `#[cfg(test)]`.
+/// a declaration without a body (its signature on one line or several) and a one-line body are
+/// not functions to measure; the test module is cut at its `#[cfg(test)]`.
 #[test]
 fn functions_are_measured_from_fn_to_brace() {
     let text = "\
@@ -145,6 +152,9 @@ impl S {
     }
     fn c(&self) {}
     fn d(&self);
+    fn g(
+        &self,
+    ) -> f64;
     pub(in crate::m) fn e() {
     }
 }
@@ -155,8 +165,8 @@ mod tests {
 }
 ";
     let lines = code_lines(text);
-    assert_eq!(lines.len(), 14);
-    assert_eq!(functions(&lines), [("a", 1, 3), ("b", 5, 5), ("e", 12, 2)]);
+    assert_eq!(lines.len(), 17);
+    assert_eq!(functions(&lines), [("a", 1, 3), ("b", 5, 5), ("e", 15, 2)]);
 }
 
 /// The simulation core (`aiauv-sim`) stays a quarter of the code at most (lines before the test

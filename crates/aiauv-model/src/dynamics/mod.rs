@@ -15,7 +15,7 @@
 //! the accelerating water adds the generalised force `f_c` (the added mass on the current's
 //! rate and the Froude–Krylov force). `M` is unchanged.
 
-use crate::spatial::{JointTransform, Transform};
+use crate::spatial::JointTransform;
 use crate::{ModelError, Vehicle};
 use nalgebra::{Matrix3, Matrix6, Vector6};
 use std::sync::Arc;
@@ -258,10 +258,6 @@ impl Dynamics {
         self.model.link_inertias()
     }
 
-    /// Frame of link `i` relative to link `i - 1` at the last evaluation (`i ≥ 1`).
-    pub fn transform(&self, i: usize) -> Transform {
-        self.data.x[i].to_transform()
-    }
     /// Link twists `ν_i` (filled by [`Dynamics::evaluate`]).
     pub fn twists(&self) -> &[Vector6<f64>] {
         &self.data.nu
