@@ -34,24 +34,7 @@ impl Dynamics {
                 Vector6::zeros()
             };
         }
-        Self::backward(
-            &self.model.vehicle,
-            &self.data.x,
-            &mut self.data.fc,
-            &mut self.data.cz,
-        );
-        Self::backward(
-            &self.model.vehicle,
-            &self.data.x,
-            &mut self.data.fd,
-            &mut self.data.dz,
-        );
-        Self::backward(
-            &self.model.vehicle,
-            &self.data.x,
-            &mut self.data.fg,
-            &mut self.data.gz,
-        );
+        self.link_terms_to_joints();
         self.crba();
     }
 
@@ -151,24 +134,7 @@ impl Dynamics {
                 Vector6::zeros()
             };
         }
-        Self::backward(
-            &self.model.vehicle,
-            &self.data.x,
-            &mut self.data.fc,
-            &mut self.data.cz,
-        );
-        Self::backward(
-            &self.model.vehicle,
-            &self.data.x,
-            &mut self.data.fd,
-            &mut self.data.dz,
-        );
-        Self::backward(
-            &self.model.vehicle,
-            &self.data.x,
-            &mut self.data.fg,
-            &mut self.data.gz,
-        );
+        self.link_terms_to_joints();
         Self::backward(
             &self.model.vehicle,
             &self.data.x,
@@ -182,6 +148,15 @@ impl Dynamics {
     /// after [`Dynamics::evaluate`], in still water).
     pub fn current_force(&self) -> Option<&[f64]> {
         self.data.current_on.then_some(&self.data.az[..])
+    }
+
+    /// The link wrenches of `Cζ`, `Dζ` and `g` carried down the chain onto the generalised
+    /// coordinates (`backward` each).
+    fn link_terms_to_joints(&mut self) {
+        let (v, d) = (&self.model.vehicle, &mut self.data);
+        Self::backward(v, &d.x, &mut d.fc, &mut d.cz);
+        Self::backward(v, &d.x, &mut d.fd, &mut d.dz);
+        Self::backward(v, &d.x, &mut d.fg, &mut d.gz);
     }
 
     /// `Σ J_iᵀ f_i` by accumulating the wrenches towards the base (overwrites `f`).
