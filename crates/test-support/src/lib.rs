@@ -1,5 +1,6 @@
 //! Test support of the workspace: a global allocator that counts allocations, for the tests
-//! that prove a hot path allocates nothing, and the seeded generator of the randomised tests.
+//! that prove a hot path allocates nothing, the seeded generator of the randomised tests, and
+//! the reading of the workspace's sources for the tests of the code's shape.
 //!
 //! The allocator:
 //!
@@ -32,6 +33,8 @@
 
 mod alloc;
 mod rng;
+mod source;
 
 pub use alloc::{Counting, count};
 pub use rng::{lcg, lcg_from_state};
+pub use source::{before_test_module, rust_files};

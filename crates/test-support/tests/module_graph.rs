@@ -7,36 +7,13 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fs;
 use std::path::{Path, PathBuf};
-
-/// Every `.rs` file under `dir`.
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for e in fs::read_dir(dir).expect("a readable source folder") {
-        let p = e.expect("a directory entry").path();
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
-        }
-    }
-}
+use test_support::{before_test_module, rust_files};
 
 /// The code of a file without its test module and its comments.
 fn code(text: &str) -> String {
-    let lines: Vec<&str> = text.lines().collect();
-    // The file's own test module: a top-level `#[cfg(test)]` on a `mod` (one on an item inside
-    // the code, a method say, does not end it).
-    let end = (0..lines.len())
-        .find(|&i| {
-            lines[i] == "#[cfg(test)]"
-                && lines
-                    .get(i + 1)
-                    .is_some_and(|l| l.starts_with("mod ") || l.starts_with("pub mod "))
-        })
-        .unwrap_or(lines.len());
-    lines[..end]
-        .iter()
+    before_test_module(text)
+        .into_iter()
         .filter(|l| !l.trim_start().starts_with("//"))
-        .copied()
         .collect::<Vec<_>>()
         .join("\n")
 }

@@ -5,6 +5,7 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
+use test_support::{before_test_module, rust_files};
 
 /// The longest function, in lines from its `fn` to its closing brace.
 const MAX_FUNCTION: usize = 80;
@@ -15,31 +16,6 @@ const TABLES: [(&str, &str); 1] = [(
     "aiauv-scenario/src/reference/fields.rs",
     "the table of every scenario field (one entry a field), from which docs/scenario-reference.md is generated",
 )];
-
-fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
-    for e in fs::read_dir(dir).expect("a readable source folder") {
-        let p = e.expect("a directory entry").path();
-        if p.is_dir() {
-            rust_files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
-        }
-    }
-}
-
-/// The lines before a file's top-level test module.
-fn code_lines(text: &str) -> Vec<&str> {
-    let lines: Vec<&str> = text.lines().collect();
-    let end = (0..lines.len())
-        .find(|&i| {
-            lines[i] == "#[cfg(test)]"
-                && lines
-                    .get(i + 1)
-                    .is_some_and(|l| l.starts_with("mod ") || l.starts_with("pub mod "))
-        })
-        .unwrap_or(lines.len());
-    lines[..end].to_vec()
-}
 
 /// Whether `line` starts a function with a body (its name returned), and its indentation.
 fn function_start(line: &str) -> Option<(usize, &str)> {
@@ -116,7 +92,7 @@ fn no_long_function_and_no_long_file_but_the_tables() {
     let (mut long_fns, mut long_files) = (Vec::new(), Vec::new());
     for f in &files {
         let text = fs::read_to_string(f).expect("a readable source file");
-        let lines = code_lines(&text);
+        let lines = before_test_module(&text);
         let path = f.to_string_lossy();
         if lines.len() > MAX_FILE && !TABLES.iter().any(|(t, _)| path.ends_with(t)) {
             long_files.push(format!("{path}: {} lines", lines.len()));
@@ -164,7 +140,7 @@ mod tests {
     }
 }
 ";
-    let lines = code_lines(text);
+    let lines = before_test_module(text);
     assert_eq!(lines.len(), 17);
     assert_eq!(functions(&lines), [("a", 1, 3), ("b", 5, 5), ("e", 15, 2)]);
 }
@@ -176,7 +152,7 @@ mod tests {
 fn the_simulation_core_is_at_most_a_quarter_of_the_code() {
     let (mut core, mut all) = (0usize, 0usize);
     for f in sources() {
-        let n = code_lines(&fs::read_to_string(&f).expect("a readable source file")).len();
+        let n = before_test_module(&fs::read_to_string(&f).expect("a readable source file")).len();
         all += n;
         if f.to_string_lossy().contains("/aiauv-sim/src/") {
             core += n;
