@@ -24,7 +24,7 @@ impl SafetyFilter {
         let (first, screening) = self.start_call(u_star, st);
         let mut counts = Counts::default();
         self.build_rows(w, st, torques, (screening, first), &mut counts);
-        self.built = self.desc.rows - self.deferred.len();
+        self.built = self.desc.kinds.len() - self.deferred.len();
         let rho = self.desc.cfg.slack_weights;
         self.solves = 0;
         self.program.reset_work();
@@ -58,7 +58,7 @@ impl SafetyFilter {
                     self.barrier_row(k, w, st, torques, first, &mut counts);
                 }
                 self.deferred.clear();
-                self.built = self.desc.rows;
+                self.built = self.desc.kinds.len();
                 continue;
             }
             // Every deferred row must hold at this solution, for every plant: those the bound
@@ -122,7 +122,7 @@ impl SafetyFilter {
         counts: &mut Counts,
     ) {
         let (n, nin) = (self.desc.n, self.desc.n + self.desc.m);
-        for k in 0..self.desc.rows {
+        for k in 0..self.desc.kinds.len() {
             let kind = self.desc.kinds[k];
             match kind {
                 RowKind::Torque { joint, upper } => self.torque_row(k, joint, upper, st, torques),
@@ -188,7 +188,7 @@ impl SafetyFilter {
             }
         }
         self.deferred.truncate(kept);
-        self.built = self.desc.rows - kept;
+        self.built = self.desc.kinds.len() - kept;
         added
     }
 
@@ -200,7 +200,7 @@ impl SafetyFilter {
     fn solve_live(&mut self, rho: &[f64; super::SLACK_CLASSES]) -> Result<bool, QpError> {
         let nin = self.desc.n + self.desc.m;
         self.live.clear();
-        for k in 0..self.desc.rows {
+        for k in 0..self.desc.kinds.len() {
             if self.is_deferred[k] {
                 self.place[k] = usize::MAX;
             } else {

@@ -68,7 +68,6 @@ impl SafetyFilter {
             desc: super::Description {
                 n,
                 m: mt,
-                rows: m,
                 kinds,
                 class,
                 h,

@@ -283,8 +283,7 @@ struct Description {
     n: usize,
     /// Thrusters among the inputs (0 without [`FilterConfig::thrusters`]).
     m: usize,
-    /// Rows of the program.
-    rows: usize,
+    /// The program's rows, in order.
     kinds: Vec<RowKind>,
     class: Vec<u8>,
     /// The cost's diagonal `H` over the inputs `(u, δ)`.

@@ -72,10 +72,6 @@ impl DynamicsModel {
     pub fn link_inertias(&self) -> &[Matrix6<f64>] {
         &self.inertia
     }
-    /// The scale of every drag term (1 for the vehicle itself, `s` for an estimate `D̂ = s D`).
-    pub fn drag_scale(&self) -> f64 {
-        self.drag_scale
-    }
 }
 
 /// The terms of the last evaluation and the workspace of the recursions, sized once.
