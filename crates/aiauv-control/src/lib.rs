@@ -54,9 +54,11 @@ pub use controller::{
 };
 pub use error::ControlError;
 pub use filter::{FilterConfig, FilterReport, SLACK_CLASSES, SafetyFilter};
-pub use margins::{Located, MarginEvent, MarginId, MarginLayout, MarginName, MarginValues};
+pub use margins::{
+    BarrierCache, BarrierWeights, Located, MarginEvent, MarginId, MarginLayout, MarginName,
+    MarginValues,
+};
 pub use mpc::{Mpc, MpcConfig};
 pub use potential::{PotentialConfig, PotentialField};
 pub use reference::Reference;
 pub use tracker::{Estimate, Inflation, TrackRefusal, Tracker, TrackerConfig, UpdateOutcome};
-pub use weights::{BarrierCache, BarrierWeights};

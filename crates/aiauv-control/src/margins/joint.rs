@@ -1,12 +1,54 @@
-//! A joint's limit barrier (47): `|q_i|` must stay below `q_lim,i`. Its messages, where it is
-//! crossed, and its rows of the safety filter (`h = limit_i ∓ q_i` against the physical limit,
-//! of the joint alone).
+//! A joint's limit barrier (47): `|q_i|` must stay below `q_lim,i`. Its term `β^l_i g^l_i(q_i)`
+//! of the weights (46), its value (the pole's argument `q_lim,i² - q_i²`, computed from `q`), its
+//! messages, where it is crossed, and its rows of the safety filter (`h = limit_i ∓ q_i` against
+//! the physical limit, of the joint alone).
 
 use super::row::RowGeometry;
-use super::{Located, MarginEvent};
-use crate::BarrierWeights;
+use super::{Located, MarginEvent, MarginId, MarginLayout};
 use crate::filter_inputs::FilterState;
-use aiauv_model::{ChainPose, WorldContext};
+use crate::{BarrierCache, BarrierWeights};
+use aiauv_model::{ChainPose, WorldContext, joint_limit, joint_limit_derivative};
+
+/// One margin per joint, after the pairs.
+pub(super) fn lay_out(w: &BarrierWeights, layout: &mut MarginLayout) {
+    layout.joints = w.q_d.len();
+    layout.ids.extend((0..layout.joints).map(MarginId::Joint));
+}
+
+/// `dg^l_i/dq_i` of every joint with `derivatives` (the values are taken in [`weight`]).
+pub(super) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bool) {
+    if derivatives {
+        for i in 0..w.q_d.len() {
+            c.dgl[i] = joint_limit_derivative(c.q[i], w.q_lim[i]);
+        }
+    }
+}
+
+/// `β^l_i g^l_i(q_i)`.
+pub(super) fn weight(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
+    w.beta_l[i] * joint_limit(c.q[i], w.q_lim[i])
+}
+
+/// `j ↦ cot_j β^l_j dg^l_j/dq_j` (joint `j`'s barrier is of `q_j` alone).
+pub(super) fn pullback<'a>(
+    w: &'a BarrierWeights,
+    c: &'a BarrierCache,
+    cot: &'a [f64],
+) -> impl Fn(usize) -> f64 + 'a {
+    move |j| cot[j] * w.beta_l[j] * c.dgl[j]
+}
+
+/// `q_lim,i² - q_i²`, the argument of joint `i`'s pole at `q`.
+pub(super) fn pole(w: &BarrierWeights, q: &[f64], i: usize) -> f64 {
+    w.q_lim[i] * w.q_lim[i] - q[i] * q[i]
+}
+
+impl MarginLayout {
+    /// Number of joints.
+    pub fn joints(&self) -> usize {
+        self.joints
+    }
+}
 
 /// Whether joint `i`'s limit is a pole of `w` (`β^l_i ≠ 0`).
 pub(super) fn has_pole(w: &BarrierWeights, i: usize) -> bool {

@@ -1,21 +1,25 @@
-//! The one description of every barrier margin: which margins a set of weights has
+//! The barrier registry: every kind of barrier margin, which margins a set of weights has
 //! ([`MarginLayout`], built once) and their values at one configuration ([`MarginValues`],
-//! reused). The component, the simulator's monitor, the prediction, the ξ(0) search, the recorder,
-//! the report and the error messages all ask these two; nobody recomputes offsets or matches a
-//! margin's kind to word a message.
+//! reused). The component, the monitor, the prediction, the ξ(0) search, the recorder, the report
+//! and the error messages ask these; none recomputes offsets or matches a kind to word a message.
 //!
-//! Order: the collision pairs of (50), then the joints of (47), then every (obstacle, link) pair
-//! of the obstacle barrier, obstacle-major.
+//! Order: the collision pairs of (50), the joints of (47), then every (obstacle, link) pair of the
+//! obstacle barrier, obstacle-major.
 //!
-//! Each kind of margin answers the readers' questions (its name, what its crossing is called,
-//! which links it involves and where on the robot it is crossed) and gives its row of the safety
-//! filter (its `h`, `ḣ` and `ḧ`'s coefficients, module `row`) in a file of its own: `pair.rs` for
-//! the collision pairs, `joint.rs` for the joint limits, `obstacle.rs` for the (obstacle, link)
-//! pairs (its distance screen in `obstacle_bounds.rs`); this file only dispatches. A new kind of
-//! barrier adds a variant to [`MarginId`], its file here, its arm in each `match` below, its
-//! values in `values.rs` and its term of the weights (`weights.rs`).
+//! **Each kind is a file** answering every question about it: its term `β_i g_i` of the weights
+//! (46) and its pull-back, its values, its name and messages, where on the robot it is crossed,
+//! and its row of the safety filter (module `row`): `pair.rs`, `joint.rs`, `obstacle.rs` (its
+//! distance screen in `obstacle_bounds.rs`).
+//!
+//! **This file is the registry**: it declares the kinds' data (their fields of
+//! [`BarrierWeights`], [`BarrierCache`], [`MarginValues`], [`MarginLayout`]) and sends each
+//! question to its kind. What is no kind's (`weights.rs`, `values.rs`, `layout.rs`, the filter)
+//! calls these functions and matches no kind. A new kind is its file and, here, its `mod`, its
+//! [`MarginId`] variant, its fields and its arm in each function (the compiler lists the
+//! `match`es; [`q11`] and [`pullback`] list the kinds in the order of (46)'s sum).
 
 mod joint;
+mod layout;
 mod obstacle;
 mod obstacle_bounds;
 mod pair;
@@ -23,15 +27,14 @@ mod row;
 mod sliding;
 mod values;
 
+pub use layout::{Located, MarginEvent, MarginName};
 pub(crate) use obstacle_bounds::{LinkRates, Screen, obstacle_screen};
 pub(crate) use row::RowGeometry;
-pub use values::MarginValues;
 
-use crate::BarrierWeights;
 use crate::filter_inputs::FilterState;
-use aiauv_model::{ChainPose, WorldContext};
-use nalgebra::Vector3;
-use std::fmt;
+use aiauv_model::{Chain, ChainPose, LinkCore, ObstacleBarrier, SelfCollision, WorldContext};
+use h2hinf::BlockDiag;
+use layout::xi_verb;
 
 /// One barrier margin.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -115,109 +118,159 @@ impl MarginId {
     }
 }
 
-/// Where a margin is spoken of, which decides how [`MarginLayout::say`] words it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum MarginEvent {
-    /// The robot's configuration crossed it (located between two integration steps).
-    Crossed,
-    /// The ξ configuration crossed it: the controller's weights pass a pole.
-    XiCrossed,
-    /// The ξ configuration is next to it: why a step size collapses.
-    XiNear,
-    /// A predicted run tracks it: the name of its predicted physical margin.
-    Predicted,
-    /// A recorded sample is past it (the clearance columns negative).
-    Sampled,
+/// Barrier-shaped weights of eq. (46) over a kinematic chain: `Q1 = const` (diagonal blocks),
+/// `Q2 = blockdiag(Q211(q), Q222)` with
+/// `Q211_i = α_i + β^l_i g^l_i(q_i) + β^c_i g^c(q) + β^o_i g^o(q)`, `q = q̃ + q_d` (their
+/// [`h2hinf::StateWeights`] in `weights.rs`).
+#[derive(Debug, Clone)]
+pub struct BarrierWeights {
+    /// The chain whose configuration the barriers watch.
+    pub chain: Chain,
+    /// Desired configuration `q_d` at the current instant (so `q = q̃ + q_d`).
+    pub q_d: Vec<f64>,
+    /// `α_i`.
+    pub alpha: Vec<f64>,
+    /// The constant `Q1`.
+    pub q1: BlockDiag,
+    /// The constant `Q212` diagonal.
+    pub q212: Vec<f64>,
+    /// The constant `Q222` diagonal.
+    pub q222: Vec<f64>,
+    /// Time, measured base pose and obstacle shapes at which the obstacle barrier is evaluated.
+    pub context: WorldContext,
+    // The kinds' parameters.
+    /// Collision function (50).
+    pub collision: SelfCollision,
+    /// `β^c_i`.
+    pub beta_c: Vec<f64>,
+    /// Joint-limit poles `q_lim,i` of (47).
+    pub q_lim: Vec<f64>,
+    /// `β^l_i`.
+    pub beta_l: Vec<f64>,
+    /// Obstacles in the world and their barrier (with its `β^o_i`).
+    pub obstacles: ObstacleBarrier,
 }
 
-/// Where on the robot a margin is crossed ([`MarginLayout::locate`]).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Located {
-    /// The point in the world: between the closest points of a pair, on the link's surface
-    /// facing the obstacle, at the joint's origin.
-    pub point: Vector3<f64>,
-    /// The links (0-based) involved: both of a pair, the obstacle's link, the two a joint joins.
-    pub links: Vec<usize>,
+/// What the weights' evaluation leaves for the pull-back: the pose and barrier derivatives.
+#[derive(Debug, Clone)]
+pub struct BarrierCache {
+    /// Pose of the chain at the evaluated configuration.
+    pub pose: ChainPose,
+    /// Absolute configuration `q`.
+    pub q: Vec<f64>,
+    // The kinds' values and derivatives.
+    /// `g^c(q)`.
+    pub gc: f64,
+    /// `∂g^c/∂q`.
+    pub grad_gc: Vec<f64>,
+    /// `dg^l_i/dq_i`.
+    pub dgl: Vec<f64>,
+    /// `g^o(q)`.
+    pub go: f64,
+    /// `∂g^o/∂q`.
+    pub grad_go: Vec<f64>,
+    /// The obstacle-checked links' cores at the evaluated configuration, in the world
+    /// (left as they were when there are no obstacles).
+    pub cores: Vec<LinkCore>,
+}
+
+/// The values of every margin at one configuration. Allocates only in [`MarginValues::new`].
+#[derive(Debug, Clone)]
+pub struct MarginValues {
+    pose: ChainPose,
+    q: Vec<f64>,
+    // The kinds' values.
+    /// `d_ij - ρ_ij²` of each pair: the argument of the pole of (50) (positive while apart).
+    pub pair_pole: Vec<f64>,
+    /// Surface clearance `√d_ij - ρ_ij` (m) of each pair.
+    pub pair_clearance: Vec<f64>,
+    /// Clearance (m) of each (obstacle, link) pair, obstacle-major.
+    pub obstacle_clearance: Vec<f64>,
 }
 
 /// The margins of a set of weights, in a fixed order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MarginLayout {
     ids: Vec<MarginId>,
+    // The kinds' layouts.
     pairs: Vec<(usize, usize)>,
+    joints: usize,
     obstacle_names: Vec<String>,
     obstacle_links: Vec<usize>,
-    joints: usize,
+}
+
+/// A cache for `w`, every value zero.
+pub(crate) fn new_cache(w: &BarrierWeights) -> BarrierCache {
+    let n = w.q_d.len();
+    BarrierCache {
+        pose: w.chain.new_pose(),
+        q: vec![0.0; n],
+        gc: 0.0,
+        grad_gc: vec![0.0; n],
+        dgl: vec![0.0; n],
+        go: 0.0,
+        grad_go: vec![0.0; n],
+        cores: vec![(Default::default(), Default::default(), 0.0); w.obstacles.links.len()],
+    }
+}
+
+/// Each kind's barrier at the cache's pose and `q`, with its derivatives when `derivatives`
+/// (else they are left as they were). Allocates nothing.
+pub(crate) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bool) {
+    pair::evaluate(w, c, derivatives);
+    joint::evaluate(w, c, derivatives);
+    obstacle::evaluate(w, c, derivatives);
+}
+
+/// `Q211_i = α_i + β^l_i g^l_i + β^c_i g^c + β^o_i g^o` (46) from the cache [`evaluate`] left,
+/// summed in that order.
+pub(crate) fn q11(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
+    w.alpha[i] + joint::weight(w, c, i) + pair::weight(w, c, i) + obstacle::weight(w, c, i)
+}
+
+/// Adds `Σ_k cot_k ∂Q211_k/∂q_j` to `grad[j]` for each joint `j`: the pull-back of [`q11`]'s
+/// barrier terms with the cotangent `cot` of `Q211`. Allocates nothing.
+pub(crate) fn pullback(w: &BarrierWeights, c: &BarrierCache, cot: &[f64], grad: &mut [f64]) {
+    let joint = joint::pullback(w, c, cot);
+    let pair = pair::pullback(w, c, cot);
+    let obstacle = obstacle::pullback(w, c, cot);
+    for (j, g) in grad.iter_mut().enumerate().take(w.q_d.len()) {
+        *g += joint(j) + pair(j) + obstacle(j);
+    }
+}
+
+/// Buffers for the margins of `w`.
+fn new_values(w: &BarrierWeights) -> MarginValues {
+    let p = w.collision.pairs().len();
+    MarginValues {
+        pose: w.chain.new_pose(),
+        q: vec![0.0; w.q_d.len()],
+        pair_pole: vec![0.0; p],
+        pair_clearance: vec![0.0; p],
+        obstacle_clearance: vec![0.0; w.obstacles.count() * w.obstacles.links.len()],
+    }
+}
+
+/// Every kind's values at `v`'s pose. Allocates nothing.
+fn values_at_pose(w: &BarrierWeights, v: &mut MarginValues) {
+    pair::values(w, v);
+    obstacle::values(w, v);
 }
 
 impl MarginLayout {
     /// The margins of `w`; `obstacle_names` name the obstacles in messages (`#k` where absent).
     pub fn new(w: &BarrierWeights, obstacle_names: &[String]) -> Self {
-        let pairs: Vec<(usize, usize)> = w.collision.pairs().iter().map(|p| (p.i, p.j)).collect();
-        let mut ids: Vec<MarginId> = (0..pairs.len()).map(MarginId::Pair).collect();
-        let joints = w.q_d.len();
-        ids.extend((0..joints).map(MarginId::Joint));
-        for obstacle in 0..w.obstacles.count() {
-            for &link in &w.obstacles.links {
-                ids.push(MarginId::Obstacle { obstacle, link });
-            }
-        }
-        let obstacle_names = (0..w.obstacles.count())
-            .map(|o| {
-                obstacle_names
-                    .get(o)
-                    .cloned()
-                    .unwrap_or_else(|| format!("#{}", o + 1))
-            })
-            .collect();
-        Self {
-            ids,
-            pairs,
-            obstacle_names,
-            obstacle_links: w.obstacles.links.clone(),
-            joints,
-        }
-    }
-
-    /// Every margin, in order.
-    pub fn ids(&self) -> &[MarginId] {
-        &self.ids
-    }
-
-    /// Number of margins.
-    pub fn len(&self) -> usize {
-        self.ids.len()
-    }
-
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.ids.is_empty()
-    }
-
-    /// Number of collision pairs.
-    pub fn pairs(&self) -> usize {
-        self.pairs.len()
-    }
-
-    /// Number of joints.
-    pub fn joints(&self) -> usize {
-        self.joints
-    }
-
-    /// Number of obstacles.
-    pub fn obstacles(&self) -> usize {
-        self.obstacle_names.len()
-    }
-
-    /// The links checked against the obstacles (0-based).
-    pub fn obstacle_links(&self) -> &[usize] {
-        &self.obstacle_links
-    }
-
-    /// Name of obstacle `o`.
-    pub fn obstacle_name(&self, o: usize) -> &str {
-        &self.obstacle_names[o]
+        let mut layout = Self {
+            ids: Vec::new(),
+            pairs: Vec::new(),
+            joints: 0,
+            obstacle_names: Vec::new(),
+            obstacle_links: Vec::new(),
+        };
+        pair::lay_out(w, &mut layout);
+        joint::lay_out(w, &mut layout);
+        obstacle::lay_out(w, obstacle_names, &mut layout);
+        layout
     }
 
     /// Position of `id` in [`MarginLayout::ids`].
@@ -243,9 +296,15 @@ impl MarginLayout {
         }
     }
 
-    /// What `id` is, for messages: `links 3 and 7`, `joint 2`, `link 7 and obstacle "pipe"`.
-    pub fn describe(&self, id: MarginId) -> MarginName<'_> {
-        MarginName { layout: self, id }
+    /// `id`'s readable name ([`MarginName`]).
+    fn name(&self, id: MarginId) -> String {
+        match id {
+            MarginId::Pair(k) => pair::name(self.pairs[k]),
+            MarginId::Joint(i) => joint::name(i),
+            MarginId::Obstacle { obstacle, link } => {
+                obstacle::name(link, &self.obstacle_names[obstacle])
+            }
+        }
     }
 
     /// What happened to margin `id` at `event`, in words, with the weights `w` the margin
@@ -294,6 +353,29 @@ impl MarginLayout {
     }
 }
 
+impl MarginValues {
+    /// The argument of margin `k` of `layout` in the weights' pole (zero at the pole, positive on
+    /// the admissible side): `d - ρ²` of a pair, `q_lim² - q²` of a joint, the clearance of an
+    /// (obstacle, link) pair.
+    pub fn pole(&self, layout: &MarginLayout, w: &BarrierWeights, k: usize) -> f64 {
+        match layout.ids[k] {
+            MarginId::Pair(p) => self.pair_pole[p],
+            MarginId::Joint(i) => joint::pole(w, &self.q, i),
+            MarginId::Obstacle { .. } => self.obstacle_clearance[obstacle::value_index(layout, k)],
+        }
+    }
+
+    /// The physical margin of margin `k`: surface clearance (m) of a pair or an (obstacle, link)
+    /// pair, `limit_i - |q_i|` (rad) of a joint, with the physical limits `limits`.
+    pub fn physical(&self, layout: &MarginLayout, limits: &[f64], k: usize) -> f64 {
+        match layout.ids[k] {
+            MarginId::Pair(p) => self.pair_clearance[p],
+            MarginId::Joint(i) => limits[i] - self.q[i].abs(),
+            MarginId::Obstacle { .. } => self.obstacle_clearance[obstacle::value_index(layout, k)],
+        }
+    }
+}
+
 /// The geometry of the safety filter's row of margin `id` (its side `upper`, for a joint's
 /// limit) at the state `st`, its `j_q` into `jq`: the collision pair's, the joint's against its
 /// physical limit in `limits`, the (obstacle, link) pair's; the distances less `clearance`.
@@ -314,32 +396,4 @@ pub(crate) fn row_geometry(
             obstacle::obstacle_row(w, st, st.base.as_ref()?, obstacle, link, clearance, jq)
         }
     })
-}
-
-/// The readable name of one margin ([`MarginLayout::describe`]).
-#[derive(Debug, Clone, Copy)]
-pub struct MarginName<'a> {
-    layout: &'a MarginLayout,
-    id: MarginId,
-}
-
-impl fmt::Display for MarginName<'_> {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.id {
-            MarginId::Pair(k) => f.write_str(&pair::name(self.layout.pairs[k])),
-            MarginId::Joint(i) => f.write_str(&joint::name(i)),
-            MarginId::Obstacle { obstacle, link } => {
-                f.write_str(&obstacle::name(link, &self.layout.obstacle_names[obstacle]))
-            }
-        }
-    }
-}
-
-/// The verb of a ξ configuration's message: `crossed the` or `is next to the`.
-fn xi_verb(event: MarginEvent) -> &'static str {
-    if event == MarginEvent::XiNear {
-        "is next to"
-    } else {
-        "crossed"
-    }
 }

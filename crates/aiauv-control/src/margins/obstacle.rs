@@ -1,16 +1,128 @@
 //! An (obstacle, link) pair of the obstacle barrier: a link's surface must stay off an
-//! obstacle's. Its messages, where it is crossed, and its row of the safety filter (the
-//! clearance with the base's motion and the sliding of capsule points); the row's distance
-//! screen is in `obstacle_bounds.rs`.
+//! obstacle's. Its term `β^o_i g^o(q)` of the weights (46), its value (the clearance), its
+//! messages, where it is crossed, and its row of the safety filter (the clearance with the
+//! base's motion and the sliding of capsule points); the row's distance screen is in
+//! `obstacle_bounds.rs`.
 
 use super::row::{RowGeometry, cross, interior};
 use super::sliding::{sliding, sliding_gradient};
-use super::{Located, MarginEvent};
-use crate::BarrierWeights;
+use super::{Located, MarginEvent, MarginId, MarginLayout, MarginValues};
 use crate::filter_inputs::{BaseMotion, FilterState};
+use crate::{BarrierCache, BarrierWeights};
 use aiauv_model::geometry::{Shape, Turning, link_contact};
 use aiauv_model::{ChainPose, WorldContext};
 use nalgebra::Vector3;
+
+/// Every (obstacle, link) pair, obstacle-major, after the joints; `names` name the obstacles in
+/// messages (`#k` where absent).
+pub(super) fn lay_out(w: &BarrierWeights, names: &[String], layout: &mut MarginLayout) {
+    for obstacle in 0..w.obstacles.count() {
+        for &link in &w.obstacles.links {
+            layout.ids.push(MarginId::Obstacle { obstacle, link });
+        }
+    }
+    layout.obstacle_names = (0..w.obstacles.count())
+        .map(|o| {
+            names
+                .get(o)
+                .cloned()
+                .unwrap_or_else(|| format!("#{}", o + 1))
+        })
+        .collect();
+    layout.obstacle_links = w.obstacles.links.clone();
+}
+
+/// The checked links' cores in the world and `g^o(q)` at the cache's pose, and `∂g^o/∂q` with
+/// `derivatives`; `g^o = 0` without obstacles.
+pub(super) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bool) {
+    c.go = if w.context.obstacles.is_empty() {
+        0.0
+    } else {
+        let ctx = &w.context;
+        // Sized by `new_cache`; only a change of the checked links after it reallocates.
+        let links = w.obstacles.links.len();
+        if c.cores.len() != links {
+            c.cores
+                .resize(links, (Default::default(), Default::default(), 0.0));
+        }
+        w.obstacles.link_cores(&w.chain, &c.pose, ctx, &mut c.cores);
+        if derivatives {
+            w.obstacles
+                .value_grad(&c.pose, ctx, &c.cores, &mut c.grad_go)
+        } else {
+            w.obstacles.value(ctx, &c.cores)
+        }
+    };
+}
+
+/// `β^o_i g^o(q)`.
+pub(super) fn weight(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
+    w.obstacles.beta_o[i] * c.go
+}
+
+/// `j ↦ (Σ_k cot_k β^o_k) ∂g^o/∂q_j`.
+pub(super) fn pullback<'a>(
+    w: &BarrierWeights,
+    c: &'a BarrierCache,
+    cot: &[f64],
+) -> impl Fn(usize) -> f64 + 'a {
+    let mut s = 0.0;
+    for k in 0..w.q_d.len() {
+        s += cot[k] * w.obstacles.beta_o[k];
+    }
+    move |j| s * c.grad_go[j]
+}
+
+/// The clearance of every (obstacle, link) pair at `v`'s pose, with the obstacles of
+/// `w.context`.
+pub(super) fn values(w: &BarrierWeights, v: &mut MarginValues) {
+    w.obstacles
+        .clearances(&w.chain, &v.pose, &w.context, &mut v.obstacle_clearance);
+}
+
+/// The position of the layout's margin `k`, an (obstacle, link) pair, in
+/// [`MarginValues::obstacle_clearance`].
+pub(super) fn value_index(layout: &MarginLayout, k: usize) -> usize {
+    k - layout.pairs.len() - layout.joints
+}
+
+impl MarginLayout {
+    /// Number of obstacles.
+    pub fn obstacles(&self) -> usize {
+        self.obstacle_names.len()
+    }
+
+    /// The links checked against the obstacles (0-based).
+    pub fn obstacle_links(&self) -> &[usize] {
+        &self.obstacle_links
+    }
+
+    /// Name of obstacle `o`.
+    pub fn obstacle_name(&self, o: usize) -> &str {
+        &self.obstacle_names[o]
+    }
+}
+
+impl MarginValues {
+    /// Smallest clearance over the links of obstacle `o`, and the link (0-based) where it occurs.
+    pub fn nearest_link(&self, layout: &MarginLayout, o: usize) -> (f64, usize) {
+        let nl = layout.obstacle_links.len();
+        (0..nl)
+            .map(|k| {
+                (
+                    self.obstacle_clearance[o * nl + k],
+                    layout.obstacle_links[k],
+                )
+            })
+            .fold(
+                (
+                    f64::INFINITY,
+                    layout.obstacle_links.first().copied().unwrap_or(0),
+                ),
+                |a, b| if b.0 < a.0 { b } else { a },
+            )
+    }
+}
 
 /// Whether obstacle `o` is a pole of `w` (some `β^o_i ≠ 0` and its weight `≠ 0`).
 pub(super) fn has_pole(w: &BarrierWeights, o: usize) -> bool {

@@ -1,13 +1,81 @@
-//! A collision pair of (50): two links whose cores must stay `ρ_ij` apart. Its messages, where
-//! it is crossed, and its row of the safety filter (the surface clearance of the two links'
-//! cores).
+//! A collision pair of (50): two links whose cores must stay `ρ_ij` apart. Its term
+//! `β^c_i g^c(q)` of the weights (46), its values (the pole's argument `d_ij - ρ_ij²` and the
+//! surface clearance), its messages, where it is crossed, and its row of the safety filter (the
+//! surface clearance of the two links' cores).
 
 use super::row::{RowGeometry, interior};
 use super::sliding::sliding;
-use super::{Located, MarginEvent};
-use crate::BarrierWeights;
+use super::values::pose_of;
+use super::{Located, MarginEvent, MarginId, MarginLayout, MarginValues};
 use crate::filter_inputs::FilterState;
+use crate::{BarrierCache, BarrierWeights};
 use aiauv_model::{ChainPose, LinkShape, WorldContext};
+
+/// The pairs' margins, first in the layout.
+pub(super) fn lay_out(w: &BarrierWeights, layout: &mut MarginLayout) {
+    layout.pairs = w.collision.pairs().iter().map(|p| (p.i, p.j)).collect();
+    layout
+        .ids
+        .extend((0..layout.pairs.len()).map(MarginId::Pair));
+}
+
+/// `g^c(q)` at the cache's pose, and `∂g^c/∂q` with `derivatives`.
+pub(super) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bool) {
+    let grad = derivatives.then_some(&mut c.grad_gc[..]);
+    c.gc = w.collision.value_grad(&c.pose, grad);
+}
+
+/// `β^c_i g^c(q)`.
+pub(super) fn weight(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
+    w.beta_c[i] * c.gc
+}
+
+/// `j ↦ (Σ_k cot_k β^c_k) ∂g^c/∂q_j`.
+pub(super) fn pullback<'a>(
+    w: &BarrierWeights,
+    c: &'a BarrierCache,
+    cot: &[f64],
+) -> impl Fn(usize) -> f64 + 'a {
+    let mut s = 0.0;
+    for k in 0..w.q_d.len() {
+        s += cot[k] * w.beta_c[k];
+    }
+    move |j| s * c.grad_gc[j]
+}
+
+/// The pole's arguments and the clearances of every pair at `v`'s pose.
+pub(super) fn values(w: &BarrierWeights, v: &mut MarginValues) {
+    w.collision
+        .margins_and_clearances(&v.pose, &mut v.pair_pole, &mut v.pair_clearance);
+}
+
+impl MarginLayout {
+    /// Number of collision pairs.
+    pub fn pairs(&self) -> usize {
+        self.pairs.len()
+    }
+}
+
+impl MarginValues {
+    /// Surface clearance `√d_ij - ρ_ij` (m) of each collision pair at the joint error `q̃` into
+    /// `out` (the values of [`MarginValues::pair_clearance`]), the pose taken from `known` when
+    /// it is at that configuration, else evaluated into `pose` (`q` a buffer of `n`). Allocates
+    /// nothing.
+    pub fn pair_clearances_reusing(
+        w: &BarrierWeights,
+        q_tilde: &[f64],
+        known: &BarrierCache,
+        buffers: (&mut [f64], &mut ChainPose),
+        out: &mut [f64],
+    ) {
+        let (q, pose) = buffers;
+        for i in 0..q.len() {
+            q[i] = q_tilde[i] + w.q_d[i];
+        }
+        let pose = pose_of(&w.chain, q, known, pose);
+        w.collision.clearances(pose, out);
+    }
+}
 
 /// Whether the pairs are poles of `w` (some `β^c_i ≠ 0`).
 pub(super) fn has_pole(w: &BarrierWeights) -> bool {
