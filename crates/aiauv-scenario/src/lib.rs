@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 mod current;
 mod error;
+mod field_table;
 mod filter;
 mod goal;
 mod hardware;
@@ -44,7 +45,8 @@ pub use presets::{
     OCEAN_CONTROLLER_RATE, WorldPreset, ocean_current, ocean_hardware, ocean_perception,
 };
 
-pub use reference::{FIELDS, FieldDoc, commented, field_doc, reference_markdown};
+pub use field_table::FieldDoc;
+pub use reference::{FIELDS, commented, field_doc, reference_markdown};
 pub use simulation::{
     ColumnSet, DEFAULT_HELD_TOLERANCE, DEFAULT_MAX_MEMORY_MB, DEFAULT_MAX_OUTPUT_MB,
     DisturbanceMode, HeldIntegratorKind, IntegratorKind, SimulationSpec, XiIntegratorKind,

@@ -1,5 +1,6 @@
 //! Obstacles in scenario files: shapes in the world frame and their motion.
 
+use crate::field_table::{FieldDoc, f};
 use aiauv_model::geometry::Shape;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -57,6 +58,61 @@ pub enum ShapeSpec {
         normal: [f64; 3],
     },
 }
+
+/// The scenario reference's entries of the shapes (`obstacles.shape.*`, in file order), beside
+/// the shapes they describe: a new shape's dimensions are documented here, and a test of the
+/// reference holds every field a scenario can hold to an entry.
+pub(crate) const SHAPE_FIELDS: &[FieldDoc] = &[
+    f(
+        "obstacles.shape.kind",
+        "Shape",
+        "",
+        "required",
+        "\"sphere\", \"capsule\" or \"half-space\"",
+    ),
+    f(
+        "obstacles.shape.centre",
+        "Sphere: centre, world frame (z up)",
+        "m",
+        "required",
+        "3 numbers within ±1e6",
+    ),
+    f(
+        "obstacles.shape.radius",
+        "Sphere or capsule: radius",
+        "m",
+        "required",
+        "in (0, 1e6]",
+    ),
+    f(
+        "obstacles.shape.a",
+        "Capsule: one end of its axis",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.shape.b",
+        "Capsule: the other end",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.shape.point",
+        "Half-space: a point of its plane",
+        "m",
+        "required",
+        "3 numbers",
+    ),
+    f(
+        "obstacles.shape.normal",
+        "Half-space: outward normal",
+        "1",
+        "required",
+        "3 numbers, not all 0",
+    ),
+];
 
 /// One dimension of a shape, as a scenario's check reads it ([`ShapeSpec::fields`]).
 #[derive(Debug, Clone, Copy, PartialEq)]

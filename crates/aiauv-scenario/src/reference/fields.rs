@@ -2,29 +2,20 @@
 //! and what is valid. The table alone: `aiauv show` comments a file from it and
 //! `docs/scenario-reference.md` is generated from it.
 
-use super::FieldDoc;
-
-const fn f(
-    path: &'static str,
-    meaning: &'static str,
-    unit: &'static str,
-    default: &'static str,
-    valid: &'static str,
-) -> FieldDoc {
-    FieldDoc {
-        path,
-        meaning,
-        unit,
-        default,
-        valid,
-    }
-}
+use crate::field_table::{FieldDoc, concat, f};
+use crate::world::SHAPE_FIELDS;
 
 /// "One value for every joint, or a list of one per joint."
 const PJ: &str = "a number, or a list of one per joint";
 
-/// Every field, in file order.
-pub const FIELDS: &[FieldDoc] = &[
+/// Every field, in file order: the table below, with the shapes' entries (`obstacles.shape.*`)
+/// written beside the shapes they describe (`world.rs`).
+pub const FIELDS: &[FieldDoc] = &concat::<
+    { BEFORE_SHAPES.len() + SHAPE_FIELDS.len() + AFTER_SHAPES.len() },
+>([BEFORE_SHAPES, SHAPE_FIELDS, AFTER_SHAPES]);
+
+/// The fields before the obstacles' shapes.
+const BEFORE_SHAPES: &[FieldDoc] = &[
     f(
         "name",
         "Short name of the scenario (outputs and reports)",
@@ -475,55 +466,10 @@ pub const FIELDS: &[FieldDoc] = &[
         "1",
         "≥ 0",
     ),
-    f(
-        "obstacles.shape.kind",
-        "Shape",
-        "",
-        "required",
-        "\"sphere\", \"capsule\" or \"half-space\"",
-    ),
-    f(
-        "obstacles.shape.centre",
-        "Sphere: centre, world frame (z up)",
-        "m",
-        "required",
-        "3 numbers within ±1e6",
-    ),
-    f(
-        "obstacles.shape.radius",
-        "Sphere or capsule: radius",
-        "m",
-        "required",
-        "in (0, 1e6]",
-    ),
-    f(
-        "obstacles.shape.a",
-        "Capsule: one end of its axis",
-        "m",
-        "required",
-        "3 numbers",
-    ),
-    f(
-        "obstacles.shape.b",
-        "Capsule: the other end",
-        "m",
-        "required",
-        "3 numbers",
-    ),
-    f(
-        "obstacles.shape.point",
-        "Half-space: a point of its plane",
-        "m",
-        "required",
-        "3 numbers",
-    ),
-    f(
-        "obstacles.shape.normal",
-        "Half-space: outward normal",
-        "1",
-        "required",
-        "3 numbers, not all 0",
-    ),
+];
+
+/// The fields after the obstacles' shapes.
+const AFTER_SHAPES: &[FieldDoc] = &[
     f(
         "obstacles.motion.kind",
         "Motion of the shape",

@@ -10,22 +10,9 @@
 //! assert_eq!(aiauv_scenario::Scenario::from_toml(&shown).unwrap(), aiauv_scenario::Scenario::paper_case2());
 //! ```
 
-/// One field of a scenario file.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FieldDoc {
-    /// Dotted path (`[[tables]]` without index, e.g. `obstacles.shape.radius`).
-    pub path: &'static str,
-    /// What it means.
-    pub meaning: &'static str,
-    /// Unit (`1` for a pure number, empty for text and choices).
-    pub unit: &'static str,
-    /// Default when the key is left out (`required` if it cannot be).
-    pub default: &'static str,
-    /// What is accepted.
-    pub valid: &'static str,
-}
-
 mod fields;
+
+pub use crate::field_table::FieldDoc;
 
 pub use fields::FIELDS;
 
@@ -87,7 +74,8 @@ pub fn reference_markdown() -> String {
         "# Scenario reference\n\n\
          Every field of a scenario file (`aiauv show NAME` prints a complete one, with these \
          meanings as comments; `aiauv validate FILE` checks one). Generated from the table in \
-         `crates/aiauv-scenario/src/reference/fields.rs` by `cargo run -p aiauv-cli -- reference`; a \
+         `crates/aiauv-scenario/src/reference/fields.rs` (the shapes' entries beside the shapes, in \
+         `world.rs`) by `cargo run -p aiauv-cli -- reference`; a \
          test keeps it current. `[[vehicle.thrusters]]` and `[[obstacles]]` are arrays of \
          tables (one block per thruster or obstacle); \"per joint\" fields take one number for \
          every joint or a list of one per joint (n joints = links − 1).\n",
@@ -210,6 +198,13 @@ mod tests {
                 MotionSpec::ConstantVelocity { velocity: [0.1; 3] },
             ),
         ];
+        // Every shape is written, so that a new one's fields are held to the reference.
+        for kind in aiauv_model::geometry::ShapeKind::ALL {
+            assert!(
+                s.obstacles.iter().any(|o| o.shape.shape().kind() == kind),
+                "no obstacle of shape {kind:?} is written"
+            );
+        }
         s.filter = Some(crate::FilterSpec {
             limit_alpha: Some([2.0, 2.0]),
             braking: Some(0.5),
