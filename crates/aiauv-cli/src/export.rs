@@ -18,7 +18,7 @@ pub fn options(p: &aiauv_sim::Prepared) -> aiauv_model::urdf::ExportOptions {
             aiauv_sim::PlantChoice::Aiauv { torque_limit, .. } => torque_limit.clone(),
             aiauv_sim::PlantChoice::DoubleIntegrator => None,
         },
-        shape: p.weights().collision.shape(),
+        shape: p.weights().model.collision.shape(),
         obstacles: p.world.obstacles().to_vec(),
     }
 }

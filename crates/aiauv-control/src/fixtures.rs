@@ -5,7 +5,7 @@
 //! `R2 > R1`); the two entries of ξ_0 the OCR lost are restored from the symmetry of joints 3
 //! and 5.
 
-use crate::{BarrierWeights, ControllerConfig, Reference, VehicleModel};
+use crate::{BarrierModel, BarrierWeights, ControllerConfig, Reference, VehicleModel};
 use aiauv_model::{Chain, ObstacleBarrier, SelfCollision, Vehicle, WorldContext};
 use h2hinf::{BlockDiag, Design};
 use nalgebra::DMatrix;
@@ -75,20 +75,19 @@ pub fn weights(q1: f64) -> BarrierWeights {
     let chain = Chain::paper();
     let collision =
         SelfCollision::new(&chain, &SelfCollision::PAPER_PAIRS).expect("the paper's pairs");
-    BarrierWeights {
+    let model = BarrierModel {
         chain,
-        collision,
-        q_lim: vec![Q_LIM; 8],
-        q_d: Q_DESIRED.to_vec(),
         alpha: vec![ALPHA; 8],
-        beta_l: vec![BETA_L; 8],
-        beta_c: vec![BETA_C; 8],
         q1: BlockDiag::scaled_identity(8, q1),
         q212: vec![0.0; 8],
         q222: vec![Q222; 8],
+        collision,
+        beta_c: vec![BETA_C; 8],
+        q_lim: vec![Q_LIM; 8],
+        beta_l: vec![BETA_L; 8],
         obstacles: ObstacleBarrier::none(8),
-        context: WorldContext::new(Vec::new()),
-    }
+    };
+    BarrierWeights::new(model, Q_DESIRED.to_vec(), WorldContext::new(Vec::new()))
 }
 
 /// Case 1 on the double integrator: `w = w*` injected, ξ(0) = ξ_0 (admissible, CONTROLLER.md §4).
@@ -138,7 +137,7 @@ pub fn paper_case2_filtered(
         .vehicle
         .as_ref()
         .map_or(0, |v| v.vehicle.thrusters.len());
-    cfg.weights.obstacles = ObstacleBarrier {
+    cfg.weights.model_mut().obstacles = ObstacleBarrier {
         weights: vec![0.0; obstacles.len()],
         beta_o: vec![0.0; 8],
         links: (0..9).collect(),
@@ -186,7 +185,7 @@ pub const Q_OPEN: [f64; 8] = [
 /// the redundancy resolved towards `Q_OPEN`, the joints within 0.98 of the physical limit.
 pub fn paper_case2_tip(dt: f64, max_force: f64) -> ControllerConfig {
     let cfg = paper_case2_station(dt, max_force);
-    let chain = &cfg.weights.chain;
+    let chain = &cfg.weights.model.chain;
     let start = crate::tip::tip_in_world(chain, &Q_OPEN, &[0.0; 3], &[1.0, 0.0, 0.0, 0.0]);
     let goal = [start[0] + 0.3, start[1], start[2] - 0.2];
     ControllerConfig {

@@ -55,8 +55,8 @@ pub use controller::{
 pub use error::ControlError;
 pub use filter::{FilterConfig, FilterReport, SLACK_CLASSES, SafetyFilter};
 pub use margins::{
-    BarrierCache, BarrierWeights, Located, MarginEvent, MarginId, MarginLayout, MarginName,
-    MarginValues,
+    BarrierCache, BarrierModel, BarrierWeights, Located, MarginEvent, MarginId, MarginLayout,
+    MarginName, MarginValues,
 };
 pub use mpc::{Mpc, MpcConfig};
 pub use potential::{PotentialConfig, PotentialField};

@@ -107,7 +107,7 @@ impl PotentialField {
         config.validate()?;
         Ok(Self {
             config,
-            pose: w.chain.new_pose(),
+            pose: w.model.chain.new_pose(),
             q: vec![0.0; w.q_d.len()],
         })
     }
@@ -121,12 +121,15 @@ impl PotentialField {
     /// base pose and obstacles of `w.context`. Allocates nothing.
     pub fn energy(&mut self, w: &BarrierWeights, q: &[f64]) -> f64 {
         self.q.copy_from_slice(q);
-        w.chain.pose_into(&self.q, &mut self.pose);
+        w.model.chain.pose_into(&self.q, &mut self.pose);
         let ctx = &w.context;
         let mut u = 0.0;
         for shape in &ctx.obstacles {
-            for &link in &w.obstacles.links {
-                let (a, b, r) = w.obstacles.link_core(&w.chain, &self.pose, ctx, link);
+            for &link in &w.model.obstacles.links {
+                let (a, b, r) = w
+                    .model
+                    .obstacles
+                    .link_core(&w.model.chain, &self.pose, ctx, link);
                 let rho = link_contact(&a, &b, r, shape).clearance - self.config.clearance;
                 u += self.config.energy(rho);
             }
@@ -138,12 +141,15 @@ impl PotentialField {
     /// of `w.context`. Allocates nothing.
     pub fn repulsion(&mut self, w: &BarrierWeights, q: &[f64], out: &mut [f64]) {
         self.q.copy_from_slice(q);
-        w.chain.pose_into(&self.q, &mut self.pose);
+        w.model.chain.pose_into(&self.q, &mut self.pose);
         out.fill(0.0);
         let ctx = &w.context;
         for shape in &ctx.obstacles {
-            for &link in &w.obstacles.links {
-                let (a, b, r) = w.obstacles.link_core(&w.chain, &self.pose, ctx, link);
+            for &link in &w.model.obstacles.links {
+                let (a, b, r) = w
+                    .model
+                    .obstacles
+                    .link_core(&w.model.chain, &self.pose, ctx, link);
                 let contact = link_contact(&a, &b, r, shape);
                 let f = self.config.force(contact.clearance - self.config.clearance);
                 if f == 0.0 {

@@ -55,13 +55,13 @@ impl BarrierWeights {
         for i in 0..n {
             c.q[i] = x[i] + self.q_d[i];
         }
-        self.chain.pose_into(&c.q, &mut c.pose);
+        self.model.chain.pose_into(&c.q, &mut c.pose);
         margins::evaluate(self, c, derivatives);
-        out.q1.copy_from(&self.q1);
+        out.q1.copy_from(&self.model.q1);
         for i in 0..n {
             out.q2.q11[i] = margins::q11(self, c, i);
-            out.q2.q12[i] = self.q212[i];
-            out.q2.q22[i] = self.q222[i];
+            out.q2.q12[i] = self.model.q212[i];
+            out.q2.q22[i] = self.model.q222[i];
         }
     }
 }

@@ -72,7 +72,7 @@ fn watching(
     obstacle: aiauv_model::geometry::Shape,
 ) -> aiauv_control::BarrierWeights {
     let mut w = fixtures::weights(1.0);
-    w.obstacles = aiauv_model::ObstacleBarrier {
+    w.model_mut().obstacles = aiauv_model::ObstacleBarrier {
         weights: vec![1.0],
         beta_o: vec![0.0; 8],
         links: (0..9).collect(),
@@ -90,8 +90,8 @@ fn watching(
 
 fn capsule_weights() -> aiauv_control::BarrierWeights {
     let mut w = fixtures::weights(1.0);
-    w.collision = aiauv_model::SelfCollision::with_shape(
-        &w.chain,
+    w.model_mut().collision = aiauv_model::SelfCollision::with_shape(
+        &w.model.chain,
         &aiauv_model::SelfCollision::PAPER_PAIRS,
         aiauv_model::LinkShape::Capsule,
         &[0.085; 9],
@@ -146,7 +146,7 @@ fn barrier_rows_match_finite_differences() {
                             ..
                         } => {
                             let mut c = vec![0.0; 6];
-                            w.collision.clearances(&pose, &mut c);
+                            w.model.collision.clearances(&pose, &mut c);
                             c[p]
                         }
                         RowKind::Barrier {
@@ -167,7 +167,7 @@ fn barrier_rows_match_finite_differences() {
                     let mut other = chain.new_pose();
                     let mut class = |t: f64| {
                         chain.pose_into(&at(t), &mut other);
-                        let (a, b) = w.collision.closest_parameters(&other, p);
+                        let (a, b) = w.model.collision.closest_parameters(&other, p);
                         (inside(a), inside(b))
                     };
                     let c0 = class(0.0);
@@ -417,7 +417,7 @@ fn obstacle_row_errors(
                     base_r: r,
                     obstacles: vec![obstacle(t)],
                 };
-                w.obstacles.link_core(&chain, &pose_t, &ctx, link)
+                w.model.obstacles.link_core(&chain, &pose_t, &ctx, link)
             };
             let mut class = |t: f64| {
                 let (ca, cb, _) = core(t);
@@ -972,7 +972,10 @@ fn the_velocity_inflation_is_the_row_at_the_worst_normal_velocity() {
         let mis = rows(&off, v_hat);
         assert!(!inflated.is_empty());
         for ((l, a, b), (_, _, b_off)) in inflated.iter().zip(&mis) {
-            let (ca, cb, r) = own.obstacles.link_core(&chain, &pose, &own.context, *l);
+            let (ca, cb, r) = own
+                .model
+                .obstacles
+                .link_core(&chain, &pose, &own.context, *l);
             let n = link_contact(&ca, &cb, r, &own.context.obstacles[0]).normal;
             let worst = rows(&own, v_hat + n * delta);
             let (_, a_w, b_w) = worst.iter().find(|r| r.0 == *l).unwrap();
@@ -1037,7 +1040,7 @@ fn the_velocity_error_bound_covers_every_tangential_velocity_in_its_ball() {
             assert!(!bounded.is_empty());
             let exact = rows(v_hat, 0.0);
             for ((l, a, b), (_, a0, b0)) in bounded.iter().zip(&exact) {
-                let (ca, cb, r) = w.obstacles.link_core(&chain, &pose, &w.context, *l);
+                let (ca, cb, r) = w.model.obstacles.link_core(&chain, &pose, &w.context, *l);
                 let c = link_contact(&ca, &cb, r, &w.context.obstacles[0]);
                 let radius = match obstacle {
                     Shape::Sphere { radius, .. } | Shape::Capsule { radius, .. } => radius,

@@ -18,7 +18,7 @@ fn lcg(seed: u64) -> impl FnMut() -> f64 {
 }
 
 fn chain() -> aiauv_model::Chain {
-    fixtures::weights(1.0).chain
+    fixtures::weights(1.0).model.chain.clone()
 }
 
 fn task(path: Vec<[f64; 3]>, q_rest: &[f64], damping: f64) -> TipTask {

@@ -10,14 +10,14 @@ use nalgebra::{Rotation3, Vector3};
 /// links 5 and 7, the base moved and turned.
 fn capsules_and_a_ball() -> (BarrierWeights, Shape) {
     let mut w = fixtures::weights(1.0);
-    w.collision = SelfCollision::with_shape(
-        &w.chain,
+    w.model_mut().collision = SelfCollision::with_shape(
+        &w.model.chain,
         &SelfCollision::PAPER_PAIRS,
         LinkShape::Capsule,
         &[0.085; 9],
     )
     .unwrap();
-    w.obstacles = ObstacleBarrier {
+    w.model_mut().obstacles = ObstacleBarrier {
         weights: vec![1.0],
         beta_o: vec![0.0; 8],
         links: vec![4, 6],
@@ -150,7 +150,7 @@ fn every_margin_is_worded_the_same_everywhere() {
     // Spheres are named as such; an unnamed obstacle by its number.
     let spheres = fixtures::weights(1.0);
     let mut unnamed = w.clone();
-    unnamed.collision = spheres.collision.clone();
+    unnamed.model_mut().collision = spheres.model.collision.clone();
     let layout = MarginLayout::new(&unnamed, &[]);
     assert_eq!(
         layout.say(&unnamed, MarginId::Pair(0), MarginEvent::Crossed),
@@ -188,13 +188,13 @@ fn a_located_crossing_is_where_its_margin_is_measured() {
             // On the obstacle's side: the clearance is the point's distance to the ball's surface.
             worst = worst.max(((at.point - centre).norm() - radius - clearance).abs());
             // On the link's surface: one radius from its core segment.
-            let (a, b, r) = w.obstacles.link_core(&w.chain, pose, ctx, link);
+            let (a, b, r) = w.model.obstacles.link_core(&w.model.chain, pose, ctx, link);
             let s = ((at.point - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
             worst = worst.max(((at.point - (a + (b - a) * s)).norm() - r).abs());
         } else if let Some(p) = id.pair() {
-            let pair = w.collision.pairs()[p];
+            let pair = w.model.collision.pairs()[p];
             assert_eq!(at.links, vec![pair.i, pair.j]);
-            let (a, b) = w.collision.closest_points(pose, p);
+            let (a, b) = w.model.collision.closest_points(pose, p);
             let world = |v: Vector3<f64>| ctx.base_p + ctx.base_r * v;
             let (da, db) = ((at.point - world(a)).norm(), (at.point - world(b)).norm());
             worst = worst
@@ -204,7 +204,7 @@ fn a_located_crossing_is_where_its_margin_is_measured() {
             let MarginId::Joint(i) = id else {
                 panic!("a margin this test does not know: {id:?}")
             };
-            if i + 1 < w.chain.links() {
+            if i + 1 < w.model.chain.links() {
                 assert_eq!(at.links, vec![i, i + 1]);
                 let back = ctx.base_r.transpose() * (at.point - ctx.base_p);
                 worst = worst.max((back - pose.origins[i + 1]).norm());

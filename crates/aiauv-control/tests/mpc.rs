@@ -36,9 +36,12 @@ fn config() -> MpcConfig {
 
 /// Link 7's (0-based 6) core midpoint in the world at `q`.
 fn link_mid(w: &BarrierWeights, q: &[f64]) -> Vector3<f64> {
-    let mut pose = w.chain.new_pose();
-    w.chain.pose_into(q, &mut pose);
-    let (a, b, _) = w.obstacles.link_core(&w.chain, &pose, &w.context, 6);
+    let mut pose = w.model.chain.new_pose();
+    w.model.chain.pose_into(q, &mut pose);
+    let (a, b, _) = w
+        .model
+        .obstacles
+        .link_core(&w.model.chain, &pose, &w.context, 6);
     0.5 * (a + b)
 }
 
@@ -214,7 +217,7 @@ fn the_planned_trajectory_keeps_every_clearance() {
             assert!(slack > 1.0, "{:?}", mpc.report());
         }
         let relaxed = cfg.dt * cfg.dt * slack;
-        let mut pose = w.chain.new_pose();
+        let mut pose = w.model.chain.new_pose();
         let mut q = vec![0.0; 8];
         let (mut nominal_min, mut worst, mut departure) = (f64::INFINITY, f64::INFINITY, 0.0f64);
         for j in 1..=cfg.horizon {
@@ -227,12 +230,16 @@ fn the_planned_trajectory_keeps_every_clearance() {
                 s => s,
             };
             let clearance = |q: &[f64], pose: &mut aiauv_model::ChainPose| {
-                w.chain.pose_into(q, pose);
-                w.obstacles
+                w.model.chain.pose_into(q, pose);
+                w.model
+                    .obstacles
                     .links
                     .iter()
                     .map(|&l| {
-                        let (a, b, r) = w.obstacles.link_core(&w.chain, pose, &w.context, l);
+                        let (a, b, r) =
+                            w.model
+                                .obstacles
+                                .link_core(&w.model.chain, pose, &w.context, l);
                         link_contact(&a, &b, r, &ball_t).clearance
                     })
                     .fold(f64::INFINITY, f64::min)

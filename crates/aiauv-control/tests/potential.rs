@@ -24,10 +24,10 @@ fn weights(ball: Shape) -> aiauv_control::BarrierWeights {
 
 /// Link 7's core midpoint (0-based 6) in the world at `q`.
 fn link_mid(w: &aiauv_control::BarrierWeights, q: &[f64]) -> Vector3<f64> {
-    let chain: &Chain = &w.chain;
+    let chain: &Chain = &w.model.chain;
     let mut pose: ChainPose = chain.new_pose();
     chain.pose_into(q, &mut pose);
-    let (a, b, _) = w.obstacles.link_core(chain, &pose, &w.context, 6);
+    let (a, b, _) = w.model.obstacles.link_core(chain, &pose, &w.context, 6);
     0.5 * (a + b)
 }
 

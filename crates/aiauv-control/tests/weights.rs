@@ -47,10 +47,10 @@ fn base() -> (Vector3<f64>, Matrix3<f64>) {
 /// watched by links 3, 5, 7, 9.
 fn weights() -> aiauv_control::BarrierWeights {
     let mut w = fixtures::weights(1.0);
-    w.alpha = (0..8).map(|i| 0.5 + 0.05 * i as f64).collect();
-    w.beta_l = (0..8).map(|i| 0.1 + 0.02 * i as f64).collect();
-    w.beta_c = (0..8).map(|i| 0.01 + 0.003 * i as f64).collect();
-    w.obstacles = ObstacleBarrier {
+    w.model_mut().alpha = (0..8).map(|i| 0.5 + 0.05 * i as f64).collect();
+    w.model_mut().beta_l = (0..8).map(|i| 0.1 + 0.02 * i as f64).collect();
+    w.model_mut().beta_c = (0..8).map(|i| 0.01 + 0.003 * i as f64).collect();
+    w.model_mut().obstacles = ObstacleBarrier {
         weights: vec![1.5],
         beta_o: (0..8).map(|i| 0.002 + 0.001 * i as f64).collect(),
         links: vec![2, 4, 6, 8],
@@ -92,8 +92,11 @@ fn q211_by_hand(w: &aiauv_control::BarrierWeights, q: &[f64]) -> Vec<f64> {
         .sum();
     (0..8)
         .map(|i| {
-            let m = q[i] * q[i] - w.q_lim[i] * w.q_lim[i];
-            w.alpha[i] + w.beta_l[i] / (m * m) + w.beta_c[i] * gc + w.obstacles.beta_o[i] * go
+            let m = q[i] * q[i] - w.model.q_lim[i] * w.model.q_lim[i];
+            w.model.alpha[i]
+                + w.model.beta_l[i] / (m * m)
+                + w.model.beta_c[i] * gc
+                + w.model.obstacles.beta_o[i] * go
         })
         .collect()
 }
@@ -158,8 +161,8 @@ proptest! {
         for i in 0..8 {
             let rel = (out.q2.q11[i] - want[i]).abs() / want[i];
             prop_assert!(rel < 1e-13, "Q211_{}: {} vs {} ({rel:e})", i + 1, out.q2.q11[i], want[i]);
-            prop_assert_eq!(out.q2.q12[i], w.q212[i]);
-            prop_assert_eq!(out.q2.q22[i], w.q222[i]);
+            prop_assert_eq!(out.q2.q12[i], w.model.q212[i]);
+            prop_assert_eq!(out.q2.q22[i], w.model.q222[i]);
             prop_assert_eq!(out.q1.q11[i], 1.0);
             prop_assert_eq!(out.q1.q22[i], 1.0);
         }
@@ -191,7 +194,7 @@ proptest! {
         };
         for j in 0..8 {
             let q = x[j] + w.q_d[j];
-            let h = 1e-3 * (w.q_lim[j] - q.abs()).min(0.1);
+            let h = 1e-3 * (w.model.q_lim[j] - q.abs()).min(0.1);
             let at = |e: f64| {
                 let mut z = x.clone();
                 z[j] += e;
@@ -235,8 +238,8 @@ proptest! {
         prop_assert_eq!(c_full.go.to_bits(), c_values.go.to_bits());
         let (mut scratch, mut reused) = (MarginValues::new(&w), MarginValues::new(&w));
         let mut q = vec![0.0; 8];
-        let mut pose = w.chain.new_pose();
-        let mut clear = vec![0.0; w.collision.pairs().len()];
+        let mut pose = w.model.chain.new_pose();
+        let mut clear = vec![0.0; w.model.collision.pairs().len()];
         for z in [&x, &y] {
             scratch.compute(&w, &z[..8]);
             reused.compute_reusing(&w, &z[..8], &c_values);
@@ -248,4 +251,41 @@ proptest! {
             prop_assert_eq!(bits(&scratch.pair_clearance), bits(&clear));
         }
     }
+}
+
+/// The weights' Model/Data split: copies share one model; what a call sets (`q_d`, the world)
+/// and each copy's cache are its own; changing a shared model copies it first.
+#[test]
+fn copies_share_the_model_and_keep_what_each_call_sets() {
+    let w = weights();
+    let mut other = w.clone();
+    assert!(std::sync::Arc::ptr_eq(&w.model, &other.model));
+    let x: Vec<f64> = (0..16).map(|i| 0.05 * (i as f64 - 7.0)).collect();
+    let eval = |w: &aiauv_control::BarrierWeights| {
+        let (mut out, mut c) = (WeightBlocks::zeros(8), w.new_cache());
+        w.eval(&x, &mut out, &mut c);
+        (out.q2.q11.clone(), c.go)
+    };
+    let (before, alpha0) = (eval(&w), w.model.alpha[0]);
+    other.q_d[2] += 0.1;
+    other.context.base_p.x += 0.2;
+    assert!(std::sync::Arc::ptr_eq(&w.model, &other.model));
+    let moved = eval(&other);
+    assert_ne!(
+        moved.0, before.0,
+        "the copy's q_d and base move its weights"
+    );
+    assert_ne!(
+        moved.1, before.1,
+        "the copy's world moves its obstacle barrier"
+    );
+    assert_eq!(eval(&w), before, "the original's call data are its own");
+    other.model_mut().alpha[0] += 1.0;
+    assert!(!std::sync::Arc::ptr_eq(&w.model, &other.model));
+    assert_eq!(w.model.alpha[0], alpha0);
+    assert_eq!(
+        eval(&w),
+        before,
+        "changing the copy's model leaves the original's"
+    );
 }

@@ -90,8 +90,8 @@ fn obstacle_barrier_gradient_matches_finite_difference() {
         w.context.obstacles = shapes;
         w.context.base_p = Vector3::new(0.05, -0.02, 0.1);
         w.context.base_r = aiauv_model::dynamics::quat_to_matrix(&[0.9, 0.1, -0.2, 0.3]);
-        w.beta_c = vec![0.0; 8]; // isolate the obstacle term
-        w.beta_l = vec![0.0; 8];
+        w.model_mut().beta_c = vec![0.0; 8]; // isolate the obstacle term
+        w.model_mut().beta_l = vec![0.0; 8];
         let w = p.game.weights().clone();
         let x: Vec<f64> = (0..16).map(|i| 0.2 * ((i as f64) * 1.3).sin()).collect();
         let mut cache = w.new_cache();

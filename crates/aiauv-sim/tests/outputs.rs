@@ -543,6 +543,7 @@ fn collision_pairs_keep_their_link_numbers() {
     let p = prepare(&s).unwrap();
     let got: Vec<(usize, usize)> = p
         .weights()
+        .model
         .collision
         .pairs()
         .iter()

@@ -65,7 +65,7 @@ fn the_prediction_is_the_run() {
         let (want, tol) = match id_of(&layout, kind).expect("no torque limit was asked for") {
             MarginId::Pair(j) => {
                 seen[0] += 1;
-                let pr = w.collision.pairs()[j];
+                let pr = w.model.collision.pairs()[j];
                 (
                     sum.min_clearance_per_pair[&format!("{}-{}", pr.i + 1, pr.j + 1)],
                     1e-9,

@@ -25,10 +25,10 @@ fn search_moves_an_inadmissible_start_to_an_admissible_point() {
         assert!(q.abs() <= phys[i] + 1e-12, "joint {}: {q}", i + 1);
     }
     let q: Vec<f64> = (0..8).map(|i| r.xi0[i] + w.q_d[i]).collect();
-    let mut pose = w.chain.new_pose();
-    w.chain.pose_into(&q, &mut pose);
+    let mut pose = w.model.chain.new_pose();
+    w.model.chain.pose_into(&q, &mut pose);
     let mut m = [0.0; 6];
-    w.collision.margins(&pose, &mut m);
+    w.model.collision.margins(&pose, &mut m);
     assert!(m.iter().all(|v| *v > 0.0));
     assert!(
         r.binding.iter().any(|b| b == "joint 3 lower limit"),
@@ -43,10 +43,10 @@ fn admissible(p: &mut aiauv_sim::Prepared, x0: &[f64], xi: &[f64]) -> bool {
     let c = p.game.certify(x0, xi).unwrap();
     let w = p.weights();
     let q: Vec<f64> = (0..8).map(|i| xi[i] + w.q_d[i]).collect();
-    let mut pose = w.chain.new_pose();
-    w.chain.pose_into(&q, &mut pose);
+    let mut pose = w.model.chain.new_pose();
+    w.model.chain.pose_into(&q, &mut pose);
     let mut m = [0.0; 6];
-    w.collision.margins(&pose, &mut m);
+    w.model.collision.margins(&pose, &mut m);
     c.hji1 >= -HJI_TOL
         && c.hji2 <= HJI_TOL
         && (0..8).all(|i| q[i].abs() <= p.physical_limit[i] + 1e-12)

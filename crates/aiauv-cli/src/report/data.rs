@@ -365,7 +365,7 @@ impl VehicleData {
             lengths: v.links.iter().map(|l| l.length).collect(),
             radii: v.links.iter().map(|l| l.radius).collect(),
             axes: v.axes.iter().map(|a| a.name()).collect(),
-            shape: match prep.weights().collision.shape() {
+            shape: match prep.weights().model.collision.shape() {
                 LinkShape::Sphere => "sphere",
                 LinkShape::Capsule => "capsule",
             },

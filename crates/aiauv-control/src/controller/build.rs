@@ -151,7 +151,7 @@ impl Controller {
         let station = station(c.station, &stage)?;
         let tip = c
             .tip
-            .map(|t| TipTask::new(t, &c.weights.chain))
+            .map(|t| TipTask::new(t, &c.weights.model.chain))
             .transpose()?;
         let filter = c.filter.map(|f| SafetyFilter::new(f, &c.weights));
         let layout = MarginLayout::new(&c.weights, obstacle_names);

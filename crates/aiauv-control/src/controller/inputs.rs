@@ -54,12 +54,12 @@ impl Workspace {
         };
         let (error_c, error_d, error_gain, error_column, thrust_bound) =
             error_buffers(stage, filter);
-        let obstacles = weights.obstacles.count();
+        let obstacles = weights.model.obstacles.count();
         Self {
             s_map: vec![0.0; n * n],
             tau0: vec![0.0; n],
             acc_map: vec![0.0; 6 * n],
-            filter_pose: weights.chain.new_pose(),
+            filter_pose: weights.model.chain.new_pose(),
             thrust_matrix: vec![0.0; dof * m],
             thrust_e,
             thrust_t,
@@ -233,8 +233,8 @@ impl Controller {
             return Ok(());
         };
         let w = self.game.weights();
-        w.chain.pose_into(m.q, &mut self.ws.filter_pose);
-        let acc_bias = if w.obstacles.count() > 0 {
+        w.model.chain.pose_into(m.q, &mut self.ws.filter_pose);
+        let acc_bias = if w.model.obstacles.count() > 0 {
             Some(self.ws.base_bias(&mut self.stage, m)?)
         } else {
             None

@@ -37,7 +37,7 @@ impl Controller {
         let n = self.desc.n;
         match &mut self.tip {
             Some(tip) => tip.reference(
-                &self.game.weights().chain,
+                &self.game.weights().model.chain,
                 t,
                 (&m.base_position, &m.base_orientation),
                 &mut self.last.q_d,

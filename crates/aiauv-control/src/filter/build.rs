@@ -38,7 +38,7 @@ impl SafetyFilter {
             screens: vec![Screen::default(); m],
             levers: vec![0.0; m * n],
             fixed: vec![(0.0, 0.0); m],
-            rates: LinkRates::new(w.chain.links(), n),
+            rates: LinkRates::new(w.model.chain.links(), n),
             deferred: Vec::with_capacity(m),
             is_deferred: vec![false; m],
             live: Vec::with_capacity(m),

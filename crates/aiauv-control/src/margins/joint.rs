@@ -19,14 +19,14 @@ pub(super) fn lay_out(w: &BarrierWeights, layout: &mut MarginLayout) {
 pub(super) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bool) {
     if derivatives {
         for i in 0..w.q_d.len() {
-            c.dgl[i] = joint_limit_derivative(c.q[i], w.q_lim[i]);
+            c.dgl[i] = joint_limit_derivative(c.q[i], w.model.q_lim[i]);
         }
     }
 }
 
 /// `β^l_i g^l_i(q_i)`.
 pub(super) fn weight(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
-    w.beta_l[i] * joint_limit(c.q[i], w.q_lim[i])
+    w.model.beta_l[i] * joint_limit(c.q[i], w.model.q_lim[i])
 }
 
 /// `j ↦ cot_j β^l_j dg^l_j/dq_j` (joint `j`'s barrier is of `q_j` alone).
@@ -35,12 +35,12 @@ pub(super) fn pullback<'a>(
     c: &'a BarrierCache,
     cot: &'a [f64],
 ) -> impl Fn(usize) -> f64 + 'a {
-    move |j| cot[j] * w.beta_l[j] * c.dgl[j]
+    move |j| cot[j] * w.model.beta_l[j] * c.dgl[j]
 }
 
 /// `q_lim,i² - q_i²`, the argument of joint `i`'s pole at `q`.
 pub(super) fn pole(w: &BarrierWeights, q: &[f64], i: usize) -> f64 {
-    w.q_lim[i] * w.q_lim[i] - q[i] * q[i]
+    w.model.q_lim[i] * w.model.q_lim[i] - q[i] * q[i]
 }
 
 impl MarginLayout {
@@ -52,7 +52,7 @@ impl MarginLayout {
 
 /// Whether joint `i`'s limit is a pole of `w` (`β^l_i ≠ 0`).
 pub(super) fn has_pole(w: &BarrierWeights, i: usize) -> bool {
-    w.beta_l[i] != 0.0
+    w.model.beta_l[i] != 0.0
 }
 
 /// `joint 2` for the 0-based joint `i`.
@@ -63,11 +63,14 @@ pub(super) fn name(i: usize) -> String {
 pub(super) fn say(i: usize, w: &BarrierWeights, event: MarginEvent) -> String {
     let joint = name(i);
     match event {
-        MarginEvent::Crossed => format!("{joint} crossed its barrier limit ±{:.6} rad", w.q_lim[i]),
+        MarginEvent::Crossed => format!(
+            "{joint} crossed its barrier limit ±{:.6} rad",
+            w.model.q_lim[i]
+        ),
         MarginEvent::XiCrossed | MarginEvent::XiNear => format!(
             "the ξ configuration of {joint} {} the barrier limit ±{:.6} rad (the controller's weights pass a pole)",
             super::xi_verb(event),
-            w.q_lim[i]
+            w.model.q_lim[i]
         ),
         MarginEvent::Predicted => format!("predicted physical limit of {joint}"),
         MarginEvent::Sampled => format!("{joint} at its limit"),
@@ -82,7 +85,7 @@ pub(super) fn locate(
     ctx: &WorldContext,
     i: usize,
 ) -> Option<Located> {
-    (i + 1 < w.chain.links()).then(|| Located {
+    (i + 1 < w.model.chain.links()).then(|| Located {
         point: ctx.base_p + ctx.base_r * pose.origins[i + 1],
         links: vec![i, i + 1],
     })

@@ -12,7 +12,7 @@
 //! distance screen in `obstacle_bounds.rs`).
 //!
 //! **This file is the registry**: it declares the kinds' data (their fields of
-//! [`BarrierWeights`], [`BarrierCache`], [`MarginValues`], [`MarginLayout`]) and sends each
+//! [`BarrierModel`], [`BarrierCache`], [`MarginValues`], [`MarginLayout`]) and sends each
 //! question to its kind. What is no kind's (`weights.rs`, `values.rs`, `layout.rs`, the filter)
 //! calls these functions and matches no kind. A new kind is its file and, here, its `mod`, its
 //! [`MarginId`] variant, its fields and its arm in each function (the compiler lists the
@@ -35,6 +35,7 @@ use crate::filter_inputs::FilterState;
 use aiauv_model::{Chain, ChainPose, LinkCore, ObstacleBarrier, SelfCollision, WorldContext};
 use h2hinf::BlockDiag;
 use layout::xi_verb;
+use std::sync::Arc;
 
 /// One barrier margin.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -88,46 +89,45 @@ impl MarginId {
             &[false]
         }
     }
+}
 
-    /// The pair (0-based index into the pair list) of a collision-pair margin.
-    ///
-    /// ```
-    /// use aiauv_control::MarginId;
-    /// assert_eq!(MarginId::Pair(4).pair(), Some(4));
-    /// assert_eq!(MarginId::Joint(4).pair(), None);
-    /// ```
-    pub fn pair(&self) -> Option<usize> {
-        match *self {
-            MarginId::Pair(k) => Some(k),
-            _ => None,
+/// Barrier-shaped weights of eq. (46) at one call: their [`BarrierModel`], built once and
+/// shared by every copy, and what each call sets — the reference `q_d` and the world
+/// ([`crate::Controller::update`] writes both). Their [`h2hinf::StateWeights`] is in
+/// `weights.rs`, their workspace the [`BarrierCache`].
+#[derive(Debug, Clone)]
+pub struct BarrierWeights {
+    /// What does not change from call to call.
+    pub model: Arc<BarrierModel>,
+    /// Desired configuration `q_d` at the current instant (so `q = q̃ + q_d`).
+    pub q_d: Vec<f64>,
+    /// Time, measured base pose and obstacle shapes at which the obstacle barrier is evaluated.
+    pub context: WorldContext,
+}
+
+impl BarrierWeights {
+    /// The weights of `model` at the reference `q_d` and the world `context`.
+    pub fn new(model: BarrierModel, q_d: Vec<f64>, context: WorldContext) -> Self {
+        Self {
+            model: Arc::new(model),
+            q_d,
+            context,
         }
     }
 
-    /// The obstacle and the link (both 0-based) of an (obstacle, link) margin.
-    ///
-    /// ```
-    /// use aiauv_control::MarginId;
-    /// assert_eq!(MarginId::Obstacle { obstacle: 1, link: 6 }.obstacle(), Some((1, 6)));
-    /// assert_eq!(MarginId::Pair(0).obstacle(), None);
-    /// ```
-    pub fn obstacle(&self) -> Option<(usize, usize)> {
-        match *self {
-            MarginId::Obstacle { obstacle, link } => Some((obstacle, link)),
-            _ => None,
-        }
+    /// The model, to change it before a run (a copy of it when another set of weights shares it).
+    pub fn model_mut(&mut self) -> &mut BarrierModel {
+        Arc::make_mut(&mut self.model)
     }
 }
 
-/// Barrier-shaped weights of eq. (46) over a kinematic chain: `Q1 = const` (diagonal blocks),
+/// What the weights (46) are that no call changes: `Q1 = const` (diagonal blocks),
 /// `Q2 = blockdiag(Q211(q), Q222)` with
-/// `Q211_i = α_i + β^l_i g^l_i(q_i) + β^c_i g^c(q) + β^o_i g^o(q)`, `q = q̃ + q_d` (their
-/// [`h2hinf::StateWeights`] in `weights.rs`).
+/// `Q211_i = α_i + β^l_i g^l_i(q_i) + β^c_i g^c(q) + β^o_i g^o(q)`, `q = q̃ + q_d`.
 #[derive(Debug, Clone)]
-pub struct BarrierWeights {
+pub struct BarrierModel {
     /// The chain whose configuration the barriers watch.
     pub chain: Chain,
-    /// Desired configuration `q_d` at the current instant (so `q = q̃ + q_d`).
-    pub q_d: Vec<f64>,
     /// `α_i`.
     pub alpha: Vec<f64>,
     /// The constant `Q1`.
@@ -136,8 +136,6 @@ pub struct BarrierWeights {
     pub q212: Vec<f64>,
     /// The constant `Q222` diagonal.
     pub q222: Vec<f64>,
-    /// Time, measured base pose and obstacle shapes at which the obstacle barrier is evaluated.
-    pub context: WorldContext,
     // The kinds' parameters.
     /// Collision function (50).
     pub collision: SelfCollision,
@@ -203,14 +201,14 @@ pub struct MarginLayout {
 pub(crate) fn new_cache(w: &BarrierWeights) -> BarrierCache {
     let n = w.q_d.len();
     BarrierCache {
-        pose: w.chain.new_pose(),
+        pose: w.model.chain.new_pose(),
         q: vec![0.0; n],
         gc: 0.0,
         grad_gc: vec![0.0; n],
         dgl: vec![0.0; n],
         go: 0.0,
         grad_go: vec![0.0; n],
-        cores: vec![(Default::default(), Default::default(), 0.0); w.obstacles.links.len()],
+        cores: vec![(Default::default(), Default::default(), 0.0); w.model.obstacles.links.len()],
     }
 }
 
@@ -225,7 +223,7 @@ pub(crate) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bo
 /// `Q211_i = α_i + β^l_i g^l_i + β^c_i g^c + β^o_i g^o` (46) from the cache [`evaluate`] left,
 /// summed in that order.
 pub(crate) fn q11(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
-    w.alpha[i] + joint::weight(w, c, i) + pair::weight(w, c, i) + obstacle::weight(w, c, i)
+    w.model.alpha[i] + joint::weight(w, c, i) + pair::weight(w, c, i) + obstacle::weight(w, c, i)
 }
 
 /// Adds `Σ_k cot_k ∂Q211_k/∂q_j` to `grad[j]` for each joint `j`: the pull-back of [`q11`]'s
@@ -241,13 +239,13 @@ pub(crate) fn pullback(w: &BarrierWeights, c: &BarrierCache, cot: &[f64], grad: 
 
 /// Buffers for the margins of `w`.
 fn new_values(w: &BarrierWeights) -> MarginValues {
-    let p = w.collision.pairs().len();
+    let p = w.model.collision.pairs().len();
     MarginValues {
-        pose: w.chain.new_pose(),
+        pose: w.model.chain.new_pose(),
         q: vec![0.0; w.q_d.len()],
         pair_pole: vec![0.0; p],
         pair_clearance: vec![0.0; p],
-        obstacle_clearance: vec![0.0; w.obstacles.count() * w.obstacles.links.len()],
+        obstacle_clearance: vec![0.0; w.model.obstacles.count() * w.model.obstacles.links.len()],
     }
 }
 

@@ -16,12 +16,12 @@ use nalgebra::Vector3;
 /// Every (obstacle, link) pair, obstacle-major, after the joints; `names` name the obstacles in
 /// messages (`#k` where absent).
 pub(super) fn lay_out(w: &BarrierWeights, names: &[String], layout: &mut MarginLayout) {
-    for obstacle in 0..w.obstacles.count() {
-        for &link in &w.obstacles.links {
+    for obstacle in 0..w.model.obstacles.count() {
+        for &link in &w.model.obstacles.links {
             layout.ids.push(MarginId::Obstacle { obstacle, link });
         }
     }
-    layout.obstacle_names = (0..w.obstacles.count())
+    layout.obstacle_names = (0..w.model.obstacles.count())
         .map(|o| {
             names
                 .get(o)
@@ -29,7 +29,7 @@ pub(super) fn lay_out(w: &BarrierWeights, names: &[String], layout: &mut MarginL
                 .unwrap_or_else(|| format!("#{}", o + 1))
         })
         .collect();
-    layout.obstacle_links = w.obstacles.links.clone();
+    layout.obstacle_links = w.model.obstacles.links.clone();
 }
 
 /// The checked links' cores in the world and `g^o(q)` at the cache's pose, and `∂g^o/∂q` with
@@ -40,24 +40,27 @@ pub(super) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bo
     } else {
         let ctx = &w.context;
         // Sized by `new_cache`; only a change of the checked links after it reallocates.
-        let links = w.obstacles.links.len();
+        let links = w.model.obstacles.links.len();
         if c.cores.len() != links {
             c.cores
                 .resize(links, (Default::default(), Default::default(), 0.0));
         }
-        w.obstacles.link_cores(&w.chain, &c.pose, ctx, &mut c.cores);
+        w.model
+            .obstacles
+            .link_cores(&w.model.chain, &c.pose, ctx, &mut c.cores);
         if derivatives {
-            w.obstacles
+            w.model
+                .obstacles
                 .value_grad(&c.pose, ctx, &c.cores, &mut c.grad_go)
         } else {
-            w.obstacles.value(ctx, &c.cores)
+            w.model.obstacles.value(ctx, &c.cores)
         }
     };
 }
 
 /// `β^o_i g^o(q)`.
 pub(super) fn weight(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
-    w.obstacles.beta_o[i] * c.go
+    w.model.obstacles.beta_o[i] * c.go
 }
 
 /// `j ↦ (Σ_k cot_k β^o_k) ∂g^o/∂q_j`.
@@ -68,7 +71,7 @@ pub(super) fn pullback<'a>(
 ) -> impl Fn(usize) -> f64 + 'a {
     let mut s = 0.0;
     for k in 0..w.q_d.len() {
-        s += cot[k] * w.obstacles.beta_o[k];
+        s += cot[k] * w.model.obstacles.beta_o[k];
     }
     move |j| s * c.grad_go[j]
 }
@@ -76,14 +79,34 @@ pub(super) fn pullback<'a>(
 /// The clearance of every (obstacle, link) pair at `v`'s pose, with the obstacles of
 /// `w.context`.
 pub(super) fn values(w: &BarrierWeights, v: &mut MarginValues) {
-    w.obstacles
-        .clearances(&w.chain, &v.pose, &w.context, &mut v.obstacle_clearance);
+    w.model.obstacles.clearances(
+        &w.model.chain,
+        &v.pose,
+        &w.context,
+        &mut v.obstacle_clearance,
+    );
 }
 
 /// The position of the layout's margin `k`, an (obstacle, link) pair, in
 /// [`MarginValues::obstacle_clearance`].
 pub(super) fn value_index(layout: &MarginLayout, k: usize) -> usize {
     k - layout.pairs.len() - layout.joints
+}
+
+impl MarginId {
+    /// The obstacle and the link (both 0-based) of an (obstacle, link) margin.
+    ///
+    /// ```
+    /// use aiauv_control::MarginId;
+    /// assert_eq!(MarginId::Obstacle { obstacle: 1, link: 6 }.obstacle(), Some((1, 6)));
+    /// assert_eq!(MarginId::Pair(0).obstacle(), None);
+    /// ```
+    pub fn obstacle(&self) -> Option<(usize, usize)> {
+        match *self {
+            MarginId::Obstacle { obstacle, link } => Some((obstacle, link)),
+            _ => None,
+        }
+    }
 }
 
 impl MarginLayout {
@@ -126,7 +149,7 @@ impl MarginValues {
 
 /// Whether obstacle `o` is a pole of `w` (some `β^o_i ≠ 0` and its weight `≠ 0`).
 pub(super) fn has_pole(w: &BarrierWeights, o: usize) -> bool {
-    w.obstacles.has_pole(o)
+    w.model.obstacles.has_pole(o)
 }
 
 /// `link 7 and obstacle "pipe"` for the 0-based `link`.
@@ -157,7 +180,7 @@ pub(super) fn locate(
     shape: &Shape,
     link: usize,
 ) -> Located {
-    let (a, b, rad) = w.obstacles.link_core(&w.chain, pose, ctx, link);
+    let (a, b, rad) = w.model.obstacles.link_core(&w.model.chain, pose, ctx, link);
     let k = link_contact(&a, &b, rad, shape);
     Located {
         point: k.point - k.normal * rad,
@@ -179,7 +202,10 @@ pub(crate) fn obstacle_row(
 ) -> RowGeometry {
     let ctx = &w.context;
     let shape = &ctx.obstacles[o];
-    let (ca, cb, r) = w.obstacles.link_core(&w.chain, st.pose, ctx, link);
+    let (ca, cb, r) = w
+        .model
+        .obstacles
+        .link_core(&w.model.chain, st.pose, ctx, link);
     let contact = link_contact(&ca, &cb, r, shape);
     let (r_w, nrm) = (ctx.base_r, contact.normal);
     let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
@@ -244,11 +270,11 @@ fn link_axis(
     link: usize,
     s: f64,
 ) -> Option<(Vector3<f64>, Vector3<f64>)> {
-    if !interior(s) || w.obstacles.shape != aiauv_model::LinkShape::Capsule {
+    if !interior(s) || w.model.obstacles.shape != aiauv_model::LinkShape::Capsule {
         return None;
     }
     let a0 = st.pose.origins[link];
-    let b0 = a0 + st.pose.rotations[link].column(0) * w.chain.lengths()[link];
+    let b0 = a0 + st.pose.rotations[link].column(0) * w.model.chain.lengths()[link];
     let om = Vector3::new(base.twist[3], base.twist[4], base.twist[5]);
     let e = b0 - a0;
     let rate = cross(&om, &e) + st.pose.point_velocity(link, &b0, st.qdot)

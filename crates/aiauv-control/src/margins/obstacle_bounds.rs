@@ -120,7 +120,10 @@ pub(crate) fn obstacle_screen(
     if shape.slides() {
         return None;
     }
-    let (ca, cb, r) = w.obstacles.link_core(&w.chain, st.pose, ctx, link);
+    let (ca, cb, r) = w
+        .model
+        .obstacles
+        .link_core(&w.model.chain, st.pose, ctx, link);
     let contact = link_contact(&ca, &cb, r, shape);
     let (r_w, nrm) = (ctx.base_r, contact.normal);
     let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
@@ -146,9 +149,9 @@ pub(crate) fn obstacle_screen(
     let (hdot, held, speed) = held_terms(st, base, &rates.sums[link], o, &point, exact);
     let slide = match shape.turning(&ca, &cb, r, &contact) {
         Turning::About { d, s, free: None }
-            if interior(s) && w.obstacles.shape == aiauv_model::LinkShape::Capsule =>
+            if interior(s) && w.model.obstacles.shape == aiauv_model::LinkShape::Capsule =>
         {
-            let e = r_w * (st.pose.rotations[link].column(0) * w.chain.lengths()[link]);
+            let e = r_w * (st.pose.rotations[link].column(0) * w.model.chain.lengths()[link]);
             let pg = e - nrm * nrm.dot(&e);
             let spin = om.norm() + ql;
             let g = speed * e.norm() / d + spin * e.norm();

@@ -13,7 +13,13 @@ use aiauv_model::{ChainPose, LinkShape, WorldContext};
 
 /// The pairs' margins, first in the layout.
 pub(super) fn lay_out(w: &BarrierWeights, layout: &mut MarginLayout) {
-    layout.pairs = w.collision.pairs().iter().map(|p| (p.i, p.j)).collect();
+    layout.pairs = w
+        .model
+        .collision
+        .pairs()
+        .iter()
+        .map(|p| (p.i, p.j))
+        .collect();
     layout
         .ids
         .extend((0..layout.pairs.len()).map(MarginId::Pair));
@@ -22,12 +28,12 @@ pub(super) fn lay_out(w: &BarrierWeights, layout: &mut MarginLayout) {
 /// `g^c(q)` at the cache's pose, and `∂g^c/∂q` with `derivatives`.
 pub(super) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bool) {
     let grad = derivatives.then_some(&mut c.grad_gc[..]);
-    c.gc = w.collision.value_grad(&c.pose, grad);
+    c.gc = w.model.collision.value_grad(&c.pose, grad);
 }
 
 /// `β^c_i g^c(q)`.
 pub(super) fn weight(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
-    w.beta_c[i] * c.gc
+    w.model.beta_c[i] * c.gc
 }
 
 /// `j ↦ (Σ_k cot_k β^c_k) ∂g^c/∂q_j`.
@@ -38,15 +44,32 @@ pub(super) fn pullback<'a>(
 ) -> impl Fn(usize) -> f64 + 'a {
     let mut s = 0.0;
     for k in 0..w.q_d.len() {
-        s += cot[k] * w.beta_c[k];
+        s += cot[k] * w.model.beta_c[k];
     }
     move |j| s * c.grad_gc[j]
 }
 
 /// The pole's arguments and the clearances of every pair at `v`'s pose.
 pub(super) fn values(w: &BarrierWeights, v: &mut MarginValues) {
-    w.collision
+    w.model
+        .collision
         .margins_and_clearances(&v.pose, &mut v.pair_pole, &mut v.pair_clearance);
+}
+
+impl MarginId {
+    /// The pair (0-based index into the pair list) of a collision-pair margin.
+    ///
+    /// ```
+    /// use aiauv_control::MarginId;
+    /// assert_eq!(MarginId::Pair(4).pair(), Some(4));
+    /// assert_eq!(MarginId::Joint(4).pair(), None);
+    /// ```
+    pub fn pair(&self) -> Option<usize> {
+        match *self {
+            MarginId::Pair(k) => Some(k),
+            _ => None,
+        }
+    }
 }
 
 impl MarginLayout {
@@ -72,14 +95,14 @@ impl MarginValues {
         for i in 0..q.len() {
             q[i] = q_tilde[i] + w.q_d[i];
         }
-        let pose = pose_of(&w.chain, q, known, pose);
-        w.collision.clearances(pose, out);
+        let pose = pose_of(&w.model.chain, q, known, pose);
+        w.model.collision.clearances(pose, out);
     }
 }
 
 /// Whether the pairs are poles of `w` (some `β^c_i ≠ 0`).
 pub(super) fn has_pole(w: &BarrierWeights) -> bool {
-    w.beta_c.iter().any(|b| *b != 0.0)
+    w.model.beta_c.iter().any(|b| *b != 0.0)
 }
 
 /// `links 3 and 7` for the 0-based links `(i, j)`.
@@ -91,7 +114,7 @@ pub(super) fn say((i, j): (usize, usize), w: &BarrierWeights, event: MarginEvent
     let links = name((i, j));
     match event {
         MarginEvent::Crossed => {
-            let shapes = match w.collision.shape() {
+            let shapes = match w.model.collision.shape() {
                 LinkShape::Sphere => "spheres",
                 LinkShape::Capsule => "capsules",
             };
@@ -113,8 +136,8 @@ pub(super) fn locate(
     ctx: &WorldContext,
     k: usize,
 ) -> Located {
-    let (a, b) = w.collision.closest_points(pose, k);
-    let p = w.collision.pairs()[k];
+    let (a, b) = w.model.collision.closest_points(pose, k);
+    let p = w.model.collision.pairs()[k];
     Located {
         point: ctx.base_p + ctx.base_r * (0.5 * (a + b)),
         links: vec![p.i, p.j],
@@ -129,12 +152,12 @@ pub(crate) fn pair_row(
     clearance: f64,
     jq: &mut [f64],
 ) -> RowGeometry {
-    let pair = w.collision.pairs()[p];
-    let (pa, pb) = w.collision.closest_points(st.pose, p);
+    let pair = w.model.collision.pairs()[p];
+    let (pa, pb) = w.model.collision.closest_points(st.pose, p);
     let r = pb - pa;
     let d = r.norm().max(1e-12);
     let nrm = r / d;
-    let h = d - w.collision.radius_sq()[p].sqrt() - clearance;
+    let h = d - w.model.collision.radius_sq()[p].sqrt() - clearance;
     let (va, vb) = (
         st.pose.point_velocity(pair.i, &pa, st.qdot),
         st.pose.point_velocity(pair.j, &pb, st.qdot),
@@ -147,12 +170,12 @@ pub(crate) fn pair_row(
     );
     let tangential = dv - nrm * hdot;
     // Capsules: a closest point inside its segment slides along it (r = p_j(t) − p_i(s)).
-    let slide = match w.collision.shape() {
+    let slide = match w.model.collision.shape() {
         aiauv_model::LinkShape::Sphere => 0.0,
         aiauv_model::LinkShape::Capsule => {
-            let (s, t) = w.collision.closest_parameters(st.pose, p);
+            let (s, t) = w.model.collision.closest_parameters(st.pose, p);
             let axis = |link: usize, sign: f64| {
-                let (a0, b0) = w.collision.core(st.pose, link);
+                let (a0, b0) = w.model.collision.core(st.pose, link);
                 let rate = st.pose.point_velocity(link, &b0, st.qdot)
                     - st.pose.point_velocity(link, &a0, st.qdot);
                 ((b0 - a0) * sign, rate * sign)

@@ -16,7 +16,7 @@ impl MarginValues {
     /// obstacles of `w.context`. Allocates nothing.
     pub fn compute(&mut self, w: &BarrierWeights, q_tilde: &[f64]) {
         self.set_q(w, q_tilde);
-        w.chain.pose_into(&self.q, &mut self.pose);
+        w.model.chain.pose_into(&self.q, &mut self.pose);
         super::values_at_pose(w, self);
     }
 
@@ -28,7 +28,7 @@ impl MarginValues {
         if same_configuration(&known.q, &self.q) {
             self.pose.copy_from(&known.pose);
         } else {
-            w.chain.pose_into(&self.q, &mut self.pose);
+            w.model.chain.pose_into(&self.q, &mut self.pose);
         }
         super::values_at_pose(w, self);
     }

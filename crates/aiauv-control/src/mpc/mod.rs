@@ -133,7 +133,7 @@ impl Mpc {
         config.validate(n)?;
         let nn = config.horizon;
         let nv = nn * n + nn;
-        let pairs = w.obstacles.count() * w.obstacles.links.len();
+        let pairs = w.model.obstacles.count() * w.model.obstacles.links.len();
         let joints = if config.joint_limit.is_empty() {
             0
         } else {
@@ -149,7 +149,7 @@ impl Mpc {
             n,
             nv,
             qp: DenseQp::new(nv, m),
-            pose: w.chain.new_pose(),
+            pose: w.model.chain.new_pose(),
             q_bar: vec![0.0; (nn + 1) * n],
             q: vec![0.0; n],
             accel: vec![0.0; n],
@@ -161,7 +161,7 @@ impl Mpc {
                     centre: Vector3::zeros(),
                     radius: 0.0,
                 };
-                w.obstacles.count()
+                w.model.obstacles.count()
             ],
             h: vec![0.0; nv],
             f: vec![0.0; nv],
@@ -234,7 +234,7 @@ impl Mpc {
         for j in 1..=nn {
             let slack = nn * n + j - 1;
             self.q.copy_from_slice(&self.q_bar[j * n..(j + 1) * n]);
-            w.chain.pose_into(&self.q, &mut self.pose);
+            w.model.chain.pose_into(&self.q, &mut self.pose);
             self.shapes_at(w, input, j as f64 * dt);
             self.obstacle_rows(w, input, j, slack);
             self.limit_rows(j, slack);

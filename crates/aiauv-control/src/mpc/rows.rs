@@ -59,9 +59,12 @@ impl Mpc {
         let inv = 1.0 / (dt * dt);
         let ctx = &w.context;
         for o in 0..self.shapes.len() {
-            for li in 0..w.obstacles.links.len() {
-                let link = w.obstacles.links[li];
-                let (a, b, r) = w.obstacles.link_core(&w.chain, &self.pose, ctx, link);
+            for li in 0..w.model.obstacles.links.len() {
+                let link = w.model.obstacles.links[li];
+                let (a, b, r) = w
+                    .model
+                    .obstacles
+                    .link_core(&w.model.chain, &self.pose, ctx, link);
                 let contact = link_contact(&a, &b, r, &self.shapes[o]);
                 let margin = contact.clearance - self.config.clearance;
                 if margin >= self.config.range {

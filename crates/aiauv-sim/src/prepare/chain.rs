@@ -111,7 +111,7 @@ pub(super) fn check_configurations(
     }
     if let XiMode::Fixed(xi0) = xi {
         let q: Vec<f64> = (0..q_d.len()).map(|i| xi0[i] + q_d[i]).collect();
-        if let Some(m) = configuration_problem(w, &q, &w.q_lim, true) {
+        if let Some(m) = configuration_problem(w, &q, &w.model.q_lim, true) {
             p.push(
                 "xi.initial",
                 format!("the ξ configuration ξ_q + q_d {m}: the weights have a pole there"),

@@ -25,7 +25,8 @@ use crate::record::Columns;
 use crate::spec::{DisturbanceMode, Scenario};
 use crate::{ScenarioError, World};
 use aiauv_control::{
-    BarrierWeights, ControlError, Controller, ControllerConfig, Reference, VehicleModel,
+    BarrierModel, BarrierWeights, ControlError, Controller, ControllerConfig, Reference,
+    VehicleModel,
 };
 use aiauv_model::{Chain, SelfCollision, Vehicle, WorldContext};
 use chain::{chain_and_collision, check_configurations, goal, limits, sizes};
@@ -195,20 +196,19 @@ fn barrier_weights(
     obstacles: aiauv_model::ObstacleBarrier,
     world: &World,
 ) -> BarrierWeights {
-    BarrierWeights {
+    let model = BarrierModel {
         chain,
-        collision,
-        q_lim,
-        q_d: q_d0,
         alpha: parts.alpha,
-        beta_l: parts.beta_l,
-        beta_c: parts.beta_c,
         q1,
         q212: parts.q212,
         q222: parts.q222,
+        collision,
+        beta_c: parts.beta_c,
+        q_lim,
+        beta_l: parts.beta_l,
         obstacles,
-        context: WorldContext::new(world.shapes(0.0)),
-    }
+    };
+    BarrierWeights::new(model, q_d0, WorldContext::new(world.shapes(0.0)))
 }
 
 /// Every section of a scenario read on its own, each problem into the list (what one needs of

@@ -174,18 +174,18 @@ pub fn least_obstacle_clearance(
     q: &[f64],
     t: f64,
 ) -> f64 {
-    let ob = &w.obstacles;
+    let ob = &w.model.obstacles;
     if obstacles.is_empty() || ob.links.is_empty() {
         return f64::INFINITY;
     }
-    let mut pose = w.chain.new_pose();
-    w.chain.pose_into(q, &mut pose);
+    let mut pose = w.model.chain.new_pose();
+    w.model.chain.pose_into(q, &mut pose);
     let ctx = WorldContext {
         t,
         ..WorldContext::new(obstacles.iter().map(|o| o.at(t)).collect())
     };
     let mut c = vec![0.0; obstacles.len() * ob.links.len()];
-    ob.clearances(&w.chain, &pose, &ctx, &mut c);
+    ob.clearances(&w.model.chain, &pose, &ctx, &mut c);
     c.into_iter().fold(f64::INFINITY, f64::min)
 }
 
@@ -195,18 +195,18 @@ pub(crate) fn obstacle_problem(
     q: &[f64],
     t: f64,
 ) -> Option<String> {
-    let ob = &w.obstacles;
+    let ob = &w.model.obstacles;
     if obstacles.is_empty() || ob.links.is_empty() {
         return None;
     }
-    let mut pose = w.chain.new_pose();
-    w.chain.pose_into(q, &mut pose);
+    let mut pose = w.model.chain.new_pose();
+    w.model.chain.pose_into(q, &mut pose);
     let ctx = WorldContext {
         t,
         ..WorldContext::new(obstacles.iter().map(|o| o.at(t)).collect())
     };
     let mut c = vec![0.0; obstacles.len() * ob.links.len()];
-    ob.clearances(&w.chain, &pose, &ctx, &mut c);
+    ob.clearances(&w.model.chain, &pose, &ctx, &mut c);
     let k = c.iter().position(|v| !(*v > 0.0))?;
     let (o, l) = (k / ob.links.len(), ob.links[k % ob.links.len()]);
     Some(format!(
@@ -239,21 +239,21 @@ pub(crate) fn configuration_problem(
             ));
         }
     }
-    let mut pose = w.chain.new_pose();
-    w.chain.pose_into(q, &mut pose);
-    let mut margins = vec![0.0; w.collision.pairs().len()];
-    w.collision.margins(&pose, &mut margins);
+    let mut pose = w.model.chain.new_pose();
+    w.model.chain.pose_into(q, &mut pose);
+    let mut margins = vec![0.0; w.model.collision.pairs().len()];
+    w.model.collision.margins(&pose, &mut margins);
     let mut clear = vec![0.0; margins.len()];
-    w.collision.clearances(&pose, &mut clear);
+    w.model.collision.clearances(&pose, &mut clear);
     for (k, m) in margins.iter().enumerate() {
         if !(*m > 0.0) {
-            let pr = w.collision.pairs()[k];
+            let pr = w.model.collision.pairs()[k];
             return Some(format!(
                 "puts links {} and {} in collision: their cores are {:.4} m apart, less than the {:.4} m the two link shapes need (clearance {:.4} m)",
                 pr.i + 1,
                 pr.j + 1,
-                clear[k] + w.collision.radius_sq()[k].sqrt(),
-                w.collision.radius_sq()[k].sqrt(),
+                clear[k] + w.model.collision.radius_sq()[k].sqrt(),
+                w.model.collision.radius_sq()[k].sqrt(),
                 clear[k]
             ));
         }

@@ -71,12 +71,13 @@ impl Columns {
         let xi = h.numbered("xi", 2 * n);
         let pairs = Run::new(
             h.named(
-                w.collision
+                w.model
+                    .collision
                     .pairs()
                     .iter()
                     .map(|p| format!("clearance_{}_{}", p.i + 1, p.j + 1)),
             ),
-            w.collision.pairs().len(),
+            w.model.collision.pairs().len(),
         );
         let clearance_min = h.named(scalar::NAMES);
         let obstacles = h.named(

@@ -126,11 +126,11 @@ impl Recorder {
         Self {
             row: vec![0.0; layout.len()],
             xi_q: vec![0.0; layout.n],
-            xi_pose: w.chain.new_pose(),
-            xi_clearance: vec![0.0; w.collision.pairs().len()],
+            xi_pose: w.model.chain.new_pose(),
+            xi_clearance: vec![0.0; w.model.collision.pairs().len()],
             qdd_d: vec![0.0; layout.n],
             scratch: vec![0.0; 2 * layout.n],
-            tip_pose: w.chain.new_pose(),
+            tip_pose: w.model.chain.new_pose(),
         }
     }
 
@@ -302,7 +302,7 @@ fn intervention_columns(
     }
     if let (Some(tc), Some(task)) = (c.tip, ctrl.tip_task()) {
         let (target, _, _) = task.target_at(s.t);
-        let chain = &ctrl.weights().chain;
+        let chain = &ctrl.weights().model.chain;
         chain.pose_into(s.q, pose);
         let tip = nalgebra::Vector3::from(p)
             + quat_to_matrix(&qt) * aiauv_control::tip::tip_in_base(chain, pose);

@@ -21,7 +21,7 @@ fn pair_clearances(
         f64::NAN
     };
     let mut best = (none, String::new(), f64::NAN);
-    for (k, p) in prep.weights().collision.pairs().iter().enumerate() {
+    for (k, p) in prep.weights().model.collision.pairs().iter().enumerate() {
         let name = pair_key(p);
         let Some((r, v)) = derived.map(|d| argmin(tr, d.pair(k))) else {
             per_pair.insert(name, f64::NAN);
@@ -83,7 +83,7 @@ fn contact_clearance(
         return None;
     };
     if let Some(k) = margin.pair() {
-        let p = prep.weights().collision.pairs().get(k)?;
+        let p = prep.weights().model.collision.pairs().get(k)?;
         return Some((tc, c, Some(pair_key(p))));
     }
     let (obstacle, link) = margin.obstacle()?;

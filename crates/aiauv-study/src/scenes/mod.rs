@@ -48,7 +48,7 @@ impl Stream {
 /// The link centres (base at the origin, level) at `k` configurations between `q0` and `qd`.
 fn swept_points(prep: &aiauv_sim::Prepared, k: usize) -> Vec<Vector3<f64>> {
     let w = prep.weights();
-    let mut pose: ChainPose = w.chain.new_pose();
+    let mut pose: ChainPose = w.model.chain.new_pose();
     let q_d = prep.q_d0();
     let mut out = Vec::new();
     for s in 0..=k {
@@ -56,7 +56,7 @@ fn swept_points(prep: &aiauv_sim::Prepared, k: usize) -> Vec<Vector3<f64>> {
         let q: Vec<f64> = (0..prep.n)
             .map(|i| prep.q0[i] + l * (q_d[i] - prep.q0[i]))
             .collect();
-        w.chain.pose_into(&q, &mut pose);
+        w.model.chain.pose_into(&q, &mut pose);
         out.extend(pose.centres.iter().copied());
     }
     out

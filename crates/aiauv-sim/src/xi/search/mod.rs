@@ -93,11 +93,11 @@ impl Problem<'_> {
             ));
         }
         let q: Vec<f64> = (0..n).map(|i| xi[i] + w.q_d[i]).collect();
-        let mut pose = w.chain.new_pose();
-        w.chain.pose_into(&q, &mut pose);
-        let mut m = vec![0.0; w.collision.pairs().len()];
-        w.collision.margins(&pose, &mut m);
-        for (k, pr) in w.collision.pairs().iter().enumerate() {
+        let mut pose = w.model.chain.new_pose();
+        w.model.chain.pose_into(&q, &mut pose);
+        let mut m = vec![0.0; w.model.collision.pairs().len()];
+        w.model.collision.margins(&pose, &mut m);
+        for (k, pr) in w.model.collision.pairs().iter().enumerate() {
             let name = format!("no collision of links {} and {}", pr.i + 1, pr.j + 1);
             out.push(Constraint::new(Collision, name, -m[k]));
         }

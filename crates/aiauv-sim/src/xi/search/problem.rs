@@ -112,7 +112,7 @@ impl<'a> Problem<'a> {
     /// Constraint `k` of the solver's list: 0 = HJI1, 1 = HJI2, 2.. = collision pairs, then the
     /// predicted margins; the joint bounds (2n entries after HJI2) go to the solver as bounds.
     pub(super) fn first_predicted(&self) -> usize {
-        2 + self.ctrl.borrow().weights().collision.pairs().len()
+        2 + self.ctrl.borrow().weights().model.collision.pairs().len()
     }
 
     /// The value of solver constraint `k` at `xi` (a large finite value where it is undefined).
