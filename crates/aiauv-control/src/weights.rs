@@ -6,10 +6,10 @@
 //! beside the paper's collision (50) and joint-limit (47) functions. When tracking, `q_d` is the
 //! reference at the instant of the evaluation (set by the [`crate::Controller`] at every call).
 //!
-//! [`BarrierWeights`] and its [`BarrierCache`] are declared with the barrier kinds they carry
-//! (the registry, `margins/mod.rs`); each kind's term `β_i g_i`, its values and its pull-back
-//! are in the kind's file. What is here is no kind's: the configuration, the pose, the constant
-//! blocks, and the sum of (46).
+//! [`BarrierWeights`], its static [`crate::BarrierModel`] and its [`BarrierCache`] are declared
+//! with the barrier kinds they carry (the registry, `margins/mod.rs`, which also writes the sum
+//! of (46), `q11`); each kind's term `β_i g_i`, its values and its pull-back are in the kind's
+//! file. What is here is no kind's: the configuration, the pose and the constant blocks.
 
 use crate::margins;
 use crate::{BarrierCache, BarrierWeights};

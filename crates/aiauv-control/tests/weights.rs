@@ -283,9 +283,38 @@ fn copies_share_the_model_and_keep_what_each_call_sets() {
     other.model_mut().alpha[0] += 1.0;
     assert!(!std::sync::Arc::ptr_eq(&w.model, &other.model));
     assert_eq!(w.model.alpha[0], alpha0);
+    // α_0 is the first term of Q211_0's sum: one more, up to the sum's rounding.
+    let changed = eval(&other).0[0] - moved.0[0];
+    assert!(
+        (changed - 1.0).abs() < 1e-12,
+        "the copy evaluates its changed model: {changed}"
+    );
+    // A model nobody else holds is changed in place.
+    let unshared = std::sync::Arc::as_ptr(&other.model);
+    other.model_mut().alpha[1] += 1.0;
+    assert_eq!(std::sync::Arc::as_ptr(&other.model), unshared);
     assert_eq!(
         eval(&w),
         before,
         "changing the copy's model leaves the original's"
     );
+}
+
+/// The controller's calls set `q_d` and the world, never the model: after its calls it still
+/// shares the model of the weights it was built from (a change of the model on the call's path
+/// would copy it there).
+#[test]
+fn the_controllers_calls_leave_the_model_shared() {
+    let cfg = fixtures::paper_double_integrator(1e-3);
+    let kept = cfg.weights.clone();
+    let mut c = aiauv_control::Controller::new(cfg, &[]).unwrap();
+    let (q, qdot) = ([0.5; 8], [0.0; 8]);
+    for k in 0..5 {
+        c.update(
+            k as f64 * 1e-3,
+            &aiauv_control::Measurement::joints(&q, &qdot),
+        )
+        .unwrap();
+    }
+    assert!(std::sync::Arc::ptr_eq(&kept.model, &c.weights().model));
 }

@@ -41,8 +41,9 @@ const KIND_FIELDS: [&str; 14] = [
 ];
 
 /// The code that is no kind's, under `aiauv-control/src/` (a folder ends in `/`).
-const GENERIC: [&str; 4] = [
+const GENERIC: [&str; 5] = [
     "weights.rs",
+    "margins/barrier_weights.rs",
     "margins/values.rs",
     "margins/layout.rs",
     "filter/",
@@ -118,32 +119,34 @@ fn each_variant_is_named_in_the_registry_and_its_kind_only() {
 #[test]
 fn the_code_that_is_no_kinds_names_no_kinds_field() {
     let mut stray = Vec::new();
-    let mut seen = 0;
+    let mut seen = [0; GENERIC.len()];
     for (file, line, code) in code_lines() {
         let Some(rel) = file.strip_prefix("aiauv-control/src/") else {
             continue;
         };
-        let generic = GENERIC.iter().any(|g| {
+        let generic = GENERIC.iter().position(|g| {
             if g.ends_with('/') {
                 rel.starts_with(g)
             } else {
                 rel == *g
             }
         });
-        if !generic {
+        let Some(g) = generic else {
             continue;
-        }
-        seen += 1;
+        };
+        seen[g] += 1;
         for field in KIND_FIELDS {
             if names_field(&code, field) {
                 stray.push(format!("{file}:{line}: .{field}: {}", code.trim()));
             }
         }
     }
-    assert!(
-        seen > 300,
-        "only {seen} lines of the generic code were read"
-    );
+    for (g, lines) in GENERIC.iter().zip(seen) {
+        assert!(
+            lines > 10,
+            "only {lines} lines of aiauv-control/src/{g} were read (moved?)"
+        );
+    }
     assert!(
         stray.is_empty(),
         "a kind's field in code that is no kind's (ask the registry, `margins/mod.rs`):\n{}",

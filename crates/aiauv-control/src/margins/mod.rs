@@ -18,6 +18,7 @@
 //! [`MarginId`] variant, its fields and its arm in each function (the compiler lists the
 //! `match`es; [`q11`] and [`pullback`] list the kinds in the order of (46)'s sum).
 
+mod barrier_weights;
 mod joint;
 mod layout;
 mod obstacle;
@@ -27,6 +28,7 @@ mod row;
 mod sliding;
 mod values;
 
+pub use barrier_weights::BarrierWeights;
 pub use layout::{Located, MarginEvent, MarginName};
 pub(crate) use obstacle_bounds::{LinkRates, Screen, obstacle_screen};
 pub(crate) use row::RowGeometry;
@@ -35,7 +37,6 @@ use crate::filter_inputs::FilterState;
 use aiauv_model::{Chain, ChainPose, LinkCore, ObstacleBarrier, SelfCollision, WorldContext};
 use h2hinf::BlockDiag;
 use layout::xi_verb;
-use std::sync::Arc;
 
 /// One barrier margin.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -88,36 +89,6 @@ impl MarginId {
         } else {
             &[false]
         }
-    }
-}
-
-/// Barrier-shaped weights of eq. (46) at one call: their [`BarrierModel`], built once and
-/// shared by every copy, and what each call sets — the reference `q_d` and the world
-/// ([`crate::Controller::update`] writes both). Their [`h2hinf::StateWeights`] is in
-/// `weights.rs`, their workspace the [`BarrierCache`].
-#[derive(Debug, Clone)]
-pub struct BarrierWeights {
-    /// What does not change from call to call.
-    pub model: Arc<BarrierModel>,
-    /// Desired configuration `q_d` at the current instant (so `q = q̃ + q_d`).
-    pub q_d: Vec<f64>,
-    /// Time, measured base pose and obstacle shapes at which the obstacle barrier is evaluated.
-    pub context: WorldContext,
-}
-
-impl BarrierWeights {
-    /// The weights of `model` at the reference `q_d` and the world `context`.
-    pub fn new(model: BarrierModel, q_d: Vec<f64>, context: WorldContext) -> Self {
-        Self {
-            model: Arc::new(model),
-            q_d,
-            context,
-        }
-    }
-
-    /// The model, to change it before a run (a copy of it when another set of weights shares it).
-    pub fn model_mut(&mut self) -> &mut BarrierModel {
-        Arc::make_mut(&mut self.model)
     }
 }
 
@@ -221,7 +192,8 @@ pub(crate) fn evaluate(w: &BarrierWeights, c: &mut BarrierCache, derivatives: bo
 }
 
 /// `Q211_i = α_i + β^l_i g^l_i + β^c_i g^c + β^o_i g^o` (46) from the cache [`evaluate`] left,
-/// summed in that order.
+/// summed left to right in the order of (46) — not the layout's — which fixes the bits every
+/// recorded run holds: a new kind's term goes last.
 pub(crate) fn q11(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
     w.model.alpha[i] + joint::weight(w, c, i) + pair::weight(w, c, i) + obstacle::weight(w, c, i)
 }
@@ -229,6 +201,8 @@ pub(crate) fn q11(w: &BarrierWeights, c: &BarrierCache, i: usize) -> f64 {
 /// Adds `Σ_k cot_k ∂Q211_k/∂q_j` to `grad[j]` for each joint `j`: the pull-back of [`q11`]'s
 /// barrier terms with the cotangent `cot` of `Q211`. Allocates nothing.
 pub(crate) fn pullback(w: &BarrierWeights, c: &BarrierCache, cot: &[f64], grad: &mut [f64]) {
+    debug_assert!(grad.len() >= w.q_d.len(), "a gradient over q̃ at least");
+    // The terms in the order of (46), as in `q11`.
     let joint = joint::pullback(w, c, cot);
     let pair = pair::pullback(w, c, cot);
     let obstacle = obstacle::pullback(w, c, cot);

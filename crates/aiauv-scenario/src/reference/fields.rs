@@ -1,5 +1,6 @@
 //! The table of every field of a scenario file, in file order: its path, meaning, unit, default
-//! and what is valid. The table alone: `aiauv show` comments a file from it and
+//! and what is valid; the obstacle shapes' entries are written beside the shapes
+//! (`aiauv-scenario/src/world.rs`) and taken in here. `aiauv show` comments a file from it and
 //! `docs/scenario-reference.md` is generated from it.
 
 use crate::field_table::{FieldDoc, concat, f};
@@ -9,7 +10,7 @@ use crate::world::SHAPE_FIELDS;
 const PJ: &str = "a number, or a list of one per joint";
 
 /// Every field, in file order: the table below, with the shapes' entries (`obstacles.shape.*`)
-/// written beside the shapes they describe (`world.rs`).
+/// written beside the shapes they describe (`aiauv-scenario/src/world.rs`).
 pub const FIELDS: &[FieldDoc] = &concat::<
     { BEFORE_SHAPES.len() + SHAPE_FIELDS.len() + AFTER_SHAPES.len() },
 >([BEFORE_SHAPES, SHAPE_FIELDS, AFTER_SHAPES]);

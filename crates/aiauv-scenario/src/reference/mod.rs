@@ -75,7 +75,7 @@ pub fn reference_markdown() -> String {
          Every field of a scenario file (`aiauv show NAME` prints a complete one, with these \
          meanings as comments; `aiauv validate FILE` checks one). Generated from the table in \
          `crates/aiauv-scenario/src/reference/fields.rs` (the shapes' entries beside the shapes, in \
-         `world.rs`) by `cargo run -p aiauv-cli -- reference`; a \
+         `crates/aiauv-scenario/src/world.rs`) by `cargo run -p aiauv-cli -- reference`; a \
          test keeps it current. `[[vehicle.thrusters]]` and `[[obstacles]]` are arrays of \
          tables (one block per thruster or obstacle); \"per joint\" fields take one number for \
          every joint or a list of one per joint (n joints = links − 1).\n",
