@@ -318,3 +318,20 @@ fn the_controllers_calls_leave_the_model_shared() {
     }
     assert!(std::sync::Arc::ptr_eq(&kept.model, &c.weights().model));
 }
+
+/// A cache made before the obstacle-checked links changed is resized by the evaluation, and
+/// gives bit for bit what a fresh cache gives.
+#[test]
+fn a_cache_follows_a_change_of_the_checked_links() {
+    let mut w = weights();
+    let mut stale = w.new_cache();
+    w.model_mut().obstacles.links = vec![1, 2, 4, 6, 8];
+    let x: Vec<f64> = (0..16).map(|i| 0.03 * (i as f64 - 6.0)).collect();
+    let (mut out, mut fresh_out) = (WeightBlocks::zeros(8), WeightBlocks::zeros(8));
+    let mut fresh = w.new_cache();
+    w.eval(&x, &mut out, &mut stale);
+    w.eval(&x, &mut fresh_out, &mut fresh);
+    assert_eq!(stale.cores.len(), 5);
+    assert_eq!(stale.go.to_bits(), fresh.go.to_bits());
+    assert_eq!(out.q2.q11, fresh_out.q2.q11);
+}
