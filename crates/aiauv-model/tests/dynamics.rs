@@ -833,34 +833,26 @@ fn thruster_matrix_follows_the_last_evaluation() {
 /// for bit; and dynamics built from the shared model compute what the original does.
 #[test]
 fn clones_share_the_model_and_keep_their_own_data() {
+    // The last evaluation's terms of an instance.
+    let terms = |d: &Dynamics| {
+        (
+            d.m().to_vec(),
+            d.c_zeta().to_vec(),
+            d.d_zeta().to_vec(),
+            d.g().to_vec(),
+        )
+    };
     let mut a = dynamics(Effects::ALL);
     let s = random_state(11);
     a.evaluate(&s.quat, &s.q, &s.zeta);
-    let before = (
-        a.m().to_vec(),
-        a.c_zeta().to_vec(),
-        a.d_zeta().to_vec(),
-        a.g().to_vec(),
-    );
+    let before = terms(&a);
     let mut b = a.clone();
     assert!(std::sync::Arc::ptr_eq(a.model(), b.model()));
     let t = random_state(12);
     b.evaluate(&t.quat, &t.q, &t.zeta);
     assert_ne!(b.c_zeta(), &before.1[..], "b evaluated a different state");
-    let after = (
-        a.m().to_vec(),
-        a.c_zeta().to_vec(),
-        a.d_zeta().to_vec(),
-        a.g().to_vec(),
-    );
-    assert_eq!(before, after, "a's data untouched by b's evaluation");
+    assert_eq!(before, terms(&a), "a's data untouched by b's evaluation");
     let mut c = Dynamics::from_model(std::sync::Arc::clone(a.model()));
     c.evaluate(&s.quat, &s.q, &s.zeta);
-    let from_shared = (
-        c.m().to_vec(),
-        c.c_zeta().to_vec(),
-        c.d_zeta().to_vec(),
-        c.g().to_vec(),
-    );
-    assert_eq!(before, from_shared);
+    assert_eq!(before, terms(&c));
 }

@@ -211,6 +211,20 @@ pub(crate) fn pullback(w: &BarrierWeights, c: &BarrierCache, cot: &[f64], grad: 
     }
 }
 
+/// `j ↦ (Σ_k cot_k β_k) ∂g/∂q_j`: the pull-back of a term `β_i g(q)` whose one barrier `g` every
+/// joint's weight shares (the pairs' `g^c`, the obstacles' `g^o`), with its gradient `grad_g`.
+fn shared_barrier_pullback<'a>(
+    beta: &[f64],
+    grad_g: &'a [f64],
+    cot: &[f64],
+) -> impl Fn(usize) -> f64 + 'a {
+    let mut s = 0.0;
+    for (c, b) in cot.iter().zip(beta) {
+        s += c * b;
+    }
+    move |j| s * grad_g[j]
+}
+
 /// Buffers for the margins of `w`.
 fn new_values(w: &BarrierWeights) -> MarginValues {
     let p = w.model.collision.pairs().len();

@@ -69,11 +69,7 @@ pub(super) fn pullback<'a>(
     c: &'a BarrierCache,
     cot: &[f64],
 ) -> impl Fn(usize) -> f64 + 'a {
-    let mut s = 0.0;
-    for k in 0..w.q_d.len() {
-        s += cot[k] * w.model.obstacles.beta_o[k];
-    }
-    move |j| s * c.grad_go[j]
+    super::shared_barrier_pullback(&w.model.obstacles.beta_o, &c.grad_go, cot)
 }
 
 /// The clearance of every (obstacle, link) pair at `v`'s pose, with the obstacles of
@@ -188,6 +184,29 @@ pub(super) fn locate(
     }
 }
 
+/// Link `link`'s core (in the world), its contact with the obstacle `shape`, and the contact's
+/// point of the link in base coordinates `p_b`, at the pose `pose` and the world of `w.context`:
+/// what the obstacle's row and its distance screen are built from.
+pub(super) struct NearestPoint {
+    pub core: aiauv_model::LinkCore,
+    pub contact: aiauv_model::geometry::Contact,
+    pub p_b: Vector3<f64>,
+}
+
+/// [`NearestPoint`] of link `link` to `shape`.
+pub(super) fn nearest_point(
+    w: &BarrierWeights,
+    pose: &ChainPose,
+    shape: &Shape,
+    link: usize,
+) -> NearestPoint {
+    let ctx = &w.context;
+    let core = w.model.obstacles.link_core(&w.model.chain, pose, ctx, link);
+    let contact = link_contact(&core.0, &core.1, core.2, shape);
+    let p_b = ctx.base_r.tr_mul(&(contact.point - ctx.base_p));
+    NearestPoint { core, contact, p_b }
+}
+
 /// The row of obstacle `o` against link `link`: `j_q` into `jq`. With `p_b` the link's closest
 /// point in base coordinates, `n` the world normal and `R` the base attitude,
 /// `p̈_w = R (v̇ + ω̇×p_b + …)`, so `j_b = (Rᵀn, p_b × Rᵀn)`.
@@ -202,13 +221,12 @@ pub(crate) fn obstacle_row(
 ) -> RowGeometry {
     let ctx = &w.context;
     let shape = &ctx.obstacles[o];
-    let (ca, cb, r) = w
-        .model
-        .obstacles
-        .link_core(&w.model.chain, st.pose, ctx, link);
-    let contact = link_contact(&ca, &cb, r, shape);
+    let NearestPoint {
+        core: (ca, cb, r),
+        contact,
+        p_b,
+    } = nearest_point(w, st.pose, shape, link);
     let (r_w, nrm) = (ctx.base_r, contact.normal);
-    let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
     let (v, om) = (
         Vector3::new(base.twist[0], base.twist[1], base.twist[2]),
         Vector3::new(base.twist[3], base.twist[4], base.twist[5]),

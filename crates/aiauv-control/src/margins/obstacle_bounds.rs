@@ -1,10 +1,11 @@
 //! The distance screen's bounds of an (obstacle, link) row (module `screen`): its exact `h` and
 //! lower bounds of the rest, evaluated without the Jacobian.
 
+use super::obstacle::{NearestPoint, nearest_point};
 use super::row::{cross, interior};
 use crate::BarrierWeights;
 use crate::filter_inputs::{BaseMotion, FilterState};
-use aiauv_model::geometry::{Turning, link_contact};
+use aiauv_model::geometry::Turning;
 use nalgebra::{Matrix3, Vector3};
 
 /// What the distance screen keeps of an (obstacle, link) row: its exact `h`, lower bounds of `ḣ`
@@ -120,13 +121,12 @@ pub(crate) fn obstacle_screen(
     if shape.slides() {
         return None;
     }
-    let (ca, cb, r) = w
-        .model
-        .obstacles
-        .link_core(&w.model.chain, st.pose, ctx, link);
-    let contact = link_contact(&ca, &cb, r, shape);
+    let NearestPoint {
+        core: (ca, cb, r),
+        contact,
+        p_b,
+    } = nearest_point(w, st.pose, shape, link);
     let (r_w, nrm) = (ctx.base_r, contact.normal);
-    let p_b = r_w.tr_mul(&(contact.point - ctx.base_p));
     let om = Vector3::new(base.twist[3], base.twist[4], base.twist[5]);
     let h = contact.clearance - clearance;
     let n = levers.len();

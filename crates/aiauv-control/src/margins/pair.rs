@@ -42,11 +42,7 @@ pub(super) fn pullback<'a>(
     c: &'a BarrierCache,
     cot: &[f64],
 ) -> impl Fn(usize) -> f64 + 'a {
-    let mut s = 0.0;
-    for k in 0..w.q_d.len() {
-        s += cot[k] * w.model.beta_c[k];
-    }
-    move |j| s * c.grad_gc[j]
+    super::shared_barrier_pullback(&w.model.beta_c, &c.grad_gc, cot)
 }
 
 /// The pole's arguments and the clearances of every pair at `v`'s pose.
